@@ -1,0 +1,1 @@
+//! Coupling of vehicles and structure: wheel kinematics and the coupled time step.

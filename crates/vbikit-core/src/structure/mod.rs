@@ -1,0 +1,63 @@
+//! Structures that vehicles cross: Euler–Bernoulli beam FE (several spans, supports at any
+//! node, properties per element), its modal reduction, and the [`Structure`] interface the
+//! coupled solver uses for both.
+//!
+//! Decisions:
+//! - Two-node Hermitian elements, DOFs (w, theta) per node, node-major ordering (banded).
+//!   Consistent mass. Restrained DOFs (pinned: w; fixed: w and theta) are eliminated, so every
+//!   vector the solver sees holds the *free* DOFs only. Springs add to the diagonal.
+//! - Rayleigh damping `C = a0 M + a1 K` fitted to two (mode number, damping ratio) pairs of the
+//!   FE model; the modal form uses the same ratios mode by mode (`zeta_i = a0/(2 w_i) + a1 w_i/2`),
+//!   which is the exact projection of the FE Rayleigh damping.
+
+pub mod beam;
+pub mod shape;
+pub mod assembly;
+pub mod fe;
+pub mod modal;
+pub mod statics;
+
+pub use beam::{BeamSpec, Damping, Support, SupportKind};
+pub use shape::ShapeVec;
+
+use crate::Result;
+
+/// What the coupled solver needs of a structure, whatever its form (FE or modal).
+///
+/// All vectors are in the structure's own generalized coordinates (free FE DOFs, or modal
+/// coordinates), length [`Structure::n_dof`].
+pub trait Structure: Send + Sync {
+    /// Number of generalized coordinates.
+    fn n_dof(&self) -> usize;
+    /// Deck length [m]: wheels at `0 <= x <= length` are on the structure.
+    fn length(&self) -> f64;
+    /// Largest number of non-zero entries a shape vector can have (4 for FE, n_modes for modal).
+    fn max_nnz(&self) -> usize;
+    /// Fill `out` with the shape vector at `x` and its first two x-derivatives:
+    /// `w(x) = sum_k out.n[k] * q[out.idx[k]]`, `w'(x)` with `out.dn`, `w''(x)` with `out.ddn`.
+    /// Leaves `out` empty (`len == 0`) when `x` is off the deck. Must not allocate.
+    fn shape_at(&self, x: f64, out: &mut ShapeVec);
+    /// Flexural rigidity EI [N m^2] at `x` (for bending moment `EI w''`). At a node shared by
+    /// two elements, the element to the right (the left one at the deck end).
+    fn flexural_rigidity_at(&self, x: f64) -> f64;
+    /// `out = M q`.
+    fn mul_mass(&self, q: &[f64], out: &mut [f64]);
+    /// `out = C q`.
+    fn mul_damping(&self, q: &[f64], out: &mut [f64]);
+    /// `out = K q`.
+    fn mul_stiffness(&self, q: &[f64], out: &mut [f64]);
+    /// Factor `A = c_m M + c_c C + c_k K` once for many solves (the Newmark effective matrix,
+    /// or K alone for statics). Errors if A is not positive definite.
+    fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>>;
+    /// Largest natural circular frequency [rad/s] (for the central-difference stability limit).
+    fn max_circular_frequency(&self) -> Result<f64>;
+}
+
+/// A factored symmetric positive definite matrix.
+pub trait FactoredMatrix: Send {
+    /// Matrix size.
+    fn dim(&self) -> usize;
+    /// Solve `A X = B` in place for `ncols` column-major right-hand sides stored in `rhs`
+    /// (`rhs.len() == dim * ncols`). Must not allocate after the first call with a given `ncols`.
+    fn solve_in_place(&mut self, rhs: &mut [f64], ncols: usize);
+}
