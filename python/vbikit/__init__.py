@@ -1,0 +1,55 @@
+"""vbikit: vehicles crossing bridges, a fast Rust core behind a small Python front.
+
+Configure a run with validated, frozen objects (SI units), run it, look at the arrays::
+
+    import vbikit as vb
+    bridge = vb.Bridge(vb.Beam.uniform([100.0], 20, flexural_rigidity=156e9, mass_per_length=3000.0))
+    car = vb.HalfCar(9000, 1.75, 1.75, 500, 500, 4500, 4500, 2000, 2000, 60000, 60000)
+    sim = vb.Simulation(bridge, [vb.VehicleRun(car, speed=10.0)], time_step=1e-3)
+    res = vb.simulate(sim)
+    res.midspan_displacement, res.peak_contact_force, res.plot("vbi.png")
+
+or ``vb.simulate(vb.load_case("examples/seed000_half_car_bridge.toml"))``. Conventions:
+displacements upward positive [m], contact forces compression positive [N], bending moment
+EI w'' [N m], x along the deck from 0 to L [m].
+
+Invalid input raises :class:`ConfigError` (a ValueError naming the field path, the value and
+the rule) before any computation; a numerical failure raises :class:`SolverError`. Importing
+vbikit does not need the compiled core: only running does.
+"""
+
+from .batch import run_batch
+from .case import load_case, save_case
+from .errors import ConfigError, SolverError
+from .profiles import Bump, Ramp, Sampled, Smooth, Step, Sum, load_profile
+from .results import Result, VehicleResponse
+from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
+from .solve import evaluate_profile, modal_analysis, newmark_beta, simulate, static_deflection, vehicle_model
+from .spec import from_spec, to_json, to_spec
+from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
+                        RotationalSpring, VerticalSpring)
+from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1,
+                       QuarterCar2, RigidTruck, Wheel)
+from . import cases
+
+__version__ = "0.1.0"
+
+__all__ = [
+    # errors
+    "ConfigError", "SolverError",
+    # structure
+    "Beam", "Bridge", "FE", "Modal", "Pinned", "Fixed", "VerticalSpring", "RotationalSpring",
+    "Rayleigh", "RayleighCoefficients",
+    # vehicles
+    "Wheel", "GenericVehicle", "MovingForce", "MovingMass", "QuarterCar1", "QuarterCar2",
+    "HalfCar", "FullCar", "RigidTruck",
+    # profiles
+    "Smooth", "Sampled", "Ramp", "Step", "Bump", "Sum", "load_profile",
+    # the run
+    "VehicleRun", "SpeedHistory", "Newmark", "CentralDifference", "Outputs", "Simulation",
+    "load_case", "save_case", "to_spec", "to_json", "from_spec",
+    # running
+    "simulate", "run_batch", "Result", "VehicleResponse",
+    "modal_analysis", "static_deflection", "newmark_beta", "vehicle_model", "evaluate_profile",
+    "cases",
+]

@@ -1,0 +1,7 @@
+"""``python -m vbikit``: the same as the ``vbikit`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

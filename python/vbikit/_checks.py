@@ -1,0 +1,138 @@
+"""Validation helpers shared by the configuration classes, and their frozen-dataclass base.
+
+Every helper takes the field name (a path relative to the object being checked, e.g.
+``flexural_rigidity[3]``) and raises :class:`~vbikit.errors.ConfigError` naming it. Objects
+nested in a larger configuration are re-prefixed by their owner (see :func:`at`), so the user
+sees the full path, as the Rust validators name it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import math
+import numbers
+from typing import Any, Iterator, Optional
+
+import numpy as np
+
+from .errors import ConfigError
+
+
+@contextlib.contextmanager
+def at(prefix: str) -> Iterator[None]:
+    """Re-raise any ConfigError from the block with ``prefix`` in front of its field."""
+    try:
+        yield
+    except ConfigError as err:
+        raise err.with_prefix(prefix) from None
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (numbers.Real, np.floating, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
+def number(field: str, v: Any) -> float:
+    if not _is_number(v):
+        raise ConfigError(field, v, "must be a number")
+    return float(v)
+
+
+def finite(field: str, v: Any) -> float:
+    x = number(field, v)
+    if not math.isfinite(x):
+        raise ConfigError(field, x, "must be finite")
+    return x
+
+
+def positive(field: str, v: Any) -> float:
+    x = number(field, v)
+    if not (math.isfinite(x) and x > 0.0):
+        raise ConfigError(field, x, "must be finite and > 0")
+    return x
+
+
+def non_negative(field: str, v: Any) -> float:
+    x = number(field, v)
+    if not (math.isfinite(x) and x >= 0.0):
+        raise ConfigError(field, x, "must be finite and >= 0")
+    return x
+
+
+def integer(field: str, v: Any, minimum: Optional[int] = None) -> int:
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Integral, np.integer)):
+        if _is_number(v) and float(v).is_integer():
+            v = int(v)
+        else:
+            raise ConfigError(field, v, "must be an integer")
+    i = int(v)
+    if minimum is not None and i < minimum:
+        raise ConfigError(field, i, f"must be an integer >= {minimum}")
+    return i
+
+
+def array(field: str, v: Any, ndim: int = 1, rule: str = "finite", min_len: int = 0) -> np.ndarray:
+    """A read-only float64 copy of ``v`` with every element checked by ``rule``
+    (``finite``, ``positive`` or ``non_negative``); elements are named ``field[i]`` / ``field[i][j]``."""
+    try:
+        a = np.array(v, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(field, v, f"must be a {ndim}-D array of numbers") from None
+    if ndim == 1 and a.ndim == 0:
+        raise ConfigError(field, v, "must be a list of numbers")
+    if a.ndim != ndim:
+        raise ConfigError(field, f"array of shape {a.shape}", f"must be a {ndim}-D array")
+    if a.shape[0] < min_len:
+        raise ConfigError(field, f"{a.shape[0]} values", f"needs at least {min_len} values")
+    check = {"finite": finite, "positive": positive, "non_negative": non_negative}[rule]
+    bad = ~np.isfinite(a)
+    if rule == "positive":
+        bad |= a <= 0.0
+    elif rule == "non_negative":
+        bad |= a < 0.0
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        check(field + "".join(f"[{i}]" for i in idx), float(a[idx]))
+    a.setflags(write=False)
+    return a
+
+
+def per_item(field: str, v: Any, n: int, rule: str = "positive", what: str = "element") -> np.ndarray:
+    """A scalar broadcast to ``n`` values, or exactly ``n`` values; each checked by ``rule``."""
+    if _is_number(v):
+        {"finite": finite, "positive": positive, "non_negative": non_negative}[rule](field, v)
+        a = np.full(n, float(v))
+        a.setflags(write=False)
+        return a
+    a = array(field, v, 1, rule)
+    if a.shape[0] != n:
+        raise ConfigError(field, f"{a.shape[0]} values", f"needs one value per {what} ({n})")
+    return a
+
+
+def same(a: Any, b: Any) -> bool:
+    """Equality that understands numpy arrays and sequences of them."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        try:
+            return np.array_equal(np.asarray(a), np.asarray(b))
+        except Exception:
+            return False
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+class Config:
+    """Base of the frozen configuration dataclasses: equality that handles array fields."""
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(
+            same(getattr(self, f.name), getattr(other, f.name)) for f in dataclasses.fields(self)  # type: ignore[arg-type]
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def _set(self, name: str, value: Any) -> None:
+        object.__setattr__(self, name, value)

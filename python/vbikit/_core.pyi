@@ -1,0 +1,45 @@
+"""Stubs of the compiled module ``vbikit._core`` (pyo3). All JSON arguments are the
+serde form of the core's specs (see ``vbikit.spec``). Errors: ``vbikit.errors.ConfigError``
+(invalid input) and ``vbikit.errors.SolverError`` (numerical failure)."""
+
+from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+_F = NDArray[np.float64]
+
+def simulate(spec_json: str, progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, object]:
+    """Run a SimulationSpec. Keys = SimulationResult field names (time, vehicles,
+    wheel_vehicle, static_wheel_load, contact_force, wheel_position, road_input,
+    deflection_under_wheel, contact_lost, first_loss_time, output_positions, displacement,
+    velocity, acceleration, bending_moment, static_displacement, static_bending_moment,
+    node_x, nodal_time, nodal_displacement, nodal_velocity, nodal_acceleration) plus
+    daf_displacement, daf_bending_moment. Per-time matrices are 2-D (n_t x n); ``vehicles``
+    is a list of dicts {name, dof_names, displacement, velocity, acceleration}.
+    ``progress(step, n_steps)`` is called now and then when given."""
+    ...
+
+def modal_analysis(beam_json: str, n_modes: int) -> Dict[str, _F]:
+    """{circular_frequencies [rad/s], frequencies_hz, node_x [m], mode_shapes (n_nodes x
+    n_modes, w at nodes, mass-normalised)}."""
+    ...
+
+def static_deflection(beam_json: str, loads: Sequence[Tuple[float, float]]) -> Dict[str, _F]:
+    """{node_x, displacement} under point loads (x [m], force [N], upward positive)."""
+    ...
+
+def newmark_beta(m: Union[float, _F], c: Union[float, _F], k: Union[float, _F], f: _F, dt: float,
+                 x0: _F, gamma: float, beta: float) -> Tuple[_F, _F, _F, _F]:
+    """Seed 000's listing for LTI systems: f is n_t x n, x0 is n x 3 (x, dx, ddx);
+    returns (t, x, dx, ddx), the last three n_t x n."""
+    ...
+
+def vehicle_model(vehicle_json: str) -> Dict[str, object]:
+    """{name, dof_names, mass, damping, stiffness, gravity_load, wheels (list of dicts),
+    static_wheel_loads} of the generic model built from a VehicleSpec."""
+    ...
+
+def evaluate_profile(profile_json: str, x: _F) -> Tuple[_F, _F, _F]:
+    """(r, dr/dx, d2r/dx2) of a ProfileSpec at x [m]."""
+    ...

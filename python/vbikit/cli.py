@@ -1,0 +1,121 @@
+"""The ``vbikit`` command (also ``python -m vbikit``).
+
+    vbikit [--out DIR]                 seed 000 half car on the bridge (built in), writes
+                                       DIR/seed000_half_car.npz and .png (DIR: vbikit-out)
+    vbikit run CASE.toml [--out DIR]   one case: DIR/<stem>.npz and .png
+    vbikit batch DIR_OR_TOMLS... --out DIR
+                                       every case, one result file each, resumable
+    vbikit check CASE.toml [--json]    validate a case (no computation); print its JSON
+
+An invalid configuration exits with code 2 and one line naming the field; a solver
+failure with code 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import List, Optional
+
+import numpy as np
+
+from .errors import ConfigError, SolverError
+
+__all__ = ["main", "report"]
+
+
+def report(result) -> str:
+    """The three numbers of a VBI run: peak midspan deflection [mm], peak contact force per
+    axle [kN] and the DAF of the midspan displacement."""
+    lines = []
+    if result.output_positions.size and result.displacement.size:
+        w = result.midspan_displacement
+        lines.append(f"peak midspan deflection: {np.max(np.abs(w)) * 1e3:.3f} mm")
+    peak = result.peak_contact_force
+    if peak.size:
+        lines.append("peak contact force per axle: " + ", ".join(f"{p / 1e3:.2f} kN" for p in peak))
+    if result.output_positions.size and result.displacement.size:
+        lines.append(f"DAF (midspan displacement): {result.midspan_daf:.3f}")
+    lost = np.flatnonzero(result.contact_lost) if result.contact_lost.size else []
+    for j in lost:
+        lines.append(f"WARNING: wheel {j} lost contact at t = {result.first_loss_time[j]:.4g} s")
+    return "\n".join(lines)
+
+
+def _run_one(sim, name: str, out: str, plot: bool, progress: Optional[bool]) -> None:
+    from .batch import _save_atomic
+    from .solve import simulate
+    result = simulate(sim, progress=progress)
+    os.makedirs(out, exist_ok=True)
+    npz = os.path.join(out, f"{name}.npz")
+    _save_atomic(result, npz)
+    print(f"wrote {npz}")
+    if plot:
+        png = os.path.join(out, f"{name}.png")
+        result.plot(png)
+        print(f"wrote {png}")
+    print(report(result))
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="vbikit", description="Vehicle-bridge interaction simulator. "
+                                "Without a command: run seed 000's half car on the bridge.")
+    p.add_argument("--out", dest="out_top", default=None, help="output directory (default: vbikit-out)")
+    p.add_argument("--no-plot", dest="plot_top", action="store_false", help="do not write the PNG")
+    sub = p.add_subparsers(dest="command")
+    r = sub.add_parser("run", help="run one TOML case")
+    r.add_argument("case", help="case file (.toml)")
+    r.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
+    r.add_argument("--no-plot", dest="plot", action="store_false", help="do not write the PNG")
+    r.add_argument("--progress", dest="progress", action="store_true", default=None, help="always show progress")
+    b = sub.add_parser("batch", help="run many TOML cases (directories or files), resumable")
+    b.add_argument("cases", nargs="+", help="TOML files or directories of them")
+    b.add_argument("--out", required=True, help="output directory")
+    b.add_argument("--overwrite", action="store_true", help="rerun cases whose result exists")
+    c = sub.add_parser("check", help="validate a TOML case without running it")
+    c.add_argument("case")
+    c.add_argument("--json", action="store_true", help="print the JSON handed to the core")
+    return p
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command is None:
+            from .cases import seed000_half_car_bridge
+            _run_one(seed000_half_car_bridge(), "seed000_half_car", args.out_top or "vbikit-out",
+                     args.plot_top, None)
+        elif args.command == "run":
+            from .case import load_case
+            sim = load_case(args.case)
+            name = os.path.splitext(os.path.basename(args.case))[0]
+            _run_one(sim, name, args.out or args.out_top or "vbikit-out", args.plot and args.plot_top, args.progress)
+        elif args.command == "batch":
+            from .batch import run_batch
+            run_batch(args.cases, args.out, overwrite=args.overwrite)
+        elif args.command == "check":
+            from .case import load_case
+            from .spec import to_json
+            sim = load_case(args.case)
+            if args.json:
+                print(to_json(sim, indent=2))
+            else:
+                print(f"{args.case}: valid ({sim.n_wheels} wheel(s), ~{sim.estimated_steps()} steps)")
+    except ConfigError as err:
+        print(f"vbikit: invalid configuration: {err}", file=sys.stderr)
+        return 2
+    except SolverError as err:
+        print(f"vbikit: solver failed: {err}", file=sys.stderr)
+        return 1
+    except ImportError as err:
+        print(f"vbikit: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("vbikit: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,276 @@
+"""What a run returns: :class:`Result`, numpy arrays as attributes, with file export.
+
+Conventions (as in the core): displacements upward positive [m] (a sagging deck is
+negative), contact forces compression positive [N] (negative = loss of contact), bending
+moment EI w'' [N m] (sagging positive). Per-time matrices are ``n_t x n`` (one row per
+recorded time): ``contact_force`` and friends have one column per wheel (all vehicles, in
+order), ``displacement`` and friends one column per output position.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+__all__ = ["Result", "VehicleResponse"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+# name -> (per-time matrix?, unit); the order is the order of the npz/CSV.
+WHEEL_FIELDS = {"contact_force": "N", "wheel_position": "m", "road_input": "m", "deflection_under_wheel": "m"}
+POSITION_FIELDS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s^2", "bending_moment": "N m",
+                   "static_displacement": "m", "static_bending_moment": "N m"}
+VECTOR_FIELDS = ("static_wheel_load", "contact_lost", "first_loss_time", "wheel_vehicle", "output_positions",
+                 "daf_displacement", "daf_bending_moment", "node_x", "nodal_time")
+NODAL_FIELDS = ("nodal_displacement", "nodal_velocity", "nodal_acceleration")
+ROTATION_WORDS = ("pitch", "roll", "theta", "phi", "rot", "yaw")
+
+
+def _dof_unit(dof: str, order: int) -> str:
+    base = "rad" if any(w in dof.lower() for w in ROTATION_WORDS) else "m"
+    return base + ("", "/s", "/s^2")[order]
+
+
+def _matrix(v: Any, n_rows: int) -> np.ndarray:
+    a = np.asarray(v if v is not None else [], dtype=float)
+    if a.ndim == 2:
+        return a
+    if a.size == 0:
+        return np.zeros((n_rows, 0))
+    if n_rows and a.size % n_rows == 0:
+        return a.reshape(n_rows, -1)
+    return a.reshape(-1, 1)
+
+
+@dataclass
+class VehicleResponse:
+    """One vehicle's DOF histories from static equilibrium (``n_t x n_dof``) [m, rad]."""
+    name: str
+    dof_names: List[str]
+    displacement: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+    def dof(self, name: str) -> np.ndarray:
+        """Displacement history of the DOF called ``name``."""
+        return self.displacement[:, self.dof_names.index(name)]
+
+
+class Result:
+    """The histories of one run. Build it with ``Result.from_dict`` (what ``_core.simulate``
+    returns) or ``Result.from_npz``; ``deck_length`` [m] is the bridge length (NaN without
+    bridge), used for ``midspan_displacement``."""
+
+    def __init__(self, time, vehicles: Sequence[VehicleResponse] = (), deck_length: float = float("nan"), **arrays):
+        self.time = np.asarray(time, dtype=float).reshape(-1)
+        n_t = self.time.shape[0]
+        self.vehicles: List[VehicleResponse] = list(vehicles)
+        self.deck_length = float(deck_length) if deck_length is not None else float("nan")
+        for name in WHEEL_FIELDS:
+            setattr(self, name, _matrix(arrays.pop(name, None), n_t))
+        for name in POSITION_FIELDS:
+            setattr(self, name, _matrix(arrays.pop(name, None), n_t))
+        for name in VECTOR_FIELDS:
+            v = arrays.pop(name, None)
+            v = np.asarray([] if v is None else v)
+            dtype = bool if name == "contact_lost" else int if name == "wheel_vehicle" else float
+            setattr(self, name, v.astype(dtype).reshape(-1))
+        n_nt = self.nodal_time.shape[0]
+        for name in NODAL_FIELDS:
+            setattr(self, name, _matrix(arrays.pop(name, None), n_nt))
+        if arrays:
+            raise TypeError(f"unknown result fields: {', '.join(sorted(arrays))}")
+
+    # --- construction ---------------------------------------------------------------------------
+
+    @classmethod
+    def from_dict(cls, d: Dict[str, Any], deck_length: Optional[float] = None) -> "Result":
+        """From the dict returned by ``_core.simulate`` (keys = SimulationResult fields)."""
+        d = dict(d)
+        time = np.asarray(d.pop("time"), dtype=float).reshape(-1)
+        n_t = time.shape[0]
+        vehicles = []
+        for v in d.pop("vehicles", []) or []:
+            n_dof = len(v["dof_names"])
+            vehicles.append(VehicleResponse(
+                str(v["name"]), [str(s) for s in v["dof_names"]],
+                *(_matrix(v[k], n_t).reshape(n_t, n_dof) for k in ("displacement", "velocity", "acceleration"))))
+        if deck_length is None:
+            node_x = np.asarray(d["node_x"] if d.get("node_x") is not None else [], dtype=float).reshape(-1)
+            deck_length = float(node_x[-1]) if node_x.size else float("nan")
+        d.pop("deck_length", None)
+        return cls(time, vehicles, deck_length, **d)
+
+    # --- convenience ------------------------------------------------------------------------------
+
+    @property
+    def n_wheels(self) -> int:
+        return self.contact_force.shape[1]
+
+    def _midspan_column(self) -> int:
+        x = self.output_positions
+        if x.size == 0:
+            raise ValueError("this result has no bridge output positions")
+        if np.isfinite(self.deck_length):
+            return int(np.argmin(np.abs(x - self.deck_length / 2)))
+        if x.size == 1:
+            return 0
+        raise ValueError("deck length unknown: cannot tell which output position is midspan")
+
+    @property
+    def midspan_displacement(self) -> np.ndarray:
+        """Displacement history [m] at the output position nearest L/2."""
+        return self.displacement[:, self._midspan_column()]
+
+    @property
+    def midspan_static_displacement(self) -> np.ndarray:
+        """Quasi-static counterpart [m] of ``midspan_displacement``."""
+        return self.static_displacement[:, self._midspan_column()]
+
+    @property
+    def midspan_daf(self) -> float:
+        """Dynamic amplification of the midspan displacement: max|dynamic| / max|static|."""
+        k = self._midspan_column()
+        if self.daf_displacement.size > k:
+            return float(self.daf_displacement[k])
+        s = np.max(np.abs(self.static_displacement[:, k]))
+        return float(np.max(np.abs(self.displacement[:, k])) / s) if s > 0 else float("nan")
+
+    @property
+    def peak_contact_force(self) -> np.ndarray:
+        """Maximum contact force of each wheel over the run [N]."""
+        return self.contact_force.max(axis=0) if self.contact_force.size else np.zeros(self.n_wheels)
+
+    @property
+    def min_contact_force(self) -> np.ndarray:
+        """Minimum contact force of each wheel [N] (negative: the wheel lost contact)."""
+        return self.contact_force.min(axis=0) if self.contact_force.size else np.zeros(self.n_wheels)
+
+    def summary(self) -> str:
+        """A short text report: run length, contact forces per wheel, midspan response."""
+        n_t = self.time.shape[0]
+        lines = [f"{n_t} time steps, t = {self.time[0] if n_t else 0:g} .. {self.time[-1] if n_t else 0:g} s"]
+        for i, v in enumerate(self.vehicles):
+            lines.append(f"vehicle {i} ({v.name}): DOFs {', '.join(v.dof_names) or '-'}")
+        peak, low = self.peak_contact_force, self.min_contact_force
+        for j in range(self.n_wheels):
+            w = self.static_wheel_load[j] if self.static_wheel_load.size > j else float("nan")
+            line = f"wheel {j}: static {w / 1e3:.2f} kN, contact force {low[j] / 1e3:.2f} .. {peak[j] / 1e3:.2f} kN"
+            if self.contact_lost.size > j and self.contact_lost[j]:
+                line += f", CONTACT LOST at t = {self.first_loss_time[j]:.4g} s"
+            lines.append(line)
+        if self.output_positions.size and self.displacement.size:
+            k = self._midspan_column()
+            x = self.output_positions[k]
+            dyn = np.max(np.abs(self.displacement[:, k]))
+            sta = np.max(np.abs(self.static_displacement[:, k])) if self.static_displacement.size else float("nan")
+            lines.append(f"deck at x = {x:g} m: peak |displacement| {dyn * 1e3:.3f} mm "
+                         f"(static {sta * 1e3:.3f} mm), DAF {self.midspan_daf:.3f}")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (f"<vbikit.Result: {self.time.shape[0]} steps, {self.n_wheels} wheel(s), "
+                f"{self.output_positions.size} output position(s), {len(self.vehicles)} vehicle(s)>")
+
+    def plot(self, path: Optional[PathLike] = None):
+        """Seed 000 Fig. 1 style: input profile under the wheels, vehicle response, contact
+        forces and midspan displacement (with its static counterpart) against time. Saved to
+        ``path`` (Agg backend, no display needed) when given; returns the Figure."""
+        from .plotting import plot_result
+        return plot_result(self, path)
+
+    # --- files -------------------------------------------------------------------------------------
+
+    def _arrays(self) -> Dict[str, np.ndarray]:
+        out = {"time": self.time, "deck_length": np.array(self.deck_length)}
+        for name in (*WHEEL_FIELDS, *POSITION_FIELDS, *VECTOR_FIELDS, *NODAL_FIELDS):
+            out[name] = getattr(self, name)
+        meta = [{"name": v.name, "dof_names": v.dof_names} for v in self.vehicles]
+        out["vehicles_json"] = np.array(json.dumps(meta))
+        for i, v in enumerate(self.vehicles):
+            for k in ("displacement", "velocity", "acceleration"):
+                out[f"vehicle{i}_{k}"] = getattr(v, k)
+        return out
+
+    def to_npz(self, path: Union[PathLike, io.IOBase]) -> None:
+        """Save every array to a ``.npz`` file (``from_npz`` reads it back)."""
+        if isinstance(path, (str, os.PathLike)):
+            with open(os.fspath(path), "wb") as f:
+                np.savez(f, **self._arrays())
+        else:
+            np.savez(path, **self._arrays())
+
+    @classmethod
+    def from_npz(cls, path: Union[PathLike, io.IOBase]) -> "Result":
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+        meta = json.loads(str(data.pop("vehicles_json")))
+        vehicles = [VehicleResponse(m["name"], list(m["dof_names"]),
+                                    *(data.pop(f"vehicle{i}_{k}") for k in ("displacement", "velocity", "acceleration")))
+                    for i, m in enumerate(meta)]
+        deck_length = float(data.pop("deck_length"))
+        time = data.pop("time")
+        return cls(time, vehicles, deck_length, **data)
+
+    def csv_columns(self) -> List[str]:
+        """The CSV column headers (name [unit])."""
+        cols = ["time [s]"]
+        for name, unit in WHEEL_FIELDS.items():
+            cols += [f"{name}_w{j} [{unit}]" for j in range(self.n_wheels)]
+        for name, unit in POSITION_FIELDS.items():
+            m = getattr(self, name)
+            cols += [f"{name}_x{x:g}m [{unit}]" for x in self.output_positions[: m.shape[1]]]
+        for i, v in enumerate(self.vehicles):
+            for order, k in enumerate(("displacement", "velocity", "acceleration")):
+                cols += [f"vehicle{i}.{d}_{k} [{_dof_unit(d, order)}]" for d in v.dof_names]
+        return cols
+
+    def to_csv(self, path: PathLike) -> None:
+        """One row per time step: time, per-wheel histories, deck histories at the output
+        positions, vehicle DOF histories; headers carry units. (Nodal histories, on their own
+        decimated time axis, are in the npz / xarray exports only.)"""
+        blocks = [self.time[:, None]]
+        blocks += [getattr(self, n) for n in WHEEL_FIELDS]
+        blocks += [getattr(self, n) for n in POSITION_FIELDS]
+        for v in self.vehicles:
+            blocks += [v.displacement, v.velocity, v.acceleration]
+        n_t = self.time.shape[0]
+        table = np.hstack([b.reshape(n_t, -1) for b in blocks])
+        header = ",".join(self.csv_columns())
+        np.savetxt(os.fspath(path), table, delimiter=",", header=header, comments="", fmt="%.10g")
+
+    def to_xarray(self):
+        """An ``xarray.Dataset`` with dims time, wheel, position, node, nodal_time and one DOF
+        dim per vehicle. Needs xarray (``pip install xarray``)."""
+        try:
+            import xarray as xr
+        except ImportError:
+            raise ImportError("Result.to_xarray needs xarray: pip install xarray (or vbikit[xarray])") from None
+        units = {**WHEEL_FIELDS, **POSITION_FIELDS}
+        data = {}
+        for name in WHEEL_FIELDS:
+            data[name] = (("time", "wheel"), getattr(self, name), {"units": units[name]})
+        for name in POSITION_FIELDS:
+            data[name] = (("time", "position"), getattr(self, name), {"units": units[name]})
+        for name in ("static_wheel_load", "contact_lost", "first_loss_time", "wheel_vehicle"):
+            data[name] = (("wheel",), getattr(self, name))
+        for name in ("daf_displacement", "daf_bending_moment"):
+            data[name] = (("position",), getattr(self, name))
+        for name, unit in zip(NODAL_FIELDS, ("m", "m/s", "m/s^2")):
+            data[name] = (("nodal_time", "node"), getattr(self, name), {"units": unit})
+        coords = {"time": ("time", self.time, {"units": "s"}),
+                  "position": ("position", self.output_positions, {"units": "m"}),
+                  "wheel": np.arange(self.n_wheels),
+                  "node_x": ("node", self.node_x, {"units": "m"}),
+                  "nodal_time": ("nodal_time", self.nodal_time, {"units": "s"})}
+        for i, v in enumerate(self.vehicles):
+            dim = f"vehicle{i}_dof"
+            coords[dim] = v.dof_names
+            for k in ("displacement", "velocity", "acceleration"):
+                data[f"vehicle{i}_{k}"] = (("time", dim), getattr(v, k))
+        return xr.Dataset(data, coords=coords, attrs={"deck_length": self.deck_length})

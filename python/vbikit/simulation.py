@@ -1,0 +1,208 @@
+"""A whole run: the bridge (or none: a rigid road), the vehicles and how they travel, the
+road profiles, the time integration scheme and what to record.
+
+Units: time [s], speed [m/s], positions and lengths [m].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _checks as ck
+from .errors import ConfigError
+from .profiles import PROFILE_TYPES, Profile, Smooth
+from .structure import Bridge
+from .vehicles import VEHICLE_TYPES, Vehicle
+
+__all__ = ["SpeedHistory", "VehicleRun", "Newmark", "CentralDifference", "Outputs", "Simulation"]
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedHistory(ck.Config):
+    """Speed [m/s] piecewise linear in time [s] since entry between the points; held
+    constant after the last point (and at the first value before the first point)."""
+    time: np.ndarray
+    speed: np.ndarray
+
+    def __post_init__(self):
+        t = ck.array("time", self.time, 1, "non_negative", min_len=1)
+        for i in range(1, t.shape[0]):
+            if not t[i] > t[i - 1]:
+                raise ConfigError(f"time[{i}]", float(t[i]), "must be strictly increasing")
+        v = ck.array("speed", self.speed, 1, "non_negative")
+        if v.shape[0] != t.shape[0]:
+            raise ConfigError("speed", f"{v.shape[0]} values", f"needs one value per time ({t.shape[0]})")
+        if not (v > 0).any():
+            raise ConfigError("speed", v.tolist(), "the vehicle never moves (all speeds are 0)")
+        self._set("time", t)
+        self._set("speed", v)
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleRun(ck.Config):
+    """One vehicle in the run.
+
+    speed: constant speed [m/s] (> 0), or a SpeedHistory.
+    entry_time: time [s] at which the vehicle starts moving (standing still before).
+    direction: +1 travels toward +x entering at x = 0; -1 toward -x entering at x = L.
+    approach_length: distance [m] from the front wheel to the deck entry at the start.
+    wheel_profiles: index into ``Simulation.profiles`` under each wheel (default: all 0).
+    """
+    vehicle: Vehicle
+    speed: Union[float, SpeedHistory]
+    entry_time: float = 0.0
+    direction: int = 1
+    approach_length: float = 0.0
+    wheel_profiles: Optional[Tuple[int, ...]] = None
+
+    def __post_init__(self):
+        if not isinstance(self.vehicle, VEHICLE_TYPES):
+            raise ConfigError("vehicle", self.vehicle, "must be a vbikit vehicle (HalfCar, GenericVehicle, ...)")
+        if not isinstance(self.speed, SpeedHistory):
+            self._set("speed", ck.positive("speed", self.speed))
+        self._set("entry_time", ck.non_negative("entry_time", self.entry_time))
+        if isinstance(self.direction, bool) or self.direction not in (1, -1):
+            raise ConfigError("direction", self.direction, "must be +1 or -1")
+        self._set("direction", int(self.direction))
+        self._set("approach_length", ck.non_negative("approach_length", self.approach_length))
+        if self.wheel_profiles is not None:
+            idx = tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(self.wheel_profiles))
+            n = self.vehicle.n_wheels
+            if len(idx) != n:
+                raise ConfigError("wheel_profiles", list(idx), f"needs one profile index per wheel ({n})")
+            self._set("wheel_profiles", idx)
+
+    @property
+    def min_speed(self) -> float:
+        if isinstance(self.speed, SpeedHistory):
+            return float(self.speed.speed[-1]) if self.speed.speed[-1] > 0 else float(self.speed.speed.max())
+        return float(self.speed)
+
+
+@dataclass(frozen=True, eq=False)
+class Newmark(ck.Config):
+    """Newmark-beta (``gamma = 1/2, beta = 1/4``: average acceleration, unconditionally
+    stable for linear systems)."""
+    gamma: float = 0.5
+    beta: float = 0.25
+
+    def __post_init__(self):
+        self._set("gamma", ck.non_negative("gamma", self.gamma))
+        self._set("beta", ck.non_negative("beta", self.beta))
+
+
+@dataclass(frozen=True, eq=False)
+class CentralDifference(ck.Config):
+    """Explicit central difference; the core refuses dt above its critical step 2/omega_max."""
+
+
+@dataclass(frozen=True, eq=False)
+class Outputs(ck.Config):
+    """What to record.
+
+    positions: deck positions [m] for displacement / velocity / acceleration / bending
+        moment histories (default: midspan).
+    all_nodes: also record w, w', w'' of every node.
+    every: record nodal histories every ``every``-th step.
+    """
+    positions: Optional[np.ndarray] = None
+    all_nodes: bool = False
+    every: int = 1
+
+    def __post_init__(self):
+        if self.positions is not None:
+            p = self.positions
+            self._set("positions", ck.array("positions", [p] if ck._is_number(p) else p, 1, "finite", min_len=1))
+        self._set("all_nodes", bool(self.all_nodes))
+        self._set("every", ck.integer("every", self.every, 1))
+
+
+@dataclass(frozen=True, eq=False)
+class Simulation(ck.Config):
+    """A whole run.
+
+    bridge: the structure, or None for vehicles on a rigid road.
+    vehicles: VehicleRun objects (a single one is accepted).
+    time_step: dt [s].
+    profiles: road profiles (default: one Smooth profile).
+    scheme: Newmark() or CentralDifference().
+    duration: run length [s]; default: until the last wheel has left the deck (required on a
+        rigid road unless a vehicle has an approach_length).
+    outputs: Outputs().
+    """
+    bridge: Optional[Bridge]
+    vehicles: Tuple[VehicleRun, ...]
+    time_step: float
+    profiles: Tuple[Profile, ...] = ()
+    scheme: Union[Newmark, CentralDifference] = field(default_factory=Newmark)
+    duration: Optional[float] = None
+    outputs: Outputs = field(default_factory=Outputs)
+
+    def __post_init__(self):
+        if self.bridge is not None and not isinstance(self.bridge, Bridge):
+            raise ConfigError("bridge", self.bridge, "must be a vbikit.Bridge or None")
+        runs = (self.vehicles,) if isinstance(self.vehicles, VehicleRun) else tuple(self.vehicles)
+        if not runs:
+            raise ConfigError("vehicles", "[]", "a run needs at least one vehicle")
+        for i, r in enumerate(runs):
+            if not isinstance(r, VehicleRun):
+                raise ConfigError(f"vehicles[{i}]", r, "must be a vbikit.VehicleRun")
+        self._set("vehicles", runs)
+        self._set("time_step", ck.positive("time_step", self.time_step))
+        profiles = (self.profiles,) if isinstance(self.profiles, Profile) else tuple(self.profiles)
+        if not profiles:
+            profiles = (Smooth(),)
+        for k, p in enumerate(profiles):
+            if not isinstance(p, PROFILE_TYPES):
+                raise ConfigError(f"profiles[{k}]", p, "must be a profile (Smooth, Sampled, Ramp, Step, Bump, Sum)")
+        self._set("profiles", profiles)
+        for i, r in enumerate(runs):
+            if r.wheel_profiles is not None:
+                for j, k in enumerate(r.wheel_profiles):
+                    if k >= len(profiles):
+                        raise ConfigError(f"vehicles[{i}].wheel_profiles[{j}]", k,
+                                          f"profile index out of range: there are {len(profiles)} profile(s)")
+        if not isinstance(self.scheme, (Newmark, CentralDifference)):
+            raise ConfigError("scheme", self.scheme, "must be Newmark(gamma, beta) or CentralDifference()")
+        if self.duration is not None:
+            self._set("duration", ck.positive("duration", self.duration))
+            if self.time_step > self.duration:
+                raise ConfigError("time_step", self.time_step, f"must not exceed the duration ({self.duration} s)")
+        elif self.bridge is None and all(r.approach_length == 0.0 for r in runs):
+            raise ConfigError("duration", None,
+                              "a run on a rigid road needs a duration (or a vehicle approach_length)")
+        if not isinstance(self.outputs, Outputs):
+            raise ConfigError("outputs", self.outputs, "must be a vbikit.Outputs")
+        if self.outputs.positions is not None:
+            if self.bridge is None:
+                raise ConfigError("outputs.positions", self.outputs.positions.tolist(),
+                                  "there is no bridge to record positions on")
+            L = self.bridge.length
+            for k, x in enumerate(self.outputs.positions):
+                if not 0.0 <= x <= L:
+                    raise ConfigError(f"outputs.positions[{k}]", float(x), f"must lie on the deck [0, {L}] m")
+
+    @property
+    def n_wheels(self) -> int:
+        return sum(r.vehicle.n_wheels for r in self.vehicles)
+
+    def estimated_duration(self) -> float:
+        """The run length [s]: ``duration``, or an estimate of the time until the last wheel
+        has left the deck (exact for constant speeds)."""
+        if self.duration is not None:
+            return self.duration
+        L = self.bridge.length if self.bridge is not None else 0.0
+        t = 0.0
+        for r in self.vehicles:
+            distance = r.approach_length + L + r.vehicle.wheelbase
+            t = max(t, r.entry_time + distance / max(r.min_speed, 1e-12))
+        return t
+
+    def estimated_steps(self) -> int:
+        """Number of time steps of the run (estimate when ``duration`` is None)."""
+        d = self.estimated_duration()
+        return int(math.ceil(d / self.time_step - 1e-9)) if math.isfinite(d) else 0

@@ -1,0 +1,312 @@
+"""The one mapping between the Python configuration objects and the JSON the Rust core
+accepts (``SimulationSpec`` and friends, serde enums tagged by ``"type"`` in snake_case).
+
+``to_spec(obj)`` gives the JSON-ready dict of any configuration object, ``to_json(sim)`` the
+string handed to ``_core.simulate``. ``from_spec(d)`` builds a Simulation back from such a
+dict (it is also the reader of TOML cases, see :mod:`vbikit.case`), naming the dotted field
+path of any invalid value. The field names of the Python classes are those of the Rust
+structs; the ``type`` tags are in the tables below: adjust them here if the Rust names move.
+
+Conveniences accepted by ``from_spec`` (TOML cases) beyond the core's JSON:
+- ``speed = 10.0`` for ``{type = "constant", value = 10.0}``;
+- a beam given as ``spans``, ``elements_per_span``, scalar ``flexural_rigidity`` and
+  ``mass_per_length`` (``Beam.uniform``; ``supports`` then optional, default pinned at the
+  span ends);
+- a sampled profile given as ``file`` (one column with ``spacing``, default 0.2 m, or two
+  columns x, r), relative to ``base_dir``;
+- keys ``name`` and ``description`` at the top level are ignored.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from typing import Any, Dict, Optional
+
+import numpy as np
+
+from . import _checks as ck
+from .errors import ConfigError
+from .profiles import Bump, Profile, Ramp, Sampled, Smooth, Step, Sum, load_profile
+from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
+from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
+                        RotationalSpring, VerticalSpring)
+from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1,
+                       QuarterCar2, RigidTruck, Wheel)
+
+__all__ = ["to_spec", "to_json", "from_spec", "VEHICLE_TAGS", "PROFILE_TAGS", "SUPPORT_TAGS"]
+
+VEHICLE_TAGS = {
+    GenericVehicle: "generic", MovingForce: "moving_force", MovingMass: "moving_mass",
+    QuarterCar1: "quarter_car_1", QuarterCar2: "quarter_car_2", HalfCar: "half_car",
+    FullCar: "full_car", RigidTruck: "rigid_truck",
+}
+PROFILE_TAGS = {Smooth: "smooth", Sampled: "sampled", Ramp: "ramp", Step: "step", Bump: "bump", Sum: "sum"}
+SUPPORT_TAGS = {Pinned: "pinned", Fixed: "fixed", VerticalSpring: "vertical_spring", RotationalSpring: "rotational_spring"}
+DAMPING_TAGS = {Rayleigh: "rayleigh", RayleighCoefficients: "rayleigh_coefficients"}
+FORM_TAGS = {FE: "fe", Modal: "modal"}
+SCHEME_TAGS = {Newmark: "newmark", CentralDifference: "central_difference"}
+
+
+# --- Python -> JSON ---------------------------------------------------------------------------
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, (tuple, list)):
+        return [_plain(x) for x in v]
+    if dataclasses.is_dataclass(v):
+        return to_spec(v)
+    return v
+
+
+def _fields(obj: Any, skip_none: bool = True) -> Dict[str, Any]:
+    out = {}
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if v is None and skip_none:
+            continue
+        out[f.name] = _plain(v)
+    return out
+
+
+def _tagged(tag: str, obj: Any) -> Dict[str, Any]:
+    return {"type": tag, **_fields(obj)}
+
+
+def to_spec(obj: Any) -> Any:
+    """The core's JSON (as plain dicts and lists) for any configuration object."""
+    t = type(obj)
+    if t in VEHICLE_TAGS:
+        return _tagged(VEHICLE_TAGS[t], obj)
+    if t in PROFILE_TAGS:
+        return _tagged(PROFILE_TAGS[t], obj)
+    if t in SUPPORT_TAGS:
+        return {"node": obj.node, **_tagged(SUPPORT_TAGS[t], obj)}
+    if t in DAMPING_TAGS:
+        return _tagged(DAMPING_TAGS[t], obj)
+    if t in FORM_TAGS:
+        return _tagged(FORM_TAGS[t], obj)
+    if t in SCHEME_TAGS:
+        return _tagged(SCHEME_TAGS[t], obj)
+    if t is Wheel:
+        return _fields(obj, skip_none=False)
+    if t is Beam:
+        d = _fields(obj)
+        d["damping"] = {"type": "none"} if obj.damping is None else to_spec(obj.damping)
+        return d
+    if t is Bridge:
+        return {"beam": to_spec(obj.beam), "form": to_spec(obj.form)}
+    if t is SpeedHistory:
+        return {"type": "history", "time": obj.time.tolist(), "speed": obj.speed.tolist()}
+    if t is VehicleRun:
+        speed = to_spec(obj.speed) if isinstance(obj.speed, SpeedHistory) else {"type": "constant", "value": obj.speed}
+        return {"vehicle": to_spec(obj.vehicle), "speed": speed, "entry_time": obj.entry_time,
+                "direction": obj.direction, "approach_length": obj.approach_length,
+                "wheel_profiles": None if obj.wheel_profiles is None else list(obj.wheel_profiles)}
+    if t is Outputs:
+        return _fields(obj, skip_none=False)
+    if t is Simulation:
+        return {
+            "bridge": None if obj.bridge is None else to_spec(obj.bridge),
+            "profiles": [to_spec(p) for p in obj.profiles],
+            "vehicles": [to_spec(r) for r in obj.vehicles],
+            "scheme": to_spec(obj.scheme),
+            "time_step": obj.time_step,
+            "duration": obj.duration,
+            "outputs": to_spec(obj.outputs),
+        }
+    raise TypeError(f"no JSON mapping for {t.__name__}")
+
+
+def to_json(obj: Any, indent: Optional[int] = None) -> str:
+    """The JSON string of ``to_spec(obj)`` (NaN and infinities refused: validation keeps them out)."""
+    return json.dumps(to_spec(obj), allow_nan=False, indent=indent)
+
+
+# --- JSON / TOML -> Python ----------------------------------------------------------------------
+
+def _table(d: Any, path: str) -> dict:
+    if not isinstance(d, dict):
+        raise ConfigError(path or "case", d, "must be a table (mapping)")
+    return d
+
+
+def _kwargs(cls, d: dict, path: str, skip=("type",), extra=()) -> dict:
+    names = {f.name for f in dataclasses.fields(cls)}
+    out = {}
+    for k, v in d.items():
+        if k in skip or k in extra:
+            continue
+        if k not in names:
+            known = ", ".join(sorted(names | set(extra)))
+            raise ConfigError(f"{path}.{k}" if path else k, v, f"unknown field of {cls.__name__} (known: {known})")
+        out[k] = v
+    return out
+
+
+def _build(cls, path: str, **kw):
+    with ck.at(path):
+        try:
+            return cls(**kw)
+        except TypeError as err:  # a required field is missing
+            missing = [f.name for f in dataclasses.fields(cls)
+                       if f.name not in kw and f.default is dataclasses.MISSING
+                       and f.default_factory is dataclasses.MISSING]  # type: ignore[misc]
+            if missing:
+                raise ConfigError(missing[0], None, f"required field of {cls.__name__} is missing") from None
+            raise
+
+
+def _tag(d: dict, path: str, tags: dict, default: Optional[str] = None):
+    by_name = {v: k for k, v in tags.items()}
+    tag = d.get("type", default)
+    if tag not in by_name:
+        raise ConfigError(f"{path}.type", tag, f"must be one of: {', '.join(by_name)}")
+    return by_name[tag]
+
+
+def _vehicle(d: Any, path: str):
+    d = _table(d, path)
+    cls = _tag(d, path, VEHICLE_TAGS)
+    kw = _kwargs(cls, d, path)
+    if cls is GenericVehicle and "wheels" in kw:
+        wheels = kw["wheels"]
+        if not isinstance(wheels, list):
+            raise ConfigError(f"{path}.wheels", wheels, "must be a list of wheel tables")
+        kw["wheels"] = tuple(
+            _build(Wheel, f"{path}.wheels[{j}]", **_kwargs(Wheel, _table(w, f"{path}.wheels[{j}]"), f"{path}.wheels[{j}]"))
+            for j, w in enumerate(wheels))
+    return _build(cls, path, **kw)
+
+
+def _profile(d: Any, path: str, base_dir: Optional[str]):
+    d = _table(d, path)
+    cls = _tag(d, path, PROFILE_TAGS)
+    if cls is Sampled and "file" in d:
+        kw = _kwargs(Sampled, d, path, extra=("file",))
+        if "elevation" in kw or "x" in kw:
+            raise ConfigError(f"{path}.file", d["file"], "give either file or elevation, not both")
+        file = os.path.join(base_dir or ".", os.path.expanduser(str(d["file"])))
+        with ck.at(f"{path}"):
+            return load_profile(file, spacing=kw.get("spacing", 0.2), x_start=kw.get("x_start", 0.0))
+    if cls is Sum:
+        parts = d.get("parts", [])
+        if not isinstance(parts, list):
+            raise ConfigError(f"{path}.parts", parts, "must be a list of profile tables")
+        kw = _kwargs(Sum, d, path)
+        kw["parts"] = tuple(_profile(p, f"{path}.parts[{k}]", base_dir) for k, p in enumerate(parts))
+        return _build(Sum, path, **kw)
+    return _build(cls, path, **_kwargs(cls, d, path))
+
+
+def _beam(d: Any, path: str) -> Beam:
+    d = _table(d, path)
+    supports = None
+    if "supports" in d:
+        s = d["supports"]
+        if not isinstance(s, list):
+            raise ConfigError(f"{path}.supports", s, "must be a list of support tables")
+        supports = []
+        for k, sd in enumerate(s):
+            p = f"{path}.supports[{k}]"
+            sd = _table(sd, p)
+            cls = _tag(sd, p, SUPPORT_TAGS)
+            supports.append(_build(cls, p, **_kwargs(cls, sd, p)))
+        supports = tuple(supports)
+    damping = None
+    if d.get("damping") is not None:
+        dd = _table(d["damping"], f"{path}.damping")
+        if dd.get("type") != "none":
+            cls = _tag(dd, f"{path}.damping", DAMPING_TAGS)
+            damping = _build(cls, f"{path}.damping", **_kwargs(cls, dd, f"{path}.damping"))
+    if "spans" in d:
+        uniform = ("spans", "elements_per_span", "flexural_rigidity", "mass_per_length", "supports", "damping")
+        for k in d:
+            if k not in uniform:
+                raise ConfigError(f"{path}.{k}", d[k], f"unknown field of a uniform beam (known: {', '.join(uniform)})")
+        for k in uniform[:4]:
+            if k not in d:
+                raise ConfigError(f"{path}.{k}", None, "required field of a uniform beam (spans, ...) is missing")
+        with ck.at(path):
+            beam = Beam.uniform(d["spans"], d["elements_per_span"], d["flexural_rigidity"], d["mass_per_length"], damping)
+            if supports is not None:
+                beam = dataclasses.replace(beam, supports=supports)
+        return beam
+    kw = _kwargs(Beam, d, path)
+    kw["damping"] = damping
+    if supports is not None:
+        kw["supports"] = supports
+    return _build(Beam, path, **kw)
+
+
+def _bridge(d: Any, path: str) -> Bridge:
+    d = _table(d, path)
+    kw = _kwargs(Bridge, d, path)
+    if "beam" not in kw:
+        raise ConfigError(f"{path}.beam", None, "required field of Bridge is missing")
+    kw["beam"] = _beam(kw["beam"], f"{path}.beam")
+    if "form" in kw:
+        fd = _table(kw["form"], f"{path}.form")
+        cls = _tag(fd, f"{path}.form", FORM_TAGS)
+        kw["form"] = _build(cls, f"{path}.form", **_kwargs(cls, fd, f"{path}.form"))
+    return _build(Bridge, path, **kw)
+
+
+def _speed(v: Any, path: str):
+    if isinstance(v, dict):
+        if v.get("type", "history" if "time" in v else "constant") == "constant":
+            for k in v:
+                if k not in ("type", "value"):
+                    raise ConfigError(f"{path}.{k}", v[k], "unknown field of a constant speed (known: value)")
+            if "value" not in v:
+                raise ConfigError(f"{path}.value", None, "required field of a constant speed is missing")
+            return v["value"]
+        if v.get("type", "history") != "history":
+            raise ConfigError(f"{path}.type", v.get("type"), "must be one of: constant, history")
+        return _build(SpeedHistory, path, **_kwargs(SpeedHistory, v, path))
+    return v
+
+
+def _run(d: Any, path: str) -> VehicleRun:
+    d = _table(d, path)
+    kw = _kwargs(VehicleRun, d, path)
+    for k in ("vehicle", "speed"):
+        if k not in kw:
+            raise ConfigError(f"{path}.{k}", None, "required field of a vehicle run is missing")
+    kw["vehicle"] = _vehicle(kw["vehicle"], f"{path}.vehicle")
+    kw["speed"] = _speed(kw["speed"], f"{path}.speed")
+    return _build(VehicleRun, path, **kw)
+
+
+def from_spec(d: Any, base_dir: Optional[str] = None) -> Simulation:
+    """A Simulation from its JSON/TOML dict (see the module doc for the accepted forms);
+    ``base_dir`` is where relative profile ``file`` paths are looked up."""
+    d = dict(_table(d, ""))
+    d.pop("name", None)
+    d.pop("description", None)
+    kw = _kwargs(Simulation, d, "")
+    if "bridge" in kw:
+        kw["bridge"] = None if kw["bridge"] is None else _bridge(kw["bridge"], "bridge")
+    else:
+        kw["bridge"] = None
+    runs = kw.get("vehicles")
+    if not isinstance(runs, list):
+        raise ConfigError("vehicles", runs, "needs a list of vehicle runs ([[vehicles]] tables)")
+    kw["vehicles"] = tuple(_run(r, f"vehicles[{i}]") for i, r in enumerate(runs))
+    if "profiles" in kw:
+        if not isinstance(kw["profiles"], list):
+            raise ConfigError("profiles", kw["profiles"], "must be a list of profile tables")
+        kw["profiles"] = tuple(_profile(p, f"profiles[{k}]", base_dir) for k, p in enumerate(kw["profiles"]))
+    if "scheme" in kw:
+        sd = _table(kw["scheme"], "scheme")
+        cls = _tag(sd, "scheme", SCHEME_TAGS)
+        kw["scheme"] = _build(cls, "scheme", **_kwargs(cls, sd, "scheme"))
+    if "outputs" in kw:
+        kw["outputs"] = _build(Outputs, "outputs", **_kwargs(Outputs, _table(kw["outputs"], "outputs"), "outputs"))
+    if "time_step" not in kw:
+        raise ConfigError("time_step", None, "required field of a simulation is missing")
+    return _build(Simulation, "", **kw)

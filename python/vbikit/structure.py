@@ -1,0 +1,249 @@
+"""The structure: an Euler-Bernoulli beam (nodes, element properties, supports, damping) and
+the form in which the solver uses it (every FE DOF, or the first modes).
+
+Units: x [m], flexural rigidity EI [N m^2], mass per length rho A [kg/m], spring stiffness
+[N/m] (vertical) or [N m/rad] (rotational). Node indices are 0-based. The deck runs from
+x = 0 to x = L = ``node_x[-1]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _checks as ck
+from .errors import ConfigError
+
+__all__ = [
+    "Pinned", "Fixed", "VerticalSpring", "RotationalSpring", "Support",
+    "Rayleigh", "RayleighCoefficients", "Damping",
+    "Beam", "FE", "Modal", "Bridge",
+]
+
+
+# --- supports -------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class Pinned(ck.Config):
+    """w = 0 at ``node``, rotation free."""
+    node: int
+
+    def __post_init__(self):
+        self._set("node", ck.integer("node", self.node, 0))
+
+
+@dataclass(frozen=True, eq=False)
+class Fixed(ck.Config):
+    """w = 0 and theta = 0 at ``node`` (a clamped end)."""
+    node: int
+
+    def __post_init__(self):
+        self._set("node", ck.integer("node", self.node, 0))
+
+
+@dataclass(frozen=True, eq=False)
+class VerticalSpring(ck.Config):
+    """Vertical spring to ground at ``node``, ``stiffness`` [N/m] (an elastic bearing)."""
+    node: int
+    stiffness: float
+
+    def __post_init__(self):
+        self._set("node", ck.integer("node", self.node, 0))
+        self._set("stiffness", ck.positive("stiffness", self.stiffness))
+
+
+@dataclass(frozen=True, eq=False)
+class RotationalSpring(ck.Config):
+    """Rotational spring to ground at ``node``, ``stiffness`` [N m/rad]."""
+    node: int
+    stiffness: float
+
+    def __post_init__(self):
+        self._set("node", ck.integer("node", self.node, 0))
+        self._set("stiffness", ck.positive("stiffness", self.stiffness))
+
+
+Support = Union[Pinned, Fixed, VerticalSpring, RotationalSpring]
+SUPPORT_TYPES = (Pinned, Fixed, VerticalSpring, RotationalSpring)
+
+
+# --- damping --------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class Rayleigh(ck.Config):
+    """Rayleigh damping C = a M + b K fitted to two modal damping ratios:
+    ``modes`` (two different 1-based mode numbers), ``ratios`` (two ratios in [0, 1)).
+
+    ``Rayleigh((1, 2), (0.02, 0.02))`` is 2 % in the first two bending modes."""
+    modes: Tuple[int, int] = (1, 2)
+    ratios: Tuple[float, float] = (0.02, 0.02)
+
+    def __post_init__(self):
+        if len(tuple(self.modes)) != 2:
+            raise ConfigError("modes", self.modes, "needs two mode numbers")
+        if len(tuple(self.ratios)) != 2:
+            raise ConfigError("ratios", self.ratios, "needs two damping ratios")
+        modes = tuple(ck.integer(f"modes[{k}]", m) for k, m in enumerate(self.modes))
+        for k, m in enumerate(modes):
+            if m < 1:
+                raise ConfigError(f"modes[{k}]", m, "mode numbers start at 1")
+        ratios = tuple(ck.non_negative(f"ratios[{k}]", r) for k, r in enumerate(self.ratios))
+        for k, r in enumerate(ratios):
+            if r >= 1.0:
+                raise ConfigError(f"ratios[{k}]", r, "damping ratio must be < 1")
+        if modes[0] == modes[1]:
+            raise ConfigError("modes", list(modes), "two different modes are needed")
+        self._set("modes", modes)
+        self._set("ratios", ratios)
+
+
+@dataclass(frozen=True, eq=False)
+class RayleighCoefficients(ck.Config):
+    """Rayleigh damping from its coefficients: C = mass_coefficient M [1/s] +
+    stiffness_coefficient K [s]."""
+    mass_coefficient: float = 0.0
+    stiffness_coefficient: float = 0.0
+
+    def __post_init__(self):
+        self._set("mass_coefficient", ck.non_negative("mass_coefficient", self.mass_coefficient))
+        self._set("stiffness_coefficient", ck.non_negative("stiffness_coefficient", self.stiffness_coefficient))
+
+
+Damping = Union[None, Rayleigh, RayleighCoefficients]
+
+
+# --- beam -----------------------------------------------------------------------------------
+
+def _check_not_mechanism(node_x: np.ndarray, supports: Sequence[Support]) -> None:
+    """The two rigid-body motions w = a + b x must both be restrained: the restraint rows
+    [1, x_i] (vertical) and [0, 1] (rotation) must have rank 2 (as the Rust core checks)."""
+    scale = max(float(node_x[-1]), 1e-300)
+    rows = []
+    for s in supports:
+        x = float(node_x[s.node]) / scale
+        if isinstance(s, (Pinned, VerticalSpring)):
+            rows.append((1.0, x))
+        elif isinstance(s, RotationalSpring):
+            rows.append((0.0, 1.0))
+        else:
+            rows += [(1.0, x), (0.0, 1.0)]
+    for i in range(len(rows)):
+        for j in range(i + 1, len(rows)):
+            if abs(rows[i][0] * rows[j][1] - rows[i][1] * rows[j][0]) > 1e-9:
+                return
+    raise ConfigError(
+        "supports", f"{len(supports)} support(s)",
+        "the beam is a mechanism: supports must restrain both rigid-body motions "
+        "(two vertical supports at different nodes, or one fixed support)",
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Beam(ck.Config):
+    """A (multi-span) Euler-Bernoulli beam of two-node Hermitian elements.
+
+    node_x: node coordinates [m], strictly increasing, the first at x = 0.
+    flexural_rigidity: EI [N m^2] per element (a scalar is used for every element).
+    mass_per_length: rho A [kg/m] per element (a scalar is used for every element).
+    supports: Pinned / Fixed / VerticalSpring / RotationalSpring at any node.
+    damping: None, Rayleigh(modes, ratios) or RayleighCoefficients(a, b).
+    """
+    node_x: np.ndarray
+    flexural_rigidity: np.ndarray
+    mass_per_length: np.ndarray
+    supports: Tuple[Support, ...]
+    damping: Damping = None
+
+    def __post_init__(self):
+        x = ck.array("node_x", self.node_x, 1, "finite")
+        if x.shape[0] < 2:
+            raise ConfigError("node_x", f"{x.shape[0]} node(s)", "needs at least 2 nodes (1 element)")
+        if x[0] != 0.0:
+            raise ConfigError("node_x[0]", float(x[0]), "the deck starts at x = 0")
+        for i in range(1, x.shape[0]):
+            if not x[i] > x[i - 1]:
+                raise ConfigError(f"node_x[{i}]", float(x[i]),
+                                  "node coordinates must be strictly increasing (element length > 0)")
+        n_el = x.shape[0] - 1
+        self._set("node_x", x)
+        self._set("flexural_rigidity", ck.per_item("flexural_rigidity", self.flexural_rigidity, n_el))
+        self._set("mass_per_length", ck.per_item("mass_per_length", self.mass_per_length, n_el))
+        supports = tuple(self.supports) if not isinstance(self.supports, SUPPORT_TYPES) else (self.supports,)
+        for s, sup in enumerate(supports):
+            if not isinstance(sup, SUPPORT_TYPES):
+                raise ConfigError(f"supports[{s}]", sup, "must be Pinned, Fixed, VerticalSpring or RotationalSpring")
+            if sup.node >= x.shape[0]:
+                raise ConfigError(f"supports[{s}].node", sup.node,
+                                  f"support is off the beam: node index must be < {x.shape[0]}")
+        _check_not_mechanism(x, supports)
+        self._set("supports", supports)
+        if self.damping is not None and not isinstance(self.damping, (Rayleigh, RayleighCoefficients)):
+            raise ConfigError("damping", self.damping, "must be None, Rayleigh or RayleighCoefficients")
+
+    @classmethod
+    def uniform(cls, spans: Union[float, Sequence[float]], elements_per_span: int,
+                flexural_rigidity: float, mass_per_length: float, damping: Damping = None) -> "Beam":
+        """A uniform beam over consecutive ``spans`` [m], ``elements_per_span`` elements each,
+        pinned at every span end (simply supported, or continuous over several spans)."""
+        spans_a = ck.array("spans", [spans] if ck._is_number(spans) else spans, 1, "positive", min_len=1)
+        n = ck.integer("elements_per_span", elements_per_span, 1)
+        x = [0.0]
+        supports = [Pinned(0)]
+        x0 = 0.0
+        for span in spans_a:
+            x += [x0 + span * e / n for e in range(1, n + 1)]
+            x0 += span
+            supports.append(Pinned(len(x) - 1))
+        return cls(np.array(x), flexural_rigidity, mass_per_length, tuple(supports), damping)
+
+    @property
+    def length(self) -> float:
+        """Deck length L [m]."""
+        return float(self.node_x[-1])
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.node_x.shape[0])
+
+    @property
+    def n_elements(self) -> int:
+        return self.n_nodes - 1
+
+
+# --- bridge ---------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class FE(ck.Config):
+    """Use every free FE DOF of the beam (the reference form)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Modal(ck.Config):
+    """Use the first ``n_modes`` mass-normalised bending modes of the FE beam."""
+    n_modes: int
+
+    def __post_init__(self):
+        self._set("n_modes", ck.integer("n_modes", self.n_modes, 1))
+
+
+@dataclass(frozen=True, eq=False)
+class Bridge(ck.Config):
+    """The structure a vehicle crosses: ``beam`` and its ``form`` (FE() or Modal(n_modes))."""
+    beam: Beam
+    form: Union[FE, Modal] = field(default_factory=FE)
+
+    def __post_init__(self):
+        if not isinstance(self.beam, Beam):
+            raise ConfigError("beam", self.beam, "must be a vbikit.Beam")
+        if not isinstance(self.form, (FE, Modal)):
+            raise ConfigError("form", self.form, "must be FE() or Modal(n_modes)")
+        if isinstance(self.form, Modal):
+            n_free = 2 * self.beam.n_nodes
+            if self.form.n_modes > n_free:
+                raise ConfigError("form.n_modes", self.form.n_modes, f"must be <= {n_free}, the number of beam DOFs")
+
+    @property
+    def length(self) -> float:
+        return self.beam.length

@@ -1,0 +1,341 @@
+"""Vehicles: the generic linear model and one class per built-in model of the core.
+
+Every vehicle is ``M z'' + C z' + K z = F_g + sum_j e_dj P_j`` in the core (z upward [m, rad],
+contact forces P_j compression positive [N]); the built-ins are constructors of that one model.
+Wheels are ordered front to rear. Longitudinal offsets [m] are measured from the vehicle's
+reference point (its centre of gravity), positive forward.
+
+Units: mass [kg], inertia [kg m^2], stiffness [N/m], damping [N s/m], load [N], length [m].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _checks as ck
+from .errors import ConfigError
+
+__all__ = [
+    "Wheel", "GenericVehicle", "MovingForce", "MovingMass", "QuarterCar1", "QuarterCar2",
+    "HalfCar", "FullCar", "RigidTruck", "Vehicle", "VEHICLE_TYPES",
+]
+
+
+def _check_fields(obj, rules: dict) -> None:
+    """Check scalar fields by rule name and store them as float."""
+    for name, rule in rules.items():
+        v = getattr(obj, name)
+        if v is None:
+            continue
+        obj._set(name, {"positive": ck.positive, "non_negative": ck.non_negative, "finite": ck.finite}[rule](name, v))
+
+
+class _Builtin(ck.Config):
+    """Common helpers of the vehicle classes."""
+
+    @property
+    def n_wheels(self) -> int:
+        return len(self.wheel_offsets)
+
+    @property
+    def wheel_offsets(self) -> Tuple[float, ...]:
+        """Longitudinal offsets of the wheels [m], front to rear."""
+        return (0.0,)
+
+    @property
+    def wheelbase(self) -> float:
+        """Distance from the front to the rear wheel [m]."""
+        o = self.wheel_offsets
+        return float(o[0] - o[-1])
+
+
+# --- generic --------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class Wheel(ck.Config):
+    """One wheel (contact point) of a GenericVehicle.
+
+    x_offset: longitudinal position from the vehicle reference point [m], positive forward.
+    dof: the vehicle DOF the tyre acts on, or None for a contact carrying a prescribed load
+        (``applied_load`` [N], downward) and/or a rigidly attached mass (``contact_mass`` [kg]).
+    tyre_stiffness [N/m] (> 0 with a dof), tyre_damping [N s/m].
+    y_offset: lateral position [m], positive to the left.
+    """
+    x_offset: float
+    dof: Optional[int] = None
+    tyre_stiffness: float = 0.0
+    tyre_damping: float = 0.0
+    y_offset: float = 0.0
+    contact_mass: float = 0.0
+    applied_load: float = 0.0
+
+    def __post_init__(self):
+        _check_fields(self, {"x_offset": "finite", "y_offset": "finite"})
+        if self.dof is not None:
+            self._set("dof", ck.integer("dof", self.dof, 0))
+            self._set("tyre_stiffness", ck.positive("tyre_stiffness", self.tyre_stiffness))
+            self._set("tyre_damping", ck.non_negative("tyre_damping", self.tyre_damping))
+            if self.contact_mass != 0.0 or self.applied_load != 0.0:
+                raise ConfigError("contact_mass", self.contact_mass,
+                                  "contact_mass and applied_load are for wheels without a DOF")
+        else:
+            self._set("contact_mass", ck.non_negative("contact_mass", self.contact_mass))
+            self._set("applied_load", ck.finite("applied_load", self.applied_load))
+            if self.tyre_stiffness != 0.0 or self.tyre_damping != 0.0:
+                raise ConfigError("tyre_stiffness", self.tyre_stiffness, "a wheel without a DOF has no tyre")
+        self._set("tyre_stiffness", float(self.tyre_stiffness))
+        self._set("tyre_damping", float(self.tyre_damping))
+        self._set("contact_mass", float(self.contact_mass))
+        self._set("applied_load", float(self.applied_load))
+
+
+def _matrix(field: str, v, n: Optional[int]) -> np.ndarray:
+    a = np.asarray(v, dtype=float) if not isinstance(v, np.ndarray) else v
+    if a.size == 0:
+        a = np.zeros((0, 0))
+    if a.ndim == 0 and n == 1:
+        a = a.reshape(1, 1)
+    a = ck.array(field, a, 2, "finite")
+    m = a.shape[0] if n is None else n
+    if a.shape != (m, m):
+        raise ConfigError(field, f"{a.shape[0]}x{a.shape[1]}", f"must be a square {m}x{m} matrix")
+    for i in range(m):
+        for j in range(i + 1, m):
+            scale = max(abs(a[i, j]), abs(a[j, i]))
+            if abs(a[i, j] - a[j, i]) > 1e-12 * scale:
+                raise ConfigError(field, f"[{i}][{j}] = {a[i, j]} vs [{j}][{i}] = {a[j, i]}", "must be symmetric")
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class GenericVehicle(_Builtin):
+    """A linear vehicle given by its matrices.
+
+    mass, damping, stiffness: n x n symmetric [kg, N s/m, N/m] (suspension only: tyres are in
+        the wheels); mass positive definite.
+    gravity_load: n values [N, N m], upward positive (``-m g`` on a vertical DOF).
+    wheels: Wheel objects, front to rear (x_offset non-increasing).
+    """
+    mass: np.ndarray
+    damping: np.ndarray
+    stiffness: np.ndarray
+    gravity_load: np.ndarray
+    wheels: Tuple[Wheel, ...]
+    name: Optional[str] = None
+    dof_names: Optional[Tuple[str, ...]] = None
+
+    def __post_init__(self):
+        m = _matrix("mass", self.mass, None)
+        n = m.shape[0]
+        self._set("mass", m)
+        self._set("damping", _matrix("damping", self.damping, n))
+        self._set("stiffness", _matrix("stiffness", self.stiffness, n))
+        g = np.asarray(self.gravity_load, dtype=float).reshape(-1) if np.size(self.gravity_load) else np.zeros(0)
+        g = ck.array("gravity_load", g, 1, "finite")
+        if g.shape[0] != n:
+            raise ConfigError("gravity_load", f"{g.shape[0]} values", f"needs {n} values")
+        self._set("gravity_load", g)
+        if n > 0:
+            try:
+                np.linalg.cholesky(m)
+            except np.linalg.LinAlgError:
+                raise ConfigError("mass", "matrix",
+                                  "must be positive definite (every DOF needs mass or inertia > 0)") from None
+        wheels = (self.wheels,) if isinstance(self.wheels, Wheel) else tuple(self.wheels)
+        if not wheels:
+            raise ConfigError("wheels", "[]", "a vehicle needs at least one wheel")
+        for j, w in enumerate(wheels):
+            if not isinstance(w, Wheel):
+                raise ConfigError(f"wheels[{j}]", w, "must be a vbikit.Wheel")
+            if j > 0 and w.x_offset > wheels[j - 1].x_offset:
+                raise ConfigError(
+                    f"wheels[{j}].x_offset", w.x_offset,
+                    "wheels must be ordered front to rear (x_offset non-increasing; "
+                    f"previous wheel at {wheels[j - 1].x_offset})")
+            if w.dof is not None and w.dof >= n:
+                raise ConfigError(f"wheels[{j}].dof", w.dof, f"must be a vehicle DOF index < {n}")
+        self._set("wheels", wheels)
+        if self.name is not None:
+            self._set("name", str(self.name))
+        if self.dof_names is not None:
+            names = tuple(str(s) for s in self.dof_names)
+            if len(names) != n:
+                raise ConfigError("dof_names", len(names), f"needs {n} names")
+            self._set("dof_names", names)
+
+    @property
+    def wheel_offsets(self) -> Tuple[float, ...]:
+        return tuple(w.x_offset for w in self.wheels)
+
+
+# --- built-ins ------------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class MovingForce(_Builtin):
+    """A constant downward force ``load`` [N] crossing the structure (no DOF)."""
+    load: float
+
+    def __post_init__(self):
+        _check_fields(self, {"load": "positive"})
+
+
+@dataclass(frozen=True, eq=False)
+class MovingMass(_Builtin):
+    """A mass ``mass`` [kg] rigidly following the contact point (its weight and inertia act
+    on the structure)."""
+    mass: float
+
+    def __post_init__(self):
+        _check_fields(self, {"mass": "positive"})
+
+
+@dataclass(frozen=True, eq=False)
+class QuarterCar1(_Builtin):
+    """Seed 000's 1-DOF quarter car: ``m z'' + c z' + k z = c r' + k r`` (mass [kg] on a
+    spring ``stiffness`` [N/m] and damper ``damping`` [N s/m] to the road)."""
+    mass: float
+    stiffness: float
+    damping: float = 0.0
+
+    def __post_init__(self):
+        _check_fields(self, {"mass": "positive", "stiffness": "positive", "damping": "non_negative"})
+
+
+@dataclass(frozen=True, eq=False)
+class QuarterCar2(_Builtin):
+    """Seed 000's 2-DOF quarter car: sprung mass on the suspension (k_s, c_s) over an
+    unsprung mass on the tyre (k_u, c_u). DOFs: sprung, unsprung."""
+    sprung_mass: float
+    unsprung_mass: float
+    suspension_stiffness: float
+    suspension_damping: float
+    tyre_stiffness: float
+    tyre_damping: float = 0.0
+
+    def __post_init__(self):
+        _check_fields(self, {
+            "sprung_mass": "positive", "unsprung_mass": "positive",
+            "suspension_stiffness": "positive", "suspension_damping": "non_negative",
+            "tyre_stiffness": "positive", "tyre_damping": "non_negative"})
+
+
+@dataclass(frozen=True, eq=False)
+class HalfCar(_Builtin):
+    """Seed 000's 4-DOF half car (bounce and pitch of the body, two unsprung masses).
+
+    front_distance, rear_distance: d1, d2 from the centre of gravity to the axles [m].
+    pitch_inertia [kg m^2]: None lets the core choose its default (documented there).
+    """
+    sprung_mass: float
+    front_distance: float
+    rear_distance: float
+    front_unsprung_mass: float
+    rear_unsprung_mass: float
+    front_suspension_stiffness: float
+    rear_suspension_stiffness: float
+    front_suspension_damping: float
+    rear_suspension_damping: float
+    front_tyre_stiffness: float
+    rear_tyre_stiffness: float
+    front_tyre_damping: float = 0.0
+    rear_tyre_damping: float = 0.0
+    pitch_inertia: Optional[float] = None
+
+    def __post_init__(self):
+        _check_fields(self, {
+            "sprung_mass": "positive", "front_distance": "positive", "rear_distance": "positive",
+            "front_unsprung_mass": "positive", "rear_unsprung_mass": "positive",
+            "front_suspension_stiffness": "positive", "rear_suspension_stiffness": "positive",
+            "front_suspension_damping": "non_negative", "rear_suspension_damping": "non_negative",
+            "front_tyre_stiffness": "positive", "rear_tyre_stiffness": "positive",
+            "front_tyre_damping": "non_negative", "rear_tyre_damping": "non_negative",
+            "pitch_inertia": "positive"})
+
+    @property
+    def wheel_offsets(self) -> Tuple[float, ...]:
+        return (self.front_distance, -self.rear_distance)
+
+
+@dataclass(frozen=True, eq=False)
+class FullCar(_Builtin):
+    """Seed 004's 7-DOF full car (bounce, roll, pitch of the body; four unsprung masses).
+
+    front_distance a, rear_distance b: centre of gravity to the front / rear axle [m];
+    left_distance d, right_distance c: centre of gravity to the left / right wheels [m].
+    Wheels: front-left, front-right, rear-left, rear-right.
+    """
+    sprung_mass: float
+    roll_inertia: float
+    pitch_inertia: float
+    front_distance: float
+    rear_distance: float
+    left_distance: float
+    right_distance: float
+    front_unsprung_mass: float
+    rear_unsprung_mass: float
+    front_suspension_stiffness: float
+    rear_suspension_stiffness: float
+    front_suspension_damping: float
+    rear_suspension_damping: float
+    front_tyre_stiffness: float
+    rear_tyre_stiffness: float
+    front_tyre_damping: float = 0.0
+    rear_tyre_damping: float = 0.0
+
+    def __post_init__(self):
+        rules = {f.name: "positive" for f in fields(self)}
+        for name in ("front_suspension_damping", "rear_suspension_damping",
+                     "front_tyre_damping", "rear_tyre_damping"):
+            rules[name] = "non_negative"
+        _check_fields(self, rules)
+
+    @property
+    def wheel_offsets(self) -> Tuple[float, ...]:
+        a, b = self.front_distance, self.rear_distance
+        return (a, a, -b, -b)
+
+
+@dataclass(frozen=True, eq=False)
+class RigidTruck(_Builtin):
+    """A rigid body (bounce, pitch) on any number of axles, each an unsprung mass on its
+    suspension and tyre. Per-axle fields take one value per axle (a scalar is used for all).
+
+    axle_offsets: from the centre of gravity [m], positive forward, front to rear
+        (non-increasing, at least two distinct values).
+    """
+    body_mass: float
+    pitch_inertia: float
+    axle_offsets: np.ndarray
+    unsprung_masses: np.ndarray
+    suspension_stiffness: np.ndarray
+    suspension_damping: np.ndarray
+    tyre_stiffness: np.ndarray
+    tyre_damping: np.ndarray = 0.0  # type: ignore[assignment]
+
+    def __post_init__(self):
+        _check_fields(self, {"body_mass": "positive", "pitch_inertia": "positive"})
+        off = ck.array("axle_offsets", self.axle_offsets, 1, "finite", min_len=2)
+        for j in range(1, off.shape[0]):
+            if off[j] > off[j - 1]:
+                raise ConfigError(f"axle_offsets[{j}]", float(off[j]),
+                                  "axles must be ordered front to rear (offset non-increasing; "
+                                  f"previous axle at {off[j - 1]})")
+        if off[0] == off[-1]:
+            raise ConfigError("axle_offsets", off.tolist(), "needs at least two different axle positions")
+        self._set("axle_offsets", off)
+        n = off.shape[0]
+        for name, rule in (("unsprung_masses", "positive"), ("suspension_stiffness", "positive"),
+                           ("suspension_damping", "non_negative"), ("tyre_stiffness", "positive"),
+                           ("tyre_damping", "non_negative")):
+            self._set(name, ck.per_item(name, getattr(self, name), n, rule, what="axle"))
+
+    @property
+    def wheel_offsets(self) -> Tuple[float, ...]:
+        return tuple(float(x) for x in self.axle_offsets)
+
+
+Vehicle = Union[GenericVehicle, MovingForce, MovingMass, QuarterCar1, QuarterCar2, HalfCar, FullCar, RigidTruck]
+VEHICLE_TYPES = (GenericVehicle, MovingForce, MovingMass, QuarterCar1, QuarterCar2, HalfCar, FullCar, RigidTruck)
