@@ -1,6 +1,7 @@
 """TOML cases and the JSON mapping: round trips, the shipped examples, profile files, and
 the exact JSON shape the Rust serde types expect. No compiled core needed."""
 
+import dataclasses
 import json
 import os
 
@@ -163,7 +164,7 @@ def test_configuration_is_frozen_and_copies_arrays():
     beam = vb.Beam(x, 1e9, 1e3, [vb.Pinned(0), vb.Pinned(5)])
     x[1] = 99.0
     assert beam.node_x[1] == 2.0
-    with pytest.raises(Exception):
+    with pytest.raises(ValueError):      # read-only array
         beam.node_x[1] = 3.0
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         beam.damping = vb.Rayleigh()

@@ -119,7 +119,7 @@ def test_npz_round_trip_without_bridge_or_nodes(tmp_path):
     r.to_npz(tmp_path / "r.npz")
     assert_same(Result.from_npz(tmp_path / "r.npz"), r)
     with pytest.raises(ValueError):
-        r.midspan_displacement
+        _ = r.midspan_displacement
 
 
 def test_csv_header_and_values(tmp_path):

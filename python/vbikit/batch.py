@@ -11,7 +11,7 @@ import glob
 import os
 import sys
 import time as _time
-from typing import Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Union
+from typing import Callable, Dict, List, Mapping, Optional, Tuple, Union
 
 from .case import load_case
 from .errors import ConfigError

@@ -123,8 +123,10 @@ def _emit(d: dict, prefix: str, out: List[str]) -> None:
     for k, v in d.items():
         name = f"{prefix}.{_key(k)}" if prefix else _key(k)
         if isinstance(v, dict):
-            out.append("")
-            out.append(f"[{name}]")
+            has_values = any(not (x is None or isinstance(x, dict) or _is_table_list(x)) for x in v.values())
+            if has_values or not v:
+                out.append("")
+                out.append(f"[{name}]")
             _emit(v, name, out)
         elif _is_table_list(v):
             for item in v:

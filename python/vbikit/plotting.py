@@ -7,7 +7,6 @@ from __future__ import annotations
 import os
 from typing import Optional
 
-import numpy as np
 
 __all__ = ["plot_result"]
 
@@ -36,7 +35,7 @@ def plot_result(result, path: Optional[str] = None):
     ax.set_title("Road profile under the wheels")
 
     ax = axes[1]
-    for i, v in enumerate(result.vehicles):
+    for v in result.vehicles:
         for k, dof in enumerate(v.dof_names):
             ax.plot(t, v.displacement[:, k] * 1e3, label=f"{v.name}: {dof}" if len(result.vehicles) > 1 else dof)
     ax.set_ylabel("vehicle DOF [mm, mrad]")

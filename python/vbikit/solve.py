@@ -5,11 +5,10 @@ results work without it."""
 
 from __future__ import annotations
 
-import math
 import sys
 import time as _time
 from dataclasses import dataclass
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from . import _checks as ck
 from .errors import ConfigError
-from .profiles import Bump, Profile, Ramp, Sampled, Smooth, Step, Sum, load_profile
+from .profiles import Bump, Ramp, Sampled, Smooth, Step, Sum, load_profile
 from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
 from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
                         RotationalSpring, VerticalSpring)
@@ -152,7 +152,7 @@ def _build(cls, path: str, **kw):
     with ck.at(path):
         try:
             return cls(**kw)
-        except TypeError as err:  # a required field is missing
+        except TypeError:  # a required field is missing
             missing = [f.name for f in dataclasses.fields(cls)
                        if f.name not in kw and f.default is dataclasses.MISSING
                        and f.default_factory is dataclasses.MISSING]  # type: ignore[misc]

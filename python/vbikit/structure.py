@@ -9,7 +9,7 @@ x = 0 to x = L = ``node_x[-1]``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional, Sequence, Tuple, Union
+from typing import Sequence, Tuple, Union
 
 import numpy as np
 

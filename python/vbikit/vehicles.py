@@ -11,7 +11,7 @@ Units: mass [kg], inertia [kg m^2], stiffness [N/m], damping [N s/m], load [N], 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import Optional, Sequence, Tuple, Union
+from typing import Optional, Tuple, Union
 
 import numpy as np
 
