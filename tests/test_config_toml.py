@@ -46,7 +46,7 @@ def rich_case():
                 + vb.Ramp(3.0, 2.0, 0.01) + vb.Step(9.0, -0.005) + vb.Bump(20.0, 0.5, -0.02),
                 vb.Sampled([0.0, 0.01, 0.0], x=[0.0, 1.0, 3.0])]
     return vb.Simulation(bridge, runs, 5e-4, profiles=profiles, scheme=vb.Newmark(0.6, 0.3025), duration=7.5,
-                         outputs=vb.Outputs([10.0, 17.5], all_nodes=True, every=4))
+                         outputs=vb.Outputs([10.0, 17.5], all_nodes=True, every=4, energy=True))
 
 
 def test_toml_round_trip(tmp_path):
@@ -153,7 +153,7 @@ def test_json_matches_the_rust_serde_schema():
     assert sampled == {"type": "sampled", "elevation": [0.0, 1e-3, -2e-3, 5e-4], "spacing": 0.25, "x_start": -1.0}
     assert [p["type"] for p in d["profiles"][1]["parts"]] == ["sampled", "ramp", "step", "bump"]
     assert d["scheme"] == {"type": "newmark", "gamma": 0.6, "beta": 0.3025}
-    assert d["outputs"] == {"positions": [10.0, 17.5], "all_nodes": True, "every": 4}
+    assert d["outputs"] == {"positions": [10.0, 17.5], "all_nodes": True, "every": 4, "energy": True}
     assert (d["time_step"], d["duration"]) == (5e-4, 7.5)
     no_damping = to_spec(cases.seed000_bridge())
     assert no_damping["beam"]["damping"] == {"type": "none"} and no_damping["form"] == {"type": "fe"}

@@ -49,6 +49,10 @@ def synthetic(n_t=51, all_nodes=True):
         "nodal_acceleration": rng.normal(size=(nodal_t.size, node_x.size)),
         "daf_displacement": np.max(np.abs(disp), axis=0) / np.max(np.abs(static), axis=0),
         "daf_bending_moment": [1.05, 1.05, 1.05],
+        "energy": rng.normal(size=(n_t, 7)),
+        "energy_terms": ["bridge_kinetic", "bridge_strain", "vehicle_kinetic", "suspension_strain",
+                         "tyre_strain", "gravity_potential", "contact_work"],
+        "n_steps": n_t - 1,
     }
 
 
@@ -57,10 +61,11 @@ def assert_same(a: Result, b: Result):
                  "displacement", "velocity", "acceleration", "bending_moment", "static_displacement",
                  "static_bending_moment", "output_positions", "static_wheel_load", "contact_lost",
                  "first_loss_time", "wheel_vehicle", "daf_displacement", "daf_bending_moment", "node_x",
-                 "nodal_time", "nodal_displacement", "nodal_velocity", "nodal_acceleration"):
+                 "nodal_time", "nodal_displacement", "nodal_velocity", "nodal_acceleration", "energy"):
         x, y = getattr(a, name), getattr(b, name)
         assert x.shape == y.shape, name
         np.testing.assert_array_equal(x, y, err_msg=name)
+    assert (a.energy_terms, a.n_steps) == (b.energy_terms, b.n_steps)
     assert len(a.vehicles) == len(b.vehicles)
     for u, v in zip(a.vehicles, b.vehicles):
         assert (u.name, u.dof_names) == (v.name, v.dof_names)
@@ -75,6 +80,8 @@ def test_from_dict_shapes_and_conventions():
     assert r.contact_force.shape == (51, 2) and r.displacement.shape == (51, 3)
     assert r.contact_lost.dtype == bool and r.wheel_vehicle.dtype.kind == "i"
     assert r.vehicles[0].dof("pitch").shape == (51,)
+    assert r.n_steps == 50 and r.energy.shape == (51, 7)
+    assert Result.from_dict(dict(d, future_field=[1, 2])).extra == {"future_field": [1, 2]}
     # flat row-major lists (as a binding may hand them over) are reshaped per time row
     flat = dict(d, contact_force=np.asarray(d["contact_force"]).ravel().tolist())
     np.testing.assert_array_equal(Result.from_dict(flat).contact_force, d["contact_force"])
@@ -134,7 +141,8 @@ def test_csv_header_and_values(tmp_path):
     assert "displacement_x49m [m]" in header and "acceleration_x25m [m/s^2]" in header
     assert "bending_moment_x75m [N m]" in header and "static_displacement_x49m [m]" in header
     assert "vehicle0.pitch_displacement [rad]" in header and "vehicle0.bounce_acceleration [m/s^2]" in header
-    assert len(header) == 1 + 4 * 2 + 6 * 3 + 3 * 4
+    assert header[-1] == "energy.contact_work [J]"
+    assert len(header) == 1 + 4 * 2 + 6 * 3 + 3 * 4 + 7
     table = np.loadtxt(path, delimiter=",", skiprows=1)
     assert table.shape == (51, len(header))
     col = {h: table[:, i] for i, h in enumerate(header)}
@@ -142,6 +150,7 @@ def test_csv_header_and_values(tmp_path):
     np.testing.assert_allclose(col["contact_force_w1 [N]"], d["contact_force"][:, 1], rtol=1e-9)
     np.testing.assert_allclose(col["displacement_x49m [m]"], d["displacement"][:, 1], rtol=1e-9)
     np.testing.assert_allclose(col["vehicle0.rear_axle_velocity [m/s]"], d["vehicles"][0]["velocity"][:, 3], rtol=1e-9)
+    np.testing.assert_allclose(col["energy.tyre_strain [J]"], d["energy"][:, 4], rtol=1e-9)
 
 
 def test_plot_writes_a_png(tmp_path):

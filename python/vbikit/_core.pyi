@@ -14,10 +14,10 @@ def simulate(spec_json: str, progress: Optional[Callable[[int, int], None]] = No
     wheel_vehicle, static_wheel_load, contact_force, wheel_position, road_input,
     deflection_under_wheel, contact_lost, first_loss_time, output_positions, displacement,
     velocity, acceleration, bending_moment, static_displacement, static_bending_moment,
-    node_x, nodal_time, nodal_displacement, nodal_velocity, nodal_acceleration) plus
-    daf_displacement, daf_bending_moment. Per-time matrices are 2-D (n_t x n); ``vehicles``
+    node_x, nodal_time, nodal_displacement, nodal_velocity, nodal_acceleration, energy
+    (n_t x 7 when outputs.energy), energy_terms, daf_displacement, daf_bending_moment, n_steps). Per-time matrices are 2-D (n_t x n); ``vehicles``
     is a list of dicts {name, dof_names, displacement, velocity, acceleration}.
-    ``progress(step, n_steps)`` is called now and then when given."""
+    ``progress(done, total)`` is called about 200 times when given."""
     ...
 
 def modal_analysis(beam_json: str, n_modes: int) -> Dict[str, _F]:
@@ -26,13 +26,13 @@ def modal_analysis(beam_json: str, n_modes: int) -> Dict[str, _F]:
     ...
 
 def static_deflection(beam_json: str, loads: Sequence[Tuple[float, float]]) -> Dict[str, _F]:
-    """{node_x, displacement} under point loads (x [m], force [N], upward positive)."""
+    """{node_x, displacement, rotation} under point loads (x [m], force [N], upward positive)."""
     ...
 
-def newmark_beta(m: Union[float, _F], c: Union[float, _F], k: Union[float, _F], f: _F, dt: float,
-                 x0: _F, gamma: float, beta: float) -> Tuple[_F, _F, _F, _F]:
-    """Seed 000's listing for LTI systems: f is n_t x n, x0 is n x 3 (x, dx, ddx);
-    returns (t, x, dx, ddx), the last three n_t x n."""
+def newmark_beta(m: _F, c: _F, k: _F, f: _F, dt: float,
+                 x0: _F, gamma: float = 0.5, beta: float = 0.25) -> Tuple[_F, _F, _F, _F]:
+    """Seed 000's listing for LTI systems: m, c, k are n x n, f is n_t x n, x0 is 3 x n
+    (rows: x, dx, ddx); returns (t, x, dx, ddx), the last three n_t x n."""
     ...
 
 def vehicle_model(vehicle_json: str) -> Dict[str, object]:

@@ -83,8 +83,14 @@ class Result:
         n_nt = self.nodal_time.shape[0]
         for name in NODAL_FIELDS:
             setattr(self, name, _matrix(arrays.pop(name, None), n_nt))
-        if arrays:
-            raise TypeError(f"unknown result fields: {', '.join(sorted(arrays))}")
+        #: energy terms [J] per time (``n_t x len(energy_terms)``; empty unless outputs.energy)
+        self.energy = _matrix(arrays.pop("energy", None), n_t)
+        terms = arrays.pop("energy_terms", None)
+        self.energy_terms: List[str] = [str(x) for x in (terms if terms is not None else [])]
+        n_steps = arrays.pop("n_steps", None)
+        self.n_steps = int(n_steps) if n_steps is not None else max(n_t - 1, 0)
+        #: anything else the core returned (kept, not exported)
+        self.extra: Dict[str, Any] = arrays
 
     # --- construction ---------------------------------------------------------------------------
 
@@ -187,9 +193,10 @@ class Result:
     # --- files -------------------------------------------------------------------------------------
 
     def _arrays(self) -> Dict[str, np.ndarray]:
-        out = {"time": self.time, "deck_length": np.array(self.deck_length)}
-        for name in (*WHEEL_FIELDS, *POSITION_FIELDS, *VECTOR_FIELDS, *NODAL_FIELDS):
+        out = {"time": self.time, "deck_length": np.array(self.deck_length), "n_steps": np.array(self.n_steps)}
+        for name in (*WHEEL_FIELDS, *POSITION_FIELDS, *VECTOR_FIELDS, *NODAL_FIELDS, "energy"):
             out[name] = getattr(self, name)
+        out["energy_terms"] = np.array(self.energy_terms, dtype=str)
         meta = [{"name": v.name, "dof_names": v.dof_names} for v in self.vehicles]
         out["vehicles_json"] = np.array(json.dumps(meta))
         for i, v in enumerate(self.vehicles):
@@ -215,6 +222,8 @@ class Result:
                     for i, m in enumerate(meta)]
         deck_length = float(data.pop("deck_length"))
         time = data.pop("time")
+        if "n_steps" in data:
+            data["n_steps"] = int(data["n_steps"])
         return cls(time, vehicles, deck_length, **data)
 
     def csv_columns(self) -> List[str]:
@@ -228,6 +237,9 @@ class Result:
         for i, v in enumerate(self.vehicles):
             for order, k in enumerate(("displacement", "velocity", "acceleration")):
                 cols += [f"vehicle{i}.{d}_{k} [{_dof_unit(d, order)}]" for d in v.dof_names]
+        if self.energy.size:
+            names = self.energy_terms or [str(k) for k in range(self.energy.shape[1])]
+            cols += [f"energy.{name} [J]" for name in names]
         return cols
 
     def to_csv(self, path: PathLike) -> None:
@@ -239,6 +251,8 @@ class Result:
         blocks += [getattr(self, n) for n in POSITION_FIELDS]
         for v in self.vehicles:
             blocks += [v.displacement, v.velocity, v.acceleration]
+        if self.energy.size:
+            blocks.append(self.energy)
         n_t = self.time.shape[0]
         table = np.hstack([b.reshape(n_t, -1) for b in blocks])
         header = ",".join(self.csv_columns())
@@ -268,6 +282,9 @@ class Result:
                   "wheel": np.arange(self.n_wheels),
                   "node_x": ("node", self.node_x, {"units": "m"}),
                   "nodal_time": ("nodal_time", self.nodal_time, {"units": "s"})}
+        if self.energy.size:
+            coords["energy_term"] = self.energy_terms or list(range(self.energy.shape[1]))
+            data["energy"] = (("time", "energy_term"), self.energy, {"units": "J"})
         for i, v in enumerate(self.vehicles):
             dim = f"vehicle{i}_dof"
             coords[dim] = v.dof_names

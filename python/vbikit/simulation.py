@@ -108,10 +108,12 @@ class Outputs(ck.Config):
         moment histories (default: midspan).
     all_nodes: also record w, w', w'' of every node.
     every: record nodal histories every ``every``-th step.
+    energy: record the energy terms [J] and the work of the moving contacts each step.
     """
     positions: Optional[np.ndarray] = None
     all_nodes: bool = False
     every: int = 1
+    energy: bool = False
 
     def __post_init__(self):
         if self.positions is not None:
@@ -119,6 +121,7 @@ class Outputs(ck.Config):
             self._set("positions", ck.array("positions", [p] if ck._is_number(p) else p, 1, "finite", min_len=1))
         self._set("all_nodes", bool(self.all_nodes))
         self._set("every", ck.integer("every", self.every, 1))
+        self._set("energy", bool(self.energy))
 
 
 @dataclass(frozen=True, eq=False)

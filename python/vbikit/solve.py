@@ -143,7 +143,8 @@ def newmark_beta(m, c, k, f, dt: float, x0=None, gamma: float = 0.5, beta: float
     ``m x'' + c x' + k x = f(t)`` (acceleration form, ``A = m + dt gamma c + dt^2 beta k``).
 
     m, c, k: scalars or n x n arrays; f: ``n_t`` values (scalar system) or ``n_t x n``;
-    x0: initial (displacement, velocity, acceleration), shape (3,) or (n, 3); default zeros.
+    x0: initial displacement, velocity, acceleration: shape (3,) for a scalar system, or
+        (3, n) rows (as the core takes it); default zeros.
     Returns ``(t, x, dx, ddx)``, each ``n_t`` (scalar system) or ``n_t x n``.
     """
     scalar = np.ndim(m) == 0
@@ -151,7 +152,7 @@ def newmark_beta(m, c, k, f, dt: float, x0=None, gamma: float = 0.5, beta: float
     n = m2.shape[0]
     f2 = np.asarray(f, dtype=float)
     f2 = f2.reshape(-1, 1) if f2.ndim == 1 else f2
-    x02 = np.zeros((n, 3)) if x0 is None else np.asarray(x0, dtype=float).reshape(n, 3)
+    x02 = np.zeros((3, n)) if x0 is None else np.asarray(x0, dtype=float).reshape(3, n)
     t, x, dx, ddx = _core().newmark_beta(m2, c2, k2, f2, float(dt), x02, float(gamma), float(beta))
     out = [np.asarray(a, dtype=float) for a in (x, dx, ddx)]
     if scalar:
