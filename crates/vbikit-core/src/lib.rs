@@ -20,8 +20,11 @@ pub mod vehicle;
 pub mod coupling;
 pub mod stats;
 pub mod simulation;
+pub mod simulate;
+mod record;
 
 pub use error::{CoreError, Result};
+pub use simulate::simulate;
 
 /// Standard gravity [m/s^2].
 pub const GRAVITY: f64 = 9.81;

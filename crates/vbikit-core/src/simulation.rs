@@ -89,6 +89,9 @@ pub struct OutputSpec {
     /// Record nodal histories every `every`-th step (decimation for long runs).
     #[serde(default = "default_every")]
     pub every: usize,
+    /// Record the energy terms and the work of the moving contacts each step.
+    #[serde(default)]
+    pub energy: bool,
 }
 
 fn default_every() -> usize {
@@ -97,7 +100,7 @@ fn default_every() -> usize {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        OutputSpec { positions: None, all_nodes: false, every: 1 }
+        OutputSpec { positions: None, all_nodes: false, every: 1, energy: false }
     }
 }
 
@@ -160,7 +163,30 @@ pub struct SimulationResult {
     pub nodal_displacement: Vec<f64>,
     pub nodal_velocity: Vec<f64>,
     pub nodal_acceleration: Vec<f64>,
+    /// `n_t x 7` energy terms [J] named by [`ENERGY_TERMS`] (when `outputs.energy`): kinetic
+    /// and strain energy of the structure, kinetic energy of the vehicles (and of contact
+    /// masses), suspension and tyre strain energy, gravity potential of the vehicles (and the
+    /// potential of applied wheel loads), and the work done by the moving contacts,
+    /// `int sum_j P_j x'_j (w'(x_j) + r'(x_j)) dt` (trapezoidal rule). Energy balance:
+    /// the sum of the first six minus their initial sum equals the last.
+    pub energy: Vec<f64>,
+    /// Dynamic amplification per output position: max |dynamic| / max |quasi-static|.
+    pub daf_displacement: Vec<f64>,
+    pub daf_bending_moment: Vec<f64>,
+    /// Number of time steps taken.
+    pub n_steps: usize,
 }
+
+/// Names of the columns of [`SimulationResult::energy`].
+pub const ENERGY_TERMS: [&str; 7] = [
+    "bridge_kinetic",
+    "bridge_strain",
+    "vehicle_kinetic",
+    "suspension_strain",
+    "tyre_strain",
+    "gravity_potential",
+    "contact_work",
+];
 
 #[derive(Debug, Clone, Default)]
 pub struct VehicleHistory {

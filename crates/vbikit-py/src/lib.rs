@@ -1,1 +1,33 @@
-//! pyo3 bindings (in progress)
+//! pyo3 bindings of vbikit-core as `vbikit._core`. This crate only converts and forwards:
+//! JSON configuration in, numpy arrays out, core errors to `vbikit.ConfigError` /
+//! `vbikit.SolverError`, the GIL released during every solve, panics caught.
+
+mod error;
+mod excitation;
+mod integrate;
+mod simulation;
+mod structure;
+mod vehicle;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+mod _core {
+    #[pymodule_export]
+    use super::simulation::simulate;
+    #[pymodule_export]
+    use super::integrate::newmark_beta;
+    #[pymodule_export]
+    use super::excitation::evaluate_profile;
+    #[pymodule_export]
+    use super::vehicle::vehicle_model;
+    #[pymodule_export]
+    use super::structure::{modal_analysis, static_deflection};
+
+    use pyo3::prelude::*;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}

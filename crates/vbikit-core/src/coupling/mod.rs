@@ -1,1 +1,4 @@
 //! Coupling of vehicles and structure: wheel kinematics and the coupled time step.
+
+pub mod kinematics;
+pub mod step;

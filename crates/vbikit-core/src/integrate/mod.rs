@@ -1,1 +1,7 @@
-//! Time integrators for linear time-invariant systems (the seed 000 listing and its kin).
+//! Time integrators: the Newmark-beta family (central difference is its gamma = 1/2,
+//! beta = 0 member) in the acceleration form of seed 000, for linear time-invariant systems.
+//! The coupled vehicle–structure step (`coupling::step`) uses the same predictor/corrector.
+
+pub mod newmark;
+
+pub use newmark::{newmark_beta, NewmarkParams, LtiHistory};

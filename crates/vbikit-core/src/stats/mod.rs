@@ -1,1 +1,3 @@
 //! Statistics of responses: dynamic amplification.
+
+pub mod daf;

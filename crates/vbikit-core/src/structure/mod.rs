@@ -16,6 +16,7 @@ pub mod assembly;
 pub mod fe;
 pub mod modal;
 pub mod statics;
+pub mod beam_analysis;
 
 pub use beam::{BeamSpec, Damping, Support, SupportKind};
 pub use shape::ShapeVec;

@@ -1,0 +1,408 @@
+//! The coupled vehicle–structure Newmark step, done fast (DESIGN.md "Coupled Newmark step").
+//!
+//! Unknowns of a step are the accelerations `a_b` (structure) and `a_v` (vehicles) at
+//! t_{n+1}. With Newmark predictors (`~`), every contact force is affine in them:
+//!
+//! ```text
+//! P_j = P^_j + h_j . a_b - s_j a_v[d_j]
+//! P^_j = W_j + k_j (r_j + N_j.y~ - z~_dj) + c_j (r'_j + N_j.v~ + x'_j N'_j.y~ - v~_dj)
+//!        + m_j (r''_j + 2 x'_j N'_j.v~ + x'_j^2 N''_j.y~ + x''_j N'_j.y~)
+//! h_j  = k_j b N_j + c_j (g N_j + x'_j b N'_j) + m_j (N_j + 2 x'_j g N'_j + (x'_j^2 N''_j + x''_j N'_j) b)
+//! s_j  = k_j b + c_j g            (g = gamma dt, b = beta dt^2)
+//! ```
+//!
+//! (k, c: tyre; m: mass rigidly following the contact; r'_j, r''_j: time derivatives of the
+//! profile under the wheel; N_j: structure shape vector at the wheel, zero off the deck; the
+//! x'_j terms are the convective parts of d/dt of the deflection under a moving point).
+//! The structure carries `-sum N_j P_j`, the vehicle DOF `d_j` carries `P_j - W_j`. Writing
+//! `phi_j = P_j - P^_j`, both blocks are solved with their constant, prefactored effective
+//! matrices `A_b = M_b + g C_b + b K_b` and `A_v = M_v + g C_v + b K_v`:
+//!
+//! ```text
+//! a_b = x0 - Y phi,      x0 = A_b^-1 rhs_b,  Y = A_b^-1 [N_1 .. N_nc]
+//! a_v = u_v + A_v^-1 E phi,   u_v = A_v^-1 rhs_v
+//! (I + H^T Y + S E^T A_v^-1 E) phi = H^T x0 - S E^T u_v
+//! ```
+//!
+//! a Schur complement over the contacts only: `1 + n_on` solves with the factored `A_b`
+//! (one multi-column call, O(n_b) each) and one dense `n_c x n_c` system per step. Nothing is
+//! allocated inside `step`.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::kinematics::Kinematics;
+use crate::error::{CoreError, Result};
+use crate::excitation::Profile;
+use crate::integrate::NewmarkParams;
+use crate::structure::{FactoredMatrix, ShapeVec, Structure};
+
+/// One contact point, with its vehicle-level data resolved to global indices.
+#[derive(Debug, Clone)]
+pub struct Contact {
+    /// Index of the owning vehicle (into the kinematics list).
+    pub vehicle: usize,
+    /// Global index of the vehicle DOF the tyre acts on.
+    pub dof: Option<usize>,
+    pub tyre_stiffness: f64,
+    pub tyre_damping: f64,
+    pub contact_mass: f64,
+    /// Static wheel load W_j [N].
+    pub static_load: f64,
+    /// Offset from the vehicle reference point, forward positive [m].
+    pub x_offset: f64,
+    /// Index into the profile list.
+    pub profile: usize,
+}
+
+/// Everything that varies per wheel during a step (preallocated).
+#[derive(Debug, Clone)]
+struct ContactWork {
+    shape: ShapeVec,
+    h: Vec<f64>,
+    s: f64,
+    p_hat: f64,
+    column: Option<usize>,
+}
+
+/// What a wheel sees at a time step (for output).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WheelState {
+    pub x: f64,
+    pub dx: f64,
+    /// Profile elevation and its x-slope under the wheel.
+    pub r: f64,
+    pub r_slope: f64,
+    /// Structure displacement and slope under the wheel (0 off the deck).
+    pub w: f64,
+    pub w_slope: f64,
+    pub contact_force: f64,
+}
+
+/// The coupled system and its state; call [`CoupledStepper::step`] once per time step.
+pub struct CoupledStepper<'a> {
+    structure: Option<&'a dyn Structure>,
+    factored: Option<Box<dyn FactoredMatrix>>,
+    profiles: &'a [Profile],
+    kinematics: Vec<Kinematics>,
+    contacts: Vec<Contact>,
+    p: NewmarkParams,
+    // Vehicle block (all vehicles, block diagonal).
+    c_v: DMatrix<f64>,
+    k_v: DMatrix<f64>,
+    a_v_inv: DMatrix<f64>,
+    // State.
+    pub time: f64,
+    pub step_index: usize,
+    pub y: Vec<f64>,
+    pub yd: Vec<f64>,
+    pub ydd: Vec<f64>,
+    pub z: DVector<f64>,
+    pub zd: DVector<f64>,
+    pub zdd: DVector<f64>,
+    pub wheels: Vec<WheelState>,
+    // Work buffers.
+    work: Vec<ContactWork>,
+    y_pred: Vec<f64>,
+    v_pred: Vec<f64>,
+    tmp_b: Vec<f64>,
+    columns: Vec<f64>,
+    z_pred: DVector<f64>,
+    zv_pred: DVector<f64>,
+    rhs_v: DVector<f64>,
+    u_v: DVector<f64>,
+    schur: Vec<f64>,
+    phi: Vec<f64>,
+}
+
+impl<'a> CoupledStepper<'a> {
+    /// Set up the coupled system. Vehicle matrices are global (block diagonal over vehicles);
+    /// `z0` is the initial vehicle displacement from static equilibrium. The structure starts
+    /// undeformed and at rest.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        structure: Option<&'a dyn Structure>,
+        profiles: &'a [Profile],
+        kinematics: Vec<Kinematics>,
+        contacts: Vec<Contact>,
+        mass_v: &DMatrix<f64>,
+        damping_v: &DMatrix<f64>,
+        stiffness_v: &DMatrix<f64>,
+        z0: DVector<f64>,
+        p: NewmarkParams,
+    ) -> Result<Self> {
+        let n_v = mass_v.nrows();
+        let a_v = mass_v + damping_v * p.c_coef() + stiffness_v * p.k_coef();
+        let a_v_inv = if n_v > 0 {
+            a_v.try_inverse().ok_or_else(|| CoreError::config("vehicles", "mass", "vehicle effective matrix M + dt gamma C + dt^2 beta K is singular"))?
+        } else {
+            DMatrix::zeros(0, 0)
+        };
+        let (n_b, nnz, factored) = match structure {
+            Some(s) => (s.n_dof(), s.max_nnz(), Some(s.factor(1.0, p.c_coef(), p.k_coef())?)),
+            None => (0, 0, None),
+        };
+        let n_c = contacts.len();
+        let work = (0..n_c).map(|_| ContactWork { shape: ShapeVec::with_capacity(nnz), h: vec![0.0; nnz], s: 0.0, p_hat: 0.0, column: None }).collect();
+        let mut st = CoupledStepper {
+            structure,
+            factored,
+            profiles,
+            kinematics,
+            contacts,
+            p,
+            c_v: damping_v.clone(),
+            k_v: stiffness_v.clone(),
+            a_v_inv,
+            time: 0.0,
+            step_index: 0,
+            y: vec![0.0; n_b],
+            yd: vec![0.0; n_b],
+            ydd: vec![0.0; n_b],
+            z: z0,
+            zd: DVector::zeros(n_v),
+            zdd: DVector::zeros(n_v),
+            wheels: vec![WheelState::default(); n_c],
+            work,
+            y_pred: vec![0.0; n_b],
+            v_pred: vec![0.0; n_b],
+            tmp_b: vec![0.0; n_b],
+            columns: vec![0.0; n_b * (n_c + 1)],
+            z_pred: DVector::zeros(n_v),
+            zv_pred: DVector::zeros(n_v),
+            rhs_v: DVector::zeros(n_v),
+            u_v: DVector::zeros(n_v),
+            schur: vec![0.0; n_c * n_c],
+            phi: vec![0.0; n_c],
+        };
+        st.record_initial_wheels();
+        Ok(st)
+    }
+
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// Wheel states at t = 0 (the structure is at rest, the vehicle in equilibrium: P = W + the
+    /// tyre's share of any static offset of z0 from the profile, which is zero by construction).
+    fn record_initial_wheels(&mut self) {
+        for j in 0..self.contacts.len() {
+            let c = &self.contacts[j];
+            let m = self.kinematics[c.vehicle].motion(0.0);
+            let x = m.x + self.kinematics[c.vehicle].direction() * c.x_offset;
+            let [r, r1, _] = self.profiles[c.profile].eval(x);
+            let zd = c.dof.map_or(0.0, |d| self.z[d]);
+            let p = c.static_load + if c.dof.is_some() { c.tyre_stiffness * (r - zd) } else { 0.0 };
+            self.wheels[j] = WheelState { x, dx: m.dx, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: p };
+        }
+    }
+
+    /// Advance one time step to t + dt.
+    pub fn step(&mut self) -> Result<()> {
+        let p = self.p;
+        let (g, b) = (p.c_coef(), p.k_coef());
+        let t = (self.step_index + 1) as f64 * p.dt;
+        let n_b = self.y.len();
+        let n_v = self.z.len();
+        let n_c = self.contacts.len();
+
+        for i in 0..n_b {
+            let (yp, vp) = p.predict(self.y[i], self.yd[i], self.ydd[i]);
+            self.y_pred[i] = yp;
+            self.v_pred[i] = vp;
+        }
+        for i in 0..n_v {
+            let (zp, vp) = p.predict(self.z[i], self.zd[i], self.zdd[i]);
+            self.z_pred[i] = zp;
+            self.zv_pred[i] = vp;
+        }
+
+        // Contact forces as affine functions of the new accelerations.
+        let mut n_on = 0;
+        for j in 0..n_c {
+            let c = &self.contacts[j];
+            let kin = &self.kinematics[c.vehicle];
+            let m = kin.motion(t);
+            let x = m.x + kin.direction() * c.x_offset;
+            let (xd, xdd) = (m.dx, m.ddx);
+            let [r, r1, r2] = self.profiles[c.profile].eval(x);
+            let (rt, rtt) = (r1 * xd, r2 * xd * xd + r1 * xdd);
+            let wk = &mut self.work[j];
+            match self.structure {
+                Some(s) => s.shape_at(x, &mut wk.shape),
+                None => wk.shape.clear(),
+            }
+            let sh = &wk.shape;
+            let (w, w1, w2) = (sh.dot(&self.y_pred), sh.dot_d1(&self.y_pred), sh.dot_d2(&self.y_pred));
+            let (wv, wv1) = (sh.dot(&self.v_pred), sh.dot_d1(&self.v_pred));
+            let (k, cc, mc) = (c.tyre_stiffness, c.tyre_damping, c.contact_mass);
+            let (zp, zvp) = c.dof.map_or((0.0, 0.0), |d| (self.z_pred[d], self.zv_pred[d]));
+            wk.p_hat = c.static_load
+                + k * (r + w - zp)
+                + cc * (rt + wv + xd * w1 - zvp)
+                + mc * (rtt + 2.0 * xd * wv1 + xd * xd * w2 + xdd * w1);
+            wk.s = k * b + cc * g;
+            for q in 0..sh.len {
+                let (n, n1, n2) = (sh.n[q], sh.dn[q], sh.ddn[q]);
+                wk.h[q] = k * b * n + cc * (g * n + xd * b * n1) + mc * (n + 2.0 * xd * g * n1 + (xd * xd * n2 + xdd * n1) * b);
+            }
+            wk.column = if sh.len > 0 {
+                n_on += 1;
+                Some(n_on)
+            } else {
+                None
+            };
+            self.wheels[j] = WheelState { x, dx: xd, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: 0.0 };
+        }
+
+        // Structure: x0 = A_b^-1 (-C v~ - K y~ - sum N P^), Y_j = A_b^-1 N_j.
+        if let (Some(s), Some(f)) = (self.structure, self.factored.as_mut()) {
+            let cols = &mut self.columns[..n_b * (n_on + 1)];
+            cols.fill(0.0);
+            s.mul_damping(&self.v_pred, &mut self.tmp_b);
+            s.mul_stiffness(&self.y_pred, &mut cols[..n_b]);
+            for i in 0..n_b {
+                cols[i] = -cols[i] - self.tmp_b[i];
+            }
+            for wk in &self.work {
+                if let Some(col) = wk.column {
+                    let sh = &wk.shape;
+                    for q in 0..sh.len {
+                        cols[sh.idx[q]] -= sh.n[q] * wk.p_hat;
+                        cols[col * n_b + sh.idx[q]] = sh.n[q];
+                    }
+                }
+            }
+            f.solve_in_place(cols, n_on + 1);
+        }
+
+        // Vehicles: u_v = A_v^-1 (-C v~ - K z~ + sum e (P^ - W)).
+        if n_v > 0 {
+            self.rhs_v.gemv(-1.0, &self.c_v, &self.zv_pred, 0.0);
+            self.rhs_v.gemv(-1.0, &self.k_v, &self.z_pred, 1.0);
+            for (c, wk) in self.contacts.iter().zip(&self.work) {
+                if let Some(d) = c.dof {
+                    self.rhs_v[d] += wk.p_hat - c.static_load;
+                }
+            }
+            self.u_v.gemv(1.0, &self.a_v_inv, &self.rhs_v, 0.0);
+        }
+
+        // Schur complement over the contacts.
+        let cols = &self.columns;
+        for i in 0..n_c {
+            let wi = &self.work[i];
+            let si = &wi.shape;
+            let hdot = |col: usize| -> f64 { (0..si.len).map(|q| wi.h[q] * cols[col * n_b + si.idx[q]]).sum() };
+            for j in 0..n_c {
+                let mut v = if i == j { 1.0 } else { 0.0 };
+                if let Some(col) = self.work[j].column {
+                    v += hdot(col);
+                }
+                if let (Some(di), Some(dj)) = (self.contacts[i].dof, self.contacts[j].dof) {
+                    v += wi.s * self.a_v_inv[(di, dj)];
+                }
+                self.schur[i * n_c + j] = v;
+            }
+            let mut rhs = if wi.column.is_some() { hdot(0) } else { 0.0 };
+            if let Some(d) = self.contacts[i].dof {
+                rhs -= wi.s * self.u_v[d];
+            }
+            self.phi[i] = rhs;
+        }
+        solve_dense_in_place(&mut self.schur, &mut self.phi, n_c).map_err(|message| CoreError::Solver { step: self.step_index + 1, time: t, message })?;
+
+        // New accelerations, then Newmark correctors.
+        for i in 0..n_b {
+            let mut a = self.columns[i];
+            for (j, wk) in self.work.iter().enumerate() {
+                if let Some(col) = wk.column {
+                    a -= self.columns[col * n_b + i] * self.phi[j];
+                }
+            }
+            self.ydd[i] = a;
+            let (y, v) = p.correct(self.y_pred[i], self.v_pred[i], a);
+            self.y[i] = y;
+            self.yd[i] = v;
+        }
+        if n_v > 0 {
+            self.zdd.copy_from(&self.u_v);
+            for (c, &phi) in self.contacts.iter().zip(&self.phi) {
+                if let Some(d) = c.dof {
+                    for i in 0..n_v {
+                        self.zdd[i] += self.a_v_inv[(i, d)] * phi;
+                    }
+                }
+            }
+            for i in 0..n_v {
+                let (z, v) = p.correct(self.z_pred[i], self.zv_pred[i], self.zdd[i]);
+                self.z[i] = z;
+                self.zd[i] = v;
+            }
+        }
+        for j in 0..n_c {
+            let wk = &self.work[j];
+            let ws = &mut self.wheels[j];
+            ws.contact_force = wk.p_hat + self.phi[j];
+            ws.w = wk.shape.dot(&self.y);
+            ws.w_slope = wk.shape.dot_d1(&self.y);
+        }
+        self.step_index += 1;
+        self.time = t;
+        self.check_finite()
+    }
+
+    /// A diverging or NaN state is an error naming the step, never a silent result.
+    fn check_finite(&self) -> Result<()> {
+        let bad = |v: f64| !v.is_finite() || v.abs() > 1e12;
+        let fail = self.ydd.iter().any(|&v| bad(v)) || self.zdd.iter().any(|&v| bad(v)) || self.wheels.iter().any(|w| bad(w.contact_force));
+        if fail {
+            Err(CoreError::Solver {
+                step: self.step_index,
+                time: self.time,
+                message: "the response diverged (non-finite or larger than 1e12); reduce the time step or check the model".into(),
+            })
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Gaussian elimination with partial pivoting, in place (`a` row-major n x n, `x` holds the
+/// right-hand side on entry and the solution on exit). Allocation-free.
+fn solve_dense_in_place(a: &mut [f64], x: &mut [f64], n: usize) -> std::result::Result<(), String> {
+    for col in 0..n {
+        let mut piv = col;
+        for r in col + 1..n {
+            if a[r * n + col].abs() > a[piv * n + col].abs() {
+                piv = r;
+            }
+        }
+        let pv = a[piv * n + col];
+        if !(pv.abs() > 1e-300) || !pv.is_finite() {
+            return Err("singular contact system".into());
+        }
+        if piv != col {
+            for k in 0..n {
+                a.swap(col * n + k, piv * n + k);
+            }
+            x.swap(col, piv);
+        }
+        for r in col + 1..n {
+            let f = a[r * n + col] / pv;
+            if f != 0.0 {
+                for k in col..n {
+                    a[r * n + k] -= f * a[col * n + k];
+                }
+                x[r] -= f * x[col];
+            }
+        }
+    }
+    for col in (0..n).rev() {
+        let mut s = x[col];
+        for k in col + 1..n {
+            s -= a[col * n + k] * x[k];
+        }
+        x[col] = s / a[col * n + col];
+    }
+    Ok(())
+}

@@ -1,0 +1,296 @@
+//! `simulate`: validate a [`SimulationSpec`], build the models, run the coupled steps and
+//! collect the results.
+//!
+//! Decisions:
+//! - Every vehicle starts at rest, in static equilibrium with its wheels on the profile at
+//!   their start positions; the structure starts undeformed and at rest. A vehicle stands
+//!   still until its entry time. Wheels must start off the deck (approach_length >= 0).
+//! - Default duration: until the last wheel of every vehicle has left the deck (on a rigid
+//!   road: until every vehicle has travelled its approach length plus its wheelbase).
+//! - The stability of conditionally stable schemes (central difference, beta < gamma/2) is
+//!   checked against the highest natural frequency of the structure and of each vehicle on
+//!   rigid ground; a time step above the limit is refused before computing. Coupling through
+//!   the tyres can raise the highest frequency slightly; a run that still diverges stops with
+//!   a `Solver` error naming the step.
+//! - The quasi-static counterparts use the same structure form as the dynamic run (a modal
+//!   run's static response is the truncated modal one), so a DAF compares like with like.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::coupling::kinematics::Kinematics;
+use crate::coupling::step::{Contact, CoupledStepper};
+use crate::error::{require_non_negative, require_positive, CoreError, Result};
+use crate::excitation::{Profile, ProfileSpec};
+use crate::integrate::NewmarkParams;
+use crate::record::{Recorder, VehicleEnergyData};
+use crate::simulation::{Scheme, SimulationResult, SimulationSpec, StructureForm};
+use crate::structure::fe::FeBeam;
+use crate::structure::modal::ModalBeam;
+use crate::structure::Structure;
+use crate::vehicle::Vehicle;
+
+/// The structure in the form the run uses.
+pub enum BridgeModel {
+    Fe(FeBeam),
+    Modal(ModalBeam),
+}
+
+impl BridgeModel {
+    pub fn structure(&self) -> &dyn Structure {
+        match self {
+            BridgeModel::Fe(b) => b,
+            BridgeModel::Modal(b) => b,
+        }
+    }
+}
+
+/// Progress callback: `(steps done, steps in all)`; return `false` to interrupt the run.
+pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
+
+/// Run a simulation. Validates everything before the first step.
+pub fn simulate(spec: &SimulationSpec, progress: Progress<'_>) -> Result<SimulationResult> {
+    let prepared = Prepared::new(spec)?;
+    prepared.run(spec, progress)
+}
+
+/// A validated, built run.
+struct Prepared {
+    bridge: Option<BridgeModel>,
+    node_x: Vec<f64>,
+    profiles: Vec<Profile>,
+    vehicles: Vec<Vehicle>,
+    kinematics: Vec<Kinematics>,
+    contacts: Vec<Contact>,
+    params: NewmarkParams,
+    n_steps: usize,
+}
+
+impl Prepared {
+    fn new(spec: &SimulationSpec) -> Result<Self> {
+        let dt = spec.time_step;
+        require_positive("time_step", dt)?;
+        let params = match spec.scheme {
+            Scheme::Newmark { gamma, beta } => NewmarkParams::new(gamma, beta, dt, "scheme")?,
+            Scheme::CentralDifference => NewmarkParams::new(0.5, 0.0, dt, "scheme")?,
+        };
+        if spec.vehicles.is_empty() {
+            return Err(CoreError::config("vehicles", "[]", "at least one vehicle is needed"));
+        }
+
+        let (bridge, node_x) = match &spec.bridge {
+            None => (None, vec![]),
+            Some(b) => {
+                let fe = FeBeam::new(&b.beam, "bridge.beam")?;
+                let node_x = b.beam.node_x.clone();
+                let model = match b.form {
+                    StructureForm::Fe => BridgeModel::Fe(fe),
+                    StructureForm::Modal { n_modes } => {
+                        if n_modes == 0 {
+                            return Err(CoreError::config("bridge.form.n_modes", 0, "must be >= 1"));
+                        }
+                        BridgeModel::Modal(ModalBeam::new(&fe, n_modes, "bridge.form")?)
+                    }
+                };
+                (Some(model), node_x)
+            }
+        };
+        let deck_length = spec.bridge.as_ref().map_or(0.0, |b| b.beam.length());
+
+        let profile_specs: Vec<ProfileSpec> = if spec.profiles.is_empty() { vec![ProfileSpec::Smooth] } else { spec.profiles.clone() };
+        let profiles = profile_specs.iter().enumerate().map(|(i, p)| Profile::from_spec(p, &format!("profiles[{i}]"))).collect::<Result<Vec<_>>>()?;
+
+        let mut vehicles = Vec::new();
+        let mut kinematics = Vec::new();
+        let mut contacts = Vec::new();
+        let mut dof_offset = 0;
+        for (i, run) in spec.vehicles.iter().enumerate() {
+            let prefix = format!("vehicles[{i}]");
+            let v = run.vehicle.build(&format!("{prefix}.vehicle"))?;
+            require_non_negative(&format!("{prefix}.approach_length"), run.approach_length)?;
+            let front = v.wheels[0].x_offset;
+            let x_start = if run.direction >= 0 { -run.approach_length - front } else { deck_length + run.approach_length + front };
+            let kin = Kinematics::new(&run.speed, run.entry_time, run.direction, x_start, &prefix)?;
+            let loads = v.static_wheel_loads()?;
+            let wheel_profiles = match &run.wheel_profiles {
+                None => vec![0; v.wheels.len()],
+                Some(wp) => {
+                    if wp.len() != v.wheels.len() {
+                        return Err(CoreError::config(format!("{prefix}.wheel_profiles"), format!("{} entries", wp.len()), format!("needs one profile index per wheel ({})", v.wheels.len())));
+                    }
+                    wp.clone()
+                }
+            };
+            for (j, (w, &pi)) in v.wheels.iter().zip(&wheel_profiles).enumerate() {
+                if pi >= profiles.len() {
+                    return Err(CoreError::config(format!("{prefix}.wheel_profiles[{j}]"), pi, format!("profile index must be < {}", profiles.len())));
+                }
+                contacts.push(Contact {
+                    vehicle: i,
+                    dof: w.dof.map(|d| d + dof_offset),
+                    tyre_stiffness: w.tyre_stiffness,
+                    tyre_damping: w.tyre_damping,
+                    contact_mass: w.contact_mass,
+                    static_load: loads[j],
+                    x_offset: w.x_offset,
+                    profile: pi,
+                });
+            }
+            dof_offset += v.n_dof();
+            vehicles.push(v);
+            kinematics.push(kin);
+        }
+
+        let duration = match spec.duration {
+            Some(d) => {
+                require_positive("duration", d)?;
+                d
+            }
+            None => default_duration(&vehicles, &kinematics, &spec.vehicles, deck_length)?,
+        };
+        let ratio = duration / dt;
+        let n_steps = if (ratio - ratio.round()).abs() < 1e-9 * ratio.max(1.0) { ratio.round() as usize } else { ratio.ceil() as usize };
+        if n_steps == 0 || n_steps > 500_000_000 {
+            return Err(CoreError::config("time_step", dt, format!("gives {n_steps} steps over duration {duration} s; must give between 1 and 5e8 steps")));
+        }
+        let t_end = n_steps as f64 * dt;
+
+        // Every wheel must stay on its profile's domain over the run (motion is monotone).
+        for (j, c) in contacts.iter().enumerate() {
+            let kin = &kinematics[c.vehicle];
+            let xa = kin.motion(0.0).x + kin.direction() * c.x_offset;
+            let xb = kin.motion(t_end).x + kin.direction() * c.x_offset;
+            let (lo, hi) = (xa.min(xb), xa.max(xb));
+            let (d0, d1) = profiles[c.profile].domain();
+            let tol = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
+            if lo < d0 - tol || hi > d1 + tol {
+                return Err(CoreError::config(
+                    format!("profiles[{}]", c.profile),
+                    format!("defined on [{d0}, {d1}] m"),
+                    format!("too short: wheel {j} travels over [{lo:.3}, {hi:.3}] m during the run; the profile must cover it"),
+                ));
+            }
+        }
+
+        let prepared = Prepared { bridge, node_x, profiles, vehicles, kinematics, contacts, params, n_steps };
+        prepared.check_stability(spec)?;
+        Ok(prepared)
+    }
+
+    fn check_stability(&self, spec: &SimulationSpec) -> Result<()> {
+        let limit = self.params.stability_limit();
+        if !limit.is_finite() {
+            return Ok(());
+        }
+        let mut omega = 0.0f64;
+        let mut source = String::new();
+        if let Some(b) = &self.bridge {
+            let w = b.structure().max_circular_frequency()?;
+            if w > omega {
+                omega = w;
+                source = "the bridge".into();
+            }
+        }
+        for (i, v) in self.vehicles.iter().enumerate() {
+            let w = vehicle_max_circular_frequency(v);
+            if w > omega {
+                omega = w;
+                source = format!("vehicles[{i}] on its tyres");
+            }
+        }
+        let dt_max = limit / omega;
+        if self.params.dt > dt_max {
+            let scheme = match spec.scheme {
+                Scheme::CentralDifference => "central difference".to_string(),
+                Scheme::Newmark { gamma, beta } => format!("Newmark gamma = {gamma}, beta = {beta}"),
+            };
+            return Err(CoreError::config(
+                "time_step",
+                self.params.dt,
+                format!("exceeds the stability limit of {scheme}: dt <= {dt_max:.6e} s (omega_max = {omega:.6e} rad/s of {source})"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn run(&self, spec: &SimulationSpec, progress: Progress<'_>) -> Result<SimulationResult> {
+        let n_v: usize = self.vehicles.iter().map(|v| v.n_dof()).sum();
+        let mut mass = DMatrix::zeros(n_v, n_v);
+        let mut damping = DMatrix::zeros(n_v, n_v);
+        let mut stiffness = DMatrix::zeros(n_v, n_v);
+        let mut gravity = DVector::zeros(n_v);
+        let mut z0 = DVector::zeros(n_v);
+        let mut z_static = DVector::zeros(n_v);
+        let mut off = 0;
+        for (i, v) in self.vehicles.iter().enumerate() {
+            let n = v.n_dof();
+            mass.view_mut((off, off), (n, n)).copy_from(&v.mass);
+            damping.view_mut((off, off), (n, n)).copy_from(&v.damping);
+            stiffness.view_mut((off, off), (n, n)).copy_from(&v.stiffness);
+            gravity.rows_mut(off, n).copy_from(&v.gravity_load);
+            if n > 0 {
+                // Static equilibrium on the profile at the start positions, from the flat-road one.
+                let k_ground = v.stiffness_on_ground();
+                let lu = k_ground.clone().lu();
+                let mut rhs = DVector::zeros(n);
+                for c in self.contacts.iter().filter(|c| c.vehicle == i) {
+                    if let Some(d) = c.dof {
+                        let kin = &self.kinematics[i];
+                        let x = kin.motion(0.0).x + kin.direction() * c.x_offset;
+                        rhs[d - off] += c.tyre_stiffness * self.profiles[c.profile].eval(x)[0];
+                    }
+                }
+                let singular = || CoreError::config(format!("vehicles[{i}].vehicle"), "stiffness", "no static equilibrium on the tyres (singular stiffness)");
+                z0.rows_mut(off, n).copy_from(&lu.solve(&rhs).ok_or_else(singular)?);
+                z_static.rows_mut(off, n).copy_from(&lu.solve(&v.gravity_load).ok_or_else(singular)?);
+            }
+            off += n;
+        }
+
+        let structure = self.bridge.as_ref().map(|b| b.structure());
+        let mut stepper = CoupledStepper::new(structure, &self.profiles, self.kinematics.clone(), self.contacts.clone(), &mass, &damping, &stiffness, z0, self.params)?;
+        let energy_data = VehicleEnergyData { mass: &mass, stiffness: &stiffness, gravity: &gravity, z_static: &z_static };
+        let mut recorder = Recorder::new(spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy_data)?;
+        recorder.record(&stepper);
+        let report_every = (self.n_steps / 200).max(1);
+        for n in 1..=self.n_steps {
+            stepper.step()?;
+            recorder.record(&stepper);
+            if (n % report_every == 0 || n == self.n_steps) && !progress(n, self.n_steps) {
+                return Err(CoreError::Solver { step: n, time: stepper.time, message: "interrupted".into() });
+            }
+        }
+        Ok(recorder.finish(self.n_steps))
+    }
+}
+
+/// Time at which the last wheel of every vehicle has left the deck.
+fn default_duration(vehicles: &[Vehicle], kinematics: &[Kinematics], runs: &[crate::simulation::VehicleRunSpec], deck_length: f64) -> Result<f64> {
+    let mut t_end = 0.0f64;
+    for (i, (v, kin)) in vehicles.iter().zip(kinematics).enumerate() {
+        let front = v.wheels[0].x_offset;
+        let rear = v.wheels[v.wheels.len() - 1].x_offset;
+        let distance = runs[i].approach_length + deck_length + (front - rear);
+        let t = kin.time_to_travel(distance).ok_or_else(|| {
+            CoreError::config(format!("vehicles[{i}].speed"), "stops", "the vehicle never leaves the deck: give `duration` explicitly")
+        })?;
+        t_end = t_end.max(t);
+    }
+    if t_end <= 0.0 {
+        return Err(CoreError::config("duration", "None", "cannot infer a duration (zero travel): give `duration` explicitly"));
+    }
+    Ok(t_end)
+}
+
+/// Highest natural circular frequency of a vehicle standing on its tyres on rigid ground.
+fn vehicle_max_circular_frequency(v: &Vehicle) -> f64 {
+    let n = v.n_dof();
+    if n == 0 {
+        return 0.0;
+    }
+    let Some(chol) = v.mass.clone().cholesky() else { return 0.0 };
+    let l_inv = chol.l().try_inverse().unwrap_or_else(|| DMatrix::zeros(n, n));
+    let a = &l_inv * v.stiffness_on_ground() * l_inv.transpose();
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigenvalues();
+    eig.iter().cloned().fold(0.0, f64::max).max(0.0).sqrt()
+}

@@ -1,0 +1,103 @@
+//! `simulate(spec_json, progress=None) -> dict` of numpy arrays.
+
+use std::sync::Mutex;
+
+use numpy::{IntoPyArray, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use vbikit_core::simulation::{SimulationResult, SimulationSpec, ENERGY_TERMS};
+
+use crate::error::{guarded, parse_json, to_py_err};
+
+/// Row-major `n_t x n` vector to a 2-D array.
+pub fn matrix<'py>(py: Python<'py>, v: Vec<f64>, n_cols: usize) -> PyResult<Bound<'py, PyAny>> {
+    let n_rows = if n_cols == 0 { 0 } else { v.len() / n_cols };
+    Ok(v.into_pyarray(py).reshape([n_rows, n_cols])?.into_any())
+}
+
+/// Run a simulation described by `spec_json` (the serde form of `SimulationSpec`). The GIL is
+/// released while stepping; `progress(done, total)` is called about 200 times; Ctrl-C stops
+/// the run with KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(signature = (spec_json, progress=None))]
+pub fn simulate<'py>(py: Python<'py>, spec_json: &str, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
+    let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
+    let result = py.detach(|| {
+        let mut report = |done: usize, total: usize| -> bool {
+            Python::attach(|py| {
+                let outcome = py.check_signals().and_then(|_| match &progress {
+                    Some(cb) => cb.call1(py, (done, total)).map(|_| ()),
+                    None => Ok(()),
+                });
+                match outcome {
+                    Ok(()) => true,
+                    Err(e) => {
+                        *interrupt.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                        false
+                    }
+                }
+            })
+        };
+        let report = std::panic::AssertUnwindSafe(&mut report);
+        guarded(move || {
+            let report = report;
+            vbikit_core::simulate(&spec, report.0)
+        })
+    });
+    if let Some(e) = interrupt.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    let r = result.map_err(|e| to_py_err(py, e))?;
+    result_to_dict(py, r)
+}
+
+fn result_to_dict<'py>(py: Python<'py>, r: SimulationResult) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let n_w = r.wheel_vehicle.len();
+    let n_p = r.output_positions.len();
+    let n_nodes = r.node_x.len();
+    d.set_item("time", r.time.into_pyarray(py))?;
+    let vehicles = PyList::empty(py);
+    for v in r.vehicles {
+        let vd = PyDict::new(py);
+        let n = v.dof_names.len();
+        vd.set_item("name", v.name)?;
+        vd.set_item("dof_names", v.dof_names)?;
+        vd.set_item("displacement", matrix(py, v.displacement, n)?)?;
+        vd.set_item("velocity", matrix(py, v.velocity, n)?)?;
+        vd.set_item("acceleration", matrix(py, v.acceleration, n)?)?;
+        vehicles.append(vd)?;
+    }
+    d.set_item("vehicles", vehicles)?;
+    d.set_item("wheel_vehicle", r.wheel_vehicle.into_pyarray(py))?;
+    d.set_item("static_wheel_load", r.static_wheel_load.into_pyarray(py))?;
+    d.set_item("contact_force", matrix(py, r.contact_force, n_w)?)?;
+    d.set_item("wheel_position", matrix(py, r.wheel_position, n_w)?)?;
+    d.set_item("road_input", matrix(py, r.road_input, n_w)?)?;
+    d.set_item("deflection_under_wheel", matrix(py, r.deflection_under_wheel, n_w)?)?;
+    d.set_item("contact_lost", r.contact_lost.into_pyarray(py))?;
+    d.set_item("first_loss_time", r.first_loss_time.into_pyarray(py))?;
+    d.set_item("output_positions", r.output_positions.into_pyarray(py))?;
+    for (name, v) in [
+        ("displacement", r.displacement),
+        ("velocity", r.velocity),
+        ("acceleration", r.acceleration),
+        ("bending_moment", r.bending_moment),
+        ("static_displacement", r.static_displacement),
+        ("static_bending_moment", r.static_bending_moment),
+    ] {
+        d.set_item(name, matrix(py, v, n_p)?)?;
+    }
+    d.set_item("node_x", r.node_x.into_pyarray(py))?;
+    d.set_item("nodal_time", r.nodal_time.into_pyarray(py))?;
+    for (name, v) in [("nodal_displacement", r.nodal_displacement), ("nodal_velocity", r.nodal_velocity), ("nodal_acceleration", r.nodal_acceleration)] {
+        d.set_item(name, matrix(py, v, n_nodes)?)?;
+    }
+    d.set_item("energy", matrix(py, r.energy, ENERGY_TERMS.len())?)?;
+    d.set_item("energy_terms", ENERGY_TERMS.to_vec())?;
+    d.set_item("daf_displacement", r.daf_displacement.into_pyarray(py))?;
+    d.set_item("daf_bending_moment", r.daf_bending_moment.into_pyarray(py))?;
+    d.set_item("n_steps", r.n_steps)?;
+    Ok(d)
+}
