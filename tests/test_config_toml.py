@@ -149,6 +149,8 @@ def test_json_matches_the_rust_serde_schema():
     assert [v["vehicle"]["type"] for v in d["vehicles"][3:]] == [
         "full_car", "rigid_truck", "quarter_car_2", "moving_mass", "moving_force"]
     assert d["vehicles"][4]["vehicle"]["unsprung_masses"] == [800.0, 900.0, 900.0]
+    full = d["vehicles"][3]["vehicle"]
+    assert (full["body_mass"], full["left_distance"], full["right_distance"]) == (745.2, 0.649, 0.628)
     sampled = d["profiles"][1]["parts"][0]
     assert sampled == {"type": "sampled", "elevation": [0.0, 1e-3, -2e-3, 5e-4], "spacing": 0.25, "x_start": -1.0}
     assert [p["type"] for p in d["profiles"][1]["parts"]] == ["sampled", "ramp", "step", "bump"]

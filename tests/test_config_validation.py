@@ -102,6 +102,15 @@ def test_rigid_truck_per_axle_values():
         vb.RigidTruck(**{**kw, "tyre_stiffness": [1e6, 1e6]})
     with raises_at("axle_offsets[2]"):
         vb.RigidTruck(**{**kw, "axle_offsets": [3.0, -1.0, 0.5]})
+    with raises_at("axle_offsets[1]"):
+        vb.RigidTruck(**{**kw, "axle_offsets": [3.0, 3.0, -1.0]})
+    with raises_at("axle_offsets"):
+        vb.RigidTruck(**{**kw, "axle_offsets": [3.0, 2.0, 1.0]})      # CG behind the last axle
+    with raises_at("axle_offsets"):
+        vb.RigidTruck(**{**kw, "axle_offsets": [3.0]})
+    with raises_at("body_mass"):
+        vb.FullCar(0.0, 375.2, 768.8, 1.1161, 1.2319, 0.649, 0.628, 25.35, 68.8, 3e4, 3.25e4, 1e3, 1e3,
+                   1.81e5, 1.81e5)
 
 
 def test_generic_vehicle_matrices():

@@ -265,9 +265,10 @@ class FullCar(_Builtin):
 
     front_distance a, rear_distance b: centre of gravity to the front / rear axle [m];
     left_distance d, right_distance c: centre of gravity to the left / right wheels [m].
-    Wheels: front-left, front-right, rear-left, rear-right.
+    body_mass: sprung (body) mass m_b [kg]. Wheels: front left, front right, rear left,
+    rear right.
     """
-    sprung_mass: float
+    body_mass: float
     roll_inertia: float
     pitch_inertia: float
     front_distance: float
@@ -304,7 +305,8 @@ class RigidTruck(_Builtin):
     suspension and tyre. Per-axle fields take one value per axle (a scalar is used for all).
 
     axle_offsets: from the centre of gravity [m], positive forward, front to rear
-        (non-increasing, at least two distinct values).
+        (strictly decreasing, at least two axles, the CG strictly between the first and the
+        last). The core also refuses an axle that would carry no static load.
     """
     body_mass: float
     pitch_inertia: float
@@ -319,12 +321,13 @@ class RigidTruck(_Builtin):
         _check_fields(self, {"body_mass": "positive", "pitch_inertia": "positive"})
         off = ck.array("axle_offsets", self.axle_offsets, 1, "finite", min_len=2)
         for j in range(1, off.shape[0]):
-            if off[j] > off[j - 1]:
+            if not off[j] < off[j - 1]:
                 raise ConfigError(f"axle_offsets[{j}]", float(off[j]),
-                                  "axles must be ordered front to rear (offset non-increasing; "
+                                  "axles must be ordered front to rear (strictly decreasing; "
                                   f"previous axle at {off[j - 1]})")
-        if off[0] == off[-1]:
-            raise ConfigError("axle_offsets", off.tolist(), "needs at least two different axle positions")
+        if not off[0] > 0.0 > off[-1]:
+            raise ConfigError("axle_offsets", off.tolist(),
+                              "the CG (offset 0) must lie strictly between the first and the last axle")
         self._set("axle_offsets", off)
         n = off.shape[0]
         for name, rule in (("unsprung_masses", "positive"), ("suspension_stiffness", "positive"),
