@@ -2,7 +2,7 @@
 serde form of the core's specs (see ``vbikit.spec``). Errors: ``vbikit.errors.ConfigError``
 (invalid input) and ``vbikit.errors.SolverError`` (numerical failure)."""
 
-from typing import Callable, Dict, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
