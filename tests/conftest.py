@@ -1,0 +1,27 @@
+"""Shared fixtures: the seed 000 bridge and vehicles (parameters from seed 000's tables)."""
+
+import pytest
+
+import vbikit as vb
+
+# Seed 000, "Bridge" table: EI = 156 GN m^2, rhoA = 3000 kg/m, L = 100 m, 20 elements.
+SEED000_EI = 156e9
+SEED000_RHOA = 3000.0
+SEED000_L = 100.0
+
+
+@pytest.fixture
+def seed000_beam():
+    return vb.Beam.uniform([SEED000_L], 20, flexural_rigidity=SEED000_EI, mass_per_length=SEED000_RHOA)
+
+
+def seed000_half_car(suspension_damping=2000.0):
+    """Seed 000 "Vehicle" table: ms = 9000 kg, mu = 500 kg, cs = 2000 kg/s, ks = 4500 N/m,
+    ku = 60000 N/m, d1 = d2 = 1.75 m."""
+    return vb.HalfCar(
+        sprung_mass=9000.0, front_distance=1.75, rear_distance=1.75,
+        front_unsprung_mass=500.0, rear_unsprung_mass=500.0,
+        front_suspension_stiffness=4500.0, rear_suspension_stiffness=4500.0,
+        front_suspension_damping=suspension_damping, rear_suspension_damping=suspension_damping,
+        front_tyre_stiffness=60000.0, rear_tyre_stiffness=60000.0,
+    )
