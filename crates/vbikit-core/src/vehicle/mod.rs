@@ -192,7 +192,25 @@ pub enum VehicleSpec {
     // Built-in models: one variant each, parameters named as the user writes them, each
     // built by a constructor in `library`.
     /// A constant downward force crossing the structure (no DOF).
-    MovingForce { load: f64 },
+    MovingForce {
+        /// Downward force [N], > 0.
+        load: f64,
+    },
+    /// A mass rigidly following the surface (no DOF; its inertia loads the structure).
+    MovingMass {
+        /// Mass [kg], > 0.
+        mass: f64,
+    },
+    /// Seed 000 sample 1: 1-DOF quarter car (body directly on spring and damper).
+    QuarterCar1(library::QuarterCar1),
+    /// Seed 000 sample 2: 2-DOF quarter car (sprung and unsprung mass).
+    QuarterCar2(library::QuarterCar2),
+    /// Seed 000 sample 3: 4-DOF half car (bounce, pitch, front and rear unsprung).
+    HalfCar(library::HalfCar),
+    /// Seed 004: 7-DOF full car (bounce, roll, pitch, four unsprung masses).
+    FullCar(library::FullCar),
+    /// Rigid body (bounce, pitch) on any number of axles, one unsprung mass each.
+    RigidTruck(library::RigidTruck),
 }
 
 impl VehicleSpec {
@@ -218,6 +236,12 @@ impl VehicleSpec {
                 }
             }
             VehicleSpec::MovingForce { load } => library::moving_force(prefix, *load)?,
+            VehicleSpec::MovingMass { mass } => library::moving_mass(prefix, *mass)?,
+            VehicleSpec::QuarterCar1(p) => p.build(prefix)?,
+            VehicleSpec::QuarterCar2(p) => p.build(prefix)?,
+            VehicleSpec::HalfCar(p) => p.build(prefix)?,
+            VehicleSpec::FullCar(p) => p.build(prefix)?,
+            VehicleSpec::RigidTruck(p) => p.build(prefix)?,
         };
         v.validate(prefix)?;
         if v.dof_names.len() != v.n_dof() {
