@@ -202,8 +202,10 @@ pub enum VehicleSpec {
         mass: f64,
     },
     /// Seed 000 sample 1: 1-DOF quarter car (body directly on spring and damper).
+    #[serde(rename = "quarter_car_1")]
     QuarterCar1(library::QuarterCar1),
     /// Seed 000 sample 2: 2-DOF quarter car (sprung and unsprung mass).
+    #[serde(rename = "quarter_car_2")]
     QuarterCar2(library::QuarterCar2),
     /// Seed 000 sample 3: 4-DOF half car (bounce, pitch, front and rear unsprung).
     HalfCar(library::HalfCar),
