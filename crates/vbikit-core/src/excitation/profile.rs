@@ -1,10 +1,34 @@
 //! Deterministic profiles: smooth, sampled (cubic spline), ramp, step, bump, and sums.
+//!
+//! Decisions (each profile returns `[r, dr/dx, d2r/dx2]` in [m, -, 1/m]):
+//! - **Sampled**: not-a-knot cubic spline through the samples (MATLAB `spline`, as seed 000).
+//!   Outside the sampled range the profile holds its end value with zero slope; the solver
+//!   refuses runs whose wheels leave [`Profile::domain`], so the hold only keeps evaluation
+//!   total and well-behaved. Seed 000 also shifts its profile so that r(0) = 0; that is a
+//!   choice of the run (vehicle DOFs are measured from equilibrium on the road as it is at the
+//!   start), not of the profile, which returns the samples as given.
+//! - **Ramp**: r rises linearly by `height` over `length`: slope `height/length` inside, 0
+//!   outside, r'' = 0 everywhere. The two kinks are slope jumps; their impulsive curvature
+//!   (a Dirac in r'') is not modelled. At a kink the slope is the right-hand one (slope at
+//!   `start` is `height/length`, at `start + length` it is 0).
+//! - **Step**: r jumps by `height` at `position` (r = height from `position` on); r' = r'' = 0.
+//!   A tyre running over it sees a displacement jump (the jump's impulse is not modelled).
+//! - **Bump**: `r = h/2 (1 - cos(2 pi xi))`, `xi = (x - start)/length` on `[start, start + length]`,
+//!   with exact derivatives; r and r' are continuous, r'' jumps by `2 pi^2 h / length^2` at
+//!   both ends (the cosine bump is C1, not C2).
+//! - **Sum**: the sum of its parts; its domain is the intersection of theirs (refused if
+//!   empty).
+//! - Analytic shapes (smooth, ramp, step, bump) are defined on the whole real line.
+//!
+//! Evaluation never allocates (the solver calls it per wheel per step).
 
 use serde::{Deserialize, Serialize};
 
+use super::spline::CubicSpline;
+use crate::error::{require_finite, require_positive, CoreError};
 use crate::Result;
 
-/// A profile as configured.
+/// A profile as configured. Lengths and elevations in metres; elevation upward positive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum ProfileSpec {
@@ -13,11 +37,15 @@ pub enum ProfileSpec {
     /// Samples r(x_i) [m] interpolated by a not-a-knot cubic spline (as MATLAB `spline`).
     /// Either `x` (strictly increasing) or `spacing` (with `x_start`) gives the abscissae.
     Sampled {
+        /// Elevations r_i [m] (at least 2, finite).
         elevation: Vec<f64>,
+        /// Abscissae x_i [m], strictly increasing, one per elevation.
         #[serde(default)]
         x: Option<Vec<f64>>,
+        /// Sample spacing [m] > 0: x_i = x_start + i * spacing.
         #[serde(default)]
         spacing: Option<f64>,
+        /// First abscissa [m] when `spacing` is given.
         #[serde(default)]
         x_start: f64,
     },
@@ -35,20 +63,112 @@ pub enum ProfileSpec {
 /// A profile ready to evaluate.
 #[derive(Debug, Clone)]
 pub struct Profile {
-    _todo: (),
+    kind: Kind,
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    Smooth,
+    Sampled(CubicSpline),
+    Ramp { start: f64, length: f64, height: f64 },
+    Step { position: f64, height: f64 },
+    Bump { start: f64, length: f64, height: f64 },
+    Sum { parts: Vec<Profile>, domain: (f64, f64) },
 }
 
 impl Profile {
     /// Build and validate (`prefix` is the field path, e.g. `profiles[0]`).
-    pub fn from_spec(_spec: &ProfileSpec, _prefix: &str) -> Result<Profile> {
-        todo!("implemented by the profiles work")
+    pub fn from_spec(spec: &ProfileSpec, prefix: &str) -> Result<Profile> {
+        let f = |name: &str| format!("{prefix}.{name}");
+        let kind = match spec {
+            ProfileSpec::Smooth => Kind::Smooth,
+            ProfileSpec::Sampled { elevation, x, spacing, x_start } => {
+                let xs = match (x, spacing) {
+                    (Some(x), None) => x.clone(),
+                    (None, Some(dx)) => {
+                        require_positive(&f("spacing"), *dx)?;
+                        require_finite(&f("x_start"), *x_start)?;
+                        // x_start + i dx rather than a running sum: no accumulated rounding
+                        // over long profiles (MATLAB's colon operator does the same).
+                        (0..elevation.len()).map(|i| x_start + i as f64 * dx).collect()
+                    }
+                    (Some(_), Some(dx)) => return Err(CoreError::config(f("spacing"), dx, "give either x or spacing, not both")),
+                    (None, None) => return Err(CoreError::config(f("x"), "missing", "give either x (abscissae) or spacing")),
+                };
+                if x.is_some() && *x_start != 0.0 {
+                    // x_start is only read with spacing; a non-zero value beside x is a mistake.
+                    return Err(CoreError::config(f("x_start"), x_start, "x_start applies only with spacing (x gives the abscissae)"));
+                }
+                Kind::Sampled(CubicSpline::with_fields(xs, elevation, &f("x"), &f("elevation"))?)
+            }
+            ProfileSpec::Ramp { start, length, height } => {
+                require_finite(&f("start"), *start)?;
+                require_positive(&f("length"), *length)?;
+                require_finite(&f("height"), *height)?;
+                Kind::Ramp { start: *start, length: *length, height: *height }
+            }
+            ProfileSpec::Step { position, height } => {
+                require_finite(&f("position"), *position)?;
+                require_finite(&f("height"), *height)?;
+                Kind::Step { position: *position, height: *height }
+            }
+            ProfileSpec::Bump { start, length, height } => {
+                require_finite(&f("start"), *start)?;
+                require_positive(&f("length"), *length)?;
+                require_finite(&f("height"), *height)?;
+                Kind::Bump { start: *start, length: *length, height: *height }
+            }
+            ProfileSpec::Sum { parts } => {
+                let parts = parts.iter().enumerate().map(|(i, p)| Profile::from_spec(p, &format!("{prefix}.parts[{i}]"))).collect::<Result<Vec<_>>>()?;
+                let domain = parts.iter().map(Profile::domain).fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), (c, d)| (a.max(c), b.min(d)));
+                if domain.0 > domain.1 {
+                    return Err(CoreError::config(f("parts"), format!("domains intersect in [{}, {}]", domain.0, domain.1), "the sampled parts must overlap"));
+                }
+                Kind::Sum { parts, domain }
+            }
+        };
+        Ok(Profile { kind })
     }
+
     /// `[r, dr/dx, d2r/dx2]` at `x` [m, -, 1/m].
-    pub fn eval(&self, _x: f64) -> [f64; 3] {
-        todo!()
+    pub fn eval(&self, x: f64) -> [f64; 3] {
+        match &self.kind {
+            Kind::Smooth => [0.0; 3],
+            Kind::Sampled(s) => s.eval_clamped(x),
+            Kind::Ramp { start, length, height } => {
+                if x < *start {
+                    [0.0; 3]
+                } else if x < start + length {
+                    let slope = height / length;
+                    [slope * (x - start), slope, 0.0]
+                } else {
+                    [*height, 0.0, 0.0]
+                }
+            }
+            Kind::Step { position, height } => [if x < *position { 0.0 } else { *height }, 0.0, 0.0],
+            Kind::Bump { start, length, height } => {
+                let xi = (x - start) / length;
+                if (0.0..=1.0).contains(&xi) {
+                    let k = 2.0 * std::f64::consts::PI / length;
+                    let (s, c) = (k * (x - start)).sin_cos();
+                    [0.5 * height * (1.0 - c), 0.5 * height * k * s, 0.5 * height * k * k * c]
+                } else {
+                    [0.0; 3]
+                }
+            }
+            Kind::Sum { parts, .. } => parts.iter().fold([0.0; 3], |acc, p| {
+                let r = p.eval(x);
+                [acc[0] + r[0], acc[1] + r[1], acc[2] + r[2]]
+            }),
+        }
     }
+
     /// The x-range on which the profile is defined (infinite for analytic shapes).
     pub fn domain(&self) -> (f64, f64) {
-        todo!()
+        match &self.kind {
+            Kind::Sampled(s) => s.domain(),
+            Kind::Sum { domain, .. } => *domain,
+            _ => (f64::NEG_INFINITY, f64::INFINITY),
+        }
     }
 }

@@ -1,0 +1,180 @@
+//! Cubic spline interpolation with not-a-knot end conditions, the default of MATLAB `spline`
+//! and scipy `CubicSpline` (seed 000 interpolates its road profile with MATLAB `spline`).
+//!
+//! - Built in O(n): the knot slopes solve a tridiagonal system (interior rows: continuity of
+//!   the second derivative; end rows: continuity of the third derivative at the second and
+//!   the second-last knot, written in the tridiagonal form scipy uses). The end rows are not
+//!   diagonally dominant, so the solve is Gaussian elimination with partial pivoting on the
+//!   band (LAPACK `dgtsv`), not the plain Thomas algorithm.
+//! - Evaluated in O(log n) by binary search over the knots, without allocating.
+//! - As MATLAB: 2 samples give the straight line, 3 samples the parabola through them (the
+//!   not-a-knot conditions cannot be imposed on fewer than 4 knots).
+//! - Outside `[x_0, x_{n-1}]` the spline is *not* extrapolated: [`CubicSpline::eval_clamped`]
+//!   holds the end value with zero slope (what a road profile needs; a cubic extrapolation
+//!   of a rough road diverges within a few sample spacings).
+
+use crate::error::{CoreError, Result};
+
+/// A piecewise cubic `y(x) = a + b t + c t^2 + d t^3`, `t = x - x_i` on `[x_i, x_{i+1}]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CubicSpline {
+    /// Knots, strictly increasing.
+    x: Vec<f64>,
+    /// Per interval `[a, b, c, d]` (one fewer than the knots).
+    coef: Vec<[f64; 4]>,
+}
+
+impl CubicSpline {
+    /// Not-a-knot spline through `(x[i], y[i])`. Errors name the fields `x` and `y`.
+    pub fn new(x: Vec<f64>, y: &[f64]) -> Result<Self> {
+        Self::with_fields(x, y, "x", "y")
+    }
+
+    /// As [`CubicSpline::new`], naming the inputs `x_field`, `y_field` in errors (e.g.
+    /// `profiles[0].x`, `profiles[0].elevation`).
+    pub fn with_fields(x: Vec<f64>, y: &[f64], x_field: &str, y_field: &str) -> Result<Self> {
+        let n = y.len();
+        if n < 2 {
+            return Err(CoreError::config(y_field, format!("{n} samples"), "needs at least 2 samples"));
+        }
+        if x.len() != n {
+            return Err(CoreError::config(x_field, format!("{} values", x.len()), format!("must have as many values as {y_field} ({n})")));
+        }
+        for (i, v) in y.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(CoreError::config(format!("{y_field}[{i}]"), v, "must be finite"));
+            }
+        }
+        for i in 0..n {
+            if !x[i].is_finite() {
+                return Err(CoreError::config(format!("{x_field}[{i}]"), x[i], "must be finite"));
+            }
+            if i > 0 && !(x[i] > x[i - 1]) {
+                return Err(CoreError::config(format!("{x_field}[{i}]"), x[i], format!("must be strictly increasing (previous value {})", x[i - 1])));
+            }
+        }
+        let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+        let m: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
+        let slopes = match n {
+            2 => vec![m[0], m[0]],
+            // The parabola through three points, y = y0 + m0 t + c t (t - h0) in Newton form
+            // (c = second divided difference), has slope m0 + c (2 t - h0): exact knot
+            // slopes, so the Hermite cubics below reproduce it exactly (their d is 0).
+            3 => {
+                let c = (m[1] - m[0]) / (h[0] + h[1]); // y'' / 2
+                vec![m[0] - c * h[0], m[0] + c * h[0], m[1] + c * h[1]]
+            }
+            _ => not_a_knot_slopes(&x, &h, &m).ok_or_else(|| CoreError::config(x_field, "knots", "the spline system is singular (duplicate or badly scaled knots)"))?,
+        };
+        let coef = (0..n - 1)
+            .map(|i| {
+                let (s0, s1, hi) = (slopes[i], slopes[i + 1], h[i]);
+                [y[i], s0, (3.0 * m[i] - 2.0 * s0 - s1) / hi, (s0 + s1 - 2.0 * m[i]) / (hi * hi)]
+            })
+            .collect();
+        Ok(CubicSpline { x, coef })
+    }
+
+    /// The interpolation interval `(x_0, x_{n-1})` [m].
+    pub fn domain(&self) -> (f64, f64) {
+        (self.x[0], self.x[self.x.len() - 1])
+    }
+
+    /// `[y, y', y'']` at `x` inside the domain; outside it, the cubic of the end interval is
+    /// extrapolated (see [`CubicSpline::eval_clamped`] for the hold used by profiles).
+    pub fn eval(&self, x: f64) -> [f64; 3] {
+        // partition_point is a binary search: the first knot > x, minus one, is the interval.
+        let i = self.x.partition_point(|&k| k <= x).clamp(1, self.coef.len()) - 1;
+        let [a, b, c, d] = self.coef[i];
+        let t = x - self.x[i];
+        [a + t * (b + t * (c + t * d)), b + t * (2.0 * c + 3.0 * t * d), 2.0 * c + 6.0 * t * d]
+    }
+
+    /// `[y, y', y'']` at `x`, holding the end value with zero slope and curvature outside
+    /// the domain.
+    pub fn eval_clamped(&self, x: f64) -> [f64; 3] {
+        let (x0, x1) = self.domain();
+        if x < x0 {
+            [self.coef[0][0], 0.0, 0.0]
+        } else if x > x1 {
+            [self.eval(x1)[0], 0.0, 0.0]
+        } else {
+            self.eval(x)
+        }
+    }
+}
+
+/// Knot slopes of the not-a-knot spline (n >= 4) from the tridiagonal system of scipy's
+/// `CubicSpline`: interior row i (C2 continuity at x_i)
+/// `h_i s_{i-1} + 2 (h_{i-1} + h_i) s_i + h_{i-1} s_{i+1} = 3 (h_i m_{i-1} + h_{i-1} m_i)`,
+/// first row (C3 continuity at x_1, with d = x_2 - x_0)
+/// `h_1 s_0 + d s_1 = ((h_0 + 2 d) h_1 m_0 + h_0^2 m_1) / d`, and the mirror image last row.
+fn not_a_knot_slopes(x: &[f64], h: &[f64], m: &[f64]) -> Option<Vec<f64>> {
+    let n = x.len();
+    let mut sub = vec![0.0; n - 1]; // sub[i] = A[i+1][i]
+    let mut diag = vec![0.0; n];
+    let mut sup = vec![0.0; n - 1]; // sup[i] = A[i][i+1]
+    let mut rhs = vec![0.0; n];
+    let d0 = x[2] - x[0];
+    diag[0] = h[1];
+    sup[0] = d0;
+    rhs[0] = ((h[0] + 2.0 * d0) * h[1] * m[0] + h[0] * h[0] * m[1]) / d0;
+    for i in 1..n - 1 {
+        sub[i - 1] = h[i];
+        diag[i] = 2.0 * (h[i - 1] + h[i]);
+        sup[i] = h[i - 1];
+        rhs[i] = 3.0 * (h[i] * m[i - 1] + h[i - 1] * m[i]);
+    }
+    let dn = x[n - 1] - x[n - 3];
+    sub[n - 2] = dn;
+    diag[n - 1] = h[n - 3];
+    rhs[n - 1] = (h[n - 2] * h[n - 2] * m[n - 3] + (2.0 * dn + h[n - 2]) * h[n - 3] * m[n - 2]) / dn;
+    solve_tridiagonal(&mut sub, &mut diag, &mut sup, &mut rhs)?;
+    Some(rhs)
+}
+
+/// Solve a tridiagonal system in place by Gaussian elimination with partial pivoting (the
+/// algorithm of LAPACK `dgtsv`): `sub`, `diag`, `sup` are destroyed, `rhs` becomes the
+/// solution. Row interchanges fill one extra superdiagonal, kept in `sub`. `None` if singular.
+pub fn solve_tridiagonal(sub: &mut [f64], diag: &mut [f64], sup: &mut [f64], rhs: &mut [f64]) -> Option<()> {
+    let n = diag.len();
+    assert!(sub.len() + 1 == n && sup.len() + 1 == n && rhs.len() == n, "tridiagonal sizes");
+    for i in 0..n - 1 {
+        if diag[i].abs() >= sub[i].abs() {
+            if diag[i] == 0.0 {
+                return None;
+            }
+            let f = sub[i] / diag[i];
+            diag[i + 1] -= f * sup[i];
+            rhs[i + 1] -= f * rhs[i];
+            sub[i] = 0.0; // now the second superdiagonal U[i][i+2]
+        } else {
+            // Interchange rows i and i+1.
+            let f = diag[i] / sub[i];
+            diag[i] = sub[i];
+            let t = diag[i + 1];
+            diag[i + 1] = sup[i] - f * t;
+            if i + 2 < n {
+                sub[i] = sup[i + 1];
+                sup[i + 1] = -f * sub[i];
+            } else {
+                sub[i] = 0.0;
+            }
+            sup[i] = t;
+            let t = rhs[i];
+            rhs[i] = rhs[i + 1];
+            rhs[i + 1] = t - f * rhs[i + 1];
+        }
+    }
+    if diag[n - 1] == 0.0 {
+        return None;
+    }
+    rhs[n - 1] /= diag[n - 1];
+    if n > 1 {
+        rhs[n - 2] = (rhs[n - 2] - sup[n - 2] * rhs[n - 1]) / diag[n - 2];
+    }
+    for i in (0..n.saturating_sub(2)).rev() {
+        rhs[i] = (rhs[i] - sup[i] * rhs[i + 1] - sub[i] * rhs[i + 2]) / diag[i];
+    }
+    Some(())
+}
