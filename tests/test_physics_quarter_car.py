@@ -40,6 +40,7 @@ def test_vbikit_newmark_equals_seed_listing():
     f = np.cumsum(np.random.default_rng(7).normal(size=6001)) * 10.0  # any force history
     x_ref, dx_ref, ddx_ref = listing_newmark_beta(M, C, K, f, DT, (0.0, 0.0, 0.0), 0.5, 0.25)
     t, x, dx, ddx = vb.newmark_beta(M, C, K, f, DT)
+    x, ddx = np.reshape(x, (len(f), -1)), np.reshape(ddx, (len(f), -1))  # scalar systems come back 1-D
     scale = np.max(np.abs(x_ref))
     assert np.max(np.abs(x[:, 0] - x_ref)) <= 1e-12 * scale
     assert np.max(np.abs(ddx[:, 0] - ddx_ref)) <= 1e-12 * np.max(np.abs(ddx_ref))
