@@ -1,1 +1,378 @@
-//! (in progress)
+//! The finite-element beam: [`FeBeam`] implements [`Structure`] on the free DOFs.
+//!
+//! Decisions (see also `assembly.rs`):
+//! - Factorisation: one symbolic sparse Cholesky (AMD ordering) computed at construction on
+//!   the common M/K pattern and shared (`Arc`) by every numeric factorisation. Numeric
+//!   factorisation and solves run sequentially (`Par::Seq`): the matrices are banded and
+//!   small per solve, and batches parallelise one level up.
+//! - `solve_in_place` keeps its own scratch (`MemBuffer`) sized for the widest right-hand
+//!   side seen so far, so repeated solves never allocate.
+//! - Rayleigh damping `C = a0 M + a1 K`; from (mode, ratio) pairs the two coefficients solve
+//!   `zeta = a0/(2 w) + a1 w/2` at the two FE circular frequencies. Negative fitted
+//!   coefficients are refused (they give negative damping in some frequency band).
+//! - Bending moment `EI w''`: inside an element from that element's cubic; at an interior node
+//!   the mean of the two adjacent elements' end values (the FE w'' jumps there; the mean is the
+//!   usual nodal recovery and is exact for a linear moment diagram).
+//! - `max_circular_frequency`: exact (dense eigenvalues) up to [`DENSE_OMEGA_MAX_DOF`] free
+//!   DOFs; above, a Lanczos estimate (see [`super::eigen::lanczos_max_eigenvalue`]) times
+//!   `1 + OMEGA_SAFETY`. Cached after the first call.
+
+use std::sync::{Arc, OnceLock};
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::{SparseColMat, SparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use super::assembly::{assemble, hermite_shape, sparse_mul, sparse_mul_combined, DofMap};
+use super::beam::{BeamSpec, Damping};
+use super::eigen;
+use super::{FactoredMatrix, ShapeVec, Structure};
+use crate::error::{CoreError, Result};
+
+/// Up to this many free DOFs the largest frequency is computed exactly (dense eigenvalues).
+pub const DENSE_OMEGA_MAX_DOF: usize = 600;
+/// Relative margin added to the Lanczos estimate of the largest circular frequency, so that
+/// the estimate is not below the true value (Lanczos Ritz values approach it from below).
+pub const OMEGA_SAFETY: f64 = 2e-3;
+
+/// The shape vector of one point in FE form: at most 4 free DOFs, on the stack.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LocalShape {
+    pub len: usize,
+    pub idx: [usize; 4],
+    pub n: [f64; 4],
+    pub dn: [f64; 4],
+    pub ddn: [f64; 4],
+}
+
+/// Sparse Cholesky factor `A = L L^T` on a fixed symbolic analysis, with its own solve scratch.
+pub struct SparseLlt {
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    values: Vec<f64>,
+    scratch: MemBuffer,
+    scratch_ncols: usize,
+}
+
+impl SparseLlt {
+    /// Numeric factorisation of `a` (pattern of the symbolic analysis, lower triangle read).
+    /// `Err(())` if `a` is not numerically positive definite.
+    pub fn new(symbolic: Arc<SymbolicCholesky<usize>>, a: SparseColMatRef<'_, usize, f64>) -> std::result::Result<Self, ()> {
+        let mut values = vec![0.0; symbolic.len_val()];
+        let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
+        let mut buf = MemBuffer::try_new(req).map_err(|_| ())?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .map_err(|_| ())?;
+        let scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        Ok(SparseLlt { symbolic, values, scratch, scratch_ncols: 1 })
+    }
+    pub fn dim(&self) -> usize {
+        self.symbolic.nrows()
+    }
+    /// Solve `A X = B` in place, `rhs` column-major `dim x ncols`.
+    pub fn solve(&mut self, rhs: &mut [f64], ncols: usize) {
+        let n = self.dim();
+        assert!(rhs.len() == n * ncols, "solve_in_place: rhs has {} values, expected {n} x {ncols}", rhs.len());
+        if ncols == 0 || n == 0 {
+            return;
+        }
+        if ncols > self.scratch_ncols {
+            self.scratch = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(ncols, Par::Seq));
+            self.scratch_ncols = ncols;
+        }
+        let llt = LltRef::<'_, usize, f64>::new(&self.symbolic, &self.values);
+        let x = MatMut::from_column_major_slice_mut(rhs, n, ncols);
+        llt.solve_in_place_with_conj(Conj::No, x, Par::Seq, MemStack::new(&mut self.scratch));
+    }
+}
+
+impl FactoredMatrix for SparseLlt {
+    fn dim(&self) -> usize {
+        SparseLlt::dim(self)
+    }
+    fn solve_in_place(&mut self, rhs: &mut [f64], ncols: usize) {
+        self.solve(rhs, ncols)
+    }
+}
+
+/// A multi-span Euler–Bernoulli beam discretised with Hermitian elements.
+#[derive(Debug, Clone)]
+pub struct FeBeam {
+    prefix: String,
+    node_x: Vec<f64>,
+    ei: Vec<f64>,
+    dofs: DofMap,
+    mass: SparseColMat<usize, f64>,
+    stiffness: SparseColMat<usize, f64>,
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    a0: f64,
+    a1: f64,
+    omega_max: OnceLock<f64>,
+}
+
+impl FeBeam {
+    /// Validate `spec` (field paths start with `prefix`, e.g. `bridge`), assemble M and K,
+    /// analyse their pattern and fit the damping.
+    pub fn new(spec: &BeamSpec, prefix: &str) -> Result<FeBeam> {
+        spec.validate(prefix)?;
+        let asm = assemble(spec, prefix)?;
+        let symbolic = factorize_symbolic_cholesky(asm.stiffness.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
+            .map_err(|e| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("symbolic factorisation failed: {e:?}")))?;
+        let mut fe = FeBeam {
+            prefix: prefix.to_string(),
+            node_x: spec.node_x.clone(),
+            ei: spec.flexural_rigidity.clone(),
+            dofs: asm.dofs,
+            mass: asm.mass,
+            stiffness: asm.stiffness,
+            symbolic: Arc::new(symbolic),
+            a0: 0.0,
+            a1: 0.0,
+            omega_max: OnceLock::new(),
+        };
+        // K must be positive definite: validation excludes mechanisms, this catches the rest
+        // (e.g. springs so soft that K is singular in floating point).
+        fe.factor_values(0.0, 1.0)?;
+        let (a0, a1) = match &spec.damping {
+            Damping::None => (0.0, 0.0),
+            Damping::RayleighCoefficients { mass_coefficient, stiffness_coefficient } => (*mass_coefficient, *stiffness_coefficient),
+            Damping::Rayleigh { modes, ratios } => fe.fit_rayleigh(*modes, *ratios)?,
+        };
+        fe.a0 = a0;
+        fe.a1 = a1;
+        Ok(fe)
+    }
+
+    fn fit_rayleigh(&self, modes: [usize; 2], ratios: [f64; 2]) -> Result<(f64, f64)> {
+        let p = &self.prefix;
+        let n_needed = modes[0].max(modes[1]);
+        if n_needed > self.n_free() {
+            let k = if modes[0] > self.n_free() { 0 } else { 1 };
+            return Err(CoreError::config(format!("{p}.damping.modes[{k}]"), modes[k], format!("the model has only {} modes (free DOFs)", self.n_free())));
+        }
+        let w2 = eigen::lowest_eigenvalues(self, n_needed)?;
+        let (wi, wj) = (w2[modes[0] - 1].sqrt(), w2[modes[1] - 1].sqrt());
+        let (zi, zj) = (ratios[0], ratios[1]);
+        let den = wj * wj - wi * wi;
+        if den.abs() <= 1e-10 * wi.max(wj).powi(2) {
+            return Err(CoreError::config(format!("{p}.damping.modes"), format!("{modes:?}"), "the two modes have the same frequency: choose modes with distinct frequencies"));
+        }
+        let a0 = 2.0 * wi * wj * (zi * wj - zj * wi) / den;
+        let a1 = 2.0 * (zj * wj - zi * wi) / den;
+        if a0 < 0.0 || a1 < 0.0 {
+            return Err(CoreError::config(
+                format!("{p}.damping.ratios"),
+                format!("{ratios:?}"),
+                format!("the fitted Rayleigh coefficients (a0 = {a0:.4e} 1/s, a1 = {a1:.4e} s) must be >= 0; negative values damp some modes negatively"),
+            ));
+        }
+        Ok((a0, a1))
+    }
+
+    /// Numeric Cholesky of `alpha M + beta K`.
+    fn factor_values(&self, alpha: f64, beta: f64) -> Result<SparseLlt> {
+        let vals: Vec<f64> = self.mass.val().iter().zip(self.stiffness.val()).map(|(m, k)| alpha * m + beta * k).collect();
+        let a = SparseColMatRef::new(self.stiffness.symbolic(), &vals);
+        SparseLlt::new(self.symbolic.clone(), a).map_err(|_| {
+            CoreError::config(
+                format!("{}.supports", self.prefix),
+                format!("{} support(s)", self.n_supports_hint()),
+                format!("the matrix {alpha:.3e} M + {beta:.3e} K is not positive definite: the beam is (numerically) a mechanism or the supports are too soft"),
+            )
+        })
+    }
+
+    fn n_supports_hint(&self) -> usize {
+        self.dofs.as_slice().iter().filter(|d| d.is_none()).count()
+    }
+
+    /// Field-path prefix given at construction (e.g. `bridge`).
+    pub fn prefix(&self) -> &str {
+        &self.prefix
+    }
+    /// Node coordinates [m].
+    pub fn node_x(&self) -> &[f64] {
+        &self.node_x
+    }
+    /// Number of free DOFs (the length of every state vector).
+    pub fn n_free(&self) -> usize {
+        self.dofs.n_free()
+    }
+    /// Full DOF (node-major: `w = 2i`, `theta = 2i+1`) -> free DOF index.
+    pub fn dof_map(&self) -> &DofMap {
+        &self.dofs
+    }
+    /// Consistent mass matrix of the free DOFs (both triangles stored).
+    pub fn mass(&self) -> SparseColMatRef<'_, usize, f64> {
+        self.mass.as_ref()
+    }
+    /// Stiffness matrix of the free DOFs (both triangles stored, same pattern as [`Self::mass`]).
+    pub fn stiffness(&self) -> SparseColMatRef<'_, usize, f64> {
+        self.stiffness.as_ref()
+    }
+    /// The symbolic Cholesky analysis of the common pattern.
+    pub fn symbolic(&self) -> &Arc<SymbolicCholesky<usize>> {
+        &self.symbolic
+    }
+    /// Rayleigh coefficients `(a0 [1/s], a1 [s])` of `C = a0 M + a1 K` (zeros if undamped).
+    pub fn rayleigh_coefficients(&self) -> (f64, f64) {
+        (self.a0, self.a1)
+    }
+    /// Sparse Cholesky of `alpha M + beta K` (for eigen solvers and statics).
+    pub fn factor_mk(&self, alpha: f64, beta: f64) -> Result<SparseLlt> {
+        self.factor_values(alpha, beta)
+    }
+
+    /// Element containing `x` (the right one at an interior node), or `None` off the deck.
+    #[inline]
+    fn element_at(&self, x: f64) -> Option<usize> {
+        let n_el = self.node_x.len() - 1;
+        if !(x >= 0.0 && x <= self.node_x[n_el]) {
+            return None; // also rejects NaN
+        }
+        let e = self.node_x.partition_point(|&xn| xn <= x).saturating_sub(1);
+        Some(e.min(n_el - 1))
+    }
+
+    /// Shape functions of element `e` at global `x`, restrained DOFs dropped.
+    #[inline]
+    fn element_shape(&self, e: usize, x: f64) -> LocalShape {
+        let x0 = self.node_x[e];
+        let l = self.node_x[e + 1] - x0;
+        let (n, dn, ddn) = hermite_shape(l, (x - x0).clamp(0.0, l));
+        let mut out = LocalShape::default();
+        for a in 0..4 {
+            if let Some(i) = self.dofs.free(2 * e + a) {
+                let k = out.len;
+                out.idx[k] = i;
+                out.n[k] = n[a];
+                out.dn[k] = dn[a];
+                out.ddn[k] = ddn[a];
+                out.len += 1;
+            }
+        }
+        out
+    }
+
+    /// FE shape vector at `x` on the stack (`len == 0` off the deck).
+    #[inline]
+    pub fn local_shape(&self, x: f64) -> LocalShape {
+        match self.element_at(x) {
+            Some(e) => self.element_shape(e, x),
+            None => LocalShape::default(),
+        }
+    }
+
+    /// Vertical displacement w(x) [m] for free-DOF vector `q`; 0 off the deck.
+    pub fn deflection_at(&self, q: &[f64], x: f64) -> f64 {
+        let s = self.local_shape(x);
+        (0..s.len).map(|k| s.n[k] * q[s.idx[k]]).sum()
+    }
+
+    /// Bending moment `EI w''` [N m] (sagging positive) at `x`; at an interior node the mean of
+    /// the two adjacent elements' values; 0 off the deck.
+    pub fn moment_at(&self, q: &[f64], x: f64) -> f64 {
+        let Some(e) = self.element_at(x) else { return 0.0 };
+        let m_of = |e: usize| {
+            let s = self.element_shape(e, x);
+            self.ei[e] * (0..s.len).map(|k| s.ddn[k] * q[s.idx[k]]).sum::<f64>()
+        };
+        if e > 0 && x == self.node_x[e] {
+            0.5 * (m_of(e - 1) + m_of(e))
+        } else {
+            m_of(e)
+        }
+    }
+
+    /// Vertical displacement [m] at every node (0 at restrained ones).
+    pub fn nodal_displacements(&self, q: &[f64]) -> Vec<f64> {
+        (0..self.node_x.len()).map(|i| self.dofs.free(2 * i).map_or(0.0, |k| q[k])).collect()
+    }
+
+    /// Rotation [rad] at every node (0 at restrained ones).
+    pub fn nodal_rotations(&self, q: &[f64]) -> Vec<f64> {
+        (0..self.node_x.len()).map(|i| self.dofs.free(2 * i + 1).map_or(0.0, |k| q[k])).collect()
+    }
+
+    /// Consistent nodal force vector of point forces `(x [m], F [N] upward)`, added to `out`.
+    /// Forces off the deck contribute nothing.
+    pub fn add_point_forces(&self, forces: &[(f64, f64)], out: &mut [f64]) {
+        for &(x, f) in forces {
+            let s = self.local_shape(x);
+            for k in 0..s.len {
+                out[s.idx[k]] += s.n[k] * f;
+            }
+        }
+    }
+
+    fn compute_max_omega(&self) -> Result<f64> {
+        if self.n_free() <= DENSE_OMEGA_MAX_DOF {
+            let w2 = eigen::dense_generalized_eigenvalues(self.mass(), self.stiffness(), &self.prefix)?;
+            Ok(w2.last().copied().unwrap_or(0.0).max(0.0).sqrt())
+        } else {
+            let lam = eigen::lanczos_max_eigenvalue(self)?;
+            Ok(lam.max(0.0).sqrt() * (1.0 + OMEGA_SAFETY))
+        }
+    }
+}
+
+impl Structure for FeBeam {
+    fn n_dof(&self) -> usize {
+        self.n_free()
+    }
+    fn length(&self) -> f64 {
+        *self.node_x.last().unwrap_or(&0.0)
+    }
+    fn max_nnz(&self) -> usize {
+        4
+    }
+    fn shape_at(&self, x: f64, out: &mut ShapeVec) {
+        let s = self.local_shape(x);
+        out.len = s.len;
+        out.idx[..s.len].copy_from_slice(&s.idx[..s.len]);
+        out.n[..s.len].copy_from_slice(&s.n[..s.len]);
+        out.dn[..s.len].copy_from_slice(&s.dn[..s.len]);
+        out.ddn[..s.len].copy_from_slice(&s.ddn[..s.len]);
+    }
+    fn flexural_rigidity_at(&self, x: f64) -> f64 {
+        match self.element_at(x) {
+            Some(e) => self.ei[e],
+            None => 0.0,
+        }
+    }
+    fn mul_mass(&self, q: &[f64], out: &mut [f64]) {
+        sparse_mul(self.mass(), q, out)
+    }
+    fn mul_damping(&self, q: &[f64], out: &mut [f64]) {
+        sparse_mul_combined(self.mass(), Some(self.stiffness()), self.a0, self.a1, q, out)
+    }
+    fn mul_stiffness(&self, q: &[f64], out: &mut [f64]) {
+        sparse_mul(self.stiffness(), q, out)
+    }
+    fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>> {
+        for (name, c) in [("c_m", c_m), ("c_c", c_c), ("c_k", c_k)] {
+            if !c.is_finite() {
+                return Err(CoreError::config(format!("{}.factor.{name}", self.prefix), c, "must be finite"));
+            }
+        }
+        let f = self.factor_values(c_m + c_c * self.a0, c_k + c_c * self.a1)?;
+        Ok(Box::new(f))
+    }
+    fn max_circular_frequency(&self) -> Result<f64> {
+        if let Some(w) = self.omega_max.get() {
+            return Ok(*w);
+        }
+        let w = self.compute_max_omega()?;
+        Ok(*self.omega_max.get_or_init(|| w))
+    }
+}

@@ -13,12 +13,16 @@
 pub mod beam;
 pub mod shape;
 pub mod assembly;
+pub mod eigen;
 pub mod fe;
 pub mod modal;
 pub mod statics;
 
 pub use beam::{BeamSpec, Damping, Support, SupportKind};
 pub use shape::ShapeVec;
+pub use fe::FeBeam;
+pub use modal::{modal_analysis, ModalAnalysis, ModalBeam};
+pub use statics::static_response;
 
 use crate::Result;
 
