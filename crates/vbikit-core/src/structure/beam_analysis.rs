@@ -30,16 +30,7 @@ pub fn modes(spec: &BeamSpec, n_modes: usize, prefix: &str) -> Result<BeamModes>
     }
     let fe = FeBeam::new(spec, prefix)?;
     let modal = ModalBeam::new(&fe, n_modes, "n_modes")?;
-    // Modal stiffness is diag(omega^2): read it off with unit vectors.
-    let mut e = vec![0.0; n_modes];
-    let mut k = vec![0.0; n_modes];
-    let mut omega = Vec::with_capacity(n_modes);
-    for i in 0..n_modes {
-        e.fill(0.0);
-        e[i] = 1.0;
-        modal.mul_stiffness(&e, &mut k);
-        omega.push(k[i].max(0.0).sqrt());
-    }
+    let omega = modal.circular_frequencies().to_vec();
     let mut sh = ShapeVec::with_capacity(modal.max_nnz());
     let mut nodal = vec![0.0; spec.node_x.len() * n_modes];
     for (i, &x) in spec.node_x.iter().enumerate() {
