@@ -1,20 +1,25 @@
 //! Eigen solvers for the generalized symmetric problem `K phi = w^2 M phi` of a beam.
 //!
-//! - Dense (small models): Cholesky `M = L L^T`, symmetric eigen of `L^-1 K L^-T`,
-//!   `phi = L^-T y`. Exact to round-off, mass-orthonormal by construction; O(n^3).
+//! - Dense (small models): Cholesky of K (low modes) or of M (highest eigenvalue), symmetric
+//!   eigen of the reduced standard problem (see [`Accurate`] for why the choice matters).
+//!   Exact to round-off at the resolved end, mass-orthonormal by construction; O(n^3).
 //! - Subspace iteration (large models, lowest modes): Bathe's algorithm with the sparse
 //!   Cholesky factor of K, `p = max(2 n, n + 8)` iteration vectors, Rayleigh–Ritz each step.
 //!   Mode i converges like `(w_i / w_{p+1})^2` per step for the vector and its square for the
-//!   eigenvalue; beam spectra grow like k^4, so this is fast. Stopped when every requested
-//!   eigenvalue changes by less than `SUBSPACE_TOL` (relative) between two steps.
+//!   eigenvalue; beam spectra grow like k^4, so this is fast. Stopped when the residual error
+//!   measure `eps_i^2 = w_i^2 (K^-1 M phi_i)^T M phi_i - 1` of every requested mode (which
+//!   estimates its relative eigenvalue error) is below `SUBSPACE_TOL`.
 //! - Lanczos (largest eigenvalue only): three-term Lanczos on `M^-1 K` in the M inner
 //!   product with local re-orthogonalisation. Ritz values of a symmetric operator never exceed
 //!   its largest eigenvalue, so the estimate approaches `w_max^2` from below; the caller adds a
 //!   small margin.
 
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors, SelfAdjointEvdParams};
 use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
 use faer::sparse::SparseColMatRef;
-use faer::{Mat, MatRef, Par, Side};
+use faer::diag::Diag;
+use faer::{Mat, MatRef, Par, Side, Spec};
 
 use super::assembly::sparse_mul;
 use super::fe::FeBeam;
@@ -22,8 +27,11 @@ use crate::error::{CoreError, Result};
 
 /// Largest model (free DOFs) solved with the dense eigen solver in modal analysis.
 pub const DENSE_EIGEN_MAX_DOF: usize = 2500;
-/// Relative eigenvalue change at which subspace iteration stops.
-pub const SUBSPACE_TOL: f64 = 1e-12;
+/// Subspace iteration stops when the error measure `eps_i^2` of every requested mode is below
+/// this; the relative eigenvalue error is of that order (quadratic in the vector error).
+pub const SUBSPACE_TOL: f64 = 1e-13;
+/// Subspace iteration also stops when `eps^2` stalls below this (round-off floor).
+const FLOOR_EPS2: f64 = 1e-8;
 /// Iteration cap of subspace iteration.
 pub const SUBSPACE_MAX_ITER: usize = 300;
 /// Lanczos stops when the residual bound of its top Ritz value is below this (relative).
@@ -36,41 +44,106 @@ pub(crate) fn numerical(message: impl Into<String>) -> CoreError {
     CoreError::Solver { step: 0, time: 0.0, message: message.into() }
 }
 
+/// Which end of the spectrum a dense solve must resolve to full *relative* accuracy.
+///
+/// A dense symmetric eigen solver is accurate to `eps * ||A||`. Reducing with the Cholesky
+/// factor of M gives `||A|| = w_max^2`, so the low eigenvalues of a fine mesh lose up to
+/// `w_max^2 / w_1^2` (1e12 and more) in relative accuracy; reducing with the factor of K gives
+/// `||A|| = 1 / w_1^2` and resolves the low modes instead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Accurate {
+    /// Lowest modes (modal analysis, Rayleigh fitting): reduce with `K = L L^T`.
+    Low,
+    /// Highest eigenvalue (stability limits): reduce with `M = L L^T`.
+    High,
+}
+
 /// All eigenpairs of the dense pencil (K, M), eigenvalues ascending; `phi^T M phi = I`.
-/// `vectors = false` skips the eigenvectors (cheaper).
-pub fn dense_generalized_eigen(m: MatRef<'_, f64>, k: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
+/// `vectors = false` skips the eigenvectors (cheaper). Both matrices must be positive definite.
+pub fn dense_generalized_eigen(m: MatRef<'_, f64>, k: MatRef<'_, f64>, accurate: Accurate, vectors: bool) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
     let n = m.nrows();
     if n == 0 {
         return Ok((Vec::new(), vectors.then(|| Mat::zeros(0, 0))));
     }
-    let llt = m.llt(Side::Lower).map_err(|e| numerical(format!("mass matrix is not positive definite ({e:?})")))?;
+    // Reduce the pencil with the factor of `f` to the standard problem of L^-1 g L^-T.
+    let (f, g) = match accurate {
+        Accurate::High => (m, k),
+        Accurate::Low => (k, m),
+    };
+    let llt = f.llt(Side::Lower).map_err(|e| numerical(format!("{} matrix is not positive definite ({e:?})", if accurate == Accurate::High { "mass" } else { "stiffness" })))?;
     let l = llt.L();
-    let mut x = k.to_owned();
-    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq); // L^-1 K
-    let mut a = x.transpose().to_owned(); // K L^-T (K symmetric)
-    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq); // L^-1 K L^-T
+    let mut x = g.to_owned();
+    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq); // L^-1 g
+    let mut a = x.transpose().to_owned(); // g L^-T (g symmetric)
+    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq); // L^-1 g L^-T
     let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-    if vectors {
-        let evd = a.self_adjoint_eigen(Side::Lower).map_err(|e| numerical(format!("dense eigen solver: {e:?}")))?;
-        let lam: Vec<f64> = evd.S().column_vector().iter().copied().collect();
-        let mut phi = evd.U().to_owned();
-        solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
-        Ok((lam, Some(phi)))
-    } else {
-        let lam = a.self_adjoint_eigenvalues(Side::Lower).map_err(|e| numerical(format!("dense eigen solver: {e:?}")))?;
-        Ok((lam, None))
+    let (s, y) = sym_eigen(a.as_ref(), vectors)?;
+    match accurate {
+        Accurate::High => {
+            // K phi = lam M phi with phi = L_M^-T y: phi^T M phi = y^T y = 1.
+            let phi = y.map(|mut y| {
+                solve_upper_triangular_in_place(l.transpose(), y.as_mut(), Par::Seq);
+                y
+            });
+            Ok((s, phi))
+        }
+        Accurate::Low => {
+            // B = L_K^-1 M L_K^-T has eigenvalues mu = 1/lam (descending lam = ascending mu,
+            // so reverse); phi = L_K^-T y / sqrt(mu) gives phi^T M phi = y^T B y / mu = 1.
+            let lam: Vec<f64> = s.iter().rev().map(|&mu| 1.0 / mu).collect();
+            let phi = y.map(|y| {
+                let mut phi = Mat::from_fn(n, n, |i, j| y[(i, n - 1 - j)] / s[n - 1 - j].sqrt());
+                solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
+                phi
+            });
+            Ok((lam, phi))
+        }
     }
 }
 
-/// All eigenvalues `w^2` [rad^2/s^2] of the sparse pencil (K, M), ascending (dense solve).
-pub fn dense_generalized_eigenvalues(m: SparseColMatRef<'_, usize, f64>, k: SparseColMatRef<'_, usize, f64>, _prefix: &str) -> Result<Vec<f64>> {
-    Ok(dense_generalized_eigen(m.to_dense().as_ref(), k.to_dense().as_ref(), false)?.0)
+/// Symmetric eigen decomposition (ascending). With vectors, faer's divide-and-conquer result
+/// is accepted only if its residual `max_i ||A u_i - s_i u_i||` is at round-off level
+/// (`1e-12 ||A||` with norms in max-abs); otherwise (see `tridiagonal_top` for the measured
+/// faer defect) it is recomputed with the tridiagonal QR algorithm, which is slower but sound.
+pub fn sym_eigen(a: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
+    let n = a.nrows();
+    if !vectors {
+        let s = a.self_adjoint_eigenvalues(Side::Lower).map_err(|e| numerical(format!("dense eigen solver: {e:?}")))?;
+        return Ok((s, None));
+    }
+    let run = |force_qr: bool| -> Result<(Vec<f64>, Mat<f64>)> {
+        let mut params: Spec<SelfAdjointEvdParams, f64> = Default::default();
+        if force_qr {
+            params.recursion_threshold = usize::MAX;
+        }
+        let mut buf = MemBuffer::try_new(self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, params))
+            .map_err(|_| numerical(format!("out of memory for a {n} x {n} eigen solve")))?;
+        let mut s = Diag::<f64>::zeros(n);
+        let mut u = Mat::<f64>::zeros(n, n);
+        self_adjoint_evd(a, s.as_mut(), Some(u.as_mut()), Par::Seq, MemStack::new(&mut buf), params)
+            .map_err(|e| numerical(format!("dense eigen solver: {e:?}")))?;
+        Ok((s.column_vector().iter().copied().collect(), u))
+    };
+    let (s, u) = run(false)?;
+    let a_max = a.norm_max();
+    let r = a * &u - &u * Mat::from_fn(n, n, |i, j| if i == j { s[i] } else { 0.0 });
+    if r.norm_max() <= 1e-12 * a_max * (n as f64).sqrt() {
+        return Ok((s, Some(u)));
+    }
+    let (s, u) = run(true)?;
+    Ok((s, Some(u)))
+}
+
+/// All eigenvalues `w^2` [rad^2/s^2] of the sparse pencil (K, M), ascending (dense solve),
+/// resolving the `accurate` end of the spectrum.
+pub fn dense_generalized_eigenvalues(m: SparseColMatRef<'_, usize, f64>, k: SparseColMatRef<'_, usize, f64>, accurate: Accurate) -> Result<Vec<f64>> {
+    Ok(dense_generalized_eigen(m.to_dense().as_ref(), k.to_dense().as_ref(), accurate, false)?.0)
 }
 
 /// The lowest `n` eigenvalues `w^2` of the beam, dense or by subspace iteration by size.
 pub fn lowest_eigenvalues(fe: &FeBeam, n: usize) -> Result<Vec<f64>> {
     if fe.n_free() <= DENSE_EIGEN_MAX_DOF {
-        let mut lam = dense_generalized_eigenvalues(fe.mass(), fe.stiffness(), fe.prefix())?;
+        let mut lam = dense_generalized_eigenvalues(fe.mass(), fe.stiffness(), Accurate::Low)?;
         lam.truncate(n);
         Ok(lam)
     } else {
@@ -117,13 +190,29 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
     }
     let mut y = vec![0.0; n * p];
     let mut my = vec![0.0; n * p];
-    let mut lam_old = vec![f64::INFINITY; n_modes];
+    let mut lam = vec![0.0; p];
+    let mut eps2_prev = f64::INFINITY;
     for it in 0..max_iter {
         for j in 0..p {
             sparse_mul(m, &x[j * n..(j + 1) * n], &mut y[j * n..(j + 1) * n]);
         }
         let mut xb = y.clone();
         kf.solve(&mut xb, p); // xb = K^-1 M x
+        // Error measure of the current Ritz pair (x_i, lam_i), x_i^T M x_i = 1:
+        // eps_i^2 = lam_i (xb_i^T M x_i) - 1 is the squared K-norm residual of x_i for the
+        // operator T = K^-1 M, relative to its eigenvalue 1/lam_i. The relative eigenvalue
+        // error is O(eps^2 / relative gap) (Bathe, Finite Element Procedures, sec. 11.6).
+        let eps2 = (0..n_modes)
+            .map(|i| {
+                let c: f64 = xb[i * n..(i + 1) * n].iter().zip(&y[i * n..(i + 1) * n]).map(|(a, b)| a * b).sum();
+                (lam[i] * c - 1.0).abs()
+            })
+            .fold(0.0f64, f64::max);
+        // Converged, or stalled at the round-off floor of the assembled K (relative accuracy
+        // of the lowest modes is ~ eps_mach / (k h)^4 for a fine mesh: no algorithm on these
+        // matrices does better, so stop once eps^2 is small and no longer decreasing).
+        let converged = it > 0 && (eps2 <= tol || (it > 3 && eps2 <= FLOOR_EPS2 && eps2 > 0.5 * eps2_prev));
+        eps2_prev = eps2;
         for j in 0..p {
             sparse_mul(m, &xb[j * n..(j + 1) * n], &mut my[j * n..(j + 1) * n]);
         }
@@ -133,7 +222,7 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
         let mr = xbm.transpose() * MatRef::from_column_major_slice(&my, n, p);
         let kr = Mat::from_fn(p, p, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)]));
         let mr = Mat::from_fn(p, p, |i, j| 0.5 * (mr[(i, j)] + mr[(j, i)]));
-        let (lam, q) = dense_generalized_eigen(mr.as_ref(), kr.as_ref(), true)?;
+        let (lam_new, q) = dense_generalized_eigen(mr.as_ref(), kr.as_ref(), Accurate::Low, true)?;
         let q = q.expect("vectors requested");
         let xn = xbm * &q;
         for j in 0..p {
@@ -141,11 +230,11 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
                 x[j * n + i] = xn[(i, j)];
             }
         }
-        let converged = (0..n_modes).all(|i| (lam[i] - lam_old[i]).abs() <= tol * lam[i].abs());
-        lam_old.copy_from_slice(&lam[..n_modes]);
-        if converged && it > 0 {
+        lam.copy_from_slice(&lam_new);
+        if converged {
+            // One more Rayleigh-Ritz step was taken after the test: these pairs are better still.
             let phi = Mat::from_fn(n, n_modes, |i, j| x[j * n + i]);
-            return Ok((lam_old, phi));
+            return Ok((lam[..n_modes].to_vec(), phi));
         }
     }
     Err(numerical(format!("subspace iteration for {n_modes} modes did not converge to {tol:e} in {max_iter} iterations")))
@@ -157,7 +246,10 @@ pub fn lanczos_max_eigenvalue(fe: &FeBeam) -> Result<f64> {
 }
 
 /// Top eigenvalue of the symmetric tridiagonal (alpha, beta) and the last component of its
-/// normalised eigenvector.
+/// normalised eigenvector. The eigenvalue comes from faer's QR path (eigenvalues only); the
+/// eigenvector from inverse iteration with a pivoted tridiagonal solve: faer 0.24's
+/// divide-and-conquer eigenvectors (used from n = 128) were measured with backward errors of
+/// 2e-5 ||T|| on Lanczos matrices (`tests/data/faer_dc_tridiagonal_130.txt`).
 fn tridiagonal_top(alpha: &[f64], beta: &[f64]) -> Result<(f64, f64)> {
     let k = alpha.len();
     let t = Mat::from_fn(k, k, |i, j| {
@@ -171,8 +263,75 @@ fn tridiagonal_top(alpha: &[f64], beta: &[f64]) -> Result<(f64, f64)> {
             0.0
         }
     });
-    let evd = t.self_adjoint_eigen(Side::Lower).map_err(|e| numerical(format!("Lanczos tridiagonal eigen: {e:?}")))?;
-    Ok((evd.S().column_vector()[k - 1], evd.U()[(k - 1, k - 1)]))
+    let ev = t.self_adjoint_eigenvalues(Side::Lower).map_err(|e| numerical(format!("Lanczos tridiagonal eigen: {e:?}")))?;
+    let theta = ev[k - 1];
+    if k == 1 {
+        return Ok((theta, 1.0));
+    }
+    let scale = alpha.iter().chain(beta).fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut x = vec![1.0; k];
+    for _ in 0..3 {
+        tridiagonal_solve_shifted(alpha, beta, theta, scale * 1e-15, &mut x);
+        let nrm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(nrm.is_finite() && nrm > 0.0) {
+            return Err(numerical("Lanczos inverse iteration broke down"));
+        }
+        x.iter_mut().for_each(|v| *v /= nrm);
+    }
+    Ok((theta, x[k - 1]))
+}
+
+/// Solve `(T - sigma I) y = x` in place for the symmetric tridiagonal T (diagonal `alpha`,
+/// off-diagonal `beta`) by Gaussian elimination with partial pivoting (LAPACK dgttrf/dgtts2);
+/// zero pivots are replaced by `tiny` (inverse iteration wants the near-singular solve).
+fn tridiagonal_solve_shifted(alpha: &[f64], beta: &[f64], sigma: f64, tiny: f64, x: &mut [f64]) {
+    let n = alpha.len();
+    let mut d: Vec<f64> = alpha.iter().map(|a| a - sigma).collect();
+    let mut dl: Vec<f64> = beta.to_vec();
+    let mut du: Vec<f64> = beta.to_vec();
+    let mut du2 = vec![0.0; n.saturating_sub(2)];
+    let mut swapped = vec![false; n.saturating_sub(1)];
+    for i in 0..n - 1 {
+        if d[i].abs() >= dl[i].abs() {
+            if d[i] == 0.0 {
+                d[i] = tiny;
+            }
+            let f = dl[i] / d[i];
+            dl[i] = f;
+            d[i + 1] -= f * du[i];
+        } else {
+            let f = d[i] / dl[i];
+            d[i] = dl[i];
+            dl[i] = f;
+            let tmp = du[i];
+            du[i] = d[i + 1];
+            d[i + 1] = tmp - f * d[i + 1];
+            if i + 2 < n {
+                du2[i] = du[i + 1];
+                du[i + 1] = -f * du[i + 1];
+            }
+            swapped[i] = true;
+        }
+    }
+    if d[n - 1] == 0.0 {
+        d[n - 1] = tiny;
+    }
+    for i in 0..n - 1 {
+        if swapped[i] {
+            let tmp = x[i];
+            x[i] = x[i + 1];
+            x[i + 1] = tmp - dl[i] * x[i];
+        } else {
+            x[i + 1] -= dl[i] * x[i];
+        }
+    }
+    x[n - 1] /= d[n - 1];
+    if n >= 2 {
+        x[n - 2] = (x[n - 2] - du[n - 2] * x[n - 1]) / d[n - 2];
+    }
+    for i in (0..n.saturating_sub(2)).rev() {
+        x[i] = (x[i] - du[i] * x[i + 1] - du2[i] * x[i + 2]) / d[i];
+    }
 }
 
 /// Lanczos on `M^-1 K` (self-adjoint in the M inner product). Stops when the top Ritz value
@@ -203,10 +362,16 @@ pub fn lanczos_max_eigenvalue_with(fe: &FeBeam, max_steps: usize, tol: f64) -> R
         for i in 0..n {
             w[i] -= a * v[i] + beta_prev * v_prev[i];
         }
-        // Local re-orthogonalisation against v keeps the recurrence accurate.
-        let c = dot(&mv, &w);
-        w.iter_mut().zip(&v).for_each(|(wi, vi)| *wi -= c * vi);
-        alpha.push(a + c);
+        // Local re-orthogonalisation against v, twice ("twice is enough", Parlett): once is
+        // not, when w cancels heavily (a converging Ritz value), and the lost local
+        // orthogonality then produces Ritz values above the spectrum.
+        let mut a_corr = a;
+        for _ in 0..2 {
+            let c = dot(&mv, &w);
+            w.iter_mut().zip(&v).for_each(|(wi, vi)| *wi -= c * vi);
+            a_corr += c;
+        }
+        alpha.push(a_corr);
         sparse_mul(m, &w, &mut mw);
         let b = dot(&w, &mw).max(0.0).sqrt();
         let last = j + 1 == steps;

@@ -317,7 +317,7 @@ impl FeBeam {
 
     fn compute_max_omega(&self) -> Result<f64> {
         if self.n_free() <= DENSE_OMEGA_MAX_DOF {
-            let w2 = eigen::dense_generalized_eigenvalues(self.mass(), self.stiffness(), &self.prefix)?;
+            let w2 = eigen::dense_generalized_eigenvalues(self.mass(), self.stiffness(), eigen::Accurate::High)?;
             Ok(w2.last().copied().unwrap_or(0.0).max(0.0).sqrt())
         } else {
             let lam = eigen::lanczos_max_eigenvalue(self)?;

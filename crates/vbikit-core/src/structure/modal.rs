@@ -53,7 +53,7 @@ pub fn modal_analysis_with(fe: &FeBeam, n_modes: usize, method: EigenMethod, fie
         EigenMethod::SubspaceIteration => false,
     };
     let (lam, mut phi) = if dense {
-        let (lam, phi) = eigen::dense_generalized_eigen(fe.mass().to_dense().as_ref(), fe.stiffness().to_dense().as_ref(), true)?;
+        let (lam, phi) = eigen::dense_generalized_eigen(fe.mass().to_dense().as_ref(), fe.stiffness().to_dense().as_ref(), eigen::Accurate::Low, true)?;
         let phi = phi.expect("vectors requested");
         (lam[..n_modes].to_vec(), phi.subcols(0, n_modes).to_owned())
     } else {
