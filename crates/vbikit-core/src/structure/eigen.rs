@@ -140,9 +140,13 @@ pub fn dense_generalized_eigenvalues(m: SparseColMatRef<'_, usize, f64>, k: Spar
     Ok(dense_generalized_eigen(m.to_dense().as_ref(), k.to_dense().as_ref(), accurate, false)?.0)
 }
 
+/// Largest model for which [`lowest_eigenvalues`] (a few modes, e.g. for Rayleigh fitting)
+/// uses the dense solver; above, subspace iteration is far cheaper for a handful of modes.
+pub const DENSE_FEW_MODES_MAX_DOF: usize = 400;
+
 /// The lowest `n` eigenvalues `w^2` of the beam, dense or by subspace iteration by size.
 pub fn lowest_eigenvalues(fe: &FeBeam, n: usize) -> Result<Vec<f64>> {
-    if fe.n_free() <= DENSE_EIGEN_MAX_DOF {
+    if fe.n_free() <= DENSE_FEW_MODES_MAX_DOF {
         let mut lam = dense_generalized_eigenvalues(fe.mass(), fe.stiffness(), Accurate::Low)?;
         lam.truncate(n);
         Ok(lam)
@@ -308,7 +312,7 @@ fn tridiagonal_solve_shifted(alpha: &[f64], beta: &[f64], sigma: f64, tiny: f64,
             d[i + 1] = tmp - f * d[i + 1];
             if i + 2 < n {
                 du2[i] = du[i + 1];
-                du[i + 1] = -f * du[i + 1];
+                du[i + 1] *= -f;
             }
             swapped[i] = true;
         }

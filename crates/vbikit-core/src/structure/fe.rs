@@ -47,6 +47,11 @@ pub struct LocalShape {
     pub ddn: [f64; 4],
 }
 
+/// The numeric Cholesky factorisation failed: the matrix is not (numerically) positive
+/// definite, or its workspace could not be allocated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NotPositiveDefinite;
+
 /// Sparse Cholesky factor `A = L L^T` on a fixed symbolic analysis, with its own solve scratch.
 pub struct SparseLlt {
     symbolic: Arc<SymbolicCholesky<usize>>,
@@ -57,11 +62,11 @@ pub struct SparseLlt {
 
 impl SparseLlt {
     /// Numeric factorisation of `a` (pattern of the symbolic analysis, lower triangle read).
-    /// `Err(())` if `a` is not numerically positive definite.
-    pub fn new(symbolic: Arc<SymbolicCholesky<usize>>, a: SparseColMatRef<'_, usize, f64>) -> std::result::Result<Self, ()> {
+    /// Fails if `a` is not numerically positive definite.
+    pub fn new(symbolic: Arc<SymbolicCholesky<usize>>, a: SparseColMatRef<'_, usize, f64>) -> std::result::Result<Self, NotPositiveDefinite> {
         let mut values = vec![0.0; symbolic.len_val()];
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
-        let mut buf = MemBuffer::try_new(req).map_err(|_| ())?;
+        let mut buf = MemBuffer::try_new(req).map_err(|_| NotPositiveDefinite)?;
         symbolic
             .factorize_numeric_llt(
                 &mut values,
@@ -72,7 +77,7 @@ impl SparseLlt {
                 MemStack::new(&mut buf),
                 Default::default(),
             )
-            .map_err(|_| ())?;
+            .map_err(|_| NotPositiveDefinite)?;
         let scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         Ok(SparseLlt { symbolic, values, scratch, scratch_ncols: 1 })
     }
