@@ -281,8 +281,8 @@ fn dense_and_subspace_iteration_agree() {
 
 #[test]
 fn auto_method_switches_to_iteration_above_threshold() {
-    // A 20-span continuous viaduct (equal 20 m spans, pinned at every support) just above the
-    // dense threshold, where `modal_analysis` uses subspace iteration. Its 20 lowest modes form
+    // A 20-span continuous viaduct (equal 20 m spans, pinned at every support, 2501 DOF) above
+    // the dense threshold, where `modal_analysis` uses subspace iteration. Its 20 lowest modes form
     // a tight cluster (the first pass band of a periodically supported beam), the hard case.
     // References: (1) the lowest mode has alternating spans with zero support moments, i.e. it
     // *is* the simply supported single-span mode, so it equals the single-span FE value with
