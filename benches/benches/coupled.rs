@@ -1,1 +1,173 @@
-fn main(){}
+//! Criterion benchmarks of the coupled vehicle–bridge step.
+//!
+//! - `seed000_vbi`: seed 000 end to end through `vbikit_core::simulate` (half car, 9000 kg body,
+//!   v = 10 m/s, on the 100 m simply supported beam of 20 Hermitian elements, dt = 1e-3 s,
+//!   front axle entering at x = 0, until the rear axle leaves: 10 350 steps). Includes
+//!   validation, assembly, the one factorisation, and recording.
+//! - `per_step_simulate/{20,200,2000,20000}`: the same car and beam (L = 100 m) with more
+//!   elements, a short run of `N_STEPS` steps via `simulate` (approach_length = 0, duration
+//!   N_STEPS dt): throughput = steps, so criterion prints steps/s; the time per step is
+//!   time / N_STEPS and includes the amortised set-up (assembly + one sparse factorisation).
+//!   During these 0.2 s the front axle is on the deck, the rear one is still approaching.
+//! - `per_step_stepper/{20,200,2000,20000}`: `CoupledStepper::step` alone, both axles on the
+//!   deck (the car's CG starts at 30 m), set-up excluded (`iter_batched`): the pure cost of
+//!   one coupled step, which DESIGN.md says is O(n_b n_c), i.e. linear in the bridge size.
+//!
+//! Run: `cargo bench -p vbikit-benches --bench coupled` (a few minutes on 2 cores).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, SamplingMode, Throughput};
+
+use vbikit_core::coupling::kinematics::Kinematics;
+use vbikit_core::coupling::step::{Contact, CoupledStepper};
+use vbikit_core::excitation::{Profile, ProfileSpec};
+use vbikit_core::integrate::NewmarkParams;
+use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::structure::fe::FeBeam;
+use vbikit_core::structure::BeamSpec;
+use vbikit_core::vehicle::library::HalfCar;
+use vbikit_core::vehicle::{Vehicle, VehicleSpec};
+
+const DT: f64 = 1e-3;
+const SPEED: f64 = 10.0;
+const N_STEPS: usize = 200;
+const SIZES: [usize; 4] = [20, 200, 2000, 20000];
+
+/// Seed 000's half car (pitch inertia m_s d1 d2, tyre damping 0).
+fn half_car() -> VehicleSpec {
+    VehicleSpec::HalfCar(HalfCar {
+        sprung_mass: 9000.0,
+        pitch_inertia: Some(9000.0 * 1.75 * 1.75),
+        front_distance: 1.75,
+        rear_distance: 1.75,
+        front_unsprung_mass: 500.0,
+        rear_unsprung_mass: 500.0,
+        front_suspension_stiffness: 4500.0,
+        rear_suspension_stiffness: 4500.0,
+        front_suspension_damping: 2000.0,
+        rear_suspension_damping: 2000.0,
+        front_tyre_stiffness: 60000.0,
+        rear_tyre_stiffness: 60000.0,
+        front_tyre_damping: 0.0,
+        rear_tyre_damping: 0.0,
+    })
+}
+
+/// Seed 000's beam (EI = 156e9 N m^2, rho A = 3000 kg/m, L = 100 m, pinned ends, undamped).
+fn beam(n_el: usize) -> BeamSpec {
+    BeamSpec::uniform_spans(&[100.0], n_el, 156e9, 3000.0)
+}
+
+fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
+    SimulationSpec {
+        bridge: Some(BridgeSpec { beam: beam(n_el), form: StructureForm::Fe }),
+        profiles: vec![ProfileSpec::Smooth],
+        vehicles: vec![VehicleRunSpec {
+            vehicle: half_car(),
+            speed: Speed::Constant { value: SPEED },
+            entry_time: 0.0,
+            direction: 1,
+            approach_length: 0.0,
+            wheel_profiles: None,
+        }],
+        scheme: Scheme::Newmark { gamma: 0.5, beta: 0.25 },
+        time_step: DT,
+        duration,
+        outputs: OutputSpec::default(),
+    }
+}
+
+fn seed000(c: &mut Criterion) {
+    let s = spec(20, None);
+    let r = vbikit_core::simulate(&s, &mut |_, _| true).expect("seed 000 run");
+    let n_steps = r.n_steps;
+    let mut g = c.benchmark_group("seed000_vbi");
+    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4));
+    g.throughput(Throughput::Elements(n_steps as u64));
+    g.bench_function("half_car_20el_end_to_end", |b| b.iter(|| vbikit_core::simulate(black_box(&s), &mut |_, _| true).unwrap()));
+    g.finish();
+}
+
+fn per_step_simulate(c: &mut Criterion) {
+    let mut g = c.benchmark_group("per_step_simulate");
+    g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
+    g.throughput(Throughput::Elements(N_STEPS as u64));
+    for &n_el in &SIZES {
+        let s = spec(n_el, Some(N_STEPS as f64 * DT));
+        g.bench_function(format!("{n_el}"), |b| b.iter(|| vbikit_core::simulate(black_box(&s), &mut |_, _| true).unwrap()));
+    }
+    g.finish();
+}
+
+/// The car's parts as `simulate` resolves them, for a stepper with the CG at `x_cg`.
+/// (No direct nalgebra dependency: the matrices are the built vehicle's own.)
+struct StepperParts {
+    kin: Kinematics,
+    contacts: Vec<Contact>,
+    vehicle: Vehicle,
+}
+
+fn stepper_parts(x_cg: f64) -> StepperParts {
+    let v = half_car().build("bench").unwrap();
+    let loads = v.static_wheel_loads().unwrap();
+    let contacts = v
+        .wheels
+        .iter()
+        .zip(&loads)
+        .map(|(w, &l)| Contact {
+            vehicle: 0,
+            dof: w.dof,
+            tyre_stiffness: w.tyre_stiffness,
+            tyre_damping: w.tyre_damping,
+            contact_mass: w.contact_mass,
+            static_load: l,
+            x_offset: w.x_offset,
+            profile: 0,
+        })
+        .collect();
+    let kin = Kinematics::new(&Speed::Constant { value: SPEED }, 0.0, 1, x_cg, "bench").unwrap();
+    StepperParts { kin, contacts, vehicle: v }
+}
+
+fn per_step_stepper(c: &mut Criterion) {
+    let mut g = c.benchmark_group("per_step_stepper");
+    g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
+    g.throughput(Throughput::Elements(N_STEPS as u64));
+    let profiles = vec![Profile::from_spec(&ProfileSpec::Smooth, "profiles[0]").unwrap()];
+    let params = NewmarkParams::new(0.5, 0.25, DT, "scheme").unwrap();
+    let parts = stepper_parts(30.0);
+    for &n_el in &SIZES {
+        let fe = FeBeam::new(&beam(n_el), "bridge.beam").unwrap();
+        g.bench_function(format!("{n_el}"), |b| {
+            b.iter_batched(
+                || {
+                    CoupledStepper::new(
+                        Some(&fe),
+                        &profiles,
+                        vec![parts.kin.clone()],
+                        parts.contacts.clone(),
+                        &parts.vehicle.mass,
+                        &parts.vehicle.damping,
+                        &parts.vehicle.stiffness,
+                        &parts.vehicle.gravity_load * 0.0, // z0 = 0: static equilibrium
+                        params,
+                    )
+                    .unwrap()
+                },
+                |mut st| {
+                    for _ in 0..N_STEPS {
+                        st.step().unwrap();
+                    }
+                    black_box(st.y[0])
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, seed000, per_step_simulate, per_step_stepper);
+criterion_main!(benches);

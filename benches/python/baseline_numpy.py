@@ -33,10 +33,17 @@ Run ``python benches/python/baseline_numpy.py`` for its own physics checks (stat
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
+# Single-threaded BLAS by default (override by setting the variables): on a shared 2-core
+# machine OpenBLAS's threads thrash on these small matrices (50 elements: 113 ms/step with
+# threads vs 0.36 ms/step without, measured), which would make the baseline look dishonestly slow.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 
 GRAVITY = 9.81  # m/s^2, as vbikit_core::GRAVITY
 
