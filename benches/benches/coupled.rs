@@ -27,7 +27,6 @@ use vbikit_core::integrate::NewmarkParams;
 use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::fe::FeBeam;
 use vbikit_core::structure::BeamSpec;
-use vbikit_core::vehicle::library::HalfCar;
 use vbikit_core::vehicle::{Vehicle, VehicleSpec};
 
 const DT: f64 = 1e-3;
@@ -37,22 +36,7 @@ const SIZES: [usize; 4] = [20, 200, 2000, 20000];
 
 /// Seed 000's half car (pitch inertia m_s d1 d2, tyre damping 0).
 fn half_car() -> VehicleSpec {
-    VehicleSpec::HalfCar(HalfCar {
-        sprung_mass: 9000.0,
-        pitch_inertia: Some(9000.0 * 1.75 * 1.75),
-        front_distance: 1.75,
-        rear_distance: 1.75,
-        front_unsprung_mass: 500.0,
-        rear_unsprung_mass: 500.0,
-        front_suspension_stiffness: 4500.0,
-        rear_suspension_stiffness: 4500.0,
-        front_suspension_damping: 2000.0,
-        rear_suspension_damping: 2000.0,
-        front_tyre_stiffness: 60000.0,
-        rear_tyre_stiffness: 60000.0,
-        front_tyre_damping: 0.0,
-        rear_tyre_damping: 0.0,
-    })
+    vbikit_core::vehicle::library::seed000_half_car()
 }
 
 /// Seed 000's beam (EI = 156e9 N m^2, rho A = 3000 kg/m, L = 100 m, pinned ends, undamped).
