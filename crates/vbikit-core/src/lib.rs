@@ -15,6 +15,8 @@
 pub mod error;
 pub mod excitation;
 pub mod integrate;
+pub mod linear;
+pub mod lumped;
 pub mod structure;
 pub mod vehicle;
 pub mod coupling;

@@ -1,0 +1,9 @@
+//! Lumped-parameter mechanical systems (seed 003): bodies, springs, dampers, gears,
+//! rack/pulley, applied forces and base motion, assembled into `M q'' + C q' + K q = B0 u + B1 u'`
+//! ([`crate::linear::SecondOrder`]) and convertible to the generic [`crate::vehicle::Vehicle`].
+//! [`drives`] holds seed 003's one-, two- and three-mass motor-drive chains.
+
+pub mod builder;
+pub mod drives;
+
+pub use builder::{Attachment, BodySpec, ElementSpec, LumpedSystem, OutputSpec, SystemSpec, WheelSpec};
