@@ -5,6 +5,7 @@
 mod error;
 mod excitation;
 mod integrate;
+mod lumped;
 mod simulation;
 mod structure;
 mod vehicle;
@@ -21,6 +22,8 @@ mod _core {
     use super::excitation::evaluate_profile;
     #[pymodule_export]
     use super::vehicle::vehicle_model;
+    #[pymodule_export]
+    use super::lumped::{lumped_frequency_response, lumped_static_response, lumped_system, lumped_time_response, lumped_transfer_polynomials, lumped_vehicle, ride_frequency, ride_time};
     #[pymodule_export]
     use super::structure::{modal_analysis, static_deflection};
 
