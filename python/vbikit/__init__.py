@@ -30,11 +30,16 @@ from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, Raylei
                         RotationalSpring, VerticalSpring)
 from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1,
                        QuarterCar2, RigidTruck, Wheel)
+from .lumped import LumpedSystem, drive_chain
+from .ride import PASSIVE, RideStudy, ride_frequency_domain, ride_time_domain, skyhook
 from . import cases
 
 __version__ = "0.1.0"
 
 __all__ = [
+    # lumped systems and ride comfort (seeds 003, 004)
+    "LumpedSystem", "drive_chain", "RideStudy", "ride_time_domain", "ride_frequency_domain",
+    "skyhook", "PASSIVE",
     # errors
     "ConfigError", "SolverError",
     # structure

@@ -2,7 +2,7 @@
 serde form of the core's specs (see ``vbikit.spec``). Errors: ``vbikit.errors.ConfigError``
 (invalid input) and ``vbikit.errors.SolverError`` (numerical failure)."""
 
-from typing import Callable, Dict, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,3 +43,21 @@ def vehicle_model(vehicle_json: str) -> Dict[str, object]:
 def evaluate_profile(profile_json: str, x: _F) -> Tuple[_F, _F, _F]:
     """(r, dr/dx, d2r/dx2) of a ProfileSpec at x [m]."""
     ...
+
+# Lumped systems and ride comfort (issue 4).
+def lumped_system(system_json: str, outputs_json: Optional[str] = None) -> Dict[str, object]:
+    """{dof_names, input_names, output_names, mass, damping, stiffness, b0, b1, a, b, c, d,
+    frequencies_hz, mode_shapes, eigenvalues_re, eigenvalues_im, damped_frequencies_hz,
+    damping_ratios}."""
+    ...
+
+def lumped_frequency_response(system_json: str, outputs_json: Optional[str], freqs: Sequence[float]) -> Tuple[_F, _F]:
+    """(re, im) of H(j 2 pi f), each n_f x (p*m)."""
+    ...
+
+def lumped_transfer_polynomials(system_json: str, outputs_json: Optional[str], output: int, input: int) -> Tuple[List[float], List[float]]: ...
+def lumped_time_response(system_json: str, outputs_json: Optional[str], input: int, dt: float, n_t: int, kind: str) -> _F: ...
+def lumped_static_response(system_json: str, inputs: Sequence[float]) -> List[float]: ...
+def lumped_vehicle(system_json: str) -> str: ...
+def ride_time(ride_json: str, record: bool = False) -> Dict[str, object]: ...
+def ride_frequency(ride_json: str, freqs: Sequence[float]) -> Dict[str, object]: ...

@@ -1,0 +1,72 @@
+"""Seed 004 ride comfort: the 7-DOF full car on seed 004's random road.
+
+Road per wheel path: ``q' = -2 pi f0 q + 2 pi sqrt(G0 v) w(t)`` (Pcg64Mcg white noise, seeded),
+rear wheels delayed by the wheelbase over the speed, left/right coherence ``coherence``.
+Outputs (in order): body vertical, roll and pitch (nose up) acceleration; suspension dynamic
+deflection x_w - x_b at fl, fr, rl, rr [m]; dynamic wheel load over static load; damper
+relative velocity v_b - v_w [m/s]; body-corner velocity [m/s]. Each result gives ``rms``,
+``peak`` (time domain), ``weighted_rms`` (ISO 2631-1 Wk) and ``comfort``, and
+``damper_power`` [W] (mean power dissipated in each damper: what an energy-harvesting damper
+could recover)::
+
+    st = vb.RideStudy(duration=600)
+    vb.ride_time_domain(st)["weighted_rms"], vb.ride_frequency_domain(st)["rms"]
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Optional
+
+import numpy as np
+
+__all__ = ["RideStudy", "ride_time_domain", "ride_frequency_domain", "skyhook", "PASSIVE"]
+
+PASSIVE = {"type": "passive"}
+
+
+def skyhook(gain: float, semi_active: bool = True) -> dict:
+    """Skyhook damper control u = gain * v_body_corner [N s/m] (semi-active: dissipative part only)."""
+    return {"type": "skyhook", "gain": float(gain), "semi_active": bool(semi_active)}
+
+
+@dataclass(frozen=True)
+class RideStudy:
+    """Speed [m/s] (20 km/h), G0 [m^3], f0 [Hz], coherence [0..1], duration [s], time step [s],
+    RNG seed, controller dict, vehicle (a core FullCar dict; None = seed 004's Table 1 car)."""
+    speed: float = 20.0 / 3.6
+    road_roughness: float = 6e-6
+    cutoff_frequency: float = 0.06
+    coherence: float = 0.0
+    duration: float = 60.0
+    time_step: float = 1e-3
+    seed: int = 0
+    controller: dict = field(default_factory=lambda: dict(PASSIVE))
+    vehicle: Optional[dict] = None
+
+    def to_json(self) -> str:
+        d = asdict(self)
+        if d["vehicle"] is None:
+            d.pop("vehicle")
+        return json.dumps(d)
+
+
+def _core():
+    from .solve import _core as c
+    return c()
+
+
+def ride_time_domain(study: RideStudy, record: bool = False) -> dict:
+    """Exact discrete-time run; with ``record`` also time, outputs (n_t, p), road (n_t, 4),
+    control (n_t, 4), and the energy balance (energy_input, energy_change, energy_dissipated) [J]."""
+    return _core().ride_time(study.to_json(), record)
+
+
+def ride_frequency_domain(study: RideStudy, freqs_hz=None) -> dict:
+    """Response PSDs ``psd`` (n_f, p) [unit^2/Hz] from |H|^2 and the road PSD, and the RMS values
+    that follow (default grid 1e-3..200 Hz, 4000 log-spaced points)."""
+    f = np.geomspace(1e-3, 200.0, 4000) if freqs_hz is None else np.asarray(freqs_hz, dtype=float)
+    d = _core().ride_frequency(study.to_json(), [float(x) for x in f])
+    d["frequencies_hz"] = f
+    return d
