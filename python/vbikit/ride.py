@@ -7,7 +7,8 @@ deflection x_w - x_b at fl, fr, rl, rr [m]; dynamic wheel load over static load;
 relative velocity v_b - v_w [m/s]; body-corner velocity [m/s]. Each result gives ``rms``,
 ``peak`` (time domain), ``weighted_rms`` (ISO 2631-1 Wk) and ``comfort``, and
 ``damper_power`` [W] (mean power dissipated in each damper: what an energy-harvesting damper
-could recover)::
+could recover). Undamped natural frequencies of seed 004's car: 1.708, 1.876, 2.216 Hz (body),
+8.882, 8.916 Hz (rear wheel hop), 14.528, 14.543 Hz (front wheel hop)::
 
     st = vb.RideStudy(duration=600)
     vb.ride_time_domain(st)["weighted_rms"], vb.ride_frequency_domain(st)["rms"]

@@ -16,6 +16,16 @@
 //! relative velocity `v_b - v_w` [m/s]. Corners in the order front left, front right, rear
 //! left, rear right (the seed's 1, 2, 4, 3). Controllable damper forces `u` act as in the seed:
 //! `-u` on the body corner, `+u` on the wheel.
+//!
+//! Undamped natural frequencies of seed 004's car (Table 1, tyres on a rigid road; computed
+//! by `tests/ride.rs`): 1.7076, 1.8764, 2.2157 Hz (body bounce/pitch/roll, coupled),
+//! 8.8818, 8.9156 Hz (rear wheel hop, m_r = 68.8 kg) and 14.5284, 14.5426 Hz (front wheel hop,
+//! m_f = 25.35 kg).
+//!
+//! Note on the road level: the seed's formula as printed has no reference spatial frequency
+//! n0, so G0 = 6e-6 m^3 at 20 km/h gives a road of r.m.s. sqrt(pi G0 v / f0) = 42 mm and an
+//! ISO-weighted body acceleration of about 1.1 m/s^2 ("uncomfortable"). With the common
+//! `2 pi n0 sqrt(G0 v)` form (n0 = 0.1 m^-1) pass `road_roughness = G0 n0^2`.
 
 use nalgebra::{Complex, DMatrix, DVector};
 use rand_core::{Rng, SeedableRng};
