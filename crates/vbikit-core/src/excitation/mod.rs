@@ -3,8 +3,17 @@
 //! A profile is a function of the global longitudinal coordinate x [m] returning the
 //! elevation r [m] (upward positive) and its first two x-derivatives; the solver turns them
 //! into the time derivatives a wheel sees (r' v, r'' v^2 + r' a).
+//!
+//! Random profiles (ISO 8608, rail, seed 001 deck, seed 004 noise) are synthesised once when
+//! the profile is built (`roads`, `random`; PSD conventions in `psd`) and evaluated as
+//! sampled or analytic profiles; wheel irregularities and contact-patch smoothing are
+//! per-wheel profiles (`wheel`).
 
 pub mod profile;
+pub mod psd;
+pub mod random;
+pub mod roads;
 pub mod spline;
+pub mod wheel;
 
 pub use profile::{Profile, ProfileSpec};

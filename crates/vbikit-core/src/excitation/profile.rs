@@ -24,7 +24,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::random::Harmonics;
+use super::roads::{Built, FilteredNoiseSpec, Iso8608Spec, RailSpec, Seed001DeckSpec};
 use super::spline::CubicSpline;
+use super::wheel::{ContactPatchSpec, DippedJointSpec, Wheel, WheelSpec};
 use crate::error::{require_finite, require_positive, CoreError};
 use crate::Result;
 
@@ -58,6 +61,20 @@ pub enum ProfileSpec {
     Bump { start: f64, length: f64, height: f64 },
     /// Sum of profiles.
     Sum { parts: Vec<ProfileSpec> },
+    /// ISO 8608 random road (see [`super::roads`], conventions in [`super::psd`]).
+    Iso8608(Iso8608Spec),
+    /// Rail vertical irregularity (FRA 1-6, German low/high).
+    RailIrregularity(RailSpec),
+    /// Seed 001's deck: eq 12 random part + eq A.2 parabolic mean.
+    Seed001Deck(Seed001DeckSpec),
+    /// Seed 004's filtered white noise laid on x = x_start + v t.
+    FilteredWhiteNoise(FilteredNoiseSpec),
+    /// A wheel's own profile: rail/road + out-of-roundness + flats (see [`super::wheel`]).
+    Wheel(WheelSpec),
+    /// Moving average of a profile over a tyre contact patch.
+    ContactPatch(ContactPatchSpec),
+    /// Dipped rail joint.
+    DippedJoint(DippedJointSpec),
 }
 
 /// A profile ready to evaluate.
@@ -74,6 +91,19 @@ enum Kind {
     Step { position: f64, height: f64 },
     Bump { start: f64, length: f64, height: f64 },
     Sum { parts: Vec<Profile>, domain: (f64, f64) },
+    Harmonic { h: Box<Harmonics>, domain: (f64, f64) },
+    Wheel(Wheel),
+    DippedJoint(DippedJointSpec),
+}
+
+fn built(b: Built, prefix: &str) -> Result<Kind> {
+    Ok(match b {
+        Built::Sampled { x_start, dx, r } => {
+            let xs = (0..r.len()).map(|i| x_start + i as f64 * dx).collect();
+            Kind::Sampled(CubicSpline::with_fields(xs, &r, &format!("{prefix}.x"), &format!("{prefix}.elevation"))?)
+        }
+        Built::Harmonic { h, domain } => Kind::Harmonic { h: Box::new(h), domain },
+    })
 }
 
 impl Profile {
@@ -126,6 +156,16 @@ impl Profile {
                 }
                 Kind::Sum { parts, domain }
             }
+            ProfileSpec::Iso8608(s) => built(s.build(prefix)?, prefix)?,
+            ProfileSpec::RailIrregularity(s) => built(s.build(prefix)?, prefix)?,
+            ProfileSpec::Seed001Deck(s) => built(s.build(prefix)?, prefix)?,
+            ProfileSpec::FilteredWhiteNoise(s) => built(s.build(prefix)?, prefix)?,
+            ProfileSpec::Wheel(s) => Kind::Wheel(Wheel::from_spec(s, prefix)?),
+            ProfileSpec::ContactPatch(s) => Kind::Sampled(super::wheel::contact_patch(s, prefix)?),
+            ProfileSpec::DippedJoint(s) => {
+                s.validate(prefix)?;
+                Kind::DippedJoint(*s)
+            }
         };
         Ok(Profile { kind })
     }
@@ -160,6 +200,18 @@ impl Profile {
                 let r = p.eval(x);
                 [acc[0] + r[0], acc[1] + r[1], acc[2] + r[2]]
             }),
+            Kind::Harmonic { h, .. } => h.eval(x),
+            Kind::Wheel(w) => w.eval(x),
+            Kind::DippedJoint(j) => j.eval(x),
+        }
+    }
+
+    /// The samples of a sampled profile (knots, values), e.g. to plot or analyse a
+    /// synthesised road; `None` for analytic profiles.
+    pub fn samples(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        match &self.kind {
+            Kind::Sampled(s) => Some(s.knots()),
+            _ => None,
         }
     }
 
@@ -168,6 +220,8 @@ impl Profile {
         match &self.kind {
             Kind::Sampled(s) => s.domain(),
             Kind::Sum { domain, .. } => *domain,
+            Kind::Harmonic { domain, .. } => *domain,
+            Kind::Wheel(w) => w.domain(),
             _ => (f64::NEG_INFINITY, f64::INFINITY),
         }
     }

@@ -75,6 +75,13 @@ impl CubicSpline {
         Ok(CubicSpline { x, coef })
     }
 
+    /// Knots and the values at them.
+    pub fn knots(&self) -> (Vec<f64>, Vec<f64>) {
+        let mut y: Vec<f64> = self.coef.iter().map(|c| c[0]).collect();
+        y.push(self.eval(self.x[self.x.len() - 1])[0]);
+        (self.x.clone(), y)
+    }
+
     /// The interpolation interval `(x_0, x_{n-1})` [m].
     pub fn domain(&self) -> (f64, f64) {
         (self.x[0], self.x[self.x.len() - 1])

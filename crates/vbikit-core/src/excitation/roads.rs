@@ -1,0 +1,367 @@
+//! Configured random and defect profiles (the `ProfileSpec` variants of issue 3) and how
+//! they are turned into evaluable profiles.
+//!
+//! Every random profile becomes either a sampled profile (cubic spline through the synthesised
+//! elevations on a grid of `spacing`, over [x_start, x_start + length]) or, for the harmonic
+//! method without `spacing`, the analytic harmonic sum with exact r, r', r''. The solver sees
+//! ordinary profiles: no special case. Front and rear wheels on the same path index see the
+//! same profile at their own positions, so the rear wheel's input is the front's delayed by
+//! wheelbase / v (automatic in the space domain).
+//!
+//! Two tracks (left/right wheel paths, left/right rails) are two profiles with the same
+//! parameters and `track = {side = "right", coherence = ...}` on the right one: the left track
+//! uses the phase stream of `(seed, sample)`, the right one mixes it with an independent
+//! stream per frequency (`gamma e^{i th1} + sqrt(1 - gamma^2) e^{i th2}`), which gives the
+//! cross-spectrum `gamma(n) G(n)`.
+
+use serde::{Deserialize, Serialize};
+
+use super::psd::{self, Spectrum};
+use super::random::{self, Coherence, Harmonics};
+use crate::error::{require_finite, require_positive, CoreError, Result};
+
+/// Synthesis method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Harmonic superposition at midpoint frequencies (seed 001 eq 10-11, seed 002 eq 17).
+    #[default]
+    Harmonic,
+    /// Inverse FFT with random phases (for long profiles; needs `spacing`).
+    Fft,
+}
+
+/// Coherence between the left and right tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum CoherenceSpec {
+    Identical,
+    Independent,
+    /// Constant `value` in [0, 1].
+    Constant { value: f64 },
+    /// `gamma(n) = exp(-n / n_c)`, n_c [cycle/m] > 0.
+    Exponential { n_c: f64 },
+}
+
+/// Which track a profile is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrackSpec {
+    /// "left" (the phases of the seed, as without `track`) or "right".
+    pub side: Side,
+    /// Coherence with the left track (right side only); default independent.
+    #[serde(default = "default_coherence")]
+    pub coherence: CoherenceSpec,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    Left,
+    Right,
+}
+
+fn default_coherence() -> CoherenceSpec {
+    CoherenceSpec::Independent
+}
+fn default_n0() -> f64 {
+    psd::ISO_N0
+}
+fn default_w() -> f64 {
+    2.0
+}
+fn default_iso_n_min() -> f64 {
+    0.011
+}
+fn default_iso_n_max() -> f64 {
+    2.83
+}
+fn default_harmonics() -> usize {
+    1000
+}
+fn default_omega0() -> f64 {
+    1.0 / (2.0 * std::f64::consts::PI)
+}
+
+/// The synthesis grid and random-number parameters shared by all random profiles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Synthesis {
+    /// Band [cycle/m]; defaults per spectrum.
+    #[serde(default)]
+    pub n_min: Option<f64>,
+    #[serde(default)]
+    pub n_max: Option<f64>,
+    /// Number of harmonics (harmonic method).
+    #[serde(default = "default_harmonics")]
+    pub n_harmonics: usize,
+    /// Sample spacing [m]; without it (harmonic method only) the harmonic sum is evaluated
+    /// analytically.
+    #[serde(default)]
+    pub spacing: Option<f64>,
+    /// Profile length [m] > 0, from `x_start` [m].
+    pub length: f64,
+    #[serde(default)]
+    pub x_start: f64,
+    /// Seed and ensemble member (sample k is drawn from (seed, k)).
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default)]
+    pub sample: u64,
+    #[serde(default)]
+    pub method: Method,
+    #[serde(default)]
+    pub track: Option<TrackSpec>,
+}
+
+/// ISO 8608 road: `Gd(n) = Gd(n0) (n/n0)^-w`, Gd(n0) from `class` (A-H) or `gd_n0` [m^3].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Iso8608Spec {
+    #[serde(default)]
+    pub class: Option<String>,
+    #[serde(default)]
+    pub gd_n0: Option<f64>,
+    #[serde(default = "default_n0")]
+    pub n0: f64,
+    #[serde(default = "default_w")]
+    pub waviness: f64,
+    #[serde(flatten)]
+    pub synthesis: Synthesis,
+}
+
+/// Rail vertical irregularity: FRA class 1-6 or German low/high disturbance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RailSpec {
+    /// "fra", "german_low" or "german_high".
+    pub spectrum: RailSpectrum,
+    /// FRA class 1..6 (FRA only).
+    #[serde(default)]
+    pub class: Option<u32>,
+    #[serde(flatten)]
+    pub synthesis: Synthesis,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RailSpectrum {
+    Fra,
+    GermanLow,
+    GermanHigh,
+}
+
+/// Seed 001's non-homogeneous deck: eq 12 random part plus the parabolic mean of eq A.2,
+/// `h_m(x) = 4 h0 / L^2 (x - x_start)(L - (x - x_start))` over the deck [x_start, x_start + L]
+/// (L = `length`), zero outside. Local defects are added with a `sum`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Seed001DeckSpec {
+    /// S(Omega0) [m^3].
+    pub s_omega0: f64,
+    /// Omega0 [cycle/m], default 1/(2 pi).
+    #[serde(default = "default_omega0")]
+    pub omega0: f64,
+    /// Parabolic mean rise h0 [m] at mid-deck (A.2); default 0.
+    #[serde(default)]
+    pub h0: f64,
+    #[serde(flatten)]
+    pub synthesis: Synthesis,
+}
+
+/// Seed 004's time-domain road, sampled every `dt` [s] over `duration` [s] and laid on
+/// x = x_start + v t.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FilteredNoiseSpec {
+    /// G0 [m^3] (seed 004: 6e-6).
+    pub g0: f64,
+    /// v [m/s] (seed 004: 20 km/h).
+    pub speed: f64,
+    /// f0 [Hz] (seed 004: 0.06).
+    pub f0: f64,
+    pub dt: f64,
+    pub duration: f64,
+    #[serde(default)]
+    pub x_start: f64,
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default)]
+    pub sample: u64,
+}
+
+/// What a random spec builds into.
+pub enum Built {
+    Sampled { x_start: f64, dx: f64, r: Vec<f64> },
+    Harmonic { h: Harmonics, domain: (f64, f64) },
+}
+
+fn coherence(c: &CoherenceSpec, f: &dyn Fn(&str) -> String) -> Result<Coherence> {
+    Ok(match *c {
+        CoherenceSpec::Identical => Coherence::Identical,
+        CoherenceSpec::Independent => Coherence::Independent,
+        CoherenceSpec::Constant { value } => {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(CoreError::config(f("track.coherence.value"), value, "must be in [0, 1]"));
+            }
+            Coherence::Constant(value)
+        }
+        CoherenceSpec::Exponential { n_c } => {
+            require_positive(&f("track.coherence.n_c"), n_c)?;
+            Coherence::Exponential { n_c }
+        }
+    })
+}
+
+/// Validate and synthesise a spectrum with its synthesis parameters.
+pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), prefix: &str) -> Result<Built> {
+    let f = |n: &str| format!("{prefix}.{n}");
+    let n_min = s.n_min.unwrap_or(default_band.0);
+    let n_max = s.n_max.unwrap_or(default_band.1);
+    require_positive(&f("n_min"), n_min)?;
+    require_positive(&f("n_max"), n_max)?;
+    if n_min >= n_max {
+        return Err(CoreError::config(f("n_min"), n_min, format!("must be < n_max ({n_max})")));
+    }
+    require_positive(&f("length"), s.length)?;
+    require_finite(&f("x_start"), s.x_start)?;
+    for n in [n_min, n_max] {
+        let g = spectrum.eval(n);
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(CoreError::config(f("n_min"), n, format!("the PSD is not finite and >= 0 on the band (G = {g})")));
+        }
+    }
+    let right = match &s.track {
+        Some(TrackSpec { side: Side::Right, coherence: c }) => Some(coherence(c, &f)?),
+        _ => None,
+    };
+    let grid = match s.spacing {
+        Some(dx) => {
+            require_positive(&f("spacing"), dx)?;
+            if n_max * 2.0 * dx >= 1.0 {
+                return Err(CoreError::config(f("spacing"), dx, format!("cannot resolve the band: needs spacing < 1/(2 n_max) = {} m", 0.5 / n_max)));
+            }
+            let n_points = (s.length / dx + 1e-9).floor() as usize + 1;
+            if n_points < 4 {
+                return Err(CoreError::config(f("spacing"), dx, "gives fewer than 4 samples over the length"));
+            }
+            Some((dx, n_points))
+        }
+        None => None,
+    };
+    match s.method {
+        Method::Harmonic => {
+            if s.n_harmonics == 0 {
+                return Err(CoreError::config(f("n_harmonics"), 0, "must be >= 1"));
+            }
+            let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
+            Ok(match grid {
+                Some((dx, n)) => Built::Sampled { x_start: s.x_start, dx, r: h.sample(s.x_start, dx, n) },
+                None => Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) },
+            })
+        }
+        Method::Fft => {
+            let (dx, n) = grid.ok_or_else(|| CoreError::config(f("spacing"), "missing", "the fft method needs a spacing"))?;
+            // The FFT grid must put bins inside the band: df = 1/(N dx) <= band width.
+            let df = 1.0 / (n.next_power_of_two() as f64 * dx);
+            if df > n_max - n_min {
+                return Err(CoreError::config(f("length"), s.length, format!("too short for the band: the FFT resolution {df} cycle/m exceeds n_max - n_min")));
+            }
+            Ok(Built::Sampled { x_start: s.x_start, dx, r: random::fft_profile(spectrum, n_min, n_max, dx, n, s.seed, s.sample, right) })
+        }
+    }
+}
+
+impl Iso8608Spec {
+    pub fn spectrum(&self, prefix: &str) -> Result<Spectrum> {
+        let f = |n: &str| format!("{prefix}.{n}");
+        let gd = match (&self.class, self.gd_n0) {
+            (_, Some(g)) => {
+                if !(g.is_finite() && g >= 0.0) {
+                    return Err(CoreError::config(f("gd_n0"), g, "must be finite and >= 0"));
+                }
+                g
+            }
+            (Some(c), None) => psd::iso_class_gd(c, &f("class"))?,
+            (None, None) => return Err(CoreError::config(f("class"), "missing", "give an ISO 8608 class (A-H) or gd_n0")),
+        };
+        require_positive(&f("n0"), self.n0)?;
+        require_finite(&f("waviness"), self.waviness)?;
+        Ok(Spectrum::Iso8608 { gd_n0: gd, n0: self.n0, w: self.waviness })
+    }
+
+    pub fn build(&self, prefix: &str) -> Result<Built> {
+        synthesize(&self.spectrum(prefix)?, &self.synthesis, (default_iso_n_min(), default_iso_n_max()), prefix)
+    }
+}
+
+impl RailSpec {
+    pub fn spectrum(&self, prefix: &str) -> Result<(Spectrum, (f64, f64))> {
+        let f = format!("{prefix}.class");
+        Ok(match self.spectrum {
+            RailSpectrum::Fra => {
+                let c = self.class.ok_or_else(|| CoreError::config(&f, "missing", "the FRA spectrum needs a class 1..6"))?;
+                if !(1..=6).contains(&c) {
+                    return Err(CoreError::config(&f, c, "unknown FRA class (expected 1..6)"));
+                }
+                (Spectrum::Fra { av: psd::FRA_AV[c as usize - 1] }, (1.0 / 304.8, 1.0 / 1.524))
+            }
+            RailSpectrum::GermanLow | RailSpectrum::GermanHigh => {
+                if let Some(c) = self.class {
+                    return Err(CoreError::config(&f, c, "the German spectra have no class (use german_low or german_high)"));
+                }
+                let av = if self.spectrum == RailSpectrum::GermanLow { psd::GERMAN_AV_LOW } else { psd::GERMAN_AV_HIGH };
+                (Spectrum::German { av }, (1.0 / 80.0, 1.0))
+            }
+        })
+    }
+
+    pub fn build(&self, prefix: &str) -> Result<Built> {
+        let (sp, band) = self.spectrum(prefix)?;
+        synthesize(&sp, &self.synthesis, band, prefix)
+    }
+}
+
+impl Seed001DeckSpec {
+    pub fn spectrum(&self, prefix: &str) -> Result<Spectrum> {
+        let f = |n: &str| format!("{prefix}.{n}");
+        if !(self.s_omega0.is_finite() && self.s_omega0 >= 0.0) {
+            return Err(CoreError::config(f("s_omega0"), self.s_omega0, "must be finite and >= 0"));
+        }
+        require_positive(&f("omega0"), self.omega0)?;
+        require_finite(&f("h0"), self.h0)?;
+        // Eq 12's Omega_L is the band's lower cut-off.
+        let omega_l = self.synthesis.n_min.unwrap_or(0.01);
+        Ok(Spectrum::Seed001 { s0: self.s_omega0, omega0: self.omega0, omega_l })
+    }
+
+    pub fn build(&self, prefix: &str) -> Result<Built> {
+        // Default band 0.01-3 cycle/m (wavelengths 0.33-100 m; the paper gives no values).
+        let mut built = synthesize(&self.spectrum(prefix)?, &self.synthesis, (0.01, 3.0), prefix)?;
+        if self.h0 != 0.0 {
+            let (x0, l, h0) = (self.synthesis.x_start, self.synthesis.length, self.h0);
+            match &mut built {
+                Built::Sampled { x_start, dx, r } => {
+                    for (j, v) in r.iter_mut().enumerate() {
+                        let xi = *x_start + j as f64 * *dx - x0;
+                        *v += 4.0 * h0 / (l * l) * xi * (l - xi);
+                    }
+                }
+                Built::Harmonic { .. } => return Err(CoreError::config(format!("{prefix}.spacing"), "missing", "a deck with a parabolic mean (h0 != 0) needs a spacing")),
+            }
+        }
+        Ok(built)
+    }
+}
+
+impl FilteredNoiseSpec {
+    pub fn build(&self, prefix: &str) -> Result<Built> {
+        let f = |n: &str| format!("{prefix}.{n}");
+        require_positive(&f("g0"), self.g0)?;
+        require_positive(&f("speed"), self.speed)?;
+        require_positive(&f("f0"), self.f0)?;
+        require_positive(&f("dt"), self.dt)?;
+        require_positive(&f("duration"), self.duration)?;
+        require_finite(&f("x_start"), self.x_start)?;
+        let n = (self.duration / self.dt + 1e-9).floor() as usize;
+        if n < 3 {
+            return Err(CoreError::config(f("dt"), self.dt, "gives fewer than 4 samples over the duration"));
+        }
+        let q = random::filtered_white_noise(self.g0, self.speed, self.f0, self.dt, n, self.seed, self.sample);
+        Ok(Built::Sampled { x_start: self.x_start, dx: self.speed * self.dt, r: q })
+    }
+}
