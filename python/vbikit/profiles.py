@@ -130,6 +130,12 @@ class Sum(Profile):
 
 PROFILE_TYPES = (Smooth, Sampled, Ramp, Step, Bump, Sum)
 
+# The random and per-wheel profiles of issue 3 live in roads.py (which imports Profile from
+# here, hence the late import).
+from .roads import ROAD_TAGS as _ROAD_TAGS  # noqa: E402
+
+PROFILE_TYPES = PROFILE_TYPES + tuple(_ROAD_TAGS)
+
 
 def load_profile(path: Union[str, os.PathLike], spacing: float = 0.2, x_start: float = 0.0) -> Sampled:
     """Read a profile from a text file (whitespace or comma separated; ``#`` comments).

@@ -29,6 +29,7 @@ import numpy as np
 from . import _checks as ck
 from .errors import ConfigError
 from .profiles import Bump, Ramp, Sampled, Smooth, Step, Sum, load_profile
+from .roads import ROAD_TAGS, road_fields
 from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
 from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
                         RotationalSpring, VerticalSpring)
@@ -80,6 +81,8 @@ def _tagged(tag: str, obj: Any) -> Dict[str, Any]:
 def to_spec(obj: Any) -> Any:
     """The core's JSON (as plain dicts and lists) for any configuration object."""
     t = type(obj)
+    if t in ROAD_TAGS:
+        return {"type": ROAD_TAGS[t], **road_fields(obj)}
     if t in VEHICLE_TAGS:
         return _tagged(VEHICLE_TAGS[t], obj)
     if t in PROFILE_TAGS:
