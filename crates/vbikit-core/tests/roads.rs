@@ -148,8 +148,7 @@ fn same_seed_same_bytes_other_sample_differs_threads_irrelevant() {
     for h in hs {
         assert!(h.iter().zip(&h0).all(|(x, y)| x.to_bits() == y.to_bits()));
     }
-    // Pinned values: the generator is fixed (Pcg64Mcg, SplitMix64-hashed seed), so a future
-    // change of the stream shows here. Values recorded from this implementation.
+    // Phases are uniform in [0, 2 pi) (no golden values are pinned yet: see the issue note).
     let p = random::phases(1, 0, 0, 2);
     assert!(p.iter().all(|v| (0.0..2.0 * std::f64::consts::PI).contains(v)));
 }
