@@ -63,7 +63,6 @@ pub struct Recorder<'a> {
     /// Influence vectors K^-1 N_p and K^-1 m_p, each n_b long.
     psi_disp: Vec<Vec<f64>>,
     psi_moment: Vec<Vec<f64>>,
-    shape: ShapeVec,
     buf: Vec<f64>,
     work_power_prev: f64,
     work: f64,
@@ -203,7 +202,6 @@ impl<'a> Recorder<'a> {
             node_fn,
             psi_disp,
             psi_moment,
-            shape,
             buf: vec![0.0; n_b],
             work_power_prev: 0.0,
             work: 0.0,
@@ -227,9 +225,9 @@ impl<'a> Recorder<'a> {
             }
         }
         for (vh, &(off, n)) in o.vehicles.iter_mut().zip(&self.vehicle_dofs) {
-            vh.displacement.extend(st.z.rows(off, n).iter());
-            vh.velocity.extend(st.zd.rows(off, n).iter());
-            vh.acceleration.extend(st.zdd.rows(off, n).iter());
+            vh.displacement.extend_from_slice(&st.z.as_slice()[off..off + n]);
+            vh.velocity.extend_from_slice(&st.zd.as_slice()[off..off + n]);
+            vh.acceleration.extend_from_slice(&st.zdd.as_slice()[off..off + n]);
         }
         for p in 0..self.positions.len() {
             o.displacement.push(self.disp_fn[p].apply(&st.y));
@@ -237,22 +235,21 @@ impl<'a> Recorder<'a> {
             o.acceleration.push(self.disp_fn[p].apply(&st.ydd));
             o.bending_moment.push(self.moment_fn[p].apply(&st.y));
         }
-        if let Some(s) = self.structure {
-            if !self.positions.is_empty() {
-                let base = o.static_displacement.len();
-                o.static_displacement.extend(std::iter::repeat(0.0).take(self.positions.len()));
-                o.static_bending_moment.extend(std::iter::repeat(0.0).take(self.positions.len()));
-                for (j, w) in st.wheels.iter().enumerate() {
-                    s.shape_at(w.x, &mut self.shape);
-                    if self.shape.len == 0 {
+        // Quasi-static response: the wheels' shape vectors are the stepper's own (same x).
+        if self.structure.is_some() {
+            for p in 0..self.positions.len() {
+                let (mut sd, mut sm) = (0.0, 0.0);
+                for j in 0..st.wheels.len() {
+                    let sh = st.wheel_shape(j);
+                    if sh.len == 0 {
                         continue;
                     }
                     let load = -self.static_loads[j];
-                    for p in 0..self.positions.len() {
-                        o.static_displacement[base + p] += load * self.shape.dot(&self.psi_disp[p]);
-                        o.static_bending_moment[base + p] += load * self.shape.dot(&self.psi_moment[p]);
-                    }
+                    sd += load * sh.dot(&self.psi_disp[p]);
+                    sm += load * sh.dot(&self.psi_moment[p]);
                 }
+                o.static_displacement.push(sd);
+                o.static_bending_moment.push(sm);
             }
         }
         if self.all_nodes && st.step_index % self.every == 0 {
@@ -297,9 +294,9 @@ impl<'a> Recorder<'a> {
                     e[5] += self.static_loads[j] * u;
                     if c.contact_mass > 0.0 {
                         let mut ud = w.r_slope * w.dx;
-                        if let Some(s) = self.structure {
-                            s.shape_at(w.x, &mut self.shape);
-                            ud += self.shape.dot(&st.yd) + w.dx * self.shape.dot_d1(&st.y);
+                        if self.structure.is_some() {
+                            let sh = st.wheel_shape(j);
+                            ud += sh.dot(&st.yd) + w.dx * sh.dot_d1(&st.y);
                         }
                         e[2] += 0.5 * c.contact_mass * ud * ud;
                     }

@@ -182,6 +182,12 @@ impl<'a> CoupledStepper<'a> {
         &self.contacts
     }
 
+    /// Structure shape vector at `wheels[j].x` at the current time (empty off the deck), as
+    /// the step used it: the recorder reuses it rather than locating the wheel again.
+    pub fn wheel_shape(&self, j: usize) -> &ShapeVec {
+        &self.work[j].shape
+    }
+
     /// Wheel states at t = 0 (the structure is at rest, the vehicle in equilibrium: P = W + the
     /// tyre's share of any static offset of z0 from the profile, which is zero by construction).
     fn record_initial_wheels(&mut self) {
@@ -190,6 +196,10 @@ impl<'a> CoupledStepper<'a> {
             let m = self.kinematics[c.vehicle].motion(0.0);
             let x = m.x + self.kinematics[c.vehicle].direction() * c.x_offset;
             let [r, r1, _] = self.profiles[c.profile].eval(x);
+            match self.structure {
+                Some(s) => s.shape_at(x, &mut self.work[j].shape),
+                None => self.work[j].shape.clear(),
+            }
             let zd = c.dof.map_or(0.0, |d| self.z[d]);
             let p = c.static_load + if c.dof.is_some() { c.tyre_stiffness * (r - zd) } else { 0.0 };
             self.wheels[j] = WheelState { x, dx: m.dx, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: p };
@@ -205,10 +215,12 @@ impl<'a> CoupledStepper<'a> {
         let n_v = self.z.len();
         let n_c = self.contacts.len();
 
-        for i in 0..n_b {
-            let (yp, vp) = p.predict(self.y[i], self.yd[i], self.ydd[i]);
-            self.y_pred[i] = yp;
-            self.v_pred[i] = vp;
+        {
+            let (y, yd, ydd) = (&self.y[..n_b], &self.yd[..n_b], &self.ydd[..n_b]);
+            let (yp, vp) = (&mut self.y_pred[..n_b], &mut self.v_pred[..n_b]);
+            for i in 0..n_b {
+                (yp[i], vp[i]) = p.predict(y[i], yd[i], ydd[i]);
+            }
         }
         for i in 0..n_v {
             let (zp, vp) = p.predict(self.z[i], self.zd[i], self.zdd[i]);
@@ -257,12 +269,10 @@ impl<'a> CoupledStepper<'a> {
         // Structure: x0 = A_b^-1 (-C v~ - K y~ - sum N P^), Y_j = A_b^-1 N_j.
         if let (Some(s), Some(f)) = (self.structure, self.factored.as_mut()) {
             let cols = &mut self.columns[..n_b * (n_on + 1)];
-            cols.fill(0.0);
-            s.mul_damping(&self.v_pred, &mut self.tmp_b);
-            s.mul_stiffness(&self.y_pred, &mut cols[..n_b]);
-            for i in 0..n_b {
-                cols[i] = -cols[i] - self.tmp_b[i];
-            }
+            let (x0, ys) = cols.split_at_mut(n_b);
+            s.mul_damping_stiffness(&self.v_pred, &self.y_pred, x0, &mut self.tmp_b);
+            x0.iter_mut().for_each(|v| *v = -*v);
+            ys.fill(0.0);
             for wk in &self.work {
                 if let Some(col) = wk.column {
                     let sh = &wk.shape;
@@ -312,17 +322,20 @@ impl<'a> CoupledStepper<'a> {
         solve_dense_in_place(&mut self.schur, &mut self.phi, n_c).map_err(|message| CoreError::Solver { step: self.step_index + 1, time: t, message })?;
 
         // New accelerations, then Newmark correctors.
-        for i in 0..n_b {
-            let mut a = self.columns[i];
-            for (j, wk) in self.work.iter().enumerate() {
+        // a_b = x0 - sum_j Y_j phi_j (column by column, contiguous), then the correctors.
+        {
+            let (x0, ys) = self.columns.split_at_mut(n_b);
+            for (wk, &phi) in self.work.iter().zip(&self.phi) {
                 if let Some(col) = wk.column {
-                    a -= self.columns[col * n_b + i] * self.phi[j];
+                    x0.iter_mut().zip(&ys[(col - 1) * n_b..col * n_b]).for_each(|(a, yj)| *a -= yj * phi);
                 }
             }
-            self.ydd[i] = a;
-            let (y, v) = p.correct(self.y_pred[i], self.v_pred[i], a);
-            self.y[i] = y;
-            self.yd[i] = v;
+            let (y, yd, ydd) = (&mut self.y[..n_b], &mut self.yd[..n_b], &mut self.ydd[..n_b]);
+            let (yp, vp, a) = (&self.y_pred[..n_b], &self.v_pred[..n_b], &x0[..n_b]);
+            for i in 0..n_b {
+                ydd[i] = a[i];
+                (y[i], yd[i]) = p.correct(yp[i], vp[i], a[i]);
+            }
         }
         if n_v > 0 {
             self.zdd.copy_from(&self.u_v);

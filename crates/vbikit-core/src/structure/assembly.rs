@@ -227,6 +227,31 @@ pub fn sparse_mul_combined(
     }
 }
 
+/// `out = (a0 M + a1 K) v + K y` in one pass over the common pattern of `M` and `K`
+/// (both triangles stored): `M (a0 v) + K (a1 v + y)`. Allocation-free.
+pub fn sparse_mul_damping_stiffness(
+    m: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    k: faer::sparse::SparseColMatRef<'_, usize, f64>,
+    a0: f64,
+    a1: f64,
+    v: &[f64],
+    y: &[f64],
+    out: &mut [f64],
+) {
+    let n = m.ncols();
+    assert!(v.len() == n && y.len() == n && out.len() == m.nrows(), "sparse_mul_damping_stiffness: dimension mismatch");
+    out.fill(0.0);
+    let col_ptr = m.symbolic().col_ptr();
+    let row_idx = m.symbolic().row_idx();
+    let (mv, kv) = (m.val(), k.val());
+    for j in 0..n {
+        let (sm, sk) = (a0 * v[j], a1 * v[j] + y[j]);
+        for p in col_ptr[j]..col_ptr[j + 1] {
+            out[row_idx[p]] += mv[p] * sm + kv[p] * sk;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,6 +5,10 @@
 //!   the common M/K pattern and shared (`Arc`) by every numeric factorisation. Numeric
 //!   factorisation and solves run sequentially (`Par::Seq`): the matrices are banded and
 //!   small per solve, and batches parallelise one level up.
+//! - The Newmark effective matrix and the per-step products use band storage
+//!   (`banded.rs`) when the pattern's half-bandwidth is at most
+//!   [`banded::MAX_HALF_BANDWIDTH`] (always, for node-major beams): O(n) with no per-call
+//!   overhead. The sparse Cholesky stays for eigen solvers and statics, and is the fallback.
 //! - `solve_in_place` keeps its own scratch (`MemBuffer`) sized for the widest right-hand
 //!   side seen so far, so repeated solves never allocate.
 //! - Rayleigh damping `C = a0 M + a1 K`; from (mode, ratio) pairs the two coefficients solve
@@ -25,7 +29,8 @@ use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, Symbol
 use faer::sparse::{SparseColMat, SparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
-use super::assembly::{assemble, hermite_shape, sparse_mul, sparse_mul_combined, DofMap};
+use super::assembly::{assemble, hermite_shape, sparse_mul, sparse_mul_combined, sparse_mul_damping_stiffness, DofMap};
+use super::banded::{self, BandedCholesky, SymBand};
 use super::beam::{BeamSpec, Damping};
 use super::eigen;
 use super::{FactoredMatrix, ShapeVec, Structure};
@@ -120,9 +125,19 @@ pub struct FeBeam {
     mass: SparseColMat<usize, f64>,
     stiffness: SparseColMat<usize, f64>,
     symbolic: Arc<SymbolicCholesky<usize>>,
+    /// Band copies of M and K, and of C when damped (`None` if the band is too wide).
+    bands: Option<Bands>,
     a0: f64,
     a1: f64,
     omega_max: OnceLock<f64>,
+}
+
+/// M, K and C = a0 M + a1 K in band storage (C `None` when a0 = a1 = 0).
+#[derive(Debug, Clone)]
+struct Bands {
+    mass: SymBand,
+    stiffness: SymBand,
+    damping: Option<SymBand>,
 }
 
 impl FeBeam {
@@ -141,6 +156,7 @@ impl FeBeam {
             mass: asm.mass,
             stiffness: asm.stiffness,
             symbolic: Arc::new(symbolic),
+            bands: None,
             a0: 0.0,
             a1: 0.0,
             omega_max: OnceLock::new(),
@@ -155,6 +171,13 @@ impl FeBeam {
         };
         fe.a0 = a0;
         fe.a1 = a1;
+        let b = banded::half_bandwidth(fe.stiffness());
+        if b <= banded::MAX_HALF_BANDWIDTH {
+            let mass = SymBand::from_sparse(fe.mass(), b);
+            let stiffness = SymBand::from_sparse(fe.stiffness(), b);
+            let damping = (a0 != 0.0 || a1 != 0.0).then(|| SymBand::lin_comb(a0, &mass, a1, &stiffness));
+            fe.bands = Some(Bands { mass, stiffness, damping });
+        }
         Ok(fe)
     }
 
@@ -188,13 +211,16 @@ impl FeBeam {
     fn factor_values(&self, alpha: f64, beta: f64) -> Result<SparseLlt> {
         let vals: Vec<f64> = self.mass.val().iter().zip(self.stiffness.val()).map(|(m, k)| alpha * m + beta * k).collect();
         let a = SparseColMatRef::new(self.stiffness.symbolic(), &vals);
-        SparseLlt::new(self.symbolic.clone(), a).map_err(|_| {
-            CoreError::config(
-                format!("{}.supports", self.prefix),
-                format!("{} support(s)", self.n_supports_hint()),
-                format!("the matrix {alpha:.3e} M + {beta:.3e} K is not positive definite: the beam is (numerically) a mechanism or the supports are too soft"),
-            )
-        })
+        SparseLlt::new(self.symbolic.clone(), a).map_err(|_| self.not_positive_definite(alpha, beta))
+    }
+
+    /// The error for a factorisation of `alpha M + beta K` that failed (sparse or banded).
+    fn not_positive_definite(&self, alpha: f64, beta: f64) -> CoreError {
+        CoreError::config(
+            format!("{}.supports", self.prefix),
+            format!("{} support(s)", self.n_supports_hint()),
+            format!("the matrix {alpha:.3e} M + {beta:.3e} K is not positive definite: the beam is (numerically) a mechanism or the supports are too soft"),
+        )
     }
 
     fn n_supports_hint(&self) -> usize {
@@ -356,13 +382,30 @@ impl Structure for FeBeam {
         }
     }
     fn mul_mass(&self, q: &[f64], out: &mut [f64]) {
-        sparse_mul(self.mass(), q, out)
+        match &self.bands {
+            Some(b) => b.mass.mul(q, out),
+            None => sparse_mul(self.mass(), q, out),
+        }
     }
     fn mul_damping(&self, q: &[f64], out: &mut [f64]) {
-        sparse_mul_combined(self.mass(), Some(self.stiffness()), self.a0, self.a1, q, out)
+        match &self.bands {
+            Some(Bands { damping: Some(c), .. }) => c.mul(q, out),
+            Some(Bands { damping: None, .. }) => out.fill(0.0),
+            None => sparse_mul_combined(self.mass(), Some(self.stiffness()), self.a0, self.a1, q, out),
+        }
     }
     fn mul_stiffness(&self, q: &[f64], out: &mut [f64]) {
-        sparse_mul(self.stiffness(), q, out)
+        match &self.bands {
+            Some(b) => b.stiffness.mul(q, out),
+            None => sparse_mul(self.stiffness(), q, out),
+        }
+    }
+    fn mul_damping_stiffness(&self, v: &[f64], y: &[f64], out: &mut [f64], _scratch: &mut [f64]) {
+        match &self.bands {
+            Some(Bands { stiffness, damping: Some(c), .. }) => SymBand::mul2(c, v, stiffness, y, out),
+            Some(Bands { stiffness, damping: None, .. }) => stiffness.mul(y, out),
+            None => sparse_mul_damping_stiffness(self.mass(), self.stiffness(), self.a0, self.a1, v, y, out),
+        }
     }
     fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>> {
         for (name, c) in [("c_m", c_m), ("c_c", c_c), ("c_k", c_k)] {
@@ -370,8 +413,15 @@ impl Structure for FeBeam {
                 return Err(CoreError::config(format!("{}.factor.{name}", self.prefix), c, "must be finite"));
             }
         }
-        let f = self.factor_values(c_m + c_c * self.a0, c_k + c_c * self.a1)?;
-        Ok(Box::new(f))
+        let (alpha, beta) = (c_m + c_c * self.a0, c_k + c_c * self.a1);
+        match &self.bands {
+            Some(b) => {
+                let a = SymBand::lin_comb(alpha, &b.mass, beta, &b.stiffness);
+                let f = BandedCholesky::new(&a).map_err(|_| self.not_positive_definite(alpha, beta))?;
+                Ok(Box::new(f))
+            }
+            None => Ok(Box::new(self.factor_values(alpha, beta)?)),
+        }
     }
     fn max_circular_frequency(&self) -> Result<f64> {
         if let Some(w) = self.omega_max.get() {

@@ -13,6 +13,7 @@
 pub mod beam;
 pub mod shape;
 pub mod assembly;
+pub mod banded;
 pub mod eigen;
 pub mod fe;
 pub mod modal;
@@ -51,6 +52,14 @@ pub trait Structure: Send + Sync {
     fn mul_damping(&self, q: &[f64], out: &mut [f64]);
     /// `out = K q`.
     fn mul_stiffness(&self, q: &[f64], out: &mut [f64]);
+    /// `out = C v + K y`: the Newmark right-hand side needs both every step, and one pass
+    /// over the shared pattern reads each index once (and an undamped structure can skip C).
+    /// `scratch` (length `n_dof`) is for this default implementation only; overrides ignore it.
+    fn mul_damping_stiffness(&self, v: &[f64], y: &[f64], out: &mut [f64], scratch: &mut [f64]) {
+        self.mul_damping(v, scratch);
+        self.mul_stiffness(y, out);
+        out.iter_mut().zip(scratch.iter()).for_each(|(o, c)| *o += c);
+    }
     /// Factor `A = c_m M + c_c C + c_k K` once for many solves (the Newmark effective matrix,
     /// or K alone for statics). Errors if A is not positive definite.
     fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>>;

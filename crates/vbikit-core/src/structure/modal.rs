@@ -207,6 +207,11 @@ impl Structure for ModalBeam {
     fn mul_stiffness(&self, q: &[f64], out: &mut [f64]) {
         out.iter_mut().zip(q.iter().zip(&self.omega2)).for_each(|(o, (qi, k))| *o = k * qi);
     }
+    fn mul_damping_stiffness(&self, v: &[f64], y: &[f64], out: &mut [f64], _scratch: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.two_zeta_omega[i] * v[i] + self.omega2[i] * y[i];
+        }
+    }
     fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>> {
         let mut inv = Vec::with_capacity(self.n_modes());
         for i in 0..self.n_modes() {

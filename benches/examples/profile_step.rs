@@ -1,0 +1,64 @@
+//! Fixed-work driver for instruction-count profiling (`valgrind --tool=callgrind`), where
+//! criterion's adaptive iteration counts would make totals incomparable between builds.
+//!
+//! `profile_step seed000` runs seed 000 end to end once (10 350 steps, incl. set-up and
+//! recording); `profile_step <n_el> <n_steps>` runs `simulate` on the seed 000 car over an
+//! `n_el`-element beam for `n_steps` steps (front axle on the deck from the first step).
+//!
+//! Build: `cargo build --release -p vbikit-benches --example profile_step`.
+
+use vbikit_core::excitation::ProfileSpec;
+use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::structure::BeamSpec;
+use vbikit_core::vehicle::library::HalfCar;
+use vbikit_core::vehicle::VehicleSpec;
+
+fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
+    let car = VehicleSpec::HalfCar(HalfCar {
+        sprung_mass: 9000.0,
+        pitch_inertia: Some(9000.0 * 1.75 * 1.75),
+        front_distance: 1.75,
+        rear_distance: 1.75,
+        front_unsprung_mass: 500.0,
+        rear_unsprung_mass: 500.0,
+        front_suspension_stiffness: 4500.0,
+        rear_suspension_stiffness: 4500.0,
+        front_suspension_damping: 2000.0,
+        rear_suspension_damping: 2000.0,
+        front_tyre_stiffness: 60000.0,
+        rear_tyre_stiffness: 60000.0,
+        front_tyre_damping: 0.0,
+        rear_tyre_damping: 0.0,
+    });
+    SimulationSpec {
+        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], n_el, 156e9, 3000.0), form: StructureForm::Fe }),
+        profiles: vec![ProfileSpec::Smooth],
+        vehicles: vec![VehicleRunSpec {
+            vehicle: car,
+            speed: Speed::Constant { value: 10.0 },
+            entry_time: 0.0,
+            direction: 1,
+            approach_length: 0.0,
+            wheel_profiles: None,
+        }],
+        scheme: Scheme::Newmark { gamma: 0.5, beta: 0.25 },
+        time_step: 1e-3,
+        duration,
+        outputs: OutputSpec::default(),
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let s = match args.first().map(String::as_str) {
+        Some("seed000") | None => spec(20, None),
+        Some(n) => {
+            let n_el: usize = n.parse().expect("n_el");
+            let n_steps: usize = args.get(1).map_or(200, |s| s.parse().expect("n_steps"));
+            spec(n_el, Some(n_steps as f64 * 1e-3))
+        }
+    };
+    let r = vbikit_core::simulate(&s, &mut |_, _| true).expect("run");
+    let peak = r.displacement.iter().cloned().fold(0.0f64, f64::min);
+    println!("steps {} peak midspan {:.12e}", r.n_steps, peak);
+}
