@@ -1,4 +1,4 @@
-//! Symmetric banded matrices and their banded Cholesky factor, for beams.
+//! Symmetric banded matrices and their banded LDL^T factor, for beams.
 //!
 //! Why: with node-major DOF numbering (see `assembly.rs`) a beam's free-DOF matrices have
 //! half-bandwidth <= 3, whatever the supports. faer has no banded storage or solver, and its
@@ -8,16 +8,13 @@
 //! a product O(n b), all with contiguous memory and no per-call set-up.
 //!
 //! Decisions:
-//! - Storage is row-major over the band. [`SymBand`] keeps both triangles (`2b + 1` values a
-//!   row, zero-padded past the matrix edges) so a product row is one contiguous dot product.
-//!   [`BandedCholesky`] keeps the lower triangle of `L` (`b + 1` values a row) and the
-//!   reciprocals of its diagonal, so the solves multiply instead of divide.
+//! - [`SymBand`] stores both triangles by diagonals, so a product is `2b + 1` contiguous,
+//!   vectorisable multiply-adds; [`BandedLdlt`] stores the strict lower band of the unit `L`
+//!   row-major (`b` values a row) and `1 / D`, so the solves multiply instead of divide.
 //! - No reordering: the natural order is already the band order (AMD would not reduce fill
 //!   for a band this narrow). Results differ from faer's sparse Cholesky by round-off only.
 //! - Callers fall back to the sparse Cholesky above [`MAX_HALF_BANDWIDTH`], where the dense
 //!   band would waste memory and time.
-//! - Multi-column solves interleave the right-hand sides row by row: each column's
-//!   recurrence is a serial dependency chain, and interleaving lets the CPU overlap them.
 
 use faer::sparse::SparseColMatRef;
 
@@ -40,8 +37,9 @@ pub fn half_bandwidth(a: SparseColMatRef<'_, usize, f64>) -> usize {
     b
 }
 
-/// Symmetric `n x n` matrix with half-bandwidth `b`, both triangles stored row-major:
-/// `band[i (2b+1) + (j + b - i)] = A[i][j]` for `|i - j| <= b`, zero outside the matrix.
+/// Symmetric `n x n` matrix with half-bandwidth `b`, both triangles stored by diagonals:
+/// `band[k n + i] = A[i][i + k - b]` for `k = 0..=2b` (zero where `i + k - b` is outside
+/// the matrix). A product is then `2b + 1` contiguous, vectorisable multiply-adds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SymBand {
     n: usize,
@@ -55,8 +53,7 @@ impl SymBand {
     pub fn from_sparse(a: SparseColMatRef<'_, usize, f64>, b: usize) -> SymBand {
         let n = a.ncols();
         assert!(a.nrows() == n, "SymBand::from_sparse: matrix is not square");
-        let w = 2 * b + 1;
-        let mut band = vec![0.0; n * w];
+        let mut band = vec![0.0; n * (2 * b + 1)];
         let col_ptr = a.symbolic().col_ptr();
         let row_idx = a.symbolic().row_idx();
         let val = a.val();
@@ -64,7 +61,7 @@ impl SymBand {
             for p in col_ptr[j]..col_ptr[j + 1] {
                 let i = row_idx[p];
                 assert!(i.abs_diff(j) <= b, "SymBand::from_sparse: entry ({i}, {j}) outside half-bandwidth {b}");
-                band[i * w + (j + b - i)] += val[p];
+                band[(j + b - i) * n + i] += val[p];
             }
         }
         SymBand { n, b, band }
@@ -88,80 +85,90 @@ impl SymBand {
         if i.abs_diff(j) > self.b {
             0.0
         } else {
-            self.band[i * (2 * self.b + 1) + (j + self.b - i)]
+            self.band[(j + self.b - i) * self.n + i]
         }
     }
 
-    /// Row `i`'s stored values for columns `lo..=hi` and that column range.
+    /// Diagonal `k` (column offset `k - b`) restricted to the rows `i0..i1` whose column
+    /// `i + k - b` exists, with that row range and the column of row `i0`.
     #[inline]
-    fn row(&self, i: usize) -> (&[f64], usize, usize) {
+    fn diagonal(&self, k: usize) -> (&[f64], usize, usize, usize) {
         let (n, b) = (self.n, self.b);
-        let lo = i.saturating_sub(b);
-        let hi = (i + b).min(n - 1);
-        let start = i * (2 * b + 1) + (lo + b - i);
-        (&self.band[start..start + (hi - lo + 1)], lo, hi)
+        let i0 = b.saturating_sub(k).min(n);
+        let i1 = (n + b).saturating_sub(k).min(n).max(i0);
+        (&self.band[k * n + i0..k * n + i1], i0, i1, i0 + k - b)
     }
 
     /// `out = A q`. Allocation-free.
     pub fn mul(&self, q: &[f64], out: &mut [f64]) {
         assert!(q.len() == self.n && out.len() == self.n, "SymBand::mul: dimension mismatch");
-        for (i, o) in out.iter_mut().enumerate() {
-            let (r, lo, hi) = self.row(i);
-            *o = r.iter().zip(&q[lo..=hi]).map(|(a, x)| a * x).sum();
+        out.fill(0.0);
+        for k in 0..=2 * self.b {
+            let (d, i0, i1, j0) = self.diagonal(k);
+            out[i0..i1].iter_mut().zip(d).zip(&q[j0..j0 + (i1 - i0)]).for_each(|((o, a), x)| *o += a * x);
         }
     }
 
-    /// `out = A v + B y` in one pass (`B` of the same size and bandwidth). Allocation-free.
+    /// `out = A v + B y` in one pass over the diagonals (`B` of the same size and
+    /// bandwidth). Allocation-free.
     pub fn mul2(a: &SymBand, v: &[f64], b: &SymBand, y: &[f64], out: &mut [f64]) {
         let n = a.n;
         assert!(b.n == n && b.b == a.b && v.len() == n && y.len() == n && out.len() == n, "SymBand::mul2: dimension mismatch");
-        for (i, o) in out.iter_mut().enumerate() {
-            let (ra, lo, hi) = a.row(i);
-            let (rb, _, _) = b.row(i);
-            *o = ra.iter().zip(rb).zip(v[lo..=hi].iter().zip(&y[lo..=hi])).map(|((ca, cb), (vv, yy))| ca * vv + cb * yy).sum();
+        out.fill(0.0);
+        for k in 0..=2 * a.b {
+            let (da, i0, i1, j0) = a.diagonal(k);
+            let (db, _, _, _) = b.diagonal(k);
+            let m = i1 - i0;
+            out[i0..i1].iter_mut().zip(da.iter().zip(db)).zip(v[j0..j0 + m].iter().zip(&y[j0..j0 + m])).for_each(|((o, (ca, cb)), (vv, yy))| *o += ca * vv + cb * yy);
         }
     }
 }
 
-/// Cholesky factor `A = L L^T` of a symmetric positive definite band matrix.
+/// `A = L D L^T` of a symmetric positive definite band matrix, `L` unit lower triangular.
+///
+/// LDL^T rather than L L^T: with a unit diagonal each row of the triangular recurrences is
+/// one multiply-subtract on the serial dependency chain (the diagonal scaling is a separate,
+/// parallel pass), and there are no square roots.
 #[derive(Debug, Clone)]
-pub struct BandedCholesky {
+pub struct BandedLdlt {
     n: usize,
     b: usize,
-    /// `l[i (b+1) + (j + b - i)] = L[i][j]` for `i - b <= j <= i` (zero before column 0).
+    /// `l[i b + (j + b - i)] = L[i][j]` for `i - b <= j < i` (zero before column 0).
     l: Vec<f64>,
-    /// `1 / L[i][i]`.
-    inv_diag: Vec<f64>,
+    /// `1 / D[i]`.
+    inv_d: Vec<f64>,
 }
 
-impl BandedCholesky {
-    /// Factor `a`; fails if a pivot is not positive (or not finite), i.e. `a` is not
+impl BandedLdlt {
+    /// Factor `a`; fails if a pivot `D[i]` is not positive (or not finite), i.e. `a` is not
     /// numerically positive definite.
-    pub fn new(a: &SymBand) -> std::result::Result<BandedCholesky, NotPositiveDefinite> {
+    pub fn new(a: &SymBand) -> std::result::Result<BandedLdlt, NotPositiveDefinite> {
         let (n, b) = (a.n, a.b);
-        let w = b + 1;
-        let mut l = vec![0.0; n * w];
-        let mut inv_diag = vec![0.0; n];
+        let mut l = vec![0.0; n * b];
+        let mut d = vec![0.0; n];
+        let mut inv_d = vec![0.0; n];
         for i in 0..n {
             let lo = i.saturating_sub(b);
-            for j in lo..=i {
-                // s = A[i][j] - sum_{k = lo}^{j-1} L[i][k] L[j][k]  (L[j][k] = 0 for k < j - b <= lo).
-                let li = &l[i * w + (lo + b - i)..i * w + (j + b - i)];
-                let lj = &l[j * w + (lo + b - j)..j * w + b];
-                let s = a.get(i, j) - li.iter().zip(lj).map(|(x, y)| x * y).sum::<f64>();
-                if j < i {
-                    l[i * w + (j + b - i)] = s * inv_diag[j];
-                } else {
-                    if !(s > 0.0 && s.is_finite()) {
-                        return Err(NotPositiveDefinite);
-                    }
-                    let d = s.sqrt();
-                    l[i * w + b] = d;
-                    inv_diag[i] = 1.0 / d;
+            // L[i][j] D[j] = A[i][j] - sum_{k = lo}^{j-1} L[i][k] D[k] L[j][k]  (j < i).
+            for j in lo..i {
+                let mut s = a.get(i, j);
+                for k in lo..j {
+                    s -= l[i * b + (k + b - i)] * d[k] * l[j * b + (k + b - j)];
                 }
+                l[i * b + (j + b - i)] = s * inv_d[j];
             }
+            let mut s = a.get(i, i);
+            for k in lo..i {
+                let lik = l[i * b + (k + b - i)];
+                s -= lik * lik * d[k];
+            }
+            if !(s > 0.0 && s.is_finite()) {
+                return Err(NotPositiveDefinite);
+            }
+            d[i] = s;
+            inv_d[i] = 1.0 / s;
         }
-        Ok(BandedCholesky { n, b, l, inv_diag })
+        Ok(BandedLdlt { n, b, l, inv_d })
     }
 
     pub fn dim(&self) -> usize {
@@ -169,39 +176,88 @@ impl BandedCholesky {
     }
 
     /// Solve `A X = B` in place, `rhs` column-major `dim x ncols`. Allocation-free.
+    /// Leading zeros of a column are skipped in the forward pass (they stay zero), which
+    /// halves it on average for the coupled step's shape-vector columns.
     pub fn solve(&self, rhs: &mut [f64], ncols: usize) {
-        let (n, b) = (self.n, self.b);
+        let n = self.n;
         assert!(rhs.len() == n * ncols, "solve_in_place: rhs has {} values, expected {n} x {ncols}", rhs.len());
-        if n == 0 || ncols == 0 {
+        if n == 0 {
             return;
         }
-        let w = b + 1;
-        // Forward, L z = B: z_i = (b_i - sum_{k<i} L[i][k] z_k) / L[i][i], columns interleaved.
-        for i in 0..n {
-            let lo = i.saturating_sub(b);
-            let row = &self.l[i * w + (lo + b - i)..i * w + b];
-            let d = self.inv_diag[i];
-            for x in rhs.chunks_exact_mut(n) {
-                let s: f64 = row.iter().zip(&x[lo..i]).map(|(a, z)| a * z).sum();
-                x[i] = (x[i] - s) * d;
+        for x in rhs.chunks_exact_mut(n) {
+            let first = x.iter().position(|&v| v != 0.0).unwrap_or(n);
+            match self.b {
+                3 => self.solve_fixed::<3>(x, first),
+                2 => self.solve_fixed::<2>(x, first),
+                _ => self.solve_any(x, first),
             }
         }
-        // Backward, L^T x = z, by columns of L^T (rows of L, contiguous): once x_i is final,
-        // remove its contribution L[i][k] x_i from the entries k < i still to be solved.
+    }
+
+    /// Any bandwidth: `L z = x`, `z /= D`, `L^T x = z`, rows `first..` in the forward pass.
+    fn solve_any(&self, x: &mut [f64], first: usize) {
+        let (n, b) = (self.n, self.b);
+        for i in first..n {
+            let lo = i.saturating_sub(b).max(first);
+            let row = &self.l[i * b + (lo + b - i)..i * b + b];
+            let mut s = x[i];
+            for (a, z) in row.iter().zip(&x[lo..i]) {
+                s -= a * z;
+            }
+            x[i] = s;
+        }
+        x.iter_mut().zip(&self.inv_d).for_each(|(v, d)| *v *= d);
+        // Backward by rows of L (contiguous): once x_i is final, remove L[i][k] x_i from k < i.
         for i in (0..n).rev() {
             let lo = i.saturating_sub(b);
-            let row = &self.l[i * w + (lo + b - i)..i * w + b];
-            let d = self.inv_diag[i];
-            for x in rhs.chunks_exact_mut(n) {
-                let xi = x[i] * d;
-                x[i] = xi;
-                x[lo..i].iter_mut().zip(row).for_each(|(xk, a)| *xk -= a * xi);
+            let row = &self.l[i * b + (lo + b - i)..i * b + b];
+            let xi = x[i];
+            x[lo..i].iter_mut().zip(row).for_each(|(xk, a)| *xk -= a * xi);
+        }
+    }
+
+    /// Bandwidth `B` known at compile time: rows `>= B` use fixed-size windows (unrolled, no
+    /// per-row range arithmetic); the first `B` rows go through [`Self::solve_any`]'s logic.
+    fn solve_fixed<const B: usize>(&self, x: &mut [f64], first: usize) {
+        let n = self.n;
+        let head = B.min(n);
+        for i in first.min(head)..head {
+            let lo = first.max(i.saturating_sub(B));
+            let mut s = x[i];
+            for k in lo..i {
+                s -= self.l[i * B + (k + B - i)] * x[k];
+            }
+            x[i] = s;
+        }
+        let rows = self.l.chunks_exact(B);
+        for (i, row) in rows.enumerate().skip(first.max(head)) {
+            let win: &[f64; B] = (&x[i - B..i]).try_into().unwrap_or_else(|_| unreachable!());
+            let row: &[f64; B] = row.try_into().unwrap_or_else(|_| unreachable!());
+            let mut s = x[i];
+            for k in 0..B {
+                s -= row[k] * win[k];
+            }
+            x[i] = s;
+        }
+        x.iter_mut().zip(&self.inv_d).for_each(|(v, d)| *v *= d);
+        for i in (head..n).rev() {
+            let row: &[f64; B] = self.l[i * B..i * B + B].try_into().unwrap_or_else(|_| unreachable!());
+            let xi = x[i];
+            let win: &mut [f64; B] = (&mut x[i - B..i]).try_into().unwrap_or_else(|_| unreachable!());
+            for k in 0..B {
+                win[k] -= row[k] * xi;
+            }
+        }
+        for i in (0..head).rev() {
+            let xi = x[i];
+            for k in 0..i {
+                x[k] -= self.l[i * B + (k + B - i)] * xi;
             }
         }
     }
 }
 
-impl FactoredMatrix for BandedCholesky {
+impl FactoredMatrix for BandedLdlt {
     fn dim(&self) -> usize {
         self.n
     }
@@ -213,6 +269,7 @@ impl FactoredMatrix for BandedCholesky {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::structure::assembly::sparse_mul;
     use crate::structure::beam::{BeamSpec, Support, SupportKind};
     use crate::structure::fe::FeBeam;
     use crate::structure::Structure;
@@ -247,52 +304,75 @@ mod tests {
             let (m, k) = (SymBand::from_sparse(fe.mass(), b), SymBand::from_sparse(fe.stiffness(), b));
             let n = fe.n_free();
             for (alpha, beta) in [(0.0, 1.0), (1.0, 2.5e-7), (1.0, 0.0)] {
-                let band = BandedCholesky::new(&SymBand::lin_comb(alpha, &m, beta, &k)).unwrap();
+                let band = BandedLdlt::new(&SymBand::lin_comb(alpha, &m, beta, &k)).unwrap();
                 let mut sparse = fe.factor_mk(alpha, beta).unwrap();
                 let rhs: Vec<f64> = (0..3 * n).map(|i| ((i * 7919) % 101) as f64 - 50.0).collect();
                 let (mut x1, mut x2) = (rhs.clone(), rhs.clone());
                 band.solve(&mut x1, 3);
                 sparse.solve(&mut x2, 3);
                 for c in 0..3 {
-                    let e = rel_err(&x1[c * n..(c + 1) * n], &x2[c * n..(c + 1) * n]);
-                    assert!(e < 1e-12, "alpha {alpha} beta {beta} column {c}: rel err {e:e}");
+                    let (x, b) = (&x1[c * n..(c + 1) * n], &rhs[c * n..(c + 1) * n]);
+                    let e = rel_err(x, &x2[c * n..(c + 1) * n]);
+                    // Backward error |A x - b| / |b| of the banded solve.
+                    let (mut mx, mut kx) = (vec![0.0; n], vec![0.0; n]);
+                    sparse_mul(fe.mass(), x, &mut mx);
+                    sparse_mul(fe.stiffness(), x, &mut kx);
+                    let ax: Vec<f64> = (0..n).map(|i| alpha * mx[i] + beta * kx[i]).collect();
+                    let res = rel_err(&ax, b);
+                    assert!(res < 1e-12, "alpha {alpha} beta {beta} column {c}: residual {res:e}");
+                    // K alone is ill-conditioned (~1e8 at 20 elements): two backward-stable
+                    // solvers with different orderings differ by up to cond * eps there.
+                    let tol = if alpha == 0.0 { 1e-11 } else { 1e-12 };
+                    assert!(e < tol, "alpha {alpha} beta {beta} column {c}: rel diff {e:e}");
                 }
+            }
+            // Right-hand sides with leading zeros (the forward pass skips them), as in the step.
+            let band = BandedLdlt::new(&SymBand::lin_comb(1.0, &m, 2.5e-7, &k)).unwrap();
+            let mut sparse = fe.factor_mk(1.0, 2.5e-7).unwrap();
+            for first in [1, n / 2, n - 2] {
+                let mut rhs = vec![0.0; n];
+                rhs[first] = 1.0;
+                rhs[first + 1] = -0.3;
+                let mut x2 = rhs.clone();
+                band.solve(&mut rhs, 1);
+                sparse.solve(&mut x2, 1);
+                assert!(rel_err(&rhs, &x2) < 1e-12, "first non-zero {first}");
             }
             let q: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
             let (mut y1, mut y2) = (vec![0.0; n], vec![0.0; n]);
             k.mul(&q, &mut y1);
-            fe.mul_stiffness(&q, &mut y2);
-            assert!(rel_err(&y1, &y2) < 1e-14);
+            sparse_mul(fe.stiffness(), &q, &mut y2);
+            assert!(rel_err(&y1, &y2) < 1e-14, "K q: {:e}", rel_err(&y1, &y2));
             let v: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
             SymBand::mul2(&m, &v, &k, &q, &mut y1);
             let mut t = vec![0.0; n];
-            fe.mul_mass(&v, &mut t);
+            sparse_mul(fe.mass(), &v, &mut t);
             y2.iter_mut().zip(&t).for_each(|(a, b)| *a += b);
             assert!(rel_err(&y1, &y2) < 1e-14);
         }
     }
 
     /// Reference: a 3x3 indefinite matrix (eigenvalues of [[1,2],[2,1]] are 3 and -1) and a
-    /// matrix with a zero pivot both fail; the hand-factored [[4,2],[2,5]] = L L^T with
-    /// L = [[2,0],[1,2]] solves [[4,2],[2,5]] x = (8, 9) as x = (1.375, 1.25).
+    /// matrix with a zero pivot both fail; the hand-factored [[4,2],[2,5]] = L D L^T with
+    /// L = [[1,0],[0.5,1]], D = (4, 4) solves [[4,2],[2,5]] x = (8, 9) as x = (1.375, 1.25).
     #[test]
     fn small_cases_and_failures() {
         let mk = |n: usize, b: usize, entries: &[(usize, usize, f64)]| {
             let mut s = SymBand { n, b, band: vec![0.0; n * (2 * b + 1)] };
             for &(i, j, v) in entries {
-                s.band[i * (2 * b + 1) + (j + b - i)] = v;
-                s.band[j * (2 * b + 1) + (i + b - j)] = v;
+                s.band[(j + b - i) * n + i] = v;
+                s.band[(i + b - j) * n + j] = v;
             }
             s
         };
         let spd = mk(2, 1, &[(0, 0, 4.0), (1, 0, 2.0), (1, 1, 5.0)]);
-        let f = BandedCholesky::new(&spd).unwrap();
-        assert_eq!(f.l, vec![0.0, 2.0, 1.0, 2.0]);
+        let f = BandedLdlt::new(&spd).unwrap();
+        assert_eq!((f.l.clone(), f.inv_d.clone()), (vec![0.0, 0.5], vec![0.25, 0.25]));
         let mut x = vec![8.0, 9.0];
         f.solve(&mut x, 1);
         assert!((x[0] - 1.375).abs() < 1e-15 && (x[1] - 1.25).abs() < 1e-15);
-        assert!(BandedCholesky::new(&mk(3, 1, &[(0, 0, 1.0), (1, 0, 2.0), (1, 1, 1.0), (2, 2, 1.0)])).is_err());
-        assert!(BandedCholesky::new(&mk(2, 1, &[(0, 0, 1.0), (1, 0, 1.0), (1, 1, 1.0)])).is_err());
+        assert!(BandedLdlt::new(&mk(3, 1, &[(0, 0, 1.0), (1, 0, 2.0), (1, 1, 1.0), (2, 2, 1.0)])).is_err());
+        assert!(BandedLdlt::new(&mk(2, 1, &[(0, 0, 1.0), (1, 0, 1.0), (1, 1, 1.0)])).is_err());
     }
 
     /// A matrix that is not positive definite (here `-M`) through `Structure::factor` gives

@@ -30,7 +30,7 @@ use faer::sparse::{SparseColMat, SparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
 use super::assembly::{assemble, hermite_shape, sparse_mul, sparse_mul_combined, sparse_mul_damping_stiffness, DofMap};
-use super::banded::{self, BandedCholesky, SymBand};
+use super::banded::{self, BandedLdlt, SymBand};
 use super::beam::{BeamSpec, Damping};
 use super::eigen;
 use super::{FactoredMatrix, ShapeVec, Structure};
@@ -417,7 +417,7 @@ impl Structure for FeBeam {
         match &self.bands {
             Some(b) => {
                 let a = SymBand::lin_comb(alpha, &b.mass, beta, &b.stiffness);
-                let f = BandedCholesky::new(&a).map_err(|_| self.not_positive_definite(alpha, beta))?;
+                let f = BandedLdlt::new(&a).map_err(|_| self.not_positive_definite(alpha, beta))?;
                 Ok(Box::new(f))
             }
             None => Ok(Box::new(self.factor_values(alpha, beta)?)),
