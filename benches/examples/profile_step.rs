@@ -10,26 +10,9 @@
 use vbikit_core::excitation::ProfileSpec;
 use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
-use vbikit_core::vehicle::library::HalfCar;
-use vbikit_core::vehicle::VehicleSpec;
 
 fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
-    let car = VehicleSpec::HalfCar(HalfCar {
-        sprung_mass: 9000.0,
-        pitch_inertia: Some(9000.0 * 1.75 * 1.75),
-        front_distance: 1.75,
-        rear_distance: 1.75,
-        front_unsprung_mass: 500.0,
-        rear_unsprung_mass: 500.0,
-        front_suspension_stiffness: 4500.0,
-        rear_suspension_stiffness: 4500.0,
-        front_suspension_damping: 2000.0,
-        rear_suspension_damping: 2000.0,
-        front_tyre_stiffness: 60000.0,
-        rear_tyre_stiffness: 60000.0,
-        front_tyre_damping: 0.0,
-        rear_tyre_damping: 0.0,
-    });
+    let car = vbikit_core::vehicle::library::seed000_half_car();
     SimulationSpec {
         bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], n_el, 156e9, 3000.0), form: StructureForm::Fe }),
         profiles: vec![ProfileSpec::Smooth],
