@@ -218,13 +218,24 @@ impl<'a> CoupledStepper<'a> {
 
     /// Advance one time step to t + dt.
     pub fn step(&mut self) -> Result<()> {
+        let t = (self.step_index + 1) as f64 * self.p.dt;
+        self.predict();
+        self.contacts_affine(t);
+        self.structure_couple();
+        self.vehicles_free();
+        self.schur_solve(t)?;
+        self.correct();
+        self.step_index += 1;
+        self.time = t;
+        self.check_finite()
+    }
+
+    /// Newmark predictors of the structure and the vehicles.
+    #[inline(never)]
+    fn predict(&mut self) {
         let p = self.p;
-        let (g, b) = (p.c_coef(), p.k_coef());
-        let t = (self.step_index + 1) as f64 * p.dt;
         let n_b = self.y.len();
         let n_v = self.z.len();
-        let n_c = self.contacts.len();
-
         {
             let (y, yd, ydd) = (&self.y[..n_b], &self.yd[..n_b], &self.ydd[..n_b]);
             let (yp, vp) = (&mut self.y_pred[..n_b], &mut self.v_pred[..n_b]);
@@ -232,14 +243,18 @@ impl<'a> CoupledStepper<'a> {
                 (yp[i], vp[i]) = p.predict(y[i], yd[i], ydd[i]);
             }
         }
+        let (z, zd, zdd) = (self.z.as_slice(), self.zd.as_slice(), self.zdd.as_slice());
+        let (zp, zvp) = (self.z_pred.as_mut_slice(), self.zv_pred.as_mut_slice());
         for i in 0..n_v {
-            let (zp, vp) = p.predict(self.z[i], self.zd[i], self.zdd[i]);
-            self.z_pred[i] = zp;
-            self.zv_pred[i] = vp;
+            (zp[i], zvp[i]) = p.predict(z[i], zd[i], zdd[i]);
         }
+    }
 
-        // Contact forces as affine functions of the new accelerations.
-        for j in 0..n_c {
+    /// Contact forces as affine functions of the new accelerations (`P^_j`, `h_j`, `s_j`).
+    #[inline(never)]
+    fn contacts_affine(&mut self, t: f64) {
+        let (g, b) = (self.p.c_coef(), self.p.k_coef());
+        for j in 0..self.contacts.len() {
             let c = &self.contacts[j];
             let kin = &self.kinematics[c.vehicle];
             let m = kin.motion(t);
@@ -253,8 +268,7 @@ impl<'a> CoupledStepper<'a> {
                 None => wc.shape.clear(),
             }
             let sh = &wc.shape;
-            let (w, w1, w2) = (sh.dot(&self.y_pred), sh.dot_d1(&self.y_pred), sh.dot_d2(&self.y_pred));
-            let (wv, wv1) = (sh.dot(&self.v_pred), sh.dot_d1(&self.v_pred));
+            let [w, w1, w2, wv, wv1] = sh.dots_yv(&self.y_pred, &self.v_pred);
             let (k, cc, mc) = (c.tyre_stiffness, c.tyre_damping, c.contact_mass);
             let (zp, zvp) = c.dof.map_or((0.0, 0.0), |d| (self.z_pred[d], self.zv_pred[d]));
             let wk = &mut self.work[j];
@@ -269,8 +283,12 @@ impl<'a> CoupledStepper<'a> {
             }
             self.wheels[j] = WheelState { x, dx: xd, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: 0.0 };
         }
+    }
 
-        // Structure: r = -C v~ - K y~ - sum N P^, and the coupling terms h_i A^-1 N_j, h_i A^-1 r.
+    /// Structure: `r = -C v~ - K y~ - sum N P^`, and the coupling terms `h_i A^-1 N_j`,
+    /// `h_i A^-1 r`.
+    #[inline(never)]
+    fn structure_couple(&mut self) {
         if let (Some(s), Some(f), Some(side)) = (self.structure, self.factored.as_deref_mut(), self.side.as_mut()) {
             let rhs = side.rhs_mut();
             s.mul_damping_stiffness(&self.v_pred, &self.y_pred, rhs, &mut self.tmp_b);
@@ -283,30 +301,41 @@ impl<'a> CoupledStepper<'a> {
             }
             side.couple(f, &self.coupling);
         }
+    }
 
-        // Vehicles: u_v = A_v^-1 (-C v~ - K z~ + sum e (P^ - W)).
-        if n_v > 0 {
-            // Column by column over the contiguous column-major storage (nalgebra's dynamic
-            // gemv costs more in dispatch than the arithmetic at n_v = 4).
-            self.u_v.fill(0.0);
-            let u = self.u_v.as_mut_slice();
-            let (ic, ik) = (self.a_v_inv_c.as_slice(), self.a_v_inv_k.as_slice());
-            for k in 0..n_v {
-                let (zv, zp) = (self.zv_pred[k], self.z_pred[k]);
-                let (cc, ck) = (&ic[k * n_v..(k + 1) * n_v], &ik[k * n_v..(k + 1) * n_v]);
-                for i in 0..n_v {
-                    u[i] -= cc[i] * zv + ck[i] * zp;
-                }
-            }
-            for (c, wk) in self.contacts.iter().zip(&self.work) {
-                if let Some(d) = c.dof {
-                    let f = wk.p_hat - c.static_load;
-                    self.u_v.iter_mut().zip(self.a_v_inv.column(d).iter()).for_each(|(u, a)| *u += a * f);
-                }
+    /// Vehicles: `u_v = A_v^-1 (-C v~ - K z~ + sum e (P^ - W))`.
+    #[inline(never)]
+    fn vehicles_free(&mut self) {
+        let n_v = self.z.len();
+        if n_v == 0 {
+            return;
+        }
+        // Column by column over the contiguous column-major storage (nalgebra's dynamic
+        // gemv costs more in dispatch than the arithmetic at n_v = 4).
+        let u = self.u_v.as_mut_slice();
+        u.fill(0.0);
+        let (ic, ik) = (self.a_v_inv_c.as_slice(), self.a_v_inv_k.as_slice());
+        for k in 0..n_v {
+            let (zv, zp) = (self.zv_pred[k], self.z_pred[k]);
+            let (cc, ck) = (&ic[k * n_v..(k + 1) * n_v], &ik[k * n_v..(k + 1) * n_v]);
+            for i in 0..n_v {
+                u[i] -= cc[i] * zv + ck[i] * zp;
             }
         }
+        let inv = self.a_v_inv.as_slice();
+        for (c, wk) in self.contacts.iter().zip(&self.work) {
+            if let Some(d) = c.dof {
+                let f = wk.p_hat - c.static_load;
+                u.iter_mut().zip(&inv[d * n_v..(d + 1) * n_v]).for_each(|(u, a)| *u += a * f);
+            }
+        }
+    }
 
-        // Schur complement over the contacts.
+    /// The Schur complement over the contacts, solved for `phi` (step `step_index + 1`, time
+    /// `t`, for the error).
+    #[inline(never)]
+    fn schur_solve(&mut self, t: f64) -> Result<()> {
+        let n_c = self.contacts.len();
         for i in 0..n_c {
             let si = self.work[i].s;
             for j in 0..n_c {
@@ -325,11 +354,17 @@ impl<'a> CoupledStepper<'a> {
             }
             self.phi[i] = rhs;
         }
-        solve_dense_in_place(&mut self.schur, &mut self.phi, n_c).map_err(|message| CoreError::Solver { step: self.step_index + 1, time: t, message })?;
+        solve_dense_in_place(&mut self.schur, &mut self.phi, n_c).map_err(|message| CoreError::Solver { step: self.step_index + 1, time: t, message })
+    }
 
-        // New accelerations, then Newmark correctors.
+    /// New accelerations, Newmark correctors, and the wheels' contact forces and deflections.
+    #[inline(never)]
+    fn correct(&mut self) {
+        let p = self.p;
+        let n_b = self.y.len();
+        let n_v = self.z.len();
         if let Some(side) = self.side.as_mut() {
-            let a = side.accelerations(&self.coupling, &self.phi);
+            let a = side.accelerations(&self.phi);
             let (y, yd, ydd) = (&mut self.y[..n_b], &mut self.yd[..n_b], &mut self.ydd[..n_b]);
             let (yp, vp, a) = (&self.y_pred[..n_b], &self.v_pred[..n_b], &a[..n_b]);
             for i in 0..n_b {
@@ -338,28 +373,26 @@ impl<'a> CoupledStepper<'a> {
             }
         }
         if n_v > 0 {
-            self.zdd.copy_from(&self.u_v);
+            let (inv, zdd) = (self.a_v_inv.as_slice(), self.zdd.as_mut_slice());
+            zdd.copy_from_slice(self.u_v.as_slice());
             for (c, &phi) in self.contacts.iter().zip(&self.phi) {
                 if let Some(d) = c.dof {
-                    self.zdd.iter_mut().zip(self.a_v_inv.column(d).iter()).for_each(|(z, a)| *z += a * phi);
+                    zdd.iter_mut().zip(&inv[d * n_v..(d + 1) * n_v]).for_each(|(z, a)| *z += a * phi);
                 }
             }
+            let (z, zd) = (self.z.as_mut_slice(), self.zd.as_mut_slice());
+            let (zp, zvp) = (self.z_pred.as_slice(), self.zv_pred.as_slice());
             for i in 0..n_v {
-                let (z, v) = p.correct(self.z_pred[i], self.zv_pred[i], self.zdd[i]);
-                self.z[i] = z;
-                self.zd[i] = v;
+                (z[i], zd[i]) = p.correct(zp[i], zvp[i], zdd[i]);
             }
         }
-        for j in 0..n_c {
+        for j in 0..self.contacts.len() {
             let sh = &self.coupling[j].shape;
             let ws = &mut self.wheels[j];
             ws.contact_force = self.work[j].p_hat + self.phi[j];
             ws.w = sh.dot(&self.y);
             ws.w_slope = sh.dot_d1(&self.y);
         }
-        self.step_index += 1;
-        self.time = t;
-        self.check_finite()
     }
 
     /// A diverging or NaN state is an error naming the step, never a silent result.
@@ -367,7 +400,7 @@ impl<'a> CoupledStepper<'a> {
         // A sum of squares is NaN or infinite if any entry is, and above 1e24 if any entry is
         // above 1e12 in size; it vectorises, unlike a per-entry test with an early exit.
         let ok = |sq: f64| sq <= 1e24;
-        let sq = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
+        let sq = |v: &[f64]| sum_of_squares(v);
         let fail = !ok(sq(&self.ydd)) || !ok(sq(self.zdd.as_slice())) || !self.wheels.iter().all(|w| ok(w.contact_force * w.contact_force));
         if fail {
             Err(CoreError::Solver {
@@ -381,9 +414,37 @@ impl<'a> CoupledStepper<'a> {
     }
 }
 
+/// `sum v_i^2` with four independent accumulators: a single running sum is a serial chain
+/// of adds (~4 cycles each) that the compiler may not reassociate, and this check runs at
+/// the end of every step.
+fn sum_of_squares(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] += c[k] * c[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest.iter().map(|x| x * x).sum::<f64>()
+}
+
 /// Gaussian elimination with partial pivoting, in place (`a` row-major n x n, `x` holds the
 /// right-hand side on entry and the solution on exit). Allocation-free.
 fn solve_dense_in_place(a: &mut [f64], x: &mut [f64], n: usize) -> std::result::Result<(), String> {
+    // Two wheels (a half car, a two-axle truck) by Cramer's rule when well conditioned: one
+    // division on the step's critical path instead of three in a chain.
+    if n == 2 {
+        let det = a[0] * a[3] - a[1] * a[2];
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if det.is_finite() && det.abs() > 1e-6 * scale * scale {
+            let inv = 1.0 / det;
+            let (b0, b1) = (x[0], x[1]);
+            x[0] = (a[3] * b0 - a[1] * b1) * inv;
+            x[1] = (a[0] * b1 - a[2] * b0) * inv;
+            return Ok(());
+        }
+    }
     for col in 0..n {
         let mut piv = col;
         for r in col + 1..n {

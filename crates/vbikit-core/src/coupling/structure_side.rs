@@ -26,6 +26,11 @@
 //!   four to a row (`[f64; 4]`) with a four-lane kernel: 1.1-1.8x slower (the compiler's
 //!   SIMD for the baseline target did not pay for the shuffles).
 //!
+//! - Wheels with at most four shape entries (every FE beam) are copied once a step into
+//!   fixed four-entry arrays padded with zero coefficients (`Pad4`), so the coupling sums and
+//!   the basis update are fixed-length, unrolled loops instead of loops over `len` with a
+//!   bounds check per entry (this halved the instructions of [`StructureSide::couple`]).
+//!
 //! Nothing here allocates after construction.
 
 use crate::structure::{FactoredMatrix, ShapeVec};
@@ -45,6 +50,37 @@ pub const BASIS_MIN_STEPS: usize = 8;
 
 /// Largest shape vector (entries) that gets an influence basis.
 const BASIS_MAX_NNZ: usize = 4;
+
+/// A wheel's shape vector and `h` with at most four entries, padded to four with zero
+/// coefficients (at a repeated, valid index).
+#[derive(Debug, Clone, Copy, Default)]
+struct Pad4 {
+    idx: [usize; 4],
+    n: [f64; 4],
+    h: [f64; 4],
+}
+
+impl Pad4 {
+    /// `None` if the shape has more than four entries (or none).
+    #[inline]
+    fn of(w: &WheelCoupling) -> Option<Pad4> {
+        let sh = &w.shape;
+        if sh.len == 0 || sh.len > 4 {
+            return None;
+        }
+        // Element by element: `copy_from_slice` of a run-time length is a `memcpy` call.
+        let mut p = Pad4 { idx: [sh.idx[0]; 4], ..Pad4::default() };
+        for q in 0..sh.len {
+            (p.idx[q], p.n[q], p.h[q]) = (sh.idx[q], sh.n[q], w.h[q]);
+        }
+        Some(p)
+    }
+    /// `h . col` (col indexed by structure DOF).
+    #[inline]
+    fn h_dot(&self, col: &[f64]) -> f64 {
+        (self.h[0] * col[self.idx[0]] + self.h[1] * col[self.idx[1]]) + (self.h[2] * col[self.idx[2]] + self.h[3] * col[self.idx[3]])
+    }
+}
 
 /// A wheel's cached `A^-1 [e_{p_1} .. e_{p_len}]` (column-major `n_b x len`) and the run
 /// length bookkeeping that decides whether to use one.
@@ -77,6 +113,8 @@ pub struct StructureSide {
     /// `a_b`; then `Y_j` of the wheels solved directly, in slot order.
     cols: Vec<f64>,
     route: Vec<Route>,
+    /// This step's padded shapes (`None`: off the deck or more than four entries).
+    pad: Vec<Option<Pad4>>,
     basis: Vec<Basis>,
     use_basis: bool,
     /// `h_i . A^-1 N_j`, row-major `n_c x n_c` (zero rows and columns for wheels off the deck).
@@ -94,6 +132,7 @@ impl StructureSide {
             n_c,
             cols: vec![0.0; n_b * (1 + n_c)],
             route: vec![Route::Off; n_c],
+            pad: vec![None; n_c],
             basis: vec![basis; if max_nnz <= BASIS_MAX_NNZ { n_c } else { 0 }],
             use_basis: max_nnz <= BASIS_MAX_NNZ,
             coupling: vec![0.0; n_c * n_c],
@@ -132,18 +171,21 @@ impl StructureSide {
                 continue;
             }
             let b = &mut self.basis[j];
-            let same = b.len == sh.len && b.idx[..b.len] == sh.idx[..sh.len];
+            let same = b.len == sh.len && (0..sh.len).all(|q| b.idx[q] == sh.idx[q]);
             if same {
                 b.run += 1;
             } else {
                 b.prev_run = if b.len == 0 { usize::MAX } else { b.run };
                 b.run = 1;
                 b.len = sh.len;
-                b.idx[..sh.len].copy_from_slice(&sh.idx[..sh.len]);
+                for q in 0..sh.len {
+                    b.idx[q] = sh.idx[q];
+                }
                 b.valid = false;
                 if b.prev_run >= BASIS_MIN_STEPS {
+                    // Unused columns stay zero: `accelerations` always runs four.
+                    b.cols.fill(0.0);
                     let cols = &mut b.cols[..n * sh.len];
-                    cols.fill(0.0);
                     for q in 0..sh.len {
                         cols[q * n + sh.idx[q]] = 1.0;
                     }
@@ -161,17 +203,14 @@ impl StructureSide {
         n_direct
     }
 
-    /// `(A^-1 N_j)[row]`.
-    #[inline]
-    fn y_at(&self, j: usize, wheels: &[WheelCoupling], row: usize) -> f64 {
+    /// `h_i . A^-1 N_j` for a wheel `i` with more than four shape entries (the modal bridge;
+    /// every route of `j` is then direct).
+    fn coupling_term_generic(&self, i: usize, j: usize, wheels: &[WheelCoupling]) -> f64 {
         let n = self.n_b;
+        let (sh, h) = (&wheels[i].shape, &wheels[i].h);
         match self.route[j] {
-            Route::Off => 0.0,
-            Route::Direct(s) => self.cols[(1 + s) * n + row],
-            Route::Basis => {
-                let (b, sh) = (&self.basis[j], &wheels[j].shape);
-                (0..sh.len).map(|q| sh.n[q] * b.cols[q * n + row]).sum()
-            }
+            Route::Direct(s) => (0..sh.len).map(|q| h[q] * self.cols[(1 + s) * n + sh.idx[q]]).sum(),
+            Route::Off | Route::Basis => 0.0,
         }
     }
 
@@ -191,25 +230,42 @@ impl StructureSide {
             }
         }
         factored.solve_in_place(used, 1 + n_direct);
+        for (p, w) in self.pad.iter_mut().zip(wheels) {
+            *p = Pad4::of(w);
+        }
         self.coupling.fill(0.0);
         self.load_term.fill(0.0);
+        let (x0, ys) = self.cols.split_at(n);
         for i in 0..n_c {
             if self.route[i] == Route::Off {
                 continue;
             }
-            let w = &wheels[i];
-            self.load_term[i] = (0..w.shape.len).map(|q| w.h[q] * self.cols[w.shape.idx[q]]).sum();
-            for j in 0..n_c {
-                if self.route[j] != Route::Off {
-                    self.coupling[i * n_c + j] = (0..w.shape.len).map(|q| w.h[q] * self.y_at(j, wheels, w.shape.idx[q])).sum();
+            let Some(pi) = self.pad[i] else {
+                let (sh, h) = (&wheels[i].shape, &wheels[i].h);
+                self.load_term[i] = (0..sh.len).map(|q| h[q] * x0[sh.idx[q]]).sum();
+                for j in 0..n_c {
+                    self.coupling[i * n_c + j] = self.coupling_term_generic(i, j, wheels);
                 }
+                continue;
+            };
+            self.load_term[i] = pi.h_dot(x0);
+            for j in 0..n_c {
+                self.coupling[i * n_c + j] = match self.route[j] {
+                    Route::Off => 0.0,
+                    Route::Direct(s) => pi.h_dot(&ys[s * n..(s + 1) * n]),
+                    Route::Basis => {
+                        // A basis wheel has at most four entries, so a pad; unused columns are zero.
+                        let (c, nj) = (&self.basis[j].cols, self.pad[j].map_or([0.0; 4], |p| p.n));
+                        (nj[0] * pi.h_dot(&c[..n]) + nj[1] * pi.h_dot(&c[n..2 * n])) + (nj[2] * pi.h_dot(&c[2 * n..3 * n]) + nj[3] * pi.h_dot(&c[3 * n..4 * n]))
+                    }
+                };
             }
         }
     }
 
     /// `a_b = x0 - sum_j phi_j Y_j` from the contact force corrections `phi` (after
     /// [`Self::couple`] with the same `wheels`).
-    pub fn accelerations(&mut self, wheels: &[WheelCoupling], phi: &[f64]) -> &[f64] {
+    pub fn accelerations(&mut self, phi: &[f64]) -> &[f64] {
         let n = self.n_b;
         let (x0, ys) = self.cols.split_at_mut(n);
         for (j, &p) in phi.iter().enumerate() {
@@ -217,21 +273,15 @@ impl StructureSide {
                 Route::Off => {}
                 Route::Direct(s) => x0.iter_mut().zip(&ys[s * n..(s + 1) * n]).for_each(|(a, y)| *a -= y * p),
                 Route::Basis => {
-                    let (b, sh) = (&self.basis[j], &wheels[j].shape);
-                    if sh.len == BASIS_MAX_NNZ {
-                        // One fused pass over the four basis columns (vectorises).
-                        let c = [p * sh.n[0], p * sh.n[1], p * sh.n[2], p * sh.n[3]];
-                        let (b0, rest) = b.cols.split_at(n);
-                        let (b1, rest) = rest.split_at(n);
-                        let (b2, b3) = rest.split_at(n);
-                        for (m, a) in x0.iter_mut().enumerate() {
-                            *a -= c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m];
-                        }
-                    } else {
-                        for q in 0..sh.len {
-                            let c = p * sh.n[q];
-                            x0.iter_mut().zip(&b.cols[q * n..(q + 1) * n]).for_each(|(a, y)| *a -= y * c);
-                        }
+                    // One fused pass over the four basis columns (vectorises); the pad's zero
+                    // coefficients meet zero columns.
+                    let (b, pj) = (&self.basis[j], self.pad[j].unwrap_or_default());
+                    let c = [p * pj.n[0], p * pj.n[1], p * pj.n[2], p * pj.n[3]];
+                    let (b0, rest) = b.cols.split_at(n);
+                    let (b1, rest) = rest.split_at(n);
+                    let (b2, b3) = rest.split_at(n);
+                    for (m, a) in x0.iter_mut().enumerate() {
+                        *a -= c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m];
                     }
                 }
             }

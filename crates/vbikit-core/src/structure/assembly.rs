@@ -22,7 +22,10 @@ use crate::error::{CoreError, Result};
 /// rotation DOFs, so `w(s) = N . (w1, th1, w2, th2)`.
 #[inline]
 pub fn hermite_shape(l: f64, s: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
-    let xi = s / l;
+    // One division: this runs for every wheel at every time step.
+    let il = 1.0 / l;
+    let il2 = il * il;
+    let xi = s * il;
     let xi2 = xi * xi;
     let xi3 = xi2 * xi;
     let n = [
@@ -32,16 +35,16 @@ pub fn hermite_shape(l: f64, s: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
         l * (xi3 - xi2),
     ];
     let dn = [
-        (6.0 * xi2 - 6.0 * xi) / l,
+        (6.0 * xi2 - 6.0 * xi) * il,
         1.0 - 4.0 * xi + 3.0 * xi2,
-        (6.0 * xi - 6.0 * xi2) / l,
+        (6.0 * xi - 6.0 * xi2) * il,
         3.0 * xi2 - 2.0 * xi,
     ];
     let ddn = [
-        (12.0 * xi - 6.0) / (l * l),
-        (6.0 * xi - 4.0) / l,
-        (6.0 - 12.0 * xi) / (l * l),
-        (6.0 * xi - 2.0) / l,
+        (12.0 * xi - 6.0) * il2,
+        (6.0 * xi - 4.0) * il,
+        (6.0 - 12.0 * xi) * il2,
+        (6.0 * xi - 2.0) * il,
     ];
     (n, dn, ddn)
 }

@@ -18,6 +18,7 @@
 
 use faer::sparse::SparseColMatRef;
 
+use super::band_blocked::BlockedSweeps;
 use super::fe::NotPositiveDefinite;
 use super::FactoredMatrix;
 
@@ -67,6 +68,18 @@ impl SymBand {
         SymBand { n, b, band }
     }
 
+    /// Band copy of a dense row-major symmetric `n x n` matrix (entries outside `b` ignored).
+    #[cfg(test)]
+    pub(crate) fn from_dense(a: &[f64], n: usize, b: usize) -> SymBand {
+        let mut band = vec![0.0; n * (2 * b + 1)];
+        for i in 0..n {
+            for j in i.saturating_sub(b)..(i + b + 1).min(n) {
+                band[(j + b - i) * n + i] = a[i * n + j];
+            }
+        }
+        SymBand { n, b, band }
+    }
+
     /// `alpha X + beta Y` (same size and bandwidth).
     pub fn lin_comb(alpha: f64, x: &SymBand, beta: f64, y: &SymBand) -> SymBand {
         assert!(x.n == y.n && x.b == y.b, "SymBand::lin_comb: shape mismatch");
@@ -96,12 +109,16 @@ impl SymBand {
         let (n, b) = (self.n, self.b);
         let i0 = b.saturating_sub(k).min(n);
         let i1 = (n + b).saturating_sub(k).min(n).max(i0);
-        (&self.band[k * n + i0..k * n + i1], i0, i1, i0 + k - b)
+        // (An empty range when n < b - k: its column start is then irrelevant, kept in range.)
+        (&self.band[k * n + i0..k * n + i1], i0, i1, (i0 + k).saturating_sub(b).min(n))
     }
 
     /// `out = A q`. Allocation-free.
     pub fn mul(&self, q: &[f64], out: &mut [f64]) {
         assert!(q.len() == self.n && out.len() == self.n, "SymBand::mul: dimension mismatch");
+        if self.b == 3 && self.n > 6 {
+            return SymBand::mul_b3(self, q, None, out);
+        }
         out.fill(0.0);
         for k in 0..=2 * self.b {
             let (d, i0, i1, j0) = self.diagonal(k);
@@ -114,6 +131,9 @@ impl SymBand {
     pub fn mul2(a: &SymBand, v: &[f64], b: &SymBand, y: &[f64], out: &mut [f64]) {
         let n = a.n;
         assert!(b.n == n && b.b == a.b && v.len() == n && y.len() == n && out.len() == n, "SymBand::mul2: dimension mismatch");
+        if a.b == 3 && n > 6 {
+            return SymBand::mul_b3(a, v, Some((b, y)), out);
+        }
         out.fill(0.0);
         for k in 0..=2 * a.b {
             let (da, i0, i1, j0) = a.diagonal(k);
@@ -122,6 +142,66 @@ impl SymBand {
             out[i0..i1].iter_mut().zip(da.iter().zip(db)).zip(v[j0..j0 + m].iter().zip(&y[j0..j0 + m])).for_each(|((o, (ca, cb)), (vv, yy))| *o += ca * vv + cb * yy);
         }
     }
+
+    /// `out = A q` (or `A q + B y` with `second = (B, y)`) for half-bandwidth 3, one pass over
+    /// the rows: the interior rows `3..n-3` as seven (fourteen) multiply-adds each over
+    /// equal-length slices, which the compiler vectorises across rows without bounds checks;
+    /// the three rows at each end entry by entry. The same summation order as the
+    /// diagonal-by-diagonal loop of [`Self::mul`], so the same bits. `n > 6`.
+    fn mul_b3(a: &SymBand, q: &[f64], second: Option<(&SymBand, &[f64])>, out: &mut [f64]) {
+        let n = a.n;
+        let m = n - 6;
+        fn diag(x: &SymBand, k: usize, n: usize, m: usize) -> &[f64] {
+            &x.band[k * n + 3..k * n + 3 + m]
+        }
+        let da: [&[f64]; 7] = std::array::from_fn(|k| diag(a, k, n, m));
+        let qa: [&[f64]; 7] = std::array::from_fn(|k| &q[k..k + m]);
+        let o = &mut out[3..3 + m];
+        match second {
+            None => {
+                for t in 0..m {
+                    o[t] = da[0][t] * qa[0][t]
+                        + da[1][t] * qa[1][t]
+                        + da[2][t] * qa[2][t]
+                        + da[3][t] * qa[3][t]
+                        + da[4][t] * qa[4][t]
+                        + da[5][t] * qa[5][t]
+                        + da[6][t] * qa[6][t];
+                }
+            }
+            Some((b, y)) => {
+                let db: [&[f64]; 7] = std::array::from_fn(|k| diag(b, k, n, m));
+                let yb: [&[f64]; 7] = std::array::from_fn(|k| &y[k..k + m]);
+                for t in 0..m {
+                    o[t] = (da[0][t] * qa[0][t] + db[0][t] * yb[0][t])
+                        + (da[1][t] * qa[1][t] + db[1][t] * yb[1][t])
+                        + (da[2][t] * qa[2][t] + db[2][t] * yb[2][t])
+                        + (da[3][t] * qa[3][t] + db[3][t] * yb[3][t])
+                        + (da[4][t] * qa[4][t] + db[4][t] * yb[4][t])
+                        + (da[5][t] * qa[5][t] + db[5][t] * yb[5][t])
+                        + (da[6][t] * qa[6][t] + db[6][t] * yb[6][t]);
+                }
+            }
+        }
+        // End rows: diagonals k with a column i + k - 3 inside the matrix only.
+        for (i, ks) in [(0, 3..7), (1, 2..7), (2, 1..7), (n - 3, 0..6), (n - 2, 0..5), (n - 1, 0..4)] {
+            let mut acc = 0.0;
+            match second {
+                None => {
+                    for k in ks {
+                        acc += a.band[k * n + i] * q[i + k - 3];
+                    }
+                }
+                Some((b, y)) => {
+                    for k in ks {
+                        acc += a.band[k * n + i] * q[i + k - 3] + b.band[k * n + i] * y[i + k - 3];
+                    }
+                }
+            }
+            out[i] = acc;
+        }
+    }
+
 }
 
 /// `A = L D L^T` of a symmetric positive definite band matrix, `L` unit lower triangular.
@@ -137,6 +217,8 @@ pub struct BandedLdlt {
     l: Vec<f64>,
     /// `1 / D[i]`.
     inv_d: Vec<f64>,
+    /// Four-row block operators for one-column solves (half-bandwidth 3 only).
+    blocked: Option<BlockedSweeps>,
 }
 
 impl BandedLdlt {
@@ -168,7 +250,32 @@ impl BandedLdlt {
             d[i] = s;
             inv_d[i] = 1.0 / s;
         }
-        Ok(BandedLdlt { n, b, l, inv_d })
+        let blocked = (b == 3).then(|| BlockedSweeps::new(&l, n));
+        Ok(BandedLdlt { n, b, l, inv_d, blocked })
+    }
+
+    /// The strict lower band of `L`, row-major (`b` values a row), and `1 / D`.
+    #[cfg(test)]
+    pub(crate) fn l(&self) -> &[f64] {
+        &self.l
+    }
+    #[cfg(test)]
+    pub(crate) fn inv_d(&self) -> &[f64] {
+        &self.inv_d
+    }
+    #[cfg(test)]
+    pub(crate) fn blocked(&self) -> Option<&BlockedSweeps> {
+        self.blocked.as_ref()
+    }
+
+    /// One column by the row-by-row recurrences (the reference for the blocked sweeps).
+    #[cfg(test)]
+    pub(crate) fn solve_rows(&self, x: &mut [f64]) {
+        if self.b == 3 && self.n > 3 {
+            self.solve_b3_single(x)
+        } else {
+            self.solve_any(x, 0)
+        }
     }
 
     pub fn dim(&self) -> usize {
@@ -176,20 +283,24 @@ impl BandedLdlt {
     }
 
     /// Solve `A X = B` in place, `rhs` column-major `dim x ncols`. Allocation-free.
-    /// Columns go through in groups of up to 4 ([`Self::solve_group`]); a column solved
-    /// alone skips its leading zeros in the forward pass (they stay zero).
+    /// Columns go through in groups of up to 4 ([`Self::solve_group`]); a single column of a
+    /// half-bandwidth-3 factor through the four-row blocked sweeps (`band_blocked.rs`: one
+    /// column alone is a single dependency chain, which the blocks shorten four-fold);
+    /// other single columns skip their leading zeros in the forward pass.
     pub fn solve(&self, rhs: &mut [f64], ncols: usize) {
         let n = self.n;
         assert!(rhs.len() == n * ncols, "solve_in_place: rhs has {} values, expected {n} x {ncols}", rhs.len());
         if n == 0 {
             return;
         }
+        if ncols == 1 {
+            if let Some(blocked) = &self.blocked {
+                return blocked.solve(&self.l, &self.inv_d, rhs);
+            }
+        }
         // Columns in groups of up to 4 through the fixed-size kernels: the factor's rows are
         // read once per group and the groups' recurrences are independent chains, so the
         // latency of one hides behind the others.
-        if ncols == 1 && self.b == 3 && n > 3 {
-            return self.solve_b3_single(rhs);
-        }
         let mut rest = &mut rhs[..];
         while !rest.is_empty() {
             let k = (rest.len() / n).min(4);
@@ -209,11 +320,13 @@ impl BandedLdlt {
         }
     }
 
+    /// The row-by-row reference for the blocked sweeps of `band_blocked.rs` (tests only).
     /// One column, half-bandwidth 3 (every node-major beam): the three previous unknowns of
     /// each recurrence live in registers, so a row is three multiply-subtracts, three loads
     /// of the factor and one of the right-hand side. The backward pass reads `L` by columns
     /// (`x_k = z_k - sum_{i = k+1}^{k+3} L[i][k] x_i`). Rows before column 0 read the stored
     /// zeros of `l`.
+    #[cfg(test)]
     fn solve_b3_single(&self, x: &mut [f64]) {
         let (n, l) = (self.n, &self.l[..]);
         let (mut w0, mut w1, mut w2) = (0.0, 0.0, 0.0);

@@ -120,6 +120,9 @@ impl FactoredMatrix for SparseLlt {
 pub struct FeBeam {
     prefix: String,
     node_x: Vec<f64>,
+    /// `n_el / L` when the nodes are equally spaced (to 1e-12 of an element), else 0: a
+    /// first guess of the element under a point, corrected against `node_x`.
+    uniform_inv_h: f64,
     ei: Vec<f64>,
     dofs: DofMap,
     mass: SparseColMat<usize, f64>,
@@ -151,6 +154,7 @@ impl FeBeam {
         let mut fe = FeBeam {
             prefix: prefix.to_string(),
             node_x: spec.node_x.clone(),
+            uniform_inv_h: uniform_inverse_spacing(&spec.node_x),
             ei: spec.flexural_rigidity.clone(),
             dofs: asm.dofs,
             mass: asm.mass,
@@ -267,12 +271,25 @@ impl FeBeam {
     /// Element containing `x` (the right one at an interior node), or `None` off the deck.
     #[inline]
     fn element_at(&self, x: f64) -> Option<usize> {
-        let n_el = self.node_x.len() - 1;
-        if !(x >= 0.0 && x <= self.node_x[n_el]) {
+        let nx = &self.node_x;
+        let n_el = nx.len() - 1;
+        if !(x >= nx[0] && x <= nx[n_el]) {
             return None; // also rejects NaN
         }
-        let e = self.node_x.partition_point(|&xn| xn <= x).saturating_sub(1);
-        Some(e.min(n_el - 1))
+        let mut e = if self.uniform_inv_h > 0.0 {
+            // A guess off by at most one (round-off), corrected below to the same answer as
+            // the search: the last node <= x, the right element at an interior node.
+            (((x - nx[0]) * self.uniform_inv_h) as usize).min(n_el - 1)
+        } else {
+            nx.partition_point(|&xn| xn <= x).saturating_sub(1).min(n_el - 1)
+        };
+        while e + 1 < n_el && nx[e + 1] <= x {
+            e += 1;
+        }
+        while e > 0 && nx[e] > x {
+            e -= 1;
+        }
+        Some(e)
     }
 
     /// Shape functions of element `e` at global `x`, restrained DOFs dropped.
@@ -282,8 +299,9 @@ impl FeBeam {
         let l = self.node_x[e + 1] - x0;
         let (n, dn, ddn) = hermite_shape(l, (x - x0).clamp(0.0, l));
         let mut out = LocalShape::default();
+        let free = &self.dofs.as_slice()[2 * e..2 * e + 4];
         for a in 0..4 {
-            if let Some(i) = self.dofs.free(2 * e + a) {
+            if let Some(i) = free[a] {
                 let k = out.len;
                 out.idx[k] = i;
                 out.n[k] = n[a];
@@ -370,10 +388,10 @@ impl Structure for FeBeam {
     fn shape_at(&self, x: f64, out: &mut ShapeVec) {
         let s = self.local_shape(x);
         out.len = s.len;
-        out.idx[..s.len].copy_from_slice(&s.idx[..s.len]);
-        out.n[..s.len].copy_from_slice(&s.n[..s.len]);
-        out.dn[..s.len].copy_from_slice(&s.dn[..s.len]);
-        out.ddn[..s.len].copy_from_slice(&s.ddn[..s.len]);
+        // Element by element: `copy_from_slice` of a run-time length is a `memcpy` call.
+        for k in 0..s.len {
+            (out.idx[k], out.n[k], out.dn[k], out.ddn[k]) = (s.idx[k], s.n[k], s.dn[k], s.ddn[k]);
+        }
     }
     fn flexural_rigidity_at(&self, x: f64) -> f64 {
         match self.element_at(x) {
@@ -429,5 +447,21 @@ impl Structure for FeBeam {
         }
         let w = self.compute_max_omega()?;
         Ok(*self.omega_max.get_or_init(|| w))
+    }
+}
+
+/// `n_el / (x_last - x_0)` if the nodes are equally spaced to 1e-12 of the mean spacing,
+/// else 0 (see [`FeBeam::element_at`]).
+fn uniform_inverse_spacing(node_x: &[f64]) -> f64 {
+    let n_el = node_x.len().saturating_sub(1);
+    if n_el == 0 {
+        return 0.0;
+    }
+    let h = (node_x[n_el] - node_x[0]) / n_el as f64;
+    let uniform = node_x.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-12 * h);
+    if uniform && h > 0.0 {
+        1.0 / h
+    } else {
+        0.0
     }
 }

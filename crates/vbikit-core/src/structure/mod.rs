@@ -14,6 +14,7 @@ pub mod beam;
 pub mod shape;
 pub mod assembly;
 pub mod banded;
+pub mod band_blocked;
 pub mod eigen;
 pub mod fe;
 pub mod modal;

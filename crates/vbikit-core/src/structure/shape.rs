@@ -34,4 +34,19 @@ impl ShapeVec {
     pub fn dot_d2(&self, q: &[f64]) -> f64 {
         (0..self.len).map(|k| self.ddn[k] * q[self.idx[k]]).sum()
     }
+    /// `[N.y, N'.y, N''.y, N.v, N'.v]` in one pass (each entry of `y` and `v` gathered once);
+    /// the same sums, in the same order, as the single dots.
+    #[inline]
+    pub fn dots_yv(&self, y: &[f64], v: &[f64]) -> [f64; 5] {
+        let mut out = [0.0; 5];
+        for k in 0..self.len {
+            let (yk, vk) = (y[self.idx[k]], v[self.idx[k]]);
+            out[0] += self.n[k] * yk;
+            out[1] += self.dn[k] * yk;
+            out[2] += self.ddn[k] * yk;
+            out[3] += self.n[k] * vk;
+            out[4] += self.dn[k] * vk;
+        }
+        out
+    }
 }

@@ -1,0 +1,194 @@
+//! One-column triangular sweeps of a half-bandwidth-3 `L D L^T` factor, four rows at a time.
+//!
+//! Why: the coupled step solves one column a step (`x0`, see `coupling/structure_side.rs`),
+//! and a row-by-row sweep is one serial chain: row `i` waits for row `i - 1` (a multiply and
+//! a subtract, ~8 cycles without FMA), so 40 DOFs cost ~640 cycles of latency a solve
+//! however few instructions it has. In blocks of four rows `B = i0..i0+4`,
+//!
+//! ```text
+//! L_BB x_B = r_B - L_BW w        (w = the three unknowns before the block)
+//! x_B = (L_BB^-1 r_B) - G w,     G = L_BB^-1 L_BW   (4 x 3, precomputed)
+//! ```
+//!
+//! `L_BB^-1 r_B` does not depend on earlier blocks (the out-of-order core runs it ahead),
+//! and the four rows of `x_B` are independent given `w`: the chain is one multiply and two
+//! adds per *block*. The backward sweep (`L^T`, with the `D^-1` scaling folded in) is the
+//! same from the bottom. Cost: 4.5 multiply-adds a row instead of 3, and 36 stored values
+//! per block; the results differ from the row-by-row sweep by round-off only (the tests
+//! compare them and check the residual).
+//!
+//! Decision: used for single columns only; groups of columns already overlap their chains
+//! (`BandedLdlt::solve_group`).
+
+/// Values stored per block: the strict triangle of `L_BB^-1` (6), then `G` row-major (12).
+const PER_BLOCK: usize = 18;
+
+/// The precomputed block operators of one factor (see the module doc).
+#[derive(Debug, Clone)]
+pub struct BlockedSweeps {
+    n: usize,
+    /// Forward blocks, rows `4j..4j+4`, top down: `[m10, m20, m21, m30, m31, m32, G]`.
+    fwd: Vec<f64>,
+    /// Backward blocks, rows `n-4j-4..n-4j`, bottom up: `[u01, u02, u03, u12, u13, u23, H]`.
+    bwd: Vec<f64>,
+}
+
+impl BlockedSweeps {
+    /// From the unit lower factor `L` stored as `l[3 i + (j + 3 - i)] = L[i][j]`
+    /// (`i - 3 <= j < i`, zero before column 0), `n` rows.
+    pub fn new(l: &[f64], n: usize) -> BlockedSweeps {
+        debug_assert_eq!(l.len(), 3 * n);
+        // L[i][j] for any i, j (1 on the diagonal, 0 outside the band or the matrix).
+        let lij = |i: usize, j: usize| -> f64 {
+            if i == j {
+                1.0
+            } else if j < i && i - j <= 3 && i < n {
+                l[3 * i + (j + 3 - i)]
+            } else {
+                0.0
+            }
+        };
+        let n_blocks = n / 4;
+        let mut fwd = Vec::with_capacity(n_blocks * PER_BLOCK);
+        for blk in 0..n_blocks {
+            let i0 = 4 * blk;
+            // Unit lower L_BB and its inverse by forward substitution on the identity.
+            let lbb = |r: usize, c: usize| lij(i0 + r, i0 + c);
+            let minv = unit_lower_inverse(&lbb);
+            fwd.extend_from_slice(&[minv[1][0], minv[2][0], minv[2][1], minv[3][0], minv[3][1], minv[3][2]]);
+            // L_BW[r][m] = L[i0 + r][i0 - 3 + m] (zero before column 0).
+            for r in 0..4 {
+                for m in 0..3 {
+                    let g: f64 = (0..=r)
+                        .map(|c| {
+                            let col = (i0 + m).checked_sub(3);
+                            minv[r][c] * col.map_or(0.0, |j| lij(i0 + c, j))
+                        })
+                        .sum();
+                    fwd.push(g);
+                }
+            }
+        }
+        let mut bwd = Vec::with_capacity(n_blocks * PER_BLOCK);
+        for blk in 0..n_blocks {
+            let k0 = n - 4 * blk - 4;
+            // U = L^T: U_BB[r][c] = L[k0 + c][k0 + r]; its inverse is the transpose of the
+            // inverse of the lower block L_BB[r][c] = L[k0 + r][k0 + c].
+            let lbb = |r: usize, c: usize| lij(k0 + r, k0 + c);
+            let minv = unit_lower_inverse(&lbb);
+            let uinv = |r: usize, c: usize| minv[c][r];
+            bwd.extend_from_slice(&[uinv(0, 1), uinv(0, 2), uinv(0, 3), uinv(1, 2), uinv(1, 3), uinv(2, 3)]);
+            // U_BW[c][m] = L[k0 + 4 + m][k0 + c] (zero past the last row).
+            for r in 0..4 {
+                for m in 0..3 {
+                    let h: f64 = (r..4).map(|c| uinv(r, c) * lij(k0 + 4 + m, k0 + c)).sum();
+                    bwd.push(h);
+                }
+            }
+        }
+        BlockedSweeps { n, fwd, bwd }
+    }
+
+    /// Solve `L D L^T x = r` in place (`x` holds `r` on entry). `l`, `inv_d`: the factor.
+    pub fn solve(&self, l: &[f64], inv_d: &[f64], x: &mut [f64]) {
+        let n = self.n;
+        let nb = 4 * (n / 4);
+        // Forward: L z = r.
+        let (mut w0, mut w1, mut w2) = (0.0, 0.0, 0.0);
+        for (blk, xs) in self.fwd.chunks_exact(PER_BLOCK).zip(x[..nb].chunks_exact_mut(4)) {
+            let (r0, r1, r2, r3) = (xs[0], xs[1], xs[2], xs[3]);
+            let t1 = r1 + blk[0] * r0;
+            let t2 = r2 + blk[1] * r0 + blk[2] * r1;
+            let t3 = r3 + blk[3] * r0 + blk[4] * r1 + blk[5] * r2;
+            let g = &blk[6..18];
+            let z0 = (r0 - g[0] * w0) - (g[1] * w1 + g[2] * w2);
+            let z1 = (t1 - g[3] * w0) - (g[4] * w1 + g[5] * w2);
+            let z2 = (t2 - g[6] * w0) - (g[7] * w1 + g[8] * w2);
+            let z3 = (t3 - g[9] * w0) - (g[10] * w1 + g[11] * w2);
+            (xs[0], xs[1], xs[2], xs[3]) = (z0, z1, z2, z3);
+            (w0, w1, w2) = (z1, z2, z3);
+        }
+        for i in nb..n {
+            let r = &l[3 * i..3 * i + 3];
+            let s = x[i] - r[0] * w0 - r[1] * w1 - r[2] * w2;
+            x[i] = s;
+            (w0, w1, w2) = (w1, w2, s);
+        }
+        // Backward: L^T x = D^-1 z, bottom up; the window is the three unknowns below.
+        let top = n - nb;
+        let (mut v0, mut v1, mut v2) = (0.0, 0.0, 0.0);
+        for (blk, (xs, ds)) in self.bwd.chunks_exact(PER_BLOCK).zip(x[top..].rchunks_exact_mut(4).zip(inv_d[top..].rchunks_exact(4))) {
+            let (z0, z1, z2, z3) = (xs[0] * ds[0], xs[1] * ds[1], xs[2] * ds[2], xs[3] * ds[3]);
+            let t0 = z0 + blk[0] * z1 + blk[1] * z2 + blk[2] * z3;
+            let t1 = z1 + blk[3] * z2 + blk[4] * z3;
+            let t2 = z2 + blk[5] * z3;
+            let h = &blk[6..18];
+            let x0 = (t0 - h[0] * v0) - (h[1] * v1 + h[2] * v2);
+            let x1 = (t1 - h[3] * v0) - (h[4] * v1 + h[5] * v2);
+            let x2 = (t2 - h[6] * v0) - (h[7] * v1 + h[8] * v2);
+            let x3 = (z3 - h[9] * v0) - (h[10] * v1 + h[11] * v2);
+            (xs[0], xs[1], xs[2], xs[3]) = (x0, x1, x2, x3);
+            (v0, v1, v2) = (x0, x1, x2);
+        }
+        for k in (0..top).rev() {
+            // x_k = z_k - sum_{i = k+1}^{k+3} L[i][k] x_i, the window (v0, v1, v2) = x_{k+1..k+3}.
+            let lk = |i: usize| if i < n { l[3 * i + (k + 3 - i)] } else { 0.0 };
+            let s = x[k] * inv_d[k] - lk(k + 1) * v0 - lk(k + 2) * v1 - lk(k + 3) * v2;
+            x[k] = s;
+            (v0, v1, v2) = (s, v0, v1);
+        }
+    }
+}
+
+/// Inverse of a 4 x 4 unit lower triangular matrix given entry by entry (`a(r, c)`, used
+/// for `c < r` only).
+fn unit_lower_inverse(a: &dyn Fn(usize, usize) -> f64) -> [[f64; 4]; 4] {
+    let mut inv = [[0.0; 4]; 4];
+    for c in 0..4 {
+        inv[c][c] = 1.0;
+        for r in c + 1..4 {
+            inv[r][c] = -(c..r).map(|k| a(r, k) * inv[k][c]).sum::<f64>();
+        }
+    }
+    inv
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::structure::banded::{BandedLdlt, SymBand};
+
+    /// A random-ish SPD band matrix of half-bandwidth 3 (diagonally dominant).
+    fn band_matrix(n: usize) -> SymBand {
+        let mut dense = vec![0.0; n * n];
+        for i in 0..n {
+            for j in i.saturating_sub(3)..=i {
+                let v = if i == j { 10.0 + (i % 7) as f64 } else { ((i * 31 + j * 17) % 11) as f64 / 11.0 - 0.5 };
+                dense[i * n + j] = v;
+                dense[j * n + i] = v;
+            }
+        }
+        SymBand::from_dense(&dense, n, 3)
+    }
+
+    /// Against the row-by-row sweep (to round-off) and through the residual, for sizes with
+    /// every remainder `n mod 4` and fewer rows than a block.
+    #[test]
+    fn blocked_sweeps_solve_like_the_row_recurrence() {
+        for n in [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 40, 41, 42, 43, 403] {
+            let a = band_matrix(n);
+            let f = BandedLdlt::new(&a).expect("SPD");
+            let rhs: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+            let mut rowwise = rhs.clone();
+            f.solve_rows(&mut rowwise);
+            let mut blocked = rhs.clone();
+            f.blocked().expect("b = 3").solve(f.l(), f.inv_d(), &mut blocked);
+            let scale = rowwise.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let diff = rowwise.iter().zip(&blocked).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(diff <= 1e-13 * scale, "n = {n}: blocked and row-wise differ by {diff:e} (scale {scale:e})");
+            let mut ax = vec![0.0; n];
+            a.mul(&blocked, &mut ax);
+            let res = ax.iter().zip(&rhs).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(res <= 1e-12 * 20.0 * scale, "n = {n}: residual {res:e}");
+        }
+    }
+}
