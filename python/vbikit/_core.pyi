@@ -17,7 +17,7 @@ def simulate(spec_json: str, progress: Optional[Callable[[int, int], None]] = No
     node_x, nodal_time, nodal_displacement, nodal_velocity, nodal_acceleration, energy
     (n_t x 7 when outputs.energy), energy_terms, daf_displacement, daf_bending_moment, n_steps). Per-time matrices are 2-D (n_t x n); ``vehicles``
     is a list of dicts {name, dof_names, displacement, velocity, acceleration}.
-    ``progress(done, total)`` is called about 200 times when given."""
+    ``progress(done, total)`` is called at most every 50 ms and at the end, when given."""
     ...
 
 def modal_analysis(beam_json: str, n_modes: int) -> Dict[str, _F]:

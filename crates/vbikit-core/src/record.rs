@@ -225,9 +225,11 @@ impl<'a> Recorder<'a> {
             }
         }
         for (vh, &(off, n)) in o.vehicles.iter_mut().zip(&self.vehicle_dofs) {
-            vh.displacement.extend_from_slice(&st.z.as_slice()[off..off + n]);
-            vh.velocity.extend_from_slice(&st.zd.as_slice()[off..off + n]);
-            vh.acceleration.extend_from_slice(&st.zdd.as_slice()[off..off + n]);
+            // `extend` over copied elements, not `extend_from_slice`: a few values each, and
+            // the latter is a `memmove` call.
+            vh.displacement.extend(st.z.as_slice()[off..off + n].iter().copied());
+            vh.velocity.extend(st.zd.as_slice()[off..off + n].iter().copied());
+            vh.acceleration.extend(st.zdd.as_slice()[off..off + n].iter().copied());
         }
         for p in 0..self.positions.len() {
             o.displacement.push(self.disp_fn[p].apply(&st.y));

@@ -1,6 +1,7 @@
 //! `simulate(spec_json, progress=None) -> dict` of numpy arrays.
 
 use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::prelude::*;
@@ -15,16 +16,26 @@ pub fn matrix<'py>(py: Python<'py>, v: Vec<f64>, n_cols: usize) -> PyResult<Boun
     Ok(v.into_pyarray(py).reshape([n_rows, n_cols])?.into_any())
 }
 
+/// Python is attached (GIL taken, signals checked, `progress` called) at most this often
+/// during a run, and at its end: the core offers a report every 1/200 of the run, and taking
+/// the GIL each time cost ~2% of a 13 ms run.
+const REPORT_INTERVAL: Duration = Duration::from_millis(50);
+
 /// Run a simulation described by `spec_json` (the serde form of `SimulationSpec`). The GIL is
-/// released while stepping; `progress(done, total)` is called about 200 times; Ctrl-C stops
-/// the run with KeyboardInterrupt.
+/// released while stepping; `progress(done, total)` is called at most every 50 ms and at
+/// the end; Ctrl-C stops the run with KeyboardInterrupt (within 50 ms).
 #[pyfunction]
 #[pyo3(signature = (spec_json, progress=None))]
 pub fn simulate<'py>(py: Python<'py>, spec_json: &str, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyDict>> {
     let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
     let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
     let result = py.detach(|| {
+        let mut last_report = Instant::now();
         let mut report = |done: usize, total: usize| -> bool {
+            if done < total && last_report.elapsed() < REPORT_INTERVAL {
+                return true;
+            }
+            last_report = Instant::now();
             Python::attach(|py| {
                 let outcome = py.check_signals().and_then(|_| match &progress {
                     Some(cb) => cb.call1(py, (done, total)).map(|_| ()),

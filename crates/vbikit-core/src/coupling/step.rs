@@ -85,10 +85,10 @@ pub struct CoupledStepper<'a> {
     kinematics: Vec<Kinematics>,
     contacts: Vec<Contact>,
     p: NewmarkParams,
-    // Vehicle block (all vehicles, block diagonal): A_v^-1, A_v^-1 C_v, A_v^-1 K_v.
+    // Vehicle block (all vehicles, block diagonal): A_v^-1 (column-major), and
+    // [A_v^-1 C_v | A_v^-1 K_v] row-major (`n_v x 2 n_v`: a row is one dot product).
     a_v_inv: DMatrix<f64>,
-    a_v_inv_c: DMatrix<f64>,
-    a_v_inv_k: DMatrix<f64>,
+    a_v_inv_ck_rows: Vec<f64>,
     // State.
     pub time: f64,
     pub step_index: usize,
@@ -143,8 +143,12 @@ impl<'a> CoupledStepper<'a> {
         let n_c = contacts.len();
         let coupling = (0..n_c).map(|_| WheelCoupling { shape: ShapeVec::with_capacity(nnz), h: vec![0.0; nnz] }).collect();
         let side = factored.as_ref().map(|_| StructureSide::new(n_b, n_c, nnz));
-        let a_v_inv_c = &a_v_inv * damping_v;
-        let a_v_inv_k = &a_v_inv * stiffness_v;
+        let (a_v_inv_c, a_v_inv_k) = (&a_v_inv * damping_v, &a_v_inv * stiffness_v);
+        let mut a_v_inv_ck_rows = Vec::with_capacity(2 * n_v * n_v);
+        for i in 0..n_v {
+            a_v_inv_ck_rows.extend((0..n_v).map(|k| a_v_inv_c[(i, k)]));
+            a_v_inv_ck_rows.extend((0..n_v).map(|k| a_v_inv_k[(i, k)]));
+        }
         let mut st = CoupledStepper {
             structure,
             factored,
@@ -153,8 +157,7 @@ impl<'a> CoupledStepper<'a> {
             contacts,
             p,
             a_v_inv,
-            a_v_inv_c,
-            a_v_inv_k,
+            a_v_inv_ck_rows,
             time: 0.0,
             step_index: 0,
             y: vec![0.0; n_b],
@@ -231,7 +234,7 @@ impl<'a> CoupledStepper<'a> {
     }
 
     /// Newmark predictors of the structure and the vehicles.
-    #[inline(never)]
+    #[inline]
     fn predict(&mut self) {
         let p = self.p;
         let n_b = self.y.len();
@@ -251,7 +254,7 @@ impl<'a> CoupledStepper<'a> {
     }
 
     /// Contact forces as affine functions of the new accelerations (`P^_j`, `h_j`, `s_j`).
-    #[inline(never)]
+    #[inline]
     fn contacts_affine(&mut self, t: f64) {
         let (g, b) = (self.p.c_coef(), self.p.k_coef());
         for j in 0..self.contacts.len() {
@@ -287,7 +290,7 @@ impl<'a> CoupledStepper<'a> {
 
     /// Structure: `r = -C v~ - K y~ - sum N P^`, and the coupling terms `h_i A^-1 N_j`,
     /// `h_i A^-1 r`.
-    #[inline(never)]
+    #[inline]
     fn structure_couple(&mut self) {
         if let (Some(s), Some(f), Some(side)) = (self.structure, self.factored.as_deref_mut(), self.side.as_mut()) {
             let rhs = side.rhs_mut();
@@ -304,53 +307,58 @@ impl<'a> CoupledStepper<'a> {
     }
 
     /// Vehicles: `u_v = A_v^-1 (-C v~ - K z~ + sum e (P^ - W))`.
-    #[inline(never)]
+    #[inline]
     fn vehicles_free(&mut self) {
         let n_v = self.z.len();
         if n_v == 0 {
             return;
         }
-        // Column by column over the contiguous column-major storage (nalgebra's dynamic
-        // gemv costs more in dispatch than the arithmetic at n_v = 4).
+        // Row by row over contiguous storage (nalgebra's dynamic gemv, or column axpys with
+        // their alias checks, cost more than the arithmetic at n_v = 4).
         let u = self.u_v.as_mut_slice();
-        u.fill(0.0);
-        let (ic, ik) = (self.a_v_inv_c.as_slice(), self.a_v_inv_k.as_slice());
-        for k in 0..n_v {
-            let (zv, zp) = (self.zv_pred[k], self.z_pred[k]);
-            let (cc, ck) = (&ic[k * n_v..(k + 1) * n_v], &ik[k * n_v..(k + 1) * n_v]);
-            for i in 0..n_v {
-                u[i] -= cc[i] * zv + ck[i] * zp;
+        let (zv, zp) = (self.zv_pred.as_slice(), self.z_pred.as_slice());
+        for (ui, row) in u.iter_mut().zip(self.a_v_inv_ck_rows.chunks_exact(2 * n_v)) {
+            let (rc, rk) = row.split_at(n_v);
+            let mut acc = 0.0;
+            for k in 0..n_v {
+                acc += rc[k] * zv[k] + rk[k] * zp[k];
             }
+            *ui = -acc;
         }
         let inv = self.a_v_inv.as_slice();
         for (c, wk) in self.contacts.iter().zip(&self.work) {
             if let Some(d) = c.dof {
                 let f = wk.p_hat - c.static_load;
-                u.iter_mut().zip(&inv[d * n_v..(d + 1) * n_v]).for_each(|(u, a)| *u += a * f);
+                for (ui, a) in u.iter_mut().zip(&inv[d * n_v..(d + 1) * n_v]) {
+                    *ui += a * f;
+                }
             }
         }
     }
 
     /// The Schur complement over the contacts, solved for `phi` (step `step_index + 1`, time
     /// `t`, for the error).
-    #[inline(never)]
+    #[inline]
     fn schur_solve(&mut self, t: f64) -> Result<()> {
         let n_c = self.contacts.len();
+        let n_v = self.z.len();
+        let inv = self.a_v_inv.as_slice();
+        match &self.side {
+            Some(side) => self.schur.copy_from_slice(&side.coupling),
+            None => self.schur.fill(0.0),
+        }
         for i in 0..n_c {
             let si = self.work[i].s;
-            for j in 0..n_c {
-                let mut v = if i == j { 1.0 } else { 0.0 };
-                if let Some(side) = &self.side {
-                    v += side.coupling[i * n_c + j];
-                }
-                if let (Some(di), Some(dj)) = (self.contacts[i].dof, self.contacts[j].dof) {
-                    v += si * self.a_v_inv[(di, dj)];
-                }
-                self.schur[i * n_c + j] = v;
-            }
+            let row = &mut self.schur[i * n_c..(i + 1) * n_c];
+            row[i] += 1.0;
             let mut rhs = self.side.as_ref().map_or(0.0, |side| side.load_term[i]);
-            if let Some(d) = self.contacts[i].dof {
-                rhs -= si * self.u_v[d];
+            if let Some(di) = self.contacts[i].dof {
+                for (v, cj) in row.iter_mut().zip(&self.contacts) {
+                    if let Some(dj) = cj.dof {
+                        *v += si * inv[dj * n_v + di];
+                    }
+                }
+                rhs -= si * self.u_v[di];
             }
             self.phi[i] = rhs;
         }
@@ -358,19 +366,12 @@ impl<'a> CoupledStepper<'a> {
     }
 
     /// New accelerations, Newmark correctors, and the wheels' contact forces and deflections.
-    #[inline(never)]
+    #[inline]
     fn correct(&mut self) {
         let p = self.p;
-        let n_b = self.y.len();
         let n_v = self.z.len();
         if let Some(side) = self.side.as_mut() {
-            let a = side.accelerations(&self.phi);
-            let (y, yd, ydd) = (&mut self.y[..n_b], &mut self.yd[..n_b], &mut self.ydd[..n_b]);
-            let (yp, vp, a) = (&self.y_pred[..n_b], &self.v_pred[..n_b], &a[..n_b]);
-            for i in 0..n_b {
-                ydd[i] = a[i];
-                (y[i], yd[i]) = p.correct(yp[i], vp[i], a[i]);
-            }
+            side.accelerations_and_correct(&self.phi, &p, (&self.y_pred, &self.v_pred), (&mut self.y, &mut self.yd, &mut self.ydd));
         }
         if n_v > 0 {
             let (inv, zdd) = (self.a_v_inv.as_slice(), self.zdd.as_mut_slice());

@@ -33,6 +33,7 @@
 //!
 //! Nothing here allocates after construction.
 
+use crate::integrate::NewmarkParams;
 use crate::structure::{FactoredMatrix, ShapeVec};
 
 /// One wheel's contact data for the structure side (filled by the step each time step).
@@ -263,29 +264,90 @@ impl StructureSide {
         }
     }
 
-    /// `a_b = x0 - sum_j phi_j Y_j` from the contact force corrections `phi` (after
-    /// [`Self::couple`] with the same `wheels`).
-    pub fn accelerations(&mut self, phi: &[f64]) -> &[f64] {
+    /// The structure's new state: `a_b = x0 - sum_j phi_j Y_j` from the contact force
+    /// corrections `phi` (after [`Self::couple`] with the same wheels), and the Newmark
+    /// correctors `y = y~ + beta dt^2 a_b`, `v = v~ + gamma dt a_b`, into `state = (y, v, a)`
+    /// from `pred = (y~, v~)`.
+    ///
+    /// With at most two wheels on the deck, both on their bases (the common case), it is one
+    /// pass over the rows (the basis updates and the correctors fused); otherwise a pass per
+    /// wheel and one for the correctors. The sums are the same, in the same order, either way.
+    pub fn accelerations_and_correct(&mut self, phi: &[f64], p: &NewmarkParams, pred: (&[f64], &[f64]), state: (&mut [f64], &mut [f64], &mut [f64])) {
         let n = self.n_b;
-        let (x0, ys) = self.cols.split_at_mut(n);
-        for (j, &p) in phi.iter().enumerate() {
+        let (kb, kg) = (p.k_coef(), p.c_coef());
+        let (yp, vp) = (&pred.0[..n], &pred.1[..n]);
+        let (y, v, a) = (&mut state.0[..n], &mut state.1[..n], &mut state.2[..n]);
+        // Basis wheels' four column coefficients and index, in wheel order (fused only if
+        // every wheel on the deck is one of at most two such).
+        let mut groups: [([f64; 4], usize); 2] = [([0.0; 4], 0); 2];
+        let mut n_groups = 0;
+        let mut fusable = true;
+        for (j, &f) in phi.iter().enumerate() {
             match self.route[j] {
                 Route::Off => {}
-                Route::Direct(s) => x0.iter_mut().zip(&ys[s * n..(s + 1) * n]).for_each(|(a, y)| *a -= y * p),
+                Route::Direct(_) => fusable = false,
                 Route::Basis => {
-                    // One fused pass over the four basis columns (vectorises); the pad's zero
-                    // coefficients meet zero columns.
-                    let (b, pj) = (&self.basis[j], self.pad[j].unwrap_or_default());
-                    let c = [p * pj.n[0], p * pj.n[1], p * pj.n[2], p * pj.n[3]];
-                    let (b0, rest) = b.cols.split_at(n);
-                    let (b1, rest) = rest.split_at(n);
-                    let (b2, b3) = rest.split_at(n);
-                    for (m, a) in x0.iter_mut().enumerate() {
-                        *a -= c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m];
+                    if n_groups == 2 {
+                        fusable = false;
+                    } else {
+                        let nj = self.pad[j].map_or([0.0; 4], |p| p.n);
+                        groups[n_groups] = ([f * nj[0], f * nj[1], f * nj[2], f * nj[3]], j);
+                        n_groups += 1;
                     }
                 }
             }
         }
-        x0
+        let x0 = &self.cols[..n];
+        if fusable {
+            let cols = |j: usize| {
+                let c = &self.basis[j].cols;
+                (&c[..n], &c[n..2 * n], &c[2 * n..3 * n], &c[3 * n..4 * n])
+            };
+            let correct = |m: usize, am: f64, y: &mut [f64], v: &mut [f64], a: &mut [f64]| {
+                a[m] = am;
+                y[m] = yp[m] + kb * am;
+                v[m] = vp[m] + kg * am;
+            };
+            match n_groups {
+                0 => (0..n).for_each(|m| correct(m, x0[m], y, v, a)),
+                1 => {
+                    let (c, j) = groups[0];
+                    let (b0, b1, b2, b3) = cols(j);
+                    for m in 0..n {
+                        correct(m, x0[m] - (c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m]), y, v, a);
+                    }
+                }
+                _ => {
+                    let ((c, j), (d, k)) = (groups[0], groups[1]);
+                    let ((b0, b1, b2, b3), (e0, e1, e2, e3)) = (cols(j), cols(k));
+                    for m in 0..n {
+                        let first = x0[m] - (c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m]);
+                        correct(m, first - (d[0] * e0[m] + d[1] * e1[m] + d[2] * e2[m] + d[3] * e3[m]), y, v, a);
+                    }
+                }
+            }
+            return;
+        }
+        a.copy_from_slice(x0);
+        let ys = &self.cols[n..];
+        for (j, &f) in phi.iter().enumerate() {
+            match self.route[j] {
+                Route::Off => {}
+                Route::Direct(s) => a.iter_mut().zip(&ys[s * n..(s + 1) * n]).for_each(|(am, yc)| *am -= yc * f),
+                Route::Basis => {
+                    let nj = self.pad[j].map_or([0.0; 4], |p| p.n);
+                    let c = [f * nj[0], f * nj[1], f * nj[2], f * nj[3]];
+                    let b = &self.basis[j].cols;
+                    let (b0, b1, b2, b3) = (&b[..n], &b[n..2 * n], &b[2 * n..3 * n], &b[3 * n..4 * n]);
+                    for m in 0..n {
+                        a[m] -= c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m];
+                    }
+                }
+            }
+        }
+        for m in 0..n {
+            y[m] = yp[m] + kb * a[m];
+            v[m] = vp[m] + kg * a[m];
+        }
     }
 }

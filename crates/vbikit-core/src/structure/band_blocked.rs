@@ -20,7 +20,9 @@
 //! Decision: used for single columns only; groups of columns already overlap their chains
 //! (`BandedLdlt::solve_group`).
 
-/// Values stored per block: the strict triangle of `L_BB^-1` (6), then `G` row-major (12).
+/// Values stored per block: the strict triangle of `L_BB^-1` (6), then `G` column-major
+/// (12: the four rows' coefficients of `w_0`, then of `w_1`, then of `w_2`, so that pairs of
+/// rows are contiguous and the compiler's two-lane vectors need no shuffles).
 const PER_BLOCK: usize = 18;
 
 /// The precomputed block operators of one factor (see the module doc).
@@ -28,6 +30,7 @@ const PER_BLOCK: usize = 18;
 pub struct BlockedSweeps {
     n: usize,
     /// Forward blocks, rows `4j..4j+4`, top down: `[m10, m20, m21, m30, m31, m32, G]`.
+    /// (`G` column-major, see [`PER_BLOCK`].)
     fwd: Vec<f64>,
     /// Backward blocks, rows `n-4j-4..n-4j`, bottom up: `[u01, u02, u03, u12, u13, u23, H]`.
     bwd: Vec<f64>,
@@ -57,8 +60,8 @@ impl BlockedSweeps {
             let minv = unit_lower_inverse(&lbb);
             fwd.extend_from_slice(&[minv[1][0], minv[2][0], minv[2][1], minv[3][0], minv[3][1], minv[3][2]]);
             // L_BW[r][m] = L[i0 + r][i0 - 3 + m] (zero before column 0).
-            for r in 0..4 {
-                for m in 0..3 {
+            for m in 0..3 {
+                for r in 0..4 {
                     let g: f64 = (0..=r)
                         .map(|c| {
                             let col = (i0 + m).checked_sub(3);
@@ -79,8 +82,8 @@ impl BlockedSweeps {
             let uinv = |r: usize, c: usize| minv[c][r];
             bwd.extend_from_slice(&[uinv(0, 1), uinv(0, 2), uinv(0, 3), uinv(1, 2), uinv(1, 3), uinv(2, 3)]);
             // U_BW[c][m] = L[k0 + 4 + m][k0 + c] (zero past the last row).
-            for r in 0..4 {
-                for m in 0..3 {
+            for m in 0..3 {
+                for r in 0..4 {
                     let h: f64 = (r..4).map(|c| uinv(r, c) * lij(k0 + 4 + m, k0 + c)).sum();
                     bwd.push(h);
                 }
@@ -100,13 +103,11 @@ impl BlockedSweeps {
             let t1 = r1 + blk[0] * r0;
             let t2 = r2 + blk[1] * r0 + blk[2] * r1;
             let t3 = r3 + blk[3] * r0 + blk[4] * r1 + blk[5] * r2;
-            let g = &blk[6..18];
-            let z0 = (r0 - g[0] * w0) - (g[1] * w1 + g[2] * w2);
-            let z1 = (t1 - g[3] * w0) - (g[4] * w1 + g[5] * w2);
-            let z2 = (t2 - g[6] * w0) - (g[7] * w1 + g[8] * w2);
-            let z3 = (t3 - g[9] * w0) - (g[10] * w1 + g[11] * w2);
-            (xs[0], xs[1], xs[2], xs[3]) = (z0, z1, z2, z3);
-            (w0, w1, w2) = (z1, z2, z3);
+            let (g, t) = (&blk[6..18], [r0, t1, t2, t3]);
+            for r in 0..4 {
+                xs[r] = (t[r] - g[r] * w0) - (g[4 + r] * w1 + g[8 + r] * w2);
+            }
+            (w0, w1, w2) = (xs[1], xs[2], xs[3]);
         }
         for i in nb..n {
             let r = &l[3 * i..3 * i + 3];
@@ -122,13 +123,11 @@ impl BlockedSweeps {
             let t0 = z0 + blk[0] * z1 + blk[1] * z2 + blk[2] * z3;
             let t1 = z1 + blk[3] * z2 + blk[4] * z3;
             let t2 = z2 + blk[5] * z3;
-            let h = &blk[6..18];
-            let x0 = (t0 - h[0] * v0) - (h[1] * v1 + h[2] * v2);
-            let x1 = (t1 - h[3] * v0) - (h[4] * v1 + h[5] * v2);
-            let x2 = (t2 - h[6] * v0) - (h[7] * v1 + h[8] * v2);
-            let x3 = (z3 - h[9] * v0) - (h[10] * v1 + h[11] * v2);
-            (xs[0], xs[1], xs[2], xs[3]) = (x0, x1, x2, x3);
-            (v0, v1, v2) = (x0, x1, x2);
+            let (h, t) = (&blk[6..18], [t0, t1, t2, z3]);
+            for r in 0..4 {
+                xs[r] = (t[r] - h[r] * v0) - (h[4 + r] * v1 + h[8 + r] * v2);
+            }
+            (v0, v1, v2) = (xs[0], xs[1], xs[2]);
         }
         for k in (0..top).rev() {
             // x_k = z_k - sum_{i = k+1}^{k+3} L[i][k] x_i, the window (v0, v1, v2) = x_{k+1..k+3}.
