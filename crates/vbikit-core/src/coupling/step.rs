@@ -27,7 +27,19 @@
 //! a Schur complement over the contacts only, O(n_b) per wheel on the deck and one dense
 //! `n_c x n_c` system per step; `structure_side.rs` computes `H^T Y`, `H^T x0` and `a_b`
 //! (with a per-element influence basis for wheels that stay in an element for a while).
-//! Nothing is allocated inside `step`.
+//! Nothing is allocated inside `step`. A step runs in phases (predict, contact terms,
+//! structure side, vehicles, Schur solve, correct), each a method below.
+//!
+//! Speed decisions (seed 000, `benches/examples/profile_step`, callgrind and alternated wall
+//! times, README_BENCH.md): the vehicle block is `n_v` row dot products over contiguous
+//! storage; a two-wheel Schur system is solved by Cramer's rule when well conditioned (one
+//! division instead of three on the critical path; Gaussian elimination otherwise); the
+//! divergence check sums squares with four accumulators (a single running sum is a serial
+//! chain). Tried and dropped: the hot loops compiled a second time for AVX2 and chosen at
+//! run time were 1.15x *slower* on this Xeon (not investigated further; a likely cause is
+//! the clock reduction such CPUs apply to 256-bit work, on loops only 40 rows long); the
+//! phases kept out of line (`#[inline(never)]`, handy for profiling) were slower than
+//! inlined.
 
 use nalgebra::{DMatrix, DVector};
 

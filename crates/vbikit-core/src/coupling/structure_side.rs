@@ -31,6 +31,17 @@
 //!   the basis update are fixed-length, unrolled loops instead of loops over `len` with a
 //!   bounds check per entry (this halved the instructions of [`StructureSide::couple`]).
 //!
+//! - With at most two wheels on the deck, both on their bases, `a_b` and the Newmark
+//!   correctors are one pass over the rows ([`StructureSide::accelerations_and_correct`]):
+//!   seed 000 0.2 k fewer instructions a step and ~8% less wall time. Tried and dropped:
+//!   (c) also writing the next step's predictors in that pass: 21% *more* instructions (the
+//!   loop no longer vectorised); (d) filling column 0 with `-r` to save the step's negation
+//!   pass (exact, since IEEE arithmetic is symmetric under negation): 85 fewer instructions
+//!   a step, no wall-time gain that survived repeated alternated runs.
+//! - The step's one-column solve of `x0` goes through the factor's four-row blocked sweeps
+//!   (`structure/band_blocked.rs`): a single column is one serial dependency chain, and
+//!   shortening it four-fold made seed 000 ~14% faster with about the same instructions.
+//!
 //! Nothing here allocates after construction.
 
 use crate::integrate::NewmarkParams;
@@ -110,8 +121,8 @@ enum Route {
 pub struct StructureSide {
     n_b: usize,
     n_c: usize,
-    /// Column-major `n_b x (1 + n_c)`: column 0 holds `r` on entry, then `x0`, and finally
-    /// `a_b`; then `Y_j` of the wheels solved directly, in slot order.
+    /// Column-major `n_b x (1 + n_c)`: column 0 holds `r` on entry, then `x0`; then `Y_j` of
+    /// the wheels solved directly, in slot order.
     cols: Vec<f64>,
     route: Vec<Route>,
     /// This step's padded shapes (`None`: off the deck or more than four entries).
