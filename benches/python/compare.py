@@ -1,12 +1,13 @@
 """vbikit vs the plain numpy baseline (seed 000's MATLAB approach), same case, one process.
 
-    python benches/python/compare.py [--repeats 5] [--baseline-repeats 3] [--no-sweep]
+    python benches/python/compare.py [--repeats 15] [--baseline-repeats 5] [--no-sweep]
 
 1. Seed 000: half car (m_s = 9000 kg, I = m_s d1 d2, m_u = 500 kg, c_s = 2000 N s/m,
    k_s = 4500 N/m, k_u = 60000 N/m, d1 = d2 = 1.75 m) at 10 m/s over a 100 m simply supported
    beam (EI = 156e9 N m^2, rho A = 3000 kg/m, 20 elements, no damping), smooth road,
    dt = 1e-3 s, front axle entering at x = 0, until the rear axle leaves (10 350 steps).
-   Both codes run it several times; the script prints median wall times, the speed ratio and
+   Both codes run it several times, their runs interleaved (the machine's load changes from
+   second to second); the script prints median wall times, the speed ratio and
    the agreement of the midspan displacement histories (max difference / peak) and of the
    contact forces. They integrate the same equations with the same Newmark (gamma = 1/2,
    beta = 1/4) step, so they must agree to round-off (<= 1e-6 is required; a larger
@@ -100,6 +101,23 @@ def timed(fn, repeats: int):
     return statistics.median(times), times, out
 
 
+def timed_interleaved(fast, fast_repeats: int, slow, slow_repeats: int):
+    """Median wall times of `fast` and `slow`, their runs interleaved (a share of the fast
+    runs before each slow run): on a shared machine the load changes from second to second,
+    and timing one code after the other would put the two under different loads."""
+    fast_times, slow_times, fast_out, slow_out = [], [], None, None
+    per_slow = -(-fast_repeats // slow_repeats)  # ceil
+    for _ in range(slow_repeats):
+        for _ in range(per_slow):
+            t0 = time.perf_counter()
+            fast_out = fast()
+            fast_times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        slow_out = slow()
+        slow_times.append(time.perf_counter() - t0)
+    return (statistics.median(fast_times), fast_times, statistics.median(slow_times), slow_times, fast_out, slow_out)
+
+
 def banner(msg: str):
     line = "!" * 78
     print(f"\n{line}\n!!! {msg}\n{line}\n")
@@ -131,9 +149,8 @@ def seed000(repeats: int, baseline_repeats: int) -> dict:
     print("=== seed 000: half car at 10 m/s over the 100 m, 20-element beam, dt = 1e-3 s ===")
     run_vb = vbikit_runner()
     run_vb()  # warm-up (import, first allocation)
-    t_vb, all_vb, (tv, mid_vb, P_vb, n_steps) = timed(run_vb, repeats)
-    t_np, all_np, r = timed(lambda: bn.simulate_dense(), baseline_repeats)
-    print(f"steps: vbikit {n_steps}, numpy {r['n_steps']}")
+    t_vb, all_vb, t_np, all_np, (tv, mid_vb, P_vb, n_steps), r = timed_interleaved(run_vb, repeats, bn.simulate_dense, baseline_repeats)
+    print(f"steps: vbikit {n_steps}, numpy {r['n_steps']}  (runs interleaved, so both see the same machine load)")
     print(f"vbikit   median {t_vb * 1e3:9.2f} ms over {repeats} runs  ({t_vb / n_steps * 1e6:8.2f} us/step)  "
           f"[{', '.join(f'{x * 1e3:.1f}' for x in all_vb)}]")
     print(f"numpy    median {t_np * 1e3:9.2f} ms over {baseline_repeats} runs  ({t_np / r['n_steps'] * 1e6:8.2f} us/step)  "
@@ -194,8 +211,8 @@ def sweep(sizes, repeats: int = 3):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--baseline-repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--baseline-repeats", type=int, default=5)
     ap.add_argument("--no-sweep", action="store_true")
     ap.add_argument("--check", action="store_true", help="also run the quasi-static check on both codes")
     a = ap.parse_args()
