@@ -51,3 +51,18 @@ def test_unstable_newmark_parameters_raise_solver_or_config_error():
                         scheme=vb.Newmark(0.5, 0.05))
     with pytest.raises(vb.ConfigError, match="time_step"):
         vb.simulate(sim)
+
+
+def test_progress_callback_is_throttled_but_always_sees_the_end():
+    # The binding calls progress(done, total) at most every 50 ms and always at the last step
+    # (crates/vbikit-py/src/simulation.rs): the reports are non-decreasing, within the run,
+    # and end at (total, total) with total the run's step count.
+    from vbikit import _core
+    from vbikit.spec import to_json
+
+    calls = []
+    raw = _core.simulate(to_json(long_run()), lambda done, total: calls.append((done, total)))
+    n_steps = int(raw["n_steps"])
+    assert calls and calls[-1] == (n_steps, n_steps)
+    done = [d for d, _ in calls]
+    assert done == sorted(done) and all(t == n_steps for _, t in calls) and 0 < done[0] <= n_steps
