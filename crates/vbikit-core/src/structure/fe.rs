@@ -465,3 +465,30 @@ fn uniform_inverse_spacing(node_x: &[f64]) -> f64 {
         0.0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The uniform-spacing guess with its correction finds the same element as a search over
+    /// the nodes (last node <= x, the right element at an interior node), at nodes, next to
+    /// them and in between, on a uniform deck and on a three-span deck whose nodes are not
+    /// equally spaced (the search path).
+    #[test]
+    fn element_lookup_matches_the_node_search() {
+        for spans in [vec![100.0], vec![30.0, 40.0, 30.0], vec![12.5, 12.5]] {
+            let fe = FeBeam::new(&BeamSpec::uniform_spans(&spans, 7, 1e9, 1e3), "bridge").expect("beam");
+            let nx = fe.node_x().to_vec();
+            let n_el = nx.len() - 1;
+            let search = |x: f64| nx.partition_point(|&xn| xn <= x).saturating_sub(1).min(n_el - 1);
+            let mut xs: Vec<f64> = nx.iter().flat_map(|&x| [x, x - 1e-12, x + 1e-12, x - 1e-9, x + 1e-9]).collect();
+            xs.extend((0..=1000).map(|k| nx[n_el] * k as f64 / 1000.0));
+            for x in xs.into_iter().filter(|&x| (0.0..=nx[n_el]).contains(&x)) {
+                assert_eq!(fe.element_at(x), Some(search(x)), "x = {x:e} on spans {spans:?}");
+            }
+            assert_eq!(fe.element_at(-1e-12), None);
+            assert_eq!(fe.element_at(nx[n_el] + 1e-9), None);
+            assert_eq!(fe.element_at(f64::NAN), None);
+        }
+    }
+}
