@@ -13,6 +13,7 @@
 pub mod beam;
 pub mod shape;
 pub mod assembly;
+pub mod band_matrix;
 pub mod banded;
 pub mod band_blocked;
 pub mod eigen;
