@@ -222,7 +222,13 @@ impl StructureSide {
         let (sh, h) = (&wheels[i].shape, &wheels[i].h);
         match self.route[j] {
             Route::Direct(s) => (0..sh.len).map(|q| h[q] * self.cols[(1 + s) * n + sh.idx[q]]).sum(),
-            Route::Off | Route::Basis => 0.0,
+            Route::Off => 0.0,
+            // Bases exist only when every shape has at most four entries (then every wheel on
+            // the deck has a pad and this function is not called).
+            Route::Basis => {
+                debug_assert!(false, "wheel {j} on a basis while wheel {i} has more than four shape entries");
+                0.0
+            }
         }
     }
 
