@@ -21,13 +21,13 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, SamplingMode, Throughput};
 
 use vbikit_core::coupling::kinematics::Kinematics;
-use vbikit_core::coupling::step::{Contact, CoupledStepper};
+use vbikit_core::coupling::step::{Contact, CoupledStep};
 use vbikit_core::excitation::{Profile, ProfileSpec};
-use vbikit_core::integrate::NewmarkParams;
+use vbikit_core::integrate::Newmark;
 use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::fe::FeBeam;
-use vbikit_core::structure::BeamSpec;
-use vbikit_core::vehicle::{Vehicle, VehicleSpec};
+use vbikit_core::structure::{BeamSpec, NewmarkCarrier, Structure};
+use vbikit_core::vehicle::{NewmarkVehicle, Vehicle, VehicleSpec};
 
 const DT: f64 = 1e-3;
 const SPEED: f64 = 10.0;
@@ -54,6 +54,7 @@ fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
             entry_time: 0.0,
             direction: 1,
             approach_length: 0.0,
+            lateral_position: 0.0,
             wheel_profiles: None,
         }],
         scheme: Scheme::Newmark { gamma: 0.5, beta: 0.25 },
@@ -108,6 +109,7 @@ fn stepper_parts(x_cg: f64) -> StepperParts {
             contact_mass: w.contact_mass,
             static_load: l,
             x_offset: w.x_offset,
+            y: 0.0,
             profile: 0,
         })
         .collect();
@@ -120,31 +122,24 @@ fn per_step_stepper(c: &mut Criterion) {
     g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     g.throughput(Throughput::Elements(N_STEPS as u64));
     let profiles = vec![Profile::from_spec(&ProfileSpec::Smooth, "profiles[0]").unwrap()];
-    let params = NewmarkParams::new(0.5, 0.25, DT, "scheme").unwrap();
+    let params = Newmark::new(0.5, 0.25, DT, "scheme").unwrap();
     let parts = stepper_parts(30.0);
     for &n_el in &SIZES {
         let fe = FeBeam::new(&beam(n_el), "bridge.beam").unwrap();
         g.bench_function(format!("{n_el}"), |b| {
             b.iter_batched(
                 || {
-                    CoupledStepper::new(
-                        Some(&fe),
-                        &profiles,
-                        vec![parts.kin.clone()],
-                        parts.contacts.clone(),
-                        &parts.vehicle.mass,
-                        &parts.vehicle.damping,
-                        &parts.vehicle.stiffness,
-                        &parts.vehicle.gravity_load * 0.0, // z0 = 0: static equilibrium
-                        params,
-                    )
-                    .unwrap()
+                    // z0 = 0 and P = W: static equilibrium on the smooth road.
+                    let loads: Vec<f64> = parts.contacts.iter().map(|c| c.static_load).collect();
+                    let side = NewmarkVehicle::from_vehicle(&parts.vehicle, &loads, &vec![0.0; parts.vehicle.n_dof()], params, "bench").unwrap();
+                    let carrier = NewmarkCarrier::new(&fe, fe.factor(1.0, params.c_coef(), params.k_coef()).unwrap(), params, loads.len());
+                    CoupledStep::new(Some(carrier), &profiles, vec![parts.kin.clone()], vec![side], parts.contacts.clone(), &loads, DT).unwrap()
                 },
                 |mut st| {
                     for _ in 0..N_STEPS {
                         st.step().unwrap();
                     }
-                    black_box(st.y[0])
+                    black_box(st.carrier().unwrap().displacement()[0])
                 },
                 BatchSize::LargeInput,
             )

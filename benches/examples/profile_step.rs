@@ -25,6 +25,7 @@ fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
             entry_time: 0.0,
             direction: 1,
             approach_length: 0.0,
+            lateral_position: 0.0,
             wheel_profiles: None,
         }],
         scheme: Scheme::Newmark { gamma: 0.5, beta: 0.25 },

@@ -12,9 +12,12 @@
 //! - Vehicle DOFs are measured from the static equilibrium of the vehicle standing on a rigid,
 //!   flat road; gravity enters through the static wheel loads `W_j`.
 
+pub mod contact;
+pub mod ensemble;
 pub mod error;
 pub mod excitation;
 pub mod integrate;
+pub mod linalg;
 pub mod linear;
 pub mod lumped;
 pub mod structure;
@@ -26,7 +29,7 @@ pub mod simulate;
 mod record;
 
 pub use error::{CoreError, Result};
-pub use simulate::simulate;
+pub use simulate::{simulate, validate, PreparedModel};
 
 /// Standard gravity [m/s^2].
 pub const GRAVITY: f64 = 9.81;

@@ -11,21 +11,25 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::coupling::step::CoupledStepper;
+use crate::contact::Carrier;
+use crate::coupling::step::CoupledStep;
 use crate::error::{CoreError, Result};
 use crate::simulation::{SimulationResult, SimulationSpec, VehicleHistory, ENERGY_TERMS};
 use crate::stats::daf::dynamic_amplification;
-use crate::structure::{ShapeVec, Structure};
-use crate::vehicle::Vehicle;
+use crate::structure::{NewmarkCarrier, ShapeVec, Structure};
+use crate::vehicle::{NewmarkVehicle, Vehicle};
 
-/// Vehicle data the energy terms need (global, block diagonal over vehicles).
-pub struct VehicleEnergyData<'a> {
-    pub mass: &'a DMatrix<f64>,
-    pub stiffness: &'a DMatrix<f64>,
+/// The coupled step as the recorder reads it.
+pub type Stepper<'a, 's> = CoupledStep<'a, NewmarkCarrier<'s>, NewmarkVehicle>;
+
+/// One vehicle's data for the energy terms.
+pub struct VehicleEnergyData {
+    pub mass: DMatrix<f64>,
+    pub stiffness: DMatrix<f64>,
     /// Gravity load [N], upward positive.
-    pub gravity: &'a DVector<f64>,
+    pub gravity: DVector<f64>,
     /// Static displacement of the vehicle DOFs from their unloaded positions (on rigid ground).
-    pub z_static: &'a DVector<f64>,
+    pub z_static: DVector<f64>,
 }
 
 /// A fixed linear functional of the structure's coordinates: `sum coef * q[idx]`.
@@ -52,9 +56,8 @@ pub struct Recorder<'a> {
     every: usize,
     all_nodes: bool,
     energy_on: bool,
-    ev: VehicleEnergyData<'a>,
+    ev: Vec<VehicleEnergyData>,
     n_wheels: usize,
-    vehicle_dofs: Vec<(usize, usize)>,
     static_loads: Vec<f64>,
     positions: Vec<f64>,
     disp_fn: Vec<Functional>,
@@ -76,7 +79,7 @@ impl<'a> Recorder<'a> {
         node_x: &[f64],
         vehicles: &[Vehicle],
         n_steps: usize,
-        ev: VehicleEnergyData<'a>,
+        ev: Vec<VehicleEnergyData>,
     ) -> Result<Self> {
         let o = &spec.outputs;
         if o.every == 0 {
@@ -104,14 +107,14 @@ impl<'a> Recorder<'a> {
             let n_b = s.n_dof();
             let len = s.length();
             for &x in &positions {
-                s.shape_at(x, &mut shape);
+                s.shape_at(x, 0.0, &mut shape);
                 disp_fn.push(Functional { terms: (0..shape.len).map(|k| (shape.idx[k], shape.n[k])).collect() });
                 // Average the one-sided curvatures (they differ at element nodes).
                 let delta = 1e-9 * len;
                 let sides: Vec<f64> = [x - delta, x + delta].into_iter().filter(|&xs| xs >= 0.0 && xs <= len).collect();
                 let mut m = Functional::default();
                 for &xs in &sides {
-                    s.shape_at(xs, &mut shape);
+                    s.shape_at(xs, 0.0, &mut shape);
                     let ei = s.flexural_rigidity_at(xs);
                     for k in 0..shape.len {
                         m.add(shape.idx[k], ei * shape.ddn[k] / sides.len() as f64);
@@ -143,7 +146,7 @@ impl<'a> Recorder<'a> {
             node_x
                 .iter()
                 .map(|&x| {
-                    s.shape_at(x, &mut shape);
+                    s.shape_at(x, 0.0, &mut shape);
                     Functional { terms: (0..shape.len).map(|k| (shape.idx[k], shape.n[k])).collect() }
                 })
                 .collect()
@@ -154,12 +157,8 @@ impl<'a> Recorder<'a> {
         let n_t = n_steps + 1;
         let n_wheels: usize = vehicles.iter().map(|v| v.wheels.len()).sum();
         let mut out = SimulationResult::default();
-        let mut vehicle_dofs = Vec::new();
-        let mut off = 0;
         for (i, v) in vehicles.iter().enumerate() {
             let n = v.n_dof();
-            vehicle_dofs.push((off, n));
-            off += n;
             out.vehicles.push(VehicleHistory {
                 name: v.name.clone(),
                 dof_names: v.dof_names.clone(),
@@ -194,7 +193,6 @@ impl<'a> Recorder<'a> {
             energy_on: o.energy,
             ev,
             n_wheels,
-            vehicle_dofs,
             static_loads,
             positions,
             disp_fn,
@@ -210,7 +208,7 @@ impl<'a> Recorder<'a> {
     }
 
     /// Append the stepper's current state.
-    pub fn record(&mut self, st: &CoupledStepper<'_>) {
+    pub fn record(&mut self, st: &Stepper<'_, '_>) {
         let t = st.time;
         let o = &mut self.out;
         o.time.push(t);
@@ -224,25 +222,29 @@ impl<'a> Recorder<'a> {
                 o.first_loss_time[j] = t;
             }
         }
-        for (vh, &(off, n)) in o.vehicles.iter_mut().zip(&self.vehicle_dofs) {
+        for (vh, v) in o.vehicles.iter_mut().zip(st.vehicles()) {
             // `extend` over copied elements, not `extend_from_slice`: a few values each, and
             // the latter is a `memmove` call.
-            vh.displacement.extend(st.z.as_slice()[off..off + n].iter().copied());
-            vh.velocity.extend(st.zd.as_slice()[off..off + n].iter().copied());
-            vh.acceleration.extend(st.zdd.as_slice()[off..off + n].iter().copied());
+            vh.displacement.extend(v.displacement().iter().copied());
+            vh.velocity.extend(v.velocity().iter().copied());
+            vh.acceleration.extend(v.acceleration().iter().copied());
         }
+        let (y, yd, ydd) = match st.carrier() {
+            Some(c) => (c.displacement(), c.velocity(), c.acceleration()),
+            None => (&[][..], &[][..], &[][..]),
+        };
         for p in 0..self.positions.len() {
-            o.displacement.push(self.disp_fn[p].apply(&st.y));
-            o.velocity.push(self.disp_fn[p].apply(&st.yd));
-            o.acceleration.push(self.disp_fn[p].apply(&st.ydd));
-            o.bending_moment.push(self.moment_fn[p].apply(&st.y));
+            o.displacement.push(self.disp_fn[p].apply(y));
+            o.velocity.push(self.disp_fn[p].apply(yd));
+            o.acceleration.push(self.disp_fn[p].apply(ydd));
+            o.bending_moment.push(self.moment_fn[p].apply(y));
         }
         // Quasi-static response: the wheels' shape vectors are the stepper's own (same x).
-        if self.structure.is_some() {
+        if let Some(c) = st.carrier() {
             for p in 0..self.positions.len() {
                 let (mut sd, mut sm) = (0.0, 0.0);
                 for j in 0..st.wheels.len() {
-                    let sh = st.wheel_shape(j);
+                    let sh = c.shape_under(j);
                     if sh.len == 0 {
                         continue;
                     }
@@ -257,13 +259,13 @@ impl<'a> Recorder<'a> {
         if self.all_nodes && st.step_index % self.every == 0 {
             o.nodal_time.push(t);
             for f in &self.node_fn {
-                o.nodal_displacement.push(f.apply(&st.y));
+                o.nodal_displacement.push(f.apply(y));
             }
             for f in &self.node_fn {
-                o.nodal_velocity.push(f.apply(&st.yd));
+                o.nodal_velocity.push(f.apply(yd));
             }
             for f in &self.node_fn {
-                o.nodal_acceleration.push(f.apply(&st.ydd));
+                o.nodal_acceleration.push(f.apply(ydd));
             }
         }
         if self.energy_on {
@@ -271,34 +273,41 @@ impl<'a> Recorder<'a> {
         }
     }
 
-    fn record_energy(&mut self, st: &CoupledStepper<'_>) {
+    fn record_energy(&mut self, st: &Stepper<'_, '_>) {
         let mut e = [0.0; 7];
-        if let Some(s) = self.structure {
-            s.mul_mass(&st.yd, &mut self.buf);
-            e[0] = 0.5 * dot(&st.yd, &self.buf);
-            s.mul_stiffness(&st.y, &mut self.buf);
-            e[1] = 0.5 * dot(&st.y, &self.buf);
+        if let (Some(s), Some(c)) = (self.structure, st.carrier()) {
+            let (y, yd) = (c.displacement(), c.velocity());
+            s.mul_mass(yd, &mut self.buf);
+            e[0] = 0.5 * dot(yd, &self.buf);
+            s.mul_stiffness(y, &mut self.buf);
+            e[1] = 0.5 * dot(y, &self.buf);
         }
-        let ev = &self.ev;
-        let z_abs = ev.z_static + &st.z;
-        e[2] = 0.5 * st.zd.dot(&(ev.mass * &st.zd));
-        e[3] = 0.5 * z_abs.dot(&(ev.stiffness * &z_abs));
-        e[5] = -ev.gravity.dot(&z_abs);
+        let mut z_abs = Vec::with_capacity(st.vehicles().len());
+        for (ev, v) in self.ev.iter().zip(st.vehicles()) {
+            let za = &ev.z_static + DVector::from_column_slice(v.displacement());
+            let zd = DVector::from_column_slice(v.velocity());
+            e[2] += 0.5 * zd.dot(&(&ev.mass * &zd));
+            e[3] += 0.5 * za.dot(&(&ev.stiffness * &za));
+            e[5] -= ev.gravity.dot(&za);
+            z_abs.push(za);
+        }
         let mut power = 0.0;
         for (j, (w, c)) in st.wheels.iter().zip(st.contacts()).enumerate() {
             let u = w.r + w.w;
             match c.dof {
                 Some(d) => {
-                    let delta = u - z_abs[d];
+                    let delta = u - z_abs[c.vehicle][d];
                     e[4] += 0.5 * c.tyre_stiffness * delta * delta;
                 }
                 None => {
                     e[5] += self.static_loads[j] * u;
                     if c.contact_mass > 0.0 {
                         let mut ud = w.r_slope * w.dx;
-                        if self.structure.is_some() {
-                            let sh = st.wheel_shape(j);
-                            ud += sh.dot(&st.yd) + w.dx * sh.dot_d1(&st.y);
+                        if let Some(carrier) = st.carrier() {
+                            if carrier.carries(j) {
+                                let sh = carrier.shape_under(j);
+                                ud += sh.dot(carrier.velocity()) + w.dx * sh.dot_d1(carrier.displacement());
+                            }
                         }
                         e[2] += 0.5 * c.contact_mass * ud * ud;
                     }

@@ -1,5 +1,13 @@
-//! `simulate`: validate a [`SimulationSpec`], build the models, run the coupled steps and
-//! collect the results.
+//! A prepared model ([`PreparedModel`]): a [`SimulationSpec`] validated, its structure
+//! assembled and factored, its vehicles and profiles built, once; then run as often as wanted
+//! (`run`, one sample of its random profiles at a time; `crate::ensemble` runs many in
+//! parallel). [`simulate`] is `PreparedModel::new(spec)?.run(None, progress)`.
+//!
+//! - A prepared model is immutable and `Send + Sync`: every run takes its own copy of the
+//!   factored effective matrix (`FactoredMatrix::box_clone`) and builds its own state, so
+//!   runs on several threads share the model and give exactly the serial results.
+//! - `run(Some(k), ..)` draws every random profile's realisation `k` (its `sample` set to
+//!   `k`, the seed kept); `run(None, ..)` uses the profiles as configured.
 //!
 //! Decisions:
 //! - Every vehicle starts at rest, in static equilibrium with its wheels on the profile at
@@ -18,16 +26,16 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::coupling::kinematics::Kinematics;
-use crate::coupling::step::{Contact, CoupledStepper};
+use crate::coupling::step::{Contact, CoupledStep};
 use crate::error::{require_non_negative, require_positive, CoreError, Result};
 use crate::excitation::{Profile, ProfileSpec};
-use crate::integrate::NewmarkParams;
+use crate::integrate::Newmark;
 use crate::record::{Recorder, VehicleEnergyData};
 use crate::simulation::{Scheme, SimulationResult, SimulationSpec, StructureForm};
 use crate::structure::fe::FeBeam;
 use crate::structure::modal::ModalBeam;
-use crate::structure::Structure;
-use crate::vehicle::Vehicle;
+use crate::structure::{NewmarkCarrier, Structure};
+use crate::vehicle::{NewmarkVehicle, Vehicle};
 
 /// The structure in the form the run uses.
 pub enum BridgeModel {
@@ -49,29 +57,39 @@ pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
 
 /// Run a simulation. Validates everything before the first step.
 pub fn simulate(spec: &SimulationSpec, progress: Progress<'_>) -> Result<SimulationResult> {
-    let prepared = Prepared::new(spec)?;
-    prepared.run(spec, progress)
+    PreparedModel::new(spec)?.run(None, progress)
 }
 
-/// A validated, built run.
-struct Prepared {
+/// Validate a simulation without running it: everything `simulate` would refuse before its
+/// first step is refused here, with the same error.
+pub fn validate(spec: &SimulationSpec) -> Result<()> {
+    PreparedModel::new(spec).map(|_| ())
+}
+
+/// A validated, assembled and factored run description, reusable (see the module doc).
+pub struct PreparedModel {
+    spec: SimulationSpec,
+    profile_specs: Vec<ProfileSpec>,
+    /// `M + gamma dt C + beta dt^2 K` of the structure, factored once.
+    factored: Option<Box<dyn crate::linalg::FactoredMatrix>>,
     bridge: Option<BridgeModel>,
     node_x: Vec<f64>,
     profiles: Vec<Profile>,
     vehicles: Vec<Vehicle>,
     kinematics: Vec<Kinematics>,
     contacts: Vec<Contact>,
-    params: NewmarkParams,
+    params: Newmark,
     n_steps: usize,
 }
 
-impl Prepared {
-    fn new(spec: &SimulationSpec) -> Result<Self> {
+impl PreparedModel {
+    /// Validate `spec` and build everything a run needs.
+    pub fn new(spec: &SimulationSpec) -> Result<Self> {
         let dt = spec.time_step;
         require_positive("time_step", dt)?;
         let params = match spec.scheme {
-            Scheme::Newmark { gamma, beta } => NewmarkParams::new(gamma, beta, dt, "scheme")?,
-            Scheme::CentralDifference => NewmarkParams::new(0.5, 0.0, dt, "scheme")?,
+            Scheme::Newmark { gamma, beta } => Newmark::new(gamma, beta, dt, "scheme")?,
+            Scheme::CentralDifference => Newmark::new(0.5, 0.0, dt, "scheme")?,
         };
         if spec.vehicles.is_empty() {
             return Err(CoreError::config("vehicles", "[]", "at least one vehicle is needed"));
@@ -102,7 +120,6 @@ impl Prepared {
         let mut vehicles = Vec::new();
         let mut kinematics = Vec::new();
         let mut contacts = Vec::new();
-        let mut dof_offset = 0;
         for (i, run) in spec.vehicles.iter().enumerate() {
             let prefix = format!("vehicles[{i}]");
             let v = run.vehicle.build(&format!("{prefix}.vehicle"))?;
@@ -124,18 +141,20 @@ impl Prepared {
                 if pi >= profiles.len() {
                     return Err(CoreError::config(format!("{prefix}.wheel_profiles[{j}]"), pi, format!("profile index must be < {}", profiles.len())));
                 }
+                let has_dof = w.dof.is_some();
                 contacts.push(Contact {
                     vehicle: i,
-                    dof: w.dof.map(|d| d + dof_offset),
-                    tyre_stiffness: w.tyre_stiffness,
-                    tyre_damping: w.tyre_damping,
+                    dof: w.dof,
+                    tyre_stiffness: if has_dof { w.tyre_stiffness } else { 0.0 },
+                    tyre_damping: if has_dof { w.tyre_damping } else { 0.0 },
                     contact_mass: w.contact_mass,
                     static_load: loads[j],
                     x_offset: w.x_offset,
+                    // The wheel's left is the deck's left when travelling toward +x.
+                    y: run.lateral_position + kin.direction() * w.y_offset,
                     profile: pi,
                 });
             }
-            dof_offset += v.n_dof();
             vehicles.push(v);
             kinematics.push(kin);
         }
@@ -171,12 +190,32 @@ impl Prepared {
             }
         }
 
-        let prepared = Prepared { bridge, node_x, profiles, vehicles, kinematics, contacts, params, n_steps };
-        prepared.check_stability(spec)?;
+        let factored = match &bridge {
+            Some(b) => Some(b.structure().factor(1.0, params.c_coef(), params.k_coef())?),
+            None => None,
+        };
+        let prepared = PreparedModel { spec: spec.clone(), profile_specs, factored, bridge, node_x, profiles, vehicles, kinematics, contacts, params, n_steps };
+        prepared.check_stability()?;
+        // Everything a run builds from the spec is checked once here (vehicle equilibrium,
+        // effective matrices, outputs), so that a run can only fail numerically.
+        let (_, energy, _) = prepared.run_parts(&prepared.profiles)?;
+        let structure = prepared.bridge.as_ref().map(|b| b.structure());
+        Recorder::new(spec, structure, &prepared.node_x, &prepared.vehicles, 0, energy)?;
         Ok(prepared)
     }
 
-    fn check_stability(&self, spec: &SimulationSpec) -> Result<()> {
+    /// Number of time steps of a run.
+    pub fn n_steps(&self) -> usize {
+        self.n_steps
+    }
+
+    /// The spec this model was prepared from.
+    pub fn spec(&self) -> &SimulationSpec {
+        &self.spec
+    }
+
+    fn check_stability(&self) -> Result<()> {
+        let spec = &self.spec;
         let limit = self.params.stability_limit();
         if !limit.is_finite() {
             return Ok(());
@@ -212,44 +251,77 @@ impl Prepared {
         Ok(())
     }
 
-    fn run(&self, spec: &SimulationSpec, progress: Progress<'_>) -> Result<SimulationResult> {
-        let n_v: usize = self.vehicles.iter().map(|v| v.n_dof()).sum();
-        let mut mass = DMatrix::zeros(n_v, n_v);
-        let mut damping = DMatrix::zeros(n_v, n_v);
-        let mut stiffness = DMatrix::zeros(n_v, n_v);
-        let mut gravity = DVector::zeros(n_v);
-        let mut z0 = DVector::zeros(n_v);
-        let mut z_static = DVector::zeros(n_v);
-        let mut off = 0;
+    /// Run once: with the profiles as configured (`sample = None`) or with realisation `k` of
+    /// every random profile. `progress(done, total)` is called every 1/200 of the run; it
+    /// returns `false` to interrupt the run (an error naming the step).
+    pub fn run(&self, sample: Option<u64>, progress: Progress<'_>) -> Result<SimulationResult> {
+        let resampled;
+        let profiles = match sample {
+            None => &self.profiles,
+            Some(k) => {
+                resampled = self
+                    .profile_specs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| Profile::from_spec(&crate::ensemble::with_sample(p, k), &format!("profiles[{i}]")))
+                    .collect::<Result<Vec<_>>>()?;
+                &resampled
+            }
+        };
+        let (sides, energy, initial_forces) = self.run_parts(profiles)?;
+        self.step_and_record(profiles, sides, energy, &initial_forces, progress)
+    }
+
+    /// Each vehicle's Newmark block in static equilibrium on `profiles` at its start
+    /// position, its energy data and its initial contact forces.
+    #[allow(clippy::type_complexity)]
+    fn run_parts(&self, profiles: &[Profile]) -> Result<(Vec<NewmarkVehicle>, Vec<VehicleEnergyData>, Vec<f64>)> {
+        let mut sides = Vec::with_capacity(self.vehicles.len());
+        let mut energy = Vec::with_capacity(self.vehicles.len());
+        let mut initial_forces = Vec::with_capacity(self.contacts.len());
         for (i, v) in self.vehicles.iter().enumerate() {
             let n = v.n_dof();
-            mass.view_mut((off, off), (n, n)).copy_from(&v.mass);
-            damping.view_mut((off, off), (n, n)).copy_from(&v.damping);
-            stiffness.view_mut((off, off), (n, n)).copy_from(&v.stiffness);
-            gravity.rows_mut(off, n).copy_from(&v.gravity_load);
+            let wheels: Vec<&Contact> = self.contacts.iter().filter(|c| c.vehicle == i).collect();
+            let mut z0 = DVector::zeros(n);
+            let mut z_static = DVector::zeros(n);
             if n > 0 {
                 // Static equilibrium on the profile at the start positions, from the flat-road one.
                 let k_ground = v.stiffness_on_ground();
                 let lu = k_ground.clone().lu();
                 let mut rhs = DVector::zeros(n);
-                for c in self.contacts.iter().filter(|c| c.vehicle == i) {
+                for c in &wheels {
                     if let Some(d) = c.dof {
-                        let kin = &self.kinematics[i];
-                        let x = kin.motion(0.0).x + kin.direction() * c.x_offset;
-                        rhs[d - off] += c.tyre_stiffness * self.profiles[c.profile].eval(x)[0];
+                        rhs[d] += c.tyre_stiffness * self.profile_under(profiles, c, 0.0);
                     }
                 }
                 let singular = || CoreError::config(format!("vehicles[{i}].vehicle"), "stiffness", "no static equilibrium on the tyres (singular stiffness)");
-                z0.rows_mut(off, n).copy_from(&lu.solve(&rhs).ok_or_else(singular)?);
-                z_static.rows_mut(off, n).copy_from(&lu.solve(&v.gravity_load).ok_or_else(singular)?);
+                z0 = lu.solve(&rhs).ok_or_else(singular)?;
+                z_static = lu.solve(&v.gravity_load).ok_or_else(singular)?;
             }
-            off += n;
+            for c in &wheels {
+                // At rest in equilibrium: P = W + the tyre's share of z0's offset from the profile.
+                let p = c.static_load + c.dof.map_or(0.0, |d| c.tyre_stiffness * (self.profile_under(profiles, c, 0.0) - z0[d]));
+                initial_forces.push(p);
+            }
+            let loads: Vec<f64> = wheels.iter().map(|c| c.static_load).collect();
+            sides.push(NewmarkVehicle::from_vehicle(v, &loads, z0.as_slice(), self.params, &format!("vehicles[{i}].vehicle"))?);
+            energy.push(VehicleEnergyData { mass: v.mass.clone(), stiffness: v.stiffness.clone(), gravity: v.gravity_load.clone(), z_static });
         }
+        Ok((sides, energy, initial_forces))
+    }
 
+    fn step_and_record(&self, profiles: &[Profile], sides: Vec<NewmarkVehicle>, energy: Vec<VehicleEnergyData>, initial_forces: &[f64], progress: Progress<'_>) -> Result<SimulationResult> {
         let structure = self.bridge.as_ref().map(|b| b.structure());
-        let mut stepper = CoupledStepper::new(structure, &self.profiles, self.kinematics.clone(), self.contacts.clone(), &mass, &damping, &stiffness, z0, self.params)?;
-        let energy_data = VehicleEnergyData { mass: &mass, stiffness: &stiffness, gravity: &gravity, z_static: &z_static };
-        let mut recorder = Recorder::new(spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy_data)?;
+        let carrier = match (structure, &self.factored) {
+            (Some(s), Some(f)) => Some(NewmarkCarrier::new(s, f.box_clone(), self.params, self.contacts.len())),
+            _ => None,
+        };
+        let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), initial_forces, self.params.dt)?;
+        let points = stepper.points().to_vec();
+        if let Some(c) = stepper.carrier_mut() {
+            c.locate(&points);
+        }
+        let mut recorder = Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy)?;
         recorder.record(&stepper);
         let report_every = (self.n_steps / 200).max(1);
         for n in 1..=self.n_steps {
@@ -260,6 +332,12 @@ impl Prepared {
             }
         }
         Ok(recorder.finish(self.n_steps))
+    }
+
+    /// Profile elevation under contact `c` at time `t` [m].
+    fn profile_under(&self, profiles: &[Profile], c: &Contact, t: f64) -> f64 {
+        let kin = &self.kinematics[c.vehicle];
+        profiles[c.profile].eval(kin.motion(t).x + kin.direction() * c.x_offset)[0]
     }
 }
 

@@ -51,6 +51,10 @@ pub struct VehicleRunSpec {
     /// Distance [m] from the front wheel to the deck entry at the start of the run.
     #[serde(default)]
     pub approach_length: f64,
+    /// Lateral position [m] of the vehicle's centre line on the deck, positive to the left of
+    /// +x (the eccentricity of its path); wheels add their own lateral offsets.
+    #[serde(default)]
+    pub lateral_position: f64,
     /// Profile index (into `SimulationSpec::profiles`) under each wheel; default all 0.
     #[serde(default)]
     pub wheel_profiles: Option<Vec<usize>>,

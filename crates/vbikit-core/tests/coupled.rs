@@ -15,6 +15,7 @@ fn force_run(load: f64, speed: f64, direction: i32, entry_time: f64) -> VehicleR
         entry_time,
         direction,
         approach_length: 0.0,
+        lateral_position: 0.0,
         wheel_profiles: None,
     }
 }

@@ -236,7 +236,7 @@ fn modal_beam_is_mass_normalised_and_converges_to_fe_statics() {
         let modal = ModalBeam::new(&fe, n_modes, "bridge").unwrap();
         // Modal static solve through the Structure interface: K_modal q = Phi^T f.
         let mut sv = ShapeVec::with_capacity(modal.max_nnz());
-        modal.shape_at(L / 2.0, &mut sv);
+        modal.shape_at(L / 2.0, 0.0, &mut sv);
         let mut q = vec![0.0; n_modes];
         for k in 0..sv.len {
             q[sv.idx[k]] += sv.n[k] * (-p);
@@ -391,19 +391,19 @@ fn shape_vector_interpolates_and_is_empty_off_deck() {
     }
     let mut sv = ShapeVec::with_capacity(fe.max_nnz());
     for x in [0.0, 3.3, 14.28, 50.0, 77.7, 100.0] {
-        fe.shape_at(x, &mut sv);
+        fe.shape_at(x, 0.0, &mut sv);
         assert_eq!(sv.len, 4);
         assert!((sv.dot(&q) - (x.powi(3) - 2.0 * x)).abs() <= 1e-9 * L.powi(3));
         assert!((sv.dot_d1(&q) - (3.0 * x * x - 2.0)).abs() <= 1e-9 * L * L);
         assert!((sv.dot_d2(&q) - 6.0 * x).abs() <= 1e-9 * L);
     }
     for x in [-1e-9, 100.000001, f64::NAN] {
-        fe.shape_at(x, &mut sv);
+        fe.shape_at(x, 0.0, &mut sv);
         assert_eq!(sv.len, 0);
     }
     // Pinned ends drop the w DOF: 3 entries in the end elements.
     let ss = simply_supported(7);
-    ss.shape_at(1.0, &mut sv);
+    ss.shape_at(1.0, 0.0, &mut sv);
     assert_eq!(sv.len, 3);
 }
 

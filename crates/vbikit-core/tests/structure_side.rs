@@ -7,13 +7,14 @@
 //! The case, on a damped two-span beam: a tyre with damping and a contact mass (h_j not
 //! proportional to N_j), a plain tyre, and a moving force meeting them, over two bumps.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use vbikit_core::coupling::kinematics::Kinematics;
-use vbikit_core::coupling::step::{Contact, CoupledStepper};
+use vbikit_core::coupling::step::{Contact, CoupledStep};
 use vbikit_core::excitation::{Profile, ProfileSpec};
-use vbikit_core::integrate::NewmarkParams;
+use vbikit_core::integrate::Newmark;
 use vbikit_core::simulation::Speed;
-use vbikit_core::structure::{BeamSpec, Damping, FactoredMatrix, FeBeam, ShapeVec, Structure};
+use vbikit_core::structure::{BeamSpec, Damping, FactoredMatrix, FeBeam, NewmarkCarrier, ShapeVec, Structure};
+use vbikit_core::vehicle::{NewmarkVehicle, WheelBase};
 use vbikit_core::Result;
 
 /// The FE beam behind a wrapper structure and a wrapper factor (as a user-defined structure).
@@ -27,6 +28,9 @@ impl FactoredMatrix for Opaque {
     fn solve_in_place(&mut self, rhs: &mut [f64], ncols: usize) {
         self.0.solve_in_place(rhs, ncols)
     }
+    fn box_clone(&self) -> Box<dyn FactoredMatrix> {
+        Box::new(Opaque(self.0.box_clone()))
+    }
 }
 
 impl Structure for Unbanded {
@@ -39,8 +43,8 @@ impl Structure for Unbanded {
     fn max_nnz(&self) -> usize {
         self.0.max_nnz()
     }
-    fn shape_at(&self, x: f64, out: &mut ShapeVec) {
-        self.0.shape_at(x, out)
+    fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec) {
+        self.0.shape_at(x, y, out)
     }
     fn flexural_rigidity_at(&self, x: f64) -> f64 {
         self.0.flexural_rigidity_at(x)
@@ -76,20 +80,26 @@ fn run(structure: &dyn Structure, n_steps: usize, basis: bool) -> (Vec<Vec<f64>>
         Kinematics::new(&Speed::Constant { value: 12.0 }, 0.2, -1, structure.length() + 0.5, "vehicles[1]").unwrap(),
     ];
     let contacts = vec![
-        Contact { vehicle: 0, dof: Some(0), tyre_stiffness: 8e5, tyre_damping: 3e3, contact_mass: 40.0, static_load: 3e4, x_offset: 1.2, profile: 0 },
-        Contact { vehicle: 0, dof: Some(1), tyre_stiffness: 9e5, tyre_damping: 0.0, contact_mass: 0.0, static_load: 3.2e4, x_offset: -1.3, profile: 0 },
-        Contact { vehicle: 1, dof: None, tyre_stiffness: 0.0, tyre_damping: 0.0, contact_mass: 0.0, static_load: 5e4, x_offset: 0.0, profile: 0 },
+        Contact { vehicle: 0, dof: Some(0), tyre_stiffness: 8e5, tyre_damping: 3e3, contact_mass: 40.0, static_load: 3e4, x_offset: 1.2, y: 0.0, profile: 0 },
+        Contact { vehicle: 0, dof: Some(1), tyre_stiffness: 9e5, tyre_damping: 0.0, contact_mass: 0.0, static_load: 3.2e4, x_offset: -1.3, y: 0.0, profile: 0 },
+        Contact { vehicle: 1, dof: None, tyre_stiffness: 0.0, tyre_damping: 0.0, contact_mass: 0.0, static_load: 5e4, x_offset: 0.0, y: 0.0, profile: 0 },
     ];
     let m = DMatrix::from_row_slice(2, 2, &[400.0, 0.0, 0.0, 450.0]);
     let c = DMatrix::from_row_slice(2, 2, &[2e3, -5e2, -5e2, 2e3]);
     let k = DMatrix::from_row_slice(2, 2, &[3e4, -1e4, -1e4, 3.5e4]);
-    let p = NewmarkParams::new(0.5, 0.25, 2e-3, "scheme").unwrap();
-    let mut st = CoupledStepper::new(Some(structure), &profiles, kin, contacts, &m, &c, &k, DVector::zeros(2), p).unwrap();
-    st.set_influence_basis(basis);
+    let p = Newmark::new(0.5, 0.25, 2e-3, "scheme").unwrap();
+    let base = |c: &Contact| WheelBase { dof: c.dof, stiffness: c.tyre_stiffness, damping: c.tyre_damping, static_load: c.static_load };
+    let car = NewmarkVehicle::new(&m, &c, &k, contacts[..2].iter().map(base).collect(), &[0.0, 0.0], p, "vehicles[0]").unwrap();
+    let force = NewmarkVehicle::new(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 0), &DMatrix::zeros(0, 0), vec![base(&contacts[2])], &[], p, "vehicles[1]").unwrap();
+    // Both vehicles start at rest on flat road (the bumps are further on): P = W.
+    let initial: Vec<f64> = contacts.iter().map(|c| c.static_load).collect();
+    let carrier = NewmarkCarrier::new(structure, structure.factor(1.0, p.c_coef(), p.k_coef()).unwrap(), p, contacts.len());
+    let mut st = CoupledStep::new(Some(carrier), &profiles, kin, vec![car, force], contacts, &initial, p.dt).unwrap();
+    st.carrier_mut().unwrap().set_influence_basis(basis);
     let (mut ys, mut forces) = (vec![], vec![]);
     for _ in 0..n_steps {
         st.step().unwrap();
-        ys.push(st.y.clone());
+        ys.push(st.carrier().unwrap().displacement().to_vec());
         forces.push(st.wheels.iter().map(|w| w.contact_force).collect());
     }
     (ys, forces)

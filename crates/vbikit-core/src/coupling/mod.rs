@@ -1,5 +1,6 @@
-//! Coupling of vehicles and structure: wheel kinematics and the coupled time step.
+//! Coupling of vehicles and carrier: wheel kinematics and the coupled time step (the contact
+//! law, the assembly over contacts and its small solve; the sides themselves are behind the
+//! contact seam, `crate::contact`).
 
 pub mod kinematics;
 pub mod step;
-pub mod structure_side;

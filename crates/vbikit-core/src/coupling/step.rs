@@ -1,78 +1,59 @@
-//! The coupled vehicle–structure Newmark step, done fast (DESIGN.md "Coupled Newmark step").
+//! The coupled step: wheel kinematics and the contact law, the assembly of the two sides of
+//! the contact seam (`crate::contact`) over the contacts, and its small solve. Nothing else:
+//! the carrier (bridge, track) and each vehicle integrate themselves.
 //!
-//! Unknowns of a step are the accelerations `a_b` (structure) and `a_v` (vehicles) at
-//! t_{n+1}. With Newmark predictors (`~`), every contact force is affine in them:
-//!
-//! ```text
-//! P_j = P^_j + h_j . a_b - s_j a_v[d_j]
-//! P^_j = W_j + k_j (r_j + N_j.y~ - z~_dj) + c_j (r'_j + N_j.v~ + x'_j N'_j.y~ - v~_dj)
-//!        + m_j (r''_j + 2 x'_j N'_j.v~ + x'_j^2 N''_j.y~ + x''_j N'_j.y~)
-//! h_j  = k_j b N_j + c_j (g N_j + x'_j b N'_j) + m_j (N_j + 2 x'_j g N'_j + (x'_j^2 N''_j + x''_j N'_j) b)
-//! s_j  = k_j b + c_j g            (g = gamma dt, b = beta dt^2)
-//! ```
-//!
-//! (k, c: tyre; m: mass rigidly following the contact; r'_j, r''_j: time derivatives of the
-//! profile under the wheel; N_j: structure shape vector at the wheel, zero off the deck; the
-//! x'_j terms are the convective parts of d/dt of the deflection under a moving point).
-//! The structure carries `-sum N_j P_j`, the vehicle DOF `d_j` carries `P_j - W_j`. Writing
-//! `phi_j = P_j - P^_j`, both blocks are solved with their constant, prefactored effective
-//! matrices `A_b = M_b + g C_b + b K_b` and `A_v = M_v + g C_v + b K_v`:
+//! One step to `t_{n+1}`: every moving vehicle predicts; the contact points (position, speed,
+//! the tyre weights) go to the carrier, which predicts its free response and compliance; the
+//! contact forces solve
 //!
 //! ```text
-//! a_b = x0 - Y phi,      x0 = A_b^-1 rhs_b,  Y = A_b^-1 [N_1 .. N_nc]
-//! a_v = u_v + A_v^-1 E phi,   u_v = A_v^-1 rhs_v
-//! (I + H^T Y + S E^T A_v^-1 E) phi = H^T x0 - S E^T u_v
+//! (I - Hc + Gc) R = W + k r + c r' + m r'' + fc - vc        (see `contact.rs`)
 //! ```
 //!
-//! a Schur complement over the contacts only, O(n_b) per wheel on the deck and one dense
-//! `n_c x n_c` system per step; `structure_side.rs` computes `H^T Y`, `H^T x0` and `a_b`
-//! (with a per-element influence basis for wheels that stay in an element for a while).
-//! Nothing is allocated inside `step`. A step runs in phases (predict, contact terms,
-//! structure side, vehicles, Schur solve, correct), each a method below.
+//! and go back to both sides, which advance. `r', r''` are the time derivatives of the
+//! profile under the moving wheel (`r_x x'`, `r_xx x'^2 + r_x x''`).
 //!
-//! Speed decisions (seed 000, `benches/examples/profile_step`, callgrind and alternated wall
-//! times, README_BENCH.md): the vehicle block is `n_v` row dot products over contiguous
-//! storage; a two-wheel Schur system is solved by Cramer's rule when well conditioned (one
-//! division instead of three on the critical path; Gaussian elimination otherwise); the
-//! divergence check sums squares with four accumulators (a single running sum is a serial
-//! chain). Tried and dropped: the hot loops compiled a second time for AVX2 and chosen at
-//! run time were 1.15x *slower* on this Xeon (not investigated further; a likely cause is
-//! the clock reduction such CPUs apply to 256-bit work, on loops only 40 rows long); the
-//! phases kept out of line (`#[inline(never)]`, handy for profiling) were slower than
-//! inlined.
-
-use nalgebra::{DMatrix, DVector};
+//! Decisions:
+//! - The system splits by vehicle: `Gc` couples only a vehicle's own wheels and `Hc` only
+//!   contacts on the carrier. So the vehicles with a wheel on the carrier form one system
+//!   (usually one vehicle: two to a few wheels) and every other vehicle its own small one; a
+//!   step costs what the wheels on the deck cost, plus a few dozen operations per vehicle
+//!   elsewhere, however many vehicles the run holds.
+//! - A vehicle standing still before its entry time, off the carrier, and never moved, is
+//!   parked: it is at rest in its static equilibrium (the equations give it zero
+//!   acceleration), so it is not stepped and its contact forces stay at their initial values.
+//! - Two-wheel systems are solved by Cramer's rule when well conditioned (one division on the
+//!   step's critical path instead of three in a chain); larger ones by Gaussian elimination
+//!   with partial pivoting (`linalg::dense`).
+//! - Nothing is allocated inside `step`.
 
 use super::kinematics::Kinematics;
+use crate::contact::{Carrier, ContactPoint, VehicleSide};
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
-use crate::integrate::NewmarkParams;
-use super::structure_side::{StructureSide, WheelCoupling};
-use crate::structure::{FactoredMatrix, ShapeVec, Structure};
+use crate::linalg::solve_dense_in_place;
 
-/// One contact point, with its vehicle-level data resolved to global indices.
-#[derive(Debug, Clone)]
+/// One contact point (wheel) of the run, with its vehicle-level data.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Contact {
-    /// Index of the owning vehicle (into the kinematics list).
+    /// Index of the owning vehicle. A vehicle's contacts are consecutive, in vehicle order.
     pub vehicle: usize,
-    /// Global index of the vehicle DOF the tyre acts on.
+    /// The owning vehicle's DOF the tyre acts on (index into that vehicle's DOFs), if any.
     pub dof: Option<usize>,
+    /// Tyre stiffness [N/m] and damping [N s/m] (zero without a DOF).
     pub tyre_stiffness: f64,
     pub tyre_damping: f64,
+    /// Mass rigidly following the contact [kg].
     pub contact_mass: f64,
     /// Static wheel load W_j [N].
     pub static_load: f64,
     /// Offset from the vehicle reference point, forward positive [m].
     pub x_offset: f64,
+    /// Lateral position on the deck [m], positive to the left of +x (the vehicle's lateral
+    /// position plus the wheel's offset, turned with the direction of travel).
+    pub y: f64,
     /// Index into the profile list.
     pub profile: usize,
-}
-
-/// The scalars that vary per wheel during a step (the vectors are in [`WheelCoupling`]).
-#[derive(Debug, Clone, Copy, Default)]
-struct ContactWork {
-    s: f64,
-    p_hat: f64,
 }
 
 /// What a wheel sees at a time step (for output).
@@ -83,414 +64,247 @@ pub struct WheelState {
     /// Profile elevation and its x-slope under the wheel.
     pub r: f64,
     pub r_slope: f64,
-    /// Structure displacement and slope under the wheel (0 off the deck).
+    /// Carrier displacement and slope under the wheel (0 off the carrier).
     pub w: f64,
     pub w_slope: f64,
     pub contact_force: f64,
 }
 
-/// The coupled system and its state; call [`CoupledStepper::step`] once per time step.
-pub struct CoupledStepper<'a> {
-    structure: Option<&'a dyn Structure>,
-    factored: Option<Box<dyn FactoredMatrix>>,
+/// The coupled system and its state; call [`CoupledStep::step`] once per time step.
+pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
+    carrier: Option<C>,
     profiles: &'a [Profile],
     kinematics: Vec<Kinematics>,
+    vehicles: Vec<V>,
     contacts: Vec<Contact>,
-    p: NewmarkParams,
-    // Vehicle block (all vehicles, block diagonal): A_v^-1 (column-major), and
-    // [A_v^-1 C_v | A_v^-1 K_v] row-major (`n_v x 2 n_v`: a row is one dot product).
-    a_v_inv: DMatrix<f64>,
-    a_v_inv_ck_rows: Vec<f64>,
-    // State.
+    /// Contact range of each vehicle.
+    ranges: Vec<(usize, usize)>,
+    dt: f64,
     pub time: f64,
     pub step_index: usize,
-    pub y: Vec<f64>,
-    pub yd: Vec<f64>,
-    pub ydd: Vec<f64>,
-    pub z: DVector<f64>,
-    pub zd: DVector<f64>,
-    pub zdd: DVector<f64>,
     pub wheels: Vec<WheelState>,
+    parked: Vec<bool>,
     // Work buffers.
-    work: Vec<ContactWork>,
-    coupling: Vec<WheelCoupling>,
-    side: Option<StructureSide>,
-    y_pred: Vec<f64>,
-    v_pred: Vec<f64>,
-    tmp_b: Vec<f64>,
-    z_pred: DVector<f64>,
-    zv_pred: DVector<f64>,
-    u_v: DVector<f64>,
-    schur: Vec<f64>,
-    phi: Vec<f64>,
+    points: Vec<ContactPoint>,
+    /// `W + k r + c r' + m r''` per contact.
+    base: Vec<f64>,
+    forces: Vec<f64>,
+    on_carrier: Vec<bool>,
+    active: Vec<usize>,
+    system: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
-impl<'a> CoupledStepper<'a> {
-    /// Set up the coupled system. Vehicle matrices are global (block diagonal over vehicles);
-    /// `z0` is the initial vehicle displacement from static equilibrium. The structure starts
-    /// undeformed and at rest.
-    #[allow(clippy::too_many_arguments)]
+impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
+    /// Set up the coupled system at t = 0: the carrier (if any) at rest, each vehicle at rest
+    /// in its static equilibrium on the profile, `initial_forces` the contact forces there.
     pub fn new(
-        structure: Option<&'a dyn Structure>,
+        carrier: Option<C>,
         profiles: &'a [Profile],
         kinematics: Vec<Kinematics>,
+        vehicles: Vec<V>,
         contacts: Vec<Contact>,
-        mass_v: &DMatrix<f64>,
-        damping_v: &DMatrix<f64>,
-        stiffness_v: &DMatrix<f64>,
-        z0: DVector<f64>,
-        p: NewmarkParams,
+        initial_forces: &[f64],
+        dt: f64,
     ) -> Result<Self> {
-        let n_v = mass_v.nrows();
-        let a_v = mass_v + damping_v * p.c_coef() + stiffness_v * p.k_coef();
-        let a_v_inv = if n_v > 0 {
-            a_v.try_inverse().ok_or_else(|| CoreError::config("vehicles", "mass", "vehicle effective matrix M + dt gamma C + dt^2 beta K is singular"))?
-        } else {
-            DMatrix::zeros(0, 0)
-        };
-        let (n_b, nnz, factored) = match structure {
-            Some(s) => (s.n_dof(), s.max_nnz(), Some(s.factor(1.0, p.c_coef(), p.k_coef())?)),
-            None => (0, 0, None),
-        };
         let n_c = contacts.len();
-        let coupling = (0..n_c).map(|_| WheelCoupling { shape: ShapeVec::with_capacity(nnz), h: vec![0.0; nnz] }).collect();
-        let side = factored.as_ref().map(|_| StructureSide::new(n_b, n_c, nnz));
-        let (a_v_inv_c, a_v_inv_k) = (&a_v_inv * damping_v, &a_v_inv * stiffness_v);
-        let mut a_v_inv_ck_rows = Vec::with_capacity(2 * n_v * n_v);
-        for i in 0..n_v {
-            a_v_inv_ck_rows.extend((0..n_v).map(|k| a_v_inv_c[(i, k)]));
-            a_v_inv_ck_rows.extend((0..n_v).map(|k| a_v_inv_k[(i, k)]));
+        let mut ranges = Vec::with_capacity(vehicles.len());
+        let mut start = 0;
+        for (i, v) in vehicles.iter().enumerate() {
+            let end = start + v.n_wheels();
+            if end > n_c || contacts[start..end].iter().any(|c| c.vehicle != i) {
+                return Err(CoreError::config(format!("vehicles[{i}]"), "contacts", "each vehicle's contacts must be consecutive, in vehicle order"));
+            }
+            ranges.push((start, end));
+            start = end;
         }
-        let mut st = CoupledStepper {
-            structure,
-            factored,
+        if start != n_c || kinematics.len() != vehicles.len() || initial_forces.len() != n_c {
+            return Err(CoreError::config("vehicles", format!("{n_c} contacts"), "every contact must belong to a vehicle with kinematics and an initial force"));
+        }
+        let mut st = CoupledStep {
+            carrier,
             profiles,
             kinematics,
+            parked: vec![true; ranges.len()],
+            vehicles,
             contacts,
-            p,
-            a_v_inv,
-            a_v_inv_ck_rows,
+            ranges,
+            dt,
             time: 0.0,
             step_index: 0,
-            y: vec![0.0; n_b],
-            yd: vec![0.0; n_b],
-            ydd: vec![0.0; n_b],
-            z: z0,
-            zd: DVector::zeros(n_v),
-            zdd: DVector::zeros(n_v),
             wheels: vec![WheelState::default(); n_c],
-            work: vec![ContactWork::default(); n_c],
-            coupling,
-            side,
-            y_pred: vec![0.0; n_b],
-            v_pred: vec![0.0; n_b],
-            tmp_b: vec![0.0; n_b],
-            z_pred: DVector::zeros(n_v),
-            zv_pred: DVector::zeros(n_v),
-            u_v: DVector::zeros(n_v),
-            schur: vec![0.0; n_c * n_c],
-            phi: vec![0.0; n_c],
+            points: vec![ContactPoint::default(); n_c],
+            base: vec![0.0; n_c],
+            forces: initial_forces.to_vec(),
+            on_carrier: vec![false; n_c],
+            active: Vec::with_capacity(n_c),
+            system: vec![0.0; n_c * n_c],
+            rhs: vec![0.0; n_c],
         };
-        st.record_initial_wheels();
-        Ok(st)
-    }
-
-    /// Turn the structure side's influence basis off or on (`structure_side.rs`); the results
-    /// agree to round-off either way (for tests and benchmarks).
-    pub fn set_influence_basis(&mut self, on: bool) {
-        if let Some(side) = self.side.as_mut() {
-            side.set_influence_basis(on);
+        st.locate(0.0);
+        for (j, w) in st.wheels.iter_mut().enumerate() {
+            w.contact_force = initial_forces[j];
         }
+        Ok(st)
     }
 
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts
     }
-
-    /// Structure shape vector at `wheels[j].x` at the current time (empty off the deck), as
-    /// the step used it: the recorder reuses it rather than locating the wheel again.
-    pub fn wheel_shape(&self, j: usize) -> &ShapeVec {
-        &self.coupling[j].shape
+    pub fn carrier(&self) -> Option<&C> {
+        self.carrier.as_ref()
+    }
+    pub fn carrier_mut(&mut self) -> Option<&mut C> {
+        self.carrier.as_mut()
+    }
+    pub fn vehicles(&self) -> &[V] {
+        &self.vehicles
+    }
+    /// The contact points of the last step (or of t = 0).
+    pub fn points(&self) -> &[ContactPoint] {
+        &self.points
     }
 
-    /// Wheel states at t = 0 (the structure is at rest, the vehicle in equilibrium: P = W + the
-    /// tyre's share of any static offset of z0 from the profile, which is zero by construction).
-    fn record_initial_wheels(&mut self) {
-        for j in 0..self.contacts.len() {
-            let c = &self.contacts[j];
-            let m = self.kinematics[c.vehicle].motion(0.0);
-            let x = m.x + self.kinematics[c.vehicle].direction() * c.x_offset;
-            let [r, r1, _] = self.profiles[c.profile].eval(x);
-            match self.structure {
-                Some(s) => s.shape_at(x, &mut self.coupling[j].shape),
-                None => self.coupling[j].shape.clear(),
+    /// Contact points, profile terms and wheel kinematics at time `t`.
+    fn locate(&mut self, t: f64) {
+        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            let kin = &self.kinematics[i];
+            let m = kin.motion(t);
+            let dir = kin.direction();
+            for j in a..b {
+                let c = &self.contacts[j];
+                let x = m.x + dir * c.x_offset;
+                let [r, r1, r2] = self.profiles[c.profile].eval(x);
+                let (rt, rtt) = (r1 * m.dx, r2 * m.dx * m.dx + r1 * m.ddx);
+                self.points[j] = ContactPoint { x, y: c.y, dx: m.dx, ddx: m.ddx, stiffness: c.tyre_stiffness, damping: c.tyre_damping, mass: c.contact_mass };
+                self.base[j] = c.static_load + c.tyre_stiffness * r + c.tyre_damping * rt + c.contact_mass * rtt;
+                self.wheels[j] = WheelState { x, dx: m.dx, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: 0.0 };
             }
-            let zd = c.dof.map_or(0.0, |d| self.z[d]);
-            let p = c.static_load + if c.dof.is_some() { c.tyre_stiffness * (r - zd) } else { 0.0 };
-            self.wheels[j] = WheelState { x, dx: m.dx, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: p };
         }
     }
 
     /// Advance one time step to t + dt.
     pub fn step(&mut self) -> Result<()> {
-        let t = (self.step_index + 1) as f64 * self.p.dt;
-        self.predict();
-        self.contacts_affine(t);
-        self.structure_couple();
-        self.vehicles_free();
-        self.schur_solve(t)?;
-        self.correct();
+        let t = (self.step_index + 1) as f64 * self.dt;
+        self.locate(t);
+        match self.carrier.as_mut() {
+            Some(c) => {
+                c.predict(&self.points);
+                for (j, on) in self.on_carrier.iter_mut().enumerate() {
+                    *on = c.carries(j);
+                }
+            }
+            None => self.on_carrier.fill(false),
+        }
+        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            if self.parked[i] {
+                let still = self.kinematics[i].motion(t).dx == 0.0 && self.kinematics[i].motion(t).x == self.kinematics[i].x_start();
+                if still && !self.on_carrier[a..b].iter().any(|&on| on) {
+                    continue;
+                }
+                self.parked[i] = false;
+            }
+            self.vehicles[i].predict();
+        }
+        self.solve_contacts(t)?;
+        if let Some(c) = self.carrier.as_mut() {
+            c.advance(&self.forces);
+        }
+        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            if !self.parked[i] {
+                self.vehicles[i].advance(&self.forces[a..b]);
+            }
+        }
+        for (j, w) in self.wheels.iter_mut().enumerate() {
+            w.contact_force = self.forces[j];
+            if self.on_carrier[j] {
+                if let Some(c) = self.carrier.as_ref() {
+                    (w.w, w.w_slope) = c.response_under(j);
+                }
+            }
+        }
         self.step_index += 1;
         self.time = t;
         self.check_finite()
     }
 
-    /// Newmark predictors of the structure and the vehicles.
-    #[inline]
-    fn predict(&mut self) {
-        let p = self.p;
-        let n_b = self.y.len();
-        let n_v = self.z.len();
-        {
-            let (y, yd, ydd) = (&self.y[..n_b], &self.yd[..n_b], &self.ydd[..n_b]);
-            let (yp, vp) = (&mut self.y_pred[..n_b], &mut self.v_pred[..n_b]);
-            for i in 0..n_b {
-                (yp[i], vp[i]) = p.predict(y[i], yd[i], ydd[i]);
-            }
-        }
-        let (z, zd, zdd) = (self.z.as_slice(), self.zd.as_slice(), self.zdd.as_slice());
-        let (zp, zvp) = (self.z_pred.as_mut_slice(), self.zv_pred.as_mut_slice());
-        for i in 0..n_v {
-            (zp[i], zvp[i]) = p.predict(z[i], zd[i], zdd[i]);
-        }
-    }
-
-    /// Contact forces as affine functions of the new accelerations (`P^_j`, `h_j`, `s_j`).
-    #[inline]
-    fn contacts_affine(&mut self, t: f64) {
-        let (g, b) = (self.p.c_coef(), self.p.k_coef());
-        for j in 0..self.contacts.len() {
-            let c = &self.contacts[j];
-            let kin = &self.kinematics[c.vehicle];
-            let m = kin.motion(t);
-            let x = m.x + kin.direction() * c.x_offset;
-            let (xd, xdd) = (m.dx, m.ddx);
-            let [r, r1, r2] = self.profiles[c.profile].eval(x);
-            let (rt, rtt) = (r1 * xd, r2 * xd * xd + r1 * xdd);
-            let wc = &mut self.coupling[j];
-            match self.structure {
-                Some(s) => s.shape_at(x, &mut wc.shape),
-                None => wc.shape.clear(),
-            }
-            let sh = &wc.shape;
-            let [w, w1, w2, wv, wv1] = sh.dots_yv(&self.y_pred, &self.v_pred);
-            let (k, cc, mc) = (c.tyre_stiffness, c.tyre_damping, c.contact_mass);
-            let (zp, zvp) = c.dof.map_or((0.0, 0.0), |d| (self.z_pred[d], self.zv_pred[d]));
-            let wk = &mut self.work[j];
-            wk.p_hat = c.static_load
-                + k * (r + w - zp)
-                + cc * (rt + wv + xd * w1 - zvp)
-                + mc * (rtt + 2.0 * xd * wv1 + xd * xd * w2 + xdd * w1);
-            wk.s = k * b + cc * g;
-            for q in 0..sh.len {
-                let (n, n1, n2) = (sh.n[q], sh.dn[q], sh.ddn[q]);
-                wc.h[q] = k * b * n + cc * (g * n + xd * b * n1) + mc * (n + 2.0 * xd * g * n1 + (xd * xd * n2 + xdd * n1) * b);
-            }
-            self.wheels[j] = WheelState { x, dx: xd, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: 0.0 };
-        }
-    }
-
-    /// Structure: `r = -C v~ - K y~ - sum N P^`, and the coupling terms `h_i A^-1 N_j`,
-    /// `h_i A^-1 r`.
-    #[inline]
-    fn structure_couple(&mut self) {
-        if let (Some(s), Some(f), Some(side)) = (self.structure, self.factored.as_deref_mut(), self.side.as_mut()) {
-            let rhs = side.rhs_mut();
-            s.mul_damping_stiffness(&self.v_pred, &self.y_pred, rhs, &mut self.tmp_b);
-            rhs.iter_mut().for_each(|v| *v = -*v);
-            for (wc, wk) in self.coupling.iter().zip(&self.work) {
-                let sh = &wc.shape;
-                for q in 0..sh.len {
-                    rhs[sh.idx[q]] -= sh.n[q] * wk.p_hat;
-                }
-            }
-            side.couple(f, &self.coupling);
-        }
-    }
-
-    /// Vehicles: `u_v = A_v^-1 (-C v~ - K z~ + sum e (P^ - W))`.
-    #[inline]
-    fn vehicles_free(&mut self) {
-        let n_v = self.z.len();
-        if n_v == 0 {
-            return;
-        }
-        // Row by row over contiguous storage (nalgebra's dynamic gemv, or column axpys with
-        // their alias checks, cost more than the arithmetic at n_v = 4).
-        let u = self.u_v.as_mut_slice();
-        let (zv, zp) = (self.zv_pred.as_slice(), self.z_pred.as_slice());
-        for (ui, row) in u.iter_mut().zip(self.a_v_inv_ck_rows.chunks_exact(2 * n_v)) {
-            let (rc, rk) = row.split_at(n_v);
-            let mut acc = 0.0;
-            for k in 0..n_v {
-                acc += rc[k] * zv[k] + rk[k] * zp[k];
-            }
-            *ui = -acc;
-        }
-        let inv = self.a_v_inv.as_slice();
-        for (c, wk) in self.contacts.iter().zip(&self.work) {
-            if let Some(d) = c.dof {
-                let f = wk.p_hat - c.static_load;
-                for (ui, a) in u.iter_mut().zip(&inv[d * n_v..(d + 1) * n_v]) {
-                    *ui += a * f;
-                }
-            }
-        }
-    }
-
-    /// The Schur complement over the contacts, solved for `phi` (step `step_index + 1`, time
-    /// `t`, for the error).
-    #[inline]
-    fn schur_solve(&mut self, t: f64) -> Result<()> {
+    /// The contact forces of this step: one system over the vehicles with a wheel on the
+    /// carrier, one per other (moving) vehicle.
+    fn solve_contacts(&mut self, t: f64) -> Result<()> {
         let n_c = self.contacts.len();
-        let n_v = self.z.len();
-        let inv = self.a_v_inv.as_slice();
-        match &self.side {
-            Some(side) => self.schur.copy_from_slice(&side.coupling),
-            None => self.schur.fill(0.0),
+        let fail = |step: usize, message: String| CoreError::Solver { step, time: t, message };
+        // Vehicles with a wheel on the carrier.
+        self.active.clear();
+        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            if !self.parked[i] && self.on_carrier[a..b].iter().any(|&on| on) {
+                self.active.extend(a..b);
+            }
         }
-        for i in 0..n_c {
-            let si = self.work[i].s;
-            let row = &mut self.schur[i * n_c..(i + 1) * n_c];
-            row[i] += 1.0;
-            let mut rhs = self.side.as_ref().map_or(0.0, |side| side.load_term[i]);
-            if let Some(di) = self.contacts[i].dof {
-                for (v, cj) in row.iter_mut().zip(&self.contacts) {
-                    if let Some(dj) = cj.dof {
-                        *v += si * inv[dj * n_v + di];
+        let n_a = self.active.len();
+        if n_a > 0 {
+            let carrier = self.carrier.as_ref().unwrap_or_else(|| unreachable!("contacts on a carrier need a carrier"));
+            let (hc, fc) = (carrier.weighted_compliance(), carrier.weighted_free());
+            let sys = &mut self.system[..n_a * n_a];
+            for (p, &j) in self.active.iter().enumerate() {
+                let row = &mut sys[p * n_a..(p + 1) * n_a];
+                for (q, &i) in self.active.iter().enumerate() {
+                    row[q] = -hc[j * n_c + i];
+                }
+                row[p] += 1.0;
+                self.rhs[p] = self.base[j] + fc[j];
+            }
+            let mut p0 = 0;
+            for (i, &(a, b)) in self.ranges.iter().enumerate() {
+                if self.parked[i] || !self.on_carrier[a..b].iter().any(|&on| on) {
+                    continue;
+                }
+                let (gc, vc, n_w) = (self.vehicles[i].weighted_compliance(), self.vehicles[i].weighted_free(), b - a);
+                for p in 0..n_w {
+                    for q in 0..n_w {
+                        sys[(p0 + p) * n_a + p0 + q] += gc[p * n_w + q];
                     }
+                    self.rhs[p0 + p] -= vc[p];
                 }
-                rhs -= si * self.u_v[di];
+                p0 += n_w;
             }
-            self.phi[i] = rhs;
-        }
-        solve_dense_in_place(&mut self.schur, &mut self.phi, n_c).map_err(|message| CoreError::Solver { step: self.step_index + 1, time: t, message })
-    }
-
-    /// New accelerations, Newmark correctors, and the wheels' contact forces and deflections.
-    #[inline]
-    fn correct(&mut self) {
-        let p = self.p;
-        let n_v = self.z.len();
-        if let Some(side) = self.side.as_mut() {
-            side.accelerations_and_correct(&self.phi, &p, (&self.y_pred, &self.v_pred), (&mut self.y, &mut self.yd, &mut self.ydd));
-        }
-        if n_v > 0 {
-            let (inv, zdd) = (self.a_v_inv.as_slice(), self.zdd.as_mut_slice());
-            zdd.copy_from_slice(self.u_v.as_slice());
-            for (c, &phi) in self.contacts.iter().zip(&self.phi) {
-                if let Some(d) = c.dof {
-                    zdd.iter_mut().zip(&inv[d * n_v..(d + 1) * n_v]).for_each(|(z, a)| *z += a * phi);
-                }
-            }
-            let (z, zd) = (self.z.as_mut_slice(), self.zd.as_mut_slice());
-            let (zp, zvp) = (self.z_pred.as_slice(), self.zv_pred.as_slice());
-            for i in 0..n_v {
-                (z[i], zd[i]) = p.correct(zp[i], zvp[i], zdd[i]);
+            let rhs = &mut self.rhs[..n_a];
+            solve_dense_in_place(sys, rhs, n_a).map_err(|m| fail(self.step_index + 1, m))?;
+            for (p, &j) in self.active.iter().enumerate() {
+                self.forces[j] = rhs[p];
             }
         }
-        for j in 0..self.contacts.len() {
-            let sh = &self.coupling[j].shape;
-            let ws = &mut self.wheels[j];
-            ws.contact_force = self.work[j].p_hat + self.phi[j];
-            ws.w = sh.dot(&self.y);
-            ws.w_slope = sh.dot_d1(&self.y);
+        // Every other moving vehicle alone.
+        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            if self.parked[i] || self.on_carrier[a..b].iter().any(|&on| on) {
+                continue;
+            }
+            let (gc, vc, n_w) = (self.vehicles[i].weighted_compliance(), self.vehicles[i].weighted_free(), b - a);
+            let sys = &mut self.system[..n_w * n_w];
+            sys.copy_from_slice(gc);
+            for p in 0..n_w {
+                sys[p * n_w + p] += 1.0;
+                self.rhs[p] = self.base[a + p] - vc[p];
+            }
+            let rhs = &mut self.rhs[..n_w];
+            solve_dense_in_place(sys, rhs, n_w).map_err(|m| fail(self.step_index + 1, m))?;
+            self.forces[a..b].copy_from_slice(rhs);
         }
+        Ok(())
     }
 
     /// A diverging or NaN state is an error naming the step, never a silent result.
     fn check_finite(&self) -> Result<()> {
-        // A sum of squares is NaN or infinite if any entry is, and above 1e24 if any entry is
-        // above 1e12 in size; it vectorises, unlike a per-entry test with an early exit.
-        let ok = |sq: f64| sq <= 1e24;
-        let sq = |v: &[f64]| sum_of_squares(v);
-        let fail = !ok(sq(&self.ydd)) || !ok(sq(self.zdd.as_slice())) || !self.wheels.iter().all(|w| ok(w.contact_force * w.contact_force));
-        if fail {
+        let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite())
+            && self.vehicles.iter().zip(&self.parked).all(|(v, &p)| p || v.is_finite())
+            && self.forces.iter().all(|f| f * f <= 1e24);
+        if ok {
+            Ok(())
+        } else {
             Err(CoreError::Solver {
                 step: self.step_index,
                 time: self.time,
                 message: "the response diverged (non-finite or larger than 1e12); reduce the time step or check the model".into(),
             })
-        } else {
-            Ok(())
         }
     }
-}
-
-/// `sum v_i^2` with four independent accumulators: a single running sum is a serial chain
-/// of adds (~4 cycles each) that the compiler may not reassociate, and this check runs at
-/// the end of every step.
-fn sum_of_squares(v: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let chunks = v.chunks_exact(4);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for k in 0..4 {
-            acc[k] += c[k] * c[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest.iter().map(|x| x * x).sum::<f64>()
-}
-
-/// Gaussian elimination with partial pivoting, in place (`a` row-major n x n, `x` holds the
-/// right-hand side on entry and the solution on exit). Allocation-free.
-fn solve_dense_in_place(a: &mut [f64], x: &mut [f64], n: usize) -> std::result::Result<(), String> {
-    // Two wheels (a half car, a two-axle truck) by Cramer's rule when well conditioned: one
-    // division on the step's critical path instead of three in a chain.
-    if n == 2 {
-        let det = a[0] * a[3] - a[1] * a[2];
-        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        if det.is_finite() && det.abs() > 1e-6 * scale * scale {
-            let inv = 1.0 / det;
-            let (b0, b1) = (x[0], x[1]);
-            x[0] = (a[3] * b0 - a[1] * b1) * inv;
-            x[1] = (a[0] * b1 - a[2] * b0) * inv;
-            return Ok(());
-        }
-    }
-    for col in 0..n {
-        let mut piv = col;
-        for r in col + 1..n {
-            if a[r * n + col].abs() > a[piv * n + col].abs() {
-                piv = r;
-            }
-        }
-        let pv = a[piv * n + col];
-        if !(pv.abs() > 1e-300) || !pv.is_finite() {
-            return Err("singular contact system".into());
-        }
-        if piv != col {
-            for k in 0..n {
-                a.swap(col * n + k, piv * n + k);
-            }
-            x.swap(col, piv);
-        }
-        for r in col + 1..n {
-            let f = a[r * n + col] / pv;
-            if f != 0.0 {
-                for k in col..n {
-                    a[r * n + k] -= f * a[col * n + k];
-                }
-                x[r] -= f * x[col];
-            }
-        }
-    }
-    for col in (0..n).rev() {
-        let mut s = x[col];
-        for k in col + 1..n {
-            s -= a[col * n + k] * x[k];
-        }
-        x[col] = s / a[col * n + col];
-    }
-    Ok(())
 }

@@ -1,7 +1,12 @@
-//! Time integrators: the Newmark-beta family (central difference is its gamma = 1/2,
-//! beta = 0 member) in the acceleration form of seed 000, for linear time-invariant systems.
-//! The coupled vehicle–structure step (`coupling::step`) uses the same predictor/corrector.
+//! Time integrators as their own objects, shared by every side of a coupled run and by LTI
+//! systems: [`Newmark`] (the Newmark-beta family in the acceleration form of the VBI lecture's
+//! `newmark_beta` listing; central difference is its gamma = 1/2, beta = 0 member). The exact
+//! zero- and first-order-hold stepping of LTI state-space models is in
+//! `linear::discrete`. The structure side (`structure::newmark_carrier`) and the vehicle
+//! blocks (`vehicle::newmark_side`) use the same predictor and corrector.
 
 pub mod newmark;
 
-pub use newmark::{newmark_beta, NewmarkParams, LtiHistory};
+#[allow(deprecated)]
+pub use newmark::NewmarkParams;
+pub use newmark::{newmark_beta, LtiHistory, Newmark};

@@ -16,15 +16,17 @@ use nalgebra::DMatrix;
 
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 
-/// Newmark parameters with the time step; builds the predictor and corrector coefficients.
+/// The Newmark-beta integrator with its time step: the predictor, the corrector and the
+/// coefficients of the effective matrix `M + gamma dt C + beta dt^2 K`. One object for every
+/// side of a coupled run (structure, vehicles) and for LTI systems ([`newmark_beta`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NewmarkParams {
+pub struct Newmark {
     pub gamma: f64,
     pub beta: f64,
     pub dt: f64,
 }
 
-impl NewmarkParams {
+impl Newmark {
     /// Validate gamma >= 1/2 (smaller values amplify, i.e. negative numerical damping),
     /// beta >= 0, dt > 0. `field` prefixes the error paths (e.g. `scheme`).
     pub fn new(gamma: f64, beta: f64, dt: f64, field: &str) -> Result<Self> {
@@ -34,7 +36,13 @@ impl NewmarkParams {
         if gamma < 0.5 {
             return Err(CoreError::config(format!("{field}.gamma"), gamma, "must be >= 1/2 (gamma < 1/2 makes Newmark's scheme unstable)"));
         }
-        Ok(NewmarkParams { gamma, beta, dt })
+        Ok(Newmark { gamma, beta, dt })
+    }
+
+    /// The explicit central-difference method (gamma = 1/2, beta = 0), stable for
+    /// `dt omega_max <= 2`.
+    pub fn central_difference(dt: f64) -> Result<Self> {
+        Self::new(0.5, 0.0, dt, "scheme")
     }
 
     /// Largest stable `dt * omega_max` (infinite when unconditionally stable, beta >= gamma/2).
@@ -71,6 +79,10 @@ impl NewmarkParams {
         (x_pred + self.k_coef() * a_new, v_pred + self.c_coef() * a_new)
     }
 }
+
+/// The former name of [`Newmark`].
+#[deprecated(note = "renamed to `Newmark`")]
+pub type NewmarkParams = Newmark;
 
 /// Histories of an LTI run, row-major `n_t x n`.
 #[derive(Debug, Clone, Default)]
@@ -109,7 +121,7 @@ pub fn newmark_beta(
             return Err(CoreError::config(name, v.len(), format!("needs {n} values")));
         }
     }
-    let p = NewmarkParams::new(gamma, beta, dt, "newmark")?;
+    let p = Newmark::new(gamma, beta, dt, "newmark")?;
     let n_t = f.len() / n;
     let a_eff = m + c * p.c_coef() + k * p.k_coef();
     let inv = a_eff.try_inverse().ok_or_else(|| CoreError::config("m", "matrix", "M + dt gamma C + dt^2 beta K is singular"))?;
@@ -174,7 +186,7 @@ mod tests {
 
     #[test]
     fn gamma_below_half_is_refused() {
-        let e = NewmarkParams::new(0.4, 0.25, 1e-3, "scheme").unwrap_err();
+        let e = Newmark::new(0.4, 0.25, 1e-3, "scheme").unwrap_err();
         assert!(e.to_string().contains("scheme.gamma"));
     }
 }

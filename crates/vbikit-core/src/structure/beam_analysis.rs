@@ -34,7 +34,7 @@ pub fn modes(spec: &BeamSpec, n_modes: usize, prefix: &str) -> Result<BeamModes>
     let mut sh = ShapeVec::with_capacity(modal.max_nnz());
     let mut nodal = vec![0.0; spec.node_x.len() * n_modes];
     for (i, &x) in spec.node_x.iter().enumerate() {
-        modal.shape_at(x, &mut sh);
+        modal.shape_at(x, 0.0, &mut sh);
         for q in 0..sh.len {
             nodal[i * n_modes + sh.idx[q]] = sh.n[q];
         }
@@ -57,7 +57,7 @@ pub fn static_nodal(spec: &BeamSpec, loads: &[(f64, f64)], prefix: &str) -> Resu
     let mut sh = ShapeVec::with_capacity(fe.max_nnz());
     let (mut w, mut th) = (Vec::new(), Vec::new());
     for &x in &spec.node_x {
-        fe.shape_at(x, &mut sh);
+        fe.shape_at(x, 0.0, &mut sh);
         w.push(sh.dot(&q));
         th.push(sh.dot_d1(&q));
     }

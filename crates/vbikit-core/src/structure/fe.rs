@@ -23,17 +23,17 @@
 
 use std::sync::{Arc, OnceLock};
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMat, SparseColMatRef};
-use faer::{Conj, MatMut, Par, Side};
+use faer::Side;
 
 use super::assembly::{assemble, hermite_shape, sparse_mul, sparse_mul_combined, sparse_mul_damping_stiffness, DofMap};
-use super::banded::{self, BandedLdlt, SymBand};
+use crate::linalg::banded::{self, BandedLdlt, SymBand};
+use crate::linalg::sparse_cholesky::SparseLlt;
+use crate::linalg::FactoredMatrix;
 use super::beam::{BeamSpec, Damping};
 use super::eigen;
-use super::{FactoredMatrix, ShapeVec, Structure};
+use super::{ShapeVec, Structure};
 use crate::error::{CoreError, Result};
 
 /// Up to this many free DOFs the largest frequency is computed exactly (dense eigenvalues).
@@ -50,69 +50,6 @@ pub struct LocalShape {
     pub n: [f64; 4],
     pub dn: [f64; 4],
     pub ddn: [f64; 4],
-}
-
-/// The numeric Cholesky factorisation failed: the matrix is not (numerically) positive
-/// definite, or its workspace could not be allocated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct NotPositiveDefinite;
-
-/// Sparse Cholesky factor `A = L L^T` on a fixed symbolic analysis, with its own solve scratch.
-pub struct SparseLlt {
-    symbolic: Arc<SymbolicCholesky<usize>>,
-    values: Vec<f64>,
-    scratch: MemBuffer,
-    scratch_ncols: usize,
-}
-
-impl SparseLlt {
-    /// Numeric factorisation of `a` (pattern of the symbolic analysis, lower triangle read).
-    /// Fails if `a` is not numerically positive definite.
-    pub fn new(symbolic: Arc<SymbolicCholesky<usize>>, a: SparseColMatRef<'_, usize, f64>) -> std::result::Result<Self, NotPositiveDefinite> {
-        let mut values = vec![0.0; symbolic.len_val()];
-        let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
-        let mut buf = MemBuffer::try_new(req).map_err(|_| NotPositiveDefinite)?;
-        symbolic
-            .factorize_numeric_llt(
-                &mut values,
-                a,
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                MemStack::new(&mut buf),
-                Default::default(),
-            )
-            .map_err(|_| NotPositiveDefinite)?;
-        let scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        Ok(SparseLlt { symbolic, values, scratch, scratch_ncols: 1 })
-    }
-    pub fn dim(&self) -> usize {
-        self.symbolic.nrows()
-    }
-    /// Solve `A X = B` in place, `rhs` column-major `dim x ncols`.
-    pub fn solve(&mut self, rhs: &mut [f64], ncols: usize) {
-        let n = self.dim();
-        assert!(rhs.len() == n * ncols, "solve_in_place: rhs has {} values, expected {n} x {ncols}", rhs.len());
-        if ncols == 0 || n == 0 {
-            return;
-        }
-        if ncols > self.scratch_ncols {
-            self.scratch = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(ncols, Par::Seq));
-            self.scratch_ncols = ncols;
-        }
-        let llt = LltRef::<'_, usize, f64>::new(&self.symbolic, &self.values);
-        let x = MatMut::from_column_major_slice_mut(rhs, n, ncols);
-        llt.solve_in_place_with_conj(Conj::No, x, Par::Seq, MemStack::new(&mut self.scratch));
-    }
-}
-
-impl FactoredMatrix for SparseLlt {
-    fn dim(&self) -> usize {
-        SparseLlt::dim(self)
-    }
-    fn solve_in_place(&mut self, rhs: &mut [f64], ncols: usize) {
-        self.solve(rhs, ncols)
-    }
 }
 
 /// A multi-span Euler–Bernoulli beam discretised with Hermitian elements.
@@ -385,7 +322,7 @@ impl Structure for FeBeam {
     fn max_nnz(&self) -> usize {
         4
     }
-    fn shape_at(&self, x: f64, out: &mut ShapeVec) {
+    fn shape_at(&self, x: f64, _y: f64, out: &mut ShapeVec) {
         let s = self.local_shape(x);
         out.len = s.len;
         // Element by element: `copy_from_slice` of a run-time length is a `memcpy` call.

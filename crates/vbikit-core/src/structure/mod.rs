@@ -1,6 +1,7 @@
 //! Structures that vehicles cross: Euler–Bernoulli beam FE (several spans, supports at any
-//! node, properties per element), its modal reduction, and the [`Structure`] interface the
-//! coupled solver uses for both.
+//! node, properties per element), its modal reduction, the [`Structure`] interface (M, C, K,
+//! shape vectors, a factor) both implement, and [`NewmarkCarrier`], which makes any
+//! `Structure` a carrier of the contact seam (`crate::contact`).
 //!
 //! Decisions:
 //! - Two-node Hermitian elements, DOFs (w, theta) per node, node-major ordering (banded).
@@ -13,10 +14,9 @@
 pub mod beam;
 pub mod shape;
 pub mod assembly;
-pub mod band_matrix;
-pub mod banded;
-pub mod band_blocked;
+pub mod contact_columns;
 pub mod eigen;
+pub mod newmark_carrier;
 pub mod fe;
 pub mod modal;
 pub mod statics;
@@ -25,6 +25,7 @@ pub mod beam_analysis;
 pub use beam::{BeamSpec, Damping, Support, SupportKind};
 pub use shape::ShapeVec;
 pub use fe::FeBeam;
+pub use newmark_carrier::NewmarkCarrier;
 pub use modal::{modal_analysis, ModalAnalysis, ModalBeam};
 pub use statics::static_response;
 
@@ -41,10 +42,13 @@ pub trait Structure: Send + Sync {
     fn length(&self) -> f64;
     /// Largest number of non-zero entries a shape vector can have (4 for FE, n_modes for modal).
     fn max_nnz(&self) -> usize;
-    /// Fill `out` with the shape vector at `x` and its first two x-derivatives:
-    /// `w(x) = sum_k out.n[k] * q[out.idx[k]]`, `w'(x)` with `out.dn`, `w''(x)` with `out.ddn`.
-    /// Leaves `out` empty (`len == 0`) when `x` is off the deck. Must not allocate.
-    fn shape_at(&self, x: f64, out: &mut ShapeVec);
+    /// Fill `out` with the shape vector of the vertical displacement at the deck point
+    /// `(x, y)` and its first two x-derivatives: `w(x, y) = sum_k out.n[k] * q[out.idx[k]]`,
+    /// `dw/dx` with `out.dn`, `d2w/dx2` with `out.ddn`. `y` [m] is the lateral position from
+    /// the centre line, positive to the left of +x (a wheel path off the centre line twists a
+    /// bridge with torsion; a beam in bending alone ignores it). Leaves `out` empty
+    /// (`len == 0`) when `x` is off the deck. Must not allocate.
+    fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec);
     /// Flexural rigidity EI [N m^2] at `x` (for bending moment `EI w''`). At a node shared by
     /// two elements, the element to the right (the left one at the deck end).
     fn flexural_rigidity_at(&self, x: f64) -> f64;
@@ -69,11 +73,4 @@ pub trait Structure: Send + Sync {
     fn max_circular_frequency(&self) -> Result<f64>;
 }
 
-/// A factored symmetric positive definite matrix.
-pub trait FactoredMatrix: Send {
-    /// Matrix size.
-    fn dim(&self) -> usize;
-    /// Solve `A X = B` in place for `ncols` column-major right-hand sides stored in `rhs`
-    /// (`rhs.len() == dim * ncols`). Must not allocate after the first call with a given `ncols`.
-    fn solve_in_place(&mut self, rhs: &mut [f64], ncols: usize);
-}
+pub use crate::linalg::FactoredMatrix;

@@ -145,6 +145,7 @@ impl ModalBeam {
 }
 
 /// `A = diag(c_m + c_c 2 zeta w + c_k w^2)`: solving is a division.
+#[derive(Debug, Clone)]
 struct DiagonalFactor {
     inv: Vec<f64>,
 }
@@ -160,6 +161,9 @@ impl FactoredMatrix for DiagonalFactor {
             col.iter_mut().zip(&self.inv).for_each(|(x, d)| *x *= d);
         }
     }
+    fn box_clone(&self) -> Box<dyn FactoredMatrix> {
+        Box::new(self.clone())
+    }
 }
 
 impl Structure for ModalBeam {
@@ -172,7 +176,7 @@ impl Structure for ModalBeam {
     fn max_nnz(&self) -> usize {
         self.n_modes()
     }
-    fn shape_at(&self, x: f64, out: &mut ShapeVec) {
+    fn shape_at(&self, x: f64, _y: f64, out: &mut ShapeVec) {
         let s = self.fe.local_shape(x);
         if s.len == 0 {
             out.len = 0;

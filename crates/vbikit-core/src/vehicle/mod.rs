@@ -8,6 +8,9 @@
 //! on a rigid flat road; the solver then works with DOFs measured from that equilibrium.
 
 pub mod library;
+pub mod newmark_side;
+
+pub use newmark_side::{NewmarkVehicle, WheelBase};
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};

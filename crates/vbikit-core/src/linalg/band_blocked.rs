@@ -154,7 +154,7 @@ fn unit_lower_inverse(a: &dyn Fn(usize, usize) -> f64) -> [[f64; 4]; 4] {
 
 #[cfg(test)]
 mod tests {
-    use crate::structure::banded::{BandedLdlt, SymBand};
+    use crate::linalg::banded::{BandedLdlt, SymBand};
 
     /// A random-ish SPD band matrix of half-bandwidth 3 (diagonally dominant).
     fn band_matrix(n: usize) -> SymBand {

@@ -1,0 +1,239 @@
+//! Any [`Structure`] (FE beam, modal beam, a user's structure) integrated by Newmark, as a
+//! [`Carrier`] of the contact seam (`contact.rs`).
+//!
+//! With the effective matrix `A = M + gamma dt C + beta dt^2 K` factored once and the
+//! predictors `y~`, `v~`, the new accelerations are `a = A^-1 (r - sum_i N_i R_i)` with
+//! `r = -C v~ - K y~` (the contact forces `R_i` push the structure down through the shape
+//! vectors `N_i`). The response under contact `j`, moving at `x'_j`, `x''_j`, is
+//!
+//! ```text
+//! u_j   = N_j.y                       y = y~ + beta dt^2 a,  v = v~ + gamma dt a
+//! u_j'  = N_j.v + x'_j N'_j.y
+//! u_j'' = N_j.a + 2 x'_j N'_j.v + (x'_j^2 N''_j + x''_j N'_j).y
+//! ```
+//!
+//! (the `x'` terms are the convective part of the time derivative following the contact). So
+//! the tyre-weighted response `k u + c u' + m u''` is `p_j + h_j.a` with
+//!
+//! ```text
+//! p_j = k N.y~ + c (N.v~ + x' N'.y~) + m (2 x' N'.v~ + (x'^2 N'' + x'' N').y~)
+//! h_j = k b N + c (g N + x' b N') + m (N + 2 x' g N' + (x'^2 N'' + x'' N') b)   (g = gamma dt, b = beta dt^2)
+//! ```
+//!
+//! and, with `x0 = A^-1 r` and `Y_i = A^-1 N_i`, the seam's `fc_j = p_j + h_j.x0` and
+//! `Hc_ji = -h_j.Y_i`. `contact_columns.rs` computes `h_j.x0`, `h_j.Y_i` and then `a`, with its
+//! per-element influence basis and fixed-length kernels; this file predicts, forms `p_j` and
+//! `h_j`, and corrects.
+//!
+//! Decisions:
+//! - The kernels' shape length is chosen once from [`Structure::max_nnz`] (the smallest of
+//!   `contact_columns::SHAPE_LENGTHS` that holds it), so a bending beam runs 4-entry kernels
+//!   and a bending–torsion or modal structure its own length, never a slow generic path by
+//!   accident; above 16 entries the run-time-length path is used.
+//! - The factor is passed in (a prepared model factors once and hands every run a copy).
+
+use crate::contact::{Carrier, ContactPoint};
+use crate::integrate::Newmark;
+use crate::linalg::{sum_of_squares, FactoredMatrix};
+
+use super::contact_columns::{ContactColumns, WheelCoupling};
+use super::{ShapeVec, Structure};
+
+/// The fixed-length contact columns for the structure's shape length.
+#[derive(Debug, Clone)]
+enum Columns {
+    N4(ContactColumns<4>),
+    N6(ContactColumns<6>),
+    N8(ContactColumns<8>),
+    N12(ContactColumns<12>),
+    N16(ContactColumns<16>),
+    /// Longer shapes: the `N = 4` instance, whose pads are empty for them (run-time-length
+    /// path, every column solved directly).
+    Long(ContactColumns<4>),
+}
+
+macro_rules! with_columns {
+    ($cols:expr, $c:ident => $body:expr) => {
+        match $cols {
+            Columns::N4($c) => $body,
+            Columns::N6($c) => $body,
+            Columns::N8($c) => $body,
+            Columns::N12($c) => $body,
+            Columns::N16($c) => $body,
+            Columns::Long($c) => $body,
+        }
+    };
+}
+
+impl Columns {
+    fn new(n_b: usize, n_c: usize, max_nnz: usize) -> Columns {
+        match max_nnz {
+            0..=4 => Columns::N4(ContactColumns::new(n_b, n_c, max_nnz)),
+            5..=6 => Columns::N6(ContactColumns::new(n_b, n_c, max_nnz)),
+            7..=8 => Columns::N8(ContactColumns::new(n_b, n_c, max_nnz)),
+            9..=12 => Columns::N12(ContactColumns::new(n_b, n_c, max_nnz)),
+            13..=16 => Columns::N16(ContactColumns::new(n_b, n_c, max_nnz)),
+            _ => Columns::Long(ContactColumns::new(n_b, n_c, max_nnz)),
+        }
+    }
+    /// The fixed shape length of the kernels (0 for the run-time-length path).
+    fn shape_length(&self) -> usize {
+        match self {
+            Columns::N4(_) => 4,
+            Columns::N6(_) => 6,
+            Columns::N8(_) => 8,
+            Columns::N12(_) => 12,
+            Columns::N16(_) => 16,
+            Columns::Long(_) => 0,
+        }
+    }
+}
+
+/// A Newmark-integrated structure seen from its contacts (see the module doc).
+pub struct NewmarkCarrier<'s> {
+    structure: &'s dyn Structure,
+    factored: Box<dyn FactoredMatrix>,
+    newmark: Newmark,
+    y: Vec<f64>,
+    yd: Vec<f64>,
+    ydd: Vec<f64>,
+    y_pred: Vec<f64>,
+    v_pred: Vec<f64>,
+    tmp: Vec<f64>,
+    wheels: Vec<WheelCoupling>,
+    columns: Columns,
+    fc: Vec<f64>,
+    hc: Vec<f64>,
+}
+
+impl<'s> NewmarkCarrier<'s> {
+    /// `factored`: `A = M + gamma dt C + beta dt^2 K` of `structure` (see
+    /// [`Structure::factor`]); `n_contacts`: the run's contact count. The structure starts
+    /// undeformed and at rest.
+    pub fn new(structure: &'s dyn Structure, factored: Box<dyn FactoredMatrix>, newmark: Newmark, n_contacts: usize) -> Self {
+        let (n_b, nnz) = (structure.n_dof(), structure.max_nnz());
+        NewmarkCarrier {
+            structure,
+            factored,
+            newmark,
+            y: vec![0.0; n_b],
+            yd: vec![0.0; n_b],
+            ydd: vec![0.0; n_b],
+            y_pred: vec![0.0; n_b],
+            v_pred: vec![0.0; n_b],
+            tmp: vec![0.0; n_b],
+            wheels: (0..n_contacts).map(|_| WheelCoupling { shape: ShapeVec::with_capacity(nnz), h: vec![0.0; nnz] }).collect(),
+            columns: Columns::new(n_b, n_contacts, nnz),
+            fc: vec![0.0; n_contacts],
+            hc: vec![0.0; n_contacts * n_contacts],
+        }
+    }
+
+    /// Turn the per-element influence basis off or on (`contact_columns.rs`); the results
+    /// agree to round-off either way (for tests and benchmarks).
+    pub fn set_influence_basis(&mut self, on: bool) {
+        with_columns!(&mut self.columns, c => c.set_influence_basis(on))
+    }
+
+    /// The shape length of the step's fixed-length kernels (4, 6, 8, 12 or 16; 0 for the
+    /// run-time-length path).
+    pub fn kernel_shape_length(&self) -> usize {
+        self.columns.shape_length()
+    }
+
+    pub fn structure(&self) -> &'s dyn Structure {
+        self.structure
+    }
+    /// Generalized displacement, velocity and acceleration of the structure.
+    pub fn displacement(&self) -> &[f64] {
+        &self.y
+    }
+    pub fn velocity(&self) -> &[f64] {
+        &self.yd
+    }
+    pub fn acceleration(&self) -> &[f64] {
+        &self.ydd
+    }
+    /// Shape vector under contact `j` as the last step used it (empty off the deck).
+    pub fn shape_under(&self, j: usize) -> &ShapeVec {
+        &self.wheels[j].shape
+    }
+    /// Locate the contacts at `points` without stepping (the state at t = 0).
+    pub fn locate(&mut self, points: &[ContactPoint]) {
+        for (w, pt) in self.wheels.iter_mut().zip(points) {
+            self.structure.shape_at(pt.x, pt.y, &mut w.shape);
+        }
+    }
+}
+
+impl Carrier for NewmarkCarrier<'_> {
+    #[inline]
+    fn predict(&mut self, points: &[ContactPoint]) {
+        let p = self.newmark;
+        let n_b = self.y.len();
+        {
+            let (y, yd, ydd) = (&self.y[..n_b], &self.yd[..n_b], &self.ydd[..n_b]);
+            let (yp, vp) = (&mut self.y_pred[..n_b], &mut self.v_pred[..n_b]);
+            for i in 0..n_b {
+                (yp[i], vp[i]) = p.predict(y[i], yd[i], ydd[i]);
+            }
+        }
+        let (g, b) = (p.c_coef(), p.k_coef());
+        for ((w, pt), fc) in self.wheels.iter_mut().zip(points).zip(self.fc.iter_mut()) {
+            self.structure.shape_at(pt.x, pt.y, &mut w.shape);
+            let sh = &w.shape;
+            let [u, u1, u2, uv, uv1] = sh.dots_yv(&self.y_pred, &self.v_pred);
+            let (k, c, m, xd, xdd) = (pt.stiffness, pt.damping, pt.mass, pt.dx, pt.ddx);
+            *fc = k * u + c * (uv + xd * u1) + m * (2.0 * xd * uv1 + xd * xd * u2 + xdd * u1);
+            for q in 0..sh.len {
+                let (n, n1, n2) = (sh.n[q], sh.dn[q], sh.ddn[q]);
+                w.h[q] = k * b * n + c * (g * n + xd * b * n1) + m * (n + 2.0 * xd * g * n1 + (xd * xd * n2 + xdd * n1) * b);
+            }
+        }
+        let (structure, factored, wheels) = (self.structure, self.factored.as_mut(), &self.wheels);
+        let (v_pred, y_pred, tmp) = (&self.v_pred, &self.y_pred, &mut self.tmp);
+        let (fc, hc) = (&mut self.fc, &mut self.hc);
+        with_columns!(&mut self.columns, cols => {
+            let rhs = cols.rhs_mut();
+            structure.mul_damping_stiffness(v_pred, y_pred, rhs, tmp);
+            rhs.iter_mut().for_each(|v| *v = -*v);
+            cols.couple(factored, wheels);
+            for (f, l) in fc.iter_mut().zip(&cols.load_term) {
+                *f += l;
+            }
+            for (h, c) in hc.iter_mut().zip(&cols.coupling) {
+                *h = -c;
+            }
+        })
+    }
+
+    #[inline]
+    fn carries(&self, j: usize) -> bool {
+        self.wheels[j].shape.len > 0
+    }
+
+    fn weighted_free(&self) -> &[f64] {
+        &self.fc
+    }
+
+    fn weighted_compliance(&self) -> &[f64] {
+        &self.hc
+    }
+
+    #[inline]
+    fn advance(&mut self, forces: &[f64]) {
+        let p = self.newmark;
+        let pred = (&self.y_pred[..], &self.v_pred[..]);
+        let state = (&mut self.y[..], &mut self.yd[..], &mut self.ydd[..]);
+        with_columns!(&mut self.columns, c => c.accelerations_and_correct(forces, &p, pred, state))
+    }
+
+    fn response_under(&self, j: usize) -> (f64, f64) {
+        let sh = &self.wheels[j].shape;
+        (sh.dot(&self.y), sh.dot_d1(&self.y))
+    }
+
+    fn is_finite(&self) -> bool {
+        sum_of_squares(&self.ydd) <= 1e24
+    }
+}
