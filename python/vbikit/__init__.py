@@ -26,7 +26,7 @@ from .roads import (ContactPatch, DippedJoint, FilteredWhiteNoise, Iso8608, Rail
                     WheelIrregularity, fit_iso8608_class, plot_psd, welch_coherence, welch_psd)
 from .results import Result, VehicleResponse
 from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
-from .solve import evaluate_profile, modal_analysis, newmark_beta, simulate, static_deflection, vehicle_model
+from .solve import Model, evaluate_profile, modal_analysis, newmark_beta, prepare, simulate, static_deflection, vehicle_model
 from .spec import from_spec, to_json, to_spec
 from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
                         RotationalSpring, VerticalSpring)
@@ -58,7 +58,7 @@ __all__ = [
     "VehicleRun", "SpeedHistory", "Newmark", "CentralDifference", "Outputs", "Simulation",
     "load_case", "save_case", "to_spec", "to_json", "from_spec",
     # running
-    "simulate", "run_batch", "Result", "VehicleResponse",
+    "simulate", "prepare", "Model", "run_batch", "Result", "VehicleResponse",
     "modal_analysis", "static_deflection", "newmark_beta", "vehicle_model", "evaluate_profile",
     "cases",
 ]

@@ -20,6 +20,26 @@ def simulate(spec_json: str, progress: Optional[Callable[[int, int], None]] = No
     ``progress(done, total)`` is called at most every 50 ms and at the end, when given."""
     ...
 
+def validate(spec_json: str) -> None:
+    """Raise the ConfigError ``simulate`` would raise before its first step, or return."""
+    ...
+
+class PreparedModel:
+    """A SimulationSpec validated, assembled and factored once (from ``prepare``)."""
+    @property
+    def n_steps(self) -> int: ...
+    def run(self, sample: Optional[int] = None, progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, object]:
+        """One run (keys as ``simulate``); ``sample=k`` draws realisation k of every random profile."""
+        ...
+    def run_many(self, samples: Sequence[int], threads: Optional[int] = None,
+                 progress: Optional[Callable[[int, int], None]] = None) -> List[Dict[str, object]]:
+        """One run per sample, in parallel (GIL released), in input order; ``progress(runs_done, runs_total)``."""
+        ...
+
+def prepare(spec_json: str) -> PreparedModel:
+    """Validate and prepare a SimulationSpec."""
+    ...
+
 def modal_analysis(beam_json: str, n_modes: int) -> Dict[str, _F]:
     """{circular_frequencies [rad/s], frequencies_hz, node_x [m], mode_shapes (n_nodes x
     n_modes, w at nodes, mass-normalised)}."""

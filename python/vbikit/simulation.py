@@ -51,6 +51,8 @@ class VehicleRun(ck.Config):
     direction: +1 travels toward +x entering at x = 0; -1 toward -x entering at x = L.
     approach_length: distance [m] from the front wheel to the deck entry at the start.
     wheel_profiles: index into ``Simulation.profiles`` under each wheel (default: all 0).
+    lateral_position: lateral position [m] of the vehicle's centre line on the deck, positive
+        to the left of +x (the eccentricity of its wheel path; wheels add their own offsets).
     """
     vehicle: Vehicle
     speed: Union[float, SpeedHistory]
@@ -58,6 +60,7 @@ class VehicleRun(ck.Config):
     direction: int = 1
     approach_length: float = 0.0
     wheel_profiles: Optional[Tuple[int, ...]] = None
+    lateral_position: float = 0.0
 
     def __post_init__(self):
         if not isinstance(self.vehicle, VEHICLE_TYPES):
@@ -69,6 +72,7 @@ class VehicleRun(ck.Config):
             raise ConfigError("direction", self.direction, "must be +1 or -1")
         self._set("direction", int(self.direction))
         self._set("approach_length", ck.non_negative("approach_length", self.approach_length))
+        self._set("lateral_position", ck.finite("lateral_position", self.lateral_position))
         if self.wheel_profiles is not None:
             idx = tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(self.wheel_profiles))
             n = self.vehicle.n_wheels

@@ -20,7 +20,7 @@ from .spec import to_json
 from .structure import Beam
 from .vehicles import VEHICLE_TYPES
 
-__all__ = ["simulate", "modal_analysis", "static_deflection", "newmark_beta", "vehicle_model",
+__all__ = ["simulate", "prepare", "Model", "modal_analysis", "static_deflection", "newmark_beta", "vehicle_model",
            "evaluate_profile", "ModalAnalysis", "StaticDeflection", "ProgressBar"]
 
 LONG_RUN_STEPS = 200_000
@@ -81,7 +81,7 @@ def _wants_progress(sim: Simulation, progress: Optional[bool]) -> bool:
 
 
 def simulate(sim: Simulation, progress: Optional[bool] = None) -> Result:
-    """Run ``sim`` in the core and return its Result.
+    """Run ``sim`` in the core and return its Result (``prepare(sim).run()``).
 
     progress: True shows a progress bar on stderr, False never; None (default) shows it when
     stderr is a terminal and the run is long (> 2e5 steps).
@@ -96,8 +96,85 @@ def simulate(sim: Simulation, progress: Optional[bool] = None) -> Result:
     finally:
         if bar is not None:
             bar.close()
-    deck = sim.bridge.length if sim.bridge is not None else float("nan")
-    return Result.from_dict(raw, deck_length=deck)
+    return Result.from_dict(raw, deck_length=_deck_length(sim))
+
+
+def _deck_length(sim: Simulation) -> float:
+    return sim.bridge.length if sim.bridge is not None else float("nan")
+
+
+class Model:
+    """A simulation validated, assembled and factored once, to run many times (from
+    :func:`prepare`). Shareable across threads; every run starts from the same prepared
+    structure and vehicles.
+
+    - ``run(sample=None)``: one run; ``sample=k`` draws realisation ``k`` of every random
+      profile (its ``seed`` kept, its ``sample`` set to ``k``), ``None`` uses them as configured.
+    - ``run_many(samples, threads=None)``: one run per sample, in parallel in the core (GIL
+      released; ``threads=None`` uses every core), results in the order of ``samples`` and
+      identical to serial runs.
+    """
+
+    def __init__(self, sim: Simulation, prepared) -> None:
+        self.simulation = sim
+        self._prepared = prepared
+
+    @property
+    def n_steps(self) -> int:
+        """Time steps of one run."""
+        return int(self._prepared.n_steps)
+
+    def run(self, sample: Optional[int] = None, progress: Optional[bool] = None) -> Result:
+        bar = ProgressBar() if _wants_progress(self.simulation, progress) else None
+        try:
+            raw = self._prepared.run(_sample_index(sample, "sample"), bar)
+        finally:
+            if bar is not None:
+                bar.close()
+        return Result.from_dict(raw, deck_length=_deck_length(self.simulation))
+
+    def run_many(self, samples, threads: Optional[int] = None, progress: Optional[bool] = None) -> list:
+        """One Result per entry of ``samples`` (an int n means ``range(n)``)."""
+        if isinstance(samples, (int, np.integer)) and not isinstance(samples, bool):
+            samples = range(int(samples))
+        try:
+            ks = [_sample_index(k, f"samples[{i}]") for i, k in enumerate(samples)]
+        except TypeError:
+            raise ConfigError("samples", samples, "must be an int or a sequence of non-negative ints") from None
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))):
+            raise ConfigError("threads", threads, "must be a positive int or None")
+        show = progress if progress is not None else _is_tty() and len(ks) > 1
+        bar = ProgressBar("vbikit runs") if show else None
+        try:
+            raws = self._prepared.run_many(ks, None if threads is None else int(threads), bar)
+        finally:
+            if bar is not None:
+                bar.close()
+        deck = _deck_length(self.simulation)
+        return [Result.from_dict(raw, deck_length=deck) for raw in raws]
+
+
+def _sample_index(k, field: str):
+    if k is None:
+        return None
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0 or k >= 2**64:
+        raise ConfigError(field, k, "must be a non-negative int below 2**64")
+    return int(k)
+
+
+def _is_tty() -> bool:
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def prepare(sim: Simulation) -> Model:
+    """Validate ``sim`` and build it once (assembly, factorisation, vehicles, profiles) for
+    :meth:`Model.run` and :meth:`Model.run_many`. Raises ConfigError before any computation."""
+    if not isinstance(sim, Simulation):
+        raise ConfigError("simulation", sim, "must be a vbikit.Simulation")
+    return Model(sim, _core().prepare(to_json(sim)))
 
 
 def _beam_json(beam: Beam) -> str:

@@ -114,6 +114,7 @@ def to_spec(obj: Any) -> Any:
         speed = to_spec(obj.speed) if isinstance(obj.speed, SpeedHistory) else {"type": "constant", "value": obj.speed}
         return {"vehicle": to_spec(obj.vehicle), "speed": speed, "entry_time": obj.entry_time,
                 "direction": obj.direction, "approach_length": obj.approach_length,
+                "lateral_position": obj.lateral_position,
                 "wheel_profiles": None if obj.wheel_profiles is None else list(obj.wheel_profiles)}
     if t is Outputs:
         return _fields(obj, skip_none=False)

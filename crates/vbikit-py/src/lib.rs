@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
-    use super::simulation::simulate;
+    use super::simulation::{prepare, simulate, validate, PreparedModel};
     #[pymodule_export]
     use super::integrate::newmark_beta;
     #[pymodule_export]

@@ -1,4 +1,6 @@
-//! `simulate(spec_json, progress=None) -> dict` of numpy arrays.
+//! `simulate(spec_json, progress=None) -> dict` of numpy arrays, and `PreparedModel`
+//! (`prepare(spec_json)`): `run(sample=None, progress=None) -> dict`,
+//! `run_many(samples, threads=None, progress=None) -> list[dict]`.
 
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -7,6 +9,7 @@ use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use vbikit_core::simulation::{SimulationResult, SimulationSpec, ENERGY_TERMS};
+use vbikit_core::{CoreError, PreparedModel as CoreModel};
 
 use crate::error::{guarded, parse_json, to_py_err};
 
@@ -21,13 +24,10 @@ pub fn matrix<'py>(py: Python<'py>, v: Vec<f64>, n_cols: usize) -> PyResult<Boun
 /// the GIL each time cost ~2% of a 13 ms run.
 const REPORT_INTERVAL: Duration = Duration::from_millis(50);
 
-/// Run a simulation described by `spec_json` (the serde form of `SimulationSpec`). The GIL is
-/// released while stepping; `progress(done, total)` is called at most every 50 ms and at
-/// the end; Ctrl-C stops the run with KeyboardInterrupt (within 50 ms).
-#[pyfunction]
-#[pyo3(signature = (spec_json, progress=None))]
-pub fn simulate<'py>(py: Python<'py>, spec_json: &str, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyDict>> {
-    let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
+/// Run `f` with the GIL released, attaching to Python at most every [`REPORT_INTERVAL`] (and
+/// at the end) to check for signals and call `progress(done, total)`. A Python error from
+/// either (Ctrl-C, a raising callback) interrupts the run and is re-raised.
+fn detached<T: Send>(py: Python<'_>, progress: Option<Py<PyAny>>, f: impl FnOnce(&mut (dyn FnMut(usize, usize) -> bool + Send)) -> Result<T, CoreError> + Send) -> PyResult<T> {
     let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
     let result = py.detach(|| {
         let mut last_report = Instant::now();
@@ -51,16 +51,83 @@ pub fn simulate<'py>(py: Python<'py>, spec_json: &str, progress: Option<Py<PyAny
             })
         };
         let report = std::panic::AssertUnwindSafe(&mut report);
+        let f = std::panic::AssertUnwindSafe(f);
         guarded(move || {
-            let report = report;
-            vbikit_core::simulate(&spec, report.0)
+            let (report, f) = (report, f);
+            (f.0)(report.0)
         })
     });
     if let Some(e) = interrupt.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }
-    let r = result.map_err(|e| to_py_err(py, e))?;
+    result.map_err(|e| to_py_err(py, e))
+}
+
+/// Run a simulation described by `spec_json` (the serde form of `SimulationSpec`). The GIL is
+/// released while stepping; `progress(done, total)` is called at most every 50 ms and at
+/// the end; Ctrl-C stops the run with KeyboardInterrupt (within 50 ms).
+#[pyfunction]
+#[pyo3(signature = (spec_json, progress=None))]
+pub fn simulate<'py>(py: Python<'py>, spec_json: &str, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
+    let r = detached(py, progress, |report| vbikit_core::simulate(&spec, report))?;
     result_to_dict(py, r)
+}
+
+/// A simulation validated, assembled and factored once (`prepare(spec_json)`), to run many
+/// times: `run(sample=None)` one realisation of its random profiles, `run_many(samples,
+/// threads=None)` several in parallel (GIL released, results in input order, identical to
+/// serial runs).
+#[pyclass(frozen, module = "vbikit._core", name = "PreparedModel")]
+pub struct PreparedModel {
+    model: CoreModel,
+}
+
+/// Validate and prepare `spec_json` (assembly, factorisation, vehicles, profiles).
+#[pyfunction]
+pub fn prepare(py: Python<'_>, spec_json: &str) -> PyResult<PreparedModel> {
+    let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
+    let model = detached(py, None, |_| CoreModel::new(&spec))?;
+    Ok(PreparedModel { model })
+}
+
+#[pymethods]
+impl PreparedModel {
+    /// Number of time steps of one run.
+    #[getter]
+    fn n_steps(&self) -> usize {
+        self.model.n_steps()
+    }
+
+    /// One run: the profiles as configured (`sample=None`) or realisation `sample` of every
+    /// random profile.
+    #[pyo3(signature = (sample=None, progress=None))]
+    fn run<'py>(&self, py: Python<'py>, sample: Option<u64>, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+        let r = detached(py, progress, |report| self.model.run(sample, report))?;
+        result_to_dict(py, r)
+    }
+
+    /// One run per entry of `samples` on `threads` threads (None: one per core);
+    /// `progress(runs_done, runs_total)`.
+    #[pyo3(signature = (samples, threads=None, progress=None))]
+    fn run_many<'py>(&self, py: Python<'py>, samples: Vec<u64>, threads: Option<usize>, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyList>> {
+        let results = detached(py, progress, |report| {
+            let report = Mutex::new(report);
+            vbikit_core::ensemble::run_many(&self.model, &samples, threads, &|done, total| (report.lock().unwrap_or_else(|p| p.into_inner()))(done, total))
+        })?;
+        let out = PyList::empty(py);
+        for r in results {
+            out.append(result_to_dict(py, r)?)?;
+        }
+        Ok(out)
+    }
+}
+
+/// Validate `spec_json` as `simulate` would, without running: raises the same ConfigError.
+#[pyfunction]
+pub fn validate(py: Python<'_>, spec_json: &str) -> PyResult<()> {
+    let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
+    detached(py, None, |_| vbikit_core::validate(&spec))
 }
 
 fn result_to_dict<'py>(py: Python<'py>, r: SimulationResult) -> PyResult<Bound<'py, PyDict>> {
