@@ -13,6 +13,14 @@
 //!   deck (the car's CG starts at 30 m), set-up excluded (`iter_batched`): the pure cost of
 //!   one coupled step, which DESIGN.md says is O(n_b n_c), i.e. linear in the bridge size.
 //!
+//! - `shape_length/{4,6,12}`: the stepper alone on a modal bridge of 4, 6 or 12 modes (the
+//!   carrier's fixed-length kernels of that shape length: 6 is a bending-torsion element's),
+//!   both axles on the deck, so a longer shape costs what its arithmetic costs, not a fall
+//!   back to a slow generic path.
+//! - `traffic/{1,10,40}`: `simulate` of 2 s with one car on the deck and the others off it,
+//!   half waiting to enter, half driving on the approach road 500 m away: a step costs what
+//!   the wheels on the deck cost, plus a small block solve per moving vehicle.
+//!
 //! Run: `cargo bench -p vbikit-benches --bench coupled` (a few minutes on 2 cores).
 
 use std::hint::black_box;
@@ -26,7 +34,7 @@ use vbikit_core::excitation::{Profile, ProfileSpec};
 use vbikit_core::integrate::Newmark;
 use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::fe::FeBeam;
-use vbikit_core::structure::{BeamSpec, NewmarkCarrier, Structure};
+use vbikit_core::structure::{BeamSpec, ModalBeam, NewmarkCarrier, Structure};
 use vbikit_core::vehicle::{NewmarkVehicle, Vehicle, VehicleSpec};
 
 const DT: f64 = 1e-3;
@@ -148,5 +156,52 @@ fn per_step_stepper(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, seed000, per_step_simulate, per_step_stepper);
+fn shape_length(c: &mut Criterion) {
+    let mut g = c.benchmark_group("shape_length");
+    g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
+    g.throughput(Throughput::Elements(N_STEPS as u64));
+    let profiles = vec![Profile::from_spec(&ProfileSpec::Smooth, "profiles[0]").unwrap()];
+    let params = Newmark::new(0.5, 0.25, DT, "scheme").unwrap();
+    let parts = stepper_parts(30.0);
+    let fe = FeBeam::new(&beam(200), "bridge.beam").unwrap();
+    for n_modes in [4, 6, 12] {
+        let modal = ModalBeam::new(&fe, n_modes, "bridge.form").unwrap();
+        g.bench_function(format!("{n_modes}"), |b| {
+            b.iter_batched(
+                || {
+                    let loads: Vec<f64> = parts.contacts.iter().map(|c| c.static_load).collect();
+                    let side = NewmarkVehicle::from_vehicle(&parts.vehicle, &loads, &vec![0.0; parts.vehicle.n_dof()], params, "bench").unwrap();
+                    let carrier = NewmarkCarrier::new(&modal, modal.factor(1.0, params.c_coef(), params.k_coef()).unwrap(), params, loads.len());
+                    CoupledStep::new(Some(carrier), &profiles, vec![parts.kin.clone()], vec![side], parts.contacts.clone(), &loads, DT).unwrap()
+                },
+                |mut st| {
+                    for _ in 0..N_STEPS {
+                        st.step().unwrap();
+                    }
+                    black_box(st.carrier().unwrap().displacement()[0])
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+fn traffic(c: &mut Criterion) {
+    let mut g = c.benchmark_group("traffic");
+    g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
+    for n in [1usize, 10, 40] {
+        let mut s = spec(20, Some(2.0));
+        let waiting = s.vehicles[0].clone();
+        for k in 1..n {
+            let off_deck = if k % 2 == 0 { VehicleRunSpec { entry_time: 10.0 + k as f64, approach_length: 5.0, ..waiting.clone() } } else { VehicleRunSpec { approach_length: 500.0 + k as f64, ..waiting.clone() } };
+            s.vehicles.push(off_deck);
+        }
+        g.throughput(Throughput::Elements(2000));
+        g.bench_function(format!("{n}"), |b| b.iter(|| vbikit_core::simulate(black_box(&s), &mut |_, _| true).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, seed000, per_step_simulate, per_step_stepper, shape_length, traffic);
 criterion_main!(benches);

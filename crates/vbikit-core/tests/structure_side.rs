@@ -13,7 +13,7 @@ use vbikit_core::coupling::step::{Contact, CoupledStep};
 use vbikit_core::excitation::{Profile, ProfileSpec};
 use vbikit_core::integrate::Newmark;
 use vbikit_core::simulation::Speed;
-use vbikit_core::structure::{BeamSpec, Damping, FactoredMatrix, FeBeam, NewmarkCarrier, ShapeVec, Structure};
+use vbikit_core::structure::{BeamSpec, Damping, FactoredMatrix, FeBeam, ModalBeam, NewmarkCarrier, ShapeVec, Structure};
 use vbikit_core::vehicle::{NewmarkVehicle, WheelBase};
 use vbikit_core::Result;
 
@@ -178,4 +178,65 @@ fn wrapped_structure_equals_direct_run() {
     let f_peak = f_full.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
     let df = f_split.iter().flatten().zip(f_full.iter().flatten()).fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
     assert!(df <= 1e-10 * f_peak, "wrapped vs direct: max |dP| = {df:e} N, peak {f_peak:e} N");
+}
+
+/// A structure that declares longer shapes than it has (so the carrier takes the run-time
+/// length path), otherwise the wrapped one.
+struct LongShapes<S: Structure>(S);
+
+impl<S: Structure> Structure for LongShapes<S> {
+    fn n_dof(&self) -> usize {
+        self.0.n_dof()
+    }
+    fn length(&self) -> f64 {
+        self.0.length()
+    }
+    fn max_nnz(&self) -> usize {
+        20
+    }
+    fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec) {
+        self.0.shape_at(x, y, out)
+    }
+    fn flexural_rigidity_at(&self, x: f64) -> f64 {
+        self.0.flexural_rigidity_at(x)
+    }
+    fn mul_mass(&self, q: &[f64], out: &mut [f64]) {
+        self.0.mul_mass(q, out)
+    }
+    fn mul_damping(&self, q: &[f64], out: &mut [f64]) {
+        self.0.mul_damping(q, out)
+    }
+    fn mul_stiffness(&self, q: &[f64], out: &mut [f64]) {
+        self.0.mul_stiffness(q, out)
+    }
+    fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>> {
+        self.0.factor(c_m, c_c, c_k)
+    }
+    fn max_circular_frequency(&self) -> Result<f64> {
+        self.0.max_circular_frequency()
+    }
+}
+
+/// Six-entry shapes (a six-mode modal bridge, as long as a bending-torsion element's): the
+/// carrier picks its six-entry kernels, and they agree with direct columns and with the
+/// run-time-length path to round-off (the modal effective matrix is diagonal and well
+/// conditioned, so 1e-12 of the peak).
+#[test]
+fn six_entry_shapes_take_their_own_kernels_and_agree_with_the_generic_path() {
+    let fe = FeBeam::new(&beam(18), "bridge.beam").unwrap();
+    let modal = ModalBeam::new(&fe, 6, "bridge.form").unwrap();
+    let p = Newmark::new(0.5, 0.25, 2e-3, "scheme").unwrap();
+    let kernel = |s: &dyn Structure| NewmarkCarrier::new(s, s.factor(1.0, p.c_coef(), p.k_coef()).unwrap(), p, 3).kernel_shape_length();
+    let long = LongShapes(ModalBeam::new(&fe, 6, "bridge.form").unwrap());
+    assert_eq!((kernel(&fe), kernel(&modal), kernel(&long)), (4, 6, 0));
+    let (y_fixed, f_fixed) = run(&modal, 1500, true);
+    let (y_direct, f_direct) = run(&modal, 1500, false);
+    let (y_long, f_long) = run(&long, 1500, true);
+    for (name, y, f) in [("direct", &y_direct, &f_direct), ("run-time length", &y_long, &f_long)] {
+        let (dy, peak) = max_diff(y, &y_fixed);
+        let (df, f_peak) = max_diff(f, &f_fixed);
+        eprintln!("six-entry kernels vs {name}: dy {dy:e} (peak {peak:e}), dP {df:e} N (peak {f_peak:e} N)");
+        assert!(peak > 1e-4, "the beam must respond (peak {peak:e})");
+        assert!(dy <= 1e-12 * peak && df <= 1e-12 * f_peak, "{name}: dy {dy:e}, dP {df:e}");
+    }
 }
