@@ -27,7 +27,7 @@
 //!   with partial pivoting (`linalg::dense`).
 //! - Nothing is allocated inside `step`.
 
-use super::kinematics::Kinematics;
+use super::kinematics::{Kinematics, Motion};
 use crate::contact::{Carrier, ContactPoint, VehicleSide};
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
@@ -84,6 +84,8 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     pub step_index: usize,
     pub wheels: Vec<WheelState>,
     parked: Vec<bool>,
+    /// Each vehicle's motion at the current step.
+    motions: Vec<Motion>,
     // Work buffers.
     points: Vec<ContactPoint>,
     /// `W + k r + c r' + m r''` per contact.
@@ -126,6 +128,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             profiles,
             kinematics,
             parked: vec![true; ranges.len()],
+            motions: vec![Motion { x: 0.0, dx: 0.0, ddx: 0.0 }; ranges.len()],
             vehicles,
             contacts,
             ranges,
@@ -170,6 +173,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
             let kin = &self.kinematics[i];
             let m = kin.motion(t);
+            self.motions[i] = m;
             let dir = kin.direction();
             for j in a..b {
                 let c = &self.contacts[j];
@@ -198,7 +202,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         }
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
             if self.parked[i] {
-                let still = self.kinematics[i].motion(t).dx == 0.0 && self.kinematics[i].motion(t).x == self.kinematics[i].x_start();
+                let m = self.motions[i];
+                let still = m.dx == 0.0 && m.x == self.kinematics[i].x_start();
                 if still && !self.on_carrier[a..b].iter().any(|&on| on) {
                     continue;
                 }

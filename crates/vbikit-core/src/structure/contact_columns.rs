@@ -24,32 +24,18 @@
 //! bending; 6: bending with torsion; up to 16: modal bridges). Longer shapes go through the
 //! run-time-length path with every column solved directly.
 //!
-//! Decisions (wall time of `benches/examples/profile_step time`, same build, alternated runs
-//! on seed 000 (20 elements) and on 2000 elements):
+//! Decisions (measured, with the variants tried and dropped, in README_BENCH.md):
 //! - The columns are column-major and go through the factor's multi-column solve
 //!   ([`crate::linalg::banded::BandedLdlt::solve`] groups them four at a time, so their
 //!   recurrences overlap).
-//! - Tried and dropped: (a) a "split" form sweeping only forward for the shape columns
-//!   (`h_i^T A^-1 N_j = (L^-1 h_i)^T D^-1 (L^-1 N_j)`, one backward sweep a step): fewer
-//!   multiply-adds, but single dependency chains, 1.6-1.7x slower; (b) columns interleaved
-//!   four to a row (`[f64; 4]`) with a four-lane kernel: 1.1-1.8x slower (the compiler's
-//!   SIMD for the baseline target did not pay for the shuffles).
-//!
 //! - Wheels with at most `N` shape entries are copied once a step into fixed `N`-entry arrays
 //!   padded with zero coefficients (`Pad`), so the coupling sums and the basis update are
-//!   fixed-length, unrolled loops instead of loops over `len` with a bounds check per entry
-//!   (this halved the instructions of [`ContactColumns::couple`] at `N = 4`).
-//!
+//!   fixed-length, unrolled loops instead of loops over `len` with a bounds check per entry.
 //! - With at most two wheels on the deck, both on their bases, `a_b` and the Newmark
-//!   correctors are one pass over the rows ([`ContactColumns::accelerations_and_correct`]):
-//!   seed 000 0.2 k fewer instructions a step and ~8% less wall time. Tried and dropped:
-//!   (c) also writing the next step's predictors in that pass: 21% *more* instructions (the
-//!   loop no longer vectorised); (d) filling column 0 with `-r` to save the step's negation
-//!   pass (exact, since IEEE arithmetic is symmetric under negation): 85 fewer instructions
-//!   a step, no wall-time gain that survived repeated alternated runs.
+//!   correctors are one pass over the rows ([`ContactColumns::accelerations_and_correct`]).
 //! - The step's one-column solve of `x0` goes through the factor's four-row blocked sweeps
-//!   (`linalg/band_blocked.rs`): a single column is one serial dependency chain, and
-//!   shortening it four-fold made seed 000 ~14% faster with about the same instructions.
+//!   (`linalg/band_blocked.rs`): a single column is one serial dependency chain, and the
+//!   blocks shorten it four-fold.
 //!
 //! Nothing here allocates after construction.
 
@@ -108,12 +94,20 @@ impl<const N: usize> Pad<N> {
     }
 }
 
-/// `sum_q c[q] cols[q][m]` over the `N` columns of a basis (`cols` column-major `n x N`).
+/// The `N` columns (each `n` long) of a column-major basis, as slices of exactly `n`
+/// values, so the per-row kernels index them without bounds checks and vectorise over rows.
 #[inline(always)]
-fn basis_combination<const N: usize>(c: &[f64; N], cols: &[f64], n: usize, m: usize) -> f64 {
+fn columns<const N: usize>(cols: &[f64], n: usize) -> [&[f64]; N] {
+    let mut it = cols.chunks_exact(n.max(1));
+    std::array::from_fn(|_| it.next().unwrap_or(&[]))
+}
+
+/// `sum_q c[q] b[q][m]`.
+#[inline(always)]
+fn combination<const N: usize>(c: &[f64; N], b: &[&[f64]; N], m: usize) -> f64 {
     let mut acc = [0.0; 2];
     for q in 0..N {
-        acc[q % 2] += c[q] * cols[q * n + m];
+        acc[q % 2] += c[q] * b[q][m];
     }
     acc[0] + acc[1]
 }
@@ -349,21 +343,49 @@ impl<const N: usize> ContactColumns<N> {
                 y[m] = yp[m] + kb * am;
                 v[m] = vp[m] + kg * am;
             };
+            if N == 4 {
+                // Four explicit column slices: the loop over rows vectorises (the generic
+                // form below measured ~0.1 k more instructions a step at N = 4).
+                let four = |j: usize| {
+                    let c = &self.basis[j].cols;
+                    (&c[..n], &c[n..2 * n], &c[2 * n..3 * n], &c[3 * n..4 * n])
+                };
+                let coef = |c: &[f64; N]| [c[0], c[1], c[2], c[3]];
+                match n_groups {
+                    0 => (0..n).for_each(|m| correct(m, x0[m], y, v, a)),
+                    1 => {
+                        let (c, j) = (coef(&groups[0].0), groups[0].1);
+                        let (b0, b1, b2, b3) = four(j);
+                        for m in 0..n {
+                            correct(m, x0[m] - (c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m]), y, v, a);
+                        }
+                    }
+                    _ => {
+                        let (c, d) = (coef(&groups[0].0), coef(&groups[1].0));
+                        let ((b0, b1, b2, b3), (e0, e1, e2, e3)) = (four(groups[0].1), four(groups[1].1));
+                        for m in 0..n {
+                            let first = x0[m] - (c[0] * b0[m] + c[1] * b1[m] + c[2] * b2[m] + c[3] * b3[m]);
+                            correct(m, first - (d[0] * e0[m] + d[1] * e1[m] + d[2] * e2[m] + d[3] * e3[m]), y, v, a);
+                        }
+                    }
+                }
+                return;
+            }
             match n_groups {
                 0 => (0..n).for_each(|m| correct(m, x0[m], y, v, a)),
                 1 => {
                     let (c, j) = groups[0];
-                    let b = &self.basis[j].cols[..n * N];
+                    let b: [&[f64]; N] = columns(&self.basis[j].cols, n);
                     for m in 0..n {
-                        correct(m, x0[m] - basis_combination(&c, b, n, m), y, v, a);
+                        correct(m, x0[m] - combination(&c, &b, m), y, v, a);
                     }
                 }
                 _ => {
                     let ((c, j), (d, k)) = (groups[0], groups[1]);
-                    let (b, e) = (&self.basis[j].cols[..n * N], &self.basis[k].cols[..n * N]);
+                    let (b, e): ([&[f64]; N], [&[f64]; N]) = (columns(&self.basis[j].cols, n), columns(&self.basis[k].cols, n));
                     for m in 0..n {
-                        let first = x0[m] - basis_combination(&c, b, n, m);
-                        correct(m, first - basis_combination(&d, e, n, m), y, v, a);
+                        let first = x0[m] - combination(&c, &b, m);
+                        correct(m, first - combination(&d, &e, m), y, v, a);
                     }
                 }
             }
@@ -378,9 +400,9 @@ impl<const N: usize> ContactColumns<N> {
                 Route::Basis => {
                     let nj = self.pad[j].map_or([0.0; N], |p| p.n);
                     let c = nj.map(|x| f * x);
-                    let b = &self.basis[j].cols[..n * N];
+                    let b: [&[f64]; N] = columns(&self.basis[j].cols, n);
                     for (m, am) in a.iter_mut().enumerate() {
-                        *am -= basis_combination(&c, b, n, m);
+                        *am -= combination(&c, &b, m);
                     }
                 }
             }
