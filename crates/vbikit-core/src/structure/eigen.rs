@@ -23,6 +23,7 @@ use faer::{Mat, MatRef, Par, Side, Spec};
 
 use super::assembly::sparse_mul;
 use super::fe::FeBeam;
+use super::strain_form::StiffnessFactor;
 use crate::error::{CoreError, Result};
 
 /// Largest model (free DOFs) solved with the dense eigen solver in modal analysis.
@@ -33,8 +34,6 @@ pub const DENSE_EIGEN_MAX_DOF: usize = 500;
 /// Subspace iteration stops when the error measure `eps_i^2` of every requested mode is below
 /// this; the relative eigenvalue error is of that order (quadratic in the vector error).
 pub const SUBSPACE_TOL: f64 = 1e-13;
-/// Subspace iteration also stops when `eps^2` stalls below this (round-off floor).
-const FLOOR_EPS2: f64 = 1e-8;
 /// Iteration cap of subspace iteration.
 pub const SUBSPACE_MAX_ITER: usize = 300;
 /// Lanczos stops when the residual bound of its top Ritz value is below this (relative).
@@ -147,10 +146,12 @@ pub fn dense_generalized_eigenvalues(m: SparseColMatRef<'_, usize, f64>, k: Spar
 /// uses the dense solver; above, subspace iteration is far cheaper for a handful of modes.
 pub const DENSE_FEW_MODES_MAX_DOF: usize = 400;
 
-/// The lowest `n` eigenvalues `w^2` of the beam, dense or by subspace iteration by size.
+/// The lowest `n` eigenvalues `w^2` of the beam, dense or by subspace iteration by size
+/// (both on the factored stiffness, see [`lowest_modes`]).
 pub fn lowest_eigenvalues(fe: &FeBeam, n: usize) -> Result<Vec<f64>> {
     if fe.n_free() <= DENSE_FEW_MODES_MAX_DOF {
-        let mut lam = dense_generalized_eigenvalues(fe.mass(), fe.stiffness(), Accurate::Low)?;
+        let r = stiffness_factor(fe)?.dense_upper();
+        let mut lam = dense_eigen_low_factored(fe.mass().to_dense().as_ref(), r.transpose(), false)?.0;
         lam.truncate(n);
         Ok(lam)
     } else {
@@ -173,78 +174,271 @@ impl Xorshift {
     }
 }
 
+/// Lowest `n_modes` eigenpairs `(w^2 ascending, phi n_free x n_modes)`, `phi^T M phi = I`,
+/// by `method`; every mode passes [`check_modes`].
+pub fn lowest_modes(fe: &FeBeam, n_modes: usize, dense: bool) -> Result<(Vec<f64>, Mat<f64>)> {
+    if dense {
+        dense_modes(fe, n_modes)
+    } else {
+        subspace_iteration(fe, n_modes, SUBSPACE_TOL, SUBSPACE_MAX_ITER)
+    }
+}
+
+/// The QR factor of the strain form of K (`strain_form.rs`), or the not-positive-definite error.
+pub(crate) fn stiffness_factor(fe: &FeBeam) -> Result<StiffnessFactor> {
+    fe.strain_form().factor().ok_or_else(|| numerical("the stiffness matrix is singular to round-off (the beam is a mechanism or its springs are too soft)"))
+}
+
+/// Dense eigenpairs of (K, M) reduced with `K = L L^T`, `L` lower triangular (here `R^T` of the
+/// strain form's QR factor, which, unlike a Cholesky factor of the assembled K, keeps the
+/// lowest eigenvalues to round-off on fine meshes). See [`dense_generalized_eigen`].
+pub fn dense_eigen_low_factored(m: MatRef<'_, f64>, l: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
+    let n = m.nrows();
+    if n == 0 {
+        return Ok((Vec::new(), vectors.then(|| Mat::zeros(0, 0))));
+    }
+    let mut x = m.to_owned();
+    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq); // L^-1 M
+    let mut a = x.transpose().to_owned(); // M L^-T
+    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq); // L^-1 M L^-T
+    let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+    let (s, y) = sym_eigen(a.as_ref(), vectors)?;
+    // Eigenvalues mu = 1/lam of L^-1 M L^-T, descending lam = ascending mu, so reverse;
+    // phi = L^-T y / sqrt(mu) gives phi^T M phi = y^T B y / mu = 1.
+    let lam: Vec<f64> = s.iter().rev().map(|&mu| 1.0 / mu).collect();
+    let phi = y.map(|y| {
+        let mut phi = Mat::from_fn(n, n, |i, j| y[(i, n - 1 - j)] / s[n - 1 - j].sqrt());
+        solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
+        phi
+    });
+    Ok((lam, phi))
+}
+
+/// All modes densely, the first `n_modes` returned: reduced with the strain form's factor
+/// (accurate at the low end); a mode that fails [`check_modes`] there (the top of the
+/// spectrum, resolved only to `eps w_max^2 / w_1^2` by that reduction) is taken from the
+/// reduction with the Cholesky factor of M instead, which resolves the high end.
+fn dense_modes(fe: &FeBeam, n_modes: usize) -> Result<(Vec<f64>, Mat<f64>)> {
+    let kf = stiffness_factor(fe)?;
+    let m = fe.mass().to_dense();
+    let (mut lam, phi) = dense_eigen_low_factored(m.as_ref(), kf.dense_upper().transpose(), true)?;
+    let mut phi = phi.expect("vectors requested").subcols(0, n_modes).to_owned();
+    let mut all = lam.clone();
+    lam.truncate(n_modes);
+    let mut measures = accurate_ritz_values(fe, &kf, &mut phi, &mut lam);
+    let bad: Vec<usize> = (0..n_modes).filter(|&i| measures[i] / relative_gap(&all, i) > MODE_TOL).collect();
+    if !bad.is_empty() {
+        let (lam_h, phi_h) = dense_generalized_eigen(m.as_ref(), fe.stiffness().to_dense().as_ref(), Accurate::High, true)?;
+        let phi_h = phi_h.expect("vectors requested");
+        for &i in &bad {
+            let mut v = phi_h.subcols(i, 1).to_owned();
+            let mut l = vec![lam_h[i]];
+            let e = accurate_ritz_values(fe, &kf, &mut v, &mut l)[0];
+            if e < measures[i] {
+                phi.subcols_mut(i, 1).copy_from(&v);
+                (lam[i], all[i], measures[i]) = (l[0], l[0], e);
+            }
+        }
+    }
+    check_modes(&lam, &measures, &all, "dense eigen solve", 1)?;
+    Ok((lam, phi))
+}
+
+/// Relative gap of eigenvalue `i` to its neighbours in `all` (ascending):
+/// `min_j |lam_j - lam_i| / lam_j`, at most 1.
+fn relative_gap(all: &[f64], i: usize) -> f64 {
+    let mut g = 1.0f64;
+    for j in [i.wrapping_sub(1), i + 1] {
+        if let Some(&lj) = all.get(j) {
+            g = g.min((lj - all[i]).abs() / lj.abs().max(all[i].abs()));
+        }
+    }
+    g
+}
+
+/// For each column of `phi`: M-normalise it, replace `lam[i]` by its Rayleigh quotient
+/// `|A phi|^2 / phi^T M phi` from the strain form (accurate on fine meshes, see
+/// `strain_form.rs`), and return the error measure
+/// `eps_i^2 = lam_i (K^-1 M phi_i)^T M phi_i - 1` (>= 0 in exact arithmetic).
+///
+/// Why it bounds the error: with `phi = sum_j c_j u_j` over M-orthonormal eigenvectors,
+/// `eps^2 >= c_i^2 sum_j c_j^2 (lam_j - lam_i)^2 / (lam_i lam_j)` while the Rayleigh
+/// quotient's error is `sum_j c_j^2 (lam_j - lam_i)`, so
+/// `|lam - lam_i| / lam_i <= eps^2 / (c_i^2 relgap_i)`, `relgap_i = min_j |lam_j - lam_i| / lam_j`.
+/// Unlike the residual `|K phi - lam M phi|`, which round-off in `phi` alone makes
+/// `eps (k h)^-4` relative on a fine mesh (1e1 at 50 000 elements), it is quadratic in the
+/// vector error and weighs high-mode noise by `lam_i / lam_j`.
+fn accurate_ritz_values(fe: &FeBeam, kf: &StiffnessFactor, phi: &mut Mat<f64>, lam: &mut [f64]) -> Vec<f64> {
+    let n = fe.n_free();
+    let (m, sf) = (fe.mass(), fe.strain_form());
+    let mut x = vec![0.0; n];
+    let mut mx = vec![0.0; n];
+    let mut t = vec![0.0; n];
+    (0..phi.ncols())
+        .map(|j| {
+            for i in 0..n {
+                x[i] = phi[(i, j)];
+            }
+            sparse_mul(m, &x, &mut mx);
+            let nrm = dot(&x, &mx).sqrt();
+            x.iter_mut().chain(mx.iter_mut()).for_each(|v| *v /= nrm);
+            for i in 0..n {
+                phi[(i, j)] = x[i];
+            }
+            lam[j] = sf.energy2(&x);
+            t.copy_from_slice(&mx);
+            kf.solve(&mut t);
+            (lam[j] * dot(&t, &mx) - 1.0).abs()
+        })
+        .collect()
+}
+
+/// Relative eigenvalue error that a mode may have (bound from [`accurate_ritz_values`]);
+/// frequencies are then within half of it.
+pub const MODE_TOL: f64 = 1e-8;
+
+/// Refuse the result if a mode's error bound `eps_i^2 / relgap_i` exceeds [`MODE_TOL`]:
+/// `CoreError::Solver` naming the first such mode (1-based), its bound and the solver.
+fn check_modes(lam: &[f64], measures: &[f64], all: &[f64], solver: &str, iterations: usize) -> Result<()> {
+    for (i, (&l, &e)) in lam.iter().zip(measures).enumerate() {
+        let bound = e / relative_gap(all, i);
+        if !(bound <= MODE_TOL && l.is_finite() && l > 0.0) {
+            return Err(numerical(format!(
+                "mode {} (w^2 = {l:.6e} rad^2/s^2) failed its accuracy check: relative eigenvalue error bound {bound:.2e} > {MODE_TOL:e} after {iterations} iteration(s) of the {solver}",
+                i + 1
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Lowest `n_modes` eigenpairs by subspace iteration: `(w^2 ascending, phi n_free x n_modes)`,
-/// `phi^T M phi = I`.
+/// `phi^T M phi = I`. Each step: `Y = K^-1 M X` with the strain form's QR factor, Y made
+/// M-orthonormal (classical Gram–Schmidt twice, numerically dependent columns replaced by
+/// fresh random ones), Rayleigh–Ritz with `Y^T K Y = (A Y)^T (A Y)` from the strain form.
+/// Stops when every requested mode's error measure (see [`accurate_ritz_values`]) is below
+/// `tol`, or it stalls below [`MODE_TOL`] times its gap, or after `max_iter` steps; then every
+/// mode must pass [`check_modes`] (else `CoreError::Solver` naming the mode).
 pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = fe.n_free();
-    let p = (2 * n_modes).max(n_modes + 8).min(n);
-    let mut kf = fe.factor_mk(0.0, 1.0)?;
-    let m = fe.mass();
-    // Start vectors: diag(M) (excites every DOF) and pseudo-random columns, as Bathe suggests.
-    let mut x = vec![0.0; n * p];
+    let p = subspace_size(n_modes, n);
+    let kf = stiffness_factor(fe)?;
+    let (m, sf) = (fe.mass(), fe.strain_form());
     let mut rng = Xorshift::new(0x9E37_79B9_7F4A_7C15);
-    let col_ptr = m.symbolic().col_ptr();
-    let row_idx = m.symbolic().row_idx();
-    for j in 0..n {
-        for q in col_ptr[j]..col_ptr[j + 1] {
-            if row_idx[q] == j {
-                x[j] = m.val()[q];
-            }
-        }
-    }
-    for v in x[n..].iter_mut() {
-        *v = rng.next_f64();
-    }
+    // Start vectors: pseudo-random columns (the first all ones on w and theta alike).
+    let mut x: Vec<f64> = (0..n * p).map(|k| if k < n { 1.0 } else { rng.next_f64() }).collect();
     let mut y = vec![0.0; n * p];
     let mut my = vec![0.0; n * p];
-    let mut lam = vec![0.0; p];
-    let mut eps2_prev = f64::INFINITY;
+    let mut s = vec![0.0; sf.n_rows() * p];
+    let mut lam = vec![f64::INFINITY; p];
+    let mut measures = vec![f64::INFINITY; n_modes];
+    let mut worst_prev = f64::INFINITY;
+    let mut done = 0;
     for it in 0..max_iter {
+        // Y = K^-1 M X (with M X kept: the error measure of the current Ritz pairs needs it).
         for j in 0..p {
-            sparse_mul(m, &x[j * n..(j + 1) * n], &mut y[j * n..(j + 1) * n]);
+            sparse_mul(m, &x[j * n..(j + 1) * n], &mut my[j * n..(j + 1) * n]);
         }
-        let mut xb = y.clone();
-        kf.solve(&mut xb, p); // xb = K^-1 M x
-        // Error measure of the current Ritz pair (x_i, lam_i), x_i^T M x_i = 1:
-        // eps_i^2 = lam_i (xb_i^T M x_i) - 1 is the squared K-norm residual of x_i for the
-        // operator T = K^-1 M, relative to its eigenvalue 1/lam_i. The relative eigenvalue
-        // error is O(eps^2 / relative gap) (Bathe, Finite Element Procedures, sec. 11.6).
-        let eps2 = (0..n_modes)
-            .map(|i| {
-                let c: f64 = xb[i * n..(i + 1) * n].iter().zip(&y[i * n..(i + 1) * n]).map(|(a, b)| a * b).sum();
-                (lam[i] * c - 1.0).abs()
-            })
-            .fold(0.0f64, f64::max);
-        // Converged, or stalled at the round-off floor of the assembled K (relative accuracy
-        // of the lowest modes is ~ eps_mach / (k h)^4 for a fine mesh: no algorithm on these
-        // matrices does better, so stop once eps^2 is small and no longer decreasing).
-        let converged = it > 0 && (eps2 <= tol || (it > 3 && eps2 <= FLOOR_EPS2 && eps2 > 0.5 * eps2_prev));
-        eps2_prev = eps2;
-        for j in 0..p {
-            sparse_mul(m, &xb[j * n..(j + 1) * n], &mut my[j * n..(j + 1) * n]);
-        }
-        let xbm = MatRef::from_column_major_slice(&xb, n, p);
-        // Projected stiffness xb^T K xb = xb^T (M x), projected mass xb^T M xb.
-        let kr = xbm.transpose() * MatRef::from_column_major_slice(&y, n, p);
-        let mr = xbm.transpose() * MatRef::from_column_major_slice(&my, n, p);
-        let kr = Mat::from_fn(p, p, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)]));
-        let mr = Mat::from_fn(p, p, |i, j| 0.5 * (mr[(i, j)] + mr[(j, i)]));
-        let (lam_new, q) = dense_generalized_eigen(mr.as_ref(), kr.as_ref(), Accurate::Low, true)?;
-        let q = q.expect("vectors requested");
-        let xn = xbm * &q;
-        for j in 0..p {
-            for i in 0..n {
-                x[j * n + i] = xn[(i, j)];
+        y.copy_from_slice(&my);
+        kf.solve_columns(&mut y, p);
+        if it > 0 {
+            for (i, e) in measures.iter_mut().enumerate() {
+                *e = (lam[i] * dot(&y[i * n..(i + 1) * n], &my[i * n..(i + 1) * n]) - 1.0).abs();
+            }
+            done = it;
+            let worst = (0..n_modes).map(|i| measures[i] / relative_gap(&lam, i)).fold(0.0f64, f64::max);
+            let converged = measures.iter().all(|&e| e <= tol);
+            // Round-off floor: no longer improving, and already within the promised accuracy.
+            let stalled = it > 3 && worst <= MODE_TOL && worst > 0.5 * worst_prev;
+            worst_prev = worst;
+            if converged || stalled {
+                break;
+            }
+            if it + 1 == max_iter {
+                break;
             }
         }
-        lam.copy_from_slice(&lam_new);
-        if converged {
-            // One more Rayleigh-Ritz step was taken after the test: these pairs are better still.
-            let phi = Mat::from_fn(n, n_modes, |i, j| x[j * n + i]);
-            return Ok((lam[..n_modes].to_vec(), phi));
+        m_orthonormalise(m, &mut y, &mut my, n, p, &mut rng);
+        for j in 0..p {
+            sf.strains(&y[j * n..(j + 1) * n], &mut s[j * sf.n_rows()..(j + 1) * sf.n_rows()]);
+        }
+        let sm = MatRef::from_column_major_slice(&s, sf.n_rows(), p);
+        let kr = sm.transpose() * sm;
+        let kr = Mat::from_fn(p, p, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)]));
+        let (_, q) = sym_eigen(kr.as_ref(), true)?;
+        let q = q.expect("vectors requested");
+        let xn = MatRef::from_column_major_slice(&y, n, p) * &q;
+        let mut xm = xn;
+        accurate_ritz_values_no_measure(fe, &mut xm, &mut lam);
+        // Ascending by the accurate Rayleigh quotients (they may reorder close pairs).
+        let mut order: Vec<usize> = (0..p).collect();
+        order.sort_by(|&a, &b| lam[a].total_cmp(&lam[b]));
+        let lam_sorted: Vec<f64> = order.iter().map(|&j| lam[j]).collect();
+        lam.copy_from_slice(&lam_sorted);
+        for (jn, &j) in order.iter().enumerate() {
+            for i in 0..n {
+                x[jn * n + i] = xm[(i, j)];
+            }
         }
     }
-    Err(numerical(format!("subspace iteration for {n_modes} modes did not converge to {tol:e} in {max_iter} iterations")))
+    check_modes(&lam[..n_modes], &measures, &lam, "subspace iteration", done)?;
+    let phi = Mat::from_fn(n, n_modes, |i, j| x[j * n + i]);
+    Ok((lam[..n_modes].to_vec(), phi))
+}
+
+/// Iteration vectors for `n_modes` modes of an `n`-DOF model: `max(2 n_modes, n_modes + 8)`
+/// (Bathe), at most `n`.
+pub fn subspace_size(n_modes: usize, n: usize) -> usize {
+    (2 * n_modes).max(n_modes + 8).min(n)
+}
+
+/// M-normalise the columns of `phi` and set `lam[j]` to their strain-form Rayleigh quotients.
+fn accurate_ritz_values_no_measure(fe: &FeBeam, phi: &mut Mat<f64>, lam: &mut [f64]) {
+    let n = fe.n_free();
+    let mut x = vec![0.0; n];
+    let mut mx = vec![0.0; n];
+    for j in 0..phi.ncols() {
+        for i in 0..n {
+            x[i] = phi[(i, j)];
+        }
+        sparse_mul(fe.mass(), &x, &mut mx);
+        let nrm = dot(&x, &mx).sqrt();
+        for i in 0..n {
+            phi[(i, j)] = x[i] / nrm;
+        }
+        lam[j] = fe.strain_form().energy2(&x) / (nrm * nrm);
+    }
+}
+
+/// Make the `p` columns of `y` (column-major, `n` rows) M-orthonormal in place, `my = M y`
+/// kept alongside: classical Gram–Schmidt twice ("twice is enough"), a column that loses all
+/// but `1e-10` of its M-norm to the previous ones replaced by a fresh pseudo-random vector.
+fn m_orthonormalise(m: SparseColMatRef<'_, usize, f64>, y: &mut [f64], my: &mut [f64], n: usize, p: usize, rng: &mut Xorshift) {
+    for j in 0..p {
+        let (done_y, rest_y) = y.split_at_mut(j * n);
+        let (done_my, rest_my) = my.split_at_mut(j * n);
+        let (yj, myj) = (&mut rest_y[..n], &mut rest_my[..n]);
+        sparse_mul(m, yj, myj);
+        for attempt in 0..4 {
+            let norm0 = dot(yj, myj).max(0.0).sqrt();
+            for _ in 0..2 {
+                for k in 0..j {
+                    let c = dot(&done_my[k * n..(k + 1) * n], yj);
+                    yj.iter_mut().zip(&done_y[k * n..(k + 1) * n]).for_each(|(a, b)| *a -= c * b);
+                }
+            }
+            sparse_mul(m, yj, myj);
+            let norm = dot(yj, myj).max(0.0).sqrt();
+            if norm > 1e-10 * norm0 && norm > 0.0 && norm.is_finite() {
+                yj.iter_mut().chain(myj.iter_mut()).for_each(|v| *v /= norm);
+                break;
+            }
+            // Numerically in the span of the previous columns: start a new direction.
+            yj.iter_mut().for_each(|v| *v = rng.next_f64());
+            sparse_mul(m, yj, myj);
+            debug_assert!(attempt < 3, "m_orthonormalise: no independent direction found");
+        }
+    }
 }
 
 /// Largest eigenvalue `w_max^2` of (K, M) by Lanczos (a lower bound that converges to it).

@@ -33,6 +33,7 @@ use super::assembly::{assemble, hermite_shape, sparse_mul, sparse_mul_combined, 
 use super::banded::{self, BandedLdlt, SymBand};
 use super::beam::{BeamSpec, Damping};
 use super::eigen;
+use super::strain_form::StrainForm;
 use super::{FactoredMatrix, ShapeVec, Structure};
 use crate::error::{CoreError, Result};
 
@@ -128,6 +129,8 @@ pub struct FeBeam {
     mass: SparseColMat<usize, f64>,
     stiffness: SparseColMat<usize, f64>,
     symbolic: Arc<SymbolicCholesky<usize>>,
+    /// K in factored form `A^T A`, for accurate eigen solves on fine meshes (`strain_form.rs`).
+    strain: Arc<StrainForm>,
     /// Band copies of M and K, and of C when damped (`None` if the band is too wide).
     bands: Option<Bands>,
     a0: f64,
@@ -151,6 +154,7 @@ impl FeBeam {
         let asm = assemble(spec, prefix)?;
         let symbolic = factorize_symbolic_cholesky(asm.stiffness.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
             .map_err(|e| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("symbolic factorisation failed: {e:?}")))?;
+        let strain = Arc::new(StrainForm::new(spec, &asm.dofs));
         let mut fe = FeBeam {
             prefix: prefix.to_string(),
             node_x: spec.node_x.clone(),
@@ -160,6 +164,7 @@ impl FeBeam {
             mass: asm.mass,
             stiffness: asm.stiffness,
             symbolic: Arc::new(symbolic),
+            strain,
             bands: None,
             a0: 0.0,
             a1: 0.0,
@@ -262,6 +267,11 @@ impl FeBeam {
     /// Rayleigh coefficients `(a0 [1/s], a1 [s])` of `C = a0 M + a1 K` (zeros if undamped).
     pub fn rayleigh_coefficients(&self) -> (f64, f64) {
         (self.a0, self.a1)
+    }
+    /// The stiffness in factored form `K = A^T A` (element strain rows, springs), which eigen
+    /// solvers use instead of the assembled K (see `strain_form.rs` for why).
+    pub fn strain_form(&self) -> &StrainForm {
+        &self.strain
     }
     /// Sparse Cholesky of `alpha M + beta K` (for eigen solvers and statics).
     pub fn factor_mk(&self, alpha: f64, beta: f64) -> Result<SparseLlt> {

@@ -17,6 +17,7 @@ pub mod band_matrix;
 pub mod banded;
 pub mod band_blocked;
 pub mod eigen;
+pub mod strain_form;
 pub mod fe;
 pub mod modal;
 pub mod statics;

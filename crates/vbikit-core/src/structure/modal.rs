@@ -12,7 +12,7 @@
 
 use faer::Mat;
 
-use super::eigen::{self, DENSE_EIGEN_MAX_DOF, SUBSPACE_MAX_ITER, SUBSPACE_TOL};
+use super::eigen::{self, DENSE_EIGEN_MAX_DOF};
 use super::fe::FeBeam;
 use super::{FactoredMatrix, ShapeVec, Structure};
 use crate::error::{CoreError, Result};
@@ -48,17 +48,13 @@ pub fn modal_analysis_with(fe: &FeBeam, n_modes: usize, method: EigenMethod, fie
         return Err(CoreError::config(field, n_modes, format!("must be between 1 and the number of free DOFs of the FE model ({n})")));
     }
     let dense = match method {
-        EigenMethod::Auto => n <= DENSE_EIGEN_MAX_DOF,
+        // Dense also when the subspace would hold more than half the model: its O(n p^2)
+        // steps then cost as much as the O(n^3) dense solve, without its certainty.
+        EigenMethod::Auto => n <= DENSE_EIGEN_MAX_DOF || 2 * eigen::subspace_size(n_modes, n) > n,
         EigenMethod::Dense => true,
         EigenMethod::SubspaceIteration => false,
     };
-    let (lam, mut phi) = if dense {
-        let (lam, phi) = eigen::dense_generalized_eigen(fe.mass().to_dense().as_ref(), fe.stiffness().to_dense().as_ref(), eigen::Accurate::Low, true)?;
-        let phi = phi.expect("vectors requested");
-        (lam[..n_modes].to_vec(), phi.subcols(0, n_modes).to_owned())
-    } else {
-        eigen::subspace_iteration(fe, n_modes, SUBSPACE_TOL, SUBSPACE_MAX_ITER)?
-    };
+    let (lam, mut phi) = eigen::lowest_modes(fe, n_modes, dense)?;
     // Sign: largest |w| entry positive (rotation entries carry other units, so only w counts).
     let w_rows: Vec<usize> = (0..fe.node_x().len()).filter_map(|i| fe.dof_map().free(2 * i)).collect();
     for j in 0..n_modes {

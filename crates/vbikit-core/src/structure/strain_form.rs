@@ -1,0 +1,239 @@
+//! The beam stiffness in factored form `K = A^T A`, and its orthogonal (QR) factor, for
+//! eigen solves that stay accurate on fine meshes.
+//!
+//! Why (measured, 100 m simply supported beam, EI = 156e9 N m^2, rhoA = 3000 kg/m): the
+//! Rayleigh quotient of the *exact* first mode with the assembled floating-point K is off by
+//! -3.5e-8 (in w) at 1000 elements, 2.1e-3 at 5000, -7.1e-2 at 20 000 and 4.3 at 50 000, while
+//! the same vector's strain energy summed element by element is exact to 1e-14. Assembly
+//! rounds each entry (`12 EI/h^3 + 12 EI/h^3` at a node, `6 h c` against `12 c h / 2` inside
+//! an element) to `eps` of entries of size `EI/h^3`, and a smooth mode's energy `EI k^4` is
+//! the cancellation of such entries: the assembled matrix itself has the wrong lowest
+//! eigenvalues (relative error growing like `eps (k h)^-4 / sqrt(n)`), whatever solver reads it.
+//!
+//! Decisions:
+//! - `A` has two rows per element, the element's two strain measures weighted so that
+//!   `|A_e q|^2` is its exact strain energy x2 for the Hermite cubic:
+//!   `sqrt(EI h) (theta2 - theta1) / h` (mean curvature) and
+//!   `sqrt(EI h^3 / 12) (6 / h^2) (theta1 + theta2 - 2 (w2 - w1) / h)` (curvature gradient),
+//!   plus one row `sqrt(k)` per spring. Rigid translation and rotation give exactly zero in
+//!   floating point (equal and opposite coefficients), so `|A q|^2` of a smooth vector keeps
+//!   its relative accuracy (the gradient rows' `eps (k h)^-2` error weighs `(k h)^2` of the
+//!   energy).
+//! - `K^-1` through `K = R^T R` with R from Givens rotations of A's rows, taken in the order
+//!   of their first column: R is upper triangular with half-bandwidth 3 (an element row spans
+//!   four consecutive free DOFs), the work is O(n) and the factor is backward stable in A
+//!   row by row, which is the perturbation the lowest modes tolerate. Cholesky of the
+//!   assembled K (sparse or banded) is not: it inherits the assembly error above.
+
+use super::beam::{BeamSpec, SupportKind};
+use super::assembly::DofMap;
+
+/// Entries per row: an element row spans at most 4 consecutive free DOFs.
+const W: usize = 4;
+
+/// `K = A^T A`: the rows of `A`, each `W` coefficients from free column `start`.
+#[derive(Debug, Clone)]
+pub struct StrainForm {
+    n: usize,
+    start: Vec<usize>,
+    coef: Vec<[f64; W]>,
+}
+
+impl StrainForm {
+    /// From a validated beam description and its DOF map (rows sorted by first column).
+    pub fn new(spec: &BeamSpec, dofs: &DofMap) -> StrainForm {
+        let mut rows: Vec<(usize, [f64; W])> = Vec::with_capacity(2 * spec.n_elements() + spec.supports.len());
+        for e in 0..spec.n_elements() {
+            let h = spec.node_x[e + 1] - spec.node_x[e];
+            let ei = spec.flexural_rigidity[e];
+            let full = [2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3];
+            let Some(j0) = full.iter().find_map(|&d| dofs.free(d)) else { continue };
+            // (w1, theta1, w2, theta2) coefficients of the two strain rows.
+            let c1 = (ei * h).sqrt() / h;
+            let c2 = (ei * h * h * h / 12.0).sqrt() * 6.0 / (h * h);
+            let c2w = 2.0 * c2 / h;
+            for local in [[0.0, -c1, 0.0, c1], [c2w, c2, -c2w, c2]] {
+                let mut row = [0.0; W];
+                for a in 0..4 {
+                    if let Some(j) = dofs.free(full[a]) {
+                        row[j - j0] = local[a];
+                    }
+                }
+                rows.push((j0, row));
+            }
+        }
+        for sup in &spec.supports {
+            let (full, k) = match sup.kind {
+                SupportKind::VerticalSpring { stiffness } => (2 * sup.node, stiffness),
+                SupportKind::RotationalSpring { stiffness } => (2 * sup.node + 1, stiffness),
+                _ => continue,
+            };
+            if let Some(j) = dofs.free(full) {
+                let mut row = [0.0; W];
+                row[0] = k.sqrt();
+                rows.push((j, row));
+            }
+        }
+        rows.sort_by_key(|r| r.0); // stable: element order kept among equal starts
+        StrainForm { n: dofs.n_free(), start: rows.iter().map(|r| r.0).collect(), coef: rows.iter().map(|r| r.1).collect() }
+    }
+
+    /// Number of free DOFs (columns of A).
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+    /// Number of rows of A (strain measures).
+    pub fn n_rows(&self) -> usize {
+        self.start.len()
+    }
+
+    /// `out = A q` (len [`Self::n_rows`]).
+    pub fn strains(&self, q: &[f64], out: &mut [f64]) {
+        for ((o, &j), c) in out.iter_mut().zip(&self.start).zip(&self.coef) {
+            let mut s = 0.0;
+            for (k, ck) in c.iter().enumerate() {
+                if *ck != 0.0 {
+                    s += ck * q[j + k];
+                }
+            }
+            *o = s;
+        }
+    }
+
+    /// `q^T K q = |A q|^2` [J x2], accurate for smooth `q` (see the module doc).
+    pub fn energy2(&self, q: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for (&j, c) in self.start.iter().zip(&self.coef) {
+            let mut r = 0.0;
+            for (k, ck) in c.iter().enumerate() {
+                if *ck != 0.0 {
+                    r += ck * q[j + k];
+                }
+            }
+            s += r * r;
+        }
+        s
+    }
+
+    /// `out = K q = A^T (A q)`.
+    pub fn mul(&self, q: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        for (&j, c) in self.start.iter().zip(&self.coef) {
+            let mut r = 0.0;
+            for (k, ck) in c.iter().enumerate() {
+                if *ck != 0.0 {
+                    r += ck * q[j + k];
+                }
+            }
+            for (k, ck) in c.iter().enumerate() {
+                if *ck != 0.0 {
+                    out[j + k] += ck * r;
+                }
+            }
+        }
+    }
+
+    /// The upper triangular factor R of `A = Q R` (`K = R^T R`), or `None` when a diagonal
+    /// entry vanishes to round-off (K singular: a mechanism).
+    pub fn factor(&self) -> Option<StiffnessFactor> {
+        let n = self.n;
+        // r[i] = R[i][i..i+W]; `filled[i]` once a row has been placed there.
+        let mut r = vec![[0.0; W]; n];
+        let mut filled = vec![false; n];
+        let mut scale = 0.0f64;
+        for (&j0, c) in self.start.iter().zip(&self.coef) {
+            scale = scale.max(c.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+            // The row being rotated in: `a[k]` is its entry in column `col + k`.
+            let mut a = *c;
+            let mut col = j0;
+            while col < n {
+                if a[0] == 0.0 {
+                    // Slide the window: leading entry already zero.
+                    if a.iter().all(|v| *v == 0.0) {
+                        break;
+                    }
+                    a.rotate_left(1);
+                    a[W - 1] = 0.0;
+                    col += 1;
+                    continue;
+                }
+                if !filled[col] {
+                    r[col] = a;
+                    filled[col] = true;
+                    break;
+                }
+                // Givens rotation zeroing a[0] against R[col][col].
+                let (x, y) = (r[col][0], a[0]);
+                let rho = x.hypot(y);
+                let (cs, sn) = (x / rho, y / rho);
+                let ri = &mut r[col];
+                for k in 0..W {
+                    let (u, v) = (ri[k], a[k]);
+                    ri[k] = cs * u + sn * v;
+                    a[k] = -sn * u + cs * v;
+                }
+                // a[0] is now zero; the next R row starts one column right.
+                a.rotate_left(1);
+                a[W - 1] = 0.0;
+                col += 1;
+            }
+        }
+        // Column scales differ (w rows ~ 1/h^1.5, theta rows ~ 1/h^0.5): test each pivot
+        // against the largest entry of its own column.
+        for i in 0..n {
+            let col_max = (0..W).filter(|&k| k <= i).fold(0.0f64, |m, k| m.max(r[i - k][k].abs()));
+            if !filled[i] || !(r[i][0].abs() > 1e-13 * col_max.max(1e-300 * scale)) || !r[i][0].is_finite() {
+                return None;
+            }
+        }
+        Some(StiffnessFactor { n, r })
+    }
+}
+
+/// `K = R^T R`, R upper triangular with half-bandwidth `W - 1` (see [`StrainForm::factor`]).
+#[derive(Debug, Clone)]
+pub struct StiffnessFactor {
+    n: usize,
+    r: Vec<[f64; W]>,
+}
+
+impl StiffnessFactor {
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+    /// Solve `K x = b` in place (one column): `R^T y = b`, then `R x = y`.
+    pub fn solve(&self, x: &mut [f64]) {
+        let n = self.n;
+        assert_eq!(x.len(), n, "StiffnessFactor::solve: dimension mismatch");
+        // Forward: y_i = (b_i - sum_{k=1..3} R[i-k][k] y_{i-k}) / R[i][i].
+        for i in 0..n {
+            let mut s = x[i];
+            for k in 1..W.min(i + 1) {
+                s -= self.r[i - k][k] * x[i - k];
+            }
+            x[i] = s / self.r[i][0];
+        }
+        // Backward: x_i = (y_i - sum_{k=1..3} R[i][k] x_{i+k}) / R[i][i].
+        for i in (0..n).rev() {
+            let mut s = x[i];
+            for k in 1..W.min(n - i) {
+                s -= self.r[i][k] * x[i + k];
+            }
+            x[i] = s / self.r[i][0];
+        }
+    }
+    /// `solve` for `ncols` column-major columns.
+    pub fn solve_columns(&self, x: &mut [f64], ncols: usize) {
+        if self.n == 0 {
+            return;
+        }
+        for col in x.chunks_exact_mut(self.n).take(ncols) {
+            self.solve(col);
+        }
+    }
+    /// Dense upper triangular R (for the dense eigen solve), column-major n x n.
+    pub fn dense_upper(&self) -> faer::Mat<f64> {
+        let n = self.n;
+        faer::Mat::from_fn(n, n, |i, j| if j >= i && j - i < W { self.r[i][j - i] } else { 0.0 })
+    }
+}
