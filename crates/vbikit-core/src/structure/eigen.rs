@@ -23,6 +23,7 @@ use faer::{Mat, MatRef, Par, Side, Spec};
 
 use super::assembly::sparse_mul;
 use super::fe::FeBeam;
+use super::Structure;
 use super::strain_form::StiffnessFactor;
 use crate::error::{CoreError, Result};
 
@@ -323,7 +324,7 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
     let n = fe.n_free();
     let p = subspace_size(n_modes, n);
     let kf = stiffness_factor(fe)?;
-    let (m, sf) = (fe.mass(), fe.strain_form());
+    let sf = fe.strain_form();
     let mut rng = Xorshift::new(0x9E37_79B9_7F4A_7C15);
     // Start vectors: pseudo-random columns (the first all ones on w and theta alike).
     let mut x: Vec<f64> = (0..n * p).map(|k| if k < n { 1.0 } else { rng.next_f64() }).collect();
@@ -337,7 +338,7 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
     for it in 0..max_iter {
         // Y = K^-1 M X (with M X kept: the error measure of the current Ritz pairs needs it).
         for j in 0..p {
-            sparse_mul(m, &x[j * n..(j + 1) * n], &mut my[j * n..(j + 1) * n]);
+            fe.mul_mass(&x[j * n..(j + 1) * n], &mut my[j * n..(j + 1) * n]);
         }
         y.copy_from_slice(&my);
         kf.solve_columns(&mut y, p);
@@ -358,7 +359,7 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
                 break;
             }
         }
-        m_orthonormalise(m, &mut y, &mut my, n, p, &mut rng);
+        m_orthonormalise(fe, &mut y, &mut my, n, p, &mut rng);
         for j in 0..p {
             sf.strains(&y[j * n..(j + 1) * n], &mut s[j * sf.n_rows()..(j + 1) * sf.n_rows()]);
         }
@@ -413,12 +414,12 @@ fn accurate_ritz_values_no_measure(fe: &FeBeam, phi: &mut Mat<f64>, lam: &mut [f
 /// Make the `p` columns of `y` (column-major, `n` rows) M-orthonormal in place, `my = M y`
 /// kept alongside: classical Gram–Schmidt twice ("twice is enough"), a column that loses all
 /// but `1e-10` of its M-norm to the previous ones replaced by a fresh pseudo-random vector.
-fn m_orthonormalise(m: SparseColMatRef<'_, usize, f64>, y: &mut [f64], my: &mut [f64], n: usize, p: usize, rng: &mut Xorshift) {
+fn m_orthonormalise(fe: &FeBeam, y: &mut [f64], my: &mut [f64], n: usize, p: usize, rng: &mut Xorshift) {
     for j in 0..p {
         let (done_y, rest_y) = y.split_at_mut(j * n);
         let (done_my, rest_my) = my.split_at_mut(j * n);
         let (yj, myj) = (&mut rest_y[..n], &mut rest_my[..n]);
-        sparse_mul(m, yj, myj);
+        fe.mul_mass(yj, myj);
         for attempt in 0..4 {
             let norm0 = dot(yj, myj).max(0.0).sqrt();
             for _ in 0..2 {
@@ -427,7 +428,7 @@ fn m_orthonormalise(m: SparseColMatRef<'_, usize, f64>, y: &mut [f64], my: &mut 
                     yj.iter_mut().zip(&done_y[k * n..(k + 1) * n]).for_each(|(a, b)| *a -= c * b);
                 }
             }
-            sparse_mul(m, yj, myj);
+            fe.mul_mass(yj, myj);
             let norm = dot(yj, myj).max(0.0).sqrt();
             if norm > 1e-10 * norm0 && norm > 0.0 && norm.is_finite() {
                 yj.iter_mut().chain(myj.iter_mut()).for_each(|v| *v /= norm);
@@ -435,7 +436,7 @@ fn m_orthonormalise(m: SparseColMatRef<'_, usize, f64>, y: &mut [f64], my: &mut 
             }
             // Numerically in the span of the previous columns: start a new direction.
             yj.iter_mut().for_each(|v| *v = rng.next_f64());
-            sparse_mul(m, yj, myj);
+            fe.mul_mass(yj, myj);
             debug_assert!(attempt < 3, "m_orthonormalise: no independent direction found");
         }
     }

@@ -186,7 +186,8 @@ impl StrainForm {
                 return None;
             }
         }
-        Some(StiffnessFactor { n, r })
+        let inv_diag = r.iter().map(|ri| 1.0 / ri[0]).collect();
+        Some(StiffnessFactor { n, r, inv_diag })
     }
 }
 
@@ -195,6 +196,8 @@ impl StrainForm {
 pub struct StiffnessFactor {
     n: usize,
     r: Vec<[f64; W]>,
+    /// `1 / R[i][i]`: the sweeps multiply.
+    inv_diag: Vec<f64>,
 }
 
 impl StiffnessFactor {
@@ -211,7 +214,7 @@ impl StiffnessFactor {
             for k in 1..W.min(i + 1) {
                 s -= self.r[i - k][k] * x[i - k];
             }
-            x[i] = s / self.r[i][0];
+            x[i] = s * self.inv_diag[i];
         }
         // Backward: x_i = (y_i - sum_{k=1..3} R[i][k] x_{i+k}) / R[i][i].
         for i in (0..n).rev() {
@@ -219,7 +222,7 @@ impl StiffnessFactor {
             for k in 1..W.min(n - i) {
                 s -= self.r[i][k] * x[i + k];
             }
-            x[i] = s / self.r[i][0];
+            x[i] = s * self.inv_diag[i];
         }
     }
     /// `solve` for `ncols` column-major columns.
