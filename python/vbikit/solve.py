@@ -117,7 +117,11 @@ class ModalAnalysis:
 
 
 def modal_analysis(beam: Beam, n_modes: int) -> ModalAnalysis:
-    """The first ``n_modes`` bending modes of ``beam``."""
+    """The first ``n_modes`` bending modes of ``beam`` (1 <= n_modes <= free DOFs).
+
+    Each returned mode's frequency is within about 1e-8 relative of the FE model's, on any
+    mesh: the core checks an error bound per mode and raises ``SolverError`` naming a mode
+    that fails it rather than returning it."""
     d = _core().modal_analysis(_beam_json(beam), int(n_modes))
     return ModalAnalysis(*(np.asarray(d[k], dtype=float) for k in
                            ("circular_frequencies", "frequencies_hz", "node_x", "mode_shapes")))

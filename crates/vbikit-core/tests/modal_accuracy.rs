@@ -4,9 +4,13 @@
 
 use std::f64::consts::PI;
 
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{
+    BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec,
+};
 use vbikit_core::structure::assembly::sparse_mul;
-use vbikit_core::structure::eigen::{dense_generalized_eigen, subspace_iteration, Accurate, SUBSPACE_TOL};
+use vbikit_core::structure::eigen::{
+    dense_generalized_eigen, subspace_iteration, Accurate, SUBSPACE_TOL,
+};
 use vbikit_core::structure::modal::{modal_analysis_with, EigenMethod};
 use vbikit_core::structure::{modal_analysis, BeamSpec, FeBeam, Support, SupportKind};
 use vbikit_core::vehicle::VehicleSpec;
@@ -18,7 +22,11 @@ const RHOA: f64 = 3000.0;
 const L: f64 = 100.0;
 
 fn beam(spans: &[f64], elements_per_span: usize) -> FeBeam {
-    FeBeam::new(&BeamSpec::uniform_spans(spans, elements_per_span, EI, RHOA), "bridge").expect("valid beam")
+    FeBeam::new(
+        &BeamSpec::uniform_spans(spans, elements_per_span, EI, RHOA),
+        "bridge",
+    )
+    .expect("valid beam")
 }
 
 /// `w = (beta / span)^2 sqrt(EI / rhoA)` [rad/s] for a dimensionless root `beta` of the span.
@@ -41,10 +49,29 @@ fn lowest_frequencies_match_the_closed_form_up_to_100k_dofs() {
         let fe = beam(&[L], n_el);
         let t = std::time::Instant::now();
         let modes = modal_analysis(&fe, 5).expect("modal analysis");
-        let errs: Vec<f64> = (1..=5).map(|n| rel(modes.circular_frequencies[n - 1], closed_form(n as f64 * PI, L))).collect();
-        eprintln!("{n_el:>6} elements ({} DOFs, {:.2?}): rel. errors {}", fe.n_free(), t.elapsed(), errs.iter().map(|e| format!("{e:.1e}")).collect::<Vec<_>>().join(" "));
+        let errs: Vec<f64> = (1..=5)
+            .map(|n| {
+                rel(
+                    modes.circular_frequencies[n - 1],
+                    closed_form(n as f64 * PI, L),
+                )
+            })
+            .collect();
+        eprintln!(
+            "{n_el:>6} elements ({} DOFs, {:.2?}): rel. errors {}",
+            fe.n_free(),
+            t.elapsed(),
+            errs.iter()
+                .map(|e| format!("{e:.1e}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
         for (n, e) in errs.iter().enumerate() {
-            assert!(*e < 1e-8, "{n_el} elements, mode {}: relative error {e:e}", n + 1);
+            assert!(
+                *e < 1e-8,
+                "{n_el} elements, mode {}: relative error {e:e}",
+                n + 1
+            );
         }
     }
 }
@@ -58,12 +85,28 @@ fn subspace_iteration_matches_the_dense_solve_at_2000_dofs() {
     let fe = beam(&[L], 1000);
     let dense = modal_analysis_with(&fe, 5, EigenMethod::Dense, "n").expect("dense");
     let iter = modal_analysis_with(&fe, 5, EigenMethod::SubspaceIteration, "n").expect("subspace");
-    let (assembled, _) = dense_generalized_eigen(fe.mass().to_dense().as_ref(), fe.stiffness().to_dense().as_ref(), Accurate::Low, false).expect("assembled");
+    let (assembled, _) = dense_generalized_eigen(
+        fe.mass().to_dense().as_ref(),
+        fe.stiffness().to_dense().as_ref(),
+        Accurate::Low,
+        false,
+    )
+    .expect("assembled");
     for n in 0..5 {
         let exact = closed_form((n + 1) as f64 * PI, L);
         let (d, s) = (dense.circular_frequencies[n], iter.circular_frequencies[n]);
-        eprintln!("mode {}: dense {:.1e}, subspace {:.1e}, dense on the assembled K {:.1e}", n + 1, rel(d, exact), rel(s, exact), rel(assembled[n].sqrt(), exact));
-        assert!(rel(s, d) < 1e-10, "mode {}: subspace {s} vs dense {d}", n + 1);
+        eprintln!(
+            "mode {}: dense {:.1e}, subspace {:.1e}, dense on the assembled K {:.1e}",
+            n + 1,
+            rel(d, exact),
+            rel(s, exact),
+            rel(assembled[n].sqrt(), exact)
+        );
+        assert!(
+            rel(s, d) < 1e-10,
+            "mode {}: subspace {s} vs dense {d}",
+            n + 1
+        );
         assert!(rel(d, exact) < 1e-8);
     }
 }
@@ -77,17 +120,44 @@ fn subspace_iteration_matches_the_dense_solve_at_2000_dofs() {
 #[test]
 fn indeterminate_beams_match_their_closed_forms_on_fine_meshes() {
     let two_span = beam(&[50.0, 50.0], 10_000);
-    let w = modal_analysis(&two_span, 2).expect("two spans").circular_frequencies;
-    let refs = [closed_form(PI, 50.0), closed_form(3.926_602_312_047_919, 50.0)];
-    eprintln!("two spans, 20 000 elements: rel. errors {:.1e} {:.1e}", rel(w[0], refs[0]), rel(w[1], refs[1]));
+    let w = modal_analysis(&two_span, 2)
+        .expect("two spans")
+        .circular_frequencies;
+    let refs = [
+        closed_form(PI, 50.0),
+        closed_form(3.926_602_312_047_919, 50.0),
+    ];
+    eprintln!(
+        "two spans, 20 000 elements: rel. errors {:.1e} {:.1e}",
+        rel(w[0], refs[0]),
+        rel(w[1], refs[1])
+    );
     assert!(rel(w[0], refs[0]) < 1e-8 && rel(w[1], refs[1]) < 1e-8);
 
     let mut spec = BeamSpec::uniform_spans(&[L], 20_000, EI, RHOA);
-    spec.supports = vec![Support { node: 0, kind: SupportKind::Fixed }, Support { node: 20_000, kind: SupportKind::Fixed }];
+    spec.supports = vec![
+        Support {
+            node: 0,
+            kind: SupportKind::Fixed,
+        },
+        Support {
+            node: 20_000,
+            kind: SupportKind::Fixed,
+        },
+    ];
     let clamped = FeBeam::new(&spec, "bridge").expect("clamped beam");
-    let w = modal_analysis(&clamped, 2).expect("clamped").circular_frequencies;
-    let refs = [closed_form(4.730_040_744_862_704, L), closed_form(7.853_204_624_095_838, L)];
-    eprintln!("clamped, 20 000 elements: rel. errors {:.1e} {:.1e}", rel(w[0], refs[0]), rel(w[1], refs[1]));
+    let w = modal_analysis(&clamped, 2)
+        .expect("clamped")
+        .circular_frequencies;
+    let refs = [
+        closed_form(4.730_040_744_862_704, L),
+        closed_form(7.853_204_624_095_838, L),
+    ];
+    eprintln!(
+        "clamped, 20 000 elements: rel. errors {:.1e} {:.1e}",
+        rel(w[0], refs[0]),
+        rel(w[1], refs[1])
+    );
     assert!(rel(w[0], refs[0]) < 1e-8 && rel(w[1], refs[1]) < 1e-8);
 }
 
@@ -103,18 +173,36 @@ fn fifty_modes_of_a_260_element_beam_match_the_dense_solve() {
     let iter = modal_analysis_with(&fe, 50, EigenMethod::SubspaceIteration, "n").expect("subspace");
     let auto = modal_analysis(&fe, 50).expect("auto");
     let dense = modal_analysis_with(&fe, 50, EigenMethod::Dense, "n").expect("dense");
-    let (high, _) = dense_generalized_eigen(fe.mass().to_dense().as_ref(), fe.stiffness().to_dense().as_ref(), Accurate::High, false).expect("dense, M reduction");
+    let (high, _) = dense_generalized_eigen(
+        fe.mass().to_dense().as_ref(),
+        fe.stiffness().to_dense().as_ref(),
+        Accurate::High,
+        false,
+    )
+    .expect("dense, M reduction");
     let lam_max = *high.last().expect("modes");
     let mut worst = (0.0f64, 0.0f64);
     for i in 0..50 {
         let (s, d) = (iter.circular_frequencies[i], dense.circular_frequencies[i]);
         worst = (worst.0.max(rel(s, d)), worst.1.max(rel(s, high[i].sqrt())));
-        assert!(rel(s, d) < 1e-10, "mode {}: subspace {s} vs dense {d}", i + 1);
+        assert!(
+            rel(s, d) < 1e-10,
+            "mode {}: subspace {s} vs dense {d}",
+            i + 1
+        );
         let high_accuracy = 1e-10f64.max(fe.n_free() as f64 * f64::EPSILON * lam_max / high[i]);
-        assert!(rel(s * s, high[i]) < high_accuracy, "mode {}: subspace {s} vs dense (M reduction) {}", i + 1, high[i].sqrt());
+        assert!(
+            rel(s * s, high[i]) < high_accuracy,
+            "mode {}: subspace {s} vs dense (M reduction) {}",
+            i + 1,
+            high[i].sqrt()
+        );
         assert!(rel(auto.circular_frequencies[i], d) < 1e-10);
     }
-    eprintln!("50 modes, 520 DOFs: worst rel. difference to dense {:.1e}, to the M-reduced dense {:.1e}", worst.0, worst.1);
+    eprintln!(
+        "50 modes, 520 DOFs: worst rel. difference to dense {:.1e}, to the M-reduced dense {:.1e}",
+        worst.0, worst.1
+    );
     // M-orthonormal shapes.
     let n = fe.n_free();
     let mut mx = vec![0.0; n];
@@ -139,9 +227,15 @@ fn failed_accuracy_check_names_the_mode() {
         match subspace_iteration(&fe, 5, SUBSPACE_TOL, max_iter) {
             Err(CoreError::Solver { message, .. }) => {
                 eprintln!("max_iter = {max_iter}: {message}");
-                assert!(message.contains("mode ") && message.contains("accuracy check"), "{message}");
+                assert!(
+                    message.contains("mode ") && message.contains("accuracy check"),
+                    "{message}"
+                );
             }
-            other => panic!("expected a solver error naming the mode, got {:?}", other.map(|r| r.0)),
+            other => panic!(
+                "expected a solver error naming the mode, got {:?}",
+                other.map(|r| r.0)
+            ),
         }
     }
     // With the default cap the same call passes.
@@ -151,7 +245,10 @@ fn failed_accuracy_check_names_the_mode() {
 fn crossing(n_el: usize, form: StructureForm) -> Vec<f64> {
     let t_exit = L / SPEED;
     let spec = SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], n_el, EI, RHOA), form }),
+        bridge: Some(BridgeSpec {
+            beam: BeamSpec::uniform_spans(&[L], n_el, EI, RHOA),
+            form,
+        }),
         profiles: vec![],
         vehicles: vec![VehicleRunSpec {
             vehicle: VehicleSpec::MovingForce { load: FORCE },
@@ -166,7 +263,9 @@ fn crossing(n_el: usize, form: StructureForm) -> Vec<f64> {
         duration: Some(t_exit),
         outputs: OutputSpec::default(),
     };
-    vbikit_core::simulate(&spec, &mut |_, _| true).expect("crossing").displacement
+    vbikit_core::simulate(&spec, &mut |_, _| true)
+        .expect("crossing")
+        .displacement
 }
 
 /// Crossing force [N] and speed [m/s].
@@ -181,7 +280,8 @@ fn fryba_midspan(t: f64) -> f64 {
         let nf = n as f64;
         let wn = closed_form(nf * PI, L);
         let big = nf * PI * SPEED / L;
-        let q = 2.0 * FORCE / (RHOA * L) / (wn * wn - big * big) * ((big * t).sin() - big / wn * (wn * t).sin());
+        let q = 2.0 * FORCE / (RHOA * L) / (wn * wn - big * big)
+            * ((big * t).sin() - big / wn * (wn * t).sin());
         w += q * (nf * std::f64::consts::FRAC_PI_2).sin();
     }
     -w
@@ -199,9 +299,15 @@ fn modal_crossing_on_a_5000_element_mesh_matches_fryba_and_fe() {
     let modal = crossing(5000, StructureForm::Modal { n_modes: 10 });
     let fe = crossing(200, StructureForm::Fe);
     let t_exit = L / SPEED;
-    let exact: Vec<f64> = (0..modal.len()).map(|i| fryba_midspan(i as f64 * t_exit / 1000.0)).collect();
+    let exact: Vec<f64> = (0..modal.len())
+        .map(|i| fryba_midspan(i as f64 * t_exit / 1000.0))
+        .collect();
     let peak = |w: &[f64]| w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let max_diff = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let max_diff = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    };
     let pe = peak(&exact);
     let (d_exact, d_fe) = (max_diff(&modal, &exact) / pe, max_diff(&modal, &fe) / pe);
     eprintln!(
@@ -211,4 +317,45 @@ fn modal_crossing_on_a_5000_element_mesh_matches_fryba_and_fe() {
         pe * 1e3
     );
     assert!(d_exact < 1e-3 && d_fe < 1e-3);
+}
+
+/// Largest eigenvalue w^2 [rad^2/s^2] of the uniform simply supported Hermite mesh, exactly:
+/// its eigenvectors are `w_j = W sin(j phi)`, `theta_j = T cos(j phi)` with
+/// `phi = n pi / n_el`, which turn the assembled rows into the 2 x 2 pencil
+/// `K(phi) = EI/h^3 [[24 (1 - cos), -12 h sin], [-12 h sin, h^2 (8 + 4 cos)]]`,
+/// `M(phi) = rhoA h/420 [[312 + 108 cos, 26 h sin], [26 h sin, h^2 (8 - 6 cos)]]`
+/// (derived from the element matrices; the upper root is the one with a valid vector at
+/// `phi = 0` and `pi` too).
+fn top_eigenvalue_simply_supported(n_el: usize) -> f64 {
+    let h = L / n_el as f64;
+    let (c, m) = (EI / h.powi(3), RHOA * h / 420.0);
+    (0..=n_el)
+        .map(|n| {
+            let (s, co) = ((n as f64 * PI / n_el as f64).sin(), (n as f64 * PI / n_el as f64).cos());
+            let k = [c * 24.0 * (1.0 - co), -c * 12.0 * h * s, c * h * h * (8.0 + 4.0 * co)];
+            let mm = [m * (312.0 + 108.0 * co), m * 26.0 * h * s, m * h * h * (8.0 - 6.0 * co)];
+            // det(K - lam M) = a lam^2 + b lam + d.
+            let a = mm[0] * mm[2] - mm[1] * mm[1];
+            let b = -(k[0] * mm[2] + k[2] * mm[0] - 2.0 * k[1] * mm[1]);
+            let d = k[0] * k[2] - k[1] * k[1];
+            (-b + (b * b - 4.0 * a * d).max(0.0).sqrt()) / (2.0 * a)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// `max_circular_frequency` (the central-difference limit) against the exact top of the
+/// spectrum: exact on the dense path, and from Lanczos on fine meshes not below it and at
+/// most `OMEGA_SAFETY` above (the top of the spectrum is not affected by the assembly
+/// rounding that spoils the lowest modes).
+#[test]
+fn max_circular_frequency_matches_the_top_of_the_spectrum() {
+    use vbikit_core::structure::fe::OMEGA_SAFETY;
+    use vbikit_core::structure::Structure;
+    for n_el in [200, 5000, 50_000] {
+        let fe = beam(&[L], n_el);
+        let exact = top_eigenvalue_simply_supported(n_el).sqrt();
+        let w = fe.max_circular_frequency().expect("w_max");
+        eprintln!("{n_el} elements: w_max {w:.6e} rad/s, exact {exact:.6e}, ratio - 1 = {:.2e}", w / exact - 1.0);
+        assert!(w >= exact * (1.0 - 1e-12) && w <= exact * (1.0 + OMEGA_SAFETY + 1e-12), "{n_el}: {w} vs {exact}");
+    }
 }

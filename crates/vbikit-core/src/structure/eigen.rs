@@ -1,18 +1,37 @@
 //! Eigen solvers for the generalized symmetric problem `K phi = w^2 M phi` of a beam.
 //!
-//! - Dense (small models): Cholesky of K (low modes) or of M (highest eigenvalue), symmetric
-//!   eigen of the reduced standard problem (see [`Accurate`] for why the choice matters).
-//!   Exact to round-off at the resolved end, mass-orthonormal by construction; O(n^3).
-//! - Subspace iteration (large models, lowest modes): Bathe's algorithm with the sparse
-//!   Cholesky factor of K, `p = max(2 n, n + 8)` iteration vectors, Rayleigh–Ritz each step.
-//!   Mode i converges like `(w_i / w_{p+1})^2` per step for the vector and its square for the
-//!   eigenvalue; beam spectra grow like k^4, so this is fast. Stopped when the residual error
-//!   measure `eps_i^2 = w_i^2 (K^-1 M phi_i)^T M phi_i - 1` of every requested mode (which
-//!   estimates its relative eigenvalue error) is below `SUBSPACE_TOL`.
+//! Why fine meshes lost their lowest modes (measured, 100 m simply supported beam, first
+//! frequency): the Rayleigh quotient of the *exact* first mode with the assembled K is off by
+//! 2.1e-3 at 5000 elements, -7.1e-2 at 20 000 and 4.3 at 50 000 -- the errors the former
+//! solver returned -- while its strain energy summed element by element is exact to 1e-14. So
+//! it was neither the sparse Cholesky nor lost M-orthogonality: the assembled floating-point K
+//! itself has wrong low eigenvalues (see `strain_form.rs`), and every solver reading it
+//! inherits them. (The former failure with 50 modes of a 260-element beam, "not positive
+//! definite", was a second defect: Rayleigh–Ritz on the raw, nearly dependent K^-1 M X.)
+//!
+//! Decisions:
+//! - Low modes use the stiffness only through its strain form `K = A^T A`: products and
+//!   Rayleigh quotients as `|A x|^2`, solves with the QR factor R of A (`K = R^T R`, banded,
+//!   O(n)). Shift-invert about 0 with that factor is well conditioned in the sense that
+//!   matters (backward stable in A, row by row).
+//! - Dense (small models, or more than half the DOFs asked for): reduction with `R^T`
+//!   (resolves the low end to round-off); modes that fail the accuracy check there (the top of
+//!   the spectrum) from the reduction with the Cholesky factor of M (see [`Accurate`]).
+//! - Subspace iteration (large models): `p = max(2 n, n + 8)` vectors, each step
+//!   `Y = K^-1 M X`, M-orthonormalisation (Gram–Schmidt twice), Rayleigh–Ritz with
+//!   `(A Y)^T (A Y)`. O(n p^2) a step, linear in the mesh for a fixed number of modes; mode i
+//!   converges like `(w_i / w_{p+1})^4` a step in w^2, fast for beam spectra (~k^4).
+//! - Every mode returned passes a check ([`accurate_ritz_values`]): the error measure
+//!   `eps_i^2 = w_i^2 (K^-1 M phi_i)^T M phi_i - 1` over the relative gap to its neighbours
+//!   bounds the relative error of w_i^2 and must be below [`MODE_TOL`]; otherwise a
+//!   `CoreError::Solver` names the mode. The plain residual `|K phi - w^2 M phi| / |K phi|` is
+//!   no check on a fine mesh: round-off in phi alone makes it `eps (k h)^-4` (about 10 at
+//!   50 000 elements) for an exact mode.
 //! - Lanczos (largest eigenvalue only): three-term Lanczos on `M^-1 K` in the M inner
-//!   product with local re-orthogonalisation. Ritz values of a symmetric operator never exceed
-//!   its largest eigenvalue, so the estimate approaches `w_max^2` from below; the caller adds a
-//!   small margin.
+//!   product with local re-orthogonalisation, on the assembled K: the top of the spectrum is
+//!   not a cancellation of large entries, and it keeps its relative accuracy there. Ritz
+//!   values of a symmetric operator never exceed its largest eigenvalue, so the estimate
+//!   approaches `w_max^2` from below; the caller adds a small margin.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors, SelfAdjointEvdParams};
@@ -30,10 +49,11 @@ use crate::error::{CoreError, Result};
 /// Largest model (free DOFs) solved with the dense eigen solver in modal analysis.
 /// Measured (2 cores, opt-level 2) on a 2501-DOF, 20-span beam, 20 modes: dense 17.8 s,
 /// subspace iteration 0.09 s, frequencies agreeing to 1e-11. Dense costs O(n^3) for all n
-/// modes and is kept only where it is instantaneous, as the reference path.
+/// modes and is kept where it is instantaneous, and as the reference path.
 pub const DENSE_EIGEN_MAX_DOF: usize = 500;
 /// Subspace iteration stops when the error measure `eps_i^2` of every requested mode is below
-/// this; the relative eigenvalue error is of that order (quadratic in the vector error).
+/// this (or stalls at its round-off floor below [`MODE_TOL`] times the mode's gap); the
+/// relative eigenvalue error is of that order over the relative gap.
 pub const SUBSPACE_TOL: f64 = 1e-13;
 /// Iteration cap of subspace iteration.
 pub const SUBSPACE_MAX_ITER: usize = 300;
@@ -241,7 +261,7 @@ fn dense_modes(fe: &FeBeam, n_modes: usize) -> Result<(Vec<f64>, Mat<f64>)> {
             }
         }
     }
-    check_modes(&lam, &measures, &all, "dense eigen solve", 1)?;
+    check_modes(&lam, &measures, &all, "dense eigen solve")?;
     Ok((lam, phi))
 }
 
@@ -300,12 +320,12 @@ pub const MODE_TOL: f64 = 1e-8;
 
 /// Refuse the result if a mode's error bound `eps_i^2 / relgap_i` exceeds [`MODE_TOL`]:
 /// `CoreError::Solver` naming the first such mode (1-based), its bound and the solver.
-fn check_modes(lam: &[f64], measures: &[f64], all: &[f64], solver: &str, iterations: usize) -> Result<()> {
+fn check_modes(lam: &[f64], measures: &[f64], all: &[f64], solver: &str) -> Result<()> {
     for (i, (&l, &e)) in lam.iter().zip(measures).enumerate() {
         let bound = e / relative_gap(all, i);
         if !(bound <= MODE_TOL && l.is_finite() && l > 0.0) {
             return Err(numerical(format!(
-                "mode {} (w^2 = {l:.6e} rad^2/s^2) failed its accuracy check: relative eigenvalue error bound {bound:.2e} > {MODE_TOL:e} after {iterations} iteration(s) of the {solver}",
+                "mode {} (w^2 = {l:.6e} rad^2/s^2) failed its accuracy check: relative eigenvalue error bound {bound:.2e} > {MODE_TOL:e} ({solver})",
                 i + 1
             )));
         }
@@ -335,7 +355,9 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
     let mut measures = vec![f64::INFINITY; n_modes];
     let mut worst_prev = f64::INFINITY;
     let mut done = 0;
-    for it in 0..max_iter {
+    // Step `it` measures the Ritz pairs of `it` Rayleigh–Ritz steps, then takes one more
+    // unless they are converged or `max_iter` steps are done.
+    for it in 0..=max_iter {
         // Y = K^-1 M X (with M X kept: the error measure of the current Ritz pairs needs it).
         for j in 0..p {
             fe.mul_mass(&x[j * n..(j + 1) * n], &mut my[j * n..(j + 1) * n]);
@@ -346,7 +368,6 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
             for (i, e) in measures.iter_mut().enumerate() {
                 *e = (lam[i] * dot(&y[i * n..(i + 1) * n], &my[i * n..(i + 1) * n]) - 1.0).abs();
             }
-            done = it;
             let worst = (0..n_modes).map(|i| measures[i] / relative_gap(&lam, i)).fold(0.0f64, f64::max);
             let converged = measures.iter().all(|&e| e <= tol);
             // Round-off floor: no longer improving, and already within the promised accuracy.
@@ -355,10 +376,11 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
             if converged || stalled {
                 break;
             }
-            if it + 1 == max_iter {
-                break;
-            }
         }
+        if it == max_iter {
+            break;
+        }
+        done = it + 1;
         m_orthonormalise(fe, &mut y, &mut my, n, p, &mut rng);
         for j in 0..p {
             sf.strains(&y[j * n..(j + 1) * n], &mut s[j * sf.n_rows()..(j + 1) * sf.n_rows()]);
@@ -382,7 +404,7 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
             }
         }
     }
-    check_modes(&lam[..n_modes], &measures, &lam, "subspace iteration", done)?;
+    check_modes(&lam[..n_modes], &measures, &lam, &format!("subspace iteration ({done} step(s), {p} vectors)"))?;
     let phi = Mat::from_fn(n, n_modes, |i, j| x[j * n + i]);
     Ok((lam[..n_modes].to_vec(), phi))
 }

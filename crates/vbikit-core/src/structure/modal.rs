@@ -1,9 +1,12 @@
 //! Modal analysis of an [`FeBeam`] and the modal form [`ModalBeam`] of the structure.
 //!
 //! Decisions:
-//! - Up to [`DENSE_EIGEN_MAX_DOF`] free DOFs the dense generalized eigen solver is used (all
-//!   modes, exact to round-off); above, subspace iteration with the sparse factor of K (see
-//!   `eigen.rs`), converged to `SUBSPACE_TOL` relative change of every requested eigenvalue.
+//! - Up to [`DENSE_EIGEN_MAX_DOF`] free DOFs (or when more than half the DOFs would be in the
+//!   subspace) the dense generalized eigen solver is used; above, subspace iteration. Both
+//!   work on the strain form of K, not the assembled K, whose rounding spoils the lowest
+//!   modes of fine meshes (`eigen.rs`, `strain_form.rs`), and every returned mode has passed an
+//!   accuracy check (relative error bound of w^2 below `MODE_TOL` = 1e-8), else the analysis
+//!   fails with a `CoreError::Solver` naming the mode.
 //! - Shapes are mass-normalised (`phi^T M phi = I`) and signed so that the largest-magnitude
 //!   vertical (w) entry of each mode is positive, which makes results reproducible across
 //!   solvers and CPUs.

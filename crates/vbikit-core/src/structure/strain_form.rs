@@ -25,8 +25,8 @@
 //!   row by row, which is the perturbation the lowest modes tolerate. Cholesky of the
 //!   assembled K (sparse or banded) is not: it inherits the assembly error above.
 
-use super::beam::{BeamSpec, SupportKind};
 use super::assembly::DofMap;
+use super::beam::{BeamSpec, SupportKind};
 
 /// Entries per row: an element row spans at most 4 consecutive free DOFs.
 const W: usize = 4;
@@ -42,12 +42,15 @@ pub struct StrainForm {
 impl StrainForm {
     /// From a validated beam description and its DOF map (rows sorted by first column).
     pub fn new(spec: &BeamSpec, dofs: &DofMap) -> StrainForm {
-        let mut rows: Vec<(usize, [f64; W])> = Vec::with_capacity(2 * spec.n_elements() + spec.supports.len());
+        let mut rows: Vec<(usize, [f64; W])> =
+            Vec::with_capacity(2 * spec.n_elements() + spec.supports.len());
         for e in 0..spec.n_elements() {
             let h = spec.node_x[e + 1] - spec.node_x[e];
             let ei = spec.flexural_rigidity[e];
             let full = [2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3];
-            let Some(j0) = full.iter().find_map(|&d| dofs.free(d)) else { continue };
+            let Some(j0) = full.iter().find_map(|&d| dofs.free(d)) else {
+                continue;
+            };
             // (w1, theta1, w2, theta2) coefficients of the two strain rows.
             let c1 = (ei * h).sqrt() / h;
             let c2 = (ei * h * h * h / 12.0).sqrt() * 6.0 / (h * h);
@@ -75,7 +78,11 @@ impl StrainForm {
             }
         }
         rows.sort_by_key(|r| r.0); // stable: element order kept among equal starts
-        StrainForm { n: dofs.n_free(), start: rows.iter().map(|r| r.0).collect(), coef: rows.iter().map(|r| r.1).collect() }
+        StrainForm {
+            n: dofs.n_free(),
+            start: rows.iter().map(|r| r.0).collect(),
+            coef: rows.iter().map(|r| r.1).collect(),
+        }
     }
 
     /// Number of free DOFs (columns of A).
@@ -181,8 +188,13 @@ impl StrainForm {
         // Column scales differ (w rows ~ 1/h^1.5, theta rows ~ 1/h^0.5): test each pivot
         // against the largest entry of its own column.
         for i in 0..n {
-            let col_max = (0..W).filter(|&k| k <= i).fold(0.0f64, |m, k| m.max(r[i - k][k].abs()));
-            if !filled[i] || !(r[i][0].abs() > 1e-13 * col_max.max(1e-300 * scale)) || !r[i][0].is_finite() {
+            let col_max = (0..W)
+                .filter(|&k| k <= i)
+                .fold(0.0f64, |m, k| m.max(r[i - k][k].abs()));
+            if !filled[i]
+                || !(r[i][0].abs() > 1e-13 * col_max.max(1e-300 * scale))
+                || !r[i][0].is_finite()
+            {
                 return None;
             }
         }
@@ -237,6 +249,12 @@ impl StiffnessFactor {
     /// Dense upper triangular R (for the dense eigen solve), column-major n x n.
     pub fn dense_upper(&self) -> faer::Mat<f64> {
         let n = self.n;
-        faer::Mat::from_fn(n, n, |i, j| if j >= i && j - i < W { self.r[i][j - i] } else { 0.0 })
+        faer::Mat::from_fn(n, n, |i, j| {
+            if j >= i && j - i < W {
+                self.r[i][j - i]
+            } else {
+                0.0
+            }
+        })
     }
 }
