@@ -331,9 +331,20 @@ fn top_eigenvalue_simply_supported(n_el: usize) -> f64 {
     let (c, m) = (EI / h.powi(3), RHOA * h / 420.0);
     (0..=n_el)
         .map(|n| {
-            let (s, co) = ((n as f64 * PI / n_el as f64).sin(), (n as f64 * PI / n_el as f64).cos());
-            let k = [c * 24.0 * (1.0 - co), -c * 12.0 * h * s, c * h * h * (8.0 + 4.0 * co)];
-            let mm = [m * (312.0 + 108.0 * co), m * 26.0 * h * s, m * h * h * (8.0 - 6.0 * co)];
+            let (s, co) = (
+                (n as f64 * PI / n_el as f64).sin(),
+                (n as f64 * PI / n_el as f64).cos(),
+            );
+            let k = [
+                c * 24.0 * (1.0 - co),
+                -c * 12.0 * h * s,
+                c * h * h * (8.0 + 4.0 * co),
+            ];
+            let mm = [
+                m * (312.0 + 108.0 * co),
+                m * 26.0 * h * s,
+                m * h * h * (8.0 - 6.0 * co),
+            ];
             // det(K - lam M) = a lam^2 + b lam + d.
             let a = mm[0] * mm[2] - mm[1] * mm[1];
             let b = -(k[0] * mm[2] + k[2] * mm[0] - 2.0 * k[1] * mm[1]);
@@ -355,7 +366,13 @@ fn max_circular_frequency_matches_the_top_of_the_spectrum() {
         let fe = beam(&[L], n_el);
         let exact = top_eigenvalue_simply_supported(n_el).sqrt();
         let w = fe.max_circular_frequency().expect("w_max");
-        eprintln!("{n_el} elements: w_max {w:.6e} rad/s, exact {exact:.6e}, ratio - 1 = {:.2e}", w / exact - 1.0);
-        assert!(w >= exact * (1.0 - 1e-12) && w <= exact * (1.0 + OMEGA_SAFETY + 1e-12), "{n_el}: {w} vs {exact}");
+        eprintln!(
+            "{n_el} elements: w_max {w:.6e} rad/s, exact {exact:.6e}, ratio - 1 = {:.2e}",
+            w / exact - 1.0
+        );
+        assert!(
+            w >= exact * (1.0 - 1e-12) && w <= exact * (1.0 + OMEGA_SAFETY + 1e-12),
+            "{n_el}: {w} vs {exact}"
+        );
     }
 }

@@ -246,7 +246,7 @@ fn dense_modes(fe: &FeBeam, n_modes: usize) -> Result<(Vec<f64>, Mat<f64>)> {
     let mut phi = phi.expect("vectors requested").subcols(0, n_modes).to_owned();
     let mut all = lam.clone();
     lam.truncate(n_modes);
-    let mut measures = accurate_ritz_values(fe, &kf, &mut phi, &mut lam);
+    let mut measures = accurate_ritz_values(fe, Some(&kf), &mut phi, &mut lam);
     let bad: Vec<usize> = (0..n_modes).filter(|&i| measures[i] / relative_gap(&all, i) > MODE_TOL).collect();
     if !bad.is_empty() {
         let (lam_h, phi_h) = dense_generalized_eigen(m.as_ref(), fe.stiffness().to_dense().as_ref(), Accurate::High, true)?;
@@ -254,7 +254,7 @@ fn dense_modes(fe: &FeBeam, n_modes: usize) -> Result<(Vec<f64>, Mat<f64>)> {
         for &i in &bad {
             let mut v = phi_h.subcols(i, 1).to_owned();
             let mut l = vec![lam_h[i]];
-            let e = accurate_ritz_values(fe, &kf, &mut v, &mut l)[0];
+            let e = accurate_ritz_values(fe, Some(&kf), &mut v, &mut l)[0];
             if e < measures[i] {
                 phi.subcols_mut(i, 1).copy_from(&v);
                 (lam[i], all[i], measures[i]) = (l[0], l[0], e);
@@ -279,8 +279,8 @@ fn relative_gap(all: &[f64], i: usize) -> f64 {
 
 /// For each column of `phi`: M-normalise it, replace `lam[i]` by its Rayleigh quotient
 /// `|A phi|^2 / phi^T M phi` from the strain form (accurate on fine meshes, see
-/// `strain_form.rs`), and return the error measure
-/// `eps_i^2 = lam_i (K^-1 M phi_i)^T M phi_i - 1` (>= 0 in exact arithmetic).
+/// `strain_form.rs`), and with the factor `kf` return the error measure
+/// `eps_i^2 = lam_i (K^-1 M phi_i)^T M phi_i - 1` (>= 0 in exact arithmetic; empty without).
 ///
 /// Why it bounds the error: with `phi = sum_j c_j u_j` over M-orthonormal eigenvectors,
 /// `eps^2 >= c_i^2 sum_j c_j^2 (lam_j - lam_i)^2 / (lam_i lam_j)` while the Rayleigh
@@ -289,9 +289,8 @@ fn relative_gap(all: &[f64], i: usize) -> f64 {
 /// Unlike the residual `|K phi - lam M phi|`, which round-off in `phi` alone makes
 /// `eps (k h)^-4` relative on a fine mesh (1e1 at 50 000 elements), it is quadratic in the
 /// vector error and weighs high-mode noise by `lam_i / lam_j`.
-fn accurate_ritz_values(fe: &FeBeam, kf: &StiffnessFactor, phi: &mut Mat<f64>, lam: &mut [f64]) -> Vec<f64> {
-    let n = fe.n_free();
-    let (m, sf) = (fe.mass(), fe.strain_form());
+fn accurate_ritz_values(fe: &FeBeam, kf: Option<&StiffnessFactor>, phi: &mut Mat<f64>, lam: &mut [f64]) -> Vec<f64> {
+    let (n, sf) = (fe.n_free(), fe.strain_form());
     let mut x = vec![0.0; n];
     let mut mx = vec![0.0; n];
     let mut t = vec![0.0; n];
@@ -300,17 +299,23 @@ fn accurate_ritz_values(fe: &FeBeam, kf: &StiffnessFactor, phi: &mut Mat<f64>, l
             for i in 0..n {
                 x[i] = phi[(i, j)];
             }
-            sparse_mul(m, &x, &mut mx);
+            fe.mul_mass(&x, &mut mx);
             let nrm = dot(&x, &mx).sqrt();
             x.iter_mut().chain(mx.iter_mut()).for_each(|v| *v /= nrm);
             for i in 0..n {
                 phi[(i, j)] = x[i];
             }
             lam[j] = sf.energy2(&x);
-            t.copy_from_slice(&mx);
-            kf.solve(&mut t);
-            (lam[j] * dot(&t, &mx) - 1.0).abs()
+            kf.map(|kf| {
+                t.copy_from_slice(&mx);
+                kf.solve(&mut t);
+                (lam[j] * dot(&t, &mx) - 1.0).abs()
+            })
         })
+        // Every column is normalised (no short-circuit), the measures kept when computed.
+        .collect::<Vec<Option<f64>>>()
+        .into_iter()
+        .flatten()
         .collect()
 }
 
@@ -392,7 +397,7 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
         let q = q.expect("vectors requested");
         let xn = MatRef::from_column_major_slice(&y, n, p) * &q;
         let mut xm = xn;
-        accurate_ritz_values_no_measure(fe, &mut xm, &mut lam);
+        accurate_ritz_values(fe, None, &mut xm, &mut lam);
         // Ascending by the accurate Rayleigh quotients (they may reorder close pairs).
         let mut order: Vec<usize> = (0..p).collect();
         order.sort_by(|&a, &b| lam[a].total_cmp(&lam[b]));
@@ -413,24 +418,6 @@ pub fn subspace_iteration(fe: &FeBeam, n_modes: usize, tol: f64, max_iter: usize
 /// (Bathe), at most `n`.
 pub fn subspace_size(n_modes: usize, n: usize) -> usize {
     (2 * n_modes).max(n_modes + 8).min(n)
-}
-
-/// M-normalise the columns of `phi` and set `lam[j]` to their strain-form Rayleigh quotients.
-fn accurate_ritz_values_no_measure(fe: &FeBeam, phi: &mut Mat<f64>, lam: &mut [f64]) {
-    let n = fe.n_free();
-    let mut x = vec![0.0; n];
-    let mut mx = vec![0.0; n];
-    for j in 0..phi.ncols() {
-        for i in 0..n {
-            x[i] = phi[(i, j)];
-        }
-        sparse_mul(fe.mass(), &x, &mut mx);
-        let nrm = dot(&x, &mx).sqrt();
-        for i in 0..n {
-            phi[(i, j)] = x[i] / nrm;
-        }
-        lam[j] = fe.strain_form().energy2(&x) / (nrm * nrm);
-    }
 }
 
 /// Make the `p` columns of `y` (column-major, `n` rows) M-orthonormal in place, `my = M y`

@@ -191,10 +191,8 @@ impl StrainForm {
             let col_max = (0..W)
                 .filter(|&k| k <= i)
                 .fold(0.0f64, |m, k| m.max(r[i - k][k].abs()));
-            if !filled[i]
-                || !(r[i][0].abs() > 1e-13 * col_max.max(1e-300 * scale))
-                || !r[i][0].is_finite()
-            {
+            let pivot = r[i][0].abs();
+            if !filled[i] || !pivot.is_finite() || pivot <= 1e-13 * col_max.max(1e-300 * scale) {
                 return None;
             }
         }
