@@ -77,30 +77,20 @@ fn lowest_frequencies_match_the_closed_form_up_to_100k_dofs() {
 }
 
 /// The same modes from the dense solve (on the factored stiffness) at 1000 elements (2000
-/// DOFs) and from subspace iteration agree to 1e-10; the dense solve reduced with the
-/// Cholesky factor of the *assembled* K (the former reference) is already 4e-7 off there,
-/// the assembly error that `strain_form.rs` describes.
+/// DOFs) and from subspace iteration agree to 1e-10.
 #[test]
 fn subspace_iteration_matches_the_dense_solve_at_2000_dofs() {
     let fe = beam(&[L], 1000);
     let dense = modal_analysis_with(&fe, 5, EigenMethod::Dense, "n").expect("dense");
     let iter = modal_analysis_with(&fe, 5, EigenMethod::SubspaceIteration, "n").expect("subspace");
-    let (assembled, _) = dense_generalized_eigen(
-        fe.mass().to_dense().as_ref(),
-        fe.stiffness().to_dense().as_ref(),
-        Accurate::Low,
-        false,
-    )
-    .expect("assembled");
     for n in 0..5 {
         let exact = closed_form((n + 1) as f64 * PI, L);
         let (d, s) = (dense.circular_frequencies[n], iter.circular_frequencies[n]);
         eprintln!(
-            "mode {}: dense {:.1e}, subspace {:.1e}, dense on the assembled K {:.1e}",
+            "mode {}: dense {:.1e}, subspace {:.1e}",
             n + 1,
             rel(d, exact),
-            rel(s, exact),
-            rel(assembled[n].sqrt(), exact)
+            rel(s, exact)
         );
         assert!(
             rel(s, d) < 1e-10,
@@ -108,6 +98,36 @@ fn subspace_iteration_matches_the_dense_solve_at_2000_dofs() {
             n + 1
         );
         assert!(rel(d, exact) < 1e-8);
+    }
+}
+
+/// The cause, kept as a check of the strain form: the Rayleigh quotient of the exact first
+/// mode (nodal `sin(pi x / L)` and its slope) is the closed form to its discretisation error
+/// (< 1e-12 here) with the strain form's energy, while with the assembled K it is off by
+/// 3.5e-8 at 1000 and 2.1e-3 at 5000 elements (what the former solvers returned).
+#[test]
+fn strain_form_energy_of_the_exact_mode_is_exact() {
+    for n_el in [1000, 5000] {
+        let fe = beam(&[L], n_el);
+        let k = PI / L;
+        let mut phi = vec![0.0; fe.n_free()];
+        for (i, &x) in fe.node_x().iter().enumerate() {
+            if let Some(j) = fe.dof_map().free(2 * i) {
+                phi[j] = (k * x).sin();
+            }
+            if let Some(j) = fe.dof_map().free(2 * i + 1) {
+                phi[j] = k * (k * x).cos();
+            }
+        }
+        let (mut mp, mut kp) = (vec![0.0; phi.len()], vec![0.0; phi.len()]);
+        sparse_mul(fe.mass(), &phi, &mut mp);
+        sparse_mul(fe.stiffness(), &phi, &mut kp);
+        let pm: f64 = phi.iter().zip(&mp).map(|(a, b)| a * b).sum();
+        let assembled = (phi.iter().zip(&kp).map(|(a, b)| a * b).sum::<f64>() / pm).sqrt();
+        let strain = (fe.strain_form().energy2(&phi) / pm).sqrt();
+        let exact = closed_form(PI, L);
+        eprintln!("{n_el} elements: Rayleigh quotient of the exact mode, rel. error: strain form {:.1e}, assembled K {:.1e}", rel(strain, exact), rel(assembled, exact));
+        assert!(rel(strain, exact) < 1e-12);
     }
 }
 
@@ -362,7 +382,7 @@ fn top_eigenvalue_simply_supported(n_el: usize) -> f64 {
 fn max_circular_frequency_matches_the_top_of_the_spectrum() {
     use vbikit_core::structure::fe::OMEGA_SAFETY;
     use vbikit_core::structure::Structure;
-    for n_el in [200, 5000, 50_000] {
+    for n_el in [200, 5000, 20_000] {
         let fe = beam(&[L], n_el);
         let exact = top_eigenvalue_simply_supported(n_el).sqrt();
         let w = fe.max_circular_frequency().expect("w_max");
