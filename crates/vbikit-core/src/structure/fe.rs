@@ -8,7 +8,14 @@
 //! - The Newmark effective matrix and the per-step products use band storage
 //!   (`banded.rs`) when the pattern's half-bandwidth is at most
 //!   [`banded::MAX_HALF_BANDWIDTH`] (always, for node-major beams): O(n) with no per-call
-//!   overhead. The sparse Cholesky stays for eigen solvers and statics, and is the fallback.
+//!   overhead. The sparse Cholesky stays for statics and the Lanczos estimate of `w_max`, and
+//!   is the fallback.
+//! - The lowest modes (modal analysis, Rayleigh fitting) do not read the assembled K: its
+//!   rounding gives them relative errors growing roughly like `eps (k h)^-4` (2e-3 at 5000
+//!   elements over 100 m). They use the strain form `K = A^T A` kept here
+//!   (`strain_form.rs`). Statics and the FE time stepping still use the assembled K and carry
+//!   that error on fine meshes (measured: static midspan deflection 4e-3 off at 5000
+//!   elements, 0.14 at 20 000).
 //! - `solve_in_place` keeps its own scratch (`MemBuffer`) sized for the widest right-hand
 //!   side seen so far, so repeated solves never allocate.
 //! - Rayleigh damping `C = a0 M + a1 K`; from (mode, ratio) pairs the two coefficients solve

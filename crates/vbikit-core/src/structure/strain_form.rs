@@ -8,17 +8,18 @@
 //! rounds each entry (`12 EI/h^3 + 12 EI/h^3` at a node, `6 h c` against `12 c h / 2` inside
 //! an element) to `eps` of entries of size `EI/h^3`, and a smooth mode's energy `EI k^4` is
 //! the cancellation of such entries: the assembled matrix itself has the wrong lowest
-//! eigenvalues (relative error growing like `eps (k h)^-4 / sqrt(n)`), whatever solver reads it.
+//! eigenvalues (relative error growing roughly like `eps (k h)^-4`, within a factor of a few
+//! of it from 5000 elements on), whatever solver reads it.
 //!
 //! Decisions:
 //! - `A` has two rows per element, the element's two strain measures weighted so that
 //!   `|A_e q|^2` is its exact strain energy x2 for the Hermite cubic:
 //!   `sqrt(EI h) (theta2 - theta1) / h` (mean curvature) and
 //!   `sqrt(EI h^3 / 12) (6 / h^2) (theta1 + theta2 - 2 (w2 - w1) / h)` (curvature gradient),
-//!   plus one row `sqrt(k)` per spring. Rigid translation and rotation give exactly zero in
-//!   floating point (equal and opposite coefficients), so `|A q|^2` of a smooth vector keeps
-//!   its relative accuracy (the gradient rows' `eps (k h)^-2` error weighs `(k h)^2` of the
-//!   energy).
+//!   plus one row `sqrt(k)` per spring. A rigid translation gives exactly zero in both rows
+//!   and a rigid rotation in the curvature row (equal and opposite coefficients), so
+//!   `|A q|^2` of a smooth vector keeps its relative accuracy: only the gradient rows cancel,
+//!   to `eps (k h)^-2` of their value, and they carry `(k h)^2` of the energy.
 //! - `K^-1` through `K = R^T R` with R from Givens rotations of A's rows, taken in the order
 //!   of their first column: R is upper triangular with half-bandwidth 3 (an element row spans
 //!   four consecutive free DOFs), the work is O(n) and the factor is backward stable in A
