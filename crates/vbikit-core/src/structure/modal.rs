@@ -32,7 +32,8 @@ pub struct ModalAnalysis {
 /// Which eigen solver [`modal_analysis_with`] uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EigenMethod {
-    /// Dense up to [`DENSE_EIGEN_MAX_DOF`] free DOFs, subspace iteration above.
+    /// Dense up to [`DENSE_EIGEN_MAX_DOF`] free DOFs or when the subspace would hold more than
+    /// half of them, subspace iteration otherwise.
     Auto,
     Dense,
     SubspaceIteration,
