@@ -8,7 +8,14 @@
 //! - The Newmark effective matrix and the per-step products use band storage
 //!   (`banded.rs`) when the pattern's half-bandwidth is at most
 //!   [`banded::MAX_HALF_BANDWIDTH`] (always, for node-major beams): O(n) with no per-call
-//!   overhead. The sparse Cholesky stays for eigen solvers and statics, and is the fallback.
+//!   overhead. The sparse Cholesky stays for statics and the Lanczos estimate of `w_max`, and
+//!   is the fallback.
+//! - The lowest modes (modal analysis, Rayleigh fitting) do not read the assembled K: its
+//!   rounding gives them relative errors growing roughly like `eps (k h)^-4` (2e-3 at 5000
+//!   elements over 100 m). They use the strain form `K = A^T A` kept here
+//!   (`strain_form.rs`). Statics and the FE time stepping still use the assembled K and carry
+//!   that error on fine meshes (measured: static midspan deflection 4e-3 off at 5000
+//!   elements, 0.14 at 20 000).
 //! - `solve_in_place` keeps its own scratch (`MemBuffer`) sized for the widest right-hand
 //!   side seen so far, so repeated solves never allocate.
 //! - Rayleigh damping `C = a0 M + a1 K`; from (mode, ratio) pairs the two coefficients solve
@@ -33,6 +40,7 @@ use crate::linalg::sparse_cholesky::SparseLlt;
 use crate::linalg::FactoredMatrix;
 use super::beam::{BeamSpec, Damping};
 use super::eigen;
+use super::strain_form::StrainForm;
 use super::{ShapeVec, Structure};
 use crate::error::{CoreError, Result};
 
@@ -65,6 +73,8 @@ pub struct FeBeam {
     mass: SparseColMat<usize, f64>,
     stiffness: SparseColMat<usize, f64>,
     symbolic: Arc<SymbolicCholesky<usize>>,
+    /// K in factored form `A^T A`, for accurate eigen solves on fine meshes (`strain_form.rs`).
+    strain: Arc<StrainForm>,
     /// Band copies of M and K, and of C when damped (`None` if the band is too wide).
     bands: Option<Bands>,
     a0: f64,
@@ -88,6 +98,7 @@ impl FeBeam {
         let asm = assemble(spec, prefix)?;
         let symbolic = factorize_symbolic_cholesky(asm.stiffness.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
             .map_err(|e| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("symbolic factorisation failed: {e:?}")))?;
+        let strain = Arc::new(StrainForm::new(spec, &asm.dofs));
         let mut fe = FeBeam {
             prefix: prefix.to_string(),
             node_x: spec.node_x.clone(),
@@ -97,6 +108,7 @@ impl FeBeam {
             mass: asm.mass,
             stiffness: asm.stiffness,
             symbolic: Arc::new(symbolic),
+            strain,
             bands: None,
             a0: 0.0,
             a1: 0.0,
@@ -199,6 +211,11 @@ impl FeBeam {
     /// Rayleigh coefficients `(a0 [1/s], a1 [s])` of `C = a0 M + a1 K` (zeros if undamped).
     pub fn rayleigh_coefficients(&self) -> (f64, f64) {
         (self.a0, self.a1)
+    }
+    /// The stiffness in factored form `K = A^T A` (element strain rows, springs), which eigen
+    /// solvers use instead of the assembled K (see `strain_form.rs` for why).
+    pub fn strain_form(&self) -> &StrainForm {
+        &self.strain
     }
     /// Sparse Cholesky of `alpha M + beta K` (for eigen solvers and statics).
     pub fn factor_mk(&self, alpha: f64, beta: f64) -> Result<SparseLlt> {

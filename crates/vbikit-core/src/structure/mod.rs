@@ -17,6 +17,7 @@ pub mod assembly;
 pub mod contact_columns;
 pub mod eigen;
 pub mod newmark_carrier;
+pub mod strain_form;
 pub mod fe;
 pub mod modal;
 pub mod statics;

@@ -1,9 +1,12 @@
 //! Modal analysis of an [`FeBeam`] and the modal form [`ModalBeam`] of the structure.
 //!
 //! Decisions:
-//! - Up to [`DENSE_EIGEN_MAX_DOF`] free DOFs the dense generalized eigen solver is used (all
-//!   modes, exact to round-off); above, subspace iteration with the sparse factor of K (see
-//!   `eigen.rs`), converged to `SUBSPACE_TOL` relative change of every requested eigenvalue.
+//! - Up to [`DENSE_EIGEN_MAX_DOF`] free DOFs (or when more than half the DOFs would be in the
+//!   subspace) the dense generalized eigen solver is used; above, subspace iteration. Both
+//!   work on the strain form of K, not the assembled K, whose rounding spoils the lowest
+//!   modes of fine meshes (`eigen.rs`, `strain_form.rs`), and every returned mode has passed an
+//!   accuracy check (relative error bound of w^2 below `MODE_TOL` = 1e-8), else the analysis
+//!   fails with a `CoreError::Solver` naming the mode.
 //! - Shapes are mass-normalised (`phi^T M phi = I`) and signed so that the largest-magnitude
 //!   vertical (w) entry of each mode is positive, which makes results reproducible across
 //!   solvers and CPUs.
@@ -12,7 +15,7 @@
 
 use faer::Mat;
 
-use super::eigen::{self, DENSE_EIGEN_MAX_DOF, SUBSPACE_MAX_ITER, SUBSPACE_TOL};
+use super::eigen::{self, DENSE_EIGEN_MAX_DOF};
 use super::fe::FeBeam;
 use super::{FactoredMatrix, ShapeVec, Structure};
 use crate::error::{CoreError, Result};
@@ -29,7 +32,8 @@ pub struct ModalAnalysis {
 /// Which eigen solver [`modal_analysis_with`] uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EigenMethod {
-    /// Dense up to [`DENSE_EIGEN_MAX_DOF`] free DOFs, subspace iteration above.
+    /// Dense up to [`DENSE_EIGEN_MAX_DOF`] free DOFs or when the subspace would hold more than
+    /// half of them, subspace iteration otherwise.
     Auto,
     Dense,
     SubspaceIteration,
@@ -48,17 +52,13 @@ pub fn modal_analysis_with(fe: &FeBeam, n_modes: usize, method: EigenMethod, fie
         return Err(CoreError::config(field, n_modes, format!("must be between 1 and the number of free DOFs of the FE model ({n})")));
     }
     let dense = match method {
-        EigenMethod::Auto => n <= DENSE_EIGEN_MAX_DOF,
+        // Dense also when the subspace would hold more than half the model: its O(n p^2)
+        // steps then cost as much as the O(n^3) dense solve, without its certainty.
+        EigenMethod::Auto => n <= DENSE_EIGEN_MAX_DOF || 2 * eigen::subspace_size(n_modes, n) > n,
         EigenMethod::Dense => true,
         EigenMethod::SubspaceIteration => false,
     };
-    let (lam, mut phi) = if dense {
-        let (lam, phi) = eigen::dense_generalized_eigen(fe.mass().to_dense().as_ref(), fe.stiffness().to_dense().as_ref(), eigen::Accurate::Low, true)?;
-        let phi = phi.expect("vectors requested");
-        (lam[..n_modes].to_vec(), phi.subcols(0, n_modes).to_owned())
-    } else {
-        eigen::subspace_iteration(fe, n_modes, SUBSPACE_TOL, SUBSPACE_MAX_ITER)?
-    };
+    let (lam, mut phi) = eigen::lowest_modes(fe, n_modes, dense)?;
     // Sign: largest |w| entry positive (rotation entries carry other units, so only w counts).
     let w_rows: Vec<usize> = (0..fe.node_x().len()).filter_map(|i| fe.dof_map().free(2 * i)).collect();
     for j in 0..n_modes {
