@@ -60,6 +60,7 @@ fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
         time_step: DT,
         duration,
         outputs: OutputSpec::default(),
+        memory_limit: None,
     }
 }
 

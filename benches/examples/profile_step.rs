@@ -31,6 +31,7 @@ fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
         time_step: 1e-3,
         duration,
         outputs: OutputSpec::default(),
+        memory_limit: None,
     }
 }
 

@@ -28,6 +28,7 @@ from .results import Result, VehicleResponse
 from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
 from .solve import evaluate_profile, modal_analysis, newmark_beta, simulate, static_deflection, vehicle_model
 from .spec import from_spec, to_json, to_spec
+from .validation import default_memory_limit, validate, validate_ride
 from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
                         RotationalSpring, VerticalSpring)
 from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1,
@@ -58,7 +59,7 @@ __all__ = [
     "VehicleRun", "SpeedHistory", "Newmark", "CentralDifference", "Outputs", "Simulation",
     "load_case", "save_case", "to_spec", "to_json", "from_spec",
     # running
-    "simulate", "run_batch", "Result", "VehicleResponse",
+    "simulate", "validate", "validate_ride", "default_memory_limit", "run_batch", "Result", "VehicleResponse",
     "modal_analysis", "static_deflection", "newmark_beta", "vehicle_model", "evaluate_profile",
     "cases",
 ]

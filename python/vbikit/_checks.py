@@ -59,25 +59,61 @@ def non_negative(field: str, v: Any) -> float:
     return x
 
 
-def integer(field: str, v: Any, minimum: Optional[int] = None) -> int:
+#: The largest integer the core's fields hold (u64 / usize on 64-bit machines).
+INT_MAX = 2 ** 64 - 1
+
+
+def integer(field: str, v: Any, minimum: Optional[int] = None, maximum: int = INT_MAX) -> int:
+    """An int (a float with an integral value is accepted), within the core's integer range."""
     if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Integral, np.integer)):
-        if _is_number(v) and float(v).is_integer():
+        if _is_number(v) and math.isfinite(float(v)) and float(v).is_integer():
             v = int(v)
         else:
             raise ConfigError(field, v, "must be an integer")
     i = int(v)
     if minimum is not None and i < minimum:
         raise ConfigError(field, i, f"must be an integer >= {minimum}")
+    if i > maximum:
+        raise ConfigError(field, i, f"must be an integer <= {maximum}")
     return i
+
+
+def boolean(field: str, v: Any) -> bool:
+    """``True``/``False`` (numpy booleans too); anything else is refused, not coerced."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    raise ConfigError(field, v, "must be true or false")
+
+
+def sequence(field: str, v: Any, what: str = "values") -> tuple:
+    """A tuple of the items of a list, tuple or 1-D array (not a string, a mapping or a scalar)."""
+    if isinstance(v, np.ndarray):
+        if v.ndim != 1:
+            raise ConfigError(field, f"array of shape {v.shape}", f"must be a list of {what}")
+        return tuple(v.tolist())
+    if isinstance(v, (list, tuple)):
+        return tuple(v)
+    raise ConfigError(field, v, f"must be a list of {what}")
+
+
+def text(field: str, v: Any, choices: Optional[tuple] = None) -> str:
+    """A string (one of ``choices`` if given)."""
+    if not isinstance(v, str):
+        raise ConfigError(field, v, "must be a string" if choices is None else f"must be one of: {', '.join(map(repr, choices))}")
+    if choices is not None and v not in choices:
+        raise ConfigError(field, v, f"must be one of: {', '.join(map(repr, choices))}")
+    return v
 
 
 def array(field: str, v: Any, ndim: int = 1, rule: str = "finite", min_len: int = 0) -> np.ndarray:
     """A read-only float64 copy of ``v`` with every element checked by ``rule``
     (``finite``, ``positive`` or ``non_negative``); elements are named ``field[i]`` / ``field[i][j]``."""
+    if isinstance(v, (str, bytes, dict)) or v is None:
+        raise ConfigError(field, v, f"must be a {ndim}-D array of numbers")
     try:
         a = np.array(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(field, v, f"must be a {ndim}-D array of numbers") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ConfigError(field, v, f"must be a {ndim}-D array of numbers (rows of equal length)") from None
     if ndim == 1 and a.ndim == 0:
         raise ConfigError(field, v, "must be a list of numbers")
     if a.ndim != ndim:

@@ -3,22 +3,90 @@
 ``run_batch(cases, out_dir)`` writes ``out_dir/<name>.npz`` per case through a temporary
 file renamed into place, so an interrupted batch loses at most the run in flight, and skips
 cases whose result file already exists (rerun the same command to resume).
+
+A case that fails (invalid configuration, solver failure, not enough memory) does not stop
+the batch: the failure is logged with the file, the field and the rule, written to
+``out_dir/<name>.failed.txt`` (removed once the case succeeds), and the next case runs. A
+rerun tries failed cases again. Temporaries ``<name>.npz.tmp-<pid>`` left by killed runs
+(their process is gone) are removed when a batch starts.
 """
 
 from __future__ import annotations
 
 import glob
 import os
+import re
 import sys
 import time as _time
+from dataclasses import dataclass
 from typing import Callable, Dict, List, Mapping, Optional, Tuple, Union
 
 from .case import load_case
-from .errors import ConfigError
+from .errors import ConfigError, SolverError
 from .results import Result
 from .simulation import Simulation
 
-__all__ = ["run_batch", "collect_cases"]
+__all__ = ["run_batch", "collect_cases", "BatchResult", "CaseFailure", "clean_stale_temporaries"]
+
+
+@dataclass(frozen=True)
+class CaseFailure:
+    """Why a case of a batch failed: ``kind`` is "config" (``field``, ``value``, ``rule`` of
+    the ConfigError), "solver" or "memory" (``rule`` holds the message); ``file`` is the case
+    file ("" for a Simulation object)."""
+    name: str
+    file: str
+    kind: str
+    field: str
+    value: str
+    rule: str
+
+    @property
+    def exit_code(self) -> int:
+        """The CLI's code for it: 2 for an invalid configuration, 1 otherwise."""
+        return 2 if self.kind == "config" else 1
+
+    def line(self) -> str:
+        where = f"{self.file}: " if self.file else ""
+        if self.kind == "config":
+            return f"{where}invalid configuration: {self.field} = {self.value}: {self.rule}"
+        return f"{where}{'solver failed' if self.kind == 'solver' else 'out of memory'}: {self.rule}"
+
+
+class BatchResult(dict):
+    """``{name: result path}`` of every case done (now or before), plus ``failed``:
+    ``{name: CaseFailure}`` of the cases that failed in this batch."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.failed: Dict[str, CaseFailure] = {}
+
+
+_TMP = re.compile(r"\.npz\.tmp-(\d+)$")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # exists (someone else's) or cannot tell: keep its file
+    return True
+
+
+def clean_stale_temporaries(out_dir: str) -> List[str]:
+    """Remove ``*.npz.tmp-<pid>`` files in ``out_dir`` whose process is gone; returns them."""
+    removed = []
+    for path in glob.glob(os.path.join(os.fspath(out_dir), "*.npz.tmp-*")):
+        m = _TMP.search(path)
+        if m and int(m.group(1)) != os.getpid() and not _alive(int(m.group(1))):
+            try:
+                os.remove(path)
+                removed.append(path)
+            except OSError:
+                pass
+    return removed
 
 Case = Union[str, "os.PathLike[str]", Simulation]
 
@@ -68,12 +136,14 @@ def _save_atomic(result: Result, path: str) -> None:
 
 def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = False,
               progress: Optional[bool] = None, log=None,
-              runner: Optional[Callable[[Simulation], Result]] = None) -> Dict[str, str]:
+              runner: Optional[Callable[[Simulation], Result]] = None) -> BatchResult:
     """Run ``cases`` (see :func:`collect_cases`) one by one; write ``out_dir/<name>.npz`` as
     each finishes. Existing results are skipped unless ``overwrite``. ``progress`` is passed
     to :func:`vbikit.simulate` (per-run bar); ``log`` (default stderr) gets one line per case;
     ``runner`` replaces ``vbikit.simulate`` (for tests or custom post-processing).
-    Returns ``{name: result path}`` for every case (run now or before)."""
+    A failing case is logged and recorded (see the module doc) and the batch goes on.
+    Returns a :class:`BatchResult`: ``{name: result path}`` for every case done (now or
+    before), with ``.failed`` for the cases that failed."""
     if runner is None:
         from .solve import simulate
 
@@ -82,22 +152,43 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
     log = log or sys.stderr
     out = os.fspath(out_dir)
     os.makedirs(out, exist_ok=True)
+    for stale in clean_stale_temporaries(out):
+        log.write(f"removed stale temporary {stale}\n")
     items = collect_cases(cases)
-    done: Dict[str, str] = {}
+    done = BatchResult()
     n = len(items)
     for i, (name, case) in enumerate(items, 1):
         path = os.path.join(out, f"{name}.npz")
+        failed_path = os.path.join(out, f"{name}.failed.txt")
         if os.path.exists(path) and not overwrite:
             log.write(f"[{i}/{n}] {name}: skipped ({path} exists)\n")
             done[name] = path
             continue
-        sim = case if isinstance(case, Simulation) else load_case(case)
-        log.write(f"[{i}/{n}] {name}: running ({sim.estimated_steps()} steps)...\n")
+        file = "" if isinstance(case, Simulation) else os.fspath(case)
+        try:
+            sim = case if isinstance(case, Simulation) else load_case(case)
+            log.write(f"[{i}/{n}] {name}: running ({sim.estimated_steps()} steps)...\n")
+            log.flush()
+            t0 = _time.monotonic()
+            result = runner(sim)
+            _save_atomic(result, path)
+        except ConfigError as err:
+            failure = CaseFailure(name, file, "config", err.field, repr(err.value), err.rule)
+        except SolverError as err:
+            failure = CaseFailure(name, file, "solver", "", "", str(err) + (f" (step {err.step}, t = {err.time} s)" if err.step >= 0 else ""))
+        except MemoryError as err:
+            failure = CaseFailure(name, file, "memory", "", "", str(err) or "allocation failed")
+        else:
+            log.write(f"[{i}/{n}] {name}: done in {_time.monotonic() - t0:.1f} s -> {path}\n")
+            log.flush()
+            if os.path.exists(failed_path):
+                os.remove(failed_path)
+            done[name] = path
+            continue
+        done.failed[name] = failure
+        log.write(f"[{i}/{n}] {name}: FAILED: {failure.line()}\n")
         log.flush()
-        t0 = _time.monotonic()
-        result = runner(sim)
-        _save_atomic(result, path)
-        log.write(f"[{i}/{n}] {name}: done in {_time.monotonic() - t0:.1f} s -> {path}\n")
-        log.flush()
-        done[name] = path
+        with open(failed_path, "w", encoding="utf-8") as f:
+            f.write(f"file: {failure.file}\nkind: {failure.kind}\nfield: {failure.field}\n"
+                    f"value: {failure.value}\nrule: {failure.rule}\n")
     return done

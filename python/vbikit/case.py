@@ -82,6 +82,8 @@ def load_case(path: PathLike) -> Simulation:
         raise ConfigError("file", path, f"cannot read the case file ({err.strerror})") from None
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("file", path, f"invalid TOML: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError("file", path, f"invalid TOML: not UTF-8 text (byte {err.object[err.start]:#04x} at offset {err.start})") from None
     return from_spec(data, base_dir=os.path.dirname(os.path.abspath(path)))
 
 

@@ -5,13 +5,15 @@
     vbikit run CASE.toml [--out DIR]   one case: DIR/<stem>.npz and .png
     vbikit batch DIR_OR_TOMLS... --out DIR
                                        every case, one result file each, resumable
-    vbikit check CASE.toml [--json]    validate a case (no computation); print its JSON
+    vbikit check CASE.toml [--json]    validate a case (simulation or ride) as the run would,
+                                       without stepping; --json prints the JSON for the core
     vbikit ride CASE.toml [--out DIR]  ride-comfort study (seed 004 car, seed 004 or ISO 8608
                                        road): prints RMS and Wk-weighted body acceleration and
                                        the comfort label, writes DIR/<stem>_ride.json
 
-An invalid configuration exits with code 2 and one line naming the field; a solver
-failure with code 1.
+An invalid configuration exits with code 2 and one line naming the file and the field; a
+solver failure (or an allocation the machine cannot satisfy) with code 1; a batch with failed
+cases with the largest of their codes, after running every other case.
 """
 
 from __future__ import annotations
@@ -85,8 +87,49 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _is_ride_case(path: str) -> bool:
+    """A ride case has the keys of a RideStudy and no ``vehicles`` (simulation cases need them)."""
+    from dataclasses import fields
+
+    from .ride import RideStudy
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except (OSError, ValueError):
+        return False  # load_case reports it
+    ride_keys = {f.name for f in fields(RideStudy)}
+    return "vehicles" not in data and any(k in ride_keys for k in data)
+
+
+def _check(path: str, as_json: bool) -> str:
+    """Validate a case through the core as the run would (without stepping)."""
+    if _is_ride_case(path):
+        from .ride_case import load_ride_case
+        from .validation import validate_ride
+        study = load_ride_case(path)
+        validate_ride(study)
+        if as_json:
+            return study.to_json()
+        return f"{path}: valid ride case ({study.duration} s at {study.speed} m/s)"
+    from .case import load_case
+    from .spec import to_json
+    from .validation import validate
+    sim = load_case(path)
+    info = validate(sim)
+    if as_json:
+        return to_json(sim, indent=2)
+    return (f"{path}: valid ({sim.n_wheels} wheel(s), {info['n_steps']} steps over {info['duration']:.6g} s, "
+            f"about {info['estimated_bytes'] / 2 ** 20:.1f} MiB of a {info['memory_limit'] / 2 ** 30:.1f} GiB limit)")
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
+    where = getattr(args, "case", None)
+    where = f"{where}: " if isinstance(where, str) else ""
     try:
         if args.command is None:
             from .cases import seed000_half_car_bridge
@@ -99,25 +142,25 @@ def main(argv: Optional[List[str]] = None) -> int:
             _run_one(sim, name, args.out or args.out_top or "vbikit-out", args.plot and args.plot_top, args.progress)
         elif args.command == "batch":
             from .batch import run_batch
-            run_batch(args.cases, args.out, overwrite=args.overwrite)
+            failed = run_batch(args.cases, args.out, overwrite=args.overwrite).failed
+            if failed:
+                print(f"vbikit: {len(failed)} case(s) failed (see above and {args.out}/*.failed.txt)", file=sys.stderr)
+                return max(f.exit_code for f in failed.values())
         elif args.command == "ride":
             from .ride_case import run_ride_case
             dest, lines = run_ride_case(args.case, args.out or args.out_top or "vbikit-out")
             print("\n".join(lines))
             print(f"wrote {dest}")
         elif args.command == "check":
-            from .case import load_case
-            from .spec import to_json
-            sim = load_case(args.case)
-            if args.json:
-                print(to_json(sim, indent=2))
-            else:
-                print(f"{args.case}: valid ({sim.n_wheels} wheel(s), ~{sim.estimated_steps()} steps)")
+            print(_check(args.case, args.json))
     except ConfigError as err:
-        print(f"vbikit: invalid configuration: {err}", file=sys.stderr)
+        print(f"vbikit: {where}invalid configuration: {err}", file=sys.stderr)
         return 2
     except SolverError as err:
-        print(f"vbikit: solver failed: {err}", file=sys.stderr)
+        print(f"vbikit: {where}solver failed: {err}", file=sys.stderr)
+        return 1
+    except MemoryError as err:
+        print(f"vbikit: {where}out of memory: {err} (lower the case's size or memory_limit)", file=sys.stderr)
         return 1
     except ImportError as err:
         print(f"vbikit: {err}", file=sys.stderr)

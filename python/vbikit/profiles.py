@@ -119,7 +119,7 @@ class Sum(Profile):
     parts: Tuple[Profile, ...]
 
     def __post_init__(self):
-        parts = tuple(self.parts)
+        parts = ck.sequence("parts", self.parts, "profiles")
         if not parts:
             raise ConfigError("parts", "[]", "a sum needs at least one profile")
         for i, p in enumerate(parts):

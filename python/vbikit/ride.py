@@ -51,6 +51,17 @@ class RideStudy:
     vehicle: Optional[dict] = None
     road: Any = None
 
+    def __post_init__(self):
+        # Types only (JSON carries no NaN): the rules are the core's (validate_ride).
+        from . import _checks as ck
+        for name in ("speed", "road_roughness", "cutoff_frequency", "coherence", "duration", "time_step"):
+            object.__setattr__(self, name, ck.finite(name, getattr(self, name)))
+        object.__setattr__(self, "seed", ck.integer("seed", self.seed, 0))
+        if not isinstance(self.controller, dict):
+            raise ConfigError("controller", self.controller, "must be a table {type = ...} (PASSIVE or skyhook(gain))")
+        if self.vehicle is not None and not isinstance(self.vehicle, dict):
+            raise ConfigError("vehicle", self.vehicle, "must be a table of the core's FullCar fields, or None")
+
     def to_json(self) -> str:
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
         if d["vehicle"] is None:
@@ -58,7 +69,10 @@ class RideStudy:
         d["road"] = road_spec(self.road)
         if d["road"] is None:
             d.pop("road")
-        return json.dumps(d)
+        try:
+            return json.dumps(d, allow_nan=False)
+        except ValueError:
+            raise ConfigError("study", "NaN or infinity", "every number must be finite") from None
 
 
 def road_spec(road) -> Optional[dict]:

@@ -38,6 +38,8 @@ def load_ride_case(path) -> RideStudy:
         raise ConfigError("file", path, f"cannot read the ride case ({err.strerror})") from None
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("file", path, f"invalid TOML: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError("file", path, f"invalid TOML: not UTF-8 text (byte {err.object[err.start]:#04x} at offset {err.start})") from None
     data.pop("name", None)
     known = {f.name for f in fields(RideStudy)}
     for k in data:

@@ -136,18 +136,19 @@ def _track(obj) -> None:
     obj._set("track", out)
 
 
+def _seeds(obj) -> None:
+    """``seed`` and ``sample``: integers in the core's range (u64); booleans refused."""
+    for name in ("seed", "sample"):
+        obj._set(name, ck.integer(name, getattr(obj, name), 0))
+
+
 def _common_check(obj):
-    if obj.method not in ("harmonic", "fft"):
-        raise ConfigError("method", obj.method, "must be 'harmonic' or 'fft'")
+    ck.text("method", obj.method, ("harmonic", "fft"))
     if obj.method == "fft" and obj.spacing is None:
         raise ConfigError("spacing", None, "the fft method needs a spacing")
-    if int(obj.n_harmonics) < 1:
-        raise ConfigError("n_harmonics", obj.n_harmonics, "must be >= 1")
-    for name in ("seed", "sample"):
-        v = getattr(obj, name)
-        if not (isinstance(v, (int, np.integer)) and v >= 0):
-            raise ConfigError(name, v, "must be an integer >= 0")
-    ck.finite("x_start", obj.x_start)
+    obj._set("n_harmonics", ck.integer("n_harmonics", obj.n_harmonics, 1))
+    _seeds(obj)
+    obj._set("x_start", ck.finite("x_start", obj.x_start))
     _track(obj)
 
 
@@ -276,11 +277,8 @@ class FilteredWhiteNoise(_Synthesized):
         for name in ("g0", "speed", "f0", "dt", "duration"):
             ck.positive(name, getattr(self, name))
         ck.finite("x_start", self.x_start)
-        for name in ("seed", "sample"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 0):
-                raise ConfigError(name, v, "must be an integer >= 0")
-        if int(math.floor(self.duration / self.dt + 1e-9)) < 3:
+        _seeds(self)
+        if math.floor(self.duration / self.dt + 1e-9) < 3:
             raise ConfigError("dt", self.dt, "gives fewer than 4 samples over the duration")
 
     def positions(self) -> np.ndarray:
@@ -327,17 +325,19 @@ class WheelIrregularity(Profile):
         r = ck.positive("radius", self.radius)
         if not isinstance(self.profile, Profile):
             raise ConfigError("profile", self.profile, "must be a profile")
-        orders = tuple(ck.integer(f"orders[{i}]", k, 1) for i, k in enumerate(self.orders))
-        if len(self.amplitudes) != len(orders):
-            raise ConfigError("amplitudes", f"{len(self.amplitudes)} values", f"needs one amplitude per order ({len(orders)})")
+        orders = tuple(ck.integer(f"orders[{i}]", k, 1, 2 ** 32 - 1) for i, k in enumerate(ck.sequence("orders", self.orders, "harmonic orders")))
+        amplitudes = ck.sequence("amplitudes", self.amplitudes, "amplitudes")
+        if len(amplitudes) != len(orders):
+            raise ConfigError("amplitudes", f"{len(amplitudes)} values", f"needs one amplitude per order ({len(orders)})")
         self._set("orders", orders)
-        self._set("amplitudes", tuple(ck.finite(f"amplitudes[{i}]", a) for i, a in enumerate(self.amplitudes)))
+        self._set("amplitudes", tuple(ck.finite(f"amplitudes[{i}]", a) for i, a in enumerate(amplitudes)))
         if self.phases is not None:
-            if len(self.phases) != len(orders):
-                raise ConfigError("phases", f"{len(self.phases)} values", f"needs one phase per order ({len(orders)})")
-            self._set("phases", tuple(ck.finite(f"phases[{i}]", a) for i, a in enumerate(self.phases)))
+            phases = ck.sequence("phases", self.phases, "phases")
+            if len(phases) != len(orders):
+                raise ConfigError("phases", f"{len(phases)} values", f"needs one phase per order ({len(orders)})")
+            self._set("phases", tuple(ck.finite(f"phases[{i}]", a) for i, a in enumerate(phases)))
         flats = []
-        for i, fl in enumerate(self.flats):
+        for i, fl in enumerate(ck.sequence("flats", self.flats, "flats {length, angle}")):
             if not isinstance(fl, dict):
                 raise ConfigError(f"flats[{i}]", fl, "must be a table {length, angle}")
             for k in fl:

@@ -65,12 +65,13 @@ class VehicleRun(ck.Config):
         if not isinstance(self.speed, SpeedHistory):
             self._set("speed", ck.positive("speed", self.speed))
         self._set("entry_time", ck.non_negative("entry_time", self.entry_time))
-        if isinstance(self.direction, bool) or self.direction not in (1, -1):
+        if not ck._is_number(self.direction) or self.direction not in (1, -1):
             raise ConfigError("direction", self.direction, "must be +1 or -1")
         self._set("direction", int(self.direction))
         self._set("approach_length", ck.non_negative("approach_length", self.approach_length))
         if self.wheel_profiles is not None:
-            idx = tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(self.wheel_profiles))
+            wp = ck.sequence("wheel_profiles", self.wheel_profiles, "profile indices (one per wheel)")
+            idx = tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(wp))
             n = self.vehicle.n_wheels
             if len(idx) != n:
                 raise ConfigError("wheel_profiles", list(idx), f"needs one profile index per wheel ({n})")
@@ -119,9 +120,9 @@ class Outputs(ck.Config):
         if self.positions is not None:
             p = self.positions
             self._set("positions", ck.array("positions", [p] if ck._is_number(p) else p, 1, "finite", min_len=1))
-        self._set("all_nodes", bool(self.all_nodes))
+        self._set("all_nodes", ck.boolean("all_nodes", self.all_nodes))
         self._set("every", ck.integer("every", self.every, 1))
-        self._set("energy", bool(self.energy))
+        self._set("energy", ck.boolean("energy", self.energy))
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,6 +137,9 @@ class Simulation(ck.Config):
     duration: run length [s]; default: until the last wheel has left the deck (required on a
         rigid road unless a vehicle has an approach_length).
     outputs: Outputs().
+    memory_limit: limit [bytes] for the buffers that grow with the input (synthesised
+        profiles, the bridge model, the recorded histories); default: half of the machine's
+        memory. A run whose estimate exceeds it is refused before computing, naming the field.
     """
     bridge: Optional[Bridge]
     vehicles: Tuple[VehicleRun, ...]
@@ -144,11 +148,12 @@ class Simulation(ck.Config):
     scheme: Union[Newmark, CentralDifference] = field(default_factory=Newmark)
     duration: Optional[float] = None
     outputs: Outputs = field(default_factory=Outputs)
+    memory_limit: Optional[float] = None
 
     def __post_init__(self):
         if self.bridge is not None and not isinstance(self.bridge, Bridge):
             raise ConfigError("bridge", self.bridge, "must be a vbikit.Bridge or None")
-        runs = (self.vehicles,) if isinstance(self.vehicles, VehicleRun) else tuple(self.vehicles)
+        runs = (self.vehicles,) if isinstance(self.vehicles, VehicleRun) else ck.sequence("vehicles", self.vehicles, "vbikit.VehicleRun objects")
         if not runs:
             raise ConfigError("vehicles", "[]", "a run needs at least one vehicle")
         for i, r in enumerate(runs):
@@ -156,7 +161,7 @@ class Simulation(ck.Config):
                 raise ConfigError(f"vehicles[{i}]", r, "must be a vbikit.VehicleRun")
         self._set("vehicles", runs)
         self._set("time_step", ck.positive("time_step", self.time_step))
-        profiles = (self.profiles,) if isinstance(self.profiles, Profile) else tuple(self.profiles)
+        profiles = (self.profiles,) if isinstance(self.profiles, Profile) else ck.sequence("profiles", self.profiles, "profiles")
         if not profiles:
             profiles = (Smooth(),)
         for k, p in enumerate(profiles):
@@ -180,6 +185,8 @@ class Simulation(ck.Config):
                               "a run on a rigid road needs a duration (or a vehicle approach_length)")
         if not isinstance(self.outputs, Outputs):
             raise ConfigError("outputs", self.outputs, "must be a vbikit.Outputs")
+        if self.memory_limit is not None:
+            self._set("memory_limit", ck.positive("memory_limit", self.memory_limit))
         if self.outputs.positions is not None:
             if self.bridge is None:
                 raise ConfigError("outputs.positions", self.outputs.positions.tolist(),

@@ -23,7 +23,10 @@ from .vehicles import VEHICLE_TYPES
 __all__ = ["simulate", "modal_analysis", "static_deflection", "newmark_beta", "vehicle_model",
            "evaluate_profile", "ModalAnalysis", "StaticDeflection", "ProgressBar"]
 
-LONG_RUN_STEPS = 200_000
+#: On a terminal the progress bar appears once a run has taken this long [s] (so any run
+#: longer than a couple of seconds shows progress, whatever its step count, and short runs
+#: print nothing).
+PROGRESS_DELAY = 2.0
 
 
 def _core():
@@ -38,17 +41,21 @@ def _core():
 
 class ProgressBar:
     """A plain-text progress bar on stderr, ``bar(step, n_steps)``; redraws at most ~10 times
-    a second."""
+    a second; nothing is drawn until ``delay`` [s] have passed (a run that ends before
+    prints nothing)."""
 
-    def __init__(self, label: str = "vbikit", stream=None, width: int = 30):
+    def __init__(self, label: str = "vbikit", stream=None, width: int = 30, delay: float = 0.0):
         self.label, self.stream, self.width = label, stream or sys.stderr, width
         self.t0 = _time.monotonic()
+        self.delay = float(delay)
         self.last = -1.0
         self.done = False
 
     def __call__(self, step: int, n_steps: int) -> None:
         now = _time.monotonic()
         final = n_steps > 0 and step >= n_steps
+        if now - self.t0 < self.delay:
+            return
         if not final and now - self.last < 0.1:
             return
         self.last = now
@@ -70,27 +77,30 @@ class ProgressBar:
         self.done = True
 
 
-def _wants_progress(sim: Simulation, progress: Optional[bool]) -> bool:
+def _progress_bar(progress: Optional[bool]) -> Optional[ProgressBar]:
+    """True: a bar from the start; False: none; None: on a terminal, a bar that appears after
+    PROGRESS_DELAY seconds (the run's length is not guessed from its step count: the cost of
+    a step varies by orders of magnitude with the bridge and the traffic)."""
     if progress is not None:
-        return bool(progress)
+        return ProgressBar() if progress else None
     try:
         tty = sys.stderr.isatty()
     except (AttributeError, ValueError):
         tty = False
-    return tty and sim.estimated_steps() > LONG_RUN_STEPS
+    return ProgressBar(delay=PROGRESS_DELAY) if tty else None
 
 
 def simulate(sim: Simulation, progress: Optional[bool] = None) -> Result:
     """Run ``sim`` in the core and return its Result.
 
     progress: True shows a progress bar on stderr, False never; None (default) shows it when
-    stderr is a terminal and the run is long (> 2e5 steps).
+    stderr is a terminal and the run takes more than PROGRESS_DELAY (2) seconds.
     Raises ConfigError (invalid input, before any step) or SolverError (numerical failure).
     """
     if not isinstance(sim, Simulation):
         raise ConfigError("simulation", sim, "must be a vbikit.Simulation")
     core = _core()
-    bar = ProgressBar() if _wants_progress(sim, progress) else None
+    bar = _progress_bar(progress)
     try:
         raw = core.simulate(to_json(sim), bar)
     finally:

@@ -126,13 +126,34 @@ def to_spec(obj: Any) -> Any:
             "time_step": obj.time_step,
             "duration": obj.duration,
             "outputs": to_spec(obj.outputs),
+            "memory_limit": obj.memory_limit,
         }
     raise TypeError(f"no JSON mapping for {t.__name__}")
 
 
+def _non_finite(v: Any, path: str):
+    """The (path, value) of the first NaN or infinity in a spec dict, or None."""
+    if isinstance(v, float):
+        return None if np.isfinite(v) else (path, v)
+    if isinstance(v, dict):
+        items = v.items()
+        return next((hit for k, x in items if (hit := _non_finite(x, f"{path}.{k}" if path else str(k)))), None)
+    if isinstance(v, (list, tuple)):
+        return next((hit for i, x in enumerate(v) if (hit := _non_finite(x, f"{path}[{i}]"))), None)
+    return None
+
+
 def to_json(obj: Any, indent: Optional[int] = None) -> str:
-    """The JSON string of ``to_spec(obj)`` (NaN and infinities refused: validation keeps them out)."""
-    return json.dumps(to_spec(obj), allow_nan=False, indent=indent)
+    """The JSON string of ``to_spec(obj)``. JSON has no NaN or infinity: such a value (in a
+    field whose rule is left to the core) is refused here, naming its field."""
+    d = to_spec(obj)
+    try:
+        return json.dumps(d, allow_nan=False, indent=indent)
+    except ValueError:
+        hit = _non_finite(d, "")
+        if hit is None:
+            raise
+        raise ConfigError(hit[0], hit[1], "must be finite") from None
 
 
 # --- JSON / TOML -> Python ----------------------------------------------------------------------
@@ -172,7 +193,7 @@ def _build(cls, path: str, **kw):
 def _tag(d: dict, path: str, tags: dict, default: Optional[str] = None):
     by_name = {v: k for k, v in tags.items()}
     tag = d.get("type", default)
-    if tag not in by_name:
+    if not isinstance(tag, str) or tag not in by_name:
         raise ConfigError(f"{path}.type", tag, f"must be one of: {', '.join(by_name)}")
     return by_name[tag]
 
@@ -207,9 +228,7 @@ def _road(cls, d: dict, path: str, base_dir: Optional[str]):
         kw["profile"] = _profile(kw["profile"], f"{path}.profile", base_dir)
     for k in ("orders", "amplitudes", "phases", "flats"):
         if k in kw:
-            if not isinstance(kw[k], list):
-                raise ConfigError(f"{path}.{k}", kw[k], "must be a list")
-            kw[k] = tuple(kw[k])
+            kw[k] = ck.sequence(f"{path}.{k}", kw[k])
     return _build(cls, path, **kw)
 
 

@@ -9,7 +9,7 @@ x = 0 to x = L = ``node_x[-1]``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence, Tuple, Union
+from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -81,9 +81,9 @@ class Rayleigh(ck.Config):
     ratios: Tuple[float, float] = (0.02, 0.02)
 
     def __post_init__(self):
-        if len(tuple(self.modes)) != 2:
+        if len(ck.sequence("modes", self.modes, "two mode numbers")) != 2:
             raise ConfigError("modes", self.modes, "needs two mode numbers")
-        if len(tuple(self.ratios)) != 2:
+        if len(ck.sequence("ratios", self.ratios, "two damping ratios")) != 2:
             raise ConfigError("ratios", self.ratios, "needs two damping ratios")
         modes = tuple(ck.integer(f"modes[{k}]", m) for k, m in enumerate(self.modes))
         for k, m in enumerate(modes):
@@ -170,7 +170,10 @@ class Beam(ck.Config):
         self._set("node_x", x)
         self._set("flexural_rigidity", ck.per_item("flexural_rigidity", self.flexural_rigidity, n_el))
         self._set("mass_per_length", ck.per_item("mass_per_length", self.mass_per_length, n_el))
-        supports = tuple(self.supports) if not isinstance(self.supports, SUPPORT_TYPES) else (self.supports,)
+        if isinstance(self.supports, SUPPORT_TYPES):
+            supports = (self.supports,)
+        else:
+            supports = ck.sequence("supports", self.supports, "supports (Pinned, Fixed, VerticalSpring, RotationalSpring)")
         for s, sup in enumerate(supports):
             if not isinstance(sup, SUPPORT_TYPES):
                 raise ConfigError(f"supports[{s}]", sup, "must be Pinned, Fixed, VerticalSpring or RotationalSpring")
@@ -184,19 +187,30 @@ class Beam(ck.Config):
 
     @classmethod
     def uniform(cls, spans: Union[float, Sequence[float]], elements_per_span: int,
-                flexural_rigidity: float, mass_per_length: float, damping: Damping = None) -> "Beam":
+                flexural_rigidity: float, mass_per_length: float, damping: Damping = None,
+                memory_limit: Optional[float] = None) -> "Beam":
         """A uniform beam over consecutive ``spans`` [m], ``elements_per_span`` elements each,
-        pinned at every span end (simply supported, or continuous over several spans)."""
+        pinned at every span end (simply supported, or continuous over several spans).
+
+        A mesh whose model would not fit in ``memory_limit`` [bytes] (default: half of the
+        machine's memory) is refused with a ConfigError before it is built."""
         spans_a = ck.array("spans", [spans] if ck._is_number(spans) else spans, 1, "positive", min_len=1)
         n = ck.integer("elements_per_span", elements_per_span, 1)
-        x = [0.0]
-        supports = [Pinned(0)]
-        x0 = 0.0
-        for span in spans_a:
-            x += [x0 + span * e / n for e in range(1, n + 1)]
-            x0 += span
-            supports.append(Pinned(len(x) - 1))
-        return cls(np.array(x), flexural_rigidity, mass_per_length, tuple(supports), damping)
+        # Refused before anything of that size is built (the memory rule is the core's).
+        try:
+            from . import _core
+            check = getattr(_core, "check_beam_size", None)
+        except ImportError:  # configuration without the compiled core: numpy refuses absurd sizes
+            check = None
+        if check is not None:
+            check("elements_per_span", float(n) * len(spans_a), memory_limit)
+        # Node e of a span is x0 + span * e / n (in that order of operations: the deck's
+        # coordinates do not depend on how they are computed here).
+        x0 = np.concatenate(([0.0], np.cumsum(spans_a)[:-1]))
+        e = np.arange(1, n + 1, dtype=float)
+        x = np.concatenate(([0.0], (x0[:, None] + spans_a[:, None] * e[None, :] / n).reshape(-1)))
+        supports = (Pinned(0),) + tuple(Pinned(n * (k + 1)) for k in range(len(spans_a)))
+        return cls(x, flexural_rigidity, mass_per_length, supports, damping)
 
     @property
     def length(self) -> float:

@@ -24,11 +24,12 @@ __all__ = [
 ]
 
 
-def _check_fields(obj, rules: dict) -> None:
-    """Check scalar fields by rule name and store them as float."""
+def _check_fields(obj, rules: dict, optional: tuple = ()) -> None:
+    """Check scalar fields by rule name and store them as float; ``None`` only for the
+    ``optional`` fields (those the core gives a default)."""
     for name, rule in rules.items():
         v = getattr(obj, name)
-        if v is None:
+        if v is None and name in optional:
             continue
         obj._set(name, {"positive": ck.positive, "non_negative": ck.non_negative, "finite": ck.finite}[rule](name, v))
 
@@ -93,7 +94,12 @@ class Wheel(ck.Config):
 
 
 def _matrix(field: str, v, n: Optional[int]) -> np.ndarray:
-    a = np.asarray(v, dtype=float) if not isinstance(v, np.ndarray) else v
+    if isinstance(v, (str, bytes, dict)) or v is None:
+        raise ConfigError(field, v, "must be a square matrix of numbers")
+    try:
+        a = np.asarray(v, dtype=float) if not isinstance(v, np.ndarray) else v
+    except (TypeError, ValueError, OverflowError):
+        raise ConfigError(field, v, "must be a square matrix of numbers (rows of equal length)") from None
     if a.size == 0:
         a = np.zeros((0, 0))
     if a.ndim == 0 and n == 1:
@@ -133,8 +139,10 @@ class GenericVehicle(_Builtin):
         self._set("mass", m)
         self._set("damping", _matrix("damping", self.damping, n))
         self._set("stiffness", _matrix("stiffness", self.stiffness, n))
-        g = np.asarray(self.gravity_load, dtype=float).reshape(-1) if np.size(self.gravity_load) else np.zeros(0)
-        g = ck.array("gravity_load", g, 1, "finite")
+        g = self.gravity_load
+        if ck._is_number(g):
+            g = [g]
+        g = ck.array("gravity_load", g, 1, "finite") if np.size(g) else np.zeros(0)
         if g.shape[0] != n:
             raise ConfigError("gravity_load", f"{g.shape[0]} values", f"needs {n} values")
         self._set("gravity_load", g)
@@ -144,7 +152,7 @@ class GenericVehicle(_Builtin):
             except np.linalg.LinAlgError:
                 raise ConfigError("mass", "matrix",
                                   "must be positive definite (every DOF needs mass or inertia > 0)") from None
-        wheels = (self.wheels,) if isinstance(self.wheels, Wheel) else tuple(self.wheels)
+        wheels = (self.wheels,) if isinstance(self.wheels, Wheel) else ck.sequence("wheels", self.wheels, "vbikit.Wheel objects")
         if not wheels:
             raise ConfigError("wheels", "[]", "a vehicle needs at least one wheel")
         for j, w in enumerate(wheels):
@@ -159,9 +167,9 @@ class GenericVehicle(_Builtin):
                 raise ConfigError(f"wheels[{j}].dof", w.dof, f"must be a vehicle DOF index < {n}")
         self._set("wheels", wheels)
         if self.name is not None:
-            self._set("name", str(self.name))
+            self._set("name", ck.text("name", self.name))
         if self.dof_names is not None:
-            names = tuple(str(s) for s in self.dof_names)
+            names = tuple(ck.text(f"dof_names[{k}]", s) for k, s in enumerate(ck.sequence("dof_names", self.dof_names, "names")))
             if len(names) != n:
                 raise ConfigError("dof_names", len(names), f"needs {n} names")
             self._set("dof_names", names)
@@ -252,7 +260,7 @@ class HalfCar(_Builtin):
             "front_suspension_damping": "non_negative", "rear_suspension_damping": "non_negative",
             "front_tyre_stiffness": "positive", "rear_tyre_stiffness": "positive",
             "front_tyre_damping": "non_negative", "rear_tyre_damping": "non_negative",
-            "pitch_inertia": "positive"})
+            "pitch_inertia": "positive"}, optional=("pitch_inertia",))
 
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:

@@ -24,6 +24,8 @@ pub mod stats;
 pub mod simulation;
 pub mod simulate;
 mod record;
+pub mod interrupt;
+pub mod validate;
 
 pub use error::{CoreError, Result};
 pub use simulate::simulate;

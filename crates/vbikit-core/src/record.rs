@@ -47,6 +47,24 @@ impl Functional {
     }
 }
 
+/// The bytes the recorder reserves for a run of `n_steps` steps (the histories are kept for
+/// every step, the nodal ones every `outputs.every`-th): claimed during validation, so that a
+/// two-day recording is refused naming the field instead of aborting.
+pub fn estimated_bytes(spec: &SimulationSpec, n_steps: usize, n_wheels: usize, n_vehicle_dofs: usize, n_nodes: usize) -> f64 {
+    let o = &spec.outputs;
+    let n_t = n_steps as f64 + 1.0;
+    let has_bridge = spec.bridge.is_some();
+    let n_p = if has_bridge { o.positions.as_ref().map_or(1, |p| p.len()) } else { 0 } as f64;
+    // time; 4 per wheel; 3 per vehicle DOF; 6 per position; 7 energy terms.
+    let per_step = 1.0 + 4.0 * n_wheels as f64 + 3.0 * n_vehicle_dofs as f64 + 6.0 * n_p + if o.energy { ENERGY_TERMS.len() as f64 } else { 0.0 };
+    let nodal = if o.all_nodes && has_bridge { (n_steps / o.every.max(1)) as f64 + 1.0 } else { 0.0 } * (1.0 + 3.0 * n_nodes as f64);
+    8.0 * (n_t * per_step + nodal)
+}
+
+fn reserve(v: &mut Vec<f64>, n: usize) -> Result<()> {
+    crate::error::try_reserve(v, n, "outputs")
+}
+
 pub struct Recorder<'a> {
     structure: Option<&'a dyn Structure>,
     every: usize,
@@ -160,31 +178,29 @@ impl<'a> Recorder<'a> {
             let n = v.n_dof();
             vehicle_dofs.push((off, n));
             off += n;
-            out.vehicles.push(VehicleHistory {
-                name: v.name.clone(),
-                dof_names: v.dof_names.clone(),
-                displacement: Vec::with_capacity(n_t * n),
-                velocity: Vec::with_capacity(n_t * n),
-                acceleration: Vec::with_capacity(n_t * n),
-            });
+            let mut h = VehicleHistory { name: v.name.clone(), dof_names: v.dof_names.clone(), ..Default::default() };
+            for a in [&mut h.displacement, &mut h.velocity, &mut h.acceleration] {
+                reserve(a, n_t.saturating_mul(n))?;
+            }
+            out.vehicles.push(h);
             out.wheel_vehicle.extend(std::iter::repeat(i).take(v.wheels.len()));
         }
         let static_loads: Vec<f64> = vehicles.iter().map(|v| v.static_wheel_loads()).collect::<Result<Vec<_>>>()?.concat();
         out.static_wheel_load = static_loads.clone();
         let n_p = positions.len();
         out.output_positions = positions.clone();
-        out.time.reserve(n_t);
+        reserve(&mut out.time, n_t)?;
         for v in [&mut out.contact_force, &mut out.wheel_position, &mut out.road_input, &mut out.deflection_under_wheel] {
-            v.reserve(n_t * n_wheels);
+            reserve(v, n_t.saturating_mul(n_wheels))?;
         }
         for v in [&mut out.displacement, &mut out.velocity, &mut out.acceleration, &mut out.bending_moment, &mut out.static_displacement, &mut out.static_bending_moment] {
-            v.reserve(n_t * n_p);
+            reserve(v, n_t.saturating_mul(n_p))?;
         }
         out.contact_lost = vec![false; n_wheels];
         out.first_loss_time = vec![f64::NAN; n_wheels];
         out.node_x = if all_nodes { node_x.to_vec() } else { vec![] };
         if o.energy {
-            out.energy.reserve(n_t * ENERGY_TERMS.len());
+            reserve(&mut out.energy, n_t.saturating_mul(ENERGY_TERMS.len()))?;
         }
         let n_b = structure.map_or(0, |s| s.n_dof());
         Ok(Recorder {

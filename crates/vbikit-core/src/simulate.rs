@@ -49,8 +49,18 @@ pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
 
 /// Run a simulation. Validates everything before the first step.
 pub fn simulate(spec: &SimulationSpec, progress: Progress<'_>) -> Result<SimulationResult> {
-    let prepared = Prepared::new(spec)?;
-    prepared.run(spec, progress)
+    let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
+    crate::validate::with_budget(limit, || Prepared::new(spec)?.run(spec, progress))
+}
+
+/// Every check and preparation step of [`simulate`] (profiles synthesised, models built and
+/// factored, stability and memory checked), without stepping.
+pub fn validate(spec: &SimulationSpec) -> Result<crate::validate::Summary> {
+    let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
+    crate::validate::with_budget(limit, || {
+        let p = Prepared::new(spec)?;
+        Ok(crate::validate::Summary { n_steps: p.n_steps, duration: p.n_steps as f64 * p.params.dt, estimated_bytes: crate::validate::used(), memory_limit: limit })
+    })
 }
 
 /// A validated, built run.
@@ -80,6 +90,7 @@ impl Prepared {
         let (bridge, node_x) = match &spec.bridge {
             None => (None, vec![]),
             Some(b) => {
+                crate::validate::claim_beam("bridge.beam.node_x", b.beam.node_x.len().saturating_sub(1) as f64)?;
                 let fe = FeBeam::new(&b.beam, "bridge.beam")?;
                 let node_x = b.beam.node_x.clone();
                 let model = match b.form {
@@ -88,7 +99,7 @@ impl Prepared {
                         if n_modes == 0 {
                             return Err(CoreError::config("bridge.form.n_modes", 0, "must be >= 1"));
                         }
-                        BridgeModel::Modal(ModalBeam::new(&fe, n_modes, "bridge.form")?)
+                        BridgeModel::Modal(ModalBeam::new(&fe, n_modes, "bridge")?)
                     }
                 };
                 (Some(model), node_x)
@@ -171,6 +182,11 @@ impl Prepared {
             }
         }
 
+        let n_vehicle_dofs = vehicles.iter().map(|v| v.n_dof()).sum();
+        let record_bytes = crate::record::estimated_bytes(spec, n_steps, contacts.len(), n_vehicle_dofs, node_x.len());
+        let run_field = if spec.duration.is_some() { "duration" } else { "time_step" };
+        let run_value = if spec.duration.is_some() { duration } else { dt };
+        crate::validate::claim(run_field, run_value, &format!("recording {n_steps} steps (outputs)"), record_bytes)?;
         let prepared = Prepared { bridge, node_x, profiles, vehicles, kinematics, contacts, params, n_steps };
         prepared.check_stability(spec)?;
         Ok(prepared)

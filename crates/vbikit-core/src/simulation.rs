@@ -124,6 +124,10 @@ pub struct SimulationSpec {
     pub duration: Option<f64>,
     #[serde(default)]
     pub outputs: OutputSpec,
+    /// Memory limit [bytes] for the buffers that scale with the input (profiles, model,
+    /// recording); default: half of the machine's memory (see [`crate::validate`]).
+    #[serde(default)]
+    pub memory_limit: Option<f64>,
 }
 
 /// Everything a run returns. Matrices are row-major, one row per recorded time.

@@ -28,6 +28,7 @@ fn spec(vehicles: Vec<VehicleRunSpec>, dt: f64, duration: f64, form: StructureFo
         time_step: dt,
         duration: Some(duration),
         outputs: OutputSpec::default(),
+        memory_limit: None,
     }
 }
 

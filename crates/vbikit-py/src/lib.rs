@@ -8,6 +8,7 @@ mod integrate;
 mod lumped;
 mod simulation;
 mod structure;
+mod validate;
 mod vehicle;
 
 use pyo3::prelude::*;
@@ -26,6 +27,8 @@ mod _core {
     use super::lumped::{comfort, lumped_frequency_response, lumped_static_response, lumped_system, lumped_time_response, lumped_transfer_polynomials, lumped_vehicle, ride_frequency, ride_time};
     #[pymodule_export]
     use super::structure::{modal_analysis, static_deflection};
+    #[pymodule_export]
+    use super::validate::{check_beam_size, default_memory_limit, validate, validate_ride};
 
     use pyo3::prelude::*;
 

@@ -149,7 +149,11 @@ impl Harmonics {
             let k = 2.0 * PI * self.freq[i];
             let (sd, cd) = (k * dx).sin_cos();
             let a = self.amp[i];
-            for (b, chunk) in r.chunks_mut(BLOCK).enumerate() {
+            if crate::interrupt::poll() {
+            // The caller checks `interrupt::check()` and discards the partial sum.
+            break;
+        }
+        for (b, chunk) in r.chunks_mut(BLOCK).enumerate() {
                 let x0 = x_start + (b * BLOCK) as f64 * dx;
                 let (mut s, mut c) = (k * (x0 - self.x_ref) + self.phase[i]).sin_cos();
                 for v in chunk.iter_mut() {
@@ -213,7 +217,10 @@ pub fn filtered_white_noise(g0: f64, speed: f64, f0: f64, dt: f64, n_steps: usiz
     let mut q = Vec::with_capacity(n_steps + 1);
     let mut v = b / (2.0 * a).sqrt() * normal(&mut r);
     q.push(v);
-    for _ in 0..n_steps {
+    for k in 0..n_steps {
+        if k % 65_536 == 0 && crate::interrupt::poll() {
+            break; // the caller checks `interrupt::check()` and discards the partial series
+        }
         v = e * v + sd * normal(&mut r);
         q.push(v);
     }

@@ -184,6 +184,15 @@ pub struct FilteredNoiseSpec {
     pub sample: u64,
 }
 
+/// Memory estimates [bytes] for the budget of [`crate::validate`]: a sampled profile holds its
+/// samples, the abscissae handed to the spline and the spline's knots, values, coefficients and
+/// solver work arrays (about nine f64 per point); the FFT its complex spectrum, output, bin
+/// frequencies, phases and the planner's scratch (about six f64 per FFT point); the harmonic
+/// sum its frequencies, amplitudes, phases and factors, for two tracks (seven f64 each).
+pub const SAMPLED_BYTES_PER_POINT: f64 = 72.0;
+pub const FFT_BYTES_PER_POINT: f64 = 48.0;
+pub const HARMONIC_BYTES: f64 = 56.0;
+
 /// What a random spec builds into.
 pub enum Built {
     Sampled { x_start: f64, dx: f64, r: Vec<f64> },
@@ -236,7 +245,13 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
             if n_max * 2.0 * dx >= 1.0 {
                 return Err(CoreError::config(f("spacing"), dx, format!("cannot resolve the band: needs spacing < 1/(2 n_max) = {} m", 0.5 / n_max)));
             }
-            let n_points = (s.length / dx + 1e-9).floor() as usize + 1;
+            let n_points_f = (s.length / dx + 1e-9).floor() + 1.0;
+            crate::validate::claim(&f("spacing"), dx, &format!("the synthesised profile of {n_points_f:.4e} samples (length / spacing)"), SAMPLED_BYTES_PER_POINT * n_points_f)?;
+            if s.method == Method::Fft {
+                let n_fft = n_points_f.log2().ceil().exp2();
+                crate::validate::claim(&f("spacing"), dx, &format!("the FFT of {n_fft:.4e} points"), FFT_BYTES_PER_POINT * n_fft)?;
+            }
+            let n_points = n_points_f as usize;
             if n_points < 4 {
                 return Err(CoreError::config(f("spacing"), dx, "gives fewer than 4 samples over the length"));
             }
@@ -249,11 +264,16 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
             if s.n_harmonics == 0 {
                 return Err(CoreError::config(f("n_harmonics"), 0, "must be >= 1"));
             }
+            crate::validate::claim(&f("n_harmonics"), s.n_harmonics, &format!("{} harmonics", s.n_harmonics), HARMONIC_BYTES * s.n_harmonics as f64)?;
+            crate::interrupt::check()?;
             let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
-            Ok(match grid {
+            let built = match grid {
                 Some((dx, n)) => Built::Sampled { x_start: s.x_start, dx, r: h.sample(s.x_start, dx, n) },
                 None => Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) },
-            })
+            };
+            // `sample` stops early when an interrupt was requested: its output is then unused.
+            crate::interrupt::check()?;
+            Ok(built)
         }
         Method::Fft => {
             let (dx, n) = grid.ok_or_else(|| CoreError::config(f("spacing"), "missing", "the fft method needs a spacing"))?;
@@ -358,11 +378,14 @@ impl FilteredNoiseSpec {
         require_positive(&f("dt"), self.dt)?;
         require_positive(&f("duration"), self.duration)?;
         require_finite(&f("x_start"), self.x_start)?;
-        let n = (self.duration / self.dt + 1e-9).floor() as usize;
+        let n_f = (self.duration / self.dt + 1e-9).floor();
+        crate::validate::claim(&f("duration"), self.duration, &format!("the noise of {:.4e} samples (duration / dt)", n_f + 1.0), SAMPLED_BYTES_PER_POINT * (n_f + 1.0))?;
+        let n = n_f as usize;
         if n < 3 {
             return Err(CoreError::config(f("dt"), self.dt, "gives fewer than 4 samples over the duration"));
         }
         let q = random::filtered_white_noise(self.g0, self.speed, self.f0, self.dt, n, self.seed, self.sample);
+        crate::interrupt::check()?;
         Ok(Built::Sampled { x_start: self.x_start, dx: self.speed * self.dt, r: q })
     }
 }

@@ -172,6 +172,10 @@ pub struct ContactPatchSpec {
     pub spacing: f64,
 }
 
+/// Memory estimate [bytes] per point of the smoothing grid: inner samples, running integral,
+/// abscissae, averages and the spline built on them (about thirteen f64).
+pub const PATCH_BYTES_PER_POINT: f64 = 104.0;
+
 /// Build the smoothed profile as a spline.
 pub fn contact_patch(s: &ContactPatchSpec, prefix: &str) -> Result<CubicSpline> {
     let f = |n: &str| format!("{prefix}.{n}");
@@ -185,14 +189,24 @@ pub fn contact_patch(s: &ContactPatchSpec, prefix: &str) -> Result<CubicSpline> 
     if !(d0.is_finite() && d1.is_finite()) {
         return Err(CoreError::config(f("profile"), "unbounded", "contact-patch smoothing needs a profile of finite extent (a sampled or random one, or a sum with one)"));
     }
-    // Averages over windows of m = length/spacing steps (rounded) on the inner grid.
-    let m = (s.length / s.spacing).round() as usize;
-    let h = s.length / m as f64;
-    let n = ((d1 - d0) / h).floor() as usize + 1;
-    if n <= m + 4 {
-        return Err(CoreError::config(f("length"), s.length, "the profile is too short for this patch"));
+    // Averages over windows of m = length/spacing steps (rounded) on the inner grid. Sizes
+    // are compared in f64 before any cast: a patch of 1e20 m must be refused, not wrap.
+    let m_f = (s.length / s.spacing).round();
+    let h = s.length / m_f;
+    let n_f = ((d1 - d0) / h).floor() + 1.0;
+    if !(n_f > m_f + 4.0) {
+        return Err(CoreError::config(f("length"), s.length, format!("the profile is too short for this patch: the patch must be shorter than the profile's extent ({} m) by 4 spacings", d1 - d0)));
     }
-    let r: Vec<f64> = (0..n).map(|j| inner.eval(d0 + j as f64 * h)[0]).collect();
+    crate::validate::claim(&f("spacing"), s.spacing, &format!("contact-patch smoothing on {n_f:.4e} points (profile extent / spacing)"), PATCH_BYTES_PER_POINT * n_f)?;
+    let (m, n) = (m_f as usize, n_f as usize);
+    let mut r: Vec<f64> = Vec::new();
+    crate::error::try_reserve(&mut r, n, &f("spacing"))?;
+    for j in 0..n {
+        if j % 65_536 == 0 {
+            crate::interrupt::check()?;
+        }
+        r.push(inner.eval(d0 + j as f64 * h)[0]);
+    }
     let mut cum = vec![0.0; n];
     for j in 1..n {
         cum[j] = cum[j - 1] + 0.5 * h * (r[j] + r[j - 1]);

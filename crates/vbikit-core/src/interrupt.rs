@@ -1,0 +1,114 @@
+//! Interrupt checks for long preparation loops (profile synthesis, model set-up).
+//!
+//! Stepping reports progress through the `Progress` callback of `simulate`; preparation has
+//! no such callback, and threading one through every builder would change every signature.
+//! Instead the caller installs a check for the current thread with [`with_check`] (the
+//! Python binding installs one that looks for Ctrl-C), and long loops call [`poll`] (cheap:
+//! it looks at the clock only every [`POLL_EVERY`] calls and runs the check at most every
+//! [`CHECK_INTERVAL`]). Once the check has asked to stop, every later `poll` says so too, and
+//! [`check`] turns it into [`CoreError::Interrupted`]. Without an installed check, `poll` is
+//! always `false`.
+//!
+//! Decisions:
+//! - A loop that sees `poll() == true` may stop early and return garbage-free partial work:
+//!   its caller must then call [`check`] (or propagate `Interrupted`) before using results.
+//! - The check runs on the thread that does the work (no helper thread, no signal handler in
+//!   the core): the binding re-attaches to Python there to look at its signal flag.
+
+use std::cell::RefCell;
+use std::time::{Duration, Instant};
+
+use crate::error::{CoreError, Result};
+
+/// The check is run at most this often.
+pub const CHECK_INTERVAL: Duration = Duration::from_millis(50);
+/// `poll` reads the clock once every this many calls.
+pub const POLL_EVERY: u32 = 64;
+
+struct State {
+    check: Box<dyn FnMut() -> bool>,
+    last: Instant,
+    calls: u32,
+    stopped: bool,
+}
+
+thread_local! {
+    static STATE: RefCell<Option<State>> = const { RefCell::new(None) };
+}
+
+/// Run `f` with `check` installed for this thread: `check()` returns `true` to ask the work
+/// to stop. The previous check (if any) is restored afterwards.
+pub fn with_check<R>(check: Box<dyn FnMut() -> bool>, f: impl FnOnce() -> R) -> R {
+    let state = State { check, last: Instant::now(), calls: 0, stopped: false };
+    let previous = STATE.with(|s| s.borrow_mut().replace(state));
+    struct Restore(Option<Option<State>>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            let prev = self.0.take().unwrap_or(None);
+            STATE.with(|s| *s.borrow_mut() = prev);
+        }
+    }
+    let _restore = Restore(Some(previous));
+    f()
+}
+
+/// `true` when the installed check has asked to stop (now or earlier).
+pub fn poll() -> bool {
+    STATE.with(|s| {
+        let mut guard = s.borrow_mut();
+        let Some(st) = guard.as_mut() else { return false };
+        if st.stopped {
+            return true;
+        }
+        st.calls = st.calls.wrapping_add(1);
+        if st.calls % POLL_EVERY != 0 || st.last.elapsed() < CHECK_INTERVAL {
+            return false;
+        }
+        st.last = Instant::now();
+        if (st.check)() {
+            st.stopped = true;
+        }
+        st.stopped
+    })
+}
+
+/// Whether a stop was requested, without running the check.
+pub fn requested() -> bool {
+    STATE.with(|s| s.borrow().as_ref().is_some_and(|st| st.stopped))
+}
+
+/// `Err(Interrupted)` when a stop was requested (runs the check if it is due).
+pub fn check() -> Result<()> {
+    if poll() || requested() {
+        Err(CoreError::Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn without_a_check_nothing_stops() {
+        for _ in 0..10_000 {
+            assert!(!poll());
+        }
+        assert!(check().is_ok());
+    }
+
+    #[test]
+    fn a_check_that_asks_to_stop_is_seen_promptly_and_stays_seen() {
+        let stopped = with_check(Box::new(|| true), || {
+            let t0 = Instant::now();
+            while !poll() {
+                assert!(t0.elapsed() < Duration::from_secs(2), "poll never saw the stop");
+            }
+            (poll(), check().is_err())
+        });
+        assert_eq!(stopped, (true, true));
+        // Uninstalled again afterwards.
+        assert!(!poll());
+    }
+}

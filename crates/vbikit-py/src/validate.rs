@@ -1,0 +1,62 @@
+//! `validate(spec_json)`: every check and preparation step of `simulate` without stepping,
+//! the one entry point through which Python reaches the rules of the core's schema; and the
+//! memory checks Python needs before it builds something large itself.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use vbikit_core::linear::ride::RideSpec;
+use vbikit_core::simulation::SimulationSpec;
+
+use crate::error::{guarded, parse_json, to_py_err};
+
+/// Validate a simulation (the serde form of `SimulationSpec`): builds the profiles, vehicles
+/// and structure, checks stability, profile coverage and memory, and returns
+/// `{n_steps, duration [s], estimated_bytes, memory_limit [bytes]}`. Raises ConfigError
+/// naming the field, MemoryError, KeyboardInterrupt (Ctrl-C during preparation).
+#[pyfunction]
+pub fn validate<'py>(py: Python<'py>, spec_json: &str) -> PyResult<Bound<'py, PyDict>> {
+    let summary = py
+        .detach(|| {
+            guarded(|| {
+                let spec: SimulationSpec = parse_json("simulation", spec_json)?;
+                vbikit_core::simulate::validate(&spec)
+            })
+        })
+        .map_err(|e| to_py_err(py, e))?;
+    let d = PyDict::new(py);
+    d.set_item("n_steps", summary.n_steps)?;
+    d.set_item("duration", summary.duration)?;
+    d.set_item("estimated_bytes", summary.estimated_bytes)?;
+    d.set_item("memory_limit", summary.memory_limit)?;
+    Ok(d)
+}
+
+/// Validate a ride study (the serde form of `RideSpec`): the car, its state space, the road.
+#[pyfunction]
+pub fn validate_ride(py: Python<'_>, ride_json: &str) -> PyResult<()> {
+    py.detach(|| {
+        guarded(|| {
+            let spec: RideSpec = parse_json("ride", ride_json)?;
+            spec.model().map(|_| ())
+        })
+    })
+    .map_err(|e| to_py_err(py, e))
+}
+
+/// Refuse, before Python builds it, a beam of `n_elements` elements whose model would exceed
+/// `memory_limit` [bytes] (default: half of the machine's memory); `field` names the input.
+#[pyfunction]
+#[pyo3(signature = (field, n_elements, memory_limit=None))]
+pub fn check_beam_size(py: Python<'_>, field: &str, n_elements: f64, memory_limit: Option<f64>) -> PyResult<()> {
+    let run = || {
+        let limit = vbikit_core::validate::resolve_limit(memory_limit, "memory_limit")?;
+        vbikit_core::validate::with_budget(limit, || vbikit_core::validate::claim_beam(field, n_elements))
+    };
+    run().map_err(|e| to_py_err(py, e))
+}
+
+/// The default memory limit [bytes]: half of the machine's (or cgroup's) memory.
+#[pyfunction]
+pub fn default_memory_limit() -> f64 {
+    vbikit_core::validate::default_memory_limit()
+}
