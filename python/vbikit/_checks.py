@@ -158,6 +158,25 @@ def same(a: Any, b: Any) -> bool:
     return a == b
 
 
+def core_check(kind: str, obj: Any) -> None:
+    """Check ``obj`` (a beam or a vehicle) against the core's rules, which live only there
+    (the mechanism check, the vehicle model's consistency); errors name fields relative to
+    ``obj``. Without the compiled core the check waits for ``vbikit.validate``/``simulate``."""
+    try:
+        from . import _core
+    except ImportError:
+        return
+    check = getattr(_core, "check_part", None)
+    if check is None:
+        return
+    from .spec import to_json
+    try:
+        check(kind, to_json(obj))
+    except ConfigError as err:
+        field = err.field[len(kind):].lstrip(".") if err.field.startswith(kind) else err.field
+        raise ConfigError(field, err.value, err.rule) from None
+
+
 class Config:
     """Base of the frozen configuration dataclasses: equality that handles array fields."""
 

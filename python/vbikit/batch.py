@@ -167,7 +167,7 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
         file = "" if isinstance(case, Simulation) else os.fspath(case)
         try:
             sim = case if isinstance(case, Simulation) else load_case(case)
-            log.write(f"[{i}/{n}] {name}: running ({sim.estimated_steps()} steps)...\n")
+            log.write(f"[{i}/{n}] {name}: running...\n")
             log.flush()
             t0 = _time.monotonic()
             result = runner(sim)
@@ -179,7 +179,7 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
         except MemoryError as err:
             failure = CaseFailure(name, file, "memory", "", "", str(err) or "allocation failed")
         else:
-            log.write(f"[{i}/{n}] {name}: done in {_time.monotonic() - t0:.1f} s -> {path}\n")
+            log.write(f"[{i}/{n}] {name}: done ({result.n_steps} steps) in {_time.monotonic() - t0:.1f} s -> {path}\n")
             log.flush()
             if os.path.exists(failed_path):
                 os.remove(failed_path)

@@ -31,17 +31,31 @@ __all__ = ["main", "report"]
 
 
 def report(result) -> str:
-    """The three numbers of a VBI run: peak midspan deflection [mm], peak contact force per
-    axle [kN] and the DAF of the midspan displacement."""
+    """The numbers of a VBI run: peak deflection [mm] at each output position (by default the
+    middle of every span; "midspan" for a single position at L/2), peak contact force per
+    axle [kN], the DAF at each position (or why there is none), and the deck's overall peak
+    with where and when it occurred when it is not at a reported position."""
     lines = []
-    if result.output_positions.size and result.displacement.size:
-        w = result.midspan_displacement
-        lines.append(f"peak midspan deflection: {np.max(np.abs(w)) * 1e3:.3f} mm")
+    x = result.output_positions
+    has_deck = bool(x.size and result.displacement.size)
+    L = result.deck_length
+    single_mid = has_deck and x.size == 1 and np.isfinite(L) and abs(x[0] - L / 2) <= 1e-9 * L
+    if single_mid:
+        lines.append(f"peak midspan deflection: {np.max(np.abs(result.displacement[:, 0])) * 1e3:.3f} mm")
+    elif has_deck:
+        for k, xk in enumerate(x):
+            lines.append(f"peak deflection at x = {xk:g} m: {np.max(np.abs(result.displacement[:, k])) * 1e3:.3f} mm")
     peak = result.peak_contact_force
     if peak.size:
         lines.append("peak contact force per axle: " + ", ".join(f"{p / 1e3:.2f} kN" for p in peak))
-    if result.output_positions.size and result.displacement.size:
-        lines.append(f"DAF (midspan displacement): {result.midspan_daf:.3f}")
+    if single_mid:
+        lines.append(f"DAF (midspan displacement): {result.daf_note(0)}")
+    elif has_deck:
+        for k, xk in enumerate(x):
+            lines.append(f"DAF (displacement at x = {xk:g} m): {result.daf_note(k)}")
+    if has_deck and np.isfinite(result.deck_peak_displacement) and not np.any(np.isclose(x, result.deck_peak_x)):
+        lines.append(f"peak deck deflection: {abs(result.deck_peak_displacement) * 1e3:.3f} mm at x = "
+                     f"{result.deck_peak_x:g} m, t = {result.deck_peak_time:.4g} s")
     lost = np.flatnonzero(result.contact_lost) if result.contact_lost.size else []
     for j in lost:
         lines.append(f"WARNING: wheel {j} lost contact at t = {result.first_loss_time[j]:.4g} s")

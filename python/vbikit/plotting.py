@@ -5,15 +5,18 @@ against time. Saving uses the Agg canvas directly, so no display is needed."""
 from __future__ import annotations
 
 import os
-from typing import Optional
+from typing import Optional, Sequence
+
+import numpy as np
 
 
 __all__ = ["plot_result"]
 
 
-def plot_result(result, path: Optional[str] = None):
-    """Draw ``result``; save to ``path`` (format from its extension) when given. Returns the
-    matplotlib Figure."""
+def plot_result(result, path: Optional[str] = None, positions: Optional[Sequence[float]] = None):
+    """Draw ``result``; save to ``path`` (format from its extension) when given. The deck
+    panel shows the recorded positions nearest ``positions`` [m] (default: all of them).
+    Returns the matplotlib Figure."""
     if path is not None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -56,13 +59,21 @@ def plot_result(result, path: Optional[str] = None):
 
     if has_deck:
         ax = axes[3]
-        k = result._midspan_column()
-        x = result.output_positions[k]
-        ax.plot(t, result.displacement[:, k] * 1e3, label="dynamic")
-        if result.static_displacement.size:
-            ax.plot(t, result.static_displacement[:, k] * 1e3, "--", label="static")
+        if positions is None:
+            cols = list(range(result.output_positions.size))
+        else:
+            cols = list(dict.fromkeys(result.position_column(x) for x in np.atleast_1d(positions)))
+        for c, k in enumerate(cols):
+            x = result.output_positions[k]
+            ax.plot(t, result.displacement[:, k] * 1e3, color=f"C{c}", label=f"x = {x:g} m")
+            if result.static_displacement.size:
+                ax.plot(t, result.static_displacement[:, k] * 1e3, "--", color=f"C{c}", lw=0.8)
+        if np.isfinite(result.deck_peak_displacement):
+            ax.plot([result.deck_peak_time], [result.deck_peak_displacement * 1e3], "kv", ms=5,
+                    label=f"deck peak (x = {result.deck_peak_x:g} m)")
         ax.set_ylabel("deck w [mm]")
-        ax.set_title(f"Bridge displacement at x = {x:g} m")
+        where = ", ".join(f"{result.output_positions[k]:g}" for k in cols)
+        ax.set_title(f"Bridge displacement at x = {where} m (dashed: quasi-static)")
         ax.legend(fontsize="small")
     axes[-1].set_xlabel("time t [s]")
     for ax in axes:

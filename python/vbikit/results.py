@@ -87,6 +87,11 @@ class Result:
         self.energy = _matrix(arrays.pop("energy", None), n_t)
         terms = arrays.pop("energy_terms", None)
         self.energy_terms: List[str] = [str(x) for x in (terms if terms is not None else [])]
+        peak = arrays.pop("deck_peak", None)
+        peak = np.asarray([np.nan] * 3 if peak is None else peak, dtype=float).reshape(-1)
+        #: the deck's overall peak displacement [m] (signed, largest |w| over the nodes and
+        #: the run), where [m] and when [s] it occurred (NaN without a bridge)
+        self.deck_peak_displacement, self.deck_peak_x, self.deck_peak_time = (float(v) for v in peak[:3])
         n_steps = arrays.pop("n_steps", None)
         self.n_steps = int(n_steps) if n_steps is not None else max(n_t - 1, 0)
         #: anything else the core returned (kept, not exported)
@@ -147,6 +152,35 @@ class Result:
         s = np.max(np.abs(self.static_displacement[:, k]))
         return float(np.max(np.abs(self.displacement[:, k])) / s) if s > 0 else float("nan")
 
+    def position_column(self, x: float) -> int:
+        """The column of the output position nearest ``x`` [m]."""
+        if self.output_positions.size == 0:
+            raise ValueError("this result has no bridge output positions")
+        return int(np.argmin(np.abs(self.output_positions - float(x))))
+
+    def daf_note(self, k: int) -> str:
+        """The DAF of output column ``k`` as text, or why there is none."""
+        daf = float(self.daf_displacement[k]) if self.daf_displacement.size > k else float("nan")
+        if np.isfinite(daf):
+            return f"{daf:.3f}"
+        return "n/a (the quasi-static response is zero there: a support or a point the loads never bend)"
+
+    def deck_lines(self) -> List[str]:
+        """One line per output position (peak |w|, its quasi-static counterpart, DAF) and
+        the deck's overall peak with where and when it occurred."""
+        lines = []
+        if not (self.output_positions.size and self.displacement.size):
+            return lines
+        for k, x in enumerate(self.output_positions):
+            dyn = np.max(np.abs(self.displacement[:, k]))
+            sta = np.max(np.abs(self.static_displacement[:, k])) if self.static_displacement.size else float("nan")
+            lines.append(f"deck at x = {x:g} m: peak |displacement| {dyn * 1e3:.3f} mm "
+                         f"(static {sta * 1e3:.3f} mm), DAF {self.daf_note(k)}")
+        if np.isfinite(self.deck_peak_displacement):
+            lines.append(f"deck peak: {abs(self.deck_peak_displacement) * 1e3:.3f} mm at x = {self.deck_peak_x:g} m, "
+                         f"t = {self.deck_peak_time:.4g} s")
+        return lines
+
     @property
     def peak_contact_force(self) -> np.ndarray:
         """Maximum contact force of each wheel over the run [N]."""
@@ -158,7 +192,8 @@ class Result:
         return self.contact_force.min(axis=0) if self.contact_force.size else np.zeros(self.n_wheels)
 
     def summary(self) -> str:
-        """A short text report: run length, contact forces per wheel, midspan response."""
+        """A short text report: run length, contact forces per wheel, the deck response at
+        every output position (by default the middle of every span) and the deck's peak."""
         n_t = self.time.shape[0]
         lines = [f"{n_t} time steps, t = {self.time[0] if n_t else 0:g} .. {self.time[-1] if n_t else 0:g} s"]
         for i, v in enumerate(self.vehicles):
@@ -170,30 +205,26 @@ class Result:
             if self.contact_lost.size > j and self.contact_lost[j]:
                 line += f", CONTACT LOST at t = {self.first_loss_time[j]:.4g} s"
             lines.append(line)
-        if self.output_positions.size and self.displacement.size:
-            k = self._midspan_column()
-            x = self.output_positions[k]
-            dyn = np.max(np.abs(self.displacement[:, k]))
-            sta = np.max(np.abs(self.static_displacement[:, k])) if self.static_displacement.size else float("nan")
-            lines.append(f"deck at x = {x:g} m: peak |displacement| {dyn * 1e3:.3f} mm "
-                         f"(static {sta * 1e3:.3f} mm), DAF {self.midspan_daf:.3f}")
+        lines += self.deck_lines()
         return "\n".join(lines)
 
     def __repr__(self) -> str:
         return (f"<vbikit.Result: {self.time.shape[0]} steps, {self.n_wheels} wheel(s), "
                 f"{self.output_positions.size} output position(s), {len(self.vehicles)} vehicle(s)>")
 
-    def plot(self, path: Optional[PathLike] = None):
+    def plot(self, path: Optional[PathLike] = None, positions: Optional[Sequence[float]] = None):
         """Seed 000 Fig. 1 style: input profile under the wheels, vehicle response, contact
-        forces and midspan displacement (with its static counterpart) against time. Saved to
-        ``path`` (Agg backend, no display needed) when given; returns the Figure."""
+        forces and the deck displacement (with its static counterpart) at ``positions`` [m]
+        (the recorded positions nearest them; default: every recorded position) against time.
+        Saved to ``path`` (Agg backend, no display needed) when given; returns the Figure."""
         from .plotting import plot_result
-        return plot_result(self, path)
+        return plot_result(self, path, positions=positions)
 
     # --- files -------------------------------------------------------------------------------------
 
     def _arrays(self) -> Dict[str, np.ndarray]:
-        out = {"time": self.time, "deck_length": np.array(self.deck_length), "n_steps": np.array(self.n_steps)}
+        out = {"time": self.time, "deck_length": np.array(self.deck_length), "n_steps": np.array(self.n_steps),
+               "deck_peak": np.array([self.deck_peak_displacement, self.deck_peak_x, self.deck_peak_time])}
         for name in (*WHEEL_FIELDS, *POSITION_FIELDS, *VECTOR_FIELDS, *NODAL_FIELDS, "energy"):
             out[name] = getattr(self, name)
         out["energy_terms"] = np.array(self.energy_terms, dtype=str)

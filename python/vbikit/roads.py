@@ -62,8 +62,14 @@ class _Synthesized(Profile):
         x = self.positions()
         return x, evaluate_profile(self, x)[0]
 
-    def target_psd(self, n: np.ndarray) -> np.ndarray:  # pragma: no cover - overridden
-        raise NotImplementedError
+    def target_psd(self, n: np.ndarray) -> np.ndarray:
+        """The one-sided PSD G(n) [m^3] the profile is synthesised from, at spatial
+        frequencies ``n`` [cycle/m] (from the core, where every spectral convention lives)."""
+        from .solve import _core
+        from .spec import to_json
+        n = np.asarray(n, dtype=float)
+        g = _core().target_psd(to_json(self), np.ascontiguousarray(n.reshape(-1)).tolist())
+        return np.asarray(g, dtype=float).reshape(n.shape)
 
     def plot(self, ax=None, path=None):
         """Profile (left) and its Welch PSD against the target (and the ISO 8608 class bounds for
@@ -187,9 +193,6 @@ class Iso8608(_Random):
     def level(self) -> float:
         return float(self.gd_n0) if self.gd_n0 is not None else iso_class_gd(self.class_)
 
-    def target_psd(self, n):
-        return self.level * (np.asarray(n) / self.n0) ** (-self.waviness)
-
 
 @dataclass(frozen=True, eq=False)
 class RailIrregularity(_Random):
@@ -222,14 +225,6 @@ class RailIrregularity(_Random):
         _band(self, band)
         _common_check(self)
 
-    def target_psd(self, n):
-        om = 2 * np.pi * np.asarray(n, dtype=float)
-        if self.spectrum == "fra":  # RAIL_REFERENCE.md 3.1, cm^2/(rad/m) -> m^3
-            av = (1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339)[self.class_ - 1]
-            return 2 * np.pi * 1e-4 * 0.25 * av * 0.8245 ** 2 / (om ** 2 * (om ** 2 + 0.8245 ** 2))
-        av = 4.032e-7 if self.spectrum == "german_low" else 1.080e-6  # RAIL_REFERENCE.md 3.2
-        return 2 * np.pi * av * 0.8246 ** 2 / ((om ** 2 + 0.0206 ** 2) * (om ** 2 + 0.8246 ** 2))
-
 
 @dataclass(frozen=True, eq=False)
 class Seed001Deck(_Random):
@@ -254,10 +249,6 @@ class Seed001Deck(_Random):
         ck.finite("h0", self.h0)
         _band(self, (0.01, 3.0))
         _common_check(self)
-
-    def target_psd(self, n):
-        lo = 0.01 if self.n_min is None else self.n_min
-        return self.s_omega0 * self.omega0 ** 2 / (np.asarray(n) ** 2 + lo ** 2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -285,12 +276,6 @@ class FilteredWhiteNoise(_Synthesized):
         """x = x_start + v dt k, k = 0 .. floor(duration / dt) (the core's grid)."""
         n = int(math.floor(self.duration / self.dt + 1e-9)) + 1
         return self.x_start + (self.speed * self.dt) * np.arange(n)
-
-    def target_psd(self, n):
-        """Spatial one-sided PSD [m^3]: the time PSD 2 g0 v / (f0^2 + f^2) [m^2/Hz] (psd.rs
-        ``first_order_filter_psd``) at f = n v, times v (G(n) dn = G_t(f) df)."""
-        f = np.asarray(n, dtype=float) * self.speed
-        return self.speed * 2.0 * self.g0 * self.speed / (self.f0 ** 2 + f ** 2)
 
 
 @dataclass(frozen=True, eq=False)

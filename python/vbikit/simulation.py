@@ -6,7 +6,6 @@ Units: time [s], speed [m/s], positions and lengths [m].
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Optional, Tuple, Union
 
@@ -178,8 +177,6 @@ class Simulation(ck.Config):
             raise ConfigError("scheme", self.scheme, "must be Newmark(gamma, beta) or CentralDifference()")
         if self.duration is not None:
             self._set("duration", ck.positive("duration", self.duration))
-            if self.time_step > self.duration:
-                raise ConfigError("time_step", self.time_step, f"must not exceed the duration ({self.duration} s)")
         elif self.bridge is None and all(r.approach_length == 0.0 for r in runs):
             raise ConfigError("duration", None,
                               "a run on a rigid road needs a duration (or a vehicle approach_length)")
@@ -201,18 +198,12 @@ class Simulation(ck.Config):
         return sum(r.vehicle.n_wheels for r in self.vehicles)
 
     def estimated_duration(self) -> float:
-        """The run length [s]: ``duration``, or an estimate of the time until the last wheel
-        has left the deck (exact for constant speeds)."""
-        if self.duration is not None:
-            return self.duration
-        L = self.bridge.length if self.bridge is not None else 0.0
-        t = 0.0
-        for r in self.vehicles:
-            distance = r.approach_length + L + r.vehicle.wheelbase
-            t = max(t, r.entry_time + distance / max(r.min_speed, 1e-12))
-        return t
+        """The run length [s] as the core computes it (``duration``, or until the last wheel
+        has left the deck): runs :func:`vbikit.validate` (every preparation step)."""
+        from .validation import validate
+        return float(validate(self)["duration"])
 
     def estimated_steps(self) -> int:
-        """Number of time steps of the run (estimate when ``duration`` is None)."""
-        d = self.estimated_duration()
-        return int(math.ceil(d / self.time_step - 1e-9)) if math.isfinite(d) else 0
+        """Number of time steps of the run, from the core (runs :func:`vbikit.validate`)."""
+        from .validation import validate
+        return int(validate(self)["n_steps"])

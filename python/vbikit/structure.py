@@ -116,30 +116,6 @@ Damping = Union[None, Rayleigh, RayleighCoefficients]
 
 # --- beam -----------------------------------------------------------------------------------
 
-def _check_not_mechanism(node_x: np.ndarray, supports: Sequence[Support]) -> None:
-    """The two rigid-body motions w = a + b x must both be restrained: the restraint rows
-    [1, x_i] (vertical) and [0, 1] (rotation) must have rank 2 (as the Rust core checks)."""
-    scale = max(float(node_x[-1]), 1e-300)
-    rows = []
-    for s in supports:
-        x = float(node_x[s.node]) / scale
-        if isinstance(s, (Pinned, VerticalSpring)):
-            rows.append((1.0, x))
-        elif isinstance(s, RotationalSpring):
-            rows.append((0.0, 1.0))
-        else:
-            rows += [(1.0, x), (0.0, 1.0)]
-    for i in range(len(rows)):
-        for j in range(i + 1, len(rows)):
-            if abs(rows[i][0] * rows[j][1] - rows[i][1] * rows[j][0]) > 1e-9:
-                return
-    raise ConfigError(
-        "supports", f"{len(supports)} support(s)",
-        "the beam is a mechanism: supports must restrain both rigid-body motions "
-        "(two vertical supports at different nodes, or one fixed support)",
-    )
-
-
 @dataclass(frozen=True, eq=False)
 class Beam(ck.Config):
     """A (multi-span) Euler-Bernoulli beam of two-node Hermitian elements.
@@ -180,10 +156,11 @@ class Beam(ck.Config):
             if sup.node >= x.shape[0]:
                 raise ConfigError(f"supports[{s}].node", sup.node,
                                   f"support is off the beam: node index must be < {x.shape[0]}")
-        _check_not_mechanism(x, supports)
         self._set("supports", supports)
         if self.damping is not None and not isinstance(self.damping, (Rayleigh, RayleighCoefficients)):
             raise ConfigError("damping", self.damping, "must be None, Rayleigh or RayleighCoefficients")
+        # The mechanism check (both rigid-body motions restrained) is the core's rule.
+        ck.core_check("beam", self)
 
     @classmethod
     def uniform(cls, spans: Union[float, Sequence[float]], elements_per_span: int,
@@ -253,10 +230,6 @@ class Bridge(ck.Config):
             raise ConfigError("beam", self.beam, "must be a vbikit.Beam")
         if not isinstance(self.form, (FE, Modal)):
             raise ConfigError("form", self.form, "must be FE() or Modal(n_modes)")
-        if isinstance(self.form, Modal):
-            n_free = 2 * self.beam.n_nodes
-            if self.form.n_modes > n_free:
-                raise ConfigError("form.n_modes", self.form.n_modes, f"must be <= {n_free}, the number of beam DOFs")
 
     @property
     def length(self) -> float:

@@ -146,12 +146,6 @@ class GenericVehicle(_Builtin):
         if g.shape[0] != n:
             raise ConfigError("gravity_load", f"{g.shape[0]} values", f"needs {n} values")
         self._set("gravity_load", g)
-        if n > 0:
-            try:
-                np.linalg.cholesky(m)
-            except np.linalg.LinAlgError:
-                raise ConfigError("mass", "matrix",
-                                  "must be positive definite (every DOF needs mass or inertia > 0)") from None
         wheels = (self.wheels,) if isinstance(self.wheels, Wheel) else ck.sequence("wheels", self.wheels, "vbikit.Wheel objects")
         if not wheels:
             raise ConfigError("wheels", "[]", "a vehicle needs at least one wheel")
@@ -173,6 +167,8 @@ class GenericVehicle(_Builtin):
             if len(names) != n:
                 raise ConfigError("dof_names", len(names), f"needs {n} names")
             self._set("dof_names", names)
+        # The model's own rules (mass positive definite, ...) are the core's.
+        ck.core_check("vehicle", self)
 
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:
@@ -342,6 +338,7 @@ class RigidTruck(_Builtin):
                            ("suspension_damping", "non_negative"), ("tyre_stiffness", "positive"),
                            ("tyre_damping", "non_negative")):
             self._set(name, ck.per_item(name, getattr(self, name), n, rule, what="axle"))
+        ck.core_check("vehicle", self)  # e.g. an axle that would carry no static load
 
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:

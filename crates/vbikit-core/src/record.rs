@@ -3,6 +3,10 @@
 //! lines; dynamic amplification at the end.
 //!
 //! Decisions:
+//! - Default output positions: the middle of every span (between consecutive vertical
+//!   supports), so a continuous bridge is not reported at its interior support; besides, the
+//!   deck's overall peak |w| is scanned at every node every step (with where and when it
+//!   occurred; nodal resolution, O(n_nodes) a step, one coordinate per node on an FE beam).
 //! - Bending moment at a point is `EI w''` from the shape functions; where the point is an
 //!   element node (curvature of cubic elements jumps there) the moments of the two adjacent
 //!   elements are averaged.
@@ -15,6 +19,7 @@ use crate::coupling::step::CoupledStepper;
 use crate::error::{CoreError, Result};
 use crate::simulation::{SimulationResult, SimulationSpec, VehicleHistory, ENERGY_TERMS};
 use crate::stats::daf::dynamic_amplification;
+use crate::structure::beam::SupportKind;
 use crate::structure::{ShapeVec, Structure};
 use crate::vehicle::Vehicle;
 
@@ -54,11 +59,32 @@ pub fn estimated_bytes(spec: &SimulationSpec, n_steps: usize, n_wheels: usize, n
     let o = &spec.outputs;
     let n_t = n_steps as f64 + 1.0;
     let has_bridge = spec.bridge.is_some();
-    let n_p = if has_bridge { o.positions.as_ref().map_or(1, |p| p.len()) } else { 0 } as f64;
+    let n_p = if has_bridge { o.positions.as_ref().map_or_else(|| default_positions(spec).len(), |p| p.len()) } else { 0 } as f64;
     // time; 4 per wheel; 3 per vehicle DOF; 6 per position; 7 energy terms.
     let per_step = 1.0 + 4.0 * n_wheels as f64 + 3.0 * n_vehicle_dofs as f64 + 6.0 * n_p + if o.energy { ENERGY_TERMS.len() as f64 } else { 0.0 };
     let nodal = if o.all_nodes && has_bridge { (n_steps / o.every.max(1)) as f64 + 1.0 } else { 0.0 } * (1.0 + 3.0 * n_nodes as f64);
     8.0 * (n_t * per_step + nodal)
+}
+
+/// The output positions without `outputs.positions`: the middle of every span between
+/// consecutive vertical supports (pinned, fixed, vertical spring), or the middle of the deck
+/// when there are fewer than two. (The deck's overall peak is recorded besides.)
+pub fn default_positions(spec: &SimulationSpec) -> Vec<f64> {
+    let Some(b) = &spec.bridge else { return vec![] };
+    let x = &b.beam.node_x;
+    let mut xs: Vec<f64> = b
+        .beam
+        .supports
+        .iter()
+        .filter(|s| !matches!(s.kind, SupportKind::RotationalSpring { .. }))
+        .filter_map(|s| x.get(s.node).copied())
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    if xs.len() < 2 {
+        return vec![0.5 * b.beam.length()];
+    }
+    xs.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
 }
 
 fn reserve(v: &mut Vec<f64>, n: usize) -> Result<()> {
@@ -78,6 +104,9 @@ pub struct Recorder<'a> {
     disp_fn: Vec<Functional>,
     moment_fn: Vec<Functional>,
     node_fn: Vec<Functional>,
+    node_x: Vec<f64>,
+    /// |w| of the deck's peak so far (-1 before the first record).
+    deck_peak_abs: f64,
     /// Influence vectors K^-1 N_p and K^-1 m_p, each n_b long.
     psi_disp: Vec<Vec<f64>>,
     psi_moment: Vec<Vec<f64>>,
@@ -103,7 +132,7 @@ impl<'a> Recorder<'a> {
         let positions = match (structure, &o.positions) {
             (None, Some(p)) if !p.is_empty() => return Err(CoreError::config("outputs.positions", format!("{p:?}"), "output positions need a bridge")),
             (None, _) => vec![],
-            (Some(s), None) => vec![0.5 * s.length()],
+            (Some(_), None) => default_positions(spec),
             (Some(s), Some(p)) => {
                 for (i, &x) in p.iter().enumerate() {
                     if !(x.is_finite() && x >= 0.0 && x <= s.length()) {
@@ -156,17 +185,17 @@ impl<'a> Recorder<'a> {
             }
         }
         let all_nodes = o.all_nodes && structure.is_some();
-        let node_fn = if all_nodes {
-            let s = structure.unwrap_or_else(|| unreachable!());
-            node_x
+        // w at every node: recorded when `all_nodes`, and always scanned for the deck's peak
+        // (zero coefficients dropped: a node of an FE beam reads one coordinate).
+        let node_fn: Vec<Functional> = match structure {
+            Some(s) => node_x
                 .iter()
                 .map(|&x| {
                     s.shape_at(x, &mut shape);
-                    Functional { terms: (0..shape.len).map(|k| (shape.idx[k], shape.n[k])).collect() }
+                    Functional { terms: (0..shape.len).filter(|&k| shape.n[k] != 0.0).map(|k| (shape.idx[k], shape.n[k])).collect() }
                 })
-                .collect()
-        } else {
-            vec![]
+                .collect(),
+            None => vec![],
         };
 
         let n_t = n_steps + 1;
@@ -199,6 +228,9 @@ impl<'a> Recorder<'a> {
         out.contact_lost = vec![false; n_wheels];
         out.first_loss_time = vec![f64::NAN; n_wheels];
         out.node_x = if all_nodes { node_x.to_vec() } else { vec![] };
+        out.deck_peak_displacement = f64::NAN;
+        out.deck_peak_x = f64::NAN;
+        out.deck_peak_time = f64::NAN;
         if o.energy {
             reserve(&mut out.energy, n_t.saturating_mul(ENERGY_TERMS.len()))?;
         }
@@ -216,6 +248,8 @@ impl<'a> Recorder<'a> {
             disp_fn,
             moment_fn,
             node_fn,
+            node_x: node_x.to_vec(),
+            deck_peak_abs: -1.0,
             psi_disp,
             psi_moment,
             buf: vec![0.0; n_b],
@@ -268,6 +302,16 @@ impl<'a> Recorder<'a> {
                 }
                 o.static_displacement.push(sd);
                 o.static_bending_moment.push(sm);
+            }
+        }
+        // The deck's overall peak |w| over the nodes, with where and when (nodal resolution).
+        for (f, &x) in self.node_fn.iter().zip(&self.node_x) {
+            let w = f.apply(&st.y);
+            if w.abs() > self.deck_peak_abs {
+                self.deck_peak_abs = w.abs();
+                o.deck_peak_displacement = w;
+                o.deck_peak_x = x;
+                o.deck_peak_time = t;
             }
         }
         if self.all_nodes && st.step_index % self.every == 0 {

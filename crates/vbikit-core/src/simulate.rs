@@ -77,6 +77,7 @@ struct Prepared {
 
 impl Prepared {
     fn new(spec: &SimulationSpec) -> Result<Self> {
+        crate::validate::check_run(spec)?;
         let dt = spec.time_step;
         require_positive("time_step", dt)?;
         let params = match spec.scheme {

@@ -174,7 +174,13 @@ pub struct SimulationResult {
     /// `int sum_j P_j x'_j (w'(x_j) + r'(x_j)) dt` (trapezoidal rule). Energy balance:
     /// the sum of the first six minus their initial sum equals the last.
     pub energy: Vec<f64>,
-    /// Dynamic amplification per output position: max |dynamic| / max |quasi-static|.
+    /// The deck's overall peak displacement [m] (signed: the value of largest |w| over the
+    /// nodes and the run), where [m] and when [s] it occurred; NaN without a bridge.
+    pub deck_peak_displacement: f64,
+    pub deck_peak_x: f64,
+    pub deck_peak_time: f64,
+    /// Dynamic amplification per output position: max |dynamic| / max |quasi-static|
+    /// (NaN where the quasi-static response is identically zero, e.g. over a support).
     pub daf_displacement: Vec<f64>,
     pub daf_bending_moment: Vec<f64>,
     /// Number of time steps taken.

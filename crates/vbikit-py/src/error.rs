@@ -115,8 +115,8 @@ fn json_path_at(json: &str, offset: usize) -> (String, String) {
                 expecting_key = false;
             }
             b'}' | b']' => {
-                if i == offset || i + 1 > offset {
-                    break;
+                if i >= offset {
+                    break; // serde stopped at this table's end: the error is the table's
                 }
                 stack.pop();
                 expecting_key = false;

@@ -28,7 +28,7 @@ mod _core {
     #[pymodule_export]
     use super::structure::{modal_analysis, static_deflection};
     #[pymodule_export]
-    use super::validate::{check_beam_size, default_memory_limit, validate, validate_ride};
+    use super::validate::{check_beam_size, check_part, default_memory_limit, target_psd, validate, validate_ride};
 
     use pyo3::prelude::*;
 

@@ -107,6 +107,7 @@ fn result_to_dict<'py>(py: Python<'py>, r: SimulationResult) -> PyResult<Bound<'
     }
     d.set_item("energy", matrix(py, r.energy, ENERGY_TERMS.len())?)?;
     d.set_item("energy_terms", ENERGY_TERMS.to_vec())?;
+    d.set_item("deck_peak", (r.deck_peak_displacement, r.deck_peak_x, r.deck_peak_time))?;
     d.set_item("daf_displacement", r.daf_displacement.into_pyarray(py))?;
     d.set_item("daf_bending_moment", r.daf_bending_moment.into_pyarray(py))?;
     d.set_item("n_steps", r.n_steps)?;

@@ -60,3 +60,32 @@ pub fn check_beam_size(py: Python<'_>, field: &str, n_elements: f64, memory_limi
 pub fn default_memory_limit() -> f64 {
     vbikit_core::validate::default_memory_limit()
 }
+
+/// Validate one part of a configuration on its own: `kind` "beam" (the beam's rules, the
+/// mechanism check included) or "vehicle" (the model built from it). Field paths in errors
+/// start with `kind`.
+#[pyfunction]
+pub fn check_part(py: Python<'_>, kind: &str, json: &str) -> PyResult<()> {
+    let kind = kind.to_string();
+    py.detach(|| {
+        guarded(|| match kind.as_str() {
+            "beam" => parse_json::<vbikit_core::structure::BeamSpec>("beam", json)?.validate("beam"),
+            "vehicle" => parse_json::<vbikit_core::vehicle::VehicleSpec>("vehicle", json)?.build("vehicle").map(|_| ()),
+            other => Err(vbikit_core::CoreError::config("kind", other, "must be beam or vehicle")),
+        })
+    })
+    .map_err(|e| to_py_err(py, e))
+}
+
+/// `target_psd(profile_json, n) -> G(n)` [m^3]: the spectrum a random profile is synthesised
+/// from, at spatial frequencies `n` [cycle/m].
+#[pyfunction]
+pub fn target_psd(py: Python<'_>, profile_json: &str, n: Vec<f64>) -> PyResult<Vec<f64>> {
+    py.detach(|| {
+        guarded(|| {
+            let spec: vbikit_core::excitation::ProfileSpec = parse_json("profile", profile_json)?;
+            vbikit_core::excitation::roads::target_psd(&spec, &n, "profile")
+        })
+    })
+    .map_err(|e| to_py_err(py, e))
+}

@@ -389,3 +389,22 @@ impl FilteredNoiseSpec {
         Ok(Built::Sampled { x_start: self.x_start, dx: self.speed * self.dt, r: q })
     }
 }
+
+/// The target one-sided PSD G(n) [m^3] at spatial frequencies `n` [cycle/m] of a random
+/// profile spec (the spectrum it is synthesised from; for the filtered white noise, the
+/// time PSD at f = n v times v, since G(n) dn = G_t(f) df). `prefix` names fields in errors;
+/// a deterministic profile has no target and is refused on `prefix`.
+pub fn target_psd(spec: &super::ProfileSpec, n: &[f64], prefix: &str) -> Result<Vec<f64>> {
+    use super::ProfileSpec as P;
+    let spectrum = match spec {
+        P::Iso8608(s) => s.spectrum(prefix)?,
+        P::RailIrregularity(s) => s.spectrum(prefix)?.0,
+        P::Seed001Deck(s) => s.spectrum(prefix)?,
+        P::FilteredWhiteNoise(s) => {
+            let v = s.speed;
+            return Ok(n.iter().map(|&k| v * psd::first_order_filter_psd(s.g0, v, s.f0, k * v)).collect());
+        }
+        _ => return Err(CoreError::config(prefix, "deterministic", "only random profiles have a target PSD")),
+    };
+    Ok(n.iter().map(|&k| spectrum.eval(k)).collect())
+}

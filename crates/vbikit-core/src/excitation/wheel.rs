@@ -194,7 +194,7 @@ pub fn contact_patch(s: &ContactPatchSpec, prefix: &str) -> Result<CubicSpline> 
     let m_f = (s.length / s.spacing).round();
     let h = s.length / m_f;
     let n_f = ((d1 - d0) / h).floor() + 1.0;
-    if !(n_f > m_f + 4.0) {
+    if n_f.is_nan() || n_f <= m_f + 4.0 {
         return Err(CoreError::config(f("length"), s.length, format!("the profile is too short for this patch: the patch must be shorter than the profile's extent ({} m) by 4 spacings", d1 - d0)));
     }
     crate::validate::claim(&f("spacing"), s.spacing, &format!("contact-patch smoothing on {n_f:.4e} points (profile extent / spacing)"), PATCH_BYTES_PER_POINT * n_f)?;
