@@ -277,8 +277,10 @@ def test_duration_rules():
         vb.Simulation(None, [run], 1e-3)               # rigid road: how long?
     with raises_at("duration"):
         vb.Simulation(None, [run], 1e-3, duration=-1.0)
+    with raises_at("time_step"):  # the core's rule, reached through validate (and simulate)
+        vb.validate(vb.Simulation(None, [run], 1.0, duration=0.5))
     with raises_at("time_step"):
-        vb.Simulation(None, [run], 1.0, duration=0.5)
+        vb.simulate(vb.Simulation(None, [run], 1.0, duration=0.5))
     assert vb.Simulation(None, [run], 1e-3, duration=60.0).estimated_steps() == 60000
 
 

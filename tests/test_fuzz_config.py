@@ -28,7 +28,7 @@ EXAMPLES = os.path.join(ROOT, "examples")
 LIMIT = 8e6
 
 SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
-                derandomize=True)
+                derandomize=os.environ.get("VBIKIT_FUZZ_RANDOM") is None)
 
 # Values that break things: wrong types, non-finite, out of range, absurd sizes.
 WEIRD = st.sampled_from([

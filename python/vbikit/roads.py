@@ -113,9 +113,7 @@ def _track(obj) -> None:
     for k in t:
         if k not in ("side", "coherence"):
             raise ConfigError(f"track.{k}", t[k], "unknown field of a track (known: coherence, side)")
-    side = t.get("side")
-    if side not in ("left", "right"):
-        raise ConfigError("track.side", side, "must be 'left' or 'right'")
+    side = ck.text("track.side", t.get("side"), ("left", "right"))
     out = {"side": side}
     if "coherence" in t:
         c = t["coherence"]
@@ -123,9 +121,7 @@ def _track(obj) -> None:
             raise ConfigError("track.coherence", c, "applies to the right track only (the left one is the reference)")
         if not isinstance(c, dict):
             raise ConfigError("track.coherence", c, "must be a table {type, ...}")
-        kind = c.get("type")
-        if kind not in COHERENCE_TYPES:
-            raise ConfigError("track.coherence.type", kind, f"must be one of: {', '.join(COHERENCE_TYPES)}")
+        kind = ck.text("track.coherence.type", c.get("type"), COHERENCE_TYPES)
         known = {"constant": ("value",), "exponential": ("n_c",)}.get(kind, ())
         for k in c:
             if k != "type" and k not in known:
@@ -211,8 +207,7 @@ class RailIrregularity(_Random):
     track: Optional[dict] = None
 
     def __post_init__(self):
-        if self.spectrum not in ("fra", "german_low", "german_high"):
-            raise ConfigError("spectrum", self.spectrum, "must be 'fra', 'german_low' or 'german_high'")
+        ck.text("spectrum", self.spectrum, ("fra", "german_low", "german_high"))
         if self.spectrum == "fra":
             c = self.class_
             ok = isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool) and c in (1, 2, 3, 4, 5, 6)

@@ -18,8 +18,12 @@
 //! - Estimates count the buffers of the core (with their spline coefficients), not
 //!   allocator overhead; they are meant to refuse absurd inputs (a 1e-9 m spacing, 10^12
 //!   harmonics, a 2 day recording), not to predict the peak to the byte.
-//! - The budget is a refusal rule, not an allocator: where a user-sized buffer is allocated,
-//!   `try_reserve` still turns a failed allocation into `OutOfMemory` (Python `MemoryError`).
+//! - The budget is a refusal rule, not an allocator. A claim the limit allows (a limit
+//!   raised by the user) is probed with one reservation of its size (`try_reserve`, pages
+//!   never touched), and where the recorder and the contact patch allocate their user-sized
+//!   buffers they use `try_reserve`: an allocation the machine cannot satisfy becomes
+//!   `OutOfMemory` (Python `MemoryError`), not an abort. (With memory overcommit, a
+//!   reservation can succeed and the pages fail later; the limit is the guard for that.)
 
 use std::cell::RefCell;
 
@@ -126,6 +130,9 @@ fn human(bytes: f64) -> String {
         v /= 1024.0;
         u += 1;
     }
+    if v >= 1024.0 {
+        return format!("{v:.3e} {}", UNITS[u]);
+    }
     format!("{v:.3} {}", UNITS[u])
 }
 
@@ -146,6 +153,14 @@ pub fn claim(field: &str, value: impl std::fmt::Display, what: &str, bytes: f64)
             ),
         ));
     }
+    // Within the limit, but can the machine provide it at all? A limit raised above what
+    // the allocator can reserve would otherwise end in an abort inside a builder: reserve
+    // (without touching) a block of that size once and release it.
+    let mut probe: Vec<u8> = Vec::new();
+    if bytes >= PROBE_FROM && probe.try_reserve_exact(bytes as usize).is_err() {
+        return Err(CoreError::OutOfMemory { field: field.to_string(), bytes: bytes as usize });
+    }
+    drop(probe);
     BUDGET.with(|b| {
         if let Some(b) = b.borrow_mut().as_mut() {
             b.used += bytes;
@@ -153,6 +168,10 @@ pub fn claim(field: &str, value: impl std::fmt::Display, what: &str, bytes: f64)
     });
     Ok(())
 }
+
+/// Claims from this size [bytes] on are probed with a reservation (smaller ones cannot fail
+/// in a way that matters before the first step).
+const PROBE_FROM: f64 = 64.0 * 1024.0 * 1024.0;
 
 /// Rules on the run as a whole that no builder owns (checked first by `simulate`).
 pub fn check_run(spec: &crate::simulation::SimulationSpec) -> Result<()> {
