@@ -106,11 +106,13 @@ impl Prepared {
                 (Some(model), node_x)
             }
         };
+        crate::interrupt::check()?;
         let deck_length = spec.bridge.as_ref().map_or(0.0, |b| b.beam.length());
 
         let profile_specs: Vec<ProfileSpec> = if spec.profiles.is_empty() { vec![ProfileSpec::Smooth] } else { spec.profiles.clone() };
         let profiles = profile_specs.iter().enumerate().map(|(i, p)| Profile::from_spec(p, &format!("profiles[{i}]"))).collect::<Result<Vec<_>>>()?;
 
+        crate::interrupt::check()?;
         let mut vehicles = Vec::new();
         let mut kinematics = Vec::new();
         let mut contacts = Vec::new();

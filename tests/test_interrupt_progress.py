@@ -1,0 +1,76 @@
+"""Ctrl-C during preparation (issue 11 item 10) and progress on any long run (item 14)."""
+
+import io
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+import vbikit as vb
+from vbikit import solve
+
+
+def slow_road_run():
+    # 1e6 samples x 2e4 harmonics: about 2e10 multiply-adds of synthesis (tens of seconds).
+    road = vb.Iso8608(length=2000.0, class_="C", spacing=0.002, n_harmonics=20000)
+    return vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1(1e4, 1e4, 2e3), 10.0)], 1e-3, profiles=[road],
+                         duration=1.0)
+
+
+@pytest.mark.skipif(os.name != "posix", reason="sends SIGINT to itself")
+@pytest.mark.parametrize("entry", ["validate", "simulate"])
+def test_ctrl_c_during_profile_synthesis_takes_effect_promptly(entry):
+    sim = slow_road_run()
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    t0 = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            vb.validate(sim) if entry == "validate" else vb.simulate(sim, progress=False)
+    finally:
+        timer.cancel()
+    # Seen within the core's check interval (50 ms) of a harmonic's pass, not after the
+    # synthesis: a generous bound far below the synthesis time.
+    assert time.monotonic() - t0 < 5.0
+
+
+class Tty(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_on_a_terminal_does_not_depend_on_the_step_count(monkeypatch):
+    # Exactly 2e5 steps used to show nothing (the threshold was "more than 2e5 steps").
+    tty = Tty()
+    monkeypatch.setattr(solve.sys, "stderr", tty)
+    monkeypatch.setattr(solve, "PROGRESS_DELAY", 0.0)
+    sim = vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1(1e4, 1e4, 2e3), 10.0)], 1e-3, duration=200.0)
+    assert sim.estimated_steps() == 200_000
+    vb.simulate(sim)
+    assert "step 200000/200000" in tty.getvalue()
+
+
+def test_the_bar_waits_for_its_delay(monkeypatch):
+    clock = [100.0]
+    monkeypatch.setattr(solve._time, "monotonic", lambda: clock[0])
+    out = io.StringIO()
+    bar = solve.ProgressBar(stream=out, delay=2.0)
+    bar(10, 1000)
+    clock[0] += 1.0
+    bar(20, 1000)
+    assert out.getvalue() == ""          # a short run prints nothing
+    clock[0] += 1.5
+    bar(30, 1000)
+    assert "step 30/1000" in out.getvalue()
+    bar.close()
+
+
+def test_off_a_terminal_no_bar_unless_asked(monkeypatch):
+    monkeypatch.setattr(solve.sys, "stderr", io.StringIO())
+    assert solve._progress_bar(None) is None
+    assert solve._progress_bar(False) is None
+    assert solve._progress_bar(True).delay == 0.0
+    monkeypatch.setattr(solve.sys, "stderr", Tty())
+    assert solve._progress_bar(None).delay == solve.PROGRESS_DELAY
