@@ -1,0 +1,72 @@
+"""One schema (issue 9 item 5): the rules and formulas live in the core, Python reaches them
+through `validate` and the core's checks, and keeps the dotted field names."""
+
+import inspect
+import math
+
+import numpy as np
+import pytest
+
+import vbikit as vb
+from vbikit import roads, simulation, structure, vehicles
+from vbikit.errors import ConfigError
+
+
+def test_python_keeps_no_copy_of_the_moved_rules():
+    assert not hasattr(structure, "_check_not_mechanism")
+    assert "cholesky" not in inspect.getsource(vehicles)
+    assert "must not exceed the duration" not in inspect.getsource(simulation)
+    assert "the number of beam DOFs" not in inspect.getsource(structure)
+    src = inspect.getsource(roads)
+    assert "0.8245" not in src and "4.032e-7" not in src  # the rail spectra's constants
+
+
+def test_the_mechanism_rule_is_the_cores_and_still_names_supports():
+    with pytest.raises(ConfigError, match=r"^supports = .*mechanism"):
+        vb.Beam(np.linspace(0, 4, 5), 1e9, 1e3, [vb.Pinned(0)])
+    with pytest.raises(ConfigError, match=r"^bridge\.beam\.supports = .*mechanism"):
+        vb.from_spec({"time_step": 1e-3, "bridge": {"beam": {
+            "node_x": [0.0, 1.0, 2.0], "flexural_rigidity": 1e9, "mass_per_length": 1e3,
+            "supports": [{"node": 0, "type": "pinned"}]}},
+            "vehicles": [{"speed": 10.0, "vehicle": {"type": "moving_force", "load": 1e3}}]})
+
+
+def test_the_vehicle_models_rules_are_the_cores():
+    wheel = vb.Wheel(0.0, dof=0, tyre_stiffness=1e6)
+    with pytest.raises(ConfigError, match=r"^mass = .*positive definite"):
+        vb.GenericVehicle([[0.0]], [[0.0]], [[0.0]], [0.0], (wheel,))
+
+
+def test_target_psds_come_from_the_core_and_match_the_published_forms():
+    n = np.array([0.02, 0.1, 0.5, 2.0])
+    iso = vb.Iso8608(length=100.0, class_="D", waviness=2.5)
+    # ISO 8608: Gd(n) = Gd(n0) (n / n0)^-w, class D Gd(n0) = 1024e-6 m^3.
+    assert iso.target_psd(n) == pytest.approx(1024e-6 * (n / 0.1) ** -2.5, rel=1e-12)
+    # FRA class 4 (A_v = 0.5376 cm^2 rad/m, Omega_c = 0.8245 rad/m, k = 0.25), cm^2/(rad/m)
+    # one-sided in Omega = 2 pi n, to m^3: 2 pi 1e-4 S_v(2 pi n).
+    rail = vb.RailIrregularity(length=100.0, class_=4)
+    om = 2 * math.pi * n
+    fra = 2 * math.pi * 1e-4 * 0.25 * 0.5376 * 0.8245 ** 2 / (om ** 2 * (om ** 2 + 0.8245 ** 2))
+    assert rail.target_psd(n) == pytest.approx(fra, rel=1e-12)
+    # German high disturbance: A_v = 1.080e-6, Omega_c = 0.8246, Omega_r = 0.0206 rad/m.
+    ger = vb.RailIrregularity(length=100.0, spectrum="german_high")
+    g = 2 * math.pi * 1.080e-6 * 0.8246 ** 2 / ((om ** 2 + 0.0206 ** 2) * (om ** 2 + 0.8246 ** 2))
+    assert ger.target_psd(n) == pytest.approx(g, rel=1e-12)
+    # Seed 004 noise as a spatial PSD: v * 2 g0 v / (f0^2 + (n v)^2).
+    fwn = vb.FilteredWhiteNoise(g0=6e-6, speed=5.0, f0=0.06, dt=1e-2, duration=10.0)
+    assert fwn.target_psd(n) == pytest.approx(5.0 * 2 * 6e-6 * 5.0 / (0.06 ** 2 + (n * 5.0) ** 2), rel=1e-12)
+
+
+def test_the_default_duration_is_the_cores():
+    # The half car at 10 m/s over 100 m: front axle 1.75 m ahead, rear 1.75 m behind the CG.
+    sim = vb.cases.seed000_half_car_bridge()
+    assert sim.estimated_duration() == pytest.approx((100.0 + 3.5) / 10.0)
+    assert sim.estimated_steps() == 10350
+
+
+def test_modal_n_modes_bound_is_checked_once_in_the_core():
+    beam = vb.Beam.uniform([10.0], 2, 1e9, 100.0)  # 3 nodes, pinned-pinned: 4 free DOFs
+    bridge = vb.Bridge(beam, vb.Modal(5))          # accepted by the configuration class
+    sim = vb.Simulation(bridge, [vb.VehicleRun(vb.MovingForce(1e3), 10.0)], 1e-3)
+    with pytest.raises(ConfigError, match=r"^bridge\.form\.n_modes = '5': .*\(4\)"):
+        vb.validate(sim)
