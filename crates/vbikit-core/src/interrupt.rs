@@ -39,7 +39,12 @@ thread_local! {
 /// Run `f` with `check` installed for this thread: `check()` returns `true` to ask the work
 /// to stop. The previous check (if any) is restored afterwards.
 pub fn with_check<R>(check: Box<dyn FnMut() -> bool>, f: impl FnOnce() -> R) -> R {
-    let state = State { check, last: Instant::now(), calls: 0, stopped: false };
+    let state = State {
+        check,
+        last: Instant::now(),
+        calls: 0,
+        stopped: false,
+    };
     let previous = STATE.with(|s| s.borrow_mut().replace(state));
     struct Restore(Option<Option<State>>);
     impl Drop for Restore {
@@ -56,7 +61,9 @@ pub fn with_check<R>(check: Box<dyn FnMut() -> bool>, f: impl FnOnce() -> R) -> 
 pub fn poll() -> bool {
     STATE.with(|s| {
         let mut guard = s.borrow_mut();
-        let Some(st) = guard.as_mut() else { return false };
+        let Some(st) = guard.as_mut() else {
+            return false;
+        };
         if st.stopped {
             return true;
         }
@@ -103,7 +110,10 @@ mod tests {
         let stopped = with_check(Box::new(|| true), || {
             let t0 = Instant::now();
             while !poll() {
-                assert!(t0.elapsed() < Duration::from_secs(2), "poll never saw the stop");
+                assert!(
+                    t0.elapsed() < Duration::from_secs(2),
+                    "poll never saw the stop"
+                );
             }
             (poll(), check().is_err())
         });

@@ -60,7 +60,11 @@ thread_local! {
 
 fn read_number_after(text: &str, key: &str) -> Option<f64> {
     let line = text.lines().find(|l| l.starts_with(key))?;
-    line[key.len()..].split_whitespace().next()?.parse::<f64>().ok()
+    line[key.len()..]
+        .split_whitespace()
+        .next()?
+        .parse::<f64>()
+        .ok()
 }
 
 /// Half of the smallest memory size this process may use [bytes] (see the module doc).
@@ -81,7 +85,10 @@ pub fn default_memory_limit() -> f64 {
             sizes.push(b);
         }
     }
-    let smallest = sizes.into_iter().filter(|b| b.is_finite() && *b > 0.0).fold(f64::INFINITY, f64::min);
+    let smallest = sizes
+        .into_iter()
+        .filter(|b| b.is_finite() && *b > 0.0)
+        .fold(f64::INFINITY, f64::min);
     if smallest.is_finite() {
         0.5 * smallest
     } else {
@@ -94,7 +101,11 @@ pub fn resolve_limit(limit: Option<f64>, field: &str) -> Result<f64> {
     match limit {
         None => Ok(default_memory_limit()),
         Some(l) if l.is_finite() && l > 0.0 => Ok(l),
-        Some(l) => Err(CoreError::config(field, l, "must be finite and > 0 (bytes)")),
+        Some(l) => Err(CoreError::config(
+            field,
+            l,
+            "must be finite and > 0 (bytes)",
+        )),
     }
 }
 
@@ -119,7 +130,9 @@ pub fn used() -> f64 {
 
 /// The limit of the current scope (the default outside one).
 pub fn limit() -> f64 {
-    BUDGET.with(|b| b.borrow().as_ref().map(|b| b.limit)).unwrap_or_else(default_memory_limit)
+    BUDGET
+        .with(|b| b.borrow().as_ref().map(|b| b.limit))
+        .unwrap_or_else(default_memory_limit)
 }
 
 fn human(bytes: f64) -> String {
@@ -139,10 +152,20 @@ fn human(bytes: f64) -> String {
 /// Claim `bytes` for `what` (the field that sets the size, printed with `value`); refused
 /// with a `ConfigError` on `field` when the scope's total would exceed its limit.
 pub fn claim(field: &str, value: impl std::fmt::Display, what: &str, bytes: f64) -> Result<()> {
-    let bytes = if bytes.is_nan() { f64::INFINITY } else { bytes.max(0.0) };
-    let (limit, used) = BUDGET.with(|b| b.borrow().as_ref().map(|b| (b.limit, b.used))).unwrap_or_else(|| (default_memory_limit(), 0.0));
+    let bytes = if bytes.is_nan() {
+        f64::INFINITY
+    } else {
+        bytes.max(0.0)
+    };
+    let (limit, used) = BUDGET
+        .with(|b| b.borrow().as_ref().map(|b| (b.limit, b.used)))
+        .unwrap_or_else(|| (default_memory_limit(), 0.0));
     if used + bytes > limit {
-        let already = if used > 0.0 { format!(" on top of {} already claimed by the run", human(used)) } else { String::new() };
+        let already = if used > 0.0 {
+            format!(" on top of {} already claimed by the run", human(used))
+        } else {
+            String::new()
+        };
         return Err(CoreError::config(
             field,
             value,
@@ -158,7 +181,10 @@ pub fn claim(field: &str, value: impl std::fmt::Display, what: &str, bytes: f64)
     // (without touching) a block of that size once and release it.
     let mut probe: Vec<u8> = Vec::new();
     if bytes >= PROBE_FROM && probe.try_reserve_exact(bytes as usize).is_err() {
-        return Err(CoreError::OutOfMemory { field: field.to_string(), bytes: bytes as usize });
+        return Err(CoreError::OutOfMemory {
+            field: field.to_string(),
+            bytes: bytes as usize,
+        });
     }
     drop(probe);
     BUDGET.with(|b| {
@@ -179,7 +205,11 @@ pub fn check_run(spec: &crate::simulation::SimulationSpec) -> Result<()> {
     if let Some(d) = spec.duration {
         crate::error::require_positive("duration", d)?;
         if spec.time_step > d {
-            return Err(CoreError::config("time_step", spec.time_step, format!("must not exceed the duration ({d} s)")));
+            return Err(CoreError::config(
+                "time_step",
+                spec.time_step,
+                format!("must not exceed the duration ({d} s)"),
+            ));
         }
     }
     resolve_limit(spec.memory_limit, "memory_limit").map(|_| ())
@@ -187,7 +217,12 @@ pub fn check_run(spec: &crate::simulation::SimulationSpec) -> Result<()> {
 
 /// Claim the FE model of a beam of `n_elements` elements.
 pub fn claim_beam(field: &str, n_elements: f64) -> Result<()> {
-    claim(field, n_elements, &format!("a beam of {n_elements} elements"), n_elements * BEAM_BYTES_PER_ELEMENT)
+    claim(
+        field,
+        n_elements,
+        &format!("a beam of {n_elements} elements"),
+        n_elements * BEAM_BYTES_PER_ELEMENT,
+    )
 }
 
 #[cfg(test)]
@@ -207,7 +242,10 @@ mod tests {
             match claim("profiles[1].spacing", 0.1, "the samples", 600.0) {
                 Err(CoreError::Config { field, rule, .. }) => {
                     assert_eq!(field, "profiles[1].spacing");
-                    assert!(rule.contains("6.0000e2 bytes") && rule.contains("memory_limit"), "{rule}");
+                    assert!(
+                        rule.contains("6.0000e2 bytes") && rule.contains("memory_limit"),
+                        "{rule}"
+                    );
                 }
                 other => panic!("expected a ConfigError, got {other:?}"),
             }

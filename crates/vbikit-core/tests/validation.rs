@@ -20,15 +20,22 @@ fn config_field(r: vbikit_core::Result<impl std::fmt::Debug>) -> (String, String
 
 #[test]
 fn harmonics_beyond_any_memory_are_refused_not_a_capacity_overflow() {
-    let p = profile(json!({"type": "iso8608", "class": "C", "length": 100.0, "n_harmonics": 1u64 << 63}));
+    let p = profile(
+        json!({"type": "iso8608", "class": "C", "length": 100.0, "n_harmonics": 1u64 << 63}),
+    );
     let (field, rule) = config_field(Profile::from_spec(&p, "p"));
     assert_eq!(field, "p.n_harmonics");
-    assert!(rule.contains("bytes") && rule.contains("memory_limit"), "{rule}");
+    assert!(
+        rule.contains("bytes") && rule.contains("memory_limit"),
+        "{rule}"
+    );
 }
 
 #[test]
 fn a_nanometre_spacing_is_refused_naming_spacing() {
-    let p = profile(json!({"type": "iso8608", "class": "C", "length": 200.0, "x_start": -50.0, "spacing": 1e-9}));
+    let p = profile(
+        json!({"type": "iso8608", "class": "C", "length": 200.0, "x_start": -50.0, "spacing": 1e-9}),
+    );
     let (field, rule) = config_field(Profile::from_spec(&p, "p"));
     assert_eq!(field, "p.spacing");
     assert!(rule.contains("2.0000e11 samples"), "{rule}");
@@ -58,7 +65,10 @@ fn the_recording_is_estimated_before_it_is_reserved() {
     let spec = quarter_car_run(181_000.0, 1e-3, Some(4.0 * 1024.0 * 1024.0 * 1024.0));
     let (field, rule) = config_field(vbikit_core::simulate::validate(&spec));
     assert_eq!(field, "duration");
-    assert!(rule.contains("recording 181000000 steps") && rule.contains("1.1584e10 bytes"), "{rule}");
+    assert!(
+        rule.contains("recording 181000000 steps") && rule.contains("1.1584e10 bytes"),
+        "{rule}"
+    );
     let (field, _) = config_field(vbikit_core::simulate(&spec, &mut |_, _| true));
     assert_eq!(field, "duration");
 }
@@ -70,9 +80,18 @@ fn validate_reports_what_the_run_will_do_and_refuses_what_it_refuses() {
     assert!((s.duration - 2.0).abs() < 1e-12);
     // 2001 records of 8 f64.
     assert_eq!(s.estimated_bytes, 2001.0 * 8.0 * 8.0);
-    let (field, rule) = config_field(vbikit_core::simulate::validate(&quarter_car_run(0.5, 1.0, None)));
-    assert_eq!((field.as_str(), rule.as_str()), ("time_step", "must not exceed the duration (0.5 s)"));
-    let (field, _) = config_field(vbikit_core::simulate::validate(&quarter_car_run(1.0, 1e-3, Some(-1.0))));
+    let (field, rule) = config_field(vbikit_core::simulate::validate(&quarter_car_run(
+        0.5, 1.0, None,
+    )));
+    assert_eq!(
+        (field.as_str(), rule.as_str()),
+        ("time_step", "must not exceed the duration (0.5 s)")
+    );
+    let (field, _) = config_field(vbikit_core::simulate::validate(&quarter_car_run(
+        1.0,
+        1e-3,
+        Some(-1.0),
+    )));
     assert_eq!(field, "memory_limit");
 }
 
@@ -91,7 +110,13 @@ fn two_spans_are_reported_at_their_middles_with_the_decks_peak() {
     // The deck's peak is the largest nodal |w| of the run: at least each position's peak
     // (both positions are nodes of this mesh).
     let n_p = r.output_positions.len();
-    let peak_at = |p: usize| r.displacement.iter().skip(p).step_by(n_p).fold(0.0f64, |m, w| m.max(w.abs()));
+    let peak_at = |p: usize| {
+        r.displacement
+            .iter()
+            .skip(p)
+            .step_by(n_p)
+            .fold(0.0f64, |m, w| m.max(w.abs()))
+    };
     assert!(r.deck_peak_displacement.abs() >= peak_at(0).max(peak_at(1)));
     assert!(r.deck_peak_x > 0.0 && r.deck_peak_x < 80.0 && r.deck_peak_time > 0.0);
 }

@@ -47,10 +47,17 @@ pub fn validate_ride(py: Python<'_>, ride_json: &str) -> PyResult<()> {
 /// `memory_limit` [bytes] (default: half of the machine's memory); `field` names the input.
 #[pyfunction]
 #[pyo3(signature = (field, n_elements, memory_limit=None))]
-pub fn check_beam_size(py: Python<'_>, field: &str, n_elements: f64, memory_limit: Option<f64>) -> PyResult<()> {
+pub fn check_beam_size(
+    py: Python<'_>,
+    field: &str,
+    n_elements: f64,
+    memory_limit: Option<f64>,
+) -> PyResult<()> {
     let run = || {
         let limit = vbikit_core::validate::resolve_limit(memory_limit, "memory_limit")?;
-        vbikit_core::validate::with_budget(limit, || vbikit_core::validate::claim_beam(field, n_elements))
+        vbikit_core::validate::with_budget(limit, || {
+            vbikit_core::validate::claim_beam(field, n_elements)
+        })
     };
     run().map_err(|e| to_py_err(py, e))
 }
@@ -69,9 +76,17 @@ pub fn check_part(py: Python<'_>, kind: &str, json: &str) -> PyResult<()> {
     let kind = kind.to_string();
     py.detach(|| {
         guarded(|| match kind.as_str() {
-            "beam" => parse_json::<vbikit_core::structure::BeamSpec>("beam", json)?.validate("beam"),
-            "vehicle" => parse_json::<vbikit_core::vehicle::VehicleSpec>("vehicle", json)?.build("vehicle").map(|_| ()),
-            other => Err(vbikit_core::CoreError::config("kind", other, "must be beam or vehicle")),
+            "beam" => {
+                parse_json::<vbikit_core::structure::BeamSpec>("beam", json)?.validate("beam")
+            }
+            "vehicle" => parse_json::<vbikit_core::vehicle::VehicleSpec>("vehicle", json)?
+                .build("vehicle")
+                .map(|_| ()),
+            other => Err(vbikit_core::CoreError::config(
+                "kind",
+                other,
+                "must be beam or vehicle",
+            )),
         })
     })
     .map_err(|e| to_py_err(py, e))

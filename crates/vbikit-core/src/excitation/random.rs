@@ -117,6 +117,7 @@ fn track_phases(seed: u64, sample: u64, n: usize, freq: &[f64], right: Option<Co
 /// Seed 001 eqs 10-11 / seed 002 eq 17: `n_harm` harmonics at the midpoints
 /// `n_s = n_min + (s - 1/2) dn`, `dn = (n_max - n_min)/n_harm`, amplitudes
 /// `sqrt(2 G(n_s) dn)`, phases uniform from `(seed, sample)`.
+#[allow(clippy::too_many_arguments)] // the spectrum, band, count, seed pair, phase origin and track
 pub fn harmonic_components(spec: &Spectrum, n_min: f64, n_max: f64, n_harm: usize, seed: u64, sample: u64, x_ref: f64, right: Option<Coherence>) -> Harmonics {
     let dn = (n_max - n_min) / n_harm as f64;
     let freq: Vec<f64> = (0..n_harm).map(|s| n_min + (s as f64 + 0.5) * dn).collect();
@@ -178,6 +179,7 @@ impl Harmonics {
 /// `sqrt(2 G(n_k) df)` inside [n_min, n_max], zero outside, random phases. The result is
 /// one period (N dx >= length) of a periodic realisation; its variance is exactly the sum of
 /// the bins' `A^2 / 2`.
+#[allow(clippy::too_many_arguments)] // the spectrum, band, grid, seed pair and track
 pub fn fft_profile(spec: &Spectrum, n_min: f64, n_max: f64, dx: f64, n_points: usize, seed: u64, sample: u64, right: Option<Coherence>) -> Vec<f64> {
     let n = n_points.next_power_of_two().max(2);
     let df = 1.0 / (n as f64 * dx);
@@ -260,7 +262,7 @@ pub fn welch(r: &[f64], dx: f64, seg: usize) -> (Vec<f64>, Vec<f64>) {
     let psd = acc
         .iter()
         .enumerate()
-        .map(|(k, a)| if k == 0 || (seg % 2 == 0 && k == last) { a * scale / 2.0 } else { a * scale })
+        .map(|(k, a)| if k == 0 || (seg.is_multiple_of(2) && k == last) { a * scale / 2.0 } else { a * scale })
         .collect();
     let f = (0..=last).map(|k| k as f64 / (seg as f64 * dx)).collect();
     (f, psd)
