@@ -1,6 +1,8 @@
 """Stubs of the compiled module ``vbikit._core`` (pyo3). All JSON arguments are the
 serde form of the core's specs (see ``vbikit.spec``). Errors: ``vbikit.errors.ConfigError``
-(invalid input) and ``vbikit.errors.SolverError`` (numerical failure)."""
+(invalid input) and ``vbikit.errors.SolverError`` (numerical failure); ``MemoryError`` when an
+allocation the memory limit allows cannot be made; ``KeyboardInterrupt`` on Ctrl-C (during
+preparation too)."""
 
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -15,7 +17,8 @@ def simulate(spec_json: str, progress: Optional[Callable[[int, int], None]] = No
     deflection_under_wheel, contact_lost, first_loss_time, output_positions, displacement,
     velocity, acceleration, bending_moment, static_displacement, static_bending_moment,
     node_x, nodal_time, nodal_displacement, nodal_velocity, nodal_acceleration, energy
-    (n_t x 7 when outputs.energy), energy_terms, daf_displacement, daf_bending_moment, n_steps). Per-time matrices are 2-D (n_t x n); ``vehicles``
+    (n_t x 7 when outputs.energy), energy_terms, deck_peak (displacement [m], x [m], time [s]),
+    daf_displacement, daf_bending_moment, n_steps). Per-time matrices are 2-D (n_t x n); ``vehicles``
     is a list of dicts {name, dof_names, displacement, velocity, acceleration}.
     ``progress(done, total)`` is called at most every 50 ms and at the end, when given."""
     ...
@@ -64,3 +67,17 @@ def lumped_static_response(system_json: str, inputs: Sequence[float]) -> List[fl
 def lumped_vehicle(system_json: str) -> str: ...
 def ride_time(ride_json: str, record: bool = False) -> Dict[str, object]: ...
 def ride_frequency(ride_json: str, freqs: Sequence[float]) -> Dict[str, object]: ...
+
+def validate(spec_json: str) -> Dict[str, float]:
+    """Every check and preparation step of ``simulate`` without stepping:
+    {n_steps, duration [s], estimated_bytes, memory_limit [bytes]}."""
+    ...
+def validate_ride(ride_json: str) -> None: ...
+def check_part(kind: str, json: str) -> None:
+    """The core's rules for one part alone: kind "beam" or "vehicle" (fields start with kind)."""
+    ...
+def check_beam_size(field: str, n_elements: float, memory_limit: Optional[float] = None) -> None: ...
+def default_memory_limit() -> float: ...
+def target_psd(profile_json: str, n: Sequence[float]) -> List[float]:
+    """G(n) [m^3] of a random profile's spectrum at spatial frequencies n [cycle/m]."""
+    ...

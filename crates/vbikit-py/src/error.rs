@@ -121,6 +121,7 @@ fn json_path_at(json: &str, offset: usize) -> (String, String) {
                 stack.pop();
                 expecting_key = false;
             }
+            b',' if i >= offset => break, // serde stopped just after the value before it
             b',' => match stack.last_mut() {
                 Some(Frame::Array(k)) => *k += 1,
                 Some(Frame::Object(key)) => {
