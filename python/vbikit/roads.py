@@ -62,8 +62,14 @@ class _Synthesized(Profile):
         x = self.positions()
         return x, evaluate_profile(self, x)[0]
 
-    def target_psd(self, n: np.ndarray) -> np.ndarray:  # pragma: no cover - overridden
-        raise NotImplementedError
+    def target_psd(self, n: np.ndarray) -> np.ndarray:
+        """The one-sided PSD G(n) [m^3] the profile is synthesised from, at spatial
+        frequencies ``n`` [cycle/m] (from the core, where every spectral convention lives)."""
+        from .solve import _core
+        from .spec import to_json
+        n = np.asarray(n, dtype=float)
+        g = _core().target_psd(to_json(self), np.ascontiguousarray(n.reshape(-1)).tolist())
+        return np.asarray(g, dtype=float).reshape(n.shape)
 
     def plot(self, ax=None, path=None):
         """Profile (left) and its Welch PSD against the target (and the ISO 8608 class bounds for
@@ -107,9 +113,7 @@ def _track(obj) -> None:
     for k in t:
         if k not in ("side", "coherence"):
             raise ConfigError(f"track.{k}", t[k], "unknown field of a track (known: coherence, side)")
-    side = t.get("side")
-    if side not in ("left", "right"):
-        raise ConfigError("track.side", side, "must be 'left' or 'right'")
+    side = ck.text("track.side", t.get("side"), ("left", "right"))
     out = {"side": side}
     if "coherence" in t:
         c = t["coherence"]
@@ -117,9 +121,7 @@ def _track(obj) -> None:
             raise ConfigError("track.coherence", c, "applies to the right track only (the left one is the reference)")
         if not isinstance(c, dict):
             raise ConfigError("track.coherence", c, "must be a table {type, ...}")
-        kind = c.get("type")
-        if kind not in COHERENCE_TYPES:
-            raise ConfigError("track.coherence.type", kind, f"must be one of: {', '.join(COHERENCE_TYPES)}")
+        kind = ck.text("track.coherence.type", c.get("type"), COHERENCE_TYPES)
         known = {"constant": ("value",), "exponential": ("n_c",)}.get(kind, ())
         for k in c:
             if k != "type" and k not in known:
@@ -136,18 +138,19 @@ def _track(obj) -> None:
     obj._set("track", out)
 
 
+def _seeds(obj) -> None:
+    """``seed`` and ``sample``: integers in the core's range (u64); booleans refused."""
+    for name in ("seed", "sample"):
+        obj._set(name, ck.integer(name, getattr(obj, name), 0))
+
+
 def _common_check(obj):
-    if obj.method not in ("harmonic", "fft"):
-        raise ConfigError("method", obj.method, "must be 'harmonic' or 'fft'")
+    ck.text("method", obj.method, ("harmonic", "fft"))
     if obj.method == "fft" and obj.spacing is None:
         raise ConfigError("spacing", None, "the fft method needs a spacing")
-    if int(obj.n_harmonics) < 1:
-        raise ConfigError("n_harmonics", obj.n_harmonics, "must be >= 1")
-    for name in ("seed", "sample"):
-        v = getattr(obj, name)
-        if not (isinstance(v, (int, np.integer)) and v >= 0):
-            raise ConfigError(name, v, "must be an integer >= 0")
-    ck.finite("x_start", obj.x_start)
+    obj._set("n_harmonics", ck.integer("n_harmonics", obj.n_harmonics, 1))
+    _seeds(obj)
+    obj._set("x_start", ck.finite("x_start", obj.x_start))
     _track(obj)
 
 
@@ -186,9 +189,6 @@ class Iso8608(_Random):
     def level(self) -> float:
         return float(self.gd_n0) if self.gd_n0 is not None else iso_class_gd(self.class_)
 
-    def target_psd(self, n):
-        return self.level * (np.asarray(n) / self.n0) ** (-self.waviness)
-
 
 @dataclass(frozen=True, eq=False)
 class RailIrregularity(_Random):
@@ -207,8 +207,7 @@ class RailIrregularity(_Random):
     track: Optional[dict] = None
 
     def __post_init__(self):
-        if self.spectrum not in ("fra", "german_low", "german_high"):
-            raise ConfigError("spectrum", self.spectrum, "must be 'fra', 'german_low' or 'german_high'")
+        ck.text("spectrum", self.spectrum, ("fra", "german_low", "german_high"))
         if self.spectrum == "fra":
             c = self.class_
             ok = isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool) and c in (1, 2, 3, 4, 5, 6)
@@ -220,14 +219,6 @@ class RailIrregularity(_Random):
         band = (1 / 304.8, 1 / 1.524) if self.spectrum == "fra" else (1 / 80.0, 1.0)
         _band(self, band)
         _common_check(self)
-
-    def target_psd(self, n):
-        om = 2 * np.pi * np.asarray(n, dtype=float)
-        if self.spectrum == "fra":  # RAIL_REFERENCE.md 3.1, cm^2/(rad/m) -> m^3
-            av = (1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339)[self.class_ - 1]
-            return 2 * np.pi * 1e-4 * 0.25 * av * 0.8245 ** 2 / (om ** 2 * (om ** 2 + 0.8245 ** 2))
-        av = 4.032e-7 if self.spectrum == "german_low" else 1.080e-6  # RAIL_REFERENCE.md 3.2
-        return 2 * np.pi * av * 0.8246 ** 2 / ((om ** 2 + 0.0206 ** 2) * (om ** 2 + 0.8246 ** 2))
 
 
 @dataclass(frozen=True, eq=False)
@@ -254,10 +245,6 @@ class Seed001Deck(_Random):
         _band(self, (0.01, 3.0))
         _common_check(self)
 
-    def target_psd(self, n):
-        lo = 0.01 if self.n_min is None else self.n_min
-        return self.s_omega0 * self.omega0 ** 2 / (np.asarray(n) ** 2 + lo ** 2)
-
 
 @dataclass(frozen=True, eq=False)
 class FilteredWhiteNoise(_Synthesized):
@@ -276,23 +263,14 @@ class FilteredWhiteNoise(_Synthesized):
         for name in ("g0", "speed", "f0", "dt", "duration"):
             ck.positive(name, getattr(self, name))
         ck.finite("x_start", self.x_start)
-        for name in ("seed", "sample"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 0):
-                raise ConfigError(name, v, "must be an integer >= 0")
-        if int(math.floor(self.duration / self.dt + 1e-9)) < 3:
+        _seeds(self)
+        if math.floor(self.duration / self.dt + 1e-9) < 3:
             raise ConfigError("dt", self.dt, "gives fewer than 4 samples over the duration")
 
     def positions(self) -> np.ndarray:
         """x = x_start + v dt k, k = 0 .. floor(duration / dt) (the core's grid)."""
         n = int(math.floor(self.duration / self.dt + 1e-9)) + 1
         return self.x_start + (self.speed * self.dt) * np.arange(n)
-
-    def target_psd(self, n):
-        """Spatial one-sided PSD [m^3]: the time PSD 2 g0 v / (f0^2 + f^2) [m^2/Hz] (psd.rs
-        ``first_order_filter_psd``) at f = n v, times v (G(n) dn = G_t(f) df)."""
-        f = np.asarray(n, dtype=float) * self.speed
-        return self.speed * 2.0 * self.g0 * self.speed / (self.f0 ** 2 + f ** 2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -327,17 +305,19 @@ class WheelIrregularity(Profile):
         r = ck.positive("radius", self.radius)
         if not isinstance(self.profile, Profile):
             raise ConfigError("profile", self.profile, "must be a profile")
-        orders = tuple(ck.integer(f"orders[{i}]", k, 1) for i, k in enumerate(self.orders))
-        if len(self.amplitudes) != len(orders):
-            raise ConfigError("amplitudes", f"{len(self.amplitudes)} values", f"needs one amplitude per order ({len(orders)})")
+        orders = tuple(ck.integer(f"orders[{i}]", k, 1, 2 ** 32 - 1) for i, k in enumerate(ck.sequence("orders", self.orders, "harmonic orders")))
+        amplitudes = ck.sequence("amplitudes", self.amplitudes, "amplitudes")
+        if len(amplitudes) != len(orders):
+            raise ConfigError("amplitudes", f"{len(amplitudes)} values", f"needs one amplitude per order ({len(orders)})")
         self._set("orders", orders)
-        self._set("amplitudes", tuple(ck.finite(f"amplitudes[{i}]", a) for i, a in enumerate(self.amplitudes)))
+        self._set("amplitudes", tuple(ck.finite(f"amplitudes[{i}]", a) for i, a in enumerate(amplitudes)))
         if self.phases is not None:
-            if len(self.phases) != len(orders):
-                raise ConfigError("phases", f"{len(self.phases)} values", f"needs one phase per order ({len(orders)})")
-            self._set("phases", tuple(ck.finite(f"phases[{i}]", a) for i, a in enumerate(self.phases)))
+            phases = ck.sequence("phases", self.phases, "phases")
+            if len(phases) != len(orders):
+                raise ConfigError("phases", f"{len(phases)} values", f"needs one phase per order ({len(orders)})")
+            self._set("phases", tuple(ck.finite(f"phases[{i}]", a) for i, a in enumerate(phases)))
         flats = []
-        for i, fl in enumerate(self.flats):
+        for i, fl in enumerate(ck.sequence("flats", self.flats, "flats {length, angle}")):
             if not isinstance(fl, dict):
                 raise ConfigError(f"flats[{i}]", fl, "must be a table {length, angle}")
             for k in fl:

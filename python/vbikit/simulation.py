@@ -6,7 +6,6 @@ Units: time [s], speed [m/s], positions and lengths [m].
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Optional, Tuple, Union
 
@@ -68,13 +67,14 @@ class VehicleRun(ck.Config):
         if not isinstance(self.speed, SpeedHistory):
             self._set("speed", ck.positive("speed", self.speed))
         self._set("entry_time", ck.non_negative("entry_time", self.entry_time))
-        if isinstance(self.direction, bool) or self.direction not in (1, -1):
+        if not ck._is_number(self.direction) or self.direction not in (1, -1):
             raise ConfigError("direction", self.direction, "must be +1 or -1")
         self._set("direction", int(self.direction))
         self._set("approach_length", ck.non_negative("approach_length", self.approach_length))
         self._set("lateral_position", ck.finite("lateral_position", self.lateral_position))
         if self.wheel_profiles is not None:
-            idx = tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(self.wheel_profiles))
+            wp = ck.sequence("wheel_profiles", self.wheel_profiles, "profile indices (one per wheel)")
+            idx = tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(wp))
             n = self.vehicle.n_wheels
             if len(idx) != n:
                 raise ConfigError("wheel_profiles", list(idx), f"needs one profile index per wheel ({n})")
@@ -123,9 +123,9 @@ class Outputs(ck.Config):
         if self.positions is not None:
             p = self.positions
             self._set("positions", ck.array("positions", [p] if ck._is_number(p) else p, 1, "finite", min_len=1))
-        self._set("all_nodes", bool(self.all_nodes))
+        self._set("all_nodes", ck.boolean("all_nodes", self.all_nodes))
         self._set("every", ck.integer("every", self.every, 1))
-        self._set("energy", bool(self.energy))
+        self._set("energy", ck.boolean("energy", self.energy))
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,6 +140,9 @@ class Simulation(ck.Config):
     duration: run length [s]; default: until the last wheel has left the deck (required on a
         rigid road unless a vehicle has an approach_length).
     outputs: Outputs().
+    memory_limit: limit [bytes] for the buffers that grow with the input (synthesised
+        profiles, the bridge model, the recorded histories); default: half of the machine's
+        memory. A run whose estimate exceeds it is refused before computing, naming the field.
     """
     bridge: Optional[Bridge]
     vehicles: Tuple[VehicleRun, ...]
@@ -148,11 +151,12 @@ class Simulation(ck.Config):
     scheme: Union[Newmark, CentralDifference] = field(default_factory=Newmark)
     duration: Optional[float] = None
     outputs: Outputs = field(default_factory=Outputs)
+    memory_limit: Optional[float] = None
 
     def __post_init__(self):
         if self.bridge is not None and not isinstance(self.bridge, Bridge):
             raise ConfigError("bridge", self.bridge, "must be a vbikit.Bridge or None")
-        runs = (self.vehicles,) if isinstance(self.vehicles, VehicleRun) else tuple(self.vehicles)
+        runs = (self.vehicles,) if isinstance(self.vehicles, VehicleRun) else ck.sequence("vehicles", self.vehicles, "vbikit.VehicleRun objects")
         if not runs:
             raise ConfigError("vehicles", "[]", "a run needs at least one vehicle")
         for i, r in enumerate(runs):
@@ -160,7 +164,7 @@ class Simulation(ck.Config):
                 raise ConfigError(f"vehicles[{i}]", r, "must be a vbikit.VehicleRun")
         self._set("vehicles", runs)
         self._set("time_step", ck.positive("time_step", self.time_step))
-        profiles = (self.profiles,) if isinstance(self.profiles, Profile) else tuple(self.profiles)
+        profiles = (self.profiles,) if isinstance(self.profiles, Profile) else ck.sequence("profiles", self.profiles, "profiles")
         if not profiles:
             profiles = (Smooth(),)
         for k, p in enumerate(profiles):
@@ -177,13 +181,13 @@ class Simulation(ck.Config):
             raise ConfigError("scheme", self.scheme, "must be Newmark(gamma, beta) or CentralDifference()")
         if self.duration is not None:
             self._set("duration", ck.positive("duration", self.duration))
-            if self.time_step > self.duration:
-                raise ConfigError("time_step", self.time_step, f"must not exceed the duration ({self.duration} s)")
         elif self.bridge is None and all(r.approach_length == 0.0 for r in runs):
             raise ConfigError("duration", None,
                               "a run on a rigid road needs a duration (or a vehicle approach_length)")
         if not isinstance(self.outputs, Outputs):
             raise ConfigError("outputs", self.outputs, "must be a vbikit.Outputs")
+        if self.memory_limit is not None:
+            self._set("memory_limit", ck.positive("memory_limit", self.memory_limit))
         if self.outputs.positions is not None:
             if self.bridge is None:
                 raise ConfigError("outputs.positions", self.outputs.positions.tolist(),
@@ -198,18 +202,12 @@ class Simulation(ck.Config):
         return sum(r.vehicle.n_wheels for r in self.vehicles)
 
     def estimated_duration(self) -> float:
-        """The run length [s]: ``duration``, or an estimate of the time until the last wheel
-        has left the deck (exact for constant speeds)."""
-        if self.duration is not None:
-            return self.duration
-        L = self.bridge.length if self.bridge is not None else 0.0
-        t = 0.0
-        for r in self.vehicles:
-            distance = r.approach_length + L + r.vehicle.wheelbase
-            t = max(t, r.entry_time + distance / max(r.min_speed, 1e-12))
-        return t
+        """The run length [s] as the core computes it (``duration``, or until the last wheel
+        has left the deck): runs :func:`vbikit.validate` (every preparation step)."""
+        from .validation import validate
+        return float(validate(self)["duration"])
 
     def estimated_steps(self) -> int:
-        """Number of time steps of the run (estimate when ``duration`` is None)."""
-        d = self.estimated_duration()
-        return int(math.ceil(d / self.time_step - 1e-9)) if math.isfinite(d) else 0
+        """Number of time steps of the run, from the core (runs :func:`vbikit.validate`)."""
+        from .validation import validate
+        return int(validate(self)["n_steps"])

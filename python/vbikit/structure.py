@@ -9,7 +9,7 @@ x = 0 to x = L = ``node_x[-1]``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence, Tuple, Union
+from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -81,9 +81,9 @@ class Rayleigh(ck.Config):
     ratios: Tuple[float, float] = (0.02, 0.02)
 
     def __post_init__(self):
-        if len(tuple(self.modes)) != 2:
+        if len(ck.sequence("modes", self.modes, "two mode numbers")) != 2:
             raise ConfigError("modes", self.modes, "needs two mode numbers")
-        if len(tuple(self.ratios)) != 2:
+        if len(ck.sequence("ratios", self.ratios, "two damping ratios")) != 2:
             raise ConfigError("ratios", self.ratios, "needs two damping ratios")
         modes = tuple(ck.integer(f"modes[{k}]", m) for k, m in enumerate(self.modes))
         for k, m in enumerate(modes):
@@ -116,30 +116,6 @@ Damping = Union[None, Rayleigh, RayleighCoefficients]
 
 # --- beam -----------------------------------------------------------------------------------
 
-def _check_not_mechanism(node_x: np.ndarray, supports: Sequence[Support]) -> None:
-    """The two rigid-body motions w = a + b x must both be restrained: the restraint rows
-    [1, x_i] (vertical) and [0, 1] (rotation) must have rank 2 (as the Rust core checks)."""
-    scale = max(float(node_x[-1]), 1e-300)
-    rows = []
-    for s in supports:
-        x = float(node_x[s.node]) / scale
-        if isinstance(s, (Pinned, VerticalSpring)):
-            rows.append((1.0, x))
-        elif isinstance(s, RotationalSpring):
-            rows.append((0.0, 1.0))
-        else:
-            rows += [(1.0, x), (0.0, 1.0)]
-    for i in range(len(rows)):
-        for j in range(i + 1, len(rows)):
-            if abs(rows[i][0] * rows[j][1] - rows[i][1] * rows[j][0]) > 1e-9:
-                return
-    raise ConfigError(
-        "supports", f"{len(supports)} support(s)",
-        "the beam is a mechanism: supports must restrain both rigid-body motions "
-        "(two vertical supports at different nodes, or one fixed support)",
-    )
-
-
 @dataclass(frozen=True, eq=False)
 class Beam(ck.Config):
     """A (multi-span) Euler-Bernoulli beam of two-node Hermitian elements.
@@ -170,33 +146,48 @@ class Beam(ck.Config):
         self._set("node_x", x)
         self._set("flexural_rigidity", ck.per_item("flexural_rigidity", self.flexural_rigidity, n_el))
         self._set("mass_per_length", ck.per_item("mass_per_length", self.mass_per_length, n_el))
-        supports = tuple(self.supports) if not isinstance(self.supports, SUPPORT_TYPES) else (self.supports,)
+        if isinstance(self.supports, SUPPORT_TYPES):
+            supports = (self.supports,)
+        else:
+            supports = ck.sequence("supports", self.supports, "supports (Pinned, Fixed, VerticalSpring, RotationalSpring)")
         for s, sup in enumerate(supports):
             if not isinstance(sup, SUPPORT_TYPES):
                 raise ConfigError(f"supports[{s}]", sup, "must be Pinned, Fixed, VerticalSpring or RotationalSpring")
             if sup.node >= x.shape[0]:
                 raise ConfigError(f"supports[{s}].node", sup.node,
                                   f"support is off the beam: node index must be < {x.shape[0]}")
-        _check_not_mechanism(x, supports)
         self._set("supports", supports)
         if self.damping is not None and not isinstance(self.damping, (Rayleigh, RayleighCoefficients)):
             raise ConfigError("damping", self.damping, "must be None, Rayleigh or RayleighCoefficients")
+        # The mechanism check (both rigid-body motions restrained) is the core's rule.
+        ck.core_check("beam", self)
 
     @classmethod
     def uniform(cls, spans: Union[float, Sequence[float]], elements_per_span: int,
-                flexural_rigidity: float, mass_per_length: float, damping: Damping = None) -> "Beam":
+                flexural_rigidity: float, mass_per_length: float, damping: Damping = None,
+                memory_limit: Optional[float] = None) -> "Beam":
         """A uniform beam over consecutive ``spans`` [m], ``elements_per_span`` elements each,
-        pinned at every span end (simply supported, or continuous over several spans)."""
+        pinned at every span end (simply supported, or continuous over several spans).
+
+        A mesh whose model would not fit in ``memory_limit`` [bytes] (default: half of the
+        machine's memory) is refused with a ConfigError before it is built."""
         spans_a = ck.array("spans", [spans] if ck._is_number(spans) else spans, 1, "positive", min_len=1)
         n = ck.integer("elements_per_span", elements_per_span, 1)
-        x = [0.0]
-        supports = [Pinned(0)]
-        x0 = 0.0
-        for span in spans_a:
-            x += [x0 + span * e / n for e in range(1, n + 1)]
-            x0 += span
-            supports.append(Pinned(len(x) - 1))
-        return cls(np.array(x), flexural_rigidity, mass_per_length, tuple(supports), damping)
+        # Refused before anything of that size is built (the memory rule is the core's).
+        try:
+            from . import _core
+            check = getattr(_core, "check_beam_size", None)
+        except ImportError:  # configuration without the compiled core: numpy refuses absurd sizes
+            check = None
+        if check is not None:
+            check("elements_per_span", float(n) * len(spans_a), memory_limit)
+        # Node e of a span is x0 + span * e / n (in that order of operations: the deck's
+        # coordinates do not depend on how they are computed here).
+        x0 = np.concatenate(([0.0], np.cumsum(spans_a)[:-1]))
+        e = np.arange(1, n + 1, dtype=float)
+        x = np.concatenate(([0.0], (x0[:, None] + spans_a[:, None] * e[None, :] / n).reshape(-1)))
+        supports = (Pinned(0),) + tuple(Pinned(n * (k + 1)) for k in range(len(spans_a)))
+        return cls(x, flexural_rigidity, mass_per_length, supports, damping)
 
     @property
     def length(self) -> float:
@@ -239,10 +230,6 @@ class Bridge(ck.Config):
             raise ConfigError("beam", self.beam, "must be a vbikit.Beam")
         if not isinstance(self.form, (FE, Modal)):
             raise ConfigError("form", self.form, "must be FE() or Modal(n_modes)")
-        if isinstance(self.form, Modal):
-            n_free = 2 * self.beam.n_nodes
-            if self.form.n_modes > n_free:
-                raise ConfigError("form.n_modes", self.form.n_modes, f"must be <= {n_free}, the number of beam DOFs")
 
     @property
     def length(self) -> float:

@@ -27,9 +27,11 @@ pub mod stats;
 pub mod simulation;
 pub mod simulate;
 mod record;
+pub mod interrupt;
+pub mod validate;
 
 pub use error::{CoreError, Result};
-pub use simulate::{simulate, validate, PreparedModel};
+pub use simulate::{prepare, simulate, validate, PreparedModel};
 
 /// Standard gravity [m/s^2].
 pub const GRAVITY: f64 = 9.81;

@@ -57,13 +57,26 @@ pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
 
 /// Run a simulation. Validates everything before the first step.
 pub fn simulate(spec: &SimulationSpec, progress: Progress<'_>) -> Result<SimulationResult> {
-    PreparedModel::new(spec)?.run(None, progress)
+    let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
+    let model = crate::validate::with_budget(limit, || PreparedModel::new(spec))?;
+    model.run(None, progress)
 }
 
-/// Validate a simulation without running it: everything `simulate` would refuse before its
-/// first step is refused here, with the same error.
-pub fn validate(spec: &SimulationSpec) -> Result<()> {
-    PreparedModel::new(spec).map(|_| ())
+/// [`PreparedModel::new`] in the memory budget of `spec.memory_limit` (see `crate::validate`).
+pub fn prepare(spec: &SimulationSpec) -> Result<PreparedModel> {
+    let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
+    crate::validate::with_budget(limit, || PreparedModel::new(spec))
+}
+
+/// Every check and preparation step of [`simulate`] (profiles synthesised, models built and
+/// factored, stability and memory checked), without stepping: everything `simulate` would
+/// refuse before its first step is refused here, with the same error.
+pub fn validate(spec: &SimulationSpec) -> Result<crate::validate::Summary> {
+    let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
+    crate::validate::with_budget(limit, || {
+        let p = PreparedModel::new(spec)?;
+        Ok(crate::validate::Summary { n_steps: p.n_steps, duration: p.n_steps as f64 * p.params.dt, estimated_bytes: crate::validate::used(), memory_limit: limit })
+    })
 }
 
 /// A validated, assembled and factored run description, reusable (see the module doc).
@@ -83,8 +96,10 @@ pub struct PreparedModel {
 }
 
 impl PreparedModel {
-    /// Validate `spec` and build everything a run needs.
+    /// Validate `spec` and build everything a run needs. Claims its memory against the
+    /// budget in scope (`simulate` and `validate` open one; see `crate::validate`).
     pub fn new(spec: &SimulationSpec) -> Result<Self> {
+        crate::validate::check_run(spec)?;
         let dt = spec.time_step;
         require_positive("time_step", dt)?;
         let params = match spec.scheme {
@@ -98,6 +113,7 @@ impl PreparedModel {
         let (bridge, node_x) = match &spec.bridge {
             None => (None, vec![]),
             Some(b) => {
+                crate::validate::claim_beam("bridge.beam.node_x", b.beam.node_x.len().saturating_sub(1) as f64)?;
                 let fe = FeBeam::new(&b.beam, "bridge.beam")?;
                 let node_x = b.beam.node_x.clone();
                 let model = match b.form {
@@ -106,17 +122,19 @@ impl PreparedModel {
                         if n_modes == 0 {
                             return Err(CoreError::config("bridge.form.n_modes", 0, "must be >= 1"));
                         }
-                        BridgeModel::Modal(ModalBeam::new(&fe, n_modes, "bridge.form")?)
+                        BridgeModel::Modal(ModalBeam::new(&fe, n_modes, "bridge")?)
                     }
                 };
                 (Some(model), node_x)
             }
         };
+        crate::interrupt::check()?;
         let deck_length = spec.bridge.as_ref().map_or(0.0, |b| b.beam.length());
 
         let profile_specs: Vec<ProfileSpec> = if spec.profiles.is_empty() { vec![ProfileSpec::Smooth] } else { spec.profiles.clone() };
         let profiles = profile_specs.iter().enumerate().map(|(i, p)| Profile::from_spec(p, &format!("profiles[{i}]"))).collect::<Result<Vec<_>>>()?;
 
+        crate::interrupt::check()?;
         let mut vehicles = Vec::new();
         let mut kinematics = Vec::new();
         let mut contacts = Vec::new();
@@ -190,6 +208,11 @@ impl PreparedModel {
             }
         }
 
+        let n_vehicle_dofs = vehicles.iter().map(|v| v.n_dof()).sum();
+        let record_bytes = crate::record::estimated_bytes(spec, n_steps, contacts.len(), n_vehicle_dofs, node_x.len());
+        let run_field = if spec.duration.is_some() { "duration" } else { "time_step" };
+        let run_value = if spec.duration.is_some() { duration } else { dt };
+        crate::validate::claim(run_field, run_value, &format!("recording {n_steps} steps (outputs)"), record_bytes)?;
         let factored = match &bridge {
             Some(b) => Some(b.structure().factor(1.0, params.c_coef(), params.k_coef())?),
             None => None,
@@ -255,6 +278,13 @@ impl PreparedModel {
     /// every random profile. `progress(done, total)` is called every 1/200 of the run; it
     /// returns `false` to interrupt the run (an error naming the step).
     pub fn run(&self, sample: Option<u64>, progress: Progress<'_>) -> Result<SimulationResult> {
+        // Each run claims its own buffers (resampled profiles, the recording) in a scope of
+        // its own, so a run on another thread is checked like the first.
+        let limit = crate::validate::resolve_limit(self.spec.memory_limit, "memory_limit")?;
+        crate::validate::with_budget(limit, || self.run_in_budget(sample, progress))
+    }
+
+    fn run_in_budget(&self, sample: Option<u64>, progress: Progress<'_>) -> Result<SimulationResult> {
         let resampled;
         let profiles = match sample {
             None => &self.profiles,

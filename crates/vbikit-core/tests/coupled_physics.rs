@@ -30,6 +30,7 @@ fn lecture_case(vehicles: Vec<VehicleRunSpec>, form: StructureForm, duration: Op
         time_step: 1e-3,
         duration,
         outputs: OutputSpec::default(),
+        memory_limit: None,
     }
 }
 

@@ -283,6 +283,7 @@ fn crossing(n_el: usize, form: StructureForm) -> Vec<f64> {
         time_step: t_exit / 1000.0,
         duration: Some(t_exit),
         outputs: OutputSpec::default(),
+        memory_limit: None,
     };
     vbikit_core::simulate(&spec, &mut |_, _| true)
         .expect("crossing")

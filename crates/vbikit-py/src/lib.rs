@@ -8,6 +8,7 @@ mod integrate;
 mod lumped;
 mod simulation;
 mod structure;
+mod validate;
 mod vehicle;
 
 use pyo3::prelude::*;
@@ -15,7 +16,7 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
-    use super::simulation::{prepare, simulate, validate, PreparedModel};
+    use super::simulation::{prepare, simulate, PreparedModel};
     #[pymodule_export]
     use super::integrate::newmark_beta;
     #[pymodule_export]
@@ -26,6 +27,8 @@ mod _core {
     use super::lumped::{comfort, lumped_frequency_response, lumped_static_response, lumped_system, lumped_time_response, lumped_transfer_polynomials, lumped_vehicle, ride_frequency, ride_time};
     #[pymodule_export]
     use super::structure::{modal_analysis, static_deflection};
+    #[pymodule_export]
+    use super::validate::{check_beam_size, check_part, default_memory_limit, target_psd, validate, validate_ride};
 
     use pyo3::prelude::*;
 

@@ -87,7 +87,7 @@ pub struct PreparedModel {
 #[pyfunction]
 pub fn prepare(py: Python<'_>, spec_json: &str) -> PyResult<PreparedModel> {
     let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
-    let model = detached(py, None, |_| CoreModel::new(&spec))?;
+    let model = detached(py, None, |_| vbikit_core::simulate::prepare(&spec))?;
     Ok(PreparedModel { model })
 }
 
@@ -121,13 +121,6 @@ impl PreparedModel {
         }
         Ok(out)
     }
-}
-
-/// Validate `spec_json` as `simulate` would, without running: raises the same ConfigError.
-#[pyfunction]
-pub fn validate(py: Python<'_>, spec_json: &str) -> PyResult<()> {
-    let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
-    detached(py, None, |_| vbikit_core::validate(&spec))
 }
 
 fn result_to_dict<'py>(py: Python<'py>, r: SimulationResult) -> PyResult<Bound<'py, PyDict>> {
@@ -174,6 +167,7 @@ fn result_to_dict<'py>(py: Python<'py>, r: SimulationResult) -> PyResult<Bound<'
     }
     d.set_item("energy", matrix(py, r.energy, ENERGY_TERMS.len())?)?;
     d.set_item("energy_terms", ENERGY_TERMS.to_vec())?;
+    d.set_item("deck_peak", (r.deck_peak_displacement, r.deck_peak_x, r.deck_peak_time))?;
     d.set_item("daf_displacement", r.daf_displacement.into_pyarray(py))?;
     d.set_item("daf_bending_moment", r.daf_bending_moment.into_pyarray(py))?;
     d.set_item("n_steps", r.n_steps)?;
