@@ -27,7 +27,7 @@ def seed000_beam():
     return vb.Beam.uniform([SEED000_L], 20, flexural_rigidity=SEED000_EI, mass_per_length=SEED000_RHOA)
 
 
-def seed000_half_car(suspension_damping=2000.0):
+def half_car_10t(suspension_damping=2000.0):
     """Seed 000 "Vehicle" table: ms = 9000 kg, mu = 500 kg, cs = 2000 kg/s, ks = 4500 N/m,
     ku = 60000 N/m, d1 = d2 = 1.75 m."""
     return vb.HalfCar(

@@ -64,14 +64,14 @@ def fake_core(monkeypatch):
 
 
 def test_simulate_serialises_and_wraps(fake_core, capsys):
-    res = vb.simulate(cases.seed000_half_car_bridge(), progress=True)
+    res = vb.simulate(cases.half_car_100m_bridge(), progress=True)
     assert isinstance(res, Result) and res.deck_length == 100.0
     spec = fake_core[0]
     assert spec["vehicles"][0]["vehicle"]["type"] == "half_car" and spec["time_step"] == 1e-3
     assert res.midspan_daf == pytest.approx(1.1)
     err = capsys.readouterr().err
-    assert "100.0%" in err and "step 10/10" in err
-    vb.simulate(cases.seed000_half_car_bridge(), progress=False)
+    assert "100%" in err and "10/10" in err  # the tqdm bar (vbikit.solve.ProgressBar)
+    vb.simulate(cases.half_car_100m_bridge(), progress=False)
     assert capsys.readouterr().err == ""
 
 
@@ -79,9 +79,9 @@ def test_run_batch_writes_skips_and_resumes(tmp_path, fake_core):
     out = tmp_path / "out"
     log = open(tmp_path / "log.txt", "w")
     done = vb.run_batch([EXAMPLES], out, log=log)
-    names = {"seed000_half_car_bridge", "seed000_quarter_car", "seed000_quarter_car_2dof", "moving_force"}
+    names = {"half_car_100m_bridge", "quarter_car_1dof", "quarter_car_2dof", "moving_force"}
     assert names <= set(done)
-    assert sorted(os.listdir(out)) == sorted(f"{n}.npz" for n in done)
+    assert sorted(os.listdir(out)) == sorted([f"{n}.npz" for n in done] + ["summary.csv"])
     assert len(fake_core) == len(done)
     r = Result.from_npz(out / "moving_force.npz")
     assert r.contact_force.shape == (11, 1)
@@ -92,7 +92,7 @@ def test_run_batch_writes_skips_and_resumes(tmp_path, fake_core):
 
 
 def test_interrupted_batch_keeps_finished_runs(tmp_path):
-    sims = {"a": cases.moving_force_bridge(), "b": cases.seed000_half_car_bridge(), "c": cases.moving_force_bridge()}
+    sims = {"a": cases.moving_force_bridge(), "b": cases.half_car_100m_bridge(), "c": cases.moving_force_bridge()}
     seen = []
 
     def runner(sim):
@@ -103,11 +103,11 @@ def test_interrupted_batch_keeps_finished_runs(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         vb.run_batch(sims, tmp_path, runner=runner, log=open(os.devnull, "w"))
-    assert os.listdir(tmp_path) == ["a.npz"]            # no partial or temporary file
+    assert sorted(os.listdir(tmp_path)) == ["a.npz", "summary.csv"]  # no partial or temporary file
     seen.clear()
     vb.run_batch(sims, tmp_path, runner=lambda s: Result.from_dict(fake_answer(vb.to_spec(s))),
                  log=open(os.devnull, "w"))
-    assert sorted(os.listdir(tmp_path)) == ["a.npz", "b.npz", "c.npz"]
+    assert sorted(os.listdir(tmp_path)) == ["a.npz", "b.npz", "c.npz", "summary.csv"]
 
 
 def test_batch_names_must_be_unique(tmp_path):
@@ -117,23 +117,23 @@ def test_batch_names_must_be_unique(tmp_path):
 
 def test_cli_default_run_writes_npz_png_and_report(tmp_path, fake_core, capsys):
     assert main(["--out", str(tmp_path)]) == 0
-    assert (tmp_path / "seed000_half_car.npz").exists() and (tmp_path / "seed000_half_car.png").exists()
+    assert (tmp_path / "half_car_100m_bridge.npz").exists() and (tmp_path / "half_car_100m_bridge.png").exists()
     out = capsys.readouterr().out
     assert "peak midspan deflection: 1.000 mm" in out
     assert "peak contact force per axle: 50.00 kN, 50.00 kN" in out and "DAF" in out
-    assert fake_core[0] == vb.to_spec(cases.seed000_half_car_bridge())
+    assert fake_core[0] == vb.to_spec(cases.half_car_100m_bridge())
 
 
 def test_cli_run_and_batch(tmp_path, fake_core):
     assert main(["run", os.path.join(EXAMPLES, "moving_force.toml"), "--out", str(tmp_path), "--no-plot"]) == 0
     assert os.listdir(tmp_path) == ["moving_force.npz"]
-    assert main(["batch", os.path.join(EXAMPLES, "seed000_quarter_car.toml"), "--out", str(tmp_path / "b")]) == 0
-    assert os.listdir(tmp_path / "b") == ["seed000_quarter_car.npz"]
+    assert main(["batch", os.path.join(EXAMPLES, "quarter_car_1dof.toml"), "--out", str(tmp_path / "b")]) == 0
+    assert sorted(os.listdir(tmp_path / "b")) == ["quarter_car_1dof.npz", "summary.csv"]
 
 
 def test_cli_config_error_exits_2_with_one_line(tmp_path):
     bad = tmp_path / "bad.toml"
-    text = open(os.path.join(EXAMPLES, "seed000_half_car_bridge.toml")).read()
+    text = open(os.path.join(EXAMPLES, "half_car_100m_bridge.toml")).read()
     bad.write_text(text.replace("sprung_mass = 9000.0", "sprung_mass = -9000.0"))
     env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "python") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     p = subprocess.run([sys.executable, "-m", "vbikit", "run", str(bad), "--out", str(tmp_path)],
@@ -145,5 +145,5 @@ def test_cli_config_error_exits_2_with_one_line(tmp_path):
 
 
 def test_cli_check(capsys):
-    assert main(["check", os.path.join(EXAMPLES, "seed000_half_car_bridge.toml"), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out) == vb.to_spec(cases.seed000_half_car_bridge())
+    assert main(["check", os.path.join(EXAMPLES, "half_car_100m_bridge.toml"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == vb.to_spec(cases.half_car_100m_bridge())

@@ -28,7 +28,7 @@ def rich_case():
          vb.Wheel(-0.5, applied_load=1000.0, contact_mass=20.0)],
         name="trailer", dof_names=["body", "axle"])
     runs = [
-        vb.VehicleRun(cases.seed000_half_car(), 10.0, wheel_profiles=(0, 1)),
+        vb.VehicleRun(cases.half_car_10t(), 10.0, wheel_profiles=(0, 1)),
         vb.VehicleRun(vb.HalfCar(9000, 1.5, 2.0, 500, 600, 4500, 5000, 2000, 2100, 6e4, 7e4, 10.0, 20.0,
                                  pitch_inertia=2.5e4),
                       vb.SpeedHistory([0.0, 2.0, 4.0], [5.0, 8.0, 8.0]), entry_time=0.5, direction=-1,
@@ -37,7 +37,7 @@ def rich_case():
         vb.VehicleRun(vb.FullCar(745.2, 375.2, 768.8, 1.1161, 1.2319, 0.649, 0.628, 25.35, 68.8, 3e4, 3.25e4,
                                  1e3, 1e3, 1.81e5, 1.81e5), 20 / 3.6),
         vb.VehicleRun(vb.RigidTruck(2e4, 1e5, [3.0, -1.0, -2.3], [800.0, 900.0, 900.0], 1e6, 1e4, 3e6, 1e3), 20.0),
-        vb.VehicleRun(vb.QuarterCar2(4500, 500, 4500, 2000, 6e4), 10.0),
+        vb.VehicleRun(vb.QuarterCar2Dof(4500, 500, 4500, 2000, 6e4), 10.0),
         vb.VehicleRun(vb.MovingMass(1000.0), 10.0),
         vb.VehicleRun(vb.MovingForce(5e4), 10.0),
     ]
@@ -69,9 +69,9 @@ def test_dict_round_trip_and_central_difference():
 
 
 @pytest.mark.parametrize("name,build", [
-    ("seed000_half_car_bridge", cases.seed000_half_car_bridge),
-    ("seed000_quarter_car", cases.seed000_quarter_car),
-    ("seed000_quarter_car_2dof", cases.seed000_quarter_car_2dof),
+    ("half_car_100m_bridge", cases.half_car_100m_bridge),
+    ("quarter_car_1dof", cases.quarter_car_1dof),
+    ("quarter_car_2dof", cases.quarter_car_2dof),
     ("moving_force", cases.moving_force_bridge),
 ])
 def test_examples_equal_the_built_in_cases(name, build):
@@ -79,7 +79,7 @@ def test_examples_equal_the_built_in_cases(name, build):
 
 
 def test_seed000_case_values():
-    sim = vb.load_case(os.path.join(EXAMPLES, "seed000_half_car_bridge.toml"))
+    sim = vb.load_case(os.path.join(EXAMPLES, "half_car_100m_bridge.toml"))
     beam = sim.bridge.beam
     assert beam.n_elements == 20 and beam.length == 100.0
     assert np.all(beam.flexural_rigidity == 156e9) and np.all(beam.mass_per_length == 3000.0)
@@ -97,7 +97,7 @@ def test_profile_files_relative_to_the_case(tmp_path):
     r = np.array([0.0, 0.0012, -0.0008, 0.0005, 0.0])
     np.savetxt(sub / "profile-1.txt", r)
     np.savetxt(sub / "xr.csv", np.column_stack([[0.0, 1.0, 2.5], [0.0, 0.01, 0.0]]), delimiter=",")
-    text = open(os.path.join(EXAMPLES, "seed000_half_car_bridge.toml")).read()
+    text = open(os.path.join(EXAMPLES, "half_car_100m_bridge.toml")).read()
     text = text.replace('[[profiles]]\ntype = "smooth"',
                         '[[profiles]]\ntype = "sampled"\nfile = "data/profile-1.txt"\n'
                         '[[profiles]]\ntype = "sampled"\nfile = "data/xr.csv"')
@@ -157,7 +157,7 @@ def test_json_matches_the_rust_serde_schema():
     assert d["scheme"] == {"type": "newmark", "gamma": 0.6, "beta": 0.3025}
     assert d["outputs"] == {"positions": [10.0, 17.5], "all_nodes": True, "every": 4, "energy": True}
     assert (d["time_step"], d["duration"]) == (5e-4, 7.5)
-    no_damping = to_spec(cases.seed000_bridge())
+    no_damping = to_spec(cases.bridge_100m())
     assert no_damping["beam"]["damping"] == {"type": "none"} and no_damping["form"] == {"type": "fe"}
 
 

@@ -10,7 +10,7 @@ import pytest
 
 import vbikit as vb
 from vbikit import ConfigError
-from vbikit.cases import seed000_half_car, seed000_half_car_bridge
+from vbikit.cases import half_car_10t, half_car_100m_bridge
 from vbikit.spec import from_spec, to_spec
 
 
@@ -26,7 +26,7 @@ def half_car(**kw):
 
 def case_dict():
     """The seed 000 case as the core's JSON dict (what TOML files hold)."""
-    return to_spec(seed000_half_car_bridge())
+    return to_spec(half_car_100m_bridge())
 
 
 def raises_at(path):
@@ -66,13 +66,13 @@ def test_sprung_mass_must_be_positive(bad):
 
 
 @pytest.mark.parametrize("cls,kw,field", [
-    (vb.QuarterCar1, dict(mass=0.0, stiffness=1e4), "mass"),
-    (vb.QuarterCar1, dict(mass=1e4, stiffness=-1.0), "stiffness"),
-    (vb.QuarterCar2, dict(sprung_mass=4500, unsprung_mass=math.nan, suspension_stiffness=1, suspension_damping=0,
+    (vb.QuarterCar1Dof, dict(mass=0.0, stiffness=1e4), "mass"),
+    (vb.QuarterCar1Dof, dict(mass=1e4, stiffness=-1.0), "stiffness"),
+    (vb.QuarterCar2Dof, dict(sprung_mass=4500, unsprung_mass=math.nan, suspension_stiffness=1, suspension_damping=0,
                           tyre_stiffness=1), "unsprung_mass"),
-    (vb.QuarterCar2, dict(sprung_mass=4500, unsprung_mass=500, suspension_stiffness=0.0, suspension_damping=0,
+    (vb.QuarterCar2Dof, dict(sprung_mass=4500, unsprung_mass=500, suspension_stiffness=0.0, suspension_damping=0,
                           tyre_stiffness=1), "suspension_stiffness"),
-    (vb.QuarterCar2, dict(sprung_mass=4500, unsprung_mass=500, suspension_stiffness=1, suspension_damping=-1,
+    (vb.QuarterCar2Dof, dict(sprung_mass=4500, unsprung_mass=500, suspension_stiffness=1, suspension_damping=-1,
                           tyre_stiffness=1), "suspension_damping"),
     (vb.MovingMass, dict(mass=-1.0), "mass"),
     (vb.MovingForce, dict(load=0.0), "load"),
@@ -177,7 +177,7 @@ def test_lengths_and_node_coordinates():
     with raises_at("length"):
         vb.Bump(start=10.0, length=0.0, height=0.01)
     with raises_at("approach_length"):
-        vb.VehicleRun(seed000_half_car(), 10.0, approach_length=-1.0)
+        vb.VehicleRun(half_car_10t(), 10.0, approach_length=-1.0)
 
 
 def test_zero_elements():
@@ -262,7 +262,7 @@ def test_modal_form():
 
 @pytest.mark.parametrize("bad", [0.0, -1e-3, math.nan])
 def test_time_step_must_be_positive(bad):
-    sim = seed000_half_car_bridge()
+    sim = half_car_100m_bridge()
     with raises_at("time_step"):
         vb.Simulation(sim.bridge, sim.vehicles, bad)
     d = case_dict()
@@ -272,7 +272,7 @@ def test_time_step_must_be_positive(bad):
 
 
 def test_duration_rules():
-    run = vb.VehicleRun(vb.QuarterCar1(1e4, 1e4, 2e3), 10.0)
+    run = vb.VehicleRun(vb.QuarterCar1Dof(1e4, 1e4, 2e3), 10.0)
     with raises_at("duration"):
         vb.Simulation(None, [run], 1e-3)               # rigid road: how long?
     with raises_at("duration"):
@@ -285,7 +285,7 @@ def test_duration_rules():
 @pytest.mark.parametrize("bad", [0, 2, -2, 0.5, True])
 def test_direction_must_be_plus_or_minus_one(bad):
     with raises_at("direction"):
-        vb.VehicleRun(seed000_half_car(), 10.0, direction=bad)
+        vb.VehicleRun(half_car_10t(), 10.0, direction=bad)
     d = case_dict()
     d["vehicles"][0]["direction"] = bad
     with raises_at("vehicles[0].direction"):
@@ -294,7 +294,7 @@ def test_direction_must_be_plus_or_minus_one(bad):
 
 def test_speed():
     with raises_at("speed"):
-        vb.VehicleRun(seed000_half_car(), 0.0)
+        vb.VehicleRun(half_car_10t(), 0.0)
     with raises_at("time[1]"):
         vb.SpeedHistory([0.0, 0.0], [10.0, 12.0])
     with raises_at("speed[0]"):
@@ -309,16 +309,16 @@ def test_speed():
 
 
 def test_wheel_profiles_index_out_of_range():
-    sim = seed000_half_car_bridge()
-    run = vb.VehicleRun(seed000_half_car(), 10.0, wheel_profiles=(0, 1))
+    sim = half_car_100m_bridge()
+    run = vb.VehicleRun(half_car_10t(), 10.0, wheel_profiles=(0, 1))
     with raises_at("vehicles[0].wheel_profiles[1]"):
         vb.Simulation(sim.bridge, [run], 1e-3, profiles=[vb.Smooth()])
     ok = vb.Simulation(sim.bridge, [run], 1e-3, profiles=[vb.Smooth(), vb.Bump(50.0, 1.0, 0.01)])
     assert ok.vehicles[0].wheel_profiles == (0, 1)
     with raises_at("wheel_profiles"):
-        vb.VehicleRun(seed000_half_car(), 10.0, wheel_profiles=(0,))      # one per wheel
+        vb.VehicleRun(half_car_10t(), 10.0, wheel_profiles=(0,))      # one per wheel
     with raises_at("wheel_profiles[0]"):
-        vb.VehicleRun(seed000_half_car(), 10.0, wheel_profiles=(-1, 0))
+        vb.VehicleRun(half_car_10t(), 10.0, wheel_profiles=(-1, 0))
     d = case_dict()
     d["vehicles"][0]["wheel_profiles"] = [0, 3]
     with raises_at("vehicles[0].wheel_profiles[1]"):
@@ -326,7 +326,7 @@ def test_wheel_profiles_index_out_of_range():
 
 
 def test_outputs():
-    sim = seed000_half_car_bridge()
+    sim = half_car_100m_bridge()
     with raises_at("outputs.positions[1]"):
         vb.Simulation(sim.bridge, sim.vehicles, 1e-3, outputs=vb.Outputs([50.0, 120.0]))
     with raises_at("every"):

@@ -16,7 +16,7 @@ def test_hand_built_quarter_car_crosses_like_the_builtin():
     generic = vb.GenericVehicle(mass=v["mass"], damping=v["damping"], stiffness=v["stiffness"], gravity_load=v["gravity_load"],
                                 wheels=[vb.Wheel(x_offset=w["x_offset"], dof=w["dof"], tyre_stiffness=w["tyre_stiffness"],
                                                  tyre_damping=w.get("tyre_damping", 0.0)) for w in v["wheels"]])
-    builtin = vb.QuarterCar2(sprung_mass=4500.0, unsprung_mass=500.0, suspension_stiffness=4500.0,
+    builtin = vb.QuarterCar2Dof(sprung_mass=4500.0, unsprung_mass=500.0, suspension_stiffness=4500.0,
                              suspension_damping=2000.0, tyre_stiffness=60000.0)
     beam = vb.Beam.uniform([100.0], 20, flexural_rigidity=SEED000_EI, mass_per_length=SEED000_RHOA)
     runs = [vb.simulate(vb.Simulation(vb.Bridge(beam), [vb.VehicleRun(veh, speed=15.0)], time_step=1e-3,

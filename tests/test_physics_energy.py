@@ -5,11 +5,11 @@ contacts, int sum_j P_j v w'(x_j) dt (the contact point slides along the sloped 
 import numpy as np
 
 import vbikit as vb
-from conftest import seed000_half_car
+from conftest import half_car_10t
 
 
 def balance(beam, dt):
-    sim = vb.Simulation(vb.Bridge(beam), [vb.VehicleRun(seed000_half_car(suspension_damping=0.0), speed=10.0)],
+    sim = vb.Simulation(vb.Bridge(beam), [vb.VehicleRun(half_car_10t(suspension_damping=0.0), speed=10.0)],
                         time_step=dt, outputs=vb.Outputs(energy=True))
     res = vb.simulate(sim)
     e = res.energy

@@ -52,7 +52,7 @@ def test_quarter_car_run_equals_listing_on_sampled_profile():
     R = sample_profile()
     prof = vb.Sampled(R, spacing=0.2)
     T = 30.0
-    res = vb.simulate(vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1(M, K, C), speed=V)], time_step=DT, duration=T, profiles=[prof]))
+    res = vb.simulate(vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1Dof(M, K, C), speed=V)], time_step=DT, duration=T, profiles=[prof]))
     x = res.wheel_position[:, 0]
     r, r1, _ = vb.evaluate_profile(prof, x)
     rt = r1 * V
@@ -83,7 +83,7 @@ def test_second_order_convergence_on_smooth_input():
     h, wl = 0.05, 200.0
     errs = []
     for dt in (0.02, 0.01, 0.005):
-        sim = vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1(M, K, C), speed=V)], time_step=dt, duration=15.0,
+        sim = vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1Dof(M, K, C), speed=V)], time_step=dt, duration=15.0,
                             profiles=[vb.Bump(start=0.0, length=wl, height=h)])
         res = vb.simulate(sim)
         z = res.vehicles[0].displacement[:, 0]

@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 
 import vbikit as vb
-from conftest import seed000_half_car
+from conftest import half_car_10t
 
 G = 9.81
 
 
 def run(beam, **kw):
     form = kw.pop("form", vb.FE())
-    sim = vb.Simulation(vb.Bridge(beam, form), [vb.VehicleRun(seed000_half_car(), speed=10.0)], **kw)
+    sim = vb.Simulation(vb.Bridge(beam, form), [vb.VehicleRun(half_car_10t(), speed=10.0)], **kw)
     return vb.simulate(sim)
 
 

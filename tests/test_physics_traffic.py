@@ -39,7 +39,7 @@ def test_moving_mass_equals_stiff_sprung_mass(seed000_beam):
     kw = dict(time_step=2e-4)
     rigid = vb.simulate(vb.Simulation(bridge, [vb.VehicleRun(vb.MovingMass(m), speed=v)], **kw))
     k = m * (2 * np.pi * 200.0) ** 2  # 200 Hz contact, far above the 1.1 Hz bridge
-    sprung = vb.simulate(vb.Simulation(bridge, [vb.VehicleRun(vb.QuarterCar1(m, k, 2 * 0.5 * np.sqrt(k * m)), speed=v)], **kw))
+    sprung = vb.simulate(vb.Simulation(bridge, [vb.VehicleRun(vb.QuarterCar1Dof(m, k, 2 * 0.5 * np.sqrt(k * m)), speed=v)], **kw))
     ref = rigid.midspan_displacement
     assert np.max(np.abs(sprung.midspan_displacement - ref)) < 2e-3 * np.max(np.abs(ref))
     # Slow passage limit: the moving mass is heavier than nothing, its static deflection is m g.
@@ -70,7 +70,7 @@ def test_nodal_histories_match_point_output(seed000_beam):
 def test_contact_loss_is_reported():
     # A light quarter car hitting a 5 cm, 0.5 m long bump at 20 m/s: the wheel's upward
     # acceleration exceeds g, the linear contact force goes negative, and that is flagged.
-    car = vb.QuarterCar2(sprung_mass=400.0, unsprung_mass=40.0, suspension_stiffness=2e4,
+    car = vb.QuarterCar2Dof(sprung_mass=400.0, unsprung_mass=40.0, suspension_stiffness=2e4,
                          suspension_damping=1500.0, tyre_stiffness=2e5)
     sim = vb.Simulation(None, [vb.VehicleRun(car, speed=20.0, approach_length=5.0)], time_step=1e-4, duration=1.0,
                         profiles=[vb.Bump(start=0.0, length=0.5, height=0.05)])

@@ -86,7 +86,7 @@ sample = 2
 [[profiles]]                          # 6: seed 001 deck with its local defects
 type = "sum"
 [[profiles.parts]]
-type = "seed001_deck"
+type = "deck_roughness"
 s_omega0 = 16e-6
 h0 = 0.01
 length = 260.0
@@ -216,7 +216,7 @@ def python_case():
                    track={"side": "right", "coherence": {"type": "identical"}}),
         vb.Iso8608(**dict(ISO, track={"side": "right"})),
         vb.RailIrregularity(spectrum="fra", class_=4, length=260.0, x_start=-10.0, spacing=0.25, seed=3, sample=2),
-        vb.Seed001Deck(s_omega0=16e-6, h0=0.01, length=260.0, x_start=-10.0, spacing=0.05, seed=11)
+        vb.DeckRoughness(s_omega0=16e-6, h0=0.01, length=260.0, x_start=-10.0, spacing=0.05, seed=11)
         + vb.Bump(50.0, 0.4, -0.02) + vb.Step(120.0, 0.005) + vb.Ramp(150.0, 3.0, -0.01)
         + vb.DippedJoint(80.0, 0.002, 0.6),
         vb.FilteredWhiteNoise(g0=6e-6, speed=10.0, f0=0.06, dt=0.005, duration=26.0, x_start=-10.0, seed=5),
@@ -226,7 +226,7 @@ def python_case():
                                                          spacing=0.1, seed=9)),
         vb.ContactPatch(vb.Iso8608(**dict(ISO, class_="D", seed=8)), length=0.2, spacing=0.01),
     ]
-    car = vb.QuarterCar2(195.5, 25.35, 30000.0, 1000.0, 181000.0)
+    car = vb.QuarterCar2Dof(195.5, 25.35, 30000.0, 1000.0, 181000.0)
     runs = [vb.VehicleRun(car, 10.0, wheel_profiles=(k,)) for k in range(len(profiles))]
     return vb.Simulation(None, runs, 2e-3, profiles=profiles, duration=20.0)
 
@@ -275,7 +275,7 @@ def test_class_is_spelled_class_in_cases():
 def test_iso_class_c_example():
     sim = vb.load_case(os.path.join(EXAMPLES, "iso_class_c_quarter_car.toml"))
     road = vb.Iso8608(class_="C", length=1000.0, x_start=-10.0, spacing=0.05, n_harmonics=1000, seed=2024)
-    car = vb.QuarterCar2(195.5, 25.35, 30000.0, 1000.0, 181000.0, 0.0)
+    car = vb.QuarterCar2Dof(195.5, 25.35, 30000.0, 1000.0, 181000.0, 0.0)
     assert sim == vb.Simulation(None, [vb.VehicleRun(car, 10.0)], 1e-3, profiles=[road], duration=60.0)
     cls, gd = vb.fit_iso8608_class(road.samples()[1], 0.05)
     assert cls == "C", gd

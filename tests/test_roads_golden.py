@@ -18,7 +18,7 @@ IDX = [0, 1, 17, 250, 999, 1500, 2000]
 
 GOLDEN = {
     "iso_b_harmonic": (
-        vb.Iso8608(class_="B", length=200.0, spacing=0.1, seed=42),
+        vb.Iso8608(class_="B", length=200.0, spacing=0.1, method="harmonic", seed=42),
         [-0.001792759163644311, -0.001300608348549061, -0.006071308526134227, 0.010786467319442373,
          6.678745279975e-05, -0.0045080609208734985, -0.00465595741183056]),
     "iso_b_fft": (
@@ -26,12 +26,12 @@ GOLDEN = {
         [-0.0037009339030078013, -0.0031894197345521697, -0.006159107916974547, 0.010438786690528005,
          0.002410420339831223, 0.0033846152607071105, -0.012966229748576027]),
     "iso_b_right_track_constant_0.6": (
-        vb.Iso8608(class_="B", length=200.0, spacing=0.1, seed=42,
+        vb.Iso8608(class_="B", length=200.0, spacing=0.1, method="harmonic", seed=42,
                    track={"side": "right", "coherence": {"type": "constant", "value": 0.6}}),
         [-0.002789877746047121, -0.0025809896723974083, -0.0010342039126730537, 0.006318615387408737,
          -0.0032793795904487743, 0.0008081754730471143, 0.00021715081419271492]),
     "rail_fra4_harmonic": (
-        vb.RailIrregularity(spectrum="fra", class_=4, length=500.0, spacing=0.25, seed=3),
+        vb.RailIrregularity(spectrum="fra", class_=4, length=500.0, spacing=0.25, method="harmonic", seed=3),
         [-0.005515863188342019, -0.006119339389524108, -0.010237732873481294, -0.002851612456911031,
          0.007926469490621275, 0.035718085946740384, -0.0056532215681384225]),
     "filtered_white_noise": (
@@ -56,7 +56,7 @@ def test_golden_samples(name):
 
 def test_golden_analytic_harmonic_and_wheel():
     xs = np.array([0.0, 12.345, 199.9])
-    road = vb.Iso8608(class_="B", length=200.0, seed=42)  # no spacing: exact harmonic sum with r', r''
+    road = vb.Iso8608(class_="B", length=200.0, method="harmonic_exact", seed=42)  # exact sum with r', r''
     r, dr, ddr = vb.evaluate_profile(road, xs)
     # r(0) is also sample 0 of the sampled profile above (same harmonics, same phases)
     assert close(r, [-0.001792759163644311, 0.006819854405056521, -0.0059092171854796816])[0], r

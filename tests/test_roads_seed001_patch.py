@@ -41,11 +41,11 @@ def octave_db(r, dx, seg, lo, hi):
 ])
 def test_seed001_random_part_matches_eq12(method, length, nh):
     h0 = 0.01
-    deck = vb.Seed001Deck(s_omega0=S0, h0=h0, length=length, spacing=0.1, method=method, n_harmonics=nh, seed=12)
+    deck = vb.DeckRoughness(s_omega0=S0, h0=h0, length=length, spacing=0.1, method=method, n_harmonics=nh, seed=12)
     x, r = deck.samples()
     xi = x - x[0]
     random_part = r - 4 * h0 / length ** 2 * xi * (length - xi)  # eq A.2's parabolic mean removed
-    flat = vb.Seed001Deck(s_omega0=S0, h0=0.0, length=length, spacing=0.1, method=method, n_harmonics=nh, seed=12)
+    flat = vb.DeckRoughness(s_omega0=S0, h0=0.0, length=length, spacing=0.1, method=method, n_harmonics=nh, seed=12)
     assert np.max(np.abs(random_part - flat.samples()[1])) < 1e-14  # the mean is added, nothing else moves
     np.testing.assert_allclose(deck.target_psd(np.array([0.01, 0.1, 1.0])), eq12([0.01, 0.1, 1.0]), rtol=1e-15)
     db = octave_db(random_part, 0.1, 1 << 15, OMEGA_L, OMEGA_U)
@@ -72,7 +72,7 @@ def test_patch_attenuates_a_sinusoid_by_sinc(a_over_lambda):
     relative error (k h)^2/12 = 1.3e-5 here (h <= 0.002 m, k = 2 pi), then splines the averages
     every h (error ~ (k h)^4/384): tolerance 1e-4."""
     n1 = 1.0  # the harmonic sits at n_min + dn/2 = 1.0 cycle/m
-    road = vb.Iso8608(gd_n0=1e-6, n_min=0.99, n_max=1.01, n_harmonics=1, length=40.0, seed=3)
+    road = vb.Iso8608(gd_n0=1e-6, n_min=0.99, n_max=1.01, n_harmonics=1, length=40.0, seed=3, method="harmonic_exact")
     a = a_over_lambda / n1
     patch = vb.ContactPatch(road, length=a, spacing=0.002)
     x = np.linspace(5.0, 35.0, 30001)

@@ -13,7 +13,7 @@ from vbikit.spec import from_spec
 
 ISO = {"type": "iso8608", "class": "C", "length": 100.0, "spacing": 0.1}
 FRA = {"type": "rail_irregularity", "spectrum": "fra", "class": 4, "length": 100.0, "spacing": 0.25}
-DECK = {"type": "seed001_deck", "s_omega0": 16e-6, "length": 100.0, "spacing": 0.1}
+DECK = {"type": "deck_roughness", "s_omega0": 16e-6, "length": 100.0, "spacing": 0.1}
 NOISE = {"type": "filtered_white_noise", "g0": 6e-6, "speed": 5.0, "f0": 0.06, "dt": 0.01, "duration": 20.0}
 RIGHT = {"side": "right"}
 
@@ -51,7 +51,7 @@ CASES = [
     (dict(ISO, track={"side": "middle"}), "track.side"),
 ]
 
-PY = {"iso8608": vb.Iso8608, "rail_irregularity": vb.RailIrregularity, "seed001_deck": vb.Seed001Deck,
+PY = {"iso8608": vb.Iso8608, "rail_irregularity": vb.RailIrregularity, "deck_roughness": vb.DeckRoughness,
       "filtered_white_noise": vb.FilteredWhiteNoise, "wheel": vb.WheelIrregularity, "contact_patch": vb.ContactPatch}
 
 

@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the coupled vehicle–bridge step.
 //!
-//! - `seed000_vbi`: seed 000 end to end through `vbikit_core::simulate` (half car, 9000 kg body,
+//! - `half_car_100m_vbi`: the main job (the README's first command) end to end through `vbikit_core::simulate` (half car, 9000 kg body,
 //!   v = 10 m/s, on the 100 m simply supported beam of 20 Hermitian elements, dt = 1e-3 s,
 //!   front axle entering at x = 0, until the rear axle leaves: 10 350 steps). Includes
 //!   validation, assembly, the one factorisation, and recording.
@@ -11,7 +11,7 @@
 //!   During these 0.2 s the front axle is on the deck, the rear one is still approaching.
 //! - `per_step_stepper/{20,200,2000,20000}`: `CoupledStepper::step` alone, both axles on the
 //!   deck (the car's CG starts at 30 m), set-up excluded (`iter_batched`): the pure cost of
-//!   one coupled step, which DESIGN.md says is O(n_b n_c), i.e. linear in the bridge size.
+//!   one coupled step, which by design is O(n_b n_c), i.e. linear in the bridge size.
 //!
 //! Run: `cargo bench -p vbikit-benches --bench coupled` (a few minutes on 2 cores).
 
@@ -34,12 +34,12 @@ const SPEED: f64 = 10.0;
 const N_STEPS: usize = 200;
 const SIZES: [usize; 4] = [20, 200, 2000, 20000];
 
-/// Seed 000's half car (pitch inertia m_s d1 d2, tyre damping 0).
+/// The 10 t half car of the main job (pitch inertia m_s d1 d2, tyre damping 0).
 fn half_car() -> VehicleSpec {
     vbikit_core::vehicle::library::seed000_half_car()
 }
 
-/// Seed 000's beam (EI = 156e9 N m^2, rho A = 3000 kg/m, L = 100 m, pinned ends, undamped).
+/// The main job's beam (EI = 156e9 N m^2, rho A = 3000 kg/m, L = 100 m, pinned ends, undamped).
 fn beam(n_el: usize) -> BeamSpec {
     BeamSpec::uniform_spans(&[100.0], n_el, 156e9, 3000.0)
 }
@@ -63,11 +63,11 @@ fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
     }
 }
 
-fn seed000(c: &mut Criterion) {
+fn main_job(c: &mut Criterion) {
     let s = spec(20, None);
-    let r = vbikit_core::simulate(&s, &mut |_, _| true).expect("seed 000 run");
+    let r = vbikit_core::simulate(&s, &mut |_, _| true).expect("main job run");
     let n_steps = r.n_steps;
-    let mut g = c.benchmark_group("seed000_vbi");
+    let mut g = c.benchmark_group("half_car_100m_vbi");
     g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(4));
     g.throughput(Throughput::Elements(n_steps as u64));
     g.bench_function("half_car_20el_end_to_end", |b| b.iter(|| vbikit_core::simulate(black_box(&s), &mut |_, _| true).unwrap()));
@@ -153,5 +153,5 @@ fn per_step_stepper(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, seed000, per_step_simulate, per_step_stepper);
+criterion_group!(benches, main_job, per_step_simulate, per_step_stepper);
 criterion_main!(benches);

@@ -1,10 +1,11 @@
 //! Fixed-work driver for instruction-count profiling (`valgrind --tool=callgrind`), where
 //! criterion's adaptive iteration counts would make totals incomparable between builds.
 //!
-//! `profile_step seed000` runs seed 000 end to end once (10 350 steps, incl. set-up and
-//! recording); `profile_step <n_el> <n_steps>` runs `simulate` on the seed 000 car over an
-//! `n_el`-element beam for `n_steps` steps (front axle on the deck from the first step);
-//! `profile_step time [repeats] [n_el]` times seed 000 end to end (or the case on an `n_el`
+//! `profile_step main_job` runs the main job (the 10 t half car over the 100 m bridge) end to
+//! end once (10 350 steps, incl. set-up and recording); `profile_step <n_el> <n_steps>` runs
+//! `simulate` on the same car over an `n_el`-element beam for `n_steps` steps (front axle on
+//! the deck from the first step); `profile_step time [repeats] [n_el]` times the main job end
+//! to end (or the case on an `n_el`
 //! beam) `repeats` times and prints the minimum and median wall time (a quick A/B check
 //! between builds; criterion's `coupled` bench is the reported measurement).
 //!
@@ -53,7 +54,7 @@ fn main() {
         return;
     }
     let s = match args.first().map(String::as_str) {
-        Some("seed000") | None => spec(20, None),
+        Some("main_job") | Some("seed000") | None => spec(20, None),
         Some(n) => {
             let n_el: usize = n.parse().expect("n_el");
             let n_steps: usize = args.get(1).map_or(200, |s| s.parse().expect("n_steps"));

@@ -1,11 +1,11 @@
-"""Plain numpy baseline: seed 000's coupled vehicle-bridge Newmark, the MATLAB way.
+"""Plain numpy baseline: the coupled vehicle-bridge Newmark of the VBI lecture, the MATLAB way.
 
-The seed 000 half car (4 DOFs: body bounce at the CG, pitch nose up, front and rear unsprung
+The 10 t half car of the main job (4 DOFs: body bounce at the CG, pitch nose up, front and rear unsprung
 masses) crosses a simply supported Euler-Bernoulli beam of two-node Hermitian elements
 (consistent mass, no bridge damping) on a smooth road. Every time step the FULL coupled
 matrices (vehicle + bridge DOFs, with the contact terms from the Hermitian shape vectors at
 the wheel positions) are assembled and the full coupled effective matrix is solved densely
-with ``np.linalg.solve``: the seed's MATLAB approach (which even calls ``inv``). This is the
+with ``np.linalg.solve``: the lecture's MATLAB approach (which even calls ``inv``). This is the
 baseline vbikit's Schur-complement step is measured against; it is written to be plain and
 honest, not deliberately slow (constant blocks are built once, only the contact terms change).
 
@@ -23,7 +23,7 @@ stiffness
             [-k_u N_j e_uj^T,        K_b + sum_j k_u N_j N_j^T      ]]
 
 and the load f(t) = [0 ; -sum_j N_j W_j] (+ k_u r_j on z_uj for a rough road; here r = 0).
-Newmark acceleration form, exactly as in the seed's ``newmark_beta``:
+Newmark acceleration form, exactly as in the lecture's ``newmark_beta``:
 
     [M + gamma dt C + beta dt^2 K(t+dt)] a(t+dt) = f(t+dt) - C (v + (1-gamma) dt a)
                                                    - K(t+dt) (x + dt v + (1/2-beta) dt^2 a)
@@ -50,7 +50,7 @@ GRAVITY = 9.81  # m/s^2, as vbikit_core::GRAVITY
 
 @dataclass
 class HalfCar:
-    """Seed 000's half car. Wheels: front (at +d1 from the CG), rear (at -d2)."""
+    """The 10 t half car. Wheels: front (at +d1 from the CG), rear (at -d2)."""
     ms: float = 9000.0
     d1: float = 1.75
     d2: float = 1.75
@@ -260,12 +260,12 @@ def _self_check():
     dP = np.abs(r["contact_force"][on] - W).max(axis=0)
     print(f"  contact forces (both axles on the deck): max |P - W| = {dP} N  (W = {W[0]:.1f} N)")
 
-    # The seed case itself.
+    # The main job itself.
     t0 = time.perf_counter()
     r = simulate_dense(car, beam)
     el = time.perf_counter() - t0
     i = np.argmin(r["midspan"])
-    print(f"seed 000 (v = 10 m/s, dt = 1e-3): {r['n_steps']} steps in {el:.2f} s ({el / r['n_steps'] * 1e6:.1f} us/step); "
+    print(f"main job (v = 10 m/s, dt = 1e-3): {r['n_steps']} steps in {el:.2f} s ({el / r['n_steps'] * 1e6:.1f} us/step); "
           f"min midspan {r['midspan'][i]:.6e} m at t = {r['time'][i]:.3f} s; "
           f"contact force range front {r['contact_force'][:, 0].min():.1f}..{r['contact_force'][:, 0].max():.1f} N, "
           f"rear {r['contact_force'][:, 1].min():.1f}..{r['contact_force'][:, 1].max():.1f} N")

@@ -1,8 +1,8 @@
-"""vbikit vs the plain numpy baseline (seed 000's MATLAB approach), same case, one process.
+"""vbikit vs the plain numpy baseline (the VBI lecture's MATLAB approach), same case, one process.
 
     python benches/python/compare.py [--repeats 15] [--baseline-repeats 5] [--no-sweep]
 
-1. Seed 000: half car (m_s = 9000 kg, I = m_s d1 d2, m_u = 500 kg, c_s = 2000 N s/m,
+1. The main job: the 10 t half car (m_s = 9000 kg, I = m_s d1 d2, m_u = 500 kg, c_s = 2000 N s/m,
    k_s = 4500 N/m, k_u = 60000 N/m, d1 = d2 = 1.75 m) at 10 m/s over a 100 m simply supported
    beam (EI = 156e9 N m^2, rho A = 3000 kg/m, 20 elements, no damping), smooth road,
    dt = 1e-3 s, front axle entering at x = 0, until the rear axle leaves (10 350 steps).
@@ -145,8 +145,8 @@ def quasi_static_check():
         print(f"  vbikit failed: {type(e).__name__}: {e}")
 
 
-def seed000(repeats: int, baseline_repeats: int) -> dict:
-    print("=== seed 000: half car at 10 m/s over the 100 m, 20-element beam, dt = 1e-3 s ===")
+def main_job(repeats: int, baseline_repeats: int) -> dict:
+    print("=== main job: half car at 10 m/s over the 100 m, 20-element beam, dt = 1e-3 s ===")
     run_vb = vbikit_runner()
     run_vb()  # warm-up (import, first allocation)
     t_vb, all_vb, t_np, all_np, (tv, mid_vb, P_vb, n_steps), r = timed_interleaved(run_vb, repeats, bn.simulate_dense, baseline_repeats)
@@ -216,7 +216,7 @@ def main():
     ap.add_argument("--no-sweep", action="store_true")
     ap.add_argument("--check", action="store_true", help="also run the quasi-static check on both codes")
     a = ap.parse_args()
-    seed000(a.repeats, a.baseline_repeats)
+    main_job(a.repeats, a.baseline_repeats)
     if a.check:
         quasi_static_check()
     if not a.no_sweep:

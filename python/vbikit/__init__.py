@@ -9,7 +9,7 @@ Configure a run with validated, frozen objects (SI units), run it, look at the a
     res = vb.simulate(sim)
     res.midspan_displacement, res.peak_contact_force, res.plot("vbi.png")
 
-or ``vb.simulate(vb.load_case("examples/seed000_half_car_bridge.toml"))``. Conventions:
+or ``vb.simulate(vb.load_case("examples/half_car_100m_bridge.toml"))``. Conventions:
 displacements upward positive [m], contact forces compression positive [N], bending moment
 EI w'' [N m], x along the deck from 0 to L [m].
 
@@ -22,16 +22,16 @@ from .batch import run_batch
 from .case import load_case, save_case
 from .errors import ConfigError, SolverError
 from .profiles import Bump, Ramp, Sampled, Smooth, Step, Sum, load_profile
-from .roads import (ContactPatch, DippedJoint, FilteredWhiteNoise, Iso8608, RailIrregularity, Seed001Deck,
-                    WheelIrregularity, fit_iso8608_class, plot_psd, welch_coherence, welch_psd)
+from .roads import (ContactPatch, DeckRoughness, DippedJoint, FilteredWhiteNoise, Iso8608, RailIrregularity,
+                    WheelIrregularity, fit_iso8608_class, plot_psd, welch_coherence, welch_csd, welch_psd)
 from .results import Result, VehicleResponse
 from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
 from .solve import evaluate_profile, modal_analysis, newmark_beta, simulate, static_deflection, vehicle_model
 from .spec import from_spec, to_json, to_spec
 from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
                         RotationalSpring, VerticalSpring)
-from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1,
-                       QuarterCar2, RigidTruck, Wheel)
+from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1Dof,
+                       QuarterCar2Dof, RigidTruck, Wheel)
 from .lumped import LumpedSystem, drive_chain
 from .ride import PASSIVE, RideStudy, comfort, ride_frequency_domain, ride_time_domain, skyhook
 from . import cases
@@ -39,7 +39,7 @@ from . import cases
 __version__ = "0.1.0"
 
 __all__ = [
-    # lumped systems and ride comfort (seeds 003, 004)
+    # lumped systems and ride comfort
     "LumpedSystem", "drive_chain", "RideStudy", "ride_time_domain", "ride_frequency_domain", "comfort",
     "skyhook", "PASSIVE",
     # errors
@@ -48,12 +48,12 @@ __all__ = [
     "Beam", "Bridge", "FE", "Modal", "Pinned", "Fixed", "VerticalSpring", "RotationalSpring",
     "Rayleigh", "RayleighCoefficients",
     # vehicles
-    "Wheel", "GenericVehicle", "MovingForce", "MovingMass", "QuarterCar1", "QuarterCar2",
+    "Wheel", "GenericVehicle", "MovingForce", "MovingMass", "QuarterCar1Dof", "QuarterCar2Dof",
     "HalfCar", "FullCar", "RigidTruck",
     # profiles
     "Smooth", "Sampled", "Ramp", "Step", "Bump", "Sum", "load_profile",
-    "Iso8608", "RailIrregularity", "Seed001Deck", "FilteredWhiteNoise", "WheelIrregularity", "ContactPatch",
-    "DippedJoint", "fit_iso8608_class", "welch_psd", "welch_coherence", "plot_psd",
+    "Iso8608", "RailIrregularity", "DeckRoughness", "FilteredWhiteNoise", "WheelIrregularity", "ContactPatch",
+    "DippedJoint", "fit_iso8608_class", "welch_psd", "welch_csd", "welch_coherence", "plot_psd",
     # the run
     "VehicleRun", "SpeedHistory", "Newmark", "CentralDifference", "Outputs", "Simulation",
     "load_case", "save_case", "to_spec", "to_json", "from_spec",
@@ -62,3 +62,12 @@ __all__ = [
     "modal_analysis", "static_deflection", "newmark_beta", "vehicle_model", "evaluate_profile",
     "cases",
 ]
+
+# Former names, kept as deprecated aliases (a DeprecationWarning on use; same objects).
+_DEPRECATED = {"QuarterCar1": ("QuarterCar1Dof", QuarterCar1Dof), "QuarterCar2": ("QuarterCar2Dof", QuarterCar2Dof),
+               "Seed001Deck": ("DeckRoughness", DeckRoughness)}
+
+
+def __getattr__(name: str):
+    from ._deprecated import resolve
+    return resolve(__name__, name, _DEPRECATED)

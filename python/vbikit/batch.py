@@ -2,11 +2,14 @@
 
 ``run_batch(cases, out_dir)`` writes ``out_dir/<name>.npz`` per case through a temporary
 file renamed into place, so an interrupted batch loses at most the run in flight, and skips
-cases whose result file already exists (rerun the same command to resume).
+cases whose result file already exists (rerun the same command to resume). After each case it
+rewrites ``out_dir/summary.csv``: one row per case (run now or before) with its peaks and DAF
+(:meth:`vbikit.Result.summary_record`); ``plot=True`` also writes ``out_dir/<name>.png``.
 """
 
 from __future__ import annotations
 
+import csv
 import glob
 import os
 import sys
@@ -66,11 +69,35 @@ def _save_atomic(result: Result, path: str) -> None:
             os.remove(tmp)
 
 
+SUMMARY_FILE = "summary.csv"
+
+
+def write_summary(rows: List[Dict[str, object]], path: str) -> None:
+    """Write the batch summary table (one row per case, header with units) atomically."""
+    if not rows:
+        return
+    cols: List[str] = []
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    tmp = f"{path}.tmp-{os.getpid()}"
+    try:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=cols, restval="")
+            w.writeheader()
+            w.writerows(rows)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
 def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = False,
               progress: Optional[bool] = None, log=None,
-              runner: Optional[Callable[[Simulation], Result]] = None) -> Dict[str, str]:
+              runner: Optional[Callable[[Simulation], Result]] = None, plot: bool = False) -> Dict[str, str]:
     """Run ``cases`` (see :func:`collect_cases`) one by one; write ``out_dir/<name>.npz`` as
-    each finishes. Existing results are skipped unless ``overwrite``. ``progress`` is passed
+    each finishes (and ``<name>.png`` with ``plot``), and ``out_dir/summary.csv`` (each case's
+    peaks and DAF, see :meth:`vbikit.Result.summary_record`). Existing results are skipped
+    unless ``overwrite`` (their summary row is read from the file). ``progress`` is passed
     to :func:`vbikit.simulate` (per-run bar); ``log`` (default stderr) gets one line per case;
     ``runner`` replaces ``vbikit.simulate`` (for tests or custom post-processing).
     Returns ``{name: result path}`` for every case (run now or before)."""
@@ -84,12 +111,16 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
     os.makedirs(out, exist_ok=True)
     items = collect_cases(cases)
     done: Dict[str, str] = {}
+    rows: List[Dict[str, object]] = []
+    summary = os.path.join(out, SUMMARY_FILE)
     n = len(items)
     for i, (name, case) in enumerate(items, 1):
         path = os.path.join(out, f"{name}.npz")
         if os.path.exists(path) and not overwrite:
             log.write(f"[{i}/{n}] {name}: skipped ({path} exists)\n")
             done[name] = path
+            rows.append({"name": name, "result": os.path.basename(path), **Result.from_npz(path).summary_record()})
+            write_summary(rows, summary)
             continue
         sim = case if isinstance(case, Simulation) else load_case(case)
         log.write(f"[{i}/{n}] {name}: running ({sim.estimated_steps()} steps)...\n")
@@ -97,6 +128,10 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
         t0 = _time.monotonic()
         result = runner(sim)
         _save_atomic(result, path)
+        if plot:
+            result.plot(os.path.join(out, f"{name}.png"))
+        rows.append({"name": name, "result": os.path.basename(path), **result.summary_record()})
+        write_summary(rows, summary)
         log.write(f"[{i}/{n}] {name}: done in {_time.monotonic() - t0:.1f} s -> {path}\n")
         log.flush()
         done[name] = path

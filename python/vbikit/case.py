@@ -1,9 +1,9 @@
 """Cases as TOML files: ``load_case(path) -> Simulation`` and ``save_case(sim, path)``.
 
 The schema is the core's JSON (see :mod:`vbikit.spec`) written as TOML, with conveniences.
-A complete example (seed 000, half car on a simply supported bridge)::
+A complete example (the 10 t half car on the 100 m simply supported bridge)::
 
-    name = "seed000_half_car"          # optional; ignored by load_case
+    name = "half_car_100m_bridge"      # optional; names the outputs of `vbikit run`
     time_step = 1e-3                   # dt [s]
     # duration = 12.0                  # [s]; default: until the last wheel has left the deck
 
@@ -22,7 +22,7 @@ A complete example (seed 000, half car on a simply supported bridge)::
     type = "smooth"                    # sampled (file = "profile-1.txt", spacing = 0.2), ramp, step, bump, sum
 
     [[profiles]]                       # the random/rail/wheel profiles of vbikit.roads, core field names
-    type = "iso8608"                   # rail_irregularity, seed001_deck, filtered_white_noise, wheel,
+    type = "iso8608"                   # rail_irregularity, deck_roughness, filtered_white_noise, wheel,
     class = "C"                        #   contact_patch (nested [profiles.profile]), dipped_joint
     length = 1000.0
     spacing = 0.05

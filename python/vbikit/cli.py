@@ -1,14 +1,18 @@
 """The ``vbikit`` command (also ``python -m vbikit``).
 
-    vbikit [--out DIR]                 seed 000 half car on the bridge (built in), writes
-                                       DIR/seed000_half_car.npz and .png (DIR: vbikit-out)
-    vbikit run CASE.toml [--out DIR]   one case: DIR/<stem>.npz and .png
-    vbikit batch DIR_OR_TOMLS... --out DIR
-                                       every case, one result file each, resumable
+    vbikit [--out DIR]                 the main job (built in): a 10 t half car at 10 m/s over
+                                       a 100 m simply supported bridge; writes
+                                       DIR/half_car_100m_bridge.npz and .png (DIR: vbikit-out)
+    vbikit run CASE.toml [--out DIR]   one case: DIR/<name>.npz and .png, <name> the case's
+                                       `name` (default: the file's stem)
+    vbikit batch DIR_OR_TOMLS... --out DIR [--plot]
+                                       every case, one result file each (named by file stem),
+                                       resumable; DIR/summary.csv: each run's peaks and DAF
     vbikit check CASE.toml [--json]    validate a case (no computation); print its JSON
-    vbikit ride CASE.toml [--out DIR]  ride-comfort study (seed 004 car, seed 004 or ISO 8608
-                                       road): prints RMS and Wk-weighted body acceleration and
-                                       the comfort label, writes DIR/<stem>_ride.json
+    vbikit ride CASE.toml [--out DIR]  ride-comfort study (7-DOF car on the filtered-noise or an
+                                       ISO 8608 road): prints RMS and Wk-weighted body
+                                       acceleration and the comfort label, writes
+                                       DIR/<stem>_ride.json
 
 An invalid configuration exits with code 2 and one line naming the field; a solver
 failure with code 1.
@@ -25,7 +29,10 @@ import numpy as np
 
 from .errors import ConfigError, SolverError
 
-__all__ = ["main", "report"]
+__all__ = ["main", "report", "case_name"]
+
+
+MAIN_JOB = "half_car_100m_bridge"
 
 
 def report(result) -> str:
@@ -46,6 +53,22 @@ def report(result) -> str:
     return "\n".join(lines)
 
 
+def case_name(path: str) -> str:
+    """The output name of a TOML case: its top-level ``name`` (made safe for a file name), or
+    the file's stem when it has none (or the file cannot be read: loading reports that)."""
+    stem = os.path.splitext(os.path.basename(path))[0]
+    try:
+        from .case import tomllib
+        with open(path, "rb") as f:
+            name = tomllib.load(f).get("name")
+    except Exception:  # the case loader names the problem
+        return stem
+    if not isinstance(name, str):
+        return stem
+    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name.strip()).strip("._")
+    return safe or stem
+
+
 def _run_one(sim, name: str, out: str, plot: bool, progress: Optional[bool]) -> None:
     from .batch import _save_atomic
     from .solve import simulate
@@ -63,20 +86,23 @@ def _run_one(sim, name: str, out: str, plot: bool, progress: Optional[bool]) -> 
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="vbikit", description="Vehicle-bridge interaction simulator. "
-                                "Without a command: run seed 000's half car on the bridge.")
+                                "Without a command: run the main job, a 10 t half car at 10 m/s over a "
+                                "100 m simply supported bridge (after the VBI lecture).")
     p.add_argument("--out", dest="out_top", default=None, help="output directory (default: vbikit-out)")
     p.add_argument("--no-plot", dest="plot_top", action="store_false", help="do not write the PNG")
     sub = p.add_subparsers(dest="command")
     r = sub.add_parser("run", help="run one TOML case")
     r.add_argument("case", help="case file (.toml)")
-    r.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
+    r.add_argument("--out", default=None, help="output directory (default: vbikit-out); the files are "
+                   "named after the case's `name` (default: the file's stem)")
     r.add_argument("--no-plot", dest="plot", action="store_false", help="do not write the PNG")
     r.add_argument("--progress", dest="progress", action="store_true", default=None, help="always show progress")
     b = sub.add_parser("batch", help="run many TOML cases (directories or files), resumable")
     b.add_argument("cases", nargs="+", help="TOML files or directories of them")
     b.add_argument("--out", required=True, help="output directory")
     b.add_argument("--overwrite", action="store_true", help="rerun cases whose result exists")
-    rd = sub.add_parser("ride", help="run a ride-comfort TOML case")
+    b.add_argument("--plot", action="store_true", help="also write OUT/<name>.png per case")
+    rd = sub.add_parser("ride", help="run a ride-comfort TOML case (7-DOF car on a random road)")
     rd.add_argument("case", help="ride case file (.toml)")
     rd.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
     c = sub.add_parser("check", help="validate a TOML case without running it")
@@ -89,17 +115,16 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command is None:
-            from .cases import seed000_half_car_bridge
-            _run_one(seed000_half_car_bridge(), "seed000_half_car", args.out_top or "vbikit-out",
-                     args.plot_top, None)
+            from .cases import half_car_100m_bridge
+            _run_one(half_car_100m_bridge(), MAIN_JOB, args.out_top or "vbikit-out", args.plot_top, None)
         elif args.command == "run":
             from .case import load_case
             sim = load_case(args.case)
-            name = os.path.splitext(os.path.basename(args.case))[0]
+            name = case_name(args.case)
             _run_one(sim, name, args.out or args.out_top or "vbikit-out", args.plot and args.plot_top, args.progress)
         elif args.command == "batch":
             from .batch import run_batch
-            run_batch(args.cases, args.out, overwrite=args.overwrite)
+            run_batch(args.cases, args.out, overwrite=args.overwrite, plot=args.plot)
         elif args.command == "ride":
             from .ride_case import run_ride_case
             dest, lines = run_ride_case(args.case, args.out or args.out_top or "vbikit-out")

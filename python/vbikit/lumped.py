@@ -1,11 +1,12 @@
-"""Lumped-parameter mechanical systems (seed 003) and their linear analysis.
+"""Lumped-parameter mechanical systems (after the mechanical modelling lecture) and their
+linear analysis.
 
 A system is bodies (``{"type": "mass", "name", "mass"}`` [kg] or ``{"type": "rotor", "name",
 "inertia"}`` [kg m^2]) and elements (``spring``, ``damper``, ``series_springs``,
 ``parallel_springs``, ``series_dampers``, ``parallel_dampers``, ``gear`` (ratio N1/N2),
 ``rack_pinion`` (J = m r^2), ``force``), exactly the core's JSON. An element end is a body
 name or a point ``[[body, coefficient], ...]``; ``b`` omitted is ground; ``base_input`` on an
-element to ground moves its ground end. Example, seed 003's two-mass drive::
+element to ground moves its ground end. Example, the lecture's two-mass drive::
 
     s = vb.drive_chain([0.02, 0.05], [800.0])
     s.natural_frequencies()          # [0, f_R1] Hz
@@ -145,7 +146,7 @@ class LumpedSystem:
 
 
 def drive_chain(inertias: Sequence[float], stiffnesses: Sequence[float], dampings: Sequence[float] = ()) -> LumpedSystem:
-    """Seed 003's n-mass motor drive: rotors J1..Jn [kg m^2], shafts K [N m/rad] and dampers
+    """The mechanical modelling lecture's n-mass motor drive: rotors J1..Jn [kg m^2], shafts K [N m/rad] and dampers
     b [N m s/rad] between neighbours; inputs T (motor torque on J1) then T_L1..T_Ln (load
     torques, opposing). Outputs default to the angular velocities omega_1..omega_n."""
     n = len(inertias)

@@ -1,49 +1,65 @@
-"""Plots of a Result in the style of seed 000's Fig. 1: input profile under the wheels,
-vehicle response, contact forces, midspan displacement with its static counterpart, all
-against time. Saving uses the Agg canvas directly, so no display is needed."""
+"""Plots of a Result against time: the profile under the wheels (when the road is not
+smooth), the vehicle response (when the vehicles have DOFs), the contact forces per wheel and
+the midspan displacement with its static counterpart (when there is a bridge), in the layout
+of the VBI lecture's figures. Saving uses the Agg canvas directly, so no display is needed."""
 
 from __future__ import annotations
 
 import os
 from typing import Optional
 
+import numpy as np
+
+from .results import is_rotation
 
 __all__ = ["plot_result"]
 
 
 def plot_result(result, path: Optional[str] = None):
     """Draw ``result``; save to ``path`` (format from its extension) when given. Returns the
-    matplotlib Figure."""
+    matplotlib Figure. Panels without content are left out: the profile panel on a smooth
+    road (every wheel's road input exactly 0), the vehicle panel when no vehicle has a DOF.
+    Translations are drawn in mm, rotations (pitch, roll) in mrad."""
+    t = result.time
+    has_deck = result.output_positions.size > 0 and result.displacement.size > 0
+    has_profile = result.road_input.size > 0 and bool(np.any(result.road_input != 0.0))
+    has_dofs = any(v.dof_names for v in result.vehicles)
+    n = int(has_profile) + int(has_dofs) + 1 + int(has_deck)
     if path is not None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
-        fig = Figure(figsize=(8, 9))
+        fig = Figure(figsize=(8, 2.25 * n + 0.5))
         FigureCanvasAgg(fig)
     else:
         import matplotlib.pyplot as plt
-        fig = plt.figure(figsize=(8, 9))
-    t = result.time
-    has_deck = result.output_positions.size > 0 and result.displacement.size > 0
-    n = 4 if has_deck else 3
-    axes = fig.subplots(n, 1, sharex=True)
-    labels = [f"wheel {j}" for j in range(result.n_wheels)]
+        fig = plt.figure(figsize=(8, 2.25 * n + 0.5))
+    axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    labels = result.wheel_labels
+    panels = iter(axes)
 
-    ax = axes[0]
-    for j in range(result.n_wheels):
-        ax.plot(t, result.road_input[:, j] * 1e3, label=labels[j])
-    ax.set_ylabel("input profile r [mm]")
-    ax.set_title("Road profile under the wheels")
+    if has_profile:
+        ax = next(panels)
+        for j in range(result.n_wheels):
+            ax.plot(t, result.road_input[:, j] * 1e3, label=labels[j])
+        ax.set_ylabel("input profile r [mm]")
+        ax.set_title("Road profile under the wheels")
+        if result.n_wheels > 1:
+            ax.legend(fontsize="small")
 
-    ax = axes[1]
-    for v in result.vehicles:
-        for k, dof in enumerate(v.dof_names):
-            ax.plot(t, v.displacement[:, k] * 1e3, label=f"{v.name}: {dof}" if len(result.vehicles) > 1 else dof)
-    ax.set_ylabel("vehicle DOF [mm, mrad]")
-    ax.set_title("Vehicle response (from static equilibrium)")
-    if any(v.dof_names for v in result.vehicles):
+    if has_dofs:
+        ax = next(panels)
+        rotations = False
+        for v in result.vehicles:
+            for k, dof in enumerate(v.dof_names):
+                rot = is_rotation(dof)
+                rotations |= rot
+                name = f"{v.name}: {dof}" if len(result.vehicles) > 1 else dof
+                ax.plot(t, v.displacement[:, k] * 1e3, label=f"{name} [mrad]" if rot else name)
+        ax.set_ylabel("vehicle DOF [mm, mrad]" if rotations else "vehicle DOF [mm]")
+        ax.set_title("Vehicle response (from static equilibrium)")
         ax.legend(fontsize="small", ncol=2)
 
-    ax = axes[2]
+    ax = next(panels)
     for j in range(result.n_wheels):
         ax.plot(t, result.contact_force[:, j] / 1e3, label=labels[j])
     if result.static_wheel_load.size:
@@ -55,7 +71,7 @@ def plot_result(result, path: Optional[str] = None):
         ax.legend(fontsize="small")
 
     if has_deck:
-        ax = axes[3]
+        ax = next(panels)
         k = result._midspan_column()
         x = result.output_positions[k]
         ax.plot(t, result.displacement[:, k] * 1e3, label="dynamic")

@@ -5,7 +5,7 @@ spline through the samples, as MATLAB ``spline``), ``Ramp``, ``Step``, ``Bump`` 
 negative height is a pothole), and sums (``a + b`` gives ``Sum((a, b))``).
 ``load_profile(path)`` reads a text file of samples.
 
-Note: seed 000's script shifts r so that r(0) = 0 under the wheel at the start; profiles here
+Note: the VBI lecture's script shifts r so that r(0) = 0 under the wheel at the start; profiles here
 are used as given (subtract ``elevation[0]`` yourself to reproduce that).
 """
 
@@ -140,7 +140,7 @@ PROFILE_TYPES = PROFILE_TYPES + tuple(_ROAD_TAGS)
 def load_profile(path: Union[str, os.PathLike], spacing: float = 0.2, x_start: float = 0.0) -> Sampled:
     """Read a profile from a text file (whitespace or comma separated; ``#`` comments).
 
-    One column: elevations [m] every ``spacing`` [m] from ``x_start`` (seed 000's
+    One column: elevations [m] every ``spacing`` [m] from ``x_start`` (the VBI lecture's
     profile-1.txt, dx = 0.20 m). Two columns: x [m], r [m].
     """
     path = os.fspath(path)

@@ -4,7 +4,14 @@ Conventions (as in the core): displacements upward positive [m] (a sagging deck 
 negative), contact forces compression positive [N] (negative = loss of contact), bending
 moment EI w'' [N m] (sagging positive). Per-time matrices are ``n_t x n`` (one row per
 recorded time): ``contact_force`` and friends have one column per wheel (all vehicles, in
-order), ``displacement`` and friends one column per output position.
+order, each vehicle's wheels front to rear), ``displacement`` and friends one column per
+output position.
+
+The ``.npz`` file (:meth:`Result.to_npz`) describes itself with plain arrays: ``field_names``
+and ``field_units`` (the unit of every stored array, "" for counts, flags and indices),
+``wheel_labels``, and per vehicle ``vehicle<i>_name``, ``vehicle<i>_dof_names`` and
+``vehicle<i>_dof_units``. (Files of earlier versions, with a ``vehicles_json`` string, still
+load.)
 """
 
 from __future__ import annotations
@@ -29,10 +36,25 @@ VECTOR_FIELDS = ("static_wheel_load", "contact_lost", "first_loss_time", "wheel_
                  "daf_displacement", "daf_bending_moment", "node_x", "nodal_time")
 NODAL_FIELDS = ("nodal_displacement", "nodal_velocity", "nodal_acceleration")
 ROTATION_WORDS = ("pitch", "roll", "theta", "phi", "rot", "yaw")
+# Units of the arrays of the npz file ("" = a count, flag or index).
+FIELD_UNITS = {"time": "s", "deck_length": "m", "n_steps": "", **WHEEL_FIELDS, **POSITION_FIELDS,
+               "static_wheel_load": "N", "contact_lost": "", "first_loss_time": "s", "wheel_vehicle": "",
+               "output_positions": "m", "daf_displacement": "", "daf_bending_moment": "", "node_x": "m",
+               "nodal_time": "s", "nodal_displacement": "m", "nodal_velocity": "m/s",
+               "nodal_acceleration": "m/s^2", "energy": "J", "energy_terms": ""}
+# Wheel labels of the built-in vehicles with more than one wheel, front to rear.
+WHEEL_LABELS = {"half_car": ("front", "rear"),
+                "full_car": ("front left", "front right", "rear left", "rear right")}
+
+
+def is_rotation(dof: str) -> bool:
+    """Whether a vehicle DOF name is a rotation [rad] (pitch, roll, ...) rather than a
+    displacement [m]."""
+    return any(w in dof.lower() for w in ROTATION_WORDS)
 
 
 def _dof_unit(dof: str, order: int) -> str:
-    base = "rad" if any(w in dof.lower() for w in ROTATION_WORDS) else "m"
+    base = "rad" if is_rotation(dof) else "m"
     return base + ("", "/s", "/s^2")[order]
 
 
@@ -49,7 +71,10 @@ def _matrix(v: Any, n_rows: int) -> np.ndarray:
 
 @dataclass
 class VehicleResponse:
-    """One vehicle's DOF histories from static equilibrium (``n_t x n_dof``) [m, rad]."""
+    """One vehicle's DOF histories from static equilibrium (``n_t x n_dof``): displacement
+    [m or rad], velocity [m/s or rad/s], acceleration [m/s^2 or rad/s^2], per DOF as
+    ``dof_units`` says (rotations: pitch, roll). ``name`` is the core's model name
+    (``half_car``, ...)."""
     name: str
     dof_names: List[str]
     displacement: np.ndarray
@@ -57,14 +82,41 @@ class VehicleResponse:
     acceleration: np.ndarray
 
     def dof(self, name: str) -> np.ndarray:
-        """Displacement history of the DOF called ``name``."""
+        """Displacement history of the DOF called ``name`` [m or rad]."""
         return self.displacement[:, self.dof_names.index(name)]
+
+    @property
+    def dof_units(self) -> List[str]:
+        """Unit of each DOF's displacement: "rad" for rotations, "m" otherwise."""
+        return [_dof_unit(d, 0) for d in self.dof_names]
 
 
 class Result:
-    """The histories of one run. Build it with ``Result.from_dict`` (what ``_core.simulate``
-    returns) or ``Result.from_npz``; ``deck_length`` [m] is the bridge length (NaN without
-    bridge), used for ``midspan_displacement``."""
+    """The histories of one run (``vb.simulate`` returns it; ``Result.from_npz`` reads a saved
+    one). Attributes (numpy arrays; ``n_t`` recorded times, one column per wheel or output
+    position):
+
+    - ``time`` [s] (``n_t``), ``n_steps`` (time steps run).
+    - Per wheel (``n_t x n_wheels``, all vehicles in order, each front to rear; labels in
+      ``wheel_labels``): ``contact_force`` [N] (compression positive), ``wheel_position`` [m]
+      along the deck, ``road_input`` [m] (profile under the wheel), ``deflection_under_wheel``
+      [m]; per wheel (``n_wheels``): ``static_wheel_load`` [N], ``contact_lost`` (bool),
+      ``first_loss_time`` [s] (NaN if never), ``wheel_vehicle`` (vehicle index).
+    - Per output position (``n_t x n_positions``, positions ``output_positions`` [m]):
+      ``displacement`` [m], ``velocity`` [m/s], ``acceleration`` [m/s^2], ``bending_moment``
+      [N m], and their quasi-static counterparts ``static_displacement`` [m],
+      ``static_bending_moment`` [N m]; ``daf_displacement``, ``daf_bending_moment`` (per
+      position, max |dynamic| / max |static|).
+    - Nodal histories (``Outputs(all_nodes=True)``): ``node_x`` [m], ``nodal_time`` [s],
+      ``nodal_displacement`` [m], ``nodal_velocity`` [m/s], ``nodal_acceleration`` [m/s^2].
+    - ``vehicles``: one :class:`VehicleResponse` per vehicle (DOF histories).
+    - ``energy`` [J] with ``energy_terms`` (``Outputs(energy=True)``).
+    - ``deck_length`` [m] (NaN without a bridge), used for ``midspan_displacement``.
+
+    Conveniences: ``midspan_displacement``, ``midspan_daf``, ``peak_contact_force``,
+    ``summary()``, ``summary_record()``, ``plot()``, ``to_npz()``, ``to_csv()``,
+    ``to_xarray()``.
+    """
 
     def __init__(self, time, vehicles: Sequence[VehicleResponse] = (), deck_length: float = float("nan"), **arrays):
         self.time = np.asarray(time, dtype=float).reshape(-1)
@@ -157,6 +209,54 @@ class Result:
         """Minimum contact force of each wheel [N] (negative: the wheel lost contact)."""
         return self.contact_force.min(axis=0) if self.contact_force.size else np.zeros(self.n_wheels)
 
+    @property
+    def wheel_labels(self) -> List[str]:
+        """A label per wheel: "front" / "rear" for a half car, "front left" ... for a full car,
+        "axle k" for a truck, "wheel k" otherwise (k from 1, front to rear); prefixed with
+        "vehicle i: " when the run has several vehicles."""
+        n = self.n_wheels
+        owner = self.wheel_vehicle if self.wheel_vehicle.size == n else np.zeros(n, dtype=int)
+        labels = []
+        for j in range(n):
+            i = int(owner[j])
+            k = int(np.sum(owner[:j] == i))
+            n_i = int(np.sum(owner == i))
+            name = self.vehicles[i].name if i < len(self.vehicles) else ""
+            known = WHEEL_LABELS.get(name)
+            if known is not None and len(known) == n_i:
+                label = known[k]
+            elif n_i == 1:
+                label = name.replace("_", " ") if name else "wheel"
+            else:
+                label = f"{'axle' if name == 'rigid_truck' else 'wheel'} {k + 1}"
+            labels.append(f"vehicle {i}: {label}" if len(self.vehicles) > 1 else label)
+        return labels
+
+    def summary_record(self) -> Dict[str, Any]:
+        """The run's peaks as one flat record (a row of ``vbikit batch``'s summary.csv; keys
+        carry units): steps, peak and minimum contact force over all wheels [N], per-wheel peaks
+        [N] (";"-separated, front to rear), whether any wheel lost contact, and at the output
+        position nearest midspan its x [m], peak |displacement| [m], peak |static displacement|
+        [m] and the DAF (empty without a bridge)."""
+        peak, low = self.peak_contact_force, self.min_contact_force
+        rec: Dict[str, Any] = {
+            "n_steps": self.n_steps,
+            "peak_contact_force [N]": float(np.max(peak)) if peak.size else "",
+            "min_contact_force [N]": float(np.min(low)) if low.size else "",
+            "peak_contact_force_per_wheel [N]": ";".join(f"{p:.6g}" for p in peak),
+            "contact_lost": bool(self.contact_lost.any()) if self.contact_lost.size else False,
+            "midspan_x [m]": "", "peak_midspan_displacement [m]": "", "peak_midspan_static_displacement [m]": "",
+            "midspan_daf": "",
+        }
+        if self.output_positions.size and self.displacement.size:
+            k = self._midspan_column()
+            rec["midspan_x [m]"] = float(self.output_positions[k])
+            rec["peak_midspan_displacement [m]"] = float(np.max(np.abs(self.displacement[:, k])))
+            if self.static_displacement.size:
+                rec["peak_midspan_static_displacement [m]"] = float(np.max(np.abs(self.static_displacement[:, k])))
+            rec["midspan_daf"] = self.midspan_daf
+        return rec
+
     def summary(self) -> str:
         """A short text report: run length, contact forces per wheel, midspan response."""
         n_t = self.time.shape[0]
@@ -164,9 +264,10 @@ class Result:
         for i, v in enumerate(self.vehicles):
             lines.append(f"vehicle {i} ({v.name}): DOFs {', '.join(v.dof_names) or '-'}")
         peak, low = self.peak_contact_force, self.min_contact_force
+        labels = self.wheel_labels
         for j in range(self.n_wheels):
             w = self.static_wheel_load[j] if self.static_wheel_load.size > j else float("nan")
-            line = f"wheel {j}: static {w / 1e3:.2f} kN, contact force {low[j] / 1e3:.2f} .. {peak[j] / 1e3:.2f} kN"
+            line = f"wheel {j} ({labels[j]}): static {w / 1e3:.2f} kN, contact force {low[j] / 1e3:.2f} .. {peak[j] / 1e3:.2f} kN"
             if self.contact_lost.size > j and self.contact_lost[j]:
                 line += f", CONTACT LOST at t = {self.first_loss_time[j]:.4g} s"
             lines.append(line)
@@ -184,9 +285,10 @@ class Result:
                 f"{self.output_positions.size} output position(s), {len(self.vehicles)} vehicle(s)>")
 
     def plot(self, path: Optional[PathLike] = None):
-        """Seed 000 Fig. 1 style: input profile under the wheels, vehicle response, contact
-        forces and midspan displacement (with its static counterpart) against time. Saved to
-        ``path`` (Agg backend, no display needed) when given; returns the Figure."""
+        """Against time: the profile under the wheels (omitted on a smooth road), the vehicle
+        DOFs (omitted without any), the contact forces per wheel and the midspan displacement
+        with its static counterpart. Saved to ``path`` (Agg backend, no display needed) when
+        given; returns the Figure."""
         from .plotting import plot_result
         return plot_result(self, path)
 
@@ -197,11 +299,24 @@ class Result:
         for name in (*WHEEL_FIELDS, *POSITION_FIELDS, *VECTOR_FIELDS, *NODAL_FIELDS, "energy"):
             out[name] = getattr(self, name)
         out["energy_terms"] = np.array(self.energy_terms, dtype=str)
-        meta = [{"name": v.name, "dof_names": v.dof_names} for v in self.vehicles]
-        out["vehicles_json"] = np.array(json.dumps(meta))
+        units = dict(FIELD_UNITS)
+        out["wheel_labels"] = np.array(self.wheel_labels, dtype=str)
+        units["wheel_labels"] = ""
+        out["n_vehicles"] = np.array(len(self.vehicles))
+        units["n_vehicles"] = ""
         for i, v in enumerate(self.vehicles):
-            for k in ("displacement", "velocity", "acceleration"):
+            out[f"vehicle{i}_name"] = np.array(v.name, dtype=str)
+            out[f"vehicle{i}_dof_names"] = np.array(v.dof_names, dtype=str)
+            out[f"vehicle{i}_dof_units"] = np.array(v.dof_units, dtype=str)
+            for key in ("name", "dof_names", "dof_units"):
+                units[f"vehicle{i}_{key}"] = ""
+            for order, k in enumerate(("displacement", "velocity", "acceleration")):
                 out[f"vehicle{i}_{k}"] = getattr(v, k)
+                units[f"vehicle{i}_{k}"] = "m or rad" + ("", " per s", " per s^2")[order] + " (see dof_units)"
+        names = list(out) + ["field_names", "field_units"]
+        units["field_names"] = units["field_units"] = ""
+        out["field_names"] = np.array(names, dtype=str)
+        out["field_units"] = np.array([units[n] for n in names], dtype=str)
         return out
 
     def to_npz(self, path: Union[PathLike, io.IOBase]) -> None:
@@ -216,7 +331,14 @@ class Result:
     def from_npz(cls, path: Union[PathLike, io.IOBase]) -> "Result":
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
-        meta = json.loads(str(data.pop("vehicles_json")))
+        if "vehicles_json" in data:  # files written before the self-describing layout
+            meta = json.loads(str(data.pop("vehicles_json")))
+        else:
+            meta = [{"name": str(data.pop(f"vehicle{i}_name")),
+                     "dof_names": [str(d) for d in data.pop(f"vehicle{i}_dof_names").reshape(-1)]}
+                    for i in range(int(data.pop("n_vehicles", 0)))]
+        for key in ["field_names", "field_units", "wheel_labels"] + [f"vehicle{i}_dof_units" for i in range(len(meta))]:
+            data.pop(key, None)
         vehicles = [VehicleResponse(m["name"], list(m["dof_names"]),
                                     *(data.pop(f"vehicle{i}_{k}") for k in ("displacement", "velocity", "acceleration")))
                     for i, m in enumerate(meta)]

@@ -1,4 +1,5 @@
-"""Seed 004 ride comfort: the 7-DOF full car on seed 004's random road or an ISO 8608 road
+"""Ride comfort after the energy-harvesting suspension paper: its 7-DOF full car on its random
+(filtered white noise) road or an ISO 8608 road
 (``RideStudy(road=vb.Iso8608(class_="C", length=1.0), speed=20.0)``; both wheel paths, rear
 delayed by the wheelbase, left/right coherence from the profile's ``track``).
 
@@ -9,7 +10,7 @@ deflection x_w - x_b at fl, fr, rl, rr [m]; dynamic wheel load over static load;
 relative velocity v_b - v_w [m/s]; body-corner velocity [m/s]. Each result gives ``rms``,
 ``peak`` (time domain), ``weighted_rms`` (ISO 2631-1 Wk) and ``comfort``, and
 ``damper_power`` [W] (mean power dissipated in each damper: what an energy-harvesting damper
-could recover). Undamped natural frequencies of seed 004's car: 1.708, 1.876, 2.216 Hz (body),
+could recover). Undamped natural frequencies of the paper's car: 1.708, 1.876, 2.216 Hz (body),
 8.882, 8.916 Hz (rear wheel hop), 14.528, 14.543 Hz (front wheel hop)::
 
     st = vb.RideStudy(duration=600)
@@ -39,7 +40,7 @@ def skyhook(gain: float, semi_active: bool = True) -> dict:
 @dataclass(frozen=True)
 class RideStudy:
     """Speed [m/s] (20 km/h), G0 [m^3], f0 [Hz], coherence [0..1], duration [s], time step [s],
-    RNG seed, controller dict, vehicle (a core FullCar dict; None = seed 004's Table 1 car)."""
+    RNG seed, controller dict, vehicle (a core FullCar dict; None = the paper's Table 1 car)."""
     speed: float = 20.0 / 3.6
     road_roughness: float = 6e-6
     cutoff_frequency: float = 0.06
@@ -62,7 +63,7 @@ class RideStudy:
 
 
 def road_spec(road) -> Optional[dict]:
-    """The core's ride road dict of ``road``: None (seed 004's filtered noise), a dict (passed
+    """The core's ride road dict of ``road``: None (the paper's filtered noise), a dict (passed
     through), or a :class:`vbikit.Iso8608` profile, whose class/gd_n0, n0, waviness, band,
     n_harmonics, seed and sample are used (its length/x_start/spacing are not: the ride
     synthesises both wheel paths over the whole run, harmonic method); the left/right coherence

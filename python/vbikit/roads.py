@@ -8,13 +8,29 @@ spectra converted from rad/m) are documented in ``crates/vbikit-core/src/excitat
 
 - ``Iso8608(class_="C" | gd_n0=..., length=..., spacing=...)``
 - ``RailIrregularity(spectrum="fra"|"german_low"|"german_high", class_=4, ...)``
-- ``Seed001Deck(s_omega0, h0, ...)`` (eq 12 + parabolic mean A.2; add defects with ``+``)
-- ``FilteredWhiteNoise(g0=6e-6, speed=20/3.6, f0=0.06, dt, duration)`` (seed 004)
+- ``DeckRoughness(s_omega0, h0, ...)``: non-homogeneous bridge-deck roughness after the
+  semi-analytical eccentric flexible vehicle paper (its eq 12 random part + the parabolic mean
+  of its eq A.2; add local defects with ``+``)
+- ``FilteredWhiteNoise(g0=6e-6, speed=20/3.6, f0=0.06, dt, duration)`` (the time-domain road of
+  the energy-harvesting suspension paper)
 - ``WheelIrregularity(radius, orders, amplitudes, flats, profile=rail)`` (per-wheel profile)
 - ``ContactPatch(profile, length)``, ``DippedJoint(position, depth, length)``
 - ``track={"side": "right", "coherence": {"type": "constant", "value": 0.8}}`` for the second
   wheel path / rail.
 - ``welch_psd(r, spacing)``, ``fit_iso8608_class(r, spacing)``, ``plot_profile``, ``plot_psd``.
+
+Synthesis methods of the random roads (``method``):
+
+- ``"harmonic"`` (default): the harmonic sum (midpoint frequencies, random phases) evaluated
+  once on a grid of ``spacing`` [m] (default: 16 points per shortest wavelength 1/n_max, ending
+  exactly at ``x_start + length``) and interpolated by the cubic spline. Same realisation as
+  ``"harmonic_exact"`` to the spline's error (~6e-5 of the amplitude at n_max, less below);
+  costs ``n_harmonics`` operations per grid point, once (a 100 m crossing: ~12 ms).
+- ``"harmonic_exact"``: the same sum evaluated at every wheel position and step, with exact
+  r' and r'' (no ``spacing``). ``n_harmonics`` sines per wheel per step: ~45x slower on a
+  typical crossing (~0.56 s); use it as a reference or for very long roads crossed briefly.
+- ``"fft"``: inverse FFT with random phases on the ``spacing`` grid (needs ``spacing``): same
+  PSD, a different realisation; cheapest for very long profiles.
 """
 
 from __future__ import annotations
@@ -29,7 +45,7 @@ from . import _checks as ck
 from .errors import ConfigError
 from .profiles import Profile, Smooth
 
-__all__ = ["Iso8608", "RailIrregularity", "Seed001Deck", "FilteredWhiteNoise", "WheelIrregularity",
+__all__ = ["Iso8608", "RailIrregularity", "DeckRoughness", "FilteredWhiteNoise", "WheelIrregularity",
            "ContactPatch", "DippedJoint", "ISO_CLASSES", "iso_class_gd", "welch_psd", "fit_iso8608_class",
            "plot_profile", "plot_psd", "ROAD_TAGS"]
 
@@ -82,8 +98,18 @@ class _Synthesized(Profile):
 
 
 class _Random(_Synthesized):
-    """Shared: grid [x_start, x_start + length] every ``spacing`` [m], band [n_min, n_max]
-    [cycle/m], ``seed``/``sample``, ``method`` ("harmonic" or "fft"), optional ``track``."""
+    """Shared by the random roads and rails.
+
+    length: extent of the profile [m] from ``x_start`` [m] (the wheels must stay on
+        [x_start, x_start + length]).
+    n_min, n_max: band of spatial frequencies [cycle/m] (defaults per spectrum).
+    n_harmonics: number of harmonics of the harmonic methods.
+    spacing: synthesis grid [m] (None: the default grid of ``"harmonic"``; ``"fft"`` needs
+        one, ``"harmonic_exact"`` takes none).
+    seed, sample: the random stream; sample k of a seed is ensemble member k.
+    method: ``"harmonic"`` (default), ``"harmonic_exact"`` or ``"fft"`` (see the module doc).
+    track: ``{"side": "right", "coherence": {...}}`` for the second wheel path or rail.
+    """
 
     def positions(self) -> np.ndarray:
         if self.spacing is None:
@@ -93,6 +119,7 @@ class _Random(_Synthesized):
 
 
 COHERENCE_TYPES = ("identical", "independent", "constant", "exponential")
+METHODS = ("harmonic", "harmonic_exact", "fft")
 
 
 def _track(obj) -> None:
@@ -137,10 +164,13 @@ def _track(obj) -> None:
 
 
 def _common_check(obj):
-    if obj.method not in ("harmonic", "fft"):
-        raise ConfigError("method", obj.method, "must be 'harmonic' or 'fft'")
+    if obj.method not in METHODS:
+        raise ConfigError("method", obj.method, f"must be one of: {', '.join(METHODS)}")
     if obj.method == "fft" and obj.spacing is None:
         raise ConfigError("spacing", None, "the fft method needs a spacing")
+    if obj.method == "harmonic_exact" and obj.spacing is not None:
+        raise ConfigError("spacing", obj.spacing, "the exact harmonic sum is evaluated at every wheel position: "
+                          "give no spacing (or method='harmonic')")
     if int(obj.n_harmonics) < 1:
         raise ConfigError("n_harmonics", obj.n_harmonics, "must be >= 1")
     for name in ("seed", "sample"):
@@ -153,7 +183,16 @@ def _common_check(obj):
 
 @dataclass(frozen=True, eq=False)
 class Iso8608(_Random):
-    """ISO 8608 road, Gd(n) = Gd(n0) (n/n0)^-w [m^3]; ``class_`` A-H or ``gd_n0``."""
+    """ISO 8608 road, Gd(n) = Gd(n0) (n/n0)^-w [m^3] (one-sided, n in cycle/m).
+
+    length: extent of the road [m] from ``x_start`` [m] (default 0).
+    class_: ISO class "A".."H" (Gd(n0) = 16e-6 4^k m^3), or ``gd_n0`` [m^3] directly.
+    n0: reference spatial frequency [cycle/m] (0.1); waviness: w (2).
+    n_min, n_max: band [cycle/m] (0.011, 2.83: wavelengths 0.35 m to 91 m).
+    The synthesis fields (spacing, n_harmonics, method, seed, sample, track) are those of
+    every random road: see the module doc; the default method is the fast gridded harmonic
+    sum.
+    """
     length: float
     class_: Optional[str] = None
     gd_n0: Optional[float] = None
@@ -192,7 +231,9 @@ class Iso8608(_Random):
 
 @dataclass(frozen=True, eq=False)
 class RailIrregularity(_Random):
-    """Rail vertical profile: ``spectrum`` "fra" (with ``class_`` 1-6), "german_low", "german_high"."""
+    """Rail vertical profile [m]: ``spectrum`` "fra" (US FRA classes, with ``class_`` 1-6),
+    "german_low" or "german_high"; ``length`` [m] from ``x_start`` [m]. Default bands
+    [cycle/m]: FRA 1/304.8 to 1/1.524, German 1/80 to 1. Synthesis fields as ``Iso8608``."""
     length: float
     spectrum: str = "fra"
     class_: Optional[int] = None
@@ -231,8 +272,16 @@ class RailIrregularity(_Random):
 
 
 @dataclass(frozen=True, eq=False)
-class Seed001Deck(_Random):
-    """Seed 001 deck: S = s_omega0 omega0^2 / (n^2 + n_min^2) [m^3] + 4 h0 x (L - x) / L^2."""
+class DeckRoughness(_Random):
+    """Non-homogeneous bridge-deck roughness after the semi-analytical eccentric flexible
+    vehicle paper: a random part with S(n) = s_omega0 omega0^2 / (n^2 + n_min^2) [m^3] (its
+    eq 12, n in cycle/m) plus the parabolic mean 4 h0 xi (L - xi) / L^2 [m] (its eq A.2,
+    xi = x - x_start, L = ``length``) over the deck.
+
+    s_omega0: S(omega0) [m^3] (0: no random part); omega0: reference frequency [cycle/m]
+        (1 / (2 pi)); h0: rise of the mean at mid-deck [m] (needs a sampled method).
+    Band default 0.01-3 cycle/m; synthesis fields as ``Iso8608``.
+    """
     length: float
     s_omega0: float = 0.0
     omega0: float = 1 / (2 * math.pi)
@@ -261,8 +310,13 @@ class Seed001Deck(_Random):
 
 @dataclass(frozen=True, eq=False)
 class FilteredWhiteNoise(_Synthesized):
-    """Seed 004: q' = -2 pi f0 q + 2 pi sqrt(g0 v) w(t), every ``dt`` [s] over ``duration``,
-    laid on x = x_start + v t (rear wheels see it delayed by wheelbase / v automatically)."""
+    """Time-domain road of the energy-harvesting suspension paper: q' = -2 pi f0 q +
+    2 pi sqrt(g0 v) w(t) with white noise w, sampled every ``dt`` [s] over ``duration`` [s] and
+    laid on x = x_start + v t [m] (rear wheels see it delayed by wheelbase / v automatically).
+
+    g0: road roughness coefficient [m^3] (the paper: 6e-6); speed: v [m/s] (the paper: 20 km/h);
+    f0: lower cut-off frequency [Hz] (the paper: 0.06).
+    """
     g0: float
     speed: float
     f0: float
@@ -357,7 +411,7 @@ class WheelIrregularity(Profile):
 class ContactPatch(Profile):
     """Moving average r_a(x) = (1/a) int_{x-a/2}^{x+a/2} r of ``profile`` over a tyre contact
     patch of ``length`` a [m], resampled every ``spacing`` [m] (<= a/4). ``profile`` must have a
-    finite extent: sampled, random (ISO 8608, rail, seed 001 deck, filtered noise; synthesised
+    finite extent: sampled, random (ISO 8608, rail, deck roughness, filtered noise; synthesised
     first, then averaged) or a sum with one. A sinusoid of wavelength lambda is scaled by
     |sin(pi a/lambda) / (pi a/lambda)|; the domain shrinks by a/2 at both ends."""
     profile: Profile
@@ -373,7 +427,7 @@ class ContactPatch(Profile):
             raise ConfigError("spacing", h, f"must be <= length / 4 = {a / 4.0}")
 
 
-ROAD_TAGS = {Iso8608: "iso8608", RailIrregularity: "rail_irregularity", Seed001Deck: "seed001_deck",
+ROAD_TAGS = {Iso8608: "iso8608", RailIrregularity: "rail_irregularity", DeckRoughness: "deck_roughness",
              FilteredWhiteNoise: "filtered_white_noise", WheelIrregularity: "wheel",
              ContactPatch: "contact_patch", DippedJoint: "dipped_joint"}
 
@@ -385,3 +439,12 @@ def road_fields(obj: Any) -> dict:
     if "class_" in d:
         d["class"] = d.pop("class_")
     return d
+
+
+_DEPRECATED = {"Seed001Deck": ("DeckRoughness", DeckRoughness)}
+
+
+def __getattr__(name: str):
+    """Deprecated aliases (module attribute access warns, then returns the new class)."""
+    from ._deprecated import resolve
+    return resolve(__name__, name, _DEPRECATED)

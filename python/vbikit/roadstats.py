@@ -1,5 +1,6 @@
-"""Spectral analysis and plots of road and rail profiles (issue 3): Welch auto- and cross-PSD,
-coherence, the ISO 8608 class fit and bounds, ``plot_profile`` and ``plot_psd``.
+"""Spectral analysis and plots of road and rail profiles: Welch auto- and cross-PSD and
+coherence (``scipy.signal``, with its window, detrending and averaging options), the ISO 8608
+class fit and bounds, ``plot_profile`` and ``plot_psd``.
 
 Conventions as in ``crates/vbikit-core/src/excitation/psd.rs``: one-sided PSD G(n) in m^3 of
 the spatial frequency n [cycle/m], sigma^2 = int_0^inf G dn. ISO 8608 class k (A = 0) spans
@@ -36,53 +37,66 @@ def iso_class_bounds(cls: str) -> Tuple[float, float]:
     return g / 2.0, g * 2.0
 
 
-def _segments(r: np.ndarray, seg: int):
-    w = np.hanning(seg + 1)[:-1]  # periodic Hann
-    starts = range(0, r.size - seg + 1, seg // 2)
-    return w, np.sum(w * w), starts
+def _welch_args(size: int, spacing: float, segment: int, window, detrend, average) -> dict:
+    seg = int(min(int(segment), size))
+    if seg < 2:
+        raise ConfigError("segment", segment, f"needs at least 2 samples per segment (the record has {size})")
+    return dict(fs=1.0 / float(spacing), window=window, nperseg=seg, noverlap=seg // 2, detrend=detrend,
+                average=average)
 
 
-def welch_psd(r, spacing: float, segment: int = 1 << 14) -> Tuple[np.ndarray, np.ndarray]:
-    """One-sided Welch PSD (Hann window, 50 % overlap, mean removed per segment):
-    (n [cycle/m], G [m^3])."""
-    n, g = welch_csd(r, r, spacing, segment)
-    return n, g.real
+def welch_psd(r, spacing: float, segment: int = 1 << 14, *, window="hann", detrend="constant",
+              average="mean") -> Tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch PSD of a profile sampled every ``spacing`` [m]: (n [cycle/m], G [m^3]),
+    sigma^2 = int G dn. ``scipy.signal.welch`` with segments of ``segment`` samples (at most the
+    record), 50 % overlap, a periodic Hann window and the mean removed per segment by default;
+    ``window``, ``detrend`` and ``average`` ("mean" or "median") are scipy's options."""
+    from scipy import signal
+    r = np.asarray(r, dtype=float)
+    n, g = signal.welch(r, **_welch_args(r.size, spacing, segment, window, detrend, average))
+    return n, g
 
 
-def welch_csd(a, b, spacing: float, segment: int = 1 << 14) -> Tuple[np.ndarray, np.ndarray]:
-    """One-sided Welch cross-PSD G_ab = 2 E[A conj(B)] dx / U (same windowing as
-    :func:`welch_psd`, which is ``welch_csd(r, r)``): (n [cycle/m], complex G_ab [m^3])."""
+def welch_csd(a, b, spacing: float, segment: int = 1 << 14, *, window="hann", detrend="constant",
+              average="mean") -> Tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch cross-PSD G_ab = 2 E[A conj(B)] dx / U of two profiles on the same grid
+    (``scipy.signal.csd``, same segments and options as :func:`welch_psd`, of which
+    ``welch_csd(r, r)`` is the complex form): (n [cycle/m], complex G_ab [m^3])."""
+    from scipy import signal
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     if a.shape != b.shape:
         raise ConfigError("b", f"{b.size} samples", f"needs as many samples as a ({a.size})")
-    seg = int(min(segment, a.size))
-    w, u, starts = _segments(a, seg)
-    acc = np.zeros(seg // 2 + 1, dtype=complex)
-    for s in starts:
-        x, y = a[s:s + seg], b[s:s + seg]
-        acc += np.fft.rfft((x - x.mean()) * w) * np.conj(np.fft.rfft((y - y.mean()) * w))
-    g = 2.0 * spacing * acc / (u * len(starts))
-    g[0] /= 2.0
-    if seg % 2 == 0:
-        g[-1] /= 2.0
-    return np.fft.rfftfreq(seg, spacing), g
+    # scipy's csd(x, y) averages conj(X) Y: G_ab = E[A conj(B)] is csd(b, a).
+    n, g = signal.csd(b, a, **_welch_args(a.size, spacing, segment, window, detrend, average))
+    return n, g
 
 
-def welch_coherence(a, b, spacing: float, segment: int = 1 << 12) -> Tuple[np.ndarray, np.ndarray]:
-    """Magnitude-squared coherence |G_ab|^2 / (G_aa G_bb) of two profiles on the same grid,
-    Welch estimates (biased upwards by about (1 - C)^2 / K for K averaged segments)."""
-    n, gab = welch_csd(a, b, spacing, segment)
-    _, gaa = welch_psd(a, spacing, segment)
-    _, gbb = welch_psd(b, spacing, segment)
+def welch_coherence(a, b, spacing: float, segment: int = 1 << 12, *, window="hann",
+                    detrend="constant") -> Tuple[np.ndarray, np.ndarray]:
+    """Magnitude-squared coherence |G_ab|^2 / (G_aa G_bb) of two profiles on the same grid
+    (``scipy.signal.coherence``, Welch estimates as :func:`welch_psd`; biased upwards by
+    about (1 - C)^2 / K for K averaged segments): (n [cycle/m], C in [0, 1])."""
+    from scipy import signal
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        raise ConfigError("b", f"{b.size} samples", f"needs as many samples as a ({a.size})")
+    args = _welch_args(a.size, spacing, segment, window, detrend, "mean")
+    del args["average"]
     with np.errstate(invalid="ignore", divide="ignore"):
-        return n, np.abs(gab) ** 2 / (gaa * gbb)
+        return signal.coherence(a, b, **args)
 
 
 def fit_iso8608_class(r, spacing: float, n_min: float = 0.011, n_max: float = 2.83, n0: float = ISO_N0,
                       waviness: float = 2.0) -> Tuple[str, float]:
-    """ISO 8608 class of a measured profile: Gd(n0) = sum G_welch / sum (n/n0)^-w over the
-    Welch bins in [n_min, n_max]; the class whose bounds [8e-6 4^k, 32e-6 4^k) hold it."""
+    """ISO 8608 class of a measured profile.
+
+    r: elevations [m] sampled every ``spacing`` [m]; n_min, n_max: the fitted band [cycle/m];
+    n0: reference spatial frequency [cycle/m]; waviness: the exponent w of (n/n0)^-w.
+    Returns (class letter "A".."H", Gd(n0) [m^3]): Gd(n0) = sum G_welch / sum (n/n0)^-w over
+    the Welch bins in [n_min, n_max] (segments long enough for 16 bins below n_min), and the
+    class whose bounds [8e-6 4^k, 32e-6 4^k) hold it (clipped to A..H)."""
     r = np.asarray(r, dtype=float)
     seg = 1 << int(math.ceil(math.log2(16.0 / (n_min * spacing))))
     seg = max(16, min(seg, 1 << int(math.floor(math.log2(r.size)))))
@@ -109,9 +123,9 @@ def plot_psd(profile, ax=None, iso_bands: Optional[bool] = None, segment: Option
     ``profile.target_psd`` (``gid="target"``, at the same n) on log-log axes, and the ISO 8608
     class boundaries Gd(n0) (n/n0)^-2 with Gd(n0) = 8e-6 4^k, k = 0..8 (``gid="iso_bound_k"``;
     class k lies between bounds k and k + 1), labelled by letter. ``iso_bands`` defaults to
-    True for roads (ISO 8608, seed 001 deck), False for rail and time-domain profiles."""
+    True for roads (ISO 8608, deck roughness), False for rail and time-domain profiles."""
     import matplotlib.pyplot as plt
-    from .roads import Iso8608, Seed001Deck
+    from .roads import DeckRoughness, Iso8608
     ax = ax or plt.gca()
     x, r = profile.samples()
     dx = x[1] - x[0]
@@ -122,7 +136,7 @@ def plot_psd(profile, ax=None, iso_bands: Optional[bool] = None, segment: Option
     ax.loglog(n, g, lw=0.6, label="Welch", gid="welch")
     ax.loglog(n, profile.target_psd(n), "k--", label="target", gid="target")
     if iso_bands is None:
-        iso_bands = isinstance(profile, (Iso8608, Seed001Deck))
+        iso_bands = isinstance(profile, (Iso8608, DeckRoughness))
     if iso_bands:
         xb = np.array(sorted({n[0], n[-1]} | ({ISO_N0} if n[0] < ISO_N0 < n[-1] else set())))
         for k in range(9):

@@ -6,7 +6,6 @@ results work without it."""
 from __future__ import annotations
 
 import sys
-import time as _time
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
@@ -37,37 +36,24 @@ def _core():
 
 
 class ProgressBar:
-    """A plain-text progress bar on stderr, ``bar(step, n_steps)``; redraws at most ~10 times
-    a second."""
+    """The run's progress bar, ``bar(step, n_steps)`` (the core calls it at most every 50 ms
+    and at the last step): a ``tqdm.auto`` bar, i.e. text on a terminal (``stream``, default
+    stderr) and a widget in a Jupyter notebook, with rate and time left."""
 
-    def __init__(self, label: str = "vbikit", stream=None, width: int = 30):
-        self.label, self.stream, self.width = label, stream or sys.stderr, width
-        self.t0 = _time.monotonic()
-        self.last = -1.0
-        self.done = False
+    def __init__(self, label: str = "vbikit", stream=None):
+        self.label, self.stream = label, stream
+        self._bar = None
 
     def __call__(self, step: int, n_steps: int) -> None:
-        now = _time.monotonic()
-        final = n_steps > 0 and step >= n_steps
-        if not final and now - self.last < 0.1:
-            return
-        self.last = now
-        frac = min(step / n_steps, 1.0) if n_steps > 0 else 0.0
-        fill = int(round(frac * self.width))
-        elapsed = now - self.t0
-        eta = f", {elapsed * (1 - frac) / frac:.0f} s left" if 0 < frac < 1 else ""
-        self.stream.write(f"\r{self.label} [{'#' * fill}{'.' * (self.width - fill)}] "
-                          f"{100 * frac:5.1f}% step {step}/{n_steps}, {elapsed:.1f} s{eta}   ")
-        if final and not self.done:
-            self.stream.write("\n")
-            self.done = True
-        self.stream.flush()
+        if self._bar is None:
+            from tqdm.auto import tqdm
+            self._bar = tqdm(total=max(int(n_steps), 0), desc=self.label, unit="step", file=self.stream,
+                             mininterval=0.1, dynamic_ncols=True)
+        self._bar.update(int(step) - self._bar.n)
 
     def close(self) -> None:
-        if not self.done and self.last >= 0:
-            self.stream.write("\n")
-            self.stream.flush()
-        self.done = True
+        if self._bar is not None:
+            self._bar.close()
 
 
 def _wants_progress(sim: Simulation, progress: Optional[bool]) -> bool:
@@ -139,7 +125,7 @@ def static_deflection(beam: Beam, loads: Sequence[Tuple[float, float]]) -> Stati
 
 
 def newmark_beta(m, c, k, f, dt: float, x0=None, gamma: float = 0.5, beta: float = 0.25):
-    """Seed 000's ``newmark_beta`` listing for a linear time-invariant system
+    """The VBI lecture's ``newmark_beta`` listing for a linear time-invariant system
     ``m x'' + c x' + k x = f(t)`` (acceleration form, ``A = m + dt gamma c + dt^2 beta k``).
 
     m, c, k: scalars or n x n arrays; f: ``n_t`` values (scalar system) or ``n_t x n``;

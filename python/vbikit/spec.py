@@ -15,7 +15,7 @@ Conveniences accepted by ``from_spec`` (TOML cases) beyond the core's JSON:
 - a sampled profile given as ``file`` (one column with ``spacing``, default 0.2 m, or two
   columns x, r), relative to ``base_dir``;
 - the road profiles of :mod:`vbikit.roads` under their core tags (``iso8608``,
-  ``rail_irregularity``, ``seed001_deck``, ``filtered_white_noise``, ``wheel``,
+  ``rail_irregularity``, ``deck_roughness`` (its former tag is still read), ``filtered_white_noise``, ``wheel``,
   ``contact_patch``, ``dipped_joint``) with the core's field names (``class``, not ``class_``;
   a nested ``profile`` table for ``wheel`` and ``contact_patch``; ``track`` and ``flats`` as
   tables);
@@ -38,14 +38,14 @@ from .roads import ROAD_TAGS, road_fields
 from .simulation import CentralDifference, Newmark, Outputs, Simulation, SpeedHistory, VehicleRun
 from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
                         RotationalSpring, VerticalSpring)
-from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1,
-                       QuarterCar2, RigidTruck, Wheel)
+from .vehicles import (FullCar, GenericVehicle, HalfCar, MovingForce, MovingMass, QuarterCar1Dof,
+                       QuarterCar2Dof, RigidTruck, Wheel)
 
 __all__ = ["to_spec", "to_json", "from_spec", "VEHICLE_TAGS", "PROFILE_TAGS", "SUPPORT_TAGS"]
 
 VEHICLE_TAGS = {
     GenericVehicle: "generic", MovingForce: "moving_force", MovingMass: "moving_mass",
-    QuarterCar1: "quarter_car_1", QuarterCar2: "quarter_car_2", HalfCar: "half_car",
+    QuarterCar1Dof: "quarter_car_1", QuarterCar2Dof: "quarter_car_2", HalfCar: "half_car",
     FullCar: "full_car", RigidTruck: "rigid_truck",
 }
 PROFILE_TAGS = {Smooth: "smooth", Sampled: "sampled", Ramp: "ramp", Step: "step", Bump: "bump", Sum: "sum"}
@@ -169,9 +169,18 @@ def _build(cls, path: str, **kw):
             raise
 
 
+# Former tags still read (with a DeprecationWarning), as the core's serde aliases.
+TAG_ALIASES = {"seed001_deck": "deck_roughness"}
+
+
 def _tag(d: dict, path: str, tags: dict, default: Optional[str] = None):
     by_name = {v: k for k, v in tags.items()}
     tag = d.get("type", default)
+    if tag in TAG_ALIASES:
+        import warnings
+        warnings.warn(f"{path}.type = {tag!r} is deprecated; write {TAG_ALIASES[tag]!r}", DeprecationWarning,
+                      stacklevel=2)
+        tag = TAG_ALIASES[tag]
     if tag not in by_name:
         raise ConfigError(f"{path}.type", tag, f"must be one of: {', '.join(by_name)}")
     return by_name[tag]

@@ -19,7 +19,7 @@ from . import _checks as ck
 from .errors import ConfigError
 
 __all__ = [
-    "Wheel", "GenericVehicle", "MovingForce", "MovingMass", "QuarterCar1", "QuarterCar2",
+    "Wheel", "GenericVehicle", "MovingForce", "MovingMass", "QuarterCar1Dof", "QuarterCar2Dof",
     "HalfCar", "FullCar", "RigidTruck", "Vehicle", "VEHICLE_TYPES",
 ]
 
@@ -193,9 +193,12 @@ class MovingMass(_Builtin):
 
 
 @dataclass(frozen=True, eq=False)
-class QuarterCar1(_Builtin):
-    """Seed 000's 1-DOF quarter car: ``m z'' + c z' + k z = c r' + k r`` (mass [kg] on a
-    spring ``stiffness`` [N/m] and damper ``damping`` [N s/m] to the road)."""
+class QuarterCar1Dof(_Builtin):
+    """1-DOF quarter car (the VBI lecture's first sample): ``m z'' + c z' + k z = c r' + k r``.
+
+    mass: m [kg]; stiffness: k [N/m] and damping: c [N s/m] of the spring and damper between
+    the mass and the road (or deck). DOF: the mass's vertical displacement [m].
+    """
     mass: float
     stiffness: float
     damping: float = 0.0
@@ -205,9 +208,13 @@ class QuarterCar1(_Builtin):
 
 
 @dataclass(frozen=True, eq=False)
-class QuarterCar2(_Builtin):
-    """Seed 000's 2-DOF quarter car: sprung mass on the suspension (k_s, c_s) over an
-    unsprung mass on the tyre (k_u, c_u). DOFs: sprung, unsprung."""
+class QuarterCar2Dof(_Builtin):
+    """2-DOF quarter car: a sprung mass on the suspension over an unsprung (wheel) mass on the
+    tyre. DOFs: sprung, unsprung [m].
+
+    sprung_mass, unsprung_mass [kg]; suspension_stiffness k_s [N/m], suspension_damping c_s
+    [N s/m]; tyre_stiffness k_u [N/m], tyre_damping c_u [N s/m] (default 0).
+    """
     sprung_mass: float
     unsprung_mass: float
     suspension_stiffness: float
@@ -224,10 +231,19 @@ class QuarterCar2(_Builtin):
 
 @dataclass(frozen=True, eq=False)
 class HalfCar(_Builtin):
-    """Seed 000's 4-DOF half car (bounce and pitch of the body, two unsprung masses).
+    """4-DOF half car (the VBI lecture's vehicle): bounce [m] and pitch [rad] of the body, and
+    the vertical displacements [m] of the front and rear unsprung masses. Wheels: front, rear.
 
-    front_distance, rear_distance: d1, d2 from the centre of gravity to the axles [m].
-    pitch_inertia [kg m^2]: None lets the core choose its default (documented there).
+    sprung_mass: body mass [kg].
+    front_distance, rear_distance: d1, d2 from the centre of gravity to the front / rear axle
+        [m] (> 0; the static axle loads follow from them).
+    front_unsprung_mass, rear_unsprung_mass: axle (wheel) masses [kg].
+    front_suspension_stiffness, rear_suspension_stiffness [N/m]; front_suspension_damping,
+        rear_suspension_damping [N s/m]: the suspension between body and axle.
+    front_tyre_stiffness, rear_tyre_stiffness [N/m]; front_tyre_damping, rear_tyre_damping
+        [N s/m] (default 0): the tyre between axle and road.
+    pitch_inertia: body pitch inertia [kg m^2]; None lets the core choose its default
+        (documented in ``crates/vbikit-core/src/vehicle/library.rs``).
     """
     sprung_mass: float
     front_distance: float
@@ -261,7 +277,9 @@ class HalfCar(_Builtin):
 
 @dataclass(frozen=True, eq=False)
 class FullCar(_Builtin):
-    """Seed 004's 7-DOF full car (bounce, roll, pitch of the body; four unsprung masses).
+    """7-DOF full car (the energy-harvesting suspension paper's vehicle): bounce, roll, pitch of
+    the body; four unsprung masses. Inertias [kg m^2], masses [kg], stiffnesses [N/m],
+    dampings [N s/m].
 
     front_distance a, rear_distance b: centre of gravity to the front / rear axle [m];
     left_distance d, right_distance c: centre of gravity to the left / right wheels [m].
@@ -340,5 +358,14 @@ class RigidTruck(_Builtin):
         return tuple(float(x) for x in self.axle_offsets)
 
 
-Vehicle = Union[GenericVehicle, MovingForce, MovingMass, QuarterCar1, QuarterCar2, HalfCar, FullCar, RigidTruck]
-VEHICLE_TYPES = (GenericVehicle, MovingForce, MovingMass, QuarterCar1, QuarterCar2, HalfCar, FullCar, RigidTruck)
+Vehicle = Union[GenericVehicle, MovingForce, MovingMass, QuarterCar1Dof, QuarterCar2Dof, HalfCar, FullCar, RigidTruck]
+VEHICLE_TYPES = (GenericVehicle, MovingForce, MovingMass, QuarterCar1Dof, QuarterCar2Dof, HalfCar, FullCar, RigidTruck)
+
+
+_DEPRECATED = {"QuarterCar1": ("QuarterCar1Dof", QuarterCar1Dof), "QuarterCar2": ("QuarterCar2Dof", QuarterCar2Dof)}
+
+
+def __getattr__(name: str):
+    """Deprecated aliases (module attribute access warns, then returns the new class)."""
+    from ._deprecated import resolve
+    return resolve(__name__, name, _DEPRECATED)

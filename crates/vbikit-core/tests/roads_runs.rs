@@ -148,9 +148,9 @@ fn contact_patch_averages_and_deck_mean() {
 #[test]
 fn variable_speed_enters_as_r_prime_v() {
     // Quarter car 1 (seed 000: m = 10000, c = 2000, k = 10000) over an analytic harmonic road
-    // (no spacing: exact r, r') with accelerating speed. The equation of motion
+    // (method harmonic_exact: exact r, r') with accelerating speed. The equation of motion
     // m z'' + c z' + k z = c r' v + k r must hold at every step with the solver's histories.
-    let road = json!({"type": "iso8608", "gd_n0": 1e-4, "n_min": 0.05, "n_max": 0.5, "n_harmonics": 5, "length": 400.0, "x_start": -1.0, "seed": 9});
+    let road = json!({"type": "iso8608", "gd_n0": 1e-4, "n_min": 0.05, "n_max": 0.5, "n_harmonics": 5, "length": 400.0, "x_start": -1.0, "seed": 9, "method": "harmonic_exact"});
     let p = build(road.clone());
     let res = run(json!({
         "profiles": [road],

@@ -1,10 +1,10 @@
 //! Deterministic profiles: smooth, sampled (cubic spline), ramp, step, bump, and sums.
 //!
 //! Decisions (each profile returns `[r, dr/dx, d2r/dx2]` in [m, -, 1/m]):
-//! - **Sampled**: not-a-knot cubic spline through the samples (MATLAB `spline`, as seed 000).
+//! - **Sampled**: not-a-knot cubic spline through the samples (MATLAB `spline`, as in the VBI lecture's samples).
 //!   Outside the sampled range the profile holds its end value with zero slope; the solver
 //!   refuses runs whose wheels leave [`Profile::domain`], so the hold only keeps evaluation
-//!   total and well-behaved. Seed 000 also shifts its profile so that r(0) = 0; that is a
+//!   total and well-behaved. The VBI lecture also shifts its profile so that r(0) = 0; that is a
 //!   choice of the run (vehicle DOFs are measured from equilibrium on the road as it is at the
 //!   start), not of the profile, which returns the samples as given.
 //! - **Ramp**: r rises linearly by `height` over `length`: slope `height/length` inside, 0
@@ -25,7 +25,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::random::Harmonics;
-use super::roads::{Built, FilteredNoiseSpec, Iso8608Spec, RailSpec, Seed001DeckSpec};
+use super::roads::{Built, FilteredNoiseSpec, Iso8608Spec, RailSpec, DeckRoughnessSpec};
 use super::spline::CubicSpline;
 use super::wheel::{ContactPatchSpec, DippedJointSpec, Wheel, WheelSpec};
 use crate::error::{require_finite, require_positive, CoreError};
@@ -65,9 +65,11 @@ pub enum ProfileSpec {
     Iso8608(Iso8608Spec),
     /// Rail vertical irregularity (FRA 1-6, German low/high).
     RailIrregularity(RailSpec),
-    /// Seed 001's deck: eq 12 random part + eq A.2 parabolic mean.
-    Seed001Deck(Seed001DeckSpec),
-    /// Seed 004's filtered white noise laid on x = x_start + v t.
+    /// Non-homogeneous bridge-deck roughness (the eccentric flexible vehicle paper: eq 12
+    /// random part + eq A.2 parabolic mean); the tag `seed001_deck` is its former name.
+    #[serde(alias = "seed001_deck")]
+    DeckRoughness(DeckRoughnessSpec),
+    /// Filtered white noise (the energy-harvesting suspension paper's road) laid on x = x_start + v t.
     FilteredWhiteNoise(FilteredNoiseSpec),
     /// A wheel's own profile: rail/road + out-of-roundness + flats (see [`super::wheel`]).
     Wheel(WheelSpec),
@@ -158,7 +160,7 @@ impl Profile {
             }
             ProfileSpec::Iso8608(s) => built(s.build(prefix)?, prefix)?,
             ProfileSpec::RailIrregularity(s) => built(s.build(prefix)?, prefix)?,
-            ProfileSpec::Seed001Deck(s) => built(s.build(prefix)?, prefix)?,
+            ProfileSpec::DeckRoughness(s) => built(s.build(prefix)?, prefix)?,
             ProfileSpec::FilteredWhiteNoise(s) => built(s.build(prefix)?, prefix)?,
             ProfileSpec::Wheel(s) => Kind::Wheel(Wheel::from_spec(s, prefix)?),
             ProfileSpec::ContactPatch(s) => Kind::Sampled(super::wheel::contact_patch(s, prefix)?),

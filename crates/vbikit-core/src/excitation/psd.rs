@@ -76,7 +76,7 @@ pub enum Spectrum {
     /// German vertical profile, `av` in m rad.
     German { av: f64 },
     /// Seed 001 eq 12 in cycles/m: `s0 omega0^2 / (n^2 + omega_l^2)`.
-    Seed001 { s0: f64, omega0: f64, omega_l: f64 },
+    DeckRoughness { s0: f64, omega0: f64, omega_l: f64 },
 }
 
 impl Spectrum {
@@ -94,7 +94,7 @@ impl Spectrum {
                 let om = 2.0 * PI * n;
                 2.0 * PI * av * GERMAN_OMEGA_C.powi(2) / ((om * om + GERMAN_OMEGA_R.powi(2)) * (om * om + GERMAN_OMEGA_C.powi(2)))
             }
-            Spectrum::Seed001 { s0, omega0, omega_l } => s0 * omega0 * omega0 / (n * n + omega_l * omega_l),
+            Spectrum::DeckRoughness { s0, omega0, omega_l } => s0 * omega0 * omega0 / (n * n + omega_l * omega_l),
         }
     }
 

@@ -21,14 +21,36 @@ use super::random::{self, Coherence, Harmonics};
 use crate::error::{require_finite, require_positive, CoreError, Result};
 
 /// Synthesis method.
+///
+/// The default, `Harmonic`, evaluates the harmonic sum once on a grid (`spacing`, default
+/// [`default_spacing`]) and interpolates it with the cubic spline: the same realisation as
+/// `HarmonicExact` (same frequencies, amplitudes and phases) to the spline's error, at a cost of
+/// `n_harmonics` operations per grid point once instead of per wheel and step (a 100 m crossing
+/// at 1 ms: ~12 ms instead of ~0.56 s).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// Harmonic superposition at midpoint frequencies (seed 001 eq 10-11, seed 002 eq 17).
+    /// Harmonic superposition at midpoint frequencies (the eccentric flexible vehicle paper's
+    /// eqs 10-11, the vehicle-track-soil paper's eq 17), sampled on a grid and splined.
     #[default]
     Harmonic,
+    /// The same harmonic sum evaluated exactly at every wheel position and step, with exact
+    /// r' and r'' (no `spacing`; costs `n_harmonics` sines per wheel per step).
+    HarmonicExact,
     /// Inverse FFT with random phases (for long profiles; needs `spacing`).
     Fft,
+}
+
+/// Grid points per shortest wavelength `1 / n_max` of the default grid of the `Harmonic`
+/// method. With 16, the cubic spline reproduces a sinusoid at `n_max` to about 6e-5 in r and
+/// 3e-3 in r' (errors O((2 pi / 16)^4) and O((2 pi / 16)^3)), and much better below.
+pub const DEFAULT_POINTS_PER_WAVELENGTH: f64 = 16.0;
+
+/// The default spacing [m] of the `Harmonic` method: the largest `length / m` (m whole, so the
+/// grid ends exactly at `x_start + length`) not above `1 / (16 n_max)`.
+pub fn default_spacing(length: f64, n_max: f64) -> f64 {
+    let m = (length * DEFAULT_POINTS_PER_WAVELENGTH * n_max).ceil().max(3.0);
+    length / m
 }
 
 /// Coherence between the left and right tracks.
@@ -93,8 +115,8 @@ pub struct Synthesis {
     /// Number of harmonics (harmonic method).
     #[serde(default = "default_harmonics")]
     pub n_harmonics: usize,
-    /// Sample spacing [m]; without it (harmonic method only) the harmonic sum is evaluated
-    /// analytically.
+    /// Sample spacing [m]; without it the harmonic method uses [`default_spacing`] (the fft
+    /// method needs one, the exact harmonic sum takes none).
     #[serde(default)]
     pub spacing: Option<f64>,
     /// Profile length [m] > 0, from `x_start` [m].
@@ -151,7 +173,7 @@ pub enum RailSpectrum {
 /// `h_m(x) = 4 h0 / L^2 (x - x_start)(L - (x - x_start))` over the deck [x_start, x_start + L]
 /// (L = `length`), zero outside. Local defects are added with a `sum`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Seed001DeckSpec {
+pub struct DeckRoughnessSpec {
     /// S(Omega0) [m^3].
     pub s_omega0: f64,
     /// Omega0 [cycle/m], default 1/(2 pi).
@@ -245,15 +267,24 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
         None => None,
     };
     match s.method {
-        Method::Harmonic => {
+        Method::Harmonic | Method::HarmonicExact => {
             if s.n_harmonics == 0 {
                 return Err(CoreError::config(f("n_harmonics"), 0, "must be >= 1"));
             }
+            if s.method == Method::HarmonicExact {
+                if let Some(dx) = s.spacing {
+                    return Err(CoreError::config(f("spacing"), dx, "the exact harmonic sum is evaluated at every wheel position: give no spacing (or method = \"harmonic\")"));
+                }
+            }
             let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
-            Ok(match grid {
-                Some((dx, n)) => Built::Sampled { x_start: s.x_start, dx, r: h.sample(s.x_start, dx, n) },
-                None => Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) },
-            })
+            if s.method == Method::HarmonicExact {
+                return Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) });
+            }
+            let (dx, n) = grid.unwrap_or_else(|| {
+                let dx = default_spacing(s.length, n_max);
+                (dx, (s.length / dx + 1e-9).floor() as usize + 1)
+            });
+            Ok(Built::Sampled { x_start: s.x_start, dx, r: h.sample(s.x_start, dx, n) })
         }
         Method::Fft => {
             let (dx, n) = grid.ok_or_else(|| CoreError::config(f("spacing"), "missing", "the fft method needs a spacing"))?;
@@ -317,7 +348,7 @@ impl RailSpec {
     }
 }
 
-impl Seed001DeckSpec {
+impl DeckRoughnessSpec {
     pub fn spectrum(&self, prefix: &str) -> Result<Spectrum> {
         let f = |n: &str| format!("{prefix}.{n}");
         if !(self.s_omega0.is_finite() && self.s_omega0 >= 0.0) {
@@ -327,7 +358,7 @@ impl Seed001DeckSpec {
         require_finite(&f("h0"), self.h0)?;
         // Eq 12's Omega_L is the band's lower cut-off.
         let omega_l = self.synthesis.n_min.unwrap_or(0.01);
-        Ok(Spectrum::Seed001 { s0: self.s_omega0, omega0: self.omega0, omega_l })
+        Ok(Spectrum::DeckRoughness { s0: self.s_omega0, omega0: self.omega0, omega_l })
     }
 
     pub fn build(&self, prefix: &str) -> Result<Built> {
@@ -342,7 +373,7 @@ impl Seed001DeckSpec {
                         *v += 4.0 * h0 / (l * l) * xi * (l - xi);
                     }
                 }
-                Built::Harmonic { .. } => return Err(CoreError::config(format!("{prefix}.spacing"), "missing", "a deck with a parabolic mean (h0 != 0) needs a spacing")),
+                Built::Harmonic { .. } => return Err(CoreError::config(format!("{prefix}.method"), "harmonic_exact", "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")")),
             }
         }
         Ok(built)
