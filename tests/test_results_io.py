@@ -157,7 +157,10 @@ def test_plot_writes_a_png(tmp_path):
     r = Result.from_dict(synthetic(), deck_length=100.0)
     fig = r.plot(tmp_path / "r.png")
     assert (tmp_path / "r.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert len(fig.axes) == 4
+    assert len(fig.axes) == 3              # the synthetic road is smooth: no empty profile panel
+    d = synthetic()
+    d["road_input"] = d["road_input"] + 1e-3
+    assert len(Result.from_dict(d, deck_length=100.0).plot().axes) == 4
 
 
 def test_to_xarray_or_clear_import_error(monkeypatch):

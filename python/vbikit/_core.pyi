@@ -31,7 +31,7 @@ def static_deflection(beam_json: str, loads: Sequence[Tuple[float, float]]) -> D
 
 def newmark_beta(m: _F, c: _F, k: _F, f: _F, dt: float,
                  x0: _F, gamma: float = 0.5, beta: float = 0.25) -> Tuple[_F, _F, _F, _F]:
-    """Seed 000's listing for LTI systems: m, c, k are n x n, f is n_t x n, x0 is 3 x n
+    """The VBI lecture's Newmark listing for LTI systems: m, c, k are n x n, f is n_t x n, x0 is 3 x n
     (rows: x, dx, ddx); returns (t, x, dx, ddx), the last three n_t x n."""
     ...
 

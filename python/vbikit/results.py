@@ -260,7 +260,8 @@ class Result:
     def summary(self) -> str:
         """A short text report: run length, contact forces per wheel, midspan response."""
         n_t = self.time.shape[0]
-        lines = [f"{n_t} time steps, t = {self.time[0] if n_t else 0:g} .. {self.time[-1] if n_t else 0:g} s"]
+        lines = [f"{self.n_steps} time steps ({n_t} recorded), t = {self.time[0] if n_t else 0:g} .. "
+                 f"{self.time[-1] if n_t else 0:g} s"]
         for i, v in enumerate(self.vehicles):
             lines.append(f"vehicle {i} ({v.name}): DOFs {', '.join(v.dof_names) or '-'}")
         peak, low = self.peak_contact_force, self.min_contact_force

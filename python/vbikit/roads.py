@@ -24,11 +24,13 @@ Synthesis methods of the random roads (``method``):
 - ``"harmonic"`` (default): the harmonic sum (midpoint frequencies, random phases) evaluated
   once on a grid of ``spacing`` [m] (default: 16 points per shortest wavelength 1/n_max, ending
   exactly at ``x_start + length``) and interpolated by the cubic spline. Same realisation as
-  ``"harmonic_exact"`` to the spline's error (~6e-5 of the amplitude at n_max, less below);
-  costs ``n_harmonics`` operations per grid point, once (a 100 m crossing: ~12 ms).
+  ``"harmonic_exact"`` to the spline's error (~6e-5 of the amplitude in r and 2.5e-3 in r' at
+  n_max, less below; somewhat more within a few grid intervals of the road's ends); costs
+  ``n_harmonics`` operations per grid point, once.
 - ``"harmonic_exact"``: the same sum evaluated at every wheel position and step, with exact
-  r' and r'' (no ``spacing``). ``n_harmonics`` sines per wheel per step: ~45x slower on a
-  typical crossing (~0.56 s); use it as a reference or for very long roads crossed briefly.
+  r' and r'' (no ``spacing``). ``n_harmonics`` sines per wheel per step: the main job on a
+  130 m class C road took 1.30 s this way against 52 ms with the default (25x); use it as a
+  reference or for very long roads crossed briefly.
 - ``"fft"``: inverse FFT with random phases on the ``spacing`` grid (needs ``spacing``): same
   PSD, a different realisation; cheapest for very long profiles.
 """
@@ -264,10 +266,10 @@ class RailIrregularity(_Random):
 
     def target_psd(self, n):
         om = 2 * np.pi * np.asarray(n, dtype=float)
-        if self.spectrum == "fra":  # RAIL_REFERENCE.md 3.1, cm^2/(rad/m) -> m^3
+        if self.spectrum == "fra":  # FRA (Hamid & Yang 1981), cm^2/(rad/m) -> m^3
             av = (1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339)[self.class_ - 1]
             return 2 * np.pi * 1e-4 * 0.25 * av * 0.8245 ** 2 / (om ** 2 * (om ** 2 + 0.8245 ** 2))
-        av = 4.032e-7 if self.spectrum == "german_low" else 1.080e-6  # RAIL_REFERENCE.md 3.2
+        av = 4.032e-7 if self.spectrum == "german_low" else 1.080e-6  # German spectra (ORE B176)
         return 2 * np.pi * av * 0.8246 ** 2 / ((om ** 2 + 0.0206 ** 2) * (om ** 2 + 0.8246 ** 2))
 
 

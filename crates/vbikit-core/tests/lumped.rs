@@ -1,4 +1,4 @@
-//! Lumped-parameter builder, seed 003 chains and the linear-analysis tools (issue 4).
+//! Lumped-parameter builder, drive chains and the linear-analysis tools (issue 4).
 
 use nalgebra::{Complex, DMatrix, DVector};
 use serde_json::json;
@@ -15,7 +15,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
 
-/// Seed 003: two-mass resonance sqrt(K12 (J1+J2)/(J1 J2)); three-mass resonances from a, b.
+/// The mechanical modelling lecture: two-mass resonance sqrt(K12 (J1+J2)/(J1 J2)); three-mass resonances from a, b.
 #[test]
 fn drive_chain_resonances_match_seed003_closed_forms() {
     // Illustrative drive parameters (motor 0.02, load 0.05 kg m^2, shaft 800 N m/rad).
@@ -36,7 +36,7 @@ fn drive_chain_resonances_match_seed003_closed_forms() {
     assert!(e1 < 1e-10 && e3 < 1e-10);
 
     // Characteristic polynomial: our state [theta; omega] adds one rigid (s) factor to the
-    // seed's D(s) of the [omega, T_s] model, and ours is monic: det(sI-A) = s D(s) / (J1 J2 J3).
+    // lecture's D(s) of the [omega, T_s] model, and ours is monic: det(sI-A) = s D(s) / (J1 J2 J3).
     let ss = s.model.state_space(&s.model.displacement_outputs()).unwrap();
     let ours = characteristic_polynomial(&ss.a);
     let seed = three_mass_characteristic_polynomial(j1, j2, j3, k12, k23);
@@ -48,7 +48,7 @@ fn drive_chain_resonances_match_seed003_closed_forms() {
     assert!(ours[6].abs() < 1e-10 * scale);
 }
 
-/// Seed 003 two-mass drive with damping, sensor on J1: omega_1/T =
+/// The mechanical modelling lecture two-mass drive with damping, sensor on J1: omega_1/T =
 /// (J2/K s^2 + b/K s + 1) / ((J1+J2) s (J1 J2/(K (J1+J2)) s^2 + b/K s + 1)).
 #[test]
 fn two_mass_drive_transfer_function_matches_seed003() {
@@ -70,7 +70,7 @@ fn two_mass_drive_transfer_function_matches_seed003() {
 }
 
 fn two_mass_translational() -> (SystemSpec, [f64; 6]) {
-    // Seed 003 example: m1 x1'' = -k1 x1 - k2 (x1-x2) - b (x1'-x2') + u, m2 x2'' = -k3 x2 - ...
+    // The mechanical modelling lecture example: m1 x1'' = -k1 x1 - k2 (x1-x2) - b (x1'-x2') + u, m2 x2'' = -k3 x2 - ...
     let p = [1.5, 2.0, 40.0, 25.0, 60.0, 0.8]; // m1, m2, k1, k2, k3, b (illustrative)
     let s = sys(json!({
         "bodies": [{"type": "mass", "name": "x1", "mass": p[0]}, {"type": "mass", "name": "x2", "mass": p[1]}],
@@ -85,7 +85,7 @@ fn two_mass_translational() -> (SystemSpec, [f64; 6]) {
     (s, p)
 }
 
-/// Seed 003: X1/U = (m2 s^2 + b s + k2 + k3)/Delta, X2/U = (b s + k2)/Delta with
+/// The mechanical modelling lecture: X1/U = (m2 s^2 + b s + k2 + k3)/Delta, X2/U = (b s + k2)/Delta with
 /// Delta = (m1 s^2 + b s + k1 + k2)(m2 s^2 + b s + k2 + k3) - (b s + k2)^2, at 100 frequencies.
 #[test]
 fn two_mass_translational_transfer_functions_match_seed003() {
@@ -111,7 +111,7 @@ fn two_mass_translational_transfer_functions_match_seed003() {
     assert!(worst < 1e-12 && worst_poly < 1e-12);
 }
 
-/// Seed 003 cart example: m y'' + b y' + k y = b u' + k u, G = (b s + k)/(m s^2 + b s + k):
+/// The mechanical modelling lecture cart example: m y'' + b y' + k y = b u' + k u, G = (b s + k)/(m s^2 + b s + k):
 /// base motion through a damper (the u' input) handled exactly by the shifted state.
 #[test]
 fn base_motion_through_damper_matches_seed003_cart() {
@@ -354,7 +354,7 @@ fn complex_modes_rayleigh_damping_keep_undamped_shapes() {
     assert!(res < 1e-10 && worst_shape < 1e-10 && worst_lambda < 1e-10);
 }
 
-/// Seed 004's car (non-proportional damping): A phi = lambda phi for all 14 complex modes.
+/// The energy-harvesting suspension paper's car (non-proportional damping): A phi = lambda phi for all 14 complex modes.
 #[test]
 fn complex_modes_of_seed004_car_satisfy_eigen_equation() {
     let rm = RideSpec::default().model().unwrap();

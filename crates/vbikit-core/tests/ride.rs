@@ -1,4 +1,4 @@
-//! Seed 004: the 7-DOF full car from the builder and from the library against the seed's
+//! The energy-harvesting suspension paper: the 7-DOF full car from the builder and from the library against the paper's
 //! equations of motion, and the ride-comfort study (time vs frequency domain, damper power).
 
 use nalgebra::{DMatrix, DVector};
@@ -8,7 +8,7 @@ use vbikit_core::linear::undamped_modes;
 use vbikit_core::lumped::SystemSpec;
 use vbikit_core::vehicle::library::seed004_full_car;
 
-// Seed 004 Table 1.
+// The energy-harvesting suspension paper Table 1.
 const MB: f64 = 745.2;
 const IX: f64 = 375.2;
 const IY: f64 = 768.8;
@@ -24,7 +24,7 @@ const B: f64 = 1.2319;
 const C: f64 = 0.6280;
 const D: f64 = 0.6490;
 
-/// The right-hand sides of seed 004 section 3.2, transcribed term by term, in the seed's
+/// The right-hand sides of the energy-harvesting suspension paper section 3.2, transcribed term by term, in the paper's
 /// coordinates `s = [x_b, phi, theta, x_w1, x_w2, x_w3, x_w4]` (1 FL, 2 FR, 3 RR, 4 RL;
 /// theta nose down), with road inputs q1..q4 and damper forces u1..u4.
 fn seed_rhs(s: &[f64; 7], sd: &[f64; 7], q: &[f64; 4], u: &[f64; 4]) -> [f64; 7] {

@@ -1,5 +1,5 @@
 //! Issue 3: random road and rail profiles against their target spectra, reproducibility,
-//! class fit, seed 004's noise, wheel irregularity. The Welch PSD used as reference here is
+//! class fit, the filtered white noise, wheel irregularity. The Welch PSD used as reference here is
 //! this file's own (Hann, 50 % overlap), independent of the core's `random::welch`.
 
 use serde_json::json;
@@ -16,21 +16,20 @@ fn samples(v: serde_json::Value) -> Vec<f64> {
     build(v).unwrap().samples().unwrap().1
 }
 
-/// Welch PSD, one-sided (Hann window, 50 % overlap), by a direct O(N^2)-free route: realfft
-/// forward of each windowed segment.
+/// Welch PSD, one-sided (Hann window, 50 % overlap), by a direct O(N^2)-free route: the
+/// forward real FFT of each windowed segment (the core's plain `random::real_fft`, not its
+/// `welch`: this file's windowing, averaging and scaling are its own; calling the core's FFT
+/// keeps rustfft's generic planner out of this test crate, whose compile time it dominated).
 fn welch_ref(r: &[f64], dx: f64, seg: usize) -> (Vec<f64>, Vec<f64>) {
-    use realfft::RealFftPlanner;
     let w: Vec<f64> = (0..seg).map(|i| (std::f64::consts::PI * i as f64 / seg as f64).sin().powi(2)).collect();
     let u: f64 = w.iter().map(|a| a * a).sum();
-    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(seg);
     let mut p = vec![0.0; seg / 2 + 1];
     let mut k = 0;
     let mut s = 0;
     while s + seg <= r.len() {
         let m = r[s..s + seg].iter().sum::<f64>() / seg as f64;
-        let mut buf: Vec<f64> = (0..seg).map(|i| (r[s + i] - m) * w[i]).collect();
-        let mut out = fft.make_output_vec();
-        fft.process(&mut buf, &mut out).unwrap();
+        let buf: Vec<f64> = (0..seg).map(|i| (r[s + i] - m) * w[i]).collect();
+        let out = random::real_fft(&buf);
         for (a, c) in p.iter_mut().zip(&out) {
             *a += 2.0 * c.norm_sqr() * dx / u;
         }

@@ -1,4 +1,4 @@
-//! Issue 3 through `simulate`: wheel out-of-roundness excitation frequency, seed 004's
+//! Issue 3 through `simulate`: wheel out-of-roundness excitation frequency, the filtered-noise road's
 //! time-domain road (PSD, rear-wheel delay), contact patch, deck profile.
 
 use serde_json::json;
@@ -17,22 +17,20 @@ fn run(v: serde_json::Value) -> vbikit_core::simulation::SimulationResult {
     vbikit_core::simulate(&spec, &mut |_, _| true).unwrap()
 }
 
-/// |DFT| peak frequency of a signal sampled every dt (mean removed).
+/// |DFT| peak frequency of a signal sampled every dt (mean removed). (The core's plain FFT:
+/// instantiating rustfft's generic planner here dominated this test crate's compile time.)
 fn peak_frequency(y: &[f64], dt: f64) -> f64 {
-    use realfft::RealFftPlanner;
     let n = y.len();
     let m = y.iter().sum::<f64>() / n as f64;
-    let mut buf: Vec<f64> = y.iter().map(|v| v - m).collect();
-    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
-    let mut out = fft.make_output_vec();
-    fft.process(&mut buf, &mut out).unwrap();
+    let buf: Vec<f64> = y.iter().map(|v| v - m).collect();
+    let out = random::real_fft(&buf);
     let k = (1..out.len()).max_by(|&a, &b| out[a].norm().total_cmp(&out[b].norm())).unwrap();
     k as f64 / (n as f64 * dt)
 }
 
 #[test]
 fn wheel_out_of_roundness_excites_n_v_over_2_pi_r() {
-    // Quarter car (seed 000 2-DOF values halved per wheel) on a smooth rail with a 7th-order
+    // Quarter car (the VBI lecture 2-DOF values halved per wheel) on a smooth rail with a 7th-order
     // polygonal wheel, R = 0.45 m, v = 10 m/s: f = 7 * 10 / (2 pi 0.45) = 24.757 Hz.
     let (v, r, order) = (10.0, 0.45, 7u32);
     let expected = order as f64 * v / (2.0 * std::f64::consts::PI * r);
@@ -54,7 +52,7 @@ fn wheel_out_of_roundness_excites_n_v_over_2_pi_r() {
 
 #[test]
 fn wheel_flat_depth_and_period() {
-    // Flat L = 0.05 m on R = 0.46 m: d = L^2 / (16 R) = 3.3967e-4 m (RAIL_REFERENCE.md 3.5).
+    // Flat L = 0.05 m on R = 0.46 m: d = L^2 / (16 R) = 3.3967e-4 m (the usual wheel-flat relation).
     let p = build(json!({"type": "wheel", "radius": 0.46, "flats": [{"length": 0.05}]}));
     let d = 0.05f64.powi(2) / (16.0 * 0.46);
     assert!((p.eval(0.025)[0] + d).abs() < 1e-15);
@@ -65,7 +63,7 @@ fn wheel_flat_depth_and_period() {
 
 #[test]
 fn seed004_noise_psd_matches_first_order_filter() {
-    // Seed 004: G0 = 6e-6, v = 20 km/h, f0 = 0.06 Hz. Octave averages of the Welch PSD of
+    // The energy-harvesting suspension paper: G0 = 6e-6, v = 20 km/h, f0 = 0.06 Hz. Octave averages of the Welch PSD of
     // 2^20 samples at 100 Hz against 2 G0 v / (f0^2 + f^2).
     let (g0, v, f0, dt) = (6e-6, 20.0 / 3.6, 0.06, 0.01);
     let q = random::filtered_white_noise(g0, v, f0, dt, (1 << 20) - 1, 4, 0);
@@ -93,7 +91,7 @@ fn seed004_noise_psd_matches_first_order_filter() {
 
 #[test]
 fn rear_wheel_sees_front_signal_delayed_by_wheelbase_over_v() {
-    // Half car (seed 000 values), d1 + d2 = 3.5 m, v = 20 km/h: delay 0.63 s = 630 steps.
+    // Half car (the VBI lecture values), d1 + d2 = 3.5 m, v = 20 km/h: delay 0.63 s = 630 steps.
     let v = 20.0 / 3.6;
     let res = run(json!({
         "profiles": [{"type": "filtered_white_noise", "g0": 6e-6, "speed": v, "f0": 0.06, "dt": 0.01,
@@ -129,7 +127,7 @@ fn contact_patch_averages_and_deck_mean() {
     let x = std::f64::consts::PI * a / lambda;
     let ratio = amp(&sm) / amp(&raw);
     assert!((ratio - x.sin() / x).abs() < 2e-3, "{ratio} vs {}", x.sin() / x);
-    // Seed 001 A.2: mid-deck mean h0 with s_omega0 = 0.
+    // The eccentric flexible vehicle paper A.2: mid-deck mean h0 with s_omega0 = 0.
     let deck = build(json!({"type": "seed001_deck", "s_omega0": 0.0, "h0": 0.01, "spacing": 0.1, "length": 20.0}));
     assert!((deck.eval(10.0)[0] - 0.01).abs() < 1e-12);
     assert!(deck.eval(0.0)[0].abs() < 1e-12);
@@ -147,7 +145,7 @@ fn contact_patch_averages_and_deck_mean() {
 
 #[test]
 fn variable_speed_enters_as_r_prime_v() {
-    // Quarter car 1 (seed 000: m = 10000, c = 2000, k = 10000) over an analytic harmonic road
+    // Quarter car 1 (the VBI lecture: m = 10000, c = 2000, k = 10000) over an analytic harmonic road
     // (method harmonic_exact: exact r, r') with accelerating speed. The equation of motion
     // m z'' + c z' + k z = c r' v + k r must hold at every step with the solver's histories.
     let road = json!({"type": "iso8608", "gd_n0": 1e-4, "n_min": 0.05, "n_max": 0.5, "n_harmonics": 5, "length": 400.0, "x_start": -1.0, "seed": 9, "method": "harmonic_exact"});

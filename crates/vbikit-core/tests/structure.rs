@@ -11,7 +11,7 @@ use vbikit_core::structure::{
 };
 use vbikit_core::CoreError;
 
-/// Seed 000 bridge: EI [N m^2], rho A [kg/m], L [m], 20 elements.
+/// The VBI lecture bridge: EI [N m^2], rho A [kg/m], L [m], 20 elements.
 const EI: f64 = 156e9;
 const RHOA: f64 = 3000.0;
 const L: f64 = 100.0;

@@ -45,9 +45,9 @@ fn asymmetric_half_car() -> HalfCar {
     }
 }
 
-/// Seed 000's half-car equations, row by row, in its coordinates p = (s1, s2, z1, z2):
+/// The VBI lecture's half-car equations, row by row, in its coordinates p = (s1, s2, z1, z2):
 /// translation, rotation (moments about G), front and rear unsprung mass. Returns (M, C, K)
-/// with the tyre terms (k_u, and a tyre damper c_u the seed leaves out) on the unsprung rows.
+/// with the tyre terms (k_u, and a tyre damper c_u the lecture leaves out) on the unsprung rows.
 fn seed000_half_car_rows(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let (ms, d1, d2) = (h.sprung_mass, h.front_distance, h.rear_distance);
     let l = d1 + d2;
@@ -72,9 +72,9 @@ fn seed000_half_car_rows(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f6
     (m, c, k)
 }
 
-/// Transform seed 000's rows to (bounce, pitch, z1, z2): p = T q with s1 = s_G + d1 th,
+/// Transform the VBI lecture's rows to (bounce, pitch, z1, z2): p = T q with s1 = s_G + d1 th,
 /// s2 = s_G - d2 th. The rows already are the force and moment balances conjugate to s_G and
-/// th, so the matrices in q are the seed's times T (no left factor).
+/// th, so the matrices in q are the lecture's times T (no left factor).
 fn half_car_reference(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let (d1, d2) = (h.front_distance, h.rear_distance);
     let t = DMatrix::from_row_slice(4, 4, &[
@@ -125,12 +125,12 @@ fn half_car_static_wheel_loads_split_by_lever_arms() {
         assert!(e.iter().all(|e| *e <= 1e-12));
         assert!(((v.total_mass() * GRAVITY) - total).abs() <= 1e-12 * total);
     }
-    // Seed 000: the 10 t vehicle rests 50 kN per axle (the seed's "about 50 kN").
+    // The VBI lecture: the 10 t vehicle rests 50 kN per axle (the lecture's "about 50 kN").
     let w = build(&seed000_half_car()).static_wheel_loads().unwrap();
     assert!((w[0] - 5000.0 * GRAVITY).abs() < 1e-8 && (w[1] - 5000.0 * GRAVITY).abs() < 1e-8);
 }
 
-/// Seed 004's equations of motion (passive: u_i = 0), in its coordinates
+/// The energy-harvesting suspension paper's equations of motion (passive: u_i = 0), in its coordinates
 /// (x_b, phi, theta, x_w1, x_w2, x_w3, x_w4) with wheels 1 FL, 2 FR, 3 RR, 4 RL: returns the
 /// right-hand sides (m_b x_b'', I_x phi'', I_y theta'', m_i x_wi'') for displacements `q`,
 /// velocities `qd` and a flat road (q_i = 0).
@@ -152,7 +152,7 @@ fn seed004_rhs(p: &FullCar, q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
         d * (f[0] + f[3]) - c * (f[1] + f[2]),
         b * (f[2] + f[3]) - a * (f[0] + f[1]),
         // m_i x_wi'' = k_ti (q_i - x_wi) - [suspension force]; tyre damper c_ti (q_i' - x_wi') added
-        // (zero in the seed).
+        // (zero in the paper).
         -kt[0] * q[3] - ct[0] * qd[3] - f[0],
         -kt[1] * q[4] - ct[1] * qd[4] - f[1],
         -kt[2] * q[5] - ct[2] * qd[5] - f[2],
@@ -160,7 +160,7 @@ fn seed004_rhs(p: &FullCar, q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     ]
 }
 
-/// (M, C, K) in our DOFs (bounce, roll, pitch, FL, FR, RL, RR) from seed 004's equations:
+/// (M, C, K) in our DOFs (bounce, roll, pitch, FL, FR, RL, RR) from the energy-harvesting suspension paper's equations:
 /// columns of K (C) are minus the right-hand sides for unit displacements (velocities); then
 /// q_seed = T q with theta = -pitch and wheels 3, 4 = our RR, RL, and X_ours = T^T X_seed T.
 fn full_car_reference(p: &FullCar) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {

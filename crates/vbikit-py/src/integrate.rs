@@ -1,4 +1,4 @@
-//! `newmark_beta(m, c, k, f, dt, x0, gamma, beta)`: seed 000's listing for LTI systems.
+//! `newmark_beta(m, c, k, f, dt, x0, gamma, beta)`: the VBI lecture's listing for LTI systems.
 
 use nalgebra::DMatrix;
 use numpy::{IntoPyArray, PyReadonlyArray2};

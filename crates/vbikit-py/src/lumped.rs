@@ -1,4 +1,4 @@
-//! Lumped systems, linear analysis and seed 004 ride comfort: JSON specs in, dicts of numpy
+//! Lumped systems, linear analysis and ride comfort: JSON specs in, dicts of numpy
 //! arrays out (core modules `lumped` and `linear`).
 
 use nalgebra::DMatrix;
@@ -179,7 +179,7 @@ fn stats_dict<'py>(py: Python<'py>, s: &RideStats) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
-/// `ride_time(ride_json, record) -> dict` (seed 004 ride, time domain).
+/// `ride_time(ride_json, record) -> dict` (ride study, time domain).
 #[pyfunction]
 #[pyo3(signature = (ride_json, record=false))]
 pub fn ride_time<'py>(py: Python<'py>, ride_json: &str, record: bool) -> PyResult<Bound<'py, PyDict>> {

@@ -4,7 +4,7 @@
 //! elevation r [m] (upward positive) and its first two x-derivatives; the solver turns them
 //! into the time derivatives a wheel sees (r' v, r'' v^2 + r' a).
 //!
-//! Random profiles (ISO 8608, rail, seed 001 deck, seed 004 noise) are synthesised once when
+//! Random profiles (ISO 8608, rail, deck roughness, filtered white noise) are synthesised once when
 //! the profile is built (`roads`, `random`; PSD conventions in `psd`) and evaluated as
 //! sampled or analytic profiles; wheel irregularities and contact-patch smoothing are
 //! per-wheel profiles (`wheel`).

@@ -8,23 +8,23 @@
 //!   Gd(n0) per class is the geometric mean of the class bounds (ISO 8608 table), in m^3:
 //!   A 16e-6, B 64e-6, C 256e-6, D 1024e-6, E 4096e-6, F 16384e-6, G 65536e-6, H 262144e-6.
 //!   Class k (A = 0) spans [8e-6 4^k, 32e-6 4^k) (class A from 0, class H unbounded above).
-//! - **FRA classes 1-6** (Hamid & Yang 1981, as tabulated by Lei & Noda 2002; RAIL_REFERENCE.md
+//! - **FRA classes 1-6** (Hamid & Yang 1981, as tabulated by Lei & Noda 2002
 //!   3.1): `S_v(Omega) = k A_v Omega_c^2 / (Omega^2 (Omega^2 + Omega_c^2))` in cm^2/(rad/m),
 //!   k = 0.25, Omega_c = 0.8245 rad/m, A_v [cm^2 rad/m] = 1.2107, 1.0181, 0.6816, 0.5376,
 //!   0.2095, 0.0339; taken as one-sided in rad/m (sigma^2 = int_0^inf S_v dOmega), so
 //!   `G(n) = 2 pi * 1e-4 * S_v(2 pi n)` (dOmega = 2 pi dn, 1 cm^2 = 1e-4 m^2).
 //!   Default band: wavelengths 1.524-304.8 m.
-//! - **German low / high disturbance** (ORE B176; RAIL_REFERENCE.md 3.2):
+//! - **German low / high disturbance** (ORE B176):
 //!   `S_v = A_v Omega_c^2 / ((Omega^2 + Omega_r^2)(Omega^2 + Omega_c^2))` in m^2/(rad/m),
 //!   Omega_c = 0.8246, Omega_r = 0.0206 rad/m, A_v = 4.032e-7 (low) / 1.080e-6 (high) m rad;
 //!   one-sided in rad/m, so `G(n) = 2 pi S_v(2 pi n)`. Default band: wavelengths 1-80 m.
-//! - **Seed 001, eq 12**: `S(Omega) = S(Omega0) Omega0^2 / (Omega^2 + Omega_L^2)`. Eq 10 uses
+//! - **The eccentric flexible vehicle paper, eq 12**: `S(Omega) = S(Omega0) Omega0^2 / (Omega^2 + Omega_L^2)`. Eq 10 uses
 //!   `cos(2 pi Omega x)`, so its Omega is in cycles/m despite the paper's "rad/m" label, and its
 //!   amplitudes `sqrt(2 S dOmega)` (eq 11) make S one-sided in the same unit: S is taken as a
 //!   G(n) directly (m^3), Omega0 = 1/(2 pi) cycle/m by default.
-//! - **Seed 004** time-domain road (filtered white noise, [`first_order_filter_psd`]).
+//! - **The energy-harvesting suspension paper** time-domain road (filtered white noise, [`first_order_filter_psd`]).
 //!
-//! Harmonic amplitudes from a one-sided PSD are `A = sqrt(2 G(n) dn)` (seed 001 eq 11, seed 002
+//! Harmonic amplitudes from a one-sided PSD are `A = sqrt(2 G(n) dn)` (the eccentric flexible vehicle paper eq 11, the vehicle-track-soil paper
 //! eq 17), so that each harmonic carries the power `A^2/2 = G dn` of its band.
 
 use crate::error::{CoreError, Result};
@@ -33,12 +33,12 @@ use crate::error::{CoreError, Result};
 pub const ISO_N0: f64 = 0.1;
 /// ISO 8608 class letters, A (smoothest) to H.
 pub const ISO_CLASSES: [&str; 8] = ["A", "B", "C", "D", "E", "F", "G", "H"];
-/// FRA A_v [cm^2 rad/m] for classes 1..6 (RAIL_REFERENCE.md 3.1).
+/// FRA A_v [cm^2 rad/m] for classes 1..6.
 pub const FRA_AV: [f64; 6] = [1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339];
-/// FRA Omega_c [rad/m] and k (RAIL_REFERENCE.md 3.1).
+/// FRA Omega_c [rad/m] and k.
 pub const FRA_OMEGA_C: f64 = 0.8245;
 pub const FRA_K: f64 = 0.25;
-/// German spectra: Omega_c, Omega_r [rad/m], A_v low/high [m rad] (RAIL_REFERENCE.md 3.2).
+/// German spectra: Omega_c, Omega_r [rad/m], A_v low/high [m rad].
 pub const GERMAN_OMEGA_C: f64 = 0.8246;
 pub const GERMAN_OMEGA_R: f64 = 0.0206;
 pub const GERMAN_AV_LOW: f64 = 4.032e-7;
@@ -75,7 +75,7 @@ pub enum Spectrum {
     Fra { av: f64 },
     /// German vertical profile, `av` in m rad.
     German { av: f64 },
-    /// Seed 001 eq 12 in cycles/m: `s0 omega0^2 / (n^2 + omega_l^2)`.
+    /// The eccentric flexible vehicle paper eq 12 in cycles/m: `s0 omega0^2 / (n^2 + omega_l^2)`.
     DeckRoughness { s0: f64, omega0: f64, omega_l: f64 },
 }
 
@@ -116,7 +116,7 @@ impl Spectrum {
     }
 }
 
-/// One-sided PSD [m^2/Hz] at frequency f [Hz] of seed 004's filtered white noise
+/// One-sided PSD [m^2/Hz] at frequency f [Hz] of the energy-harvesting suspension paper's filtered white noise
 /// `q' = -2 pi f0 q + 2 pi sqrt(g0 v) w(t)`, w unit white noise (E[w(t) w(t+tau)] = delta(tau),
 /// two-sided PSD 1): `2 (2 pi)^2 g0 v / ((2 pi f0)^2 + (2 pi f)^2) = 2 g0 v / (f0^2 + f^2)`.
 pub fn first_order_filter_psd(g0: f64, speed: f64, f0: f64, f: f64) -> f64 {

@@ -1,4 +1,4 @@
-//! Random profile synthesis (harmonic superposition, FFT), seed 004's filtered white noise,
+//! Random profile synthesis (harmonic superposition, FFT), the energy-harvesting suspension paper's filtered white noise,
 //! the Welch PSD and the ISO 8608 class fit.
 //!
 //! Reproducibility: every draw comes from a named generator, `rand_pcg::Pcg64Mcg`, whose
@@ -114,7 +114,7 @@ fn track_phases(seed: u64, sample: u64, n: usize, freq: &[f64], right: Option<Co
     }
 }
 
-/// Seed 001 eqs 10-11 / seed 002 eq 17: `n_harm` harmonics at the midpoints
+/// The eccentric flexible vehicle paper eqs 10-11 / the vehicle-track-soil paper eq 17: `n_harm` harmonics at the midpoints
 /// `n_s = n_min + (s - 1/2) dn`, `dn = (n_max - n_min)/n_harm`, amplitudes
 /// `sqrt(2 G(n_s) dn)`, phases uniform from `(seed, sample)`.
 pub fn harmonic_components(spec: &Spectrum, n_min: f64, n_max: f64, n_harm: usize, seed: u64, sample: u64, x_ref: f64, right: Option<Coherence>) -> Harmonics {
@@ -199,7 +199,7 @@ pub fn fft_profile(spec: &Spectrum, n_min: f64, n_max: f64, dx: f64, n_points: u
     out
 }
 
-/// Seed 004: `q' = -2 pi f0 q + 2 pi sqrt(g0 v) w(t)` sampled every `dt` [s], `n_steps + 1`
+/// The energy-harvesting suspension paper: `q' = -2 pi f0 q + 2 pi sqrt(g0 v) w(t)` sampled every `dt` [s], `n_steps + 1`
 /// values from q(0) drawn from the stationary distribution (no start-up transient). The
 /// discretisation is exact for the Ornstein-Uhlenbeck process:
 /// `q_{k+1} = e^{-a dt} q_k + b sqrt((1 - e^{-2 a dt}) / (2 a)) xi_k`, a = 2 pi f0,
@@ -218,6 +218,19 @@ pub fn filtered_white_noise(g0: f64, speed: f64, f0: f64, dt: f64, n_steps: usiz
         q.push(v);
     }
     q
+}
+
+/// Forward real FFT of `x`, unnormalised: `x.len() / 2 + 1` bins `X_k = sum_j x_j e^{-2 pi i j k / N}`.
+/// The primitive under [`welch`], exposed so that other crates (the integration tests'
+/// independent Welch reference) need not instantiate the generic FFT themselves: rustfft's
+/// planner, monomorphised in a test crate at opt-level 3, was most of a clean `cargo test`.
+pub fn real_fft(x: &[f64]) -> Vec<realfft::num_complex::Complex<f64>> {
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(x.len());
+    let mut buf = x.to_vec();
+    let mut out = fft.make_output_vec();
+    fft.process(&mut buf, &mut out).expect("FFT sizes are consistent");
+    out
 }
 
 /// Welch one-sided PSD of samples spaced `dx`: Hann window, 50 % overlap, segments of

@@ -25,8 +25,8 @@ use crate::error::{require_finite, require_positive, CoreError, Result};
 /// The default, `Harmonic`, evaluates the harmonic sum once on a grid (`spacing`, default
 /// [`default_spacing`]) and interpolates it with the cubic spline: the same realisation as
 /// `HarmonicExact` (same frequencies, amplitudes and phases) to the spline's error, at a cost of
-/// `n_harmonics` operations per grid point once instead of per wheel and step (a 100 m crossing
-/// at 1 ms: ~12 ms instead of ~0.56 s).
+/// `n_harmonics` operations per grid point once instead of per wheel and step (the main job on a
+/// 130 m class C road: 52 ms instead of 1.30 s through Python, a loaded 2-core machine).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
@@ -169,7 +169,7 @@ pub enum RailSpectrum {
     GermanHigh,
 }
 
-/// Seed 001's non-homogeneous deck: eq 12 random part plus the parabolic mean of eq A.2,
+/// The eccentric flexible vehicle paper's non-homogeneous deck: eq 12 random part plus the parabolic mean of eq A.2,
 /// `h_m(x) = 4 h0 / L^2 (x - x_start)(L - (x - x_start))` over the deck [x_start, x_start + L]
 /// (L = `length`), zero outside. Local defects are added with a `sum`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -186,15 +186,15 @@ pub struct DeckRoughnessSpec {
     pub synthesis: Synthesis,
 }
 
-/// Seed 004's time-domain road, sampled every `dt` [s] over `duration` [s] and laid on
+/// The energy-harvesting suspension paper's time-domain road, sampled every `dt` [s] over `duration` [s] and laid on
 /// x = x_start + v t.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FilteredNoiseSpec {
-    /// G0 [m^3] (seed 004: 6e-6).
+    /// G0 [m^3] (the energy-harvesting suspension paper: 6e-6).
     pub g0: f64,
-    /// v [m/s] (seed 004: 20 km/h).
+    /// v [m/s] (the energy-harvesting suspension paper: 20 km/h).
     pub speed: f64,
-    /// f0 [Hz] (seed 004: 0.06).
+    /// f0 [Hz] (the energy-harvesting suspension paper: 0.06).
     pub f0: f64,
     pub dt: f64,
     pub duration: f64,

@@ -1,5 +1,5 @@
 //! Cubic spline interpolation with not-a-knot end conditions, the default of MATLAB `spline`
-//! and scipy `CubicSpline` (seed 000 interpolates its road profile with MATLAB `spline`).
+//! and scipy `CubicSpline` (the VBI lecture interpolates its road profile with MATLAB `spline`).
 //!
 //! - Built in O(n): the knot slopes solve a tridiagonal system (interior rows: continuity of
 //!   the second derivative; end rows: continuity of the third derivative at the second and

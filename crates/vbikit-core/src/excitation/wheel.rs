@@ -1,7 +1,7 @@
 //! Per-wheel profiles: wheel out-of-roundness and flats on top of a rail/road profile, and
 //! contact-patch smoothing; plus the dipped rail joint.
 //!
-//! **Wheel irregularity as a profile** (no solver change): seed 002 writes the kinematic input
+//! **Wheel irregularity as a profile** (no solver change): the vehicle-track-soil paper writes the kinematic input
 //! of a wheel as rail irregularity + wheel irregularity (x_N). A wheel of radius
 //! `R(phi) = R0 + dR(phi)` rolling without slip has turned `phi = (x - x_ref)/R0` after the
 //! rolled distance `x - x_ref`; its centre rises by `dR` at the contact, so the profile the wheel
@@ -10,7 +10,7 @@
 //! (`wheel_profiles`) whose `profile` is the shared rail: the rail part stays common, the
 //! wheel part is the wheel's own. Order k excites the frequency `k v / (2 pi R0)`.
 //!
-//! **Wheel flat** of length L on radius R0: depth `d = L^2 / (16 R0)` (RAIL_REFERENCE.md 3.5),
+//! **Wheel flat** of length L on radius R0: depth `d = L^2 / (16 R0)` (the usual wheel-flat relation),
 //! haversine dip `-(d/2)(1 - cos(2 pi xi / L))` for the arc position xi in [0, L] of the flat,
 //! repeated every wheel turn (circumference 2 pi R0). The dip is the flat's surface, not the
 //! wheel-centre trajectory (which would be smoother).

@@ -1,4 +1,4 @@
-//! Newmark-beta in acceleration form (seed 000, listing `newmark_beta`):
+//! Newmark-beta in acceleration form (the VBI lecture, listing `newmark_beta`):
 //!
 //! ```text
 //! v_{n+1} = v_n + dt (1-gamma) a_n + dt gamma a_{n+1}
@@ -81,7 +81,7 @@ pub struct LtiHistory {
     pub acceleration: Vec<f64>,
 }
 
-/// Seed 000's `newmark_beta(m, c, k, f, dt, X, G, B)` for `M x'' + C x' + K x = f(t)`:
+/// The VBI lecture's `newmark_beta(m, c, k, f, dt, X, G, B)` for `M x'' + C x' + K x = f(t)`:
 /// `f` is row-major `n_t x n` (row 0 is t = 0 and is not used, as in the listing), `x0` holds
 /// the initial displacement, velocity and acceleration. Like the listing, the effective
 /// matrix is inverted once and the initial acceleration is taken as given.

@@ -1,5 +1,5 @@
 //! Linear analysis of lumped (second-order) systems: state space, modes, transfer functions,
-//! exact discrete-time stepping, and the seed 004 ride-comfort study built on them.
+//! exact discrete-time stepping, and the ride-comfort study (after the energy-harvesting suspension paper) built on them.
 //!
 //! The common model is [`SecondOrder`]: `M q'' + C q' + K q = B0 u + B1 u'` with `u` the inputs
 //! (forces/torques [N, N m] and base displacements [m, rad]). Base motion through a spring

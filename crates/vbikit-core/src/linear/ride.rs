@@ -1,28 +1,28 @@
-//! Seed 004 ride comfort: the 7-DOF full car ([`crate::vehicle::library::FullCar`]) on seed
-//! 004's random road, in the time domain (exact discrete stepping) and the frequency domain
+//! Ride comfort after the energy-harvesting suspension paper: its 7-DOF full car ([`crate::vehicle::library::FullCar`]) on
+//! its random road, in the time domain (exact discrete stepping) and the frequency domain
 //! (`|H(j w)|^2` times the road PSD), with ISO 2631-1 Wk weighting and damper power.
 //!
-//! Road (seed 004, its shaping filter): `q' = -2 pi f0 q + 2 pi sqrt(G0 v) w(t)` per wheel
+//! Road (the energy-harvesting suspension paper, its shaping filter): `q' = -2 pi f0 q + 2 pi sqrt(G0 v) w(t)` per wheel
 //! path, `w` unit white noise (`E[w(t) w(t+s)] = delta(s)`), so `q` is stationary with variance
 //! `pi G0 v / f0` [m^2] and one-sided PSD `G_q(f) = 2 G0 v / (f^2 + f0^2)` [m^2/Hz]. The rear
 //! wheels see the front wheels' path delayed by `(a + b) / v`. The left and right paths are
 //! driven by noises with correlation `sqrt(coherence)`, so their coherence is `coherence` at
 //! every frequency (0: independent paths, 1: identical).
 //!
-//! Seed 004's outputs, in this crate's signs: body vertical acceleration [m/s^2], roll and
-//! pitch angular acceleration [rad/s^2] (pitch nose up, the seed's theta is nose down),
-//! suspension dynamic deflection `x_w - x_b` at each corner [m] (seed's x1..x4, compression
+//! The energy-harvesting suspension paper's outputs, in this crate's signs: body vertical acceleration [m/s^2], roll and
+//! pitch angular acceleration [rad/s^2] (pitch nose up, the paper's theta is nose down),
+//! suspension dynamic deflection `x_w - x_b` at each corner [m] (paper's x1..x4, compression
 //! positive), dynamic wheel load over static load `k_t (q - x_w) / W` [-], and the damper
 //! relative velocity `v_b - v_w` [m/s]. Corners in the order front left, front right, rear
-//! left, rear right (the seed's 1, 2, 4, 3). Controllable damper forces `u` act as in the seed:
+//! left, rear right (the paper's 1, 2, 4, 3). Controllable damper forces `u` act as in the paper:
 //! `-u` on the body corner, `+u` on the wheel.
 //!
-//! Undamped natural frequencies of seed 004's car (Table 1, tyres on a rigid road; computed
+//! Undamped natural frequencies of the energy-harvesting suspension paper's car (Table 1, tyres on a rigid road; computed
 //! by `tests/ride.rs`): 1.7076, 1.8764, 2.2157 Hz (body bounce/pitch/roll, coupled),
 //! 8.8818, 8.9156 Hz (rear wheel hop, m_r = 68.8 kg) and 14.5284, 14.5426 Hz (front wheel hop,
 //! m_f = 25.35 kg).
 //!
-//! Note on the road level: the seed's formula as printed has no reference spatial frequency
+//! Note on the road level: the paper's formula as printed has no reference spatial frequency
 //! n0, so G0 = 6e-6 m^3 at 20 km/h gives a road of r.m.s. sqrt(pi G0 v / f0) = 42 mm and an
 //! ISO-weighted body acceleration of about 1.1 m/s^2 ("uncomfortable"). With the common
 //! `2 pi n0 sqrt(G0 v)` form (n0 = 0.1 m^-1) pass `road_roughness = G0 n0^2`.
@@ -67,7 +67,7 @@ fn d_dt() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Controller {
-    /// u = 0: the passive dampers alone (seed 004's baseline).
+    /// u = 0: the passive dampers alone (the energy-harvesting suspension paper's baseline).
     #[default]
     Passive,
     /// Skyhook: `u = gain * v_body_corner` [N s/m], i.e. a force `-gain v` on the body as if
@@ -84,7 +84,7 @@ fn yes() -> bool {
     true
 }
 
-/// A ride-comfort study (defaults: seed 004's car, road and speed).
+/// A ride-comfort study (defaults: the energy-harvesting suspension paper's car, road and speed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RideSpec {
@@ -93,7 +93,7 @@ pub struct RideSpec {
     /// Speed v [m/s], default 20 km/h.
     #[serde(default = "d_speed")]
     pub speed: f64,
-    /// Road roughness coefficient G0 [m^3], default 6e-6 (seed 004).
+    /// Road roughness coefficient G0 [m^3], default 6e-6 (the energy-harvesting suspension paper).
     #[serde(default = "d_g0")]
     pub road_roughness: f64,
     /// Shaping-filter cut-off f0 [Hz], default 0.06.
@@ -113,7 +113,7 @@ pub struct RideSpec {
     pub seed: u64,
     #[serde(default)]
     pub controller: Controller,
-    /// The road: seed 004's filtered noise (default) or an ISO 8608 road
+    /// The road: the energy-harvesting suspension paper's filtered noise (default) or an ISO 8608 road
     /// ([`super::ride_road`]).
     #[serde(default)]
     pub road: RideRoad,
@@ -136,7 +136,7 @@ impl Default for RideSpec {
     }
 }
 
-/// The car's linear model with seed 004's inputs and outputs.
+/// The car's linear model with the energy-harvesting suspension paper's inputs and outputs.
 #[derive(Debug, Clone)]
 pub struct RideModel {
     pub vehicle: Vehicle,
@@ -236,13 +236,13 @@ impl RideSpec {
     }
 
     /// One-sided road PSD `G_q(f) = 2 G0 v / (f^2 + f0^2)` [m^2/Hz] of one wheel path
-    /// (seed 004's road).
+    /// (the energy-harvesting suspension paper's road).
     pub fn road_psd(&self, f: f64) -> f64 {
         2.0 * self.road_roughness * self.speed / (f * f + self.cutoff_frequency * self.cutoff_frequency)
     }
 
     /// `(G_q(f), c)` of the configured road: one wheel path's PSD [m^2/Hz] and the left/right
-    /// cross-spectrum factor (`S_LR = c G_q`; seed 004: `c = sqrt(coherence)`).
+    /// cross-spectrum factor (`S_LR = c G_q`; the energy-harvesting suspension paper: `c = sqrt(coherence)`).
     pub fn road_psd_pair(&self, f: f64) -> Result<(f64, f64)> {
         Ok(match self.road.iso()? {
             None => (self.road_psd(f), self.coherence.sqrt()),
@@ -284,7 +284,7 @@ pub struct RideRun {
     pub energy_dissipated: f64,
 }
 
-/// Seed 004's road on both paths at `t_k = k dt` (front), rear delayed, `n_t x 4`.
+/// The energy-harvesting suspension paper's road on both paths at `t_k = k dt` (front), rear delayed, `n_t x 4`.
 fn road(spec: &RideSpec, delay: f64, n_t: usize) -> Vec<f64> {
     let dt = spec.time_step;
     let a = TAU * spec.cutoff_frequency;

@@ -1,4 +1,4 @@
-//! Roads of the ride study: seed 004's filtered white noise (in `ride.rs`) or an ISO 8608 road
+//! Roads of the ride study: the energy-harvesting suspension paper's filtered white noise (in `ride.rs`) or an ISO 8608 road
 //! (this module), both wheel paths, rear wheels delayed by the wheelbase.
 //!
 //! ISO 8608: each wheel path is the harmonic synthesis of `excitation::random` (the same one
@@ -45,7 +45,7 @@ fn d_coh() -> CoherenceSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum RideRoad {
-    /// Seed 004's shaping filter with the study's `road_roughness`, `cutoff_frequency`,
+    /// The energy-harvesting suspension paper's shaping filter with the study's `road_roughness`, `cutoff_frequency`,
     /// `coherence` and `seed` (the default).
     #[default]
     Seed004,
@@ -88,7 +88,7 @@ pub struct IsoRoad {
 }
 
 impl RideRoad {
-    /// The ISO road, validated (None for seed 004's road).
+    /// The ISO road, validated (None for the energy-harvesting suspension paper's road).
     pub fn iso(&self) -> Result<Option<IsoRoad>> {
         let RideRoad::Iso8608 { class, gd_n0, n0, waviness, n_min, n_max, n_harmonics, seed, sample, coherence: coh } = self else { return Ok(None) };
         let gd = match (class, gd_n0) {

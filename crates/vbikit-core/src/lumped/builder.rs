@@ -3,7 +3,7 @@
 //! (a linear combination of body coordinates, e.g. `bounce + x * pitch` for a suspension
 //! mount) or ground. Gears and rack/pulley drives are kinematic constraints `q_b = r q_a`
 //! which remove the driven coordinate: the assembled matrices are `T^T M T` etc., which is
-//! exactly the reflected inertia `J_L (N1/N2)^2` and reflected stiffness of seed 003.
+//! exactly the reflected inertia `J_L (N1/N2)^2` and reflected stiffness of the mechanical modelling lecture.
 
 use std::collections::HashMap;
 
@@ -60,7 +60,7 @@ pub enum ElementSpec {
     Spring { a: Attachment, #[serde(default)] b: Option<Attachment>, stiffness: f64, #[serde(default)] base_input: Option<String> },
     /// Viscous damper [N s/m or N m s/rad].
     Damper { a: Attachment, #[serde(default)] b: Option<Attachment>, damping: f64, #[serde(default)] base_input: Option<String> },
-    /// Springs in series: `k = 1 / sum(1/k_i)` (seed 003), massless intermediate nodes.
+    /// Springs in series: `k = 1 / sum(1/k_i)` (the mechanical modelling lecture), massless intermediate nodes.
     SeriesSprings { a: Attachment, #[serde(default)] b: Option<Attachment>, stiffnesses: Vec<f64>, #[serde(default)] base_input: Option<String> },
     /// Springs in parallel: `k = sum k_i`.
     ParallelSprings { a: Attachment, #[serde(default)] b: Option<Attachment>, stiffnesses: Vec<f64>, #[serde(default)] base_input: Option<String> },

@@ -1,4 +1,4 @@
-//! Seed 003's motor-drive chains: one-, two- and three-mass rotational models
+//! The mechanical modelling lecture's motor-drive chains: one-, two- and three-mass rotational models
 //! (`J_1 ... J_n` [kg m^2] joined by shafts `K_i,i+1` [N m/rad] and dampers `b_i,i+1`
 //! [N m s/rad]), motor torque `T` on `J_1` and load torques `T_Li` on each inertia.
 
@@ -32,18 +32,18 @@ pub fn drive_chain(inertias: &[f64], stiffnesses: &[f64], dampings: &[f64]) -> R
     Ok(SystemSpec { name: Some(format!("{n}_mass_drive")), bodies, elements, inputs: None, wheels: vec![] })
 }
 
-/// Two-mass resonance `omega_R1 = sqrt(K12 (J1 + J2) / (J1 J2))` [rad/s] (seed 003).
+/// Two-mass resonance `omega_R1 = sqrt(K12 (J1 + J2) / (J1 J2))` [rad/s] (the mechanical modelling lecture).
 pub fn two_mass_resonance(j1: f64, j2: f64, k12: f64) -> f64 {
     (k12 * (j1 + j2) / (j1 * j2)).sqrt()
 }
 
-/// Seed 003's two-mass characteristic polynomial (B12 = 0)
+/// The mechanical modelling lecture's two-mass characteristic polynomial (B12 = 0)
 /// `D(s) = (J1 + J2) s (J1 J2 / (K12 (J1 + J2)) s^2 + 1)`, highest power first.
 pub fn two_mass_characteristic_polynomial(j1: f64, j2: f64, k12: f64) -> [f64; 4] {
     [j1 * j2 / k12, 0.0, j1 + j2, 0.0]
 }
 
-/// Seed 003's three-mass resonances `(omega_R1, omega_R2)` [rad/s] (B12 = B23 = 0):
+/// The mechanical modelling lecture's three-mass resonances `(omega_R1, omega_R2)` [rad/s] (B12 = B23 = 0):
 /// `omega^2 = a/2 (1 -+ sqrt(1 - 4 b / a^2))`, `a = (J3 K12 (J1+J2) + J1 K23 (J2+J3)) / (J1 J2 J3)`,
 /// `b = K12 K23 (J1+J2+J3) / (J1 J2 J3)`.
 pub fn three_mass_resonances(j1: f64, j2: f64, j3: f64, k12: f64, k23: f64) -> (f64, f64) {
@@ -54,7 +54,7 @@ pub fn three_mass_resonances(j1: f64, j2: f64, j3: f64, k12: f64, k23: f64) -> (
     ((a / 2.0 * (1.0 - r)).sqrt(), (a / 2.0 * (1.0 + r)).sqrt())
 }
 
-/// Seed 003's three-mass characteristic polynomial
+/// The mechanical modelling lecture's three-mass characteristic polynomial
 /// `D(s) = s (J1 J2 J3 s^4 + [J1 K23 (J2+J3) + K12 J3 (J1+J2)] s^2 + K12 K23 (J1+J2+J3))`,
 /// highest power first.
 pub fn three_mass_characteristic_polynomial(j1: f64, j2: f64, j3: f64, k12: f64, k23: f64) -> [f64; 6] {

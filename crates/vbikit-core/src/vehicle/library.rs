@@ -6,7 +6,7 @@
 //!   where modelled, roll and pitch angles [rad]. A body point at longitudinal offset `x`
 //!   (from the CG, forward positive) and lateral offset `y` (left positive) moves by
 //!   `bounce + x * pitch + y * roll`: **pitch is positive nose up**, **roll is positive left side
-//!   up**. One formula for every model keeps wheel geometry and DOFs consistent; seed 004 uses
+//!   up**. One formula for every model keeps wheel geometry and DOFs consistent; the energy-harvesting suspension paper uses
 //!   the opposite pitch sign (its `theta` is nose down), see [`FullCar`].
 //! - `K`, `C` hold the suspension only; tyres live in the [`Wheel`]s and act on the unsprung
 //!   DOF. `gravity_load` is `-m g` on vertical DOFs and 0 on rotations (the CG is the reference
@@ -53,7 +53,7 @@ fn contact_only(name: &str, wheel: Wheel) -> Vehicle {
     }
 }
 
-/// Seed 000, sample 1: one mass on one spring and damper, `m z'' + c z' + k z = c r' + k r`.
+/// The VBI lecture, sample 1: one mass on one spring and damper, `m z'' + c z' + k z = c r' + k r`.
 ///
 /// The spring and damper are the wheel's "tyre" (they connect the body to the road), so the
 /// model has one DOF (`body`), `K = C = 0`, and a wheel with `tyre_stiffness = stiffness`,
@@ -86,7 +86,7 @@ impl QuarterCar1 {
     }
 }
 
-/// Seed 000, sample 2: sprung mass on a suspension, on an unsprung mass, on a tyre.
+/// The VBI lecture, sample 2: sprung mass on a suspension, on an unsprung mass, on a tyre.
 /// DOFs `[sprung, unsprung]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -101,7 +101,7 @@ pub struct QuarterCar2 {
     pub suspension_damping: f64,
     /// Tyre stiffness k_u [N/m].
     pub tyre_stiffness: f64,
-    /// Tyre damping [N s/m]; default 0 (seed 000 has none).
+    /// Tyre damping [N s/m]; default 0 (the VBI lecture has none).
     #[serde(default)]
     pub tyre_damping: f64,
 }
@@ -126,9 +126,9 @@ impl QuarterCar2 {
     }
 }
 
-/// Seed 000, sample 3: half car, 4 DOF `[bounce, pitch, front_unsprung, rear_unsprung]`.
+/// The VBI lecture, sample 3: half car, 4 DOF `[bounce, pitch, front_unsprung, rear_unsprung]`.
 ///
-/// Seed 000 writes the body in the displacements `s1`, `s2` of the body above the front and
+/// The VBI lecture writes the body in the displacements `s1`, `s2` of the body above the front and
 /// rear axles; here the DOFs are the bounce of the CG and the pitch (nose up positive), so
 /// `s1 = bounce + front_distance * pitch` and `s2 = bounce - rear_distance * pitch`. The two
 /// forms give the same motion (the test checks the transformation).
@@ -138,7 +138,7 @@ pub struct HalfCar {
     /// Sprung (body) mass m_s [kg].
     pub sprung_mass: f64,
     /// Pitch moment of inertia of the body about its CG [kg m^2]. Default
-    /// `sprung_mass * front_distance * rear_distance`: seed 000's body, two point masses
+    /// `sprung_mass * front_distance * rear_distance`: the VBI lecture's body, two point masses
     /// `m_s d2/(d1+d2)` above the front axle and `m_s d1/(d1+d2)` above the rear one, whose
     /// inertia about the CG is exactly `m_s d1 d2`.
     #[serde(default)]
@@ -163,7 +163,7 @@ pub struct HalfCar {
     pub front_tyre_stiffness: f64,
     /// Rear tyre stiffness k_u2 [N/m].
     pub rear_tyre_stiffness: f64,
-    /// Front tyre damping [N s/m]; default 0 (seed 000 has none).
+    /// Front tyre damping [N s/m]; default 0 (the VBI lecture has none).
     #[serde(default)]
     pub front_tyre_damping: f64,
     /// Rear tyre damping [N s/m]; default 0.
@@ -214,7 +214,7 @@ const AXLE_FIELDS: [[&str; 5]; 2] = [
     ["rear_unsprung_mass", "rear_suspension_stiffness", "rear_suspension_damping", "rear_tyre_stiffness", "rear_tyre_damping"],
 ];
 
-/// The seed 000 half car (ms 9000 kg, mu 500 kg, cs 2000 N s/m, ks 4500 N/m, ku 60000 N/m,
+/// The VBI lecture's half car (ms 9000 kg, mu 500 kg, cs 2000 N s/m, ks 4500 N/m, ku 60000 N/m,
 /// d1 = d2 = 1.75 m; pitch inertia by the two-point-mass default).
 pub fn seed000_half_car() -> VehicleSpec {
     VehicleSpec::HalfCar(HalfCar {
@@ -235,17 +235,17 @@ pub fn seed000_half_car() -> VehicleSpec {
     })
 }
 
-/// Seed 004: full car, 7 DOF `[bounce, roll, pitch, front_left_unsprung, front_right_unsprung,
+/// The energy-harvesting suspension paper: full car, 7 DOF `[bounce, roll, pitch, front_left_unsprung, front_right_unsprung,
 /// rear_left_unsprung, rear_right_unsprung]`; wheels in the same order (front left, front right,
 /// rear left, rear right).
 ///
-/// Seed 004 allows the CG off the centre line: its `c` is the lateral distance from the CG to
+/// The energy-harvesting suspension paper allows the CG off the centre line: its `c` is the lateral distance from the CG to
 /// the right wheels and its `d` the distance to the left wheels (front and rear share them),
 /// hence `right_distance` and `left_distance`. Its body point displacements are
 /// `x_b1 = x_b - a theta + d phi` (front left), `x_b2 = x_b - a theta - c phi` (front right),
 /// `x_b3 = x_b + b theta - c phi` (rear right), `x_b4 = x_b + b theta + d phi` (rear left):
 /// `phi` matches our roll (left up), `theta` is nose **down**, so our `pitch = -theta`, and
-/// the seed's wheels 3 and 4 are our rear right and rear left. Its printed state-space
+/// the paper's wheels 3 and 4 are our rear right and rear left. Its printed state-space
 /// matrices carry misprints; the model is built from its equations of motion.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -272,7 +272,7 @@ pub struct FullCar {
     pub front_tyre_stiffness: f64,
     /// Tyre stiffness of each rear wheel k_tr [N/m].
     pub rear_tyre_stiffness: f64,
-    /// Tyre damping of each front wheel [N s/m]; default 0 (seed 004 has none).
+    /// Tyre damping of each front wheel [N s/m]; default 0 (the energy-harvesting suspension paper has none).
     #[serde(default)]
     pub front_tyre_damping: f64,
     /// Tyre damping of each rear wheel [N s/m]; default 0.
@@ -334,7 +334,7 @@ impl FullCar {
     }
 }
 
-/// The seed 004 full car (Table 1): m_b 745.2 kg, I_x 375.2, I_y 768.8 kg m^2, m_f 25.35 kg,
+/// The energy-harvesting suspension paper's full car (Table 1): m_b 745.2 kg, I_x 375.2, I_y 768.8 kg m^2, m_f 25.35 kg,
 /// m_r 68.8 kg, k_f 30000, k_r 32500 N/m, c_f = c_r = 1000 N s/m (printed "N/m"), k_t 181000
 /// N/m, a 1.1161, b 1.2319, c (right) 0.6280, d (left) 0.6490 m.
 pub fn seed004_full_car() -> VehicleSpec {

@@ -201,15 +201,15 @@ pub enum VehicleSpec {
         /// Mass [kg], > 0.
         mass: f64,
     },
-    /// Seed 000 sample 1: 1-DOF quarter car (body directly on spring and damper).
+    /// The VBI lecture sample 1: 1-DOF quarter car (body directly on spring and damper).
     #[serde(rename = "quarter_car_1")]
     QuarterCar1(library::QuarterCar1),
-    /// Seed 000 sample 2: 2-DOF quarter car (sprung and unsprung mass).
+    /// The VBI lecture sample 2: 2-DOF quarter car (sprung and unsprung mass).
     #[serde(rename = "quarter_car_2")]
     QuarterCar2(library::QuarterCar2),
-    /// Seed 000 sample 3: 4-DOF half car (bounce, pitch, front and rear unsprung).
+    /// The VBI lecture sample 3: 4-DOF half car (bounce, pitch, front and rear unsprung).
     HalfCar(library::HalfCar),
-    /// Seed 004: 7-DOF full car (bounce, roll, pitch, four unsprung masses).
+    /// The energy-harvesting suspension paper: 7-DOF full car (bounce, roll, pitch, four unsprung masses).
     FullCar(library::FullCar),
     /// Rigid body (bounce, pitch) on any number of axles, one unsprung mass each.
     RigidTruck(library::RigidTruck),
