@@ -12,18 +12,18 @@
 //! - Vehicle DOFs are measured from the static equilibrium of the vehicle standing on a rigid,
 //!   flat road; gravity enters through the static wheel loads `W_j`.
 
+pub mod coupling;
 pub mod error;
 pub mod excitation;
 pub mod integrate;
 pub mod linear;
 pub mod lumped;
+mod record;
+pub mod simulate;
+pub mod simulation;
+pub mod stats;
 pub mod structure;
 pub mod vehicle;
-pub mod coupling;
-pub mod stats;
-pub mod simulation;
-pub mod simulate;
-mod record;
 
 pub use error::{CoreError, Result};
 pub use simulate::simulate;

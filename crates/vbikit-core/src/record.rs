@@ -177,7 +177,14 @@ impl<'a> Recorder<'a> {
         for v in [&mut out.contact_force, &mut out.wheel_position, &mut out.road_input, &mut out.deflection_under_wheel] {
             v.reserve(n_t * n_wheels);
         }
-        for v in [&mut out.displacement, &mut out.velocity, &mut out.acceleration, &mut out.bending_moment, &mut out.static_displacement, &mut out.static_bending_moment] {
+        for v in [
+            &mut out.displacement,
+            &mut out.velocity,
+            &mut out.acceleration,
+            &mut out.bending_moment,
+            &mut out.static_displacement,
+            &mut out.static_bending_moment,
+        ] {
             v.reserve(n_t * n_p);
         }
         out.contact_lost = vec![false; n_wheels];

@@ -31,10 +31,15 @@ pub enum StructureForm {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum Speed {
-    Constant { value: f64 },
+    Constant {
+        value: f64,
+    },
     /// Speed piecewise linear in time between the points (time [s] since entry, speed [m/s]);
     /// held constant after the last point. The acceleration is piecewise constant.
-    History { time: Vec<f64>, speed: Vec<f64> },
+    History {
+        time: Vec<f64>,
+        speed: Vec<f64>,
+    },
 }
 
 /// One vehicle in the run.
@@ -178,15 +183,8 @@ pub struct SimulationResult {
 }
 
 /// Names of the columns of [`SimulationResult::energy`].
-pub const ENERGY_TERMS: [&str; 7] = [
-    "bridge_kinetic",
-    "bridge_strain",
-    "vehicle_kinetic",
-    "suspension_strain",
-    "tyre_strain",
-    "gravity_potential",
-    "contact_work",
-];
+pub const ENERGY_TERMS: [&str; 7] =
+    ["bridge_kinetic", "bridge_strain", "vehicle_kinetic", "suspension_strain", "tyre_strain", "gravity_potential", "contact_work"];
 
 #[derive(Debug, Clone, Default)]
 pub struct VehicleHistory {

@@ -72,7 +72,8 @@ fn opposite_forces_superpose() {
 
 #[test]
 fn central_difference_above_its_limit_is_refused() {
-    let e = vbikit_core::simulate(&spec(vec![force_run(1e5, 10.0, 1, 0.0)], 1e-2, 1.0, StructureForm::Fe, Scheme::CentralDifference), &mut |_, _| true).unwrap_err();
+    let e = vbikit_core::simulate(&spec(vec![force_run(1e5, 10.0, 1, 0.0)], 1e-2, 1.0, StructureForm::Fe, Scheme::CentralDifference), &mut |_, _| true)
+        .unwrap_err();
     let text = e.to_string();
     assert!(text.contains("time_step") && text.contains("stability limit"), "{text}");
 }

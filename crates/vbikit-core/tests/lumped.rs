@@ -229,7 +229,17 @@ fn exact_discrete_stepping_matches_fine_integration() {
     let un: Vec<f64> = (0..nn).map(|k| (1.3 * k as f64 * dtn).sin() + 0.5).collect();
     let f: Vec<f64> = un.iter().flat_map(|&v| [v, 0.0]).collect();
     let a0 = s.model.mass.clone().try_inverse().unwrap() * DVector::from_vec(vec![un[0], 0.0]);
-    let nm = vbikit_core::integrate::newmark_beta(&s.model.mass, &s.model.damping, &s.model.stiffness, &f, dtn, [&[0.0, 0.0], &[0.0, 0.0], a0.as_slice()], 0.5, 0.25).unwrap();
+    let nm = vbikit_core::integrate::newmark_beta(
+        &s.model.mass,
+        &s.model.damping,
+        &s.model.stiffness,
+        &f,
+        dtn,
+        [&[0.0, 0.0], &[0.0, 0.0], a0.as_slice()],
+        0.5,
+        0.25,
+    )
+    .unwrap();
     let d = Discrete::new(&ss, dtn, Hold::Foh).unwrap();
     let (_, xs) = d.simulate(&[0.0; 4], &un).unwrap();
     let scale = xs.iter().map(|v| v.abs()).fold(0.0, f64::max);
@@ -290,7 +300,15 @@ fn second_order(m: DMatrix<f64>, c: DMatrix<f64>, k: DMatrix<f64>) -> SecondOrde
     let n = m.nrows();
     let mut b0 = DMatrix::zeros(n, 1);
     b0[(0, 0)] = 1.0;
-    SecondOrder { dof_names: (0..n).map(|i| format!("x{i}")).collect(), input_names: vec!["f".into()], mass: m, damping: c, stiffness: k, b0, b1: DMatrix::zeros(n, 1) }
+    SecondOrder {
+        dof_names: (0..n).map(|i| format!("x{i}")).collect(),
+        input_names: vec!["f".into()],
+        mass: m,
+        damping: c,
+        stiffness: k,
+        b0,
+        b1: DMatrix::zeros(n, 1),
+    }
 }
 
 /// `max_k ||A phi_k - lambda_k phi_k|| / (||A|| ||phi_k||)`.

@@ -184,7 +184,17 @@ fn pivoting_tridiagonal_solver_equals_dense_lu() {
         let diag: Vec<f64> = (0..n).map(|_| rng.uniform(-0.5, 0.5)).collect();
         let sup: Vec<f64> = (0..n - 1).map(|_| rng.uniform(-1.0, 1.0)).collect();
         let rhs: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
-        let a = DMatrix::from_fn(n, n, |i, j| if i == j { diag[i] } else if i == j + 1 { sub[j] } else if j == i + 1 { sup[i] } else { 0.0 });
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                diag[i]
+            } else if i == j + 1 {
+                sub[j]
+            } else if j == i + 1 {
+                sup[i]
+            } else {
+                0.0
+            }
+        });
         let want = a.lu().solve(&DVector::from_vec(rhs.clone())).unwrap();
         let (mut s, mut d, mut u, mut x) = (sub, diag, sup, rhs);
         solve_tridiagonal(&mut s, &mut d, &mut u, &mut x).unwrap();
@@ -283,9 +293,12 @@ fn invalid_profiles_are_refused_naming_the_field() {
         (json!({"type": "ramp", "start": 0.0, "length": -1.0, "height": 0.1}), "profiles[2].length"),
         (json!({"type": "bump", "start": 0.0, "length": 0.0, "height": 0.1}), "profiles[2].length"),
         (json!({"type": "sum", "parts": [{"type": "smooth"}, {"type": "bump", "start": 0.0, "length": -2.0, "height": 0.1}]}), "profiles[2].parts[1].length"),
-        (json!({"type": "sum", "parts": [
+        (
+            json!({"type": "sum", "parts": [
             {"type": "sampled", "elevation": [0.0, 1.0], "x": [0.0, 1.0]},
-            {"type": "sampled", "elevation": [0.0, 1.0], "x": [2.0, 3.0]}]}), "profiles[2].parts"),
+            {"type": "sampled", "elevation": [0.0, 1.0], "x": [2.0, 3.0]}]}),
+            "profiles[2].parts",
+        ),
     ];
     for (spec, field) in cases {
         assert_eq!(config_field(spec.clone()), field, "{spec}");
@@ -302,4 +315,3 @@ fn invalid_profiles_are_refused_naming_the_field() {
         }
     }
 }
-

@@ -78,7 +78,11 @@ fn seed_matrices() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
 
 fn builder_full_car() -> SystemSpec {
     let corners = [("fl", A, D, KF, CF, MF), ("fr", A, -C, KF, CF, MF), ("rl", -B, D, KR, CR, MR), ("rr", -B, -C, KR, CR, MR)];
-    let mut bodies = vec![json!({"type": "mass", "name": "body", "mass": MB}), json!({"type": "rotor", "name": "roll", "inertia": IX}), json!({"type": "rotor", "name": "pitch", "inertia": IY})];
+    let mut bodies = vec![
+        json!({"type": "mass", "name": "body", "mass": MB}),
+        json!({"type": "rotor", "name": "roll", "inertia": IX}),
+        json!({"type": "rotor", "name": "pitch", "inertia": IY}),
+    ];
     let mut elements = vec![];
     let mut wheels = vec![];
     for (n, x, y, k, c, m) in corners {
@@ -106,7 +110,8 @@ fn max_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 fn seed004_car_from_builder_and_library_match_the_equations_of_motion() {
     let (m, c, k, bq) = seed_matrices();
     let s = builder_full_car().build().unwrap();
-    let errs = [max_rel(&s.model.mass, &m), max_rel(&s.model.damping, &c), max_rel(&s.model.stiffness, &k), max_rel(&s.model.b0.columns(0, 4).into_owned(), &bq)];
+    let errs =
+        [max_rel(&s.model.mass, &m), max_rel(&s.model.damping, &c), max_rel(&s.model.stiffness, &k), max_rel(&s.model.b0.columns(0, 4).into_owned(), &bq)];
     println!("builder vs seed 004 EOM (M, C, K, Bq): {errs:?}");
     assert!(errs.iter().all(|e| *e < 1e-12));
     let v = seed004_full_car().build("vehicle").unwrap();
@@ -141,7 +146,10 @@ fn frequency_domain_rms_matches_long_time_run() {
         }
         let ew = (run.stats.weighted_rms - fd.weighted_rms).abs() / fd.weighted_rms;
         let ep: f64 = (0..4).map(|j| (run.stats.damper_power[j] - fd.damper_power[j]).abs() / fd.damper_power[j]).fold(0.0, f64::max);
-        println!("coh {coherence}: a_wk time {:.4} freq {:.4} ({}); power {:?} vs {:?}", run.stats.weighted_rms, fd.weighted_rms, fd.comfort, run.stats.damper_power, fd.damper_power);
+        println!(
+            "coh {coherence}: a_wk time {:.4} freq {:.4} ({}); power {:?} vs {:?}",
+            run.stats.weighted_rms, fd.weighted_rms, fd.comfort, run.stats.damper_power, fd.damper_power
+        );
         assert!(worst < 0.03 && ew < 0.03 && ep < 0.06, "worst {worst} wk {ew} power {ep}");
     }
 }
@@ -245,7 +253,18 @@ fn harmonic_sum_variance(spec: &RideSpec, exact: bool) -> (Vec<f64>, f64) {
 fn iso8608_road_frequency_domain_matches_long_time_run() {
     use vbikit_core::excitation::roads::CoherenceSpec;
     use vbikit_core::linear::ride::RideRoad;
-    let iso = |coherence: CoherenceSpec, sample: u64| RideRoad::Iso8608 { class: Some("C".into()), gd_n0: None, n0: 0.1, waviness: 2.0, n_min: 0.011, n_max: 2.83, n_harmonics: 1000, seed: 5, sample, coherence };
+    let iso = |coherence: CoherenceSpec, sample: u64| RideRoad::Iso8608 {
+        class: Some("C".into()),
+        gd_n0: None,
+        n0: 0.1,
+        waviness: 2.0,
+        n_min: 0.011,
+        n_max: 2.83,
+        n_harmonics: 1000,
+        seed: 5,
+        sample,
+        coherence,
+    };
     for coherence in [CoherenceSpec::Independent, CoherenceSpec::Constant { value: 0.6 }] {
         let spec = RideSpec { speed: 20.0, duration: 600.0, time_step: 2e-3, road: iso(coherence.clone(), 0), ..RideSpec::default() };
         let run = ride_time_domain(&spec, false).unwrap();
@@ -286,13 +305,32 @@ fn iso8608_road_frequency_domain_matches_long_time_run() {
             w2 = w2.max((f / e - 1.0).abs());
             w3 = w3.max(z.abs());
         }
-        println!("{coherence:?}: worst time vs realisation {:.3}%, freq vs ensemble sum {:.4}%, ensemble mean {w3:.2} s.e.; a_wk {} ", 100.0 * w1, 100.0 * w2, fd.comfort);
+        println!(
+            "{coherence:?}: worst time vs realisation {:.3}%, freq vs ensemble sum {:.4}%, ensemble mean {w3:.2} s.e.; a_wk {} ",
+            100.0 * w1,
+            100.0 * w2,
+            fd.comfort
+        );
         assert!(w1 < 5e-3, "time domain vs this realisation: {w1}");
         assert!(w2 < 1e-3, "frequency domain vs the ensemble harmonic sum: {w2}");
         assert!(w3 < 4.0, "ensemble mean vs frequency domain: {w3} standard errors");
     }
     // Bad road input names the field.
-    let bad = RideSpec { road: RideRoad::Iso8608 { class: Some("Z".into()), gd_n0: None, n0: 0.1, waviness: 2.0, n_min: 0.011, n_max: 2.83, n_harmonics: 10, seed: 0, sample: 0, coherence: CoherenceSpec::Independent }, ..RideSpec::default() };
+    let bad = RideSpec {
+        road: RideRoad::Iso8608 {
+            class: Some("Z".into()),
+            gd_n0: None,
+            n0: 0.1,
+            waviness: 2.0,
+            n_min: 0.011,
+            n_max: 2.83,
+            n_harmonics: 10,
+            seed: 0,
+            sample: 0,
+            coherence: CoherenceSpec::Independent,
+        },
+        ..RideSpec::default()
+    };
     let e = ride_time_domain(&bad, false).unwrap_err().to_string();
     assert!(e.contains("road.class"), "{e}");
 }

@@ -6,9 +6,7 @@ use std::f64::consts::PI;
 use vbikit_core::structure::eigen::{dense_generalized_eigenvalues, lanczos_max_eigenvalue_with, sym_eigen, Accurate, DENSE_EIGEN_MAX_DOF};
 use vbikit_core::structure::fe::DENSE_OMEGA_MAX_DOF;
 use vbikit_core::structure::modal::{modal_analysis_with, EigenMethod};
-use vbikit_core::structure::{
-    modal_analysis, static_response, BeamSpec, Damping, FeBeam, ModalBeam, ShapeVec, Structure, Support, SupportKind,
-};
+use vbikit_core::structure::{modal_analysis, static_response, BeamSpec, Damping, FeBeam, ModalBeam, ShapeVec, Structure, Support, SupportKind};
 use vbikit_core::CoreError;
 
 /// The VBI lecture bridge: EI [N m^2], rho A [kg/m], L [m], 20 elements.
@@ -131,11 +129,8 @@ fn cantilever_and_fixed_fixed() {
     let u = static_response(&cant, &[(L, -p)]).unwrap();
     let e_tip = rel(cant.deflection_at(&u, L), -p * L.powi(3) / (3.0 * EI));
     // Reference: fixed-fixed midspan deflection -P L^3 / (192 EI) (Roark case 1d).
-    let ff = FeBeam::new(
-        &with_supports(20, vec![Support { node: 0, kind: SupportKind::Fixed }, Support { node: 20, kind: SupportKind::Fixed }]),
-        "bridge",
-    )
-    .unwrap();
+    let ff =
+        FeBeam::new(&with_supports(20, vec![Support { node: 0, kind: SupportKind::Fixed }, Support { node: 20, kind: SupportKind::Fixed }]), "bridge").unwrap();
     let u = static_response(&ff, &[(L / 2.0, -p)]).unwrap();
     let e_ff = rel(ff.deflection_at(&u, L / 2.0), -p * L.powi(3) / (192.0 * EI));
     // Reference: cantilever w1 = (1.8751 / L)^2 sqrt(EI / rhoA), beta1 L = 1.875104068711961
@@ -297,7 +292,12 @@ fn auto_method_switches_to_iteration_above_threshold() {
     let e1 = rel(modes.circular_frequencies[0], w_ss);
     let c = (EI / RHOA).sqrt() / (span * span);
     let (lo, hi) = (PI * PI * c, 4.730_040_745 * 4.730_040_745 * c);
-    eprintln!("20-span viaduct ({} DOF): w1 vs single span rel. {e1:.2e}; band [{lo:.3}, {hi:.3}], modes 1..20 in [{:.3}, {:.3}]", fe.n_free(), modes.circular_frequencies[0], modes.circular_frequencies[n_spans - 1]);
+    eprintln!(
+        "20-span viaduct ({} DOF): w1 vs single span rel. {e1:.2e}; band [{lo:.3}, {hi:.3}], modes 1..20 in [{:.3}, {:.3}]",
+        fe.n_free(),
+        modes.circular_frequencies[0],
+        modes.circular_frequencies[n_spans - 1]
+    );
     // Round-off floor of the assembled K for the lowest mode: ~ eps / (k h)^4 ~ 1e-10 here.
     assert!(e1 < 1e-9);
     assert!(modes.circular_frequencies.iter().all(|&w| w >= lo * (1.0 - 1e-9) && w < hi));

@@ -67,7 +67,9 @@ impl Structure for Unbanded {
 /// is a plain spring (proportional), and a moving force in the other direction.
 fn run(structure: &dyn Structure, n_steps: usize, basis: bool) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let profiles = vec![Profile::from_spec(
-        &ProfileSpec::Sum { parts: vec![ProfileSpec::Bump { start: 6.0, length: 1.5, height: 0.02 }, ProfileSpec::Bump { start: 31.0, length: 2.0, height: -0.015 }] },
+        &ProfileSpec::Sum {
+            parts: vec![ProfileSpec::Bump { start: 6.0, length: 1.5, height: 0.02 }, ProfileSpec::Bump { start: 31.0, length: 2.0, height: -0.015 }],
+        },
         "profiles[0]",
     )
     .unwrap()];
@@ -145,7 +147,9 @@ fn influence_basis_equals_direct_columns() {
         let (df, f_peak) = max_diff(&f_basis, &f_direct);
         let cond = effective_condition(&fe);
         let tol = (10.0 * cond * f64::EPSILON).max(1e-12);
-        eprintln!("{per_span} elements/span: cond(A) {cond:.3e}, basis vs direct max dy {dy:e} m (peak {peak:e} m), max dP {df:e} N (peak {f_peak:e} N), tol {tol:e}");
+        eprintln!(
+            "{per_span} elements/span: cond(A) {cond:.3e}, basis vs direct max dy {dy:e} m (peak {peak:e} m), max dP {df:e} N (peak {f_peak:e} N), tol {tol:e}"
+        );
         assert!(peak > 1e-4, "the beam must respond (peak {peak:e} m)");
         assert!(dy <= tol * peak && df <= tol * f_peak, "{per_span} elements/span: dy {dy:e}, dP {df:e}, relative tolerance {tol:e}");
     }

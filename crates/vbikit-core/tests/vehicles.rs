@@ -51,21 +51,15 @@ fn asymmetric_half_car() -> HalfCar {
 fn seed000_half_car_rows(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let (ms, d1, d2) = (h.sprung_mass, h.front_distance, h.rear_distance);
     let l = d1 + d2;
-    let m = DMatrix::from_row_slice(4, 4, &[
-        d2 * ms / l, d1 * ms / l, 0.0, 0.0,
-        inertia / l, -inertia / l, 0.0, 0.0,
-        0.0, 0.0, h.front_unsprung_mass, 0.0,
-        0.0, 0.0, 0.0, h.rear_unsprung_mass,
-    ]);
+    let m = DMatrix::from_row_slice(
+        4,
+        4,
+        &[d2 * ms / l, d1 * ms / l, 0.0, 0.0, inertia / l, -inertia / l, 0.0, 0.0, 0.0, 0.0, h.front_unsprung_mass, 0.0, 0.0, 0.0, 0.0, h.rear_unsprung_mass],
+    );
     // m_s s_G'' = -F1 - F2, I th'' = -d1 F1 + d2 F2, m_u1 z1'' = F1 - k_u1 (z1 - r1), ...
     // with F_i = c_si (s_i' - z_i') + k_si (s_i - z_i); moved to the left-hand side.
     let rows = |s1: f64, s2: f64, u1: f64, u2: f64| {
-        DMatrix::from_row_slice(4, 4, &[
-            s1, s2, -s1, -s2,
-            d1 * s1, -d2 * s2, -d1 * s1, d2 * s2,
-            -s1, 0.0, s1 + u1, 0.0,
-            0.0, -s2, 0.0, s2 + u2,
-        ])
+        DMatrix::from_row_slice(4, 4, &[s1, s2, -s1, -s2, d1 * s1, -d2 * s2, -d1 * s1, d2 * s2, -s1, 0.0, s1 + u1, 0.0, 0.0, -s2, 0.0, s2 + u2])
     };
     let c = rows(h.front_suspension_damping, h.rear_suspension_damping, h.front_tyre_damping, h.rear_tyre_damping);
     let k = rows(h.front_suspension_stiffness, h.rear_suspension_stiffness, h.front_tyre_stiffness, h.rear_tyre_stiffness);
@@ -77,12 +71,7 @@ fn seed000_half_car_rows(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f6
 /// th, so the matrices in q are the lecture's times T (no left factor).
 fn half_car_reference(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let (d1, d2) = (h.front_distance, h.rear_distance);
-    let t = DMatrix::from_row_slice(4, 4, &[
-        1.0, d1, 0.0, 0.0,
-        1.0, -d2, 0.0, 0.0,
-        0.0, 0.0, 1.0, 0.0,
-        0.0, 0.0, 0.0, 1.0,
-    ]);
+    let t = DMatrix::from_row_slice(4, 4, &[1.0, d1, 0.0, 0.0, 1.0, -d2, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
     let (m, c, k) = seed000_half_car_rows(h, inertia);
     (m * &t, c * &t, k * &t)
 }
@@ -90,10 +79,7 @@ fn half_car_reference(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f64>,
 #[test]
 fn half_car_matrices_equal_seed000_free_body_equations() {
     let seed = half_car_params(&seed000_half_car());
-    for (h, inertia) in [
-        (seed.clone(), seed.sprung_mass * seed.front_distance * seed.rear_distance),
-        (asymmetric_half_car(), 21000.0),
-    ] {
+    for (h, inertia) in [(seed.clone(), seed.sprung_mass * seed.front_distance * seed.rear_distance), (asymmetric_half_car(), 21000.0)] {
         let v = build(&VehicleSpec::HalfCar(h.clone()));
         let (m, c, k) = half_car_reference(&h, inertia);
         let errs = [rel_err(&v.mass, &m), rel_err(&v.damping_on_ground(), &c), rel_err(&v.stiffness_on_ground(), &k)];
@@ -198,7 +184,8 @@ fn full_car_params(spec: &VehicleSpec) -> FullCar {
 fn full_car_matrices_equal_seed004_equations_of_motion() {
     let seed = full_car_params(&seed004_full_car());
     // A second set where front and rear differ in every parameter and tyres are damped.
-    let perturbed = FullCar { rear_suspension_damping: 1350.0, rear_tyre_stiffness: 200000.0, front_tyre_damping: 90.0, rear_tyre_damping: 140.0, ..seed.clone() };
+    let perturbed =
+        FullCar { rear_suspension_damping: 1350.0, rear_tyre_stiffness: 200000.0, front_tyre_damping: 90.0, rear_tyre_damping: 140.0, ..seed.clone() };
     for p in [seed, perturbed] {
         let v = build(&VehicleSpec::FullCar(p.clone()));
         let (m, c, k) = full_car_reference(&p);
@@ -226,25 +213,28 @@ fn full_car_static_loads_split_by_lever_arms() {
     let total = (mb + 2.0 * mf + 2.0 * mr) * GRAVITY;
     let front = (mb * b / (a + b) + 2.0 * mf) * GRAVITY;
     let left = (mb * c / (c + d) + mf + mr) * GRAVITY;
-    let e = [
-        (w.iter().sum::<f64>() - total).abs() / total,
-        (w[0] + w[1] - front).abs() / front,
-        (w[0] + w[2] - left).abs() / left,
-    ];
+    let e = [(w.iter().sum::<f64>() - total).abs() / total, (w[0] + w[1] - front).abs() / front, (w[0] + w[2] - left).abs() / left];
     println!("full car static loads {w:?}, relative errors {e:?}");
     assert!(e.iter().all(|e| *e <= 1e-12));
 }
 
 #[test]
 fn quarter_car_2_natural_frequencies_equal_closed_form() {
-    let q = QuarterCar2 { sprung_mass: 4500.0, unsprung_mass: 500.0, suspension_stiffness: 4500.0, suspension_damping: 2000.0, tyre_stiffness: 60000.0, tyre_damping: 0.0 };
+    let q = QuarterCar2 {
+        sprung_mass: 4500.0,
+        unsprung_mass: 500.0,
+        suspension_stiffness: 4500.0,
+        suspension_damping: 2000.0,
+        tyre_stiffness: 60000.0,
+        tyre_damping: 0.0,
+    };
     let v = build(&VehicleSpec::QuarterCar2(q.clone()));
     // Undamped: det(K - w^2 M) = ms mu w^4 - (ks mu + (ks + kt) ms) w^2 + ks kt = 0.
     let (ms, mu, ks, kt) = (q.sprung_mass, q.unsprung_mass, q.suspension_stiffness, q.tyre_stiffness);
     let (qa, qb, qc) = (ms * mu, ks * mu + (ks + kt) * ms, ks * kt);
     let w2_high = (qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
     let w2_low = qc / (qa * w2_high); // product of the roots, avoiding cancellation
-    // Numerical: eigenvalues of M^-1/2 K M^-1/2 from the library's matrices.
+                                      // Numerical: eigenvalues of M^-1/2 K M^-1/2 from the library's matrices.
     let k = v.stiffness_on_ground();
     let s = DMatrix::from_diagonal(&v.mass.diagonal().map(|m| 1.0 / m.sqrt()));
     let mut ev: Vec<f64> = SymmetricEigen::new(&s * k * &s).eigenvalues.iter().copied().collect();
@@ -285,7 +275,15 @@ fn truck() -> RigidTruck {
 #[test]
 fn rigid_truck_matrices_and_static_loads() {
     // Two axles: determinate, loads by lever arms.
-    let t2 = RigidTruck { axle_offsets: vec![3.0, -2.0], unsprung_masses: vec![700.0, 900.0], suspension_stiffness: vec![4e5, 1e6], suspension_damping: vec![1e4, 2e4], tyre_stiffness: vec![1.75e6, 3.5e6], tyre_damping: vec![100.0, 200.0], ..truck() };
+    let t2 = RigidTruck {
+        axle_offsets: vec![3.0, -2.0],
+        unsprung_masses: vec![700.0, 900.0],
+        suspension_stiffness: vec![4e5, 1e6],
+        suspension_damping: vec![1e4, 2e4],
+        tyre_stiffness: vec![1.75e6, 3.5e6],
+        tyre_damping: vec![100.0, 200.0],
+        ..truck()
+    };
     let v = build(&VehicleSpec::RigidTruck(t2.clone()));
     let w = v.static_wheel_loads().unwrap();
     let front = (20000.0 * 2.0 / 5.0 + 700.0) * GRAVITY;
@@ -293,12 +291,28 @@ fn rigid_truck_matrices_and_static_loads() {
     assert!((w[0] - front).abs() <= 1e-12 * front && (w[1] - rear).abs() <= 1e-12 * rear, "{w:?}");
     // Hand-derived K: body point i moves z + x_i th; springs k_i between it and axle i.
     let (k1, k2, x1, x2) = (4e5, 1e6, 3.0, -2.0);
-    let k_ref = DMatrix::from_row_slice(4, 4, &[
-        k1 + k2, k1 * x1 + k2 * x2, -k1, -k2,
-        k1 * x1 + k2 * x2, k1 * x1 * x1 + k2 * x2 * x2, -k1 * x1, -k2 * x2,
-        -k1, -k1 * x1, k1, 0.0,
-        -k2, -k2 * x2, 0.0, k2,
-    ]);
+    let k_ref = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            k1 + k2,
+            k1 * x1 + k2 * x2,
+            -k1,
+            -k2,
+            k1 * x1 + k2 * x2,
+            k1 * x1 * x1 + k2 * x2 * x2,
+            -k1 * x1,
+            -k2 * x2,
+            -k1,
+            -k1 * x1,
+            k1,
+            0.0,
+            -k2,
+            -k2 * x2,
+            0.0,
+            k2,
+        ],
+    );
     assert!(rel_err(&v.stiffness, &k_ref) <= 1e-12);
     assert_eq!((v.wheels[1].tyre_damping, v.damping_on_ground()[(3, 3)]), (200.0, 2e4 + 200.0));
     // Three axles: indeterminate per axle, but the sum and the moment about the CG are not.
@@ -346,7 +360,14 @@ fn assert_every_field_checked(spec: &VehicleSpec, bad: &[f64]) {
 
 #[test]
 fn every_bad_parameter_is_refused_naming_its_field() {
-    let q2 = VehicleSpec::QuarterCar2(QuarterCar2 { sprung_mass: 1.0, unsprung_mass: 1.0, suspension_stiffness: 1.0, suspension_damping: 1.0, tyre_stiffness: 1.0, tyre_damping: 1.0 });
+    let q2 = VehicleSpec::QuarterCar2(QuarterCar2 {
+        sprung_mass: 1.0,
+        unsprung_mass: 1.0,
+        suspension_stiffness: 1.0,
+        suspension_damping: 1.0,
+        tyre_stiffness: 1.0,
+        tyre_damping: 1.0,
+    });
     let specs = [
         json!({"type": "moving_force", "load": 1.0}),
         json!({"type": "moving_mass", "mass": 1.0}),

@@ -8,7 +8,11 @@ use crate::error::{guarded, parse_json, to_py_err};
 
 #[pyfunction]
 #[allow(clippy::type_complexity)]
-pub fn evaluate_profile<'py>(py: Python<'py>, profile_json: &str, x: PyReadonlyArray1<'py, f64>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+pub fn evaluate_profile<'py>(
+    py: Python<'py>,
+    profile_json: &str,
+    x: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
     let xs: Vec<f64> = x.as_array().to_vec();
     let out = py
         .detach(|| {

@@ -46,8 +46,6 @@ pub fn newmark_beta<'py>(
     };
     let (m, c, k, f, rows) = conv().map_err(|e| to_py_err(py, e))?;
     let n = m.nrows();
-    let h = py
-        .detach(|| guarded(|| core_newmark(&m, &c, &k, &f, dt, [&rows[0], &rows[1], &rows[2]], gamma, beta)))
-        .map_err(|e| to_py_err(py, e))?;
+    let h = py.detach(|| guarded(|| core_newmark(&m, &c, &k, &f, dt, [&rows[0], &rows[1], &rows[2]], gamma, beta))).map_err(|e| to_py_err(py, e))?;
     Ok((h.time.into_pyarray(py).into_any(), matrix(py, h.displacement, n)?, matrix(py, h.velocity, n)?, matrix(py, h.acceleration, n)?))
 }

@@ -15,17 +15,20 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
-    use super::simulation::simulate;
+    use super::excitation::evaluate_profile;
     #[pymodule_export]
     use super::integrate::newmark_beta;
     #[pymodule_export]
-    use super::excitation::evaluate_profile;
+    use super::lumped::{
+        comfort, lumped_frequency_response, lumped_static_response, lumped_system, lumped_time_response, lumped_transfer_polynomials, lumped_vehicle,
+        ride_frequency, ride_time,
+    };
     #[pymodule_export]
-    use super::vehicle::vehicle_model;
-    #[pymodule_export]
-    use super::lumped::{comfort, lumped_frequency_response, lumped_static_response, lumped_system, lumped_time_response, lumped_transfer_polynomials, lumped_vehicle, ride_frequency, ride_time};
+    use super::simulation::simulate;
     #[pymodule_export]
     use super::structure::{modal_analysis, static_deflection};
+    #[pymodule_export]
+    use super::vehicle::vehicle_model;
 
     use pyo3::prelude::*;
 

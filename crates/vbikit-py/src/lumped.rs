@@ -5,8 +5,8 @@ use nalgebra::DMatrix;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vbikit_core::linear::discrete::{impulse_response, step_response};
-use vbikit_core::linear::ride::{ride_frequency_domain, ride_time_domain, RideSpec, RideStats};
 use vbikit_core::linear::iso2631::{comfort_label, comfort_reactions};
+use vbikit_core::linear::ride::{ride_frequency_domain, ride_time_domain, RideSpec, RideStats};
 use vbikit_core::linear::{complex_modes, frequency_response, siso_polynomials, undamped_modes, StateSpace};
 use vbikit_core::lumped::{LumpedSystem, OutputSpec, SystemSpec};
 
@@ -51,7 +51,18 @@ pub fn lumped_system<'py>(py: Python<'py>, system_json: &str, outputs_json: Opti
     d.set_item("dof_names", &m.dof_names)?;
     d.set_item("input_names", &m.input_names)?;
     d.set_item("output_names", &ss.output_names)?;
-    for (k, v) in [("mass", &m.mass), ("damping", &m.damping), ("stiffness", &m.stiffness), ("b0", &m.b0), ("b1", &m.b1), ("a", &ss.a), ("b", &ss.b), ("c", &ss.c), ("d", &ss.d), ("mode_shapes", &modes.shapes)] {
+    for (k, v) in [
+        ("mass", &m.mass),
+        ("damping", &m.damping),
+        ("stiffness", &m.stiffness),
+        ("b0", &m.b0),
+        ("b1", &m.b1),
+        ("a", &ss.a),
+        ("b", &ss.b),
+        ("c", &ss.c),
+        ("d", &ss.d),
+        ("mode_shapes", &modes.shapes),
+    ] {
         d.set_item(k, matrix(py, rows(v), v.ncols())?)?;
     }
     d.set_item("frequencies_hz", modes.frequencies_hz)?;
@@ -72,7 +83,12 @@ pub fn lumped_system<'py>(py: Python<'py>, system_json: &str, outputs_json: Opti
 /// `n_f x (p*m)` row-major per frequency (reshape to `(n_f, p, m)`).
 #[pyfunction]
 #[pyo3(signature = (system_json, outputs_json, freqs))]
-pub fn lumped_frequency_response<'py>(py: Python<'py>, system_json: &str, outputs_json: Option<&str>, freqs: Vec<f64>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+pub fn lumped_frequency_response<'py>(
+    py: Python<'py>,
+    system_json: &str,
+    outputs_json: Option<&str>,
+    freqs: Vec<f64>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let (re, im, pm) = py
         .detach(|| {
             guarded(|| {
@@ -100,7 +116,13 @@ pub fn lumped_frequency_response<'py>(py: Python<'py>, system_json: &str, output
 /// highest power first.
 #[pyfunction]
 #[pyo3(signature = (system_json, outputs_json, output, input))]
-pub fn lumped_transfer_polynomials(py: Python<'_>, system_json: &str, outputs_json: Option<&str>, output: usize, input: usize) -> PyResult<(Vec<f64>, Vec<f64>)> {
+pub fn lumped_transfer_polynomials(
+    py: Python<'_>,
+    system_json: &str,
+    outputs_json: Option<&str>,
+    output: usize,
+    input: usize,
+) -> PyResult<(Vec<f64>, Vec<f64>)> {
     guarded(|| {
         let (_, ss) = build(system_json, outputs_json)?;
         let ss = ss.select(&[input], &[output])?;
@@ -114,7 +136,15 @@ pub fn lumped_transfer_polynomials(py: Python<'_>, system_json: &str, outputs_js
 /// `input` of D (the Dirac weight of the impulse response; the step's jump at t = 0).
 #[pyfunction]
 #[pyo3(signature = (system_json, outputs_json, input, dt, n_t, kind))]
-pub fn lumped_time_response<'py>(py: Python<'py>, system_json: &str, outputs_json: Option<&str>, input: usize, dt: f64, n_t: usize, kind: &str) -> PyResult<(Bound<'py, PyAny>, Vec<f64>)> {
+pub fn lumped_time_response<'py>(
+    py: Python<'py>,
+    system_json: &str,
+    outputs_json: Option<&str>,
+    input: usize,
+    dt: f64,
+    n_t: usize,
+    kind: &str,
+) -> PyResult<(Bound<'py, PyAny>, Vec<f64>)> {
     let kind = kind.to_string();
     let (y, p, dft) = py
         .detach(|| {

@@ -12,9 +12,7 @@ use crate::simulation::matrix;
 /// Natural frequencies and mass-normalised mode shapes (w at every node) of a beam.
 #[pyfunction]
 pub fn modal_analysis<'py>(py: Python<'py>, beam_json: &str, n_modes: usize) -> PyResult<Bound<'py, PyDict>> {
-    let m = py
-        .detach(|| guarded(|| beam_analysis::modes(&parse_json::<BeamSpec>("beam", beam_json)?, n_modes, "beam")))
-        .map_err(|e| to_py_err(py, e))?;
+    let m = py.detach(|| guarded(|| beam_analysis::modes(&parse_json::<BeamSpec>("beam", beam_json)?, n_modes, "beam"))).map_err(|e| to_py_err(py, e))?;
     let d = PyDict::new(py);
     let n_nodes = m.node_x.len();
     let freq_hz: Vec<f64> = m.circular_frequencies.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
@@ -30,9 +28,7 @@ pub fn modal_analysis<'py>(py: Python<'py>, beam_json: &str, n_modes: usize) -> 
 /// Static nodal displacement [m] under point forces `(x [m], force [N] upward positive)`.
 #[pyfunction]
 pub fn static_deflection<'py>(py: Python<'py>, beam_json: &str, loads: Vec<(f64, f64)>) -> PyResult<Bound<'py, PyDict>> {
-    let s = py
-        .detach(|| guarded(|| beam_analysis::static_nodal(&parse_json::<BeamSpec>("beam", beam_json)?, &loads, "beam")))
-        .map_err(|e| to_py_err(py, e))?;
+    let s = py.detach(|| guarded(|| beam_analysis::static_nodal(&parse_json::<BeamSpec>("beam", beam_json)?, &loads, "beam"))).map_err(|e| to_py_err(py, e))?;
     let d = PyDict::new(py);
     d.set_item("node_x", s.node_x.into_pyarray(py))?;
     d.set_item("displacement", s.displacement.into_pyarray(py))?;

@@ -25,7 +25,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::random::Harmonics;
-use super::roads::{Built, FilteredNoiseSpec, Iso8608Spec, RailSpec, DeckRoughnessSpec};
+use super::roads::{Built, DeckRoughnessSpec, FilteredNoiseSpec, Iso8608Spec, RailSpec};
 use super::spline::CubicSpline;
 use super::wheel::{ContactPatchSpec, DippedJointSpec, Wheel, WheelSpec};
 use crate::error::{require_finite, require_positive, CoreError};

@@ -60,9 +60,13 @@ pub enum CoherenceSpec {
     Identical,
     Independent,
     /// Constant `value` in [0, 1].
-    Constant { value: f64 },
+    Constant {
+        value: f64,
+    },
     /// `gamma(n) = exp(-n / n_c)`, n_c [cycle/m] > 0.
-    Exponential { n_c: f64 },
+    Exponential {
+        n_c: f64,
+    },
 }
 
 /// Which track a profile is.
@@ -273,7 +277,11 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
             }
             if s.method == Method::HarmonicExact {
                 if let Some(dx) = s.spacing {
-                    return Err(CoreError::config(f("spacing"), dx, "the exact harmonic sum is evaluated at every wheel position: give no spacing (or method = \"harmonic\")"));
+                    return Err(CoreError::config(
+                        f("spacing"),
+                        dx,
+                        "the exact harmonic sum is evaluated at every wheel position: give no spacing (or method = \"harmonic\")",
+                    ));
                 }
             }
             let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
@@ -373,7 +381,13 @@ impl DeckRoughnessSpec {
                         *v += 4.0 * h0 / (l * l) * xi * (l - xi);
                     }
                 }
-                Built::Harmonic { .. } => return Err(CoreError::config(format!("{prefix}.method"), "harmonic_exact", "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")")),
+                Built::Harmonic { .. } => {
+                    return Err(CoreError::config(
+                        format!("{prefix}.method"),
+                        "harmonic_exact",
+                        "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")",
+                    ))
+                }
             }
         }
         Ok(built)

@@ -64,7 +64,8 @@ impl CubicSpline {
                 let c = (m[1] - m[0]) / (h[0] + h[1]); // y'' / 2
                 vec![m[0] - c * h[0], m[0] + c * h[0], m[1] + c * h[1]]
             }
-            _ => not_a_knot_slopes(&x, &h, &m).ok_or_else(|| CoreError::config(x_field, "knots", "the spline system is singular (duplicate or badly scaled knots)"))?,
+            _ => not_a_knot_slopes(&x, &h, &m)
+                .ok_or_else(|| CoreError::config(x_field, "knots", "the spline system is singular (duplicate or badly scaled knots)"))?,
         };
         let coef = (0..n - 1)
             .map(|i| {

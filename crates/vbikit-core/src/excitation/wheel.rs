@@ -92,7 +92,11 @@ impl Wheel {
         require_positive(&f("radius"), s.radius)?;
         require_finite(&f("x_ref"), s.x_ref)?;
         if s.amplitudes.len() != s.orders.len() {
-            return Err(CoreError::config(f("amplitudes"), format!("{} values", s.amplitudes.len()), format!("needs one amplitude per order ({})", s.orders.len())));
+            return Err(CoreError::config(
+                f("amplitudes"),
+                format!("{} values", s.amplitudes.len()),
+                format!("needs one amplitude per order ({})", s.orders.len()),
+            ));
         }
         for (i, &k) in s.orders.iter().enumerate() {
             if k == 0 {
@@ -183,7 +187,11 @@ pub fn contact_patch(s: &ContactPatchSpec, prefix: &str) -> Result<CubicSpline> 
     }
     let (d0, d1) = inner.domain();
     if !(d0.is_finite() && d1.is_finite()) {
-        return Err(CoreError::config(f("profile"), "unbounded", "contact-patch smoothing needs a profile of finite extent (a sampled or random one, or a sum with one)"));
+        return Err(CoreError::config(
+            f("profile"),
+            "unbounded",
+            "contact-patch smoothing needs a profile of finite extent (a sampled or random one, or a sum with one)",
+        ));
     }
     // Averages over windows of m = length/spacing steps (rounded) on the inner grid.
     let m = (s.length / s.spacing).round() as usize;

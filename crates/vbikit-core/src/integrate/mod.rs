@@ -4,4 +4,4 @@
 
 pub mod newmark;
 
-pub use newmark::{newmark_beta, NewmarkParams, LtiHistory};
+pub use newmark::{newmark_beta, LtiHistory, NewmarkParams};

@@ -85,16 +85,7 @@ pub struct LtiHistory {
 /// `f` is row-major `n_t x n` (row 0 is t = 0 and is not used, as in the listing), `x0` holds
 /// the initial displacement, velocity and acceleration. Like the listing, the effective
 /// matrix is inverted once and the initial acceleration is taken as given.
-pub fn newmark_beta(
-    m: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-    f: &[f64],
-    dt: f64,
-    x0: [&[f64]; 3],
-    gamma: f64,
-    beta: f64,
-) -> Result<LtiHistory> {
+pub fn newmark_beta(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, f: &[f64], dt: f64, x0: [&[f64]; 3], gamma: f64, beta: f64) -> Result<LtiHistory> {
     let n = m.nrows();
     for (name, a) in [("m", m), ("c", c), ("k", k)] {
         if a.nrows() != n || a.ncols() != n {
@@ -164,7 +155,17 @@ mod tests {
         let err = |dt: f64| {
             let n_t = (2.0 / dt).round() as usize + 1;
             let f = vec![force; n_t];
-            let h = newmark_beta(&DMatrix::from_element(1, 1, m), &DMatrix::zeros(1, 1), &DMatrix::from_element(1, 1, k), &f, dt, [&[0.0], &[0.0], &[force / m]], 0.5, 0.25).unwrap();
+            let h = newmark_beta(
+                &DMatrix::from_element(1, 1, m),
+                &DMatrix::zeros(1, 1),
+                &DMatrix::from_element(1, 1, k),
+                &f,
+                dt,
+                [&[0.0], &[0.0], &[force / m]],
+                0.5,
+                0.25,
+            )
+            .unwrap();
             h.time.iter().zip(&h.displacement).map(|(t, x)| (x - force / k * (1.0 - (w * t).cos())).abs()).fold(0.0, f64::max)
         };
         let (e1, e2) = (err(0.01), err(0.005));

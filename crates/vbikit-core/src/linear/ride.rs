@@ -174,7 +174,11 @@ impl RideSpec {
         }
         self.road.iso()?;
         if self.vehicle.front_tyre_damping != 0.0 || self.vehicle.rear_tyre_damping != 0.0 {
-            return Err(CoreError::config("vehicle.front_tyre_damping", self.vehicle.front_tyre_damping, "the ride study follows seed 004: tyres without damping"));
+            return Err(CoreError::config(
+                "vehicle.front_tyre_damping",
+                self.vehicle.front_tyre_damping,
+                "the ride study follows seed 004: tyres without damping",
+            ));
         }
         Ok(())
     }
@@ -199,7 +203,15 @@ impl RideSpec {
             corners.push(a);
         }
         let names: Vec<String> = CORNERS.iter().map(|c| format!("q_{c}")).chain(CORNERS.iter().map(|c| format!("u_{c}"))).collect();
-        let model = SecondOrder { dof_names: v.dof_names.clone(), input_names: names, mass: v.mass.clone(), damping: v.damping_on_ground(), stiffness: v.stiffness_on_ground(), b0, b1 };
+        let model = SecondOrder {
+            dof_names: v.dof_names.clone(),
+            input_names: names,
+            mass: v.mass.clone(),
+            damping: v.damping_on_ground(),
+            stiffness: v.stiffness_on_ground(),
+            b0,
+            b1,
+        };
         let mut outs = Vec::new();
         for (i, name) in ["body_acceleration", "roll_acceleration", "pitch_acceleration"].iter().enumerate() {
             let mut o = OutputRow::zeros(*name, n, 8);
@@ -230,7 +242,8 @@ impl RideSpec {
             outs.push(o);
         }
         let ss = model.state_space(&outs)?;
-        let damping = v.wheels.iter().map(|w| if w.x_offset > 0.0 { self.vehicle.front_suspension_damping } else { self.vehicle.rear_suspension_damping }).collect();
+        let damping =
+            v.wheels.iter().map(|w| if w.x_offset > 0.0 { self.vehicle.front_suspension_damping } else { self.vehicle.rear_suspension_damping }).collect();
         let delay = (self.vehicle.front_distance + self.vehicle.rear_distance) / self.speed;
         Ok(RideModel { vehicle: v, model, ss, static_loads: loads, corners, damping, delay, n_out: outs.len() })
     }
@@ -443,9 +456,12 @@ pub fn ride_time_domain(spec: &RideSpec, record: bool) -> Result<RideRun> {
     let rms = (0..p).map(|i| trap_mean((0..n_t).map(|k| outputs[k * p + i].powi(2)), n_t).sqrt()).collect();
     let peak = (0..p).map(|i| (0..n_t).map(|k| outputs[k * p + i].abs()).fold(0.0, f64::max)).collect();
     let damper_power = (0..4)
-        .map(|j| trap_mean((0..n_t).map(|k| (rm.damping[j] * outputs[k * p + DAMPER_VELOCITY + j] + control[k * 4 + j]) * outputs[k * p + DAMPER_VELOCITY + j]), n_t))
+        .map(|j| {
+            trap_mean((0..n_t).map(|k| (rm.damping[j] * outputs[k * p + DAMPER_VELOCITY + j] + control[k * 4 + j]) * outputs[k * p + DAMPER_VELOCITY + j]), n_t)
+        })
         .collect();
-    let stats = RideStats { output_names: rm.ss.output_names.clone(), rms, peak, weighted_rms, comfort: iso2631::comfort_label(weighted_rms).into(), damper_power };
+    let stats =
+        RideStats { output_names: rm.ss.output_names.clone(), rms, peak, weighted_rms, comfort: iso2631::comfort_label(weighted_rms).into(), damper_power };
     let mut run = RideRun { stats, energy_input: w_in, energy_change: e1 - e0, energy_dissipated: diss, ..Default::default() };
     if record {
         run.time = (0..n_t).map(|k| k as f64 * dt).collect();
@@ -518,7 +534,14 @@ pub fn ride_frequency_domain(spec: &RideSpec, freqs: &[f64]) -> Result<(Vec<f64>
     let rms = (0..p).map(|i| integrate(&|k| psd[k * p + i]).sqrt()).collect();
     let weighted_rms = integrate(&|k| psd[k * p + BODY_ACC] * iso2631::wk(freqs[k]).norm_sqr()).sqrt();
     let damper_power = (0..4).map(|j| rm.damping[j] * integrate(&|k| psd[k * p + DAMPER_VELOCITY + j]) + gain * integrate(&|k| cross[k * 4 + j])).collect();
-    let stats = RideStats { output_names: rm.ss.output_names.clone(), rms, peak: vec![], weighted_rms, comfort: iso2631::comfort_label(weighted_rms).into(), damper_power };
+    let stats = RideStats {
+        output_names: rm.ss.output_names.clone(),
+        rms,
+        peak: vec![],
+        weighted_rms,
+        comfort: iso2631::comfort_label(weighted_rms).into(),
+        damper_power,
+    };
     Ok((psd, stats))
 }
 

@@ -114,7 +114,15 @@ impl RideRoad {
             return Err(CoreError::config("road.n_harmonics", 0, "must be >= 1"));
         }
         let c = coherence(coh, &|n: &str| format!("road.{}", n.trim_start_matches("track.")))?;
-        Ok(Some(IsoRoad { spectrum: Spectrum::Iso8608 { gd_n0: gd, n0: *n0, w: *waviness }, n_min: *n_min, n_max: *n_max, n_harmonics: *n_harmonics, seed: *seed, sample: *sample, coherence: c }))
+        Ok(Some(IsoRoad {
+            spectrum: Spectrum::Iso8608 { gd_n0: gd, n0: *n0, w: *waviness },
+            n_min: *n_min,
+            n_max: *n_max,
+            n_harmonics: *n_harmonics,
+            seed: *seed,
+            sample: *sample,
+            coherence: c,
+        }))
     }
 }
 

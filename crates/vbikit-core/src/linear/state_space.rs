@@ -101,7 +101,11 @@ impl SecondOrder {
             let du = &o.input + mb0.transpose() * &o.acc;
             let dd = mb1.transpose() * &o.acc;
             if dd.amax() > 0.0 {
-                return Err(CoreError::config(format!("outputs[{r}]"), &o.name, "depends on the derivative of an input (acceleration of a body on a base damper); use its velocity or a relative output"));
+                return Err(CoreError::config(
+                    format!("outputs[{r}]"),
+                    &o.name,
+                    "depends on the derivative of an input (acceleration of a body on a base damper); use its velocity or a relative output",
+                ));
             }
             // Substitute x = x~ + E u.
             let du = du + e.transpose() * &cx;

@@ -148,7 +148,8 @@ pub fn siso_zeros(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, d: f64) 
         (false, false) => d,
     });
     let e = faer::Mat::<f64>::from_fn(n + 1, n + 1, |i, j| if i == j && i < n { 1.0 } else { 0.0 });
-    let g = p.generalized_eigen(&e).map_err(|err| CoreError::Solver { step: 0, time: 0.0, message: format!("zeros: generalized eigenproblem failed: {err:?}") })?;
+    let g =
+        p.generalized_eigen(&e).map_err(|err| CoreError::Solver { step: 0, time: 0.0, message: format!("zeros: generalized eigenproblem failed: {err:?}") })?;
     let (sa, sb) = (g.S_a().column_vector(), g.S_b().column_vector());
     let mut ev: Vec<(f64, Complex<f64>)> = (0..n + 1)
         .map(|k| {
@@ -192,7 +193,11 @@ pub const POLYNOMIAL_CHECK_TOLERANCE: f64 = 1e-6;
 pub fn siso_polynomials(ss: &StateSpace, o: usize, i: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     let n = ss.n_states();
     if o >= ss.c.nrows() || i >= ss.b.ncols() {
-        return Err(CoreError::config("transfer_function", format!("output {o}, input {i}"), format!("needs output < {} and input < {}", ss.c.nrows(), ss.b.ncols())));
+        return Err(CoreError::config(
+            "transfer_function",
+            format!("output {o}, input {i}"),
+            format!("needs output < {} and input < {}", ss.c.nrows(), ss.b.ncols()),
+        ));
     }
     let ev = eigenvalues(&ss.a);
     let den = poly_from_roots(&ev);

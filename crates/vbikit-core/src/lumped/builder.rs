@@ -57,17 +57,59 @@ pub enum Attachment {
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ElementSpec {
     /// Spring, stiffness [N/m or N m/rad], force `k (q_a - q_b)` resisting the deflection.
-    Spring { a: Attachment, #[serde(default)] b: Option<Attachment>, stiffness: f64, #[serde(default)] base_input: Option<String> },
+    Spring {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+        stiffness: f64,
+        #[serde(default)]
+        base_input: Option<String>,
+    },
     /// Viscous damper [N s/m or N m s/rad].
-    Damper { a: Attachment, #[serde(default)] b: Option<Attachment>, damping: f64, #[serde(default)] base_input: Option<String> },
+    Damper {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+        damping: f64,
+        #[serde(default)]
+        base_input: Option<String>,
+    },
     /// Springs in series: `k = 1 / sum(1/k_i)` (the mechanical modelling lecture), massless intermediate nodes.
-    SeriesSprings { a: Attachment, #[serde(default)] b: Option<Attachment>, stiffnesses: Vec<f64>, #[serde(default)] base_input: Option<String> },
+    SeriesSprings {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+        stiffnesses: Vec<f64>,
+        #[serde(default)]
+        base_input: Option<String>,
+    },
     /// Springs in parallel: `k = sum k_i`.
-    ParallelSprings { a: Attachment, #[serde(default)] b: Option<Attachment>, stiffnesses: Vec<f64>, #[serde(default)] base_input: Option<String> },
+    ParallelSprings {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+        stiffnesses: Vec<f64>,
+        #[serde(default)]
+        base_input: Option<String>,
+    },
     /// Dampers in series: `c = 1 / sum(1/c_i)`.
-    SeriesDampers { a: Attachment, #[serde(default)] b: Option<Attachment>, dampings: Vec<f64>, #[serde(default)] base_input: Option<String> },
+    SeriesDampers {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+        dampings: Vec<f64>,
+        #[serde(default)]
+        base_input: Option<String>,
+    },
     /// Dampers in parallel: `c = sum c_i`.
-    ParallelDampers { a: Attachment, #[serde(default)] b: Option<Attachment>, dampings: Vec<f64>, #[serde(default)] base_input: Option<String> },
+    ParallelDampers {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+        dampings: Vec<f64>,
+        #[serde(default)]
+        base_input: Option<String>,
+    },
     /// Rigid gear pair: `omega_driven = ratio * omega_driver`, `ratio = N1/N2` (teeth on the
     /// driver over teeth on the driven gear), lossless. Both bodies are rotors.
     Gear { driver: String, driven: String, ratio: f64 },
@@ -76,7 +118,12 @@ pub enum ElementSpec {
     RackPinion { rotor: String, mass: String, radius: f64 },
     /// Applied force/torque `input` [N or N m] on `a` (and its reaction on `b` if given):
     /// `+u` on `a`, `-u` on `b`.
-    Force { a: Attachment, #[serde(default)] b: Option<Attachment>, input: String },
+    Force {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+        input: String,
+    },
 }
 
 /// A wheel for [`LumpedSystem::to_vehicle`]: the tyre acts on translational body `body`.
@@ -99,12 +146,26 @@ pub struct WheelSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum OutputSpec {
-    Displacement { of: Attachment },
-    Velocity { of: Attachment },
-    Acceleration { of: Attachment },
+    Displacement {
+        of: Attachment,
+    },
+    Velocity {
+        of: Attachment,
+    },
+    Acceleration {
+        of: Attachment,
+    },
     /// `q_a - q_b` (b omitted: ground).
-    RelativeDisplacement { a: Attachment, #[serde(default)] b: Option<Attachment> },
-    RelativeVelocity { a: Attachment, #[serde(default)] b: Option<Attachment> },
+    RelativeDisplacement {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+    },
+    RelativeVelocity {
+        a: Attachment,
+        #[serde(default)]
+        b: Option<Attachment>,
+    },
 }
 
 /// The whole system as configured.
@@ -218,7 +279,11 @@ impl SystemSpec {
         let mut input_index = |name: &str, kind: &'static str, e: usize, field: &str| -> Result<usize> {
             if let Some((k, first)) = kinds.get(name) {
                 if *k != kind {
-                    return Err(CoreError::config(format!("elements[{e}].{field}"), name, format!("is used as a {k} input in elements[{first}]; an input is either a force or a base motion")));
+                    return Err(CoreError::config(
+                        format!("elements[{e}].{field}"),
+                        name,
+                        format!("is used as a {k} input in elements[{first}]; an input is either a force or a base motion"),
+                    ));
                 }
             } else {
                 kinds.insert(name.to_string(), (kind, e));
@@ -290,7 +355,11 @@ impl SystemSpec {
             };
             if let (Some(x), Some(y)) = (ka, kb) {
                 if x != y {
-                    return Err(CoreError::config(format!("{p}.b"), "rotor/mass", "a spring or damper joins two bodies of the same kind (use rack_pinion between a rotor and a mass)"));
+                    return Err(CoreError::config(
+                        format!("{p}.b"),
+                        "rotor/mass",
+                        "a spring or damper joins two bodies of the same kind (use rack_pinion between a rotor and a mass)",
+                    ));
                 }
             }
             let (value, is_spring) = element_value(el, &p)?;
@@ -442,7 +511,11 @@ impl LumpedSystem {
         if let Some(j) = (0..eig.eigenvalues.len()).find(|&j| eig.eigenvalues[j].abs() <= 1e-10 * scale) {
             let v = eig.eigenvectors.column(j);
             let names: Vec<&str> = (0..v.len()).filter(|&i| v[i].abs() > 1e-6 * v.amax()).map(|i| self.model.dof_names[i].as_str()).collect();
-            return Err(CoreError::config("system.stiffness", format!("bodies {names:?}"), "mechanism: these bodies can move with no spring to ground, so there is no static solution"));
+            return Err(CoreError::config(
+                "system.stiffness",
+                format!("bodies {names:?}"),
+                "mechanism: these bodies can move with no spring to ground, so there is no static solution",
+            ));
         }
         let f = &self.model.b0 * DVector::from_column_slice(u);
         Ok(k.clone().lu().solve(&f).expect("checked non-singular"))
@@ -470,17 +543,34 @@ impl LumpedSystem {
             }
             require_positive(&format!("{p}.tyre_stiffness"), w.tyre_stiffness)?;
             require_non_negative(&format!("{p}.tyre_damping"), w.tyre_damping)?;
-            wheels.push(Wheel { x_offset: w.x_offset, y_offset: w.y_offset, dof: Some(col), tyre_stiffness: w.tyre_stiffness, tyre_damping: w.tyre_damping, contact_mass: 0.0, applied_load: 0.0 });
+            wheels.push(Wheel {
+                x_offset: w.x_offset,
+                y_offset: w.y_offset,
+                dof: Some(col),
+                tyre_stiffness: w.tyre_stiffness,
+                tyre_damping: w.tyre_damping,
+                contact_mass: 0.0,
+                applied_load: 0.0,
+            });
         }
         // A vehicle touches the road only through its wheels: a spring or damper to (inertial)
         // ground would hold the vehicle to a fixed point while it travels.
         for (e, el) in s.elements.iter().enumerate() {
             let to_ground = match el {
-                ElementSpec::Spring { b, .. } | ElementSpec::Damper { b, .. } | ElementSpec::SeriesSprings { b, .. } | ElementSpec::ParallelSprings { b, .. } | ElementSpec::SeriesDampers { b, .. } | ElementSpec::ParallelDampers { b, .. } => b.is_none(),
+                ElementSpec::Spring { b, .. }
+                | ElementSpec::Damper { b, .. }
+                | ElementSpec::SeriesSprings { b, .. }
+                | ElementSpec::ParallelSprings { b, .. }
+                | ElementSpec::SeriesDampers { b, .. }
+                | ElementSpec::ParallelDampers { b, .. } => b.is_none(),
                 _ => false,
             };
             if to_ground {
-                return Err(CoreError::config(format!("elements[{e}].b"), "ground", "a vehicle connects to the road only through its wheels (put tyres in `wheels`)"));
+                return Err(CoreError::config(
+                    format!("elements[{e}].b"),
+                    "ground",
+                    "a vehicle connects to the road only through its wheels (put tyres in `wheels`)",
+                ));
             }
         }
         let v = Vehicle {

@@ -24,7 +24,12 @@ pub fn drive_chain(inertias: &[f64], stiffnesses: &[f64], dampings: &[f64]) -> R
         elements.push(ElementSpec::Force { a: Attachment::Point(vec![(name(i), -1.0)]), b: None, input: format!("T_L{}", i + 1) });
     }
     for i in 0..n.saturating_sub(1) {
-        elements.push(ElementSpec::Spring { a: Attachment::Body(name(i)), b: Some(Attachment::Body(name(i + 1))), stiffness: stiffnesses[i], base_input: None });
+        elements.push(ElementSpec::Spring {
+            a: Attachment::Body(name(i)),
+            b: Some(Attachment::Body(name(i + 1))),
+            stiffness: stiffnesses[i],
+            base_input: None,
+        });
         if let Some(&b) = dampings.get(i) {
             elements.push(ElementSpec::Damper { a: Attachment::Body(name(i)), b: Some(Attachment::Body(name(i + 1))), damping: b, base_input: None });
         }

@@ -329,7 +329,8 @@ impl FullCar {
         let corners = [axle(true, l), axle(true, r), axle(false, l), axle(false, r)];
         corners[0].validate(prefix, AXLE_FIELDS[0])?;
         corners[2].validate(prefix, AXLE_FIELDS[1])?;
-        let names: Vec<String> = ["front_left_unsprung", "front_right_unsprung", "rear_left_unsprung", "rear_right_unsprung"].iter().map(|s| s.to_string()).collect();
+        let names: Vec<String> =
+            ["front_left_unsprung", "front_right_unsprung", "rear_left_unsprung", "rear_right_unsprung"].iter().map(|s| s.to_string()).collect();
         Ok(sprung_body("full_car", self.body_mass, Some(self.roll_inertia), Some(self.pitch_inertia), &corners, &names))
     }
 }
@@ -398,11 +399,19 @@ impl RigidTruck {
         for (i, &x) in self.axle_offsets.iter().enumerate() {
             require_finite(&format!("{prefix}.axle_offsets[{i}]"), x)?;
             if i > 0 && x >= self.axle_offsets[i - 1] {
-                return Err(CoreError::config(format!("{prefix}.axle_offsets[{i}]"), x, format!("axles must be ordered front to rear (strictly decreasing; previous axle at {})", self.axle_offsets[i - 1])));
+                return Err(CoreError::config(
+                    format!("{prefix}.axle_offsets[{i}]"),
+                    x,
+                    format!("axles must be ordered front to rear (strictly decreasing; previous axle at {})", self.axle_offsets[i - 1]),
+                ));
             }
         }
         if !(self.axle_offsets[0] > 0.0 && self.axle_offsets[n - 1] < 0.0) {
-            return Err(CoreError::config(p("axle_offsets"), format!("{:?}", self.axle_offsets), "the CG (offset 0) must lie strictly between the first and the last axle"));
+            return Err(CoreError::config(
+                p("axle_offsets"),
+                format!("{:?}", self.axle_offsets),
+                "the CG (offset 0) must lie strictly between the first and the last axle",
+            ));
         }
         let zeros = vec![0.0; n];
         let damping_t = if self.tyre_damping.is_empty() { &zeros } else { &self.tyre_damping };
@@ -439,7 +448,11 @@ impl RigidTruck {
         // the stiffnesses); refuse a layout in which some axle would lift off at rest.
         let loads = v.static_wheel_loads()?;
         if let Some((i, w)) = loads.iter().enumerate().find(|(_, w)| !(**w > 0.0)) {
-            return Err(CoreError::config(p("axle_offsets"), format!("{:?}", self.axle_offsets), format!("axle {i} would carry a static load of {w} N; every axle must carry a positive load")));
+            return Err(CoreError::config(
+                p("axle_offsets"),
+                format!("{:?}", self.axle_offsets),
+                format!("axle {i} would carry a static load of {w} N; every axle must carry a positive load"),
+            ));
         }
         Ok(v)
     }

@@ -88,10 +88,9 @@ impl Vehicle {
     pub fn static_wheel_loads(&self) -> Result<Vec<f64>> {
         let n = self.n_dof();
         let z = if n > 0 {
-            self.stiffness_on_ground()
-                .lu()
-                .solve(&self.gravity_load)
-                .ok_or_else(|| CoreError::config(format!("vehicle '{}'", self.name), "stiffness", "the vehicle on its tyres has no static equilibrium (singular stiffness)"))?
+            self.stiffness_on_ground().lu().solve(&self.gravity_load).ok_or_else(|| {
+                CoreError::config(format!("vehicle '{}'", self.name), "stiffness", "the vehicle on its tyres has no static equilibrium (singular stiffness)")
+            })?
         } else {
             DVector::zeros(0)
         };
@@ -122,7 +121,11 @@ impl Vehicle {
                     require_finite(&format!("{prefix}.{name}[{i}][{j}]"), m[(i, j)])?;
                     let scale = m[(i, j)].abs().max(m[(j, i)].abs());
                     if (m[(i, j)] - m[(j, i)]).abs() > 1e-12 * scale {
-                        return Err(CoreError::config(format!("{prefix}.{name}"), format!("[{i}][{j}] = {} vs [{j}][{i}] = {}", m[(i, j)], m[(j, i)]), "must be symmetric"));
+                        return Err(CoreError::config(
+                            format!("{prefix}.{name}"),
+                            format!("[{i}][{j}] = {} vs [{j}][{i}] = {}", m[(i, j)], m[(j, i)]),
+                            "must be symmetric",
+                        ));
                     }
                 }
             }
@@ -157,7 +160,11 @@ impl Vehicle {
                     }
                     require_non_negative(&format!("{p}.tyre_damping"), w.tyre_damping)?;
                     if w.contact_mass != 0.0 || w.applied_load != 0.0 {
-                        return Err(CoreError::config(format!("{p}.contact_mass"), w.contact_mass, "contact_mass and applied_load are for wheels without a DOF"));
+                        return Err(CoreError::config(
+                            format!("{p}.contact_mass"),
+                            w.contact_mass,
+                            "contact_mass and applied_load are for wheels without a DOF",
+                        ));
                     }
                 }
                 None => {
