@@ -167,7 +167,7 @@ impl<'a> Recorder<'a> {
                 velocity: Vec::with_capacity(n_t * n),
                 acceleration: Vec::with_capacity(n_t * n),
             });
-            out.wheel_vehicle.extend(std::iter::repeat(i).take(v.wheels.len()));
+            out.wheel_vehicle.extend(std::iter::repeat_n(i, v.wheels.len()));
         }
         let static_loads: Vec<f64> = vehicles.iter().map(|v| v.static_wheel_loads()).collect::<Result<Vec<_>>>()?.concat();
         out.static_wheel_load = static_loads.clone();
@@ -261,7 +261,7 @@ impl<'a> Recorder<'a> {
                 o.static_bending_moment.push(sm);
             }
         }
-        if self.all_nodes && st.step_index % self.every == 0 {
+        if self.all_nodes && st.step_index.is_multiple_of(self.every) {
             o.nodal_time.push(t);
             for f in &self.node_fn {
                 o.nodal_displacement.push(f.apply(&st.y));

@@ -357,7 +357,8 @@ fn complex_modes_rayleigh_damping_keep_undamped_shapes() {
         let wj = und.omega[j];
         let zj = alpha / (2.0 * wj) + beta * wj / 2.0;
         let phi = und.shapes.column(j);
-        let phi = &phi / phi[phi.iamax()];
+        let scale = phi[phi.iamax()];
+        let phi = phi / scale;
         for md in pair {
             let l = Complex::new(-zj * wj, md.mode.eigenvalue.im.signum() * wj * (1.0 - zj * zj).sqrt());
             worst_lambda = worst_lambda.max((md.mode.eigenvalue - l).norm() / wj);

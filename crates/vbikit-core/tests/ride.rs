@@ -266,7 +266,7 @@ fn iso8608_road_frequency_domain_matches_long_time_run() {
         coherence,
     };
     for coherence in [CoherenceSpec::Independent, CoherenceSpec::Constant { value: 0.6 }] {
-        let spec = RideSpec { speed: 20.0, duration: 600.0, time_step: 2e-3, road: iso(coherence.clone(), 0), ..RideSpec::default() };
+        let spec = RideSpec { speed: 20.0, duration: 600.0, time_step: 2e-3, road: iso(coherence, 0), ..RideSpec::default() };
         let run = ride_time_domain(&spec, false).unwrap();
         let (_, fd) = ride_frequency_domain(&spec, &log_frequencies(1e-3, 200.0, 4000)).unwrap();
         let (ex, exw) = harmonic_sum_variance(&spec, true);
@@ -277,7 +277,7 @@ fn iso8608_road_frequency_domain_matches_long_time_run() {
         let mut sum = vec![0.0; p + 1];
         let mut sum2 = vec![0.0; p + 1];
         for smp in 0..n_s {
-            let sp = RideSpec { road: iso(coherence.clone(), 1000 + smp), ..spec.clone() };
+            let sp = RideSpec { road: iso(coherence, 1000 + smp), ..spec.clone() };
             let (v, w) = harmonic_sum_variance(&sp, true);
             for (i, x) in v.iter().chain([&w]).enumerate() {
                 sum[i] += x;

@@ -12,7 +12,7 @@ use crate::error::{guarded, parse_json, to_py_err};
 
 /// Row-major `n_t x n` vector to a 2-D array.
 pub fn matrix<'py>(py: Python<'py>, v: Vec<f64>, n_cols: usize) -> PyResult<Bound<'py, PyAny>> {
-    let n_rows = if n_cols == 0 { 0 } else { v.len() / n_cols };
+    let n_rows = v.len().checked_div(n_cols).unwrap_or(0);
     Ok(v.into_pyarray(py).reshape([n_rows, n_cols])?.into_any())
 }
 

@@ -263,7 +263,7 @@ pub fn welch(r: &[f64], dx: f64, seg: usize) -> (Vec<f64>, Vec<f64>) {
     }
     let scale = 2.0 * dx / (u * count.max(1) as f64);
     let last = acc.len() - 1;
-    let psd = acc.iter().enumerate().map(|(k, a)| if k == 0 || (seg % 2 == 0 && k == last) { a * scale / 2.0 } else { a * scale }).collect();
+    let psd = acc.iter().enumerate().map(|(k, a)| if k == 0 || (seg.is_multiple_of(2) && k == last) { a * scale / 2.0 } else { a * scale }).collect();
     let f = (0..=last).map(|k| k as f64 / (seg as f64 * dx)).collect();
     (f, psd)
 }

@@ -92,7 +92,7 @@ pub fn newmark_beta(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, f: &[f
             return Err(CoreError::config(name, format!("{}x{}", a.nrows(), a.ncols()), format!("must be {n}x{n}")));
         }
     }
-    if n == 0 || f.len() % n != 0 || f.is_empty() {
+    if n == 0 || !f.len().is_multiple_of(n) || f.is_empty() {
         return Err(CoreError::config("f", format!("{} values", f.len()), format!("must hold n_t rows of {n} values")));
     }
     for (name, v) in [("x0", x0[0]), ("dx0", x0[1]), ("ddx0", x0[2])] {
@@ -150,8 +150,8 @@ mod tests {
     /// acceleration converges at second order: halving dt divides the error by ~4.
     #[test]
     fn sdof_step_load_second_order() {
-        let (m, k, force) = (2.0, 50.0, 3.0);
-        let w = (k / m as f64).sqrt();
+        let (m, k, force) = (2.0f64, 50.0, 3.0);
+        let w = (k / m).sqrt();
         let err = |dt: f64| {
             let n_t = (2.0 / dt).round() as usize + 1;
             let f = vec![force; n_t];

@@ -99,7 +99,7 @@ impl Discrete {
         if x0.len() != n {
             return Err(CoreError::config("x0", x0.len(), format!("needs {n} values")));
         }
-        if m == 0 || u.len() % m != 0 || u.is_empty() {
+        if m == 0 || !u.len().is_multiple_of(m) || u.is_empty() {
             return Err(CoreError::config("u", format!("{} values", u.len()), format!("must hold n_t rows of {m} inputs")));
         }
         let n_t = u.len() / m;

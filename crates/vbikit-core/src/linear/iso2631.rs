@@ -154,10 +154,14 @@ mod tests {
         let mut worst = 0.0f64;
         for (f, w) in TABLE3_WK {
             let g = wk(f).norm();
-            let tol = match f {
-                x if x == 1.25 => 0.0006,
-                x if x == 16.0 => 0.0008,
-                _ => 0.0005,
+            // Table 3 rounds to 3 decimals; its 1.25 Hz and 16 Hz entries sit furthest from the
+            // formula (comparisons of exact table abscissae, not computed values).
+            let tol = if f == 1.25 {
+                0.0006
+            } else if f == 16.0 {
+                0.0008
+            } else {
+                0.0005
             };
             println!("Wk({f}) = {g:.6}, table {w}, diff {:+.5}", g - w);
             assert!((g - w).abs() <= tol, "Wk({f}) = {g}, table {w}");

@@ -234,7 +234,7 @@ impl SystemSpec {
                     let (a, b) = (body(format!("{p}.rotor"), rotor)?, body(format!("{p}.mass"), mass)?);
                     require_positive(&format!("{p}.radius"), *radius)?;
                     if !self.bodies[a].is_rotor() || self.bodies[b].is_rotor() {
-                        return Err(CoreError::config(format!("{p}"), "rack_pinion", "needs a rotor and a (translational) mass"));
+                        return Err(CoreError::config(p.to_string(), "rack_pinion", "needs a rotor and a (translational) mass"));
                     }
                     (a, b, *radius)
                 }
