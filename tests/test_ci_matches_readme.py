@@ -20,7 +20,8 @@ def test_readme_has_two_setup_commands_and_ci_runs_the_second_verbatim():
     assert len(cmds) == 2, cmds
     assert cmds[0].startswith("python3 -m pip install .") and cmds[0].endswith("vbikit")
     test_cmd = cmds[1]
-    for part in ("cargo fmt --check", "cargo clippy --all-targets -- -D warnings", "cargo test", "python3 -m pytest"):
+    for part in ("cargo fmt --check", "cargo clippy --release --all-targets -- -D warnings", "cargo test --release",
+                 "python3 -m pytest"):
         assert part in test_cmd
     with open(os.path.join(ROOT, ".ci", "run"), encoding="utf-8") as f:
         ci = [line.strip() for line in f if line.strip() and not line.lstrip().startswith("#")]
