@@ -135,3 +135,11 @@ def test_readme_using_it_example_runs_and_prints_what_it_computes(tmp_path):
     assert "13.271 mm" in p.stdout and "49.08 kN" in p.stdout and "1.015" in p.stdout, p.stdout
     for f in ("vbi.png", "vbi.npz", "vbi.csv"):
         assert (tmp_path / f).stat().st_size > 0
+
+
+def test_ride_road_tag_has_a_name_and_reads_the_former_one():
+    pytest.importorskip("vbikit._core")
+    new = vb.ride_frequency_domain(vb.RideStudy(road={"type": "filtered_white_noise"}))
+    old = vb.ride_frequency_domain(vb.RideStudy(road={"type": "seed004"}))
+    default = vb.ride_frequency_domain(vb.RideStudy())
+    assert list(new["rms"]) == list(old["rms"]) == list(default["rms"])

@@ -97,9 +97,10 @@ def _parser() -> argparse.ArgumentParser:
                    "named after the case's `name` (default: the file's stem)")
     r.add_argument("--no-plot", dest="plot", action="store_false", help="do not write the PNG")
     r.add_argument("--progress", dest="progress", action="store_true", default=None, help="always show progress")
-    b = sub.add_parser("batch", help="run many TOML cases (directories or files), resumable")
+    b = sub.add_parser("batch", help="run many TOML cases (directories or files), resumable; writes OUT/summary.csv "
+                       "(each run's peak contact forces, peak midspan displacement and DAF)")
     b.add_argument("cases", nargs="+", help="TOML files or directories of them")
-    b.add_argument("--out", required=True, help="output directory")
+    b.add_argument("--out", required=True, help="output directory: <name>.npz per case (named by file stem), summary.csv")
     b.add_argument("--overwrite", action="store_true", help="rerun cases whose result exists")
     b.add_argument("--plot", action="store_true", help="also write OUT/<name>.png per case")
     rd = sub.add_parser("ride", help="run a ride-comfort TOML case (7-DOF car on a random road)")

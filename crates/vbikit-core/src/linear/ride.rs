@@ -131,7 +131,7 @@ impl Default for RideSpec {
             time_step: d_dt(),
             seed: 0,
             controller: Controller::Passive,
-            road: RideRoad::Seed004,
+            road: RideRoad::FilteredWhiteNoise,
         }
     }
 }

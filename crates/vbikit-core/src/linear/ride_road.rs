@@ -47,8 +47,10 @@ fn d_coh() -> CoherenceSpec {
 pub enum RideRoad {
     /// The energy-harvesting suspension paper's shaping filter with the study's `road_roughness`, `cutoff_frequency`,
     /// `coherence` and `seed` (the default).
+    /// Tag `filtered_white_noise`; `seed004` is its former name, still read.
     #[default]
-    Seed004,
+    #[serde(alias = "seed004")]
+    FilteredWhiteNoise,
     /// ISO 8608 road `Gd(n) = Gd(n0) (n / n0)^-w` [m^3], class A-H or `gd_n0`.
     Iso8608 {
         #[serde(default)]
