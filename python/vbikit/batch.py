@@ -2,7 +2,9 @@
 
 ``run_batch(cases, out_dir)`` writes ``out_dir/<name>.npz`` per case through a temporary
 file renamed into place, so an interrupted batch loses at most the run in flight, and skips
-cases whose result file already exists (rerun the same command to resume).
+cases whose result file already exists (rerun the same command to resume). After each case it
+rewrites ``out_dir/summary.csv``: one row per case (run now or before) with its peaks and DAF
+(:meth:`vbikit.Result.summary_record`); ``plot=True`` also writes ``out_dir/<name>.png``.
 
 A case that fails (invalid configuration, solver failure, not enough memory) does not stop
 the batch: the failure is logged with the file, the field and the rule, written to
@@ -13,6 +15,7 @@ rerun tries failed cases again. Temporaries ``<name>.npz.tmp-<pid>`` left by kil
 
 from __future__ import annotations
 
+import csv
 import glob
 import os
 import re
@@ -134,11 +137,35 @@ def _save_atomic(result: Result, path: str) -> None:
             os.remove(tmp)
 
 
+SUMMARY_FILE = "summary.csv"
+
+
+def write_summary(rows: List[Dict[str, object]], path: str) -> None:
+    """Write the batch summary table (one row per case, header with units) atomically."""
+    if not rows:
+        return
+    cols: List[str] = []
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    tmp = f"{path}.tmp-{os.getpid()}"
+    try:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=cols, restval="")
+            w.writeheader()
+            w.writerows(rows)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
 def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = False,
               progress: Optional[bool] = None, log=None,
-              runner: Optional[Callable[[Simulation], Result]] = None) -> BatchResult:
+              runner: Optional[Callable[[Simulation], Result]] = None, plot: bool = False) -> BatchResult:
     """Run ``cases`` (see :func:`collect_cases`) one by one; write ``out_dir/<name>.npz`` as
-    each finishes. Existing results are skipped unless ``overwrite``. ``progress`` is passed
+    each finishes (and ``<name>.png`` with ``plot``), and ``out_dir/summary.csv`` (each case's
+    peaks and DAF, see :meth:`vbikit.Result.summary_record`). Existing results are skipped
+    unless ``overwrite`` (their summary row is read from the file). ``progress`` is passed
     to :func:`vbikit.simulate` (per-run bar); ``log`` (default stderr) gets one line per case;
     ``runner`` replaces ``vbikit.simulate`` (for tests or custom post-processing).
     A failing case is logged and recorded (see the module doc) and the batch goes on.
@@ -156,6 +183,8 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
         log.write(f"removed stale temporary {stale}\n")
     items = collect_cases(cases)
     done = BatchResult()
+    rows: List[Dict[str, object]] = []
+    summary = os.path.join(out, SUMMARY_FILE)
     n = len(items)
     for i, (name, case) in enumerate(items, 1):
         path = os.path.join(out, f"{name}.npz")
@@ -163,6 +192,8 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
         if os.path.exists(path) and not overwrite:
             log.write(f"[{i}/{n}] {name}: skipped ({path} exists)\n")
             done[name] = path
+            rows.append({"name": name, "result": os.path.basename(path), **Result.from_npz(path).summary_record()})
+            write_summary(rows, summary)
             continue
         file = "" if isinstance(case, Simulation) else os.fspath(case)
         try:
@@ -179,6 +210,10 @@ def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = 
         except MemoryError as err:
             failure = CaseFailure(name, file, "memory", "", "", str(err) or "allocation failed")
         else:
+            if plot:
+                result.plot(os.path.join(out, f"{name}.png"))
+            rows.append({"name": name, "result": os.path.basename(path), **result.summary_record()})
+            write_summary(rows, summary)
             log.write(f"[{i}/{n}] {name}: done ({result.n_steps} steps) in {_time.monotonic() - t0:.1f} s -> {path}\n")
             log.flush()
             if os.path.exists(failed_path):

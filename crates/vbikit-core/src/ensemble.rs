@@ -29,7 +29,7 @@ fn set_sample(spec: &mut ProfileSpec, sample: u64) {
     match spec {
         ProfileSpec::Iso8608(s) => s.synthesis.sample = sample,
         ProfileSpec::RailIrregularity(s) => s.synthesis.sample = sample,
-        ProfileSpec::Seed001Deck(s) => s.synthesis.sample = sample,
+        ProfileSpec::DeckRoughness(s) => s.synthesis.sample = sample,
         ProfileSpec::FilteredWhiteNoise(s) => s.sample = sample,
         ProfileSpec::Wheel(s) => {
             s.sample = sample;
@@ -37,12 +37,22 @@ fn set_sample(spec: &mut ProfileSpec, sample: u64) {
         }
         ProfileSpec::ContactPatch(s) => set_sample(&mut s.profile, sample),
         ProfileSpec::Sum { parts } => parts.iter_mut().for_each(|p| set_sample(p, sample)),
-        ProfileSpec::Smooth | ProfileSpec::Sampled { .. } | ProfileSpec::Ramp { .. } | ProfileSpec::Step { .. } | ProfileSpec::Bump { .. } | ProfileSpec::DippedJoint(_) => {}
+        ProfileSpec::Smooth
+        | ProfileSpec::Sampled { .. }
+        | ProfileSpec::Ramp { .. }
+        | ProfileSpec::Step { .. }
+        | ProfileSpec::Bump { .. }
+        | ProfileSpec::DippedJoint(_) => {}
     }
 }
 
 /// Run `model` once per entry of `samples` on `threads` threads (`None`: one per core).
-pub fn run_many(model: &PreparedModel, samples: &[u64], threads: Option<usize>, progress: &(dyn Fn(usize, usize) -> bool + Sync)) -> Result<Vec<SimulationResult>> {
+pub fn run_many(
+    model: &PreparedModel,
+    samples: &[u64],
+    threads: Option<usize>,
+    progress: &(dyn Fn(usize, usize) -> bool + Sync),
+) -> Result<Vec<SimulationResult>> {
     if threads == Some(0) {
         return Err(CoreError::config("threads", 0, "must be >= 1 (or None for one per core)"));
     }

@@ -13,22 +13,22 @@
 //!   flat road; gravity enters through the static wheel loads `W_j`.
 
 pub mod contact;
+pub mod coupling;
 pub mod ensemble;
 pub mod error;
 pub mod excitation;
 pub mod integrate;
+pub mod interrupt;
 pub mod linalg;
 pub mod linear;
 pub mod lumped;
-pub mod structure;
-pub mod vehicle;
-pub mod coupling;
-pub mod stats;
-pub mod simulation;
-pub mod simulate;
 mod record;
-pub mod interrupt;
+pub mod simulate;
+pub mod simulation;
+pub mod stats;
+pub mod structure;
 pub mod validate;
+pub mod vehicle;
 
 pub use error::{CoreError, Result};
 pub use simulate::{prepare, simulate, validate, PreparedModel};

@@ -76,13 +76,8 @@ pub fn estimated_bytes(spec: &SimulationSpec, n_steps: usize, n_wheels: usize, n
 pub fn default_positions(spec: &SimulationSpec) -> Vec<f64> {
     let Some(b) = &spec.bridge else { return vec![] };
     let x = &b.beam.node_x;
-    let mut xs: Vec<f64> = b
-        .beam
-        .supports
-        .iter()
-        .filter(|s| !matches!(s.kind, SupportKind::RotationalSpring { .. }))
-        .filter_map(|s| x.get(s.node).copied())
-        .collect();
+    let mut xs: Vec<f64> =
+        b.beam.supports.iter().filter(|s| !matches!(s.kind, SupportKind::RotationalSpring { .. })).filter_map(|s| x.get(s.node).copied()).collect();
     xs.sort_by(f64::total_cmp);
     xs.dedup();
     if xs.len() < 2 {
@@ -221,7 +216,14 @@ impl<'a> Recorder<'a> {
         for v in [&mut out.contact_force, &mut out.wheel_position, &mut out.road_input, &mut out.deflection_under_wheel] {
             reserve(v, n_t.saturating_mul(n_wheels))?;
         }
-        for v in [&mut out.displacement, &mut out.velocity, &mut out.acceleration, &mut out.bending_moment, &mut out.static_displacement, &mut out.static_bending_moment] {
+        for v in [
+            &mut out.displacement,
+            &mut out.velocity,
+            &mut out.acceleration,
+            &mut out.bending_moment,
+            &mut out.static_displacement,
+            &mut out.static_bending_moment,
+        ] {
             reserve(v, n_t.saturating_mul(n_p))?;
         }
         out.contact_lost = vec![false; n_wheels];

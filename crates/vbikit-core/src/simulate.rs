@@ -75,7 +75,12 @@ pub fn validate(spec: &SimulationSpec) -> Result<crate::validate::Summary> {
     let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
     crate::validate::with_budget(limit, || {
         let p = PreparedModel::new(spec)?;
-        Ok(crate::validate::Summary { n_steps: p.n_steps, duration: p.n_steps as f64 * p.params.dt, estimated_bytes: crate::validate::used(), memory_limit: limit })
+        Ok(crate::validate::Summary {
+            n_steps: p.n_steps,
+            duration: p.n_steps as f64 * p.params.dt,
+            estimated_bytes: crate::validate::used(),
+            memory_limit: limit,
+        })
     })
 }
 
@@ -150,7 +155,11 @@ impl PreparedModel {
                 None => vec![0; v.wheels.len()],
                 Some(wp) => {
                     if wp.len() != v.wheels.len() {
-                        return Err(CoreError::config(format!("{prefix}.wheel_profiles"), format!("{} entries", wp.len()), format!("needs one profile index per wheel ({})", v.wheels.len())));
+                        return Err(CoreError::config(
+                            format!("{prefix}.wheel_profiles"),
+                            format!("{} entries", wp.len()),
+                            format!("needs one profile index per wheel ({})", v.wheels.len()),
+                        ));
                     }
                     wp.clone()
                 }
@@ -340,7 +349,14 @@ impl PreparedModel {
         Ok((sides, energy, initial_forces))
     }
 
-    fn step_and_record(&self, profiles: &[Profile], sides: Vec<NewmarkVehicle>, energy: Vec<VehicleEnergyData>, initial_forces: &[f64], progress: Progress<'_>) -> Result<SimulationResult> {
+    fn step_and_record(
+        &self,
+        profiles: &[Profile],
+        sides: Vec<NewmarkVehicle>,
+        energy: Vec<VehicleEnergyData>,
+        initial_forces: &[f64],
+        progress: Progress<'_>,
+    ) -> Result<SimulationResult> {
         let structure = self.bridge.as_ref().map(|b| b.structure());
         let carrier = match (structure, &self.factored) {
             (Some(s), Some(f)) => Some(NewmarkCarrier::new(s, f.box_clone(), self.params, self.contacts.len())),
@@ -378,9 +394,9 @@ fn default_duration(vehicles: &[Vehicle], kinematics: &[Kinematics], runs: &[cra
         let front = v.wheels[0].x_offset;
         let rear = v.wheels[v.wheels.len() - 1].x_offset;
         let distance = runs[i].approach_length + deck_length + (front - rear);
-        let t = kin.time_to_travel(distance).ok_or_else(|| {
-            CoreError::config(format!("vehicles[{i}].speed"), "stops", "the vehicle never leaves the deck: give `duration` explicitly")
-        })?;
+        let t = kin
+            .time_to_travel(distance)
+            .ok_or_else(|| CoreError::config(format!("vehicles[{i}].speed"), "stops", "the vehicle never leaves the deck: give `duration` explicitly"))?;
         t_end = t_end.max(t);
     }
     if t_end <= 0.0 {

@@ -18,7 +18,15 @@ const RHO_A: f64 = 3000.0;
 const L: f64 = 100.0;
 
 fn run_spec(vehicle: VehicleSpec, speed: f64) -> VehicleRunSpec {
-    VehicleRunSpec { vehicle, speed: Speed::Constant { value: speed }, entry_time: 0.0, direction: 1, approach_length: 0.0, lateral_position: 0.0, wheel_profiles: None }
+    VehicleRunSpec {
+        vehicle,
+        speed: Speed::Constant { value: speed },
+        entry_time: 0.0,
+        direction: 1,
+        approach_length: 0.0,
+        lateral_position: 0.0,
+        wheel_profiles: None,
+    }
 }
 
 fn lecture_case(vehicles: Vec<VehicleRunSpec>, form: StructureForm, duration: Option<f64>) -> SimulationSpec {
@@ -90,7 +98,8 @@ fn undamped_crossing_conserves_energy_up_to_the_contact_work() {
         let rows: Vec<&[f64]> = r.energy.chunks_exact(7).collect();
         let stored = |e: &[f64]| e[..6].iter().sum::<f64>();
         let residual = rows.iter().map(|e| (stored(e) - stored(rows[0]) - e[6]).abs()).fold(0.0, f64::max);
-        let excursion = (0..6).map(|k| rows.iter().map(|e| e[k]).fold(f64::MIN, f64::max) - rows.iter().map(|e| e[k]).fold(f64::MAX, f64::min)).fold(0.0, f64::max);
+        let excursion =
+            (0..6).map(|k| rows.iter().map(|e| e[k]).fold(f64::MIN, f64::max) - rows.iter().map(|e| e[k]).fold(f64::MAX, f64::min)).fold(0.0, f64::max);
         (residual, excursion)
     };
     let (r1, ex) = balance(1e-3);
@@ -114,7 +123,10 @@ fn vehicles_off_the_deck_leave_the_deck_response_bit_for_bit() {
     }
     let busy = run(&lecture_case(traffic, StructureForm::Fe, Some(12.0)));
     assert_eq!(alone.displacement, busy.displacement, "the deck must not see vehicles off it");
-    assert_eq!(alone.contact_force[..], busy.contact_force.chunks_exact(busy.static_wheel_load.len()).flat_map(|row| row[..2].to_vec()).collect::<Vec<_>>()[..]);
+    assert_eq!(
+        alone.contact_force[..],
+        busy.contact_force.chunks_exact(busy.static_wheel_load.len()).flat_map(|row| row[..2].to_vec()).collect::<Vec<_>>()[..]
+    );
     // A waiting car stays exactly in its static equilibrium.
     let waiting = &busy.vehicles[1];
     assert!(waiting.displacement.iter().all(|&z| z == waiting.displacement[0]) && waiting.acceleration.iter().all(|&a| a == 0.0));
@@ -142,7 +154,18 @@ fn iso_road(sample: u64) -> ProfileSpec {
         gd_n0: None,
         n0: 0.1,
         waviness: 2.0,
-        synthesis: Synthesis { n_min: None, n_max: None, n_harmonics: 400, spacing: Some(0.05), length: 130.0, x_start: -10.0, seed: 7, sample, method: Method::Fft, track: None },
+        synthesis: Synthesis {
+            n_min: None,
+            n_max: None,
+            n_harmonics: 400,
+            spacing: Some(0.05),
+            length: 130.0,
+            x_start: -10.0,
+            seed: 7,
+            sample,
+            method: Method::Fft,
+            track: None,
+        },
     })
 }
 

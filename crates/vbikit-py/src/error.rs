@@ -172,7 +172,8 @@ fn json_path_at(json: &str, offset: usize) -> (String, String) {
             Frame::Array(k) => path.push_str(&format!("[{k}]")),
         }
     }
-    let value = if last_scalar.1 > last_scalar.0 && last_scalar.1 + 2 >= offset.min(b.len()) { json[last_scalar.0..last_scalar.1].to_string() } else { String::new() };
+    let value =
+        if last_scalar.1 > last_scalar.0 && last_scalar.1 + 2 >= offset.min(b.len()) { json[last_scalar.0..last_scalar.1].to_string() } else { String::new() };
     (path, value)
 }
 

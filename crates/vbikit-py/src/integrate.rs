@@ -1,4 +1,4 @@
-//! `newmark_beta(m, c, k, f, dt, x0, gamma, beta)`: seed 000's listing for LTI systems.
+//! `newmark_beta(m, c, k, f, dt, x0, gamma, beta)`: the VBI lecture's listing for LTI systems.
 
 use nalgebra::DMatrix;
 use numpy::{IntoPyArray, PyReadonlyArray2};
@@ -46,8 +46,6 @@ pub fn newmark_beta<'py>(
     };
     let (m, c, k, f, rows) = conv().map_err(|e| to_py_err(py, e))?;
     let n = m.nrows();
-    let h = py
-        .detach(|| guarded(|| core_newmark(&m, &c, &k, &f, dt, [&rows[0], &rows[1], &rows[2]], gamma, beta)))
-        .map_err(|e| to_py_err(py, e))?;
+    let h = py.detach(|| guarded(|| core_newmark(&m, &c, &k, &f, dt, [&rows[0], &rows[1], &rows[2]], gamma, beta))).map_err(|e| to_py_err(py, e))?;
     Ok((h.time.into_pyarray(py).into_any(), matrix(py, h.displacement, n)?, matrix(py, h.velocity, n)?, matrix(py, h.acceleration, n)?))
 }

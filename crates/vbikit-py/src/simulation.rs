@@ -15,7 +15,7 @@ use crate::error::{guarded, parse_json, to_py_err};
 
 /// Row-major `n_t x n` vector to a 2-D array.
 pub fn matrix<'py>(py: Python<'py>, v: Vec<f64>, n_cols: usize) -> PyResult<Bound<'py, PyAny>> {
-    let n_rows = if n_cols == 0 { 0 } else { v.len() / n_cols };
+    let n_rows = v.len().checked_div(n_cols).unwrap_or(0);
     Ok(v.into_pyarray(py).reshape([n_rows, n_cols])?.into_any())
 }
 
@@ -27,7 +27,11 @@ const REPORT_INTERVAL: Duration = Duration::from_millis(50);
 /// Run `f` with the GIL released, attaching to Python at most every [`REPORT_INTERVAL`] (and
 /// at the end) to check for signals and call `progress(done, total)`. A Python error from
 /// either (Ctrl-C, a raising callback) interrupts the run and is re-raised.
-fn detached<T: Send>(py: Python<'_>, progress: Option<Py<PyAny>>, f: impl FnOnce(&mut (dyn FnMut(usize, usize) -> bool + Send)) -> Result<T, CoreError> + Send) -> PyResult<T> {
+fn detached<T: Send>(
+    py: Python<'_>,
+    progress: Option<Py<PyAny>>,
+    f: impl FnOnce(&mut (dyn FnMut(usize, usize) -> bool + Send)) -> Result<T, CoreError> + Send,
+) -> PyResult<T> {
     let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
     let result = py.detach(|| {
         let mut last_report = Instant::now();

@@ -12,7 +12,11 @@ use crate::simulation::Speed;
 enum SpeedLaw {
     Constant(f64),
     /// Breakpoints (time since entry [s], speed [m/s], distance travelled at that time [m]).
-    Table { t: Vec<f64>, v: Vec<f64>, s: Vec<f64> },
+    Table {
+        t: Vec<f64>,
+        v: Vec<f64>,
+        s: Vec<f64>,
+    },
 }
 
 /// Motion of a vehicle's reference point along x.

@@ -121,7 +121,11 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             start = end;
         }
         if start != n_c || kinematics.len() != vehicles.len() || initial_forces.len() != n_c {
-            return Err(CoreError::config("vehicles", format!("{n_c} contacts"), "every contact must belong to a vehicle with kinematics and an initial force"));
+            return Err(CoreError::config(
+                "vehicles",
+                format!("{n_c} contacts"),
+                "every contact must belong to a vehicle with kinematics and an initial force",
+            ));
         }
         let mut st = CoupledStep {
             carrier,

@@ -21,14 +21,36 @@ use super::random::{self, Coherence, Harmonics};
 use crate::error::{require_finite, require_positive, CoreError, Result};
 
 /// Synthesis method.
+///
+/// The default, `Harmonic`, evaluates the harmonic sum once on a grid (`spacing`, default
+/// [`default_spacing`]) and interpolates it with the cubic spline: the same realisation as
+/// `HarmonicExact` (same frequencies, amplitudes and phases) to the spline's error, at a cost of
+/// `n_harmonics` operations per grid point once instead of per wheel and step (the main job on a
+/// 130 m class C road: 52 ms instead of 1.30 s through Python, a loaded 2-core machine).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// Harmonic superposition at midpoint frequencies (seed 001 eq 10-11, seed 002 eq 17).
+    /// Harmonic superposition at midpoint frequencies (the eccentric flexible vehicle paper's
+    /// eqs 10-11, the vehicle-track-soil paper's eq 17), sampled on a grid and splined.
     #[default]
     Harmonic,
+    /// The same harmonic sum evaluated exactly at every wheel position and step, with exact
+    /// r' and r'' (no `spacing`; costs `n_harmonics` sines per wheel per step).
+    HarmonicExact,
     /// Inverse FFT with random phases (for long profiles; needs `spacing`).
     Fft,
+}
+
+/// Grid points per shortest wavelength `1 / n_max` of the default grid of the `Harmonic`
+/// method. With 16, the cubic spline reproduces a sinusoid at `n_max` to about 6e-5 in r and
+/// 3e-3 in r' (errors O((2 pi / 16)^4) and O((2 pi / 16)^3)), and much better below.
+pub const DEFAULT_POINTS_PER_WAVELENGTH: f64 = 16.0;
+
+/// The default spacing [m] of the `Harmonic` method: the largest `length / m` (m whole, so the
+/// grid ends exactly at `x_start + length`) not above `1 / (16 n_max)`.
+pub fn default_spacing(length: f64, n_max: f64) -> f64 {
+    let m = (length * DEFAULT_POINTS_PER_WAVELENGTH * n_max).ceil().max(3.0);
+    length / m
 }
 
 /// Coherence between the left and right tracks.
@@ -38,9 +60,13 @@ pub enum CoherenceSpec {
     Identical,
     Independent,
     /// Constant `value` in [0, 1].
-    Constant { value: f64 },
+    Constant {
+        value: f64,
+    },
     /// `gamma(n) = exp(-n / n_c)`, n_c [cycle/m] > 0.
-    Exponential { n_c: f64 },
+    Exponential {
+        n_c: f64,
+    },
 }
 
 /// Which track a profile is.
@@ -93,8 +119,8 @@ pub struct Synthesis {
     /// Number of harmonics (harmonic method).
     #[serde(default = "default_harmonics")]
     pub n_harmonics: usize,
-    /// Sample spacing [m]; without it (harmonic method only) the harmonic sum is evaluated
-    /// analytically.
+    /// Sample spacing [m]; without it the harmonic method uses [`default_spacing`] (the fft
+    /// method needs one, the exact harmonic sum takes none).
     #[serde(default)]
     pub spacing: Option<f64>,
     /// Profile length [m] > 0, from `x_start` [m].
@@ -147,11 +173,11 @@ pub enum RailSpectrum {
     GermanHigh,
 }
 
-/// Seed 001's non-homogeneous deck: eq 12 random part plus the parabolic mean of eq A.2,
+/// The eccentric flexible vehicle paper's non-homogeneous deck: eq 12 random part plus the parabolic mean of eq A.2,
 /// `h_m(x) = 4 h0 / L^2 (x - x_start)(L - (x - x_start))` over the deck [x_start, x_start + L]
 /// (L = `length`), zero outside. Local defects are added with a `sum`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Seed001DeckSpec {
+pub struct DeckRoughnessSpec {
     /// S(Omega0) [m^3].
     pub s_omega0: f64,
     /// Omega0 [cycle/m], default 1/(2 pi).
@@ -164,15 +190,15 @@ pub struct Seed001DeckSpec {
     pub synthesis: Synthesis,
 }
 
-/// Seed 004's time-domain road, sampled every `dt` [s] over `duration` [s] and laid on
+/// The energy-harvesting suspension paper's time-domain road, sampled every `dt` [s] over `duration` [s] and laid on
 /// x = x_start + v t.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FilteredNoiseSpec {
-    /// G0 [m^3] (seed 004: 6e-6).
+    /// G0 [m^3] (the energy-harvesting suspension paper: 6e-6).
     pub g0: f64,
-    /// v [m/s] (seed 004: 20 km/h).
+    /// v [m/s] (the energy-harvesting suspension paper: 20 km/h).
     pub speed: f64,
-    /// f0 [Hz] (seed 004: 0.06).
+    /// f0 [Hz] (the energy-harvesting suspension paper: 0.06).
     pub f0: f64,
     pub dt: f64,
     pub duration: f64,
@@ -246,7 +272,12 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
                 return Err(CoreError::config(f("spacing"), dx, format!("cannot resolve the band: needs spacing < 1/(2 n_max) = {} m", 0.5 / n_max)));
             }
             let n_points_f = (s.length / dx + 1e-9).floor() + 1.0;
-            crate::validate::claim(&f("spacing"), dx, &format!("the synthesised profile of {n_points_f:.4e} samples (length / spacing)"), SAMPLED_BYTES_PER_POINT * n_points_f)?;
+            crate::validate::claim(
+                &f("spacing"),
+                dx,
+                &format!("the synthesised profile of {n_points_f:.4e} samples (length / spacing)"),
+                SAMPLED_BYTES_PER_POINT * n_points_f,
+            )?;
             if s.method == Method::Fft {
                 let n_fft = n_points_f.log2().ceil().exp2();
                 crate::validate::claim(&f("spacing"), dx, &format!("the FFT of {n_fft:.4e} points"), FFT_BYTES_PER_POINT * n_fft)?;
@@ -260,20 +291,44 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
         None => None,
     };
     match s.method {
-        Method::Harmonic => {
+        Method::Harmonic | Method::HarmonicExact => {
             if s.n_harmonics == 0 {
                 return Err(CoreError::config(f("n_harmonics"), 0, "must be >= 1"));
+            }
+            if s.method == Method::HarmonicExact {
+                if let Some(dx) = s.spacing {
+                    return Err(CoreError::config(
+                        f("spacing"),
+                        dx,
+                        "the exact harmonic sum is evaluated at every wheel position: give no spacing (or method = \"harmonic\")",
+                    ));
+                }
             }
             crate::validate::claim(&f("n_harmonics"), s.n_harmonics, &format!("{} harmonics", s.n_harmonics), HARMONIC_BYTES * s.n_harmonics as f64)?;
             crate::interrupt::check()?;
             let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
-            let built = match grid {
-                Some((dx, n)) => Built::Sampled { x_start: s.x_start, dx, r: h.sample(s.x_start, dx, n) },
-                None => Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) },
+            if s.method == Method::HarmonicExact {
+                return Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) });
+            }
+            let (dx, n) = match grid {
+                Some(g) => g,
+                None => {
+                    // The default grid: its samples are claimed like a given spacing's.
+                    let dx = default_spacing(s.length, n_max);
+                    let n_f = (s.length / dx + 1e-9).floor() + 1.0;
+                    crate::validate::claim(
+                        &f("length"),
+                        s.length,
+                        &format!("the synthesised profile of {n_f:.4e} samples (default grid)"),
+                        SAMPLED_BYTES_PER_POINT * n_f,
+                    )?;
+                    (dx, n_f as usize)
+                }
             };
+            let r = h.sample(s.x_start, dx, n);
             // `sample` stops early when an interrupt was requested: its output is then unused.
             crate::interrupt::check()?;
-            Ok(built)
+            Ok(Built::Sampled { x_start: s.x_start, dx, r })
         }
         Method::Fft => {
             let (dx, n) = grid.ok_or_else(|| CoreError::config(f("spacing"), "missing", "the fft method needs a spacing"))?;
@@ -337,7 +392,7 @@ impl RailSpec {
     }
 }
 
-impl Seed001DeckSpec {
+impl DeckRoughnessSpec {
     pub fn spectrum(&self, prefix: &str) -> Result<Spectrum> {
         let f = |n: &str| format!("{prefix}.{n}");
         if !(self.s_omega0.is_finite() && self.s_omega0 >= 0.0) {
@@ -347,7 +402,7 @@ impl Seed001DeckSpec {
         require_finite(&f("h0"), self.h0)?;
         // Eq 12's Omega_L is the band's lower cut-off.
         let omega_l = self.synthesis.n_min.unwrap_or(0.01);
-        Ok(Spectrum::Seed001 { s0: self.s_omega0, omega0: self.omega0, omega_l })
+        Ok(Spectrum::DeckRoughness { s0: self.s_omega0, omega0: self.omega0, omega_l })
     }
 
     pub fn build(&self, prefix: &str) -> Result<Built> {
@@ -362,7 +417,13 @@ impl Seed001DeckSpec {
                         *v += 4.0 * h0 / (l * l) * xi * (l - xi);
                     }
                 }
-                Built::Harmonic { .. } => return Err(CoreError::config(format!("{prefix}.spacing"), "missing", "a deck with a parabolic mean (h0 != 0) needs a spacing")),
+                Built::Harmonic { .. } => {
+                    return Err(CoreError::config(
+                        format!("{prefix}.method"),
+                        "harmonic_exact",
+                        "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")",
+                    ))
+                }
             }
         }
         Ok(built)
@@ -379,7 +440,12 @@ impl FilteredNoiseSpec {
         require_positive(&f("duration"), self.duration)?;
         require_finite(&f("x_start"), self.x_start)?;
         let n_f = (self.duration / self.dt + 1e-9).floor();
-        crate::validate::claim(&f("duration"), self.duration, &format!("the noise of {:.4e} samples (duration / dt)", n_f + 1.0), SAMPLED_BYTES_PER_POINT * (n_f + 1.0))?;
+        crate::validate::claim(
+            &f("duration"),
+            self.duration,
+            &format!("the noise of {:.4e} samples (duration / dt)", n_f + 1.0),
+            SAMPLED_BYTES_PER_POINT * (n_f + 1.0),
+        )?;
         let n = n_f as usize;
         if n < 3 {
             return Err(CoreError::config(f("dt"), self.dt, "gives fewer than 4 samples over the duration"));
@@ -399,7 +465,7 @@ pub fn target_psd(spec: &super::ProfileSpec, n: &[f64], prefix: &str) -> Result<
     let spectrum = match spec {
         P::Iso8608(s) => s.spectrum(prefix)?,
         P::RailIrregularity(s) => s.spectrum(prefix)?.0,
-        P::Seed001Deck(s) => s.spectrum(prefix)?,
+        P::DeckRoughness(s) => s.spectrum(prefix)?,
         P::FilteredWhiteNoise(s) => {
             let v = s.speed;
             return Ok(n.iter().map(|&k| v * psd::first_order_filter_psd(s.g0, v, s.f0, k * v)).collect());

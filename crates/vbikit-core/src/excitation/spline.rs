@@ -1,5 +1,5 @@
 //! Cubic spline interpolation with not-a-knot end conditions, the default of MATLAB `spline`
-//! and scipy `CubicSpline` (seed 000 interpolates its road profile with MATLAB `spline`).
+//! and scipy `CubicSpline` (the VBI lecture interpolates its road profile with MATLAB `spline`).
 //!
 //! - Built in O(n): the knot slopes solve a tridiagonal system (interior rows: continuity of
 //!   the second derivative; end rows: continuity of the third derivative at the second and
@@ -64,7 +64,8 @@ impl CubicSpline {
                 let c = (m[1] - m[0]) / (h[0] + h[1]); // y'' / 2
                 vec![m[0] - c * h[0], m[0] + c * h[0], m[1] + c * h[1]]
             }
-            _ => not_a_knot_slopes(&x, &h, &m).ok_or_else(|| CoreError::config(x_field, "knots", "the spline system is singular (duplicate or badly scaled knots)"))?,
+            _ => not_a_knot_slopes(&x, &h, &m)
+                .ok_or_else(|| CoreError::config(x_field, "knots", "the spline system is singular (duplicate or badly scaled knots)"))?,
         };
         let coef = (0..n - 1)
             .map(|i| {

@@ -1,7 +1,7 @@
 //! Per-wheel profiles: wheel out-of-roundness and flats on top of a rail/road profile, and
 //! contact-patch smoothing; plus the dipped rail joint.
 //!
-//! **Wheel irregularity as a profile** (no solver change): seed 002 writes the kinematic input
+//! **Wheel irregularity as a profile** (no solver change): the vehicle-track-soil paper writes the kinematic input
 //! of a wheel as rail irregularity + wheel irregularity (x_N). A wheel of radius
 //! `R(phi) = R0 + dR(phi)` rolling without slip has turned `phi = (x - x_ref)/R0` after the
 //! rolled distance `x - x_ref`; its centre rises by `dR` at the contact, so the profile the wheel
@@ -10,7 +10,7 @@
 //! (`wheel_profiles`) whose `profile` is the shared rail: the rail part stays common, the
 //! wheel part is the wheel's own. Order k excites the frequency `k v / (2 pi R0)`.
 //!
-//! **Wheel flat** of length L on radius R0: depth `d = L^2 / (16 R0)` (RAIL_REFERENCE.md 3.5),
+//! **Wheel flat** of length L on radius R0: depth `d = L^2 / (16 R0)` (the usual wheel-flat relation),
 //! haversine dip `-(d/2)(1 - cos(2 pi xi / L))` for the arc position xi in [0, L] of the flat,
 //! repeated every wheel turn (circumference 2 pi R0). The dip is the flat's surface, not the
 //! wheel-centre trajectory (which would be smoother).
@@ -92,7 +92,11 @@ impl Wheel {
         require_positive(&f("radius"), s.radius)?;
         require_finite(&f("x_ref"), s.x_ref)?;
         if s.amplitudes.len() != s.orders.len() {
-            return Err(CoreError::config(f("amplitudes"), format!("{} values", s.amplitudes.len()), format!("needs one amplitude per order ({})", s.orders.len())));
+            return Err(CoreError::config(
+                f("amplitudes"),
+                format!("{} values", s.amplitudes.len()),
+                format!("needs one amplitude per order ({})", s.orders.len()),
+            ));
         }
         for (i, &k) in s.orders.iter().enumerate() {
             if k == 0 {
@@ -187,7 +191,11 @@ pub fn contact_patch(s: &ContactPatchSpec, prefix: &str) -> Result<CubicSpline> 
     }
     let (d0, d1) = inner.domain();
     if !(d0.is_finite() && d1.is_finite()) {
-        return Err(CoreError::config(f("profile"), "unbounded", "contact-patch smoothing needs a profile of finite extent (a sampled or random one, or a sum with one)"));
+        return Err(CoreError::config(
+            f("profile"),
+            "unbounded",
+            "contact-patch smoothing needs a profile of finite extent (a sampled or random one, or a sum with one)",
+        ));
     }
     // Averages over windows of m = length/spacing steps (rounded) on the inner grid. Sizes
     // are compared in f64 before any cast: a patch of 1e20 m must be refused, not wrap.
@@ -195,9 +203,18 @@ pub fn contact_patch(s: &ContactPatchSpec, prefix: &str) -> Result<CubicSpline> 
     let h = s.length / m_f;
     let n_f = ((d1 - d0) / h).floor() + 1.0;
     if n_f.is_nan() || n_f <= m_f + 4.0 {
-        return Err(CoreError::config(f("length"), s.length, format!("the profile is too short for this patch: the patch must be shorter than the profile's extent ({} m) by 4 spacings", d1 - d0)));
+        return Err(CoreError::config(
+            f("length"),
+            s.length,
+            format!("the profile is too short for this patch: the patch must be shorter than the profile's extent ({} m) by 4 spacings", d1 - d0),
+        ));
     }
-    crate::validate::claim(&f("spacing"), s.spacing, &format!("contact-patch smoothing on {n_f:.4e} points (profile extent / spacing)"), PATCH_BYTES_PER_POINT * n_f)?;
+    crate::validate::claim(
+        &f("spacing"),
+        s.spacing,
+        &format!("contact-patch smoothing on {n_f:.4e} points (profile extent / spacing)"),
+        PATCH_BYTES_PER_POINT * n_f,
+    )?;
     let (m, n) = (m_f as usize, n_f as usize);
     let mut r: Vec<f64> = Vec::new();
     crate::error::try_reserve(&mut r, n, &f("spacing"))?;

@@ -1,4 +1,4 @@
-//! Newmark-beta in acceleration form (seed 000, listing `newmark_beta`):
+//! Newmark-beta in acceleration form (the VBI lecture, listing `newmark_beta`):
 //!
 //! ```text
 //! v_{n+1} = v_n + dt (1-gamma) a_n + dt gamma a_{n+1}
@@ -93,27 +93,18 @@ pub struct LtiHistory {
     pub acceleration: Vec<f64>,
 }
 
-/// Seed 000's `newmark_beta(m, c, k, f, dt, X, G, B)` for `M x'' + C x' + K x = f(t)`:
+/// The VBI lecture's `newmark_beta(m, c, k, f, dt, X, G, B)` for `M x'' + C x' + K x = f(t)`:
 /// `f` is row-major `n_t x n` (row 0 is t = 0 and is not used, as in the listing), `x0` holds
 /// the initial displacement, velocity and acceleration. Like the listing, the effective
 /// matrix is inverted once and the initial acceleration is taken as given.
-pub fn newmark_beta(
-    m: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-    f: &[f64],
-    dt: f64,
-    x0: [&[f64]; 3],
-    gamma: f64,
-    beta: f64,
-) -> Result<LtiHistory> {
+pub fn newmark_beta(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, f: &[f64], dt: f64, x0: [&[f64]; 3], gamma: f64, beta: f64) -> Result<LtiHistory> {
     let n = m.nrows();
     for (name, a) in [("m", m), ("c", c), ("k", k)] {
         if a.nrows() != n || a.ncols() != n {
             return Err(CoreError::config(name, format!("{}x{}", a.nrows(), a.ncols()), format!("must be {n}x{n}")));
         }
     }
-    if n == 0 || f.len() % n != 0 || f.is_empty() {
+    if n == 0 || !f.len().is_multiple_of(n) || f.is_empty() {
         return Err(CoreError::config("f", format!("{} values", f.len()), format!("must hold n_t rows of {n} values")));
     }
     for (name, v) in [("x0", x0[0]), ("dx0", x0[1]), ("ddx0", x0[2])] {
@@ -171,12 +162,22 @@ mod tests {
     /// acceleration converges at second order: halving dt divides the error by ~4.
     #[test]
     fn sdof_step_load_second_order() {
-        let (m, k, force) = (2.0, 50.0, 3.0);
-        let w = (k / m as f64).sqrt();
+        let (m, k, force) = (2.0f64, 50.0, 3.0);
+        let w = (k / m).sqrt();
         let err = |dt: f64| {
             let n_t = (2.0 / dt).round() as usize + 1;
             let f = vec![force; n_t];
-            let h = newmark_beta(&DMatrix::from_element(1, 1, m), &DMatrix::zeros(1, 1), &DMatrix::from_element(1, 1, k), &f, dt, [&[0.0], &[0.0], &[force / m]], 0.5, 0.25).unwrap();
+            let h = newmark_beta(
+                &DMatrix::from_element(1, 1, m),
+                &DMatrix::zeros(1, 1),
+                &DMatrix::from_element(1, 1, k),
+                &f,
+                dt,
+                [&[0.0], &[0.0], &[force / m]],
+                0.5,
+                0.25,
+            )
+            .unwrap();
             h.time.iter().zip(&h.displacement).map(|(t, x)| (x - force / k * (1.0 - (w * t).cos())).abs()).fold(0.0, f64::max)
         };
         let (e1, e2) = (err(0.01), err(0.005));

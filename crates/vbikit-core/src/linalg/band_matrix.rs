@@ -124,7 +124,11 @@ impl SymBand {
             let (da, i0, i1, j0) = a.diagonal(k);
             let (db, _, _, _) = b.diagonal(k);
             let m = i1 - i0;
-            out[i0..i1].iter_mut().zip(da.iter().zip(db)).zip(v[j0..j0 + m].iter().zip(&y[j0..j0 + m])).for_each(|((o, (ca, cb)), (vv, yy))| *o += ca * vv + cb * yy);
+            out[i0..i1]
+                .iter_mut()
+                .zip(da.iter().zip(db))
+                .zip(v[j0..j0 + m].iter().zip(&y[j0..j0 + m]))
+                .for_each(|((o, (ca, cb)), (vv, yy))| *o += ca * vv + cb * yy);
         }
     }
 
@@ -186,5 +190,4 @@ impl SymBand {
             out[i] = acc;
         }
     }
-
 }

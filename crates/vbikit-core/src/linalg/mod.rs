@@ -15,8 +15,8 @@ pub mod banded;
 pub mod dense;
 pub mod sparse_cholesky;
 
-pub use banded::BandedLdlt;
 pub use band_matrix::SymBand;
+pub use banded::BandedLdlt;
 pub use dense::{solve_dense_in_place, sum_of_squares};
 pub use sparse_cholesky::SparseLlt;
 

@@ -32,15 +32,7 @@ impl SparseLlt {
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let mut buf = MemBuffer::try_new(req).map_err(|_| NotPositiveDefinite)?;
         symbolic
-            .factorize_numeric_llt(
-                &mut values,
-                a,
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                MemStack::new(&mut buf),
-                Default::default(),
-            )
+            .factorize_numeric_llt(&mut values, a, Side::Lower, LltRegularization::default(), Par::Seq, MemStack::new(&mut buf), Default::default())
             .map_err(|_| NotPositiveDefinite)?;
         let scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         Ok(SparseLlt { symbolic, values, scratch, scratch_ncols: 1 })

@@ -124,9 +124,29 @@ mod tests {
     /// exactly this filter at the nominal frequencies; those two are checked against their
     /// measured deviation (0.0006 and 0.0008 bounds), the others to half a unit.
     const TABLE3_WK: [(f64, f64); 23] = [
-        (0.5, 0.418), (0.63, 0.459), (0.8, 0.477), (1.0, 0.482), (1.25, 0.484), (1.6, 0.494), (2.0, 0.531), (2.5, 0.631),
-        (3.15, 0.804), (4.0, 0.967), (5.0, 1.039), (6.3, 1.054), (8.0, 1.036), (10.0, 0.988), (12.5, 0.902), (16.0, 0.768),
-        (20.0, 0.636), (25.0, 0.513), (31.5, 0.405), (40.0, 0.314), (50.0, 0.246), (63.0, 0.186), (80.0, 0.132),
+        (0.5, 0.418),
+        (0.63, 0.459),
+        (0.8, 0.477),
+        (1.0, 0.482),
+        (1.25, 0.484),
+        (1.6, 0.494),
+        (2.0, 0.531),
+        (2.5, 0.631),
+        (3.15, 0.804),
+        (4.0, 0.967),
+        (5.0, 1.039),
+        (6.3, 1.054),
+        (8.0, 1.036),
+        (10.0, 0.988),
+        (12.5, 0.902),
+        (16.0, 0.768),
+        (20.0, 0.636),
+        (25.0, 0.513),
+        (31.5, 0.405),
+        (40.0, 0.314),
+        (50.0, 0.246),
+        (63.0, 0.186),
+        (80.0, 0.132),
     ];
 
     #[test]
@@ -134,10 +154,14 @@ mod tests {
         let mut worst = 0.0f64;
         for (f, w) in TABLE3_WK {
             let g = wk(f).norm();
-            let tol = match f {
-                x if x == 1.25 => 0.0006,
-                x if x == 16.0 => 0.0008,
-                _ => 0.0005,
+            // Table 3 rounds to 3 decimals; its 1.25 Hz and 16 Hz entries sit furthest from the
+            // formula (comparisons of exact table abscissae, not computed values).
+            let tol = if f == 1.25 {
+                0.0006
+            } else if f == 16.0 {
+                0.0008
+            } else {
+                0.0005
             };
             println!("Wk({f}) = {g:.6}, table {w}, diff {:+.5}", g - w);
             assert!((g - w).abs() <= tol, "Wk({f}) = {g}, table {w}");

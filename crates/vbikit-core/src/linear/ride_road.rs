@@ -1,4 +1,4 @@
-//! Roads of the ride study: seed 004's filtered white noise (in `ride.rs`) or an ISO 8608 road
+//! Roads of the ride study: the energy-harvesting suspension paper's filtered white noise (in `ride.rs`) or an ISO 8608 road
 //! (this module), both wheel paths, rear wheels delayed by the wheelbase.
 //!
 //! ISO 8608: each wheel path is the harmonic synthesis of `excitation::random` (the same one
@@ -45,10 +45,12 @@ fn d_coh() -> CoherenceSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "type", rename_all = "snake_case")]
 pub enum RideRoad {
-    /// Seed 004's shaping filter with the study's `road_roughness`, `cutoff_frequency`,
+    /// The energy-harvesting suspension paper's shaping filter with the study's `road_roughness`, `cutoff_frequency`,
     /// `coherence` and `seed` (the default).
+    /// Tag `filtered_white_noise`; `seed004` is its former name, still read.
     #[default]
-    Seed004,
+    #[serde(alias = "seed004")]
+    FilteredWhiteNoise,
     /// ISO 8608 road `Gd(n) = Gd(n0) (n / n0)^-w` [m^3], class A-H or `gd_n0`.
     Iso8608 {
         #[serde(default)]
@@ -88,7 +90,7 @@ pub struct IsoRoad {
 }
 
 impl RideRoad {
-    /// The ISO road, validated (None for seed 004's road).
+    /// The ISO road, validated (None for the energy-harvesting suspension paper's road).
     pub fn iso(&self) -> Result<Option<IsoRoad>> {
         let RideRoad::Iso8608 { class, gd_n0, n0, waviness, n_min, n_max, n_harmonics, seed, sample, coherence: coh } = self else { return Ok(None) };
         let gd = match (class, gd_n0) {
@@ -114,7 +116,15 @@ impl RideRoad {
             return Err(CoreError::config("road.n_harmonics", 0, "must be >= 1"));
         }
         let c = coherence(coh, &|n: &str| format!("road.{}", n.trim_start_matches("track.")))?;
-        Ok(Some(IsoRoad { spectrum: Spectrum::Iso8608 { gd_n0: gd, n0: *n0, w: *waviness }, n_min: *n_min, n_max: *n_max, n_harmonics: *n_harmonics, seed: *seed, sample: *sample, coherence: c }))
+        Ok(Some(IsoRoad {
+            spectrum: Spectrum::Iso8608 { gd_n0: gd, n0: *n0, w: *waviness },
+            n_min: *n_min,
+            n_max: *n_max,
+            n_harmonics: *n_harmonics,
+            seed: *seed,
+            sample: *sample,
+            coherence: c,
+        }))
     }
 }
 

@@ -28,24 +28,9 @@ pub fn hermite_shape(l: f64, s: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let xi = s * il;
     let xi2 = xi * xi;
     let xi3 = xi2 * xi;
-    let n = [
-        1.0 - 3.0 * xi2 + 2.0 * xi3,
-        l * (xi - 2.0 * xi2 + xi3),
-        3.0 * xi2 - 2.0 * xi3,
-        l * (xi3 - xi2),
-    ];
-    let dn = [
-        (6.0 * xi2 - 6.0 * xi) * il,
-        1.0 - 4.0 * xi + 3.0 * xi2,
-        (6.0 * xi - 6.0 * xi2) * il,
-        3.0 * xi2 - 2.0 * xi,
-    ];
-    let ddn = [
-        (12.0 * xi - 6.0) * il2,
-        (6.0 * xi - 4.0) * il,
-        (6.0 - 12.0 * xi) * il2,
-        (6.0 * xi - 2.0) * il,
-    ];
+    let n = [1.0 - 3.0 * xi2 + 2.0 * xi3, l * (xi - 2.0 * xi2 + xi3), 3.0 * xi2 - 2.0 * xi3, l * (xi3 - xi2)];
+    let dn = [(6.0 * xi2 - 6.0 * xi) * il, 1.0 - 4.0 * xi + 3.0 * xi2, (6.0 * xi - 6.0 * xi2) * il, 3.0 * xi2 - 2.0 * xi];
+    let ddn = [(12.0 * xi - 6.0) * il2, (6.0 * xi - 4.0) * il, (6.0 - 12.0 * xi) * il2, (6.0 * xi - 2.0) * il];
     (n, dn, ddn)
 }
 
@@ -182,7 +167,9 @@ pub fn assemble(spec: &BeamSpec, prefix: &str) -> Result<Assembled> {
             kv.push(k);
         }
     }
-    let internal = |what: &str| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("could not assemble the beam matrices ({what})"));
+    let internal = |what: &str| {
+        CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("could not assemble the beam matrices ({what})"))
+    };
     let (symbolic, argsort) = SymbolicSparseColMat::try_new_from_indices(n, n, &idx).map_err(|_| internal("pattern"))?;
     let mass = SparseColMat::new_from_argsort(symbolic.clone(), &argsort, &mv).map_err(|_| internal("mass"))?;
     let stiffness = SparseColMat::new_from_argsort(symbolic, &argsort, &kv).map_err(|_| internal("stiffness"))?;

@@ -67,13 +67,7 @@ impl BeamSpec {
             supports.push(Support { node: node_x.len() - 1, kind: SupportKind::Pinned });
         }
         let n_el = node_x.len() - 1;
-        BeamSpec {
-            node_x,
-            flexural_rigidity: vec![flexural_rigidity; n_el],
-            mass_per_length: vec![mass_per_length; n_el],
-            supports,
-            damping: Damping::None,
-        }
+        BeamSpec { node_x, flexural_rigidity: vec![flexural_rigidity; n_el], mass_per_length: vec![mass_per_length; n_el], supports, damping: Damping::None }
     }
 
     pub fn n_nodes(&self) -> usize {
@@ -117,11 +111,7 @@ impl BeamSpec {
         }
         for (s, sup) in self.supports.iter().enumerate() {
             if sup.node >= n {
-                return Err(CoreError::config(
-                    format!("{prefix}.supports[{s}].node"),
-                    sup.node,
-                    format!("support is off the beam: node index must be < {n}"),
-                ));
+                return Err(CoreError::config(format!("{prefix}.supports[{s}].node"), sup.node, format!("support is off the beam: node index must be < {n}")));
             }
             match sup.kind {
                 SupportKind::VerticalSpring { stiffness } | SupportKind::RotationalSpring { stiffness } => {

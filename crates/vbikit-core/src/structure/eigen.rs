@@ -33,17 +33,17 @@
 //!   values of a symmetric operator never exceed its largest eigenvalue, so the estimate
 //!   approaches `w_max^2` from below; the caller adds a small margin.
 
+use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors, SelfAdjointEvdParams};
 use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
 use faer::sparse::SparseColMatRef;
-use faer::diag::Diag;
 use faer::{Mat, MatRef, Par, Side, Spec};
 
 use super::assembly::sparse_mul;
 use super::fe::FeBeam;
-use super::Structure;
 use super::strain_form::StiffnessFactor;
+use super::Structure;
 use crate::error::{CoreError, Result};
 
 /// Largest model (free DOFs) solved with the dense eigen solver in modal analysis.
@@ -93,7 +93,9 @@ pub fn dense_generalized_eigen(m: MatRef<'_, f64>, k: MatRef<'_, f64>, accurate:
         Accurate::High => (m, k),
         Accurate::Low => (k, m),
     };
-    let llt = f.llt(Side::Lower).map_err(|e| numerical(format!("{} matrix is not positive definite ({e:?})", if accurate == Accurate::High { "mass" } else { "stiffness" })))?;
+    let llt = f
+        .llt(Side::Lower)
+        .map_err(|e| numerical(format!("{} matrix is not positive definite ({e:?})", if accurate == Accurate::High { "mass" } else { "stiffness" })))?;
     let l = llt.L();
     let mut x = g.to_owned();
     solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq); // L^-1 g

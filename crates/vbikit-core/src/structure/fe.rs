@@ -35,14 +35,14 @@ use faer::sparse::{SparseColMat, SparseColMatRef};
 use faer::Side;
 
 use super::assembly::{assemble, hermite_shape, sparse_mul, sparse_mul_combined, sparse_mul_damping_stiffness, DofMap};
-use crate::linalg::banded::{self, BandedLdlt, SymBand};
-use crate::linalg::sparse_cholesky::SparseLlt;
-use crate::linalg::FactoredMatrix;
 use super::beam::{BeamSpec, Damping};
 use super::eigen;
 use super::strain_form::StrainForm;
 use super::{ShapeVec, Structure};
 use crate::error::{CoreError, Result};
+use crate::linalg::banded::{self, BandedLdlt, SymBand};
+use crate::linalg::sparse_cholesky::SparseLlt;
+use crate::linalg::FactoredMatrix;
 
 /// Up to this many free DOFs the largest frequency is computed exactly (dense eigenvalues).
 pub const DENSE_OMEGA_MAX_DOF: usize = 600;
@@ -146,7 +146,11 @@ impl FeBeam {
         let (zi, zj) = (ratios[0], ratios[1]);
         let den = wj * wj - wi * wi;
         if den.abs() <= 1e-10 * wi.max(wj).powi(2) {
-            return Err(CoreError::config(format!("{p}.damping.modes"), format!("{modes:?}"), "the two modes have the same frequency: choose modes with distinct frequencies"));
+            return Err(CoreError::config(
+                format!("{p}.damping.modes"),
+                format!("{modes:?}"),
+                "the two modes have the same frequency: choose modes with distinct frequencies",
+            ));
         }
         let a0 = 2.0 * wi * wj * (zi * wj - zj * wi) / den;
         let a1 = 2.0 * (zj * wj - zi * wi) / den;

@@ -11,23 +11,23 @@
 //!   FE model; the modal form uses the same ratios mode by mode (`zeta_i = a0/(2 w_i) + a1 w_i/2`),
 //!   which is the exact projection of the FE Rayleigh damping.
 
-pub mod beam;
-pub mod shape;
 pub mod assembly;
+pub mod beam;
+pub mod beam_analysis;
 pub mod contact_columns;
 pub mod eigen;
-pub mod newmark_carrier;
-pub mod strain_form;
 pub mod fe;
 pub mod modal;
+pub mod newmark_carrier;
+pub mod shape;
 pub mod statics;
-pub mod beam_analysis;
+pub mod strain_form;
 
 pub use beam::{BeamSpec, Damping, Support, SupportKind};
-pub use shape::ShapeVec;
 pub use fe::FeBeam;
-pub use newmark_carrier::NewmarkCarrier;
 pub use modal::{modal_analysis, ModalAnalysis, ModalBeam};
+pub use newmark_carrier::NewmarkCarrier;
+pub use shape::ShapeVec;
 pub use statics::static_response;
 
 use crate::Result;

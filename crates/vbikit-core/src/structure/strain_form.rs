@@ -43,8 +43,7 @@ pub struct StrainForm {
 impl StrainForm {
     /// From a validated beam description and its DOF map (rows sorted by first column).
     pub fn new(spec: &BeamSpec, dofs: &DofMap) -> StrainForm {
-        let mut rows: Vec<(usize, [f64; W])> =
-            Vec::with_capacity(2 * spec.n_elements() + spec.supports.len());
+        let mut rows: Vec<(usize, [f64; W])> = Vec::with_capacity(2 * spec.n_elements() + spec.supports.len());
         for e in 0..spec.n_elements() {
             let h = spec.node_x[e + 1] - spec.node_x[e];
             let ei = spec.flexural_rigidity[e];
@@ -79,11 +78,7 @@ impl StrainForm {
             }
         }
         rows.sort_by_key(|r| r.0); // stable: element order kept among equal starts
-        StrainForm {
-            n: dofs.n_free(),
-            start: rows.iter().map(|r| r.0).collect(),
-            coef: rows.iter().map(|r| r.1).collect(),
-        }
+        StrainForm { n: dofs.n_free(), start: rows.iter().map(|r| r.0).collect(), coef: rows.iter().map(|r| r.1).collect() }
     }
 
     /// Number of free DOFs (columns of A).
@@ -189,9 +184,7 @@ impl StrainForm {
         // Column scales differ (w rows ~ 1/h^1.5, theta rows ~ 1/h^0.5): test each pivot
         // against the largest entry of its own column.
         for i in 0..n {
-            let col_max = (0..W)
-                .filter(|&k| k <= i)
-                .fold(0.0f64, |m, k| m.max(r[i - k][k].abs()));
+            let col_max = (0..W).filter(|&k| k <= i).fold(0.0f64, |m, k| m.max(r[i - k][k].abs()));
             let pivot = r[i][0].abs();
             if !filled[i] || !pivot.is_finite() || pivot <= 1e-13 * col_max.max(1e-300 * scale) {
                 return None;
@@ -248,12 +241,6 @@ impl StiffnessFactor {
     /// Dense upper triangular R (for the dense eigen solve), column-major n x n.
     pub fn dense_upper(&self) -> faer::Mat<f64> {
         let n = self.n;
-        faer::Mat::from_fn(n, n, |i, j| {
-            if j >= i && j - i < W {
-                self.r[i][j - i]
-            } else {
-                0.0
-            }
-        })
+        faer::Mat::from_fn(n, n, |i, j| if j >= i && j - i < W { self.r[i][j - i] } else { 0.0 })
     }
 }

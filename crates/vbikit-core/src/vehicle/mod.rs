@@ -91,10 +91,9 @@ impl Vehicle {
     pub fn static_wheel_loads(&self) -> Result<Vec<f64>> {
         let n = self.n_dof();
         let z = if n > 0 {
-            self.stiffness_on_ground()
-                .lu()
-                .solve(&self.gravity_load)
-                .ok_or_else(|| CoreError::config(format!("vehicle '{}'", self.name), "stiffness", "the vehicle on its tyres has no static equilibrium (singular stiffness)"))?
+            self.stiffness_on_ground().lu().solve(&self.gravity_load).ok_or_else(|| {
+                CoreError::config(format!("vehicle '{}'", self.name), "stiffness", "the vehicle on its tyres has no static equilibrium (singular stiffness)")
+            })?
         } else {
             DVector::zeros(0)
         };
@@ -125,7 +124,11 @@ impl Vehicle {
                     require_finite(&format!("{prefix}.{name}[{i}][{j}]"), m[(i, j)])?;
                     let scale = m[(i, j)].abs().max(m[(j, i)].abs());
                     if (m[(i, j)] - m[(j, i)]).abs() > 1e-12 * scale {
-                        return Err(CoreError::config(format!("{prefix}.{name}"), format!("[{i}][{j}] = {} vs [{j}][{i}] = {}", m[(i, j)], m[(j, i)]), "must be symmetric"));
+                        return Err(CoreError::config(
+                            format!("{prefix}.{name}"),
+                            format!("[{i}][{j}] = {} vs [{j}][{i}] = {}", m[(i, j)], m[(j, i)]),
+                            "must be symmetric",
+                        ));
                     }
                 }
             }
@@ -160,7 +163,11 @@ impl Vehicle {
                     }
                     require_non_negative(&format!("{p}.tyre_damping"), w.tyre_damping)?;
                     if w.contact_mass != 0.0 || w.applied_load != 0.0 {
-                        return Err(CoreError::config(format!("{p}.contact_mass"), w.contact_mass, "contact_mass and applied_load are for wheels without a DOF"));
+                        return Err(CoreError::config(
+                            format!("{p}.contact_mass"),
+                            w.contact_mass,
+                            "contact_mass and applied_load are for wheels without a DOF",
+                        ));
                     }
                 }
                 None => {
@@ -204,15 +211,15 @@ pub enum VehicleSpec {
         /// Mass [kg], > 0.
         mass: f64,
     },
-    /// Seed 000 sample 1: 1-DOF quarter car (body directly on spring and damper).
+    /// The VBI lecture sample 1: 1-DOF quarter car (body directly on spring and damper).
     #[serde(rename = "quarter_car_1")]
     QuarterCar1(library::QuarterCar1),
-    /// Seed 000 sample 2: 2-DOF quarter car (sprung and unsprung mass).
+    /// The VBI lecture sample 2: 2-DOF quarter car (sprung and unsprung mass).
     #[serde(rename = "quarter_car_2")]
     QuarterCar2(library::QuarterCar2),
-    /// Seed 000 sample 3: 4-DOF half car (bounce, pitch, front and rear unsprung).
+    /// The VBI lecture sample 3: 4-DOF half car (bounce, pitch, front and rear unsprung).
     HalfCar(library::HalfCar),
-    /// Seed 004: 7-DOF full car (bounce, roll, pitch, four unsprung masses).
+    /// The energy-harvesting suspension paper: 7-DOF full car (bounce, roll, pitch, four unsprung masses).
     FullCar(library::FullCar),
     /// Rigid body (bounce, pitch) on any number of axles, one unsprung mass each.
     RigidTruck(library::RigidTruck),

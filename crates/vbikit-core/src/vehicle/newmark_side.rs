@@ -68,11 +68,20 @@ impl NewmarkVehicle {
     /// `mass`, `damping`, `stiffness`: the suspension matrices (tyres excluded); `z0`: the
     /// initial displacement from static equilibrium (at rest). `field` names the vehicle in
     /// errors.
-    pub fn new(mass: &DMatrix<f64>, damping: &DMatrix<f64>, stiffness: &DMatrix<f64>, wheels: Vec<WheelBase>, z0: &[f64], newmark: Newmark, field: &str) -> Result<Self> {
+    pub fn new(
+        mass: &DMatrix<f64>,
+        damping: &DMatrix<f64>,
+        stiffness: &DMatrix<f64>,
+        wheels: Vec<WheelBase>,
+        z0: &[f64],
+        newmark: Newmark,
+        field: &str,
+    ) -> Result<Self> {
         let n = mass.nrows();
         let a = mass + damping * newmark.c_coef() + stiffness * newmark.k_coef();
         let a_inv = if n > 0 {
-            a.try_inverse().ok_or_else(|| CoreError::config(format!("{field}.mass"), "matrix", "vehicle effective matrix M + dt gamma C + dt^2 beta K is singular"))?
+            a.try_inverse()
+                .ok_or_else(|| CoreError::config(format!("{field}.mass"), "matrix", "vehicle effective matrix M + dt gamma C + dt^2 beta K is singular"))?
         } else {
             DMatrix::zeros(0, 0)
         };
