@@ -13,7 +13,7 @@ from vbikit.cli import main
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir)
 EXAMPLES = os.path.join(ROOT, "examples")
-BRIDGE = os.path.join(EXAMPLES, "seed000_half_car_bridge.toml")
+BRIDGE = os.path.join(EXAMPLES, "half_car_100m_bridge.toml")
 ISO = os.path.join(EXAMPLES, "iso_class_c_quarter_car.toml")
 
 

@@ -19,7 +19,7 @@ def raises_at(field, match=None):
 
 def road_run(profile, memory_limit=None, **kw):
     """A quarter car on a rigid road over ``profile`` (from x = 0)."""
-    car = vb.QuarterCar1(1e4, 1e4, 2e3)
+    car = vb.QuarterCar1Dof(1e4, 1e4, 2e3)
     return vb.Simulation(None, [vb.VehicleRun(car, 10.0)], 1e-3, profiles=[profile], duration=1.0,
                          memory_limit=memory_limit, **kw)
 
@@ -47,7 +47,7 @@ def test_a_trillion_harmonics_are_refused_naming_n_harmonics():
 
 def test_a_recording_over_the_limit_is_refused_by_check_and_run_alike():
     # 181 000 s at 1 ms: 1.8e8 steps, the recorder's histories alone are ~16 GB.
-    sim = vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1(1e4, 1e4, 2e3), 10.0)], 1e-3, duration=181000.0,
+    sim = vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1Dof(1e4, 1e4, 2e3), 10.0)], 1e-3, duration=181000.0,
                         memory_limit=4 * 2 ** 30)
     with raises_at("duration", r".*recording 181000000 steps.*bytes"):
         vb.validate(sim)
@@ -146,11 +146,11 @@ def test_values_beyond_the_cores_types_are_refused_in_python_naming_the_field(fi
 
 def test_the_cores_parser_names_the_path_of_what_it_cannot_read():
     core = pytest.importorskip("vbikit._core")
-    spec = vb.to_spec(cases.seed000_half_car_bridge())
+    spec = vb.to_spec(cases.half_car_100m_bridge())
     spec["outputs"]["every"] = 2 ** 64
     with raises_at("outputs.every", r"18446744073709551616: cannot be read: .*u64|.*usize"):
         core.validate(__import__("json").dumps(spec))
-    spec = vb.to_spec(cases.seed000_half_car_bridge())
+    spec = vb.to_spec(cases.half_car_100m_bridge())
     spec["time_step"] = "abc"
     with raises_at("time_step", r"'\"abc\"': cannot be read: invalid type"):
         core.validate(__import__("json").dumps(spec))
@@ -172,7 +172,7 @@ def test_nan_in_a_field_whose_rule_is_the_cores_is_named():
 # --- item 8: validate refuses what simulate refuses ---------------------------------------------
 
 def test_validate_refuses_the_stability_limit_rayleigh_modes_and_profile_coverage():
-    base = cases.seed000_half_car_bridge()
+    base = cases.half_car_100m_bridge()
     cd = vb.Simulation(base.bridge, base.vehicles, 0.05, scheme=vb.CentralDifference())
     with raises_at("time_step", r".*stability limit"):
         vb.validate(cd)

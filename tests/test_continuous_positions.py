@@ -19,7 +19,7 @@ def two_spans():
 
 
 def run(bridge, **kw):
-    return vb.simulate(vb.Simulation(bridge, [vb.VehicleRun(cases.seed000_half_car(), 10.0)], 1e-3, **kw))
+    return vb.simulate(vb.Simulation(bridge, [vb.VehicleRun(cases.half_car_10t(), 10.0)], 1e-3, **kw))
 
 
 def test_default_positions_are_the_middle_of_every_span(two_spans):
@@ -56,17 +56,17 @@ def test_each_requested_position_is_reported_and_a_nan_daf_says_why(two_spans):
 def test_plot_positions(two_spans, tmp_path):
     res = run(two_spans, outputs=vb.Outputs(positions=[20.0, 40.0, 60.0]))
     fig = res.plot(tmp_path / "all.png")
-    deck = fig.axes[3]
+    deck = fig.axes[-1]
     assert "x = 20, 40, 60 m" in deck.get_title()
     fig = res.plot(tmp_path / "two.png", positions=[19.0, 61.0])
-    deck = fig.axes[3]
+    deck = fig.axes[-1]
     labels = [ln.get_label() for ln in deck.get_lines()]
     assert "x = 20 m" in labels and "x = 60 m" in labels and "x = 40 m" not in labels
     assert any(lab.startswith("deck peak") for lab in labels)
 
 
 def test_a_single_span_still_reports_midspan():
-    res = vb.simulate(cases.seed000_half_car_bridge())
+    res = vb.simulate(cases.half_car_100m_bridge())
     assert res.output_positions.tolist() == [50.0]
     text = report(res)
     assert text.splitlines()[0] == "peak midspan deflection: 13.271 mm"

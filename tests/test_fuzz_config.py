@@ -118,7 +118,7 @@ HALF_CAR = dict(sprung_mass=9000.0, front_distance=1.75, rear_distance=1.75, fro
 
 CLASSES = {
     vb.HalfCar: HALF_CAR,
-    vb.QuarterCar1: dict(mass=1e4, stiffness=1e4, damping=2e3),
+    vb.QuarterCar1Dof: dict(mass=1e4, stiffness=1e4, damping=2e3),
     vb.MovingForce: dict(load=1e5),
     vb.GenericVehicle: dict(mass=[[1000.0]], damping=[[0.0]], stiffness=[[0.0]], gravity_load=[-9810.0],
                             wheels=(vb.Wheel(0.0, dof=0, tyre_stiffness=1e6),)),
@@ -137,7 +137,7 @@ def build_run(obj):
     """A small run around ``obj`` (a vehicle, a profile, outputs, damping or a form)."""
     beam_kw = {}
     form = vb.FE()
-    vehicle = vb.QuarterCar1(1e4, 1e4, 2e3)
+    vehicle = vb.QuarterCar1Dof(1e4, 1e4, 2e3)
     profiles = (vb.Smooth(),)
     outputs = vb.Outputs()
     if isinstance(obj, vb.Rayleigh):
@@ -197,7 +197,7 @@ def _example(name):
     return to_spec(vb.load_case(os.path.join(EXAMPLES, name)))
 
 
-BASES = {name: _example(name) for name in ("seed000_half_car_bridge.toml", "iso_class_c_quarter_car.toml")}
+BASES = {name: _example(name) for name in ("half_car_100m_bridge.toml", "iso_class_c_quarter_car.toml")}
 UNKNOWN = "unknown_key"
 
 
@@ -239,7 +239,7 @@ def test_fuzz_toml_cases(tmp_path_factory, base, data):
 @given(data=st.data())
 def test_fuzz_toml_bytes(tmp_path_factory, data):
     """Non-finite literals, wrong types and stray bytes in an otherwise valid case file."""
-    with open(os.path.join(EXAMPLES, "seed000_half_car_bridge.toml"), "rb") as f:
+    with open(os.path.join(EXAMPLES, "half_car_100m_bridge.toml"), "rb") as f:
         raw = f.read()
     lines = raw.split(b"\n")
     k = data.draw(st.integers(0, len(lines) - 1))

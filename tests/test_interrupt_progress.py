@@ -15,7 +15,7 @@ from vbikit import solve
 def slow_road_run():
     # 1e6 samples x 2e4 harmonics: about 2e10 multiply-adds of synthesis (tens of seconds).
     road = vb.Iso8608(length=2000.0, class_="C", spacing=0.002, n_harmonics=20000)
-    return vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1(1e4, 1e4, 2e3), 10.0)], 1e-3, profiles=[road],
+    return vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1Dof(1e4, 1e4, 2e3), 10.0)], 1e-3, profiles=[road],
                          duration=1.0)
 
 
@@ -46,24 +46,21 @@ def test_progress_on_a_terminal_does_not_depend_on_the_step_count(monkeypatch):
     tty = Tty()
     monkeypatch.setattr(solve.sys, "stderr", tty)
     monkeypatch.setattr(solve, "PROGRESS_DELAY", 0.0)
-    sim = vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1(1e4, 1e4, 2e3), 10.0)], 1e-3, duration=200.0)
+    sim = vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1Dof(1e4, 1e4, 2e3), 10.0)], 1e-3, duration=200.0)
     assert sim.estimated_steps() == 200_000
     vb.simulate(sim)
-    assert "step 200000/200000" in tty.getvalue()
+    assert "200000/200000" in tty.getvalue()
 
 
-def test_the_bar_waits_for_its_delay(monkeypatch):
-    clock = [100.0]
-    monkeypatch.setattr(solve._time, "monotonic", lambda: clock[0])
+def test_the_bar_waits_for_its_delay():
     out = io.StringIO()
-    bar = solve.ProgressBar(stream=out, delay=2.0)
+    bar = solve.ProgressBar(stream=out, delay=0.3)
     bar(10, 1000)
-    clock[0] += 1.0
     bar(20, 1000)
     assert out.getvalue() == ""          # a short run prints nothing
-    clock[0] += 1.5
+    time.sleep(0.4)
     bar(30, 1000)
-    assert "step 30/1000" in out.getvalue()
+    assert "30/1000" in out.getvalue()
     bar.close()
 
 

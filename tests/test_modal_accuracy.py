@@ -5,7 +5,7 @@ independent dense solve, and a ``Modal(10)`` crossing on a 5000-element mesh."""
 import numpy as np
 
 import vbikit as vb
-from conftest import SEED000_EI, SEED000_L, SEED000_RHOA, seed000_half_car
+from conftest import SEED000_EI, SEED000_L, SEED000_RHOA, half_car_10t
 
 
 def closed_form(n):
@@ -67,7 +67,7 @@ def test_modal_10_on_a_5000_element_mesh_matches_the_fe_run():
     # the same 5000-element mesh: its time stepping uses the assembled stiffness, whose
     # rounding costs it 4e-3 of the static deflection there.)
     def run(b, form):
-        sim = vb.Simulation(vb.Bridge(b, form), [vb.VehicleRun(seed000_half_car(), speed=10.0)], time_step=1e-3)
+        sim = vb.Simulation(vb.Bridge(b, form), [vb.VehicleRun(half_car_10t(), speed=10.0)], time_step=1e-3)
         return vb.simulate(sim).midspan_displacement
 
     fe = run(beam(20), vb.FE())

@@ -59,7 +59,7 @@ def test_target_psds_come_from_the_core_and_match_the_published_forms():
 
 def test_the_default_duration_is_the_cores():
     # The half car at 10 m/s over 100 m: front axle 1.75 m ahead, rear 1.75 m behind the CG.
-    sim = vb.cases.seed000_half_car_bridge()
+    sim = vb.cases.half_car_100m_bridge()
     assert sim.estimated_duration() == pytest.approx((100.0 + 3.5) / 10.0)
     assert sim.estimated_steps() == 10350
 

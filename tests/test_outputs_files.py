@@ -131,5 +131,5 @@ def test_plot_of_a_vehicle_without_rotations_on_a_rough_road_says_mm():
 def test_moving_force_plot_has_only_the_panels_with_content(tmp_path):
     res = vb.simulate(cases.moving_force_bridge())
     fig = res.plot(tmp_path / "f.png")
-    assert _titles(fig) == ["Contact forces (dotted: static wheel loads)", "Bridge displacement at x = 50 m"]
+    assert _titles(fig) == ["Contact forces (dotted: static wheel loads)", "Bridge displacement at x = 50 m (dashed: quasi-static)"]
     assert res.wheel_labels == ["moving force"]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import vbikit as vb
-from conftest import seed000_half_car
+from conftest import half_car_10t
 
 
 def _road(sample=0):
@@ -16,7 +16,7 @@ def _road(sample=0):
 
 def _sim(beam, road=None, **run):
     profiles = [] if road is None else [road]
-    return vb.Simulation(vb.Bridge(beam), [vb.VehicleRun(seed000_half_car(), speed=10.0, **run)],
+    return vb.Simulation(vb.Bridge(beam), [vb.VehicleRun(half_car_10t(), speed=10.0, **run)],
                          profiles=profiles, time_step=1e-3)
 
 

@@ -332,6 +332,7 @@ class Result:
             out[name] = getattr(self, name)
         out["energy_terms"] = np.array(self.energy_terms, dtype=str)
         units = dict(FIELD_UNITS)
+        units["deck_peak"] = "m, m, s (displacement, x, t)"
         out["wheel_labels"] = np.array(self.wheel_labels, dtype=str)
         units["wheel_labels"] = ""
         out["n_vehicles"] = np.array(len(self.vehicles))
