@@ -74,7 +74,8 @@ pub trait Carrier: Send {
     /// contacts not carried).
     fn weighted_free(&self) -> &[f64];
     /// `Hc`, row-major `n_c x n_c` [-]: entry `(j, i)` is `k_j dU_j/dR_i + c_j dU_j'/dR_i +
-    /// m_j dU_j''/dR_i`.
+    /// m_j dU_j''/dR_i`. Only entries with both contacts carried are read (the others are
+    /// zero by definition and need not be written).
     fn weighted_compliance(&self) -> &[f64];
     /// Take the solved contact forces [N] and advance the carrier's state to `t_{n+1}`.
     fn advance(&mut self, forces: &[f64]);

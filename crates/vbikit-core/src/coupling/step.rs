@@ -256,8 +256,9 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             let sys = &mut self.system[..n_a * n_a];
             for (p, &j) in self.active.iter().enumerate() {
                 let row = &mut sys[p * n_a..(p + 1) * n_a];
+                let on_j = self.on_carrier[j];
                 for (q, &i) in self.active.iter().enumerate() {
-                    row[q] = -hc[j * n_c + i];
+                    row[q] = if on_j && self.on_carrier[i] { -hc[j * n_c + i] } else { 0.0 };
                 }
                 row[p] += 1.0;
                 self.rhs[p] = self.base[j] + fc[j];

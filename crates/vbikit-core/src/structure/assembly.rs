@@ -140,6 +140,10 @@ pub fn assemble(spec: &BeamSpec, prefix: &str) -> Result<Assembled> {
         kv.push(0.0);
     }
     for e in 0..n_el {
+        // Ctrl-C during the set-up of a very large model (cheap: `poll` rarely reads the clock).
+        if crate::interrupt::poll() {
+            crate::interrupt::check()?;
+        }
         let l = spec.node_x[e + 1] - spec.node_x[e];
         let ke = element_stiffness(spec.flexural_rigidity[e], l);
         let me = element_mass(spec.mass_per_length[e], l);

@@ -149,7 +149,8 @@ pub struct ContactColumns<const N: usize> {
     pad: Vec<Option<Pad<N>>>,
     basis: Vec<Basis<N>>,
     use_basis: bool,
-    /// `h_i . A^-1 N_j`, row-major `n_c x n_c` (zero rows and columns for wheels off the deck).
+    /// `h_i . A^-1 N_j`, row-major `n_c x n_c`: valid in the rows of the wheels on the deck
+    /// (zero in their columns of wheels off it); the rows of wheels off the deck are stale.
     pub coupling: Vec<f64>,
     /// `h_i . A^-1 r`.
     pub load_term: Vec<f64>,
@@ -269,7 +270,8 @@ impl<const N: usize> ContactColumns<N> {
         for (p, w) in self.pad.iter_mut().zip(wheels) {
             *p = Pad::of(w);
         }
-        self.coupling.fill(0.0);
+        // Only rows of wheels on the deck are written (and read: see `coupling`); a wheel off
+        // the deck has no load term.
         self.load_term.fill(0.0);
         let (x0, ys) = self.cols.split_at(n);
         for i in 0..n_c {

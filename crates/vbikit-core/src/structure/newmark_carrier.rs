@@ -201,8 +201,15 @@ impl Carrier for NewmarkCarrier<'_> {
             for (f, l) in fc.iter_mut().zip(&cols.load_term) {
                 *f += l;
             }
-            for (h, c) in hc.iter_mut().zip(&cols.coupling) {
-                *h = -c;
+            // Rows of contacts on the deck only (the others are never read: `Carrier`).
+            let n_c = fc.len();
+            for (j, w) in wheels.iter().enumerate() {
+                if w.shape.len > 0 {
+                    let rows = j * n_c..(j + 1) * n_c;
+                    for (h, c) in hc[rows.clone()].iter_mut().zip(&cols.coupling[rows]) {
+                        *h = -c;
+                    }
+                }
             }
         })
     }
