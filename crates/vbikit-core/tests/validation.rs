@@ -95,3 +95,13 @@ fn two_spans_are_reported_at_their_middles_with_the_decks_peak() {
     assert!(r.deck_peak_displacement.abs() >= peak_at(0).max(peak_at(1)));
     assert!(r.deck_peak_x > 0.0 && r.deck_peak_x < 80.0 && r.deck_peak_time > 0.0);
 }
+
+/// A ride study's ISO road claims its harmonics before synthesising them: 10^12 harmonics
+/// (2 x 56 TB) are refused naming `road.n_harmonics` and the bytes, not an aborted allocation.
+#[test]
+fn a_ride_road_with_a_trillion_harmonics_is_refused() {
+    let road: vbikit_core::linear::ride_road::RideRoad = serde_json::from_value(json!({"type": "iso8608", "class": "C", "n_harmonics": 1_000_000_000_000u64})).unwrap();
+    let (field, rule) = config_field(road.iso().map(|r| r.is_some()));
+    assert_eq!(field, "road.n_harmonics");
+    assert!(rule.contains("bytes"), "{rule}");
+}

@@ -115,6 +115,10 @@ impl RideRoad {
         if *n_harmonics == 0 {
             return Err(CoreError::config("road.n_harmonics", 0, "must be >= 1"));
         }
+        // Two wheel paths (left, right) of `n_harmonics` harmonics each, claimed before they are
+        // synthesised (see `crate::validate`).
+        let bytes = 2.0 * crate::excitation::roads::HARMONIC_BYTES * *n_harmonics as f64;
+        crate::validate::claim("road.n_harmonics", n_harmonics, &format!("{n_harmonics} harmonics per wheel path"), bytes)?;
         let c = coherence(coh, &|n: &str| format!("road.{}", n.trim_start_matches("track.")))?;
         Ok(Some(IsoRoad {
             spectrum: Spectrum::Iso8608 { gd_n0: gd, n0: *n0, w: *waviness },
