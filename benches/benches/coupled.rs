@@ -44,7 +44,7 @@ const SIZES: [usize; 4] = [20, 200, 2000, 20000];
 
 /// The 10 t half car of the main job (pitch inertia m_s d1 d2, tyre damping 0).
 fn half_car() -> VehicleSpec {
-    vbikit_core::vehicle::library::seed000_half_car()
+    vbikit_core::vehicle::library::lecture_half_car()
 }
 
 /// The main job's beam (EI = 156e9 N m^2, rho A = 3000 kg/m, L = 100 m, pinned ends, undamped).

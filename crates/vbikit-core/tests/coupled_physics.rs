@@ -8,7 +8,7 @@ use vbikit_core::excitation::roads::{Iso8608Spec, Method, Synthesis};
 use vbikit_core::excitation::ProfileSpec;
 use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
-use vbikit_core::vehicle::library::seed000_half_car;
+use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::vehicle::VehicleSpec;
 use vbikit_core::{simulate, PreparedModel, GRAVITY};
 
@@ -62,7 +62,7 @@ fn static_midspan(p: f64, a: f64) -> f64 {
 
 #[test]
 fn lecture_half_car_against_the_static_closed_form_and_the_modal_form() {
-    let r = run(&lecture_case(vec![run_spec(seed000_half_car(), 10.0)], StructureForm::Fe, None));
+    let r = run(&lecture_case(vec![run_spec(lecture_half_car(), 10.0)], StructureForm::Fe, None));
     // Static axle loads: half the body plus one unsprung mass each, times g.
     let w = (9000.0 / 2.0 + 500.0) * GRAVITY;
     for &l in &r.static_wheel_load {
@@ -78,7 +78,7 @@ fn lecture_half_car_against_the_static_closed_form_and_the_modal_form() {
     let dynamic = peak(&r.displacement);
     assert!(dynamic > closed && dynamic < 1.03 * closed, "dynamic {dynamic} vs static {closed}");
     // The same crossing on the first ten modes agrees within 1 % of the peak.
-    let m = run(&lecture_case(vec![run_spec(seed000_half_car(), 10.0)], StructureForm::Modal { n_modes: 10 }, None));
+    let m = run(&lecture_case(vec![run_spec(lecture_half_car(), 10.0)], StructureForm::Modal { n_modes: 10 }, None));
     let diff = r.displacement.iter().zip(&m.displacement).fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
     assert!(diff < 0.01 * dynamic, "FE vs modal: {diff} of {dynamic}");
     let df = r.contact_force.iter().zip(&m.contact_force).fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
@@ -87,7 +87,7 @@ fn lecture_half_car_against_the_static_closed_form_and_the_modal_form() {
 
 #[test]
 fn undamped_crossing_conserves_energy_up_to_the_contact_work() {
-    let VehicleSpec::HalfCar(mut car) = seed000_half_car() else { unreachable!() };
+    let VehicleSpec::HalfCar(mut car) = lecture_half_car() else { unreachable!() };
     car.front_suspension_damping = 0.0;
     car.rear_suspension_damping = 0.0;
     let balance = |dt: f64| {
@@ -110,16 +110,16 @@ fn undamped_crossing_conserves_energy_up_to_the_contact_work() {
 
 #[test]
 fn vehicles_off_the_deck_leave_the_deck_response_bit_for_bit() {
-    let crossing = run_spec(seed000_half_car(), 10.0);
+    let crossing = run_spec(lecture_half_car(), 10.0);
     let alone = run(&lecture_case(vec![crossing.clone()], StructureForm::Fe, Some(12.0)));
     // 30 cars waiting (they enter long after the run), and 9 driving toward the bridge on
     // the approach road, never reaching it within the run.
     let mut traffic = vec![crossing];
     for k in 0..30 {
-        traffic.push(VehicleRunSpec { entry_time: 100.0 + k as f64, approach_length: 20.0, ..run_spec(seed000_half_car(), 10.0) });
+        traffic.push(VehicleRunSpec { entry_time: 100.0 + k as f64, approach_length: 20.0, ..run_spec(lecture_half_car(), 10.0) });
     }
     for k in 0..9 {
-        traffic.push(VehicleRunSpec { approach_length: 200.0 + 10.0 * k as f64, ..run_spec(seed000_half_car(), 5.0) });
+        traffic.push(VehicleRunSpec { approach_length: 200.0 + 10.0 * k as f64, ..run_spec(lecture_half_car(), 5.0) });
     }
     let busy = run(&lecture_case(traffic, StructureForm::Fe, Some(12.0)));
     assert_eq!(alone.displacement, busy.displacement, "the deck must not see vehicles off it");
@@ -137,8 +137,8 @@ fn meeting_cars_mirror_each_other() {
     // Two half cars meeting mid-deck (the contact system then holds both, four wheels, with
     // two vehicle blocks): they are mirror images in space, so by the symmetry of the
     // simply supported beam their contact forces are equal at every step.
-    let a = run_spec(seed000_half_car(), 10.0);
-    let b = VehicleRunSpec { direction: -1, ..run_spec(seed000_half_car(), 10.0) };
+    let a = run_spec(lecture_half_car(), 10.0);
+    let b = VehicleRunSpec { direction: -1, ..run_spec(lecture_half_car(), 10.0) };
     let r = run(&lecture_case(vec![a, b], StructureForm::Fe, Some(10.35)));
     let both_on = r.wheel_position.chunks_exact(4).any(|x| x.iter().all(|&x| (0.0..=L).contains(&x)));
     assert!(both_on, "the cars must meet on the deck");
@@ -171,7 +171,7 @@ fn iso_road(sample: u64) -> ProfileSpec {
 
 #[test]
 fn prepared_samples_equal_fresh_runs_and_an_ensemble_equals_serial_runs() {
-    let mut spec = lecture_case(vec![run_spec(seed000_half_car(), 10.0)], StructureForm::Fe, None);
+    let mut spec = lecture_case(vec![run_spec(lecture_half_car(), 10.0)], StructureForm::Fe, None);
     spec.profiles = vec![iso_road(0)];
     let model = PreparedModel::new(&spec).unwrap();
     for k in [0u64, 3] {

@@ -6,7 +6,7 @@ use serde_json::json;
 use vbikit_core::linear::ride::{log_frequencies, ride_frequency_domain, ride_time_domain, Controller, RideSpec, BODY_ACC, DAMPER_VELOCITY};
 use vbikit_core::linear::undamped_modes;
 use vbikit_core::lumped::SystemSpec;
-use vbikit_core::vehicle::library::seed004_full_car;
+use vbikit_core::vehicle::library::energy_harvesting_full_car;
 
 // The energy-harvesting suspension paper Table 1.
 const MB: f64 = 745.2;
@@ -114,7 +114,7 @@ fn seed004_car_from_builder_and_library_match_the_equations_of_motion() {
         [max_rel(&s.model.mass, &m), max_rel(&s.model.damping, &c), max_rel(&s.model.stiffness, &k), max_rel(&s.model.b0.columns(0, 4).into_owned(), &bq)];
     println!("builder vs seed 004 EOM (M, C, K, Bq): {errs:?}");
     assert!(errs.iter().all(|e| *e < 1e-12));
-    let v = seed004_full_car().build("vehicle").unwrap();
+    let v = energy_harvesting_full_car().build("vehicle").unwrap();
     let errs = [max_rel(&v.mass, &m), max_rel(&v.damping_on_ground(), &c), max_rel(&v.stiffness_on_ground(), &k)];
     assert!(errs.iter().all(|e| *e < 1e-12), "library {errs:?}");
     // The builder's vehicle (tyres as wheels, not elements) equals the library's.

@@ -100,7 +100,8 @@ fn two_spans_are_reported_at_their_middles_with_the_decks_peak() {
 /// (2 x 56 TB) are refused naming `road.n_harmonics` and the bytes, not an aborted allocation.
 #[test]
 fn a_ride_road_with_a_trillion_harmonics_is_refused() {
-    let road: vbikit_core::linear::ride_road::RideRoad = serde_json::from_value(json!({"type": "iso8608", "class": "C", "n_harmonics": 1_000_000_000_000u64})).unwrap();
+    let road: vbikit_core::linear::ride_road::RideRoad =
+        serde_json::from_value(json!({"type": "iso8608", "class": "C", "n_harmonics": 1_000_000_000_000u64})).unwrap();
     let (field, rule) = config_field(road.iso().map(|r| r.is_some()));
     assert_eq!(field, "road.n_harmonics");
     assert!(rule.contains("bytes"), "{rule}");

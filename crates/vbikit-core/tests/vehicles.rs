@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use serde_json::{json, Value};
-use vbikit_core::vehicle::library::{seed000_half_car, seed004_full_car, FullCar, HalfCar, QuarterCar2, RigidTruck};
+use vbikit_core::vehicle::library::{energy_harvesting_full_car, lecture_half_car, FullCar, HalfCar, QuarterCar2, RigidTruck};
 use vbikit_core::vehicle::{Vehicle, VehicleSpec};
 use vbikit_core::{CoreError, GRAVITY};
 
@@ -78,7 +78,7 @@ fn half_car_reference(h: &HalfCar, inertia: f64) -> (DMatrix<f64>, DMatrix<f64>,
 
 #[test]
 fn half_car_matrices_equal_seed000_free_body_equations() {
-    let seed = half_car_params(&seed000_half_car());
+    let seed = half_car_params(&lecture_half_car());
     for (h, inertia) in [(seed.clone(), seed.sprung_mass * seed.front_distance * seed.rear_distance), (asymmetric_half_car(), 21000.0)] {
         let v = build(&VehicleSpec::HalfCar(h.clone()));
         let (m, c, k) = half_car_reference(&h, inertia);
@@ -99,7 +99,7 @@ fn half_car_matrices_equal_seed000_free_body_equations() {
 
 #[test]
 fn half_car_static_wheel_loads_split_by_lever_arms() {
-    for h in [half_car_params(&seed000_half_car()), asymmetric_half_car()] {
+    for h in [half_car_params(&lecture_half_car()), asymmetric_half_car()] {
         let v = build(&VehicleSpec::HalfCar(h.clone()));
         let w = v.static_wheel_loads().unwrap();
         let l = h.front_distance + h.rear_distance;
@@ -112,7 +112,7 @@ fn half_car_static_wheel_loads_split_by_lever_arms() {
         assert!(((v.total_mass() * GRAVITY) - total).abs() <= 1e-12 * total);
     }
     // The VBI lecture: the 10 t vehicle rests 50 kN per axle (the lecture's "about 50 kN").
-    let w = build(&seed000_half_car()).static_wheel_loads().unwrap();
+    let w = build(&lecture_half_car()).static_wheel_loads().unwrap();
     assert!((w[0] - 5000.0 * GRAVITY).abs() < 1e-8 && (w[1] - 5000.0 * GRAVITY).abs() < 1e-8);
 }
 
@@ -182,7 +182,7 @@ fn full_car_params(spec: &VehicleSpec) -> FullCar {
 
 #[test]
 fn full_car_matrices_equal_seed004_equations_of_motion() {
-    let seed = full_car_params(&seed004_full_car());
+    let seed = full_car_params(&energy_harvesting_full_car());
     // A second set where front and rear differ in every parameter and tyres are damped.
     let perturbed =
         FullCar { rear_suspension_damping: 1350.0, rear_tyre_stiffness: 200000.0, front_tyre_damping: 90.0, rear_tyre_damping: 140.0, ..seed.clone() };
@@ -203,8 +203,8 @@ fn full_car_matrices_equal_seed004_equations_of_motion() {
 
 #[test]
 fn full_car_static_loads_split_by_lever_arms() {
-    let p = full_car_params(&seed004_full_car());
-    let v = build(&seed004_full_car());
+    let p = full_car_params(&energy_harvesting_full_car());
+    let v = build(&energy_harvesting_full_car());
     let w = v.static_wheel_loads().unwrap();
     let (a, b, c, d) = (p.front_distance, p.rear_distance, p.right_distance, p.left_distance);
     let (mb, mf, mr) = (p.body_mass, p.front_unsprung_mass, p.rear_unsprung_mass);
@@ -374,7 +374,7 @@ fn every_bad_parameter_is_refused_naming_its_field() {
         json!({"type": "quarter_car_1", "mass": 1.0, "stiffness": 1.0, "damping": 1.0}),
         serde_json::to_value(&q2).unwrap(),
         serde_json::to_value(VehicleSpec::HalfCar(HalfCar { pitch_inertia: Some(1.0), ..asymmetric_half_car() })).unwrap(),
-        serde_json::to_value(seed004_full_car()).unwrap(),
+        serde_json::to_value(energy_harvesting_full_car()).unwrap(),
         serde_json::to_value(VehicleSpec::RigidTruck(RigidTruck { tyre_damping: vec![1.0; 3], ..truck() })).unwrap(),
     ];
     for s in specs {
@@ -388,7 +388,7 @@ fn every_bad_parameter_is_refused_naming_its_field() {
     let undamped = HalfCar { front_suspension_damping: 0.0, rear_suspension_damping: 0.0, ..asymmetric_half_car() };
     assert!(VehicleSpec::HalfCar(undamped).build("v").is_ok());
     // NaN and infinity.
-    let nan = FullCar { roll_inertia: f64::NAN, ..full_car_params(&seed004_full_car()) };
+    let nan = FullCar { roll_inertia: f64::NAN, ..full_car_params(&energy_harvesting_full_car()) };
     assert_eq!(config_field(VehicleSpec::FullCar(nan).build("v")), "v.roll_inertia");
     let inf = HalfCar { rear_tyre_damping: f64::INFINITY, ..asymmetric_half_car() };
     assert_eq!(config_field(VehicleSpec::HalfCar(inf).build("v")), "v.rear_tyre_damping");
@@ -408,7 +408,7 @@ fn every_bad_parameter_is_refused_naming_its_field() {
         assert_eq!(config_field(VehicleSpec::RigidTruck(t).build("v")), field);
     }
     // A misspelt optional field is refused rather than defaulted.
-    let mut s = serde_json::to_value(seed000_half_car()).unwrap();
+    let mut s = serde_json::to_value(lecture_half_car()).unwrap();
     s["front_tyre_dampng"] = json!(10.0);
     assert!(serde_json::from_value::<VehicleSpec>(s).is_err());
 }
@@ -423,7 +423,7 @@ fn json_examples_deserialize() {
         "front_tyre_stiffness": 60000.0, "rear_tyre_stiffness": 60000.0
     }))
     .unwrap();
-    assert_eq!(half, seed000_half_car());
+    assert_eq!(half, lecture_half_car());
     let full: VehicleSpec = serde_json::from_value(json!({
         "type": "full_car", "body_mass": 745.2, "roll_inertia": 375.2, "pitch_inertia": 768.8,
         "front_unsprung_mass": 25.35, "rear_unsprung_mass": 68.8,
@@ -433,7 +433,7 @@ fn json_examples_deserialize() {
         "front_distance": 1.1161, "rear_distance": 1.2319, "left_distance": 0.6490, "right_distance": 0.6280
     }))
     .unwrap();
-    assert_eq!(full, seed004_full_car());
+    assert_eq!(full, energy_harvesting_full_car());
     let q2: VehicleSpec = serde_json::from_value(json!({
         "type": "quarter_car_2", "sprung_mass": 4500.0, "unsprung_mass": 500.0, "suspension_stiffness": 4500.0,
         "suspension_damping": 2000.0, "tyre_stiffness": 60000.0

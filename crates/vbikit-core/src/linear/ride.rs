@@ -35,14 +35,14 @@ use serde::{Deserialize, Serialize};
 pub use super::ride_road::RideRoad;
 use super::{frequency_response, iso2631, Discrete, Hold, OutputRow, SecondOrder, StateSpace};
 use crate::error::{require_non_negative, require_positive, CoreError, Result};
-use crate::vehicle::library::{seed004_full_car, FullCar};
+use crate::vehicle::library::{energy_harvesting_full_car, FullCar};
 use crate::vehicle::{Vehicle, VehicleSpec};
 
 const TAU: f64 = 2.0 * std::f64::consts::PI;
 pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 
 fn seed004_car() -> FullCar {
-    match seed004_full_car() {
+    match energy_harvesting_full_car() {
         VehicleSpec::FullCar(c) => c,
         _ => unreachable!(),
     }

@@ -216,7 +216,7 @@ const AXLE_FIELDS: [[&str; 5]; 2] = [
 
 /// The VBI lecture's half car (ms 9000 kg, mu 500 kg, cs 2000 N s/m, ks 4500 N/m, ku 60000 N/m,
 /// d1 = d2 = 1.75 m; pitch inertia by the two-point-mass default).
-pub fn seed000_half_car() -> VehicleSpec {
+pub fn lecture_half_car() -> VehicleSpec {
     VehicleSpec::HalfCar(HalfCar {
         sprung_mass: 9000.0,
         pitch_inertia: None,
@@ -338,7 +338,7 @@ impl FullCar {
 /// The energy-harvesting suspension paper's full car (Table 1): m_b 745.2 kg, I_x 375.2, I_y 768.8 kg m^2, m_f 25.35 kg,
 /// m_r 68.8 kg, k_f 30000, k_r 32500 N/m, c_f = c_r = 1000 N s/m (printed "N/m"), k_t 181000
 /// N/m, a 1.1161, b 1.2319, c (right) 0.6280, d (left) 0.6490 m.
-pub fn seed004_full_car() -> VehicleSpec {
+pub fn energy_harvesting_full_car() -> VehicleSpec {
     VehicleSpec::FullCar(FullCar {
         body_mass: 745.2,
         roll_inertia: 375.2,
@@ -534,4 +534,16 @@ fn sprung_body(name: &str, body_mass: f64, roll_inertia: Option<f64>, pitch_iner
         wheels.push(Wheel { dof: Some(u), tyre_stiffness: c.tyre_stiffness, tyre_damping: c.tyre_damping, ..bare_wheel(c.x, c.y) });
     }
     Vehicle { name: name.into(), dof_names, mass, damping, stiffness, gravity_load, wheels }
+}
+
+/// The former name of [`lecture_half_car`].
+#[deprecated(note = "renamed to `lecture_half_car`")]
+pub fn seed000_half_car() -> VehicleSpec {
+    lecture_half_car()
+}
+
+/// The former name of [`energy_harvesting_full_car`].
+#[deprecated(note = "renamed to `energy_harvesting_full_car`")]
+pub fn seed004_full_car() -> VehicleSpec {
+    energy_harvesting_full_car()
 }
