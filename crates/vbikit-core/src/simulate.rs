@@ -233,6 +233,9 @@ impl PreparedModel {
         let (_, energy, _) = prepared.run_parts(&prepared.profiles)?;
         let structure = prepared.bridge.as_ref().map(|b| b.structure());
         Recorder::new(spec, structure, &prepared.node_x, &prepared.vehicles, 0, energy)?;
+        // A stop asked for in any stage is sticky: refuse to hand out a model built from
+        // partial work (a loop that saw it may have stopped early without saying so).
+        crate::interrupt::check()?;
         Ok(prepared)
     }
 
