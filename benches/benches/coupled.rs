@@ -126,6 +126,27 @@ fn stepper_parts(x_cg: f64) -> StepperParts {
     StepperParts { kin, contacts, vehicle: v }
 }
 
+/// The car on `structure` at its static equilibrium on the smooth road (z0 = 0, P = W).
+fn stepper<'a>(
+    structure: &'a dyn Structure,
+    profiles: &'a [Profile],
+    parts: &StepperParts,
+    params: Newmark,
+) -> CoupledStep<'a, NewmarkCarrier<'a>, NewmarkVehicle> {
+    let loads: Vec<f64> = parts.contacts.iter().map(|c| c.static_load).collect();
+    let side = NewmarkVehicle::from_vehicle(&parts.vehicle, &loads, &vec![0.0; parts.vehicle.n_dof()], params, "bench").unwrap();
+    let carrier = NewmarkCarrier::new(structure, structure.factor(1.0, params.c_coef(), params.k_coef()).unwrap(), params, loads.len());
+    CoupledStep::new(Some(carrier), profiles, vec![parts.kin.clone()], vec![side], parts.contacts.clone(), &loads, DT).unwrap()
+}
+
+/// `N_STEPS` steps; the structure's first coordinate, so the work is not optimised away.
+fn run_steps(mut st: CoupledStep<'_, NewmarkCarrier<'_>, NewmarkVehicle>) -> f64 {
+    for _ in 0..N_STEPS {
+        st.step().unwrap();
+    }
+    black_box(st.carrier().unwrap().displacement()[0])
+}
+
 fn per_step_stepper(c: &mut Criterion) {
     let mut g = c.benchmark_group("per_step_stepper");
     g.sample_size(10).sampling_mode(SamplingMode::Flat).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
@@ -135,24 +156,7 @@ fn per_step_stepper(c: &mut Criterion) {
     let parts = stepper_parts(30.0);
     for &n_el in &SIZES {
         let fe = FeBeam::new(&beam(n_el), "bridge.beam").unwrap();
-        g.bench_function(format!("{n_el}"), |b| {
-            b.iter_batched(
-                || {
-                    // z0 = 0 and P = W: static equilibrium on the smooth road.
-                    let loads: Vec<f64> = parts.contacts.iter().map(|c| c.static_load).collect();
-                    let side = NewmarkVehicle::from_vehicle(&parts.vehicle, &loads, &vec![0.0; parts.vehicle.n_dof()], params, "bench").unwrap();
-                    let carrier = NewmarkCarrier::new(&fe, fe.factor(1.0, params.c_coef(), params.k_coef()).unwrap(), params, loads.len());
-                    CoupledStep::new(Some(carrier), &profiles, vec![parts.kin.clone()], vec![side], parts.contacts.clone(), &loads, DT).unwrap()
-                },
-                |mut st| {
-                    for _ in 0..N_STEPS {
-                        st.step().unwrap();
-                    }
-                    black_box(st.carrier().unwrap().displacement()[0])
-                },
-                BatchSize::LargeInput,
-            )
-        });
+        g.bench_function(format!("{n_el}"), |b| b.iter_batched(|| stepper(&fe, &profiles, &parts, params), run_steps, BatchSize::LargeInput));
     }
     g.finish();
 }
@@ -167,23 +171,7 @@ fn shape_length(c: &mut Criterion) {
     let fe = FeBeam::new(&beam(200), "bridge.beam").unwrap();
     for n_modes in [4, 6, 12] {
         let modal = ModalBeam::new(&fe, n_modes, "bridge.form").unwrap();
-        g.bench_function(format!("{n_modes}"), |b| {
-            b.iter_batched(
-                || {
-                    let loads: Vec<f64> = parts.contacts.iter().map(|c| c.static_load).collect();
-                    let side = NewmarkVehicle::from_vehicle(&parts.vehicle, &loads, &vec![0.0; parts.vehicle.n_dof()], params, "bench").unwrap();
-                    let carrier = NewmarkCarrier::new(&modal, modal.factor(1.0, params.c_coef(), params.k_coef()).unwrap(), params, loads.len());
-                    CoupledStep::new(Some(carrier), &profiles, vec![parts.kin.clone()], vec![side], parts.contacts.clone(), &loads, DT).unwrap()
-                },
-                |mut st| {
-                    for _ in 0..N_STEPS {
-                        st.step().unwrap();
-                    }
-                    black_box(st.carrier().unwrap().displacement()[0])
-                },
-                BatchSize::LargeInput,
-            )
-        });
+        g.bench_function(format!("{n_modes}"), |b| b.iter_batched(|| stepper(&modal, &profiles, &parts, params), run_steps, BatchSize::LargeInput));
     }
     g.finish();
 }
