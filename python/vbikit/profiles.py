@@ -128,13 +128,9 @@ class Sum(Profile):
         self._set("parts", parts)
 
 
-PROFILE_TYPES = (Smooth, Sampled, Ramp, Step, Bump, Sum)
-
-# The random and per-wheel profiles of issue 3 live in roads.py (which imports Profile from
-# here, hence the late import).
-from .roads import ROAD_TAGS as _ROAD_TAGS  # noqa: E402
-
-PROFILE_TYPES = PROFILE_TYPES + tuple(_ROAD_TAGS)
+# Every vbikit profile is a Profile: these deterministic ones, and the random and per-wheel
+# ones of roads.py (which builds on this module, so this one does not import it).
+PROFILE_TYPES = (Profile,)
 
 
 def load_profile(path: Union[str, os.PathLike], spacing: float = 0.2, x_start: float = 0.0) -> Sampled:

@@ -13,38 +13,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use crate::error::{CoreError, Result};
-use crate::excitation::ProfileSpec;
 use crate::simulate::PreparedModel;
 use crate::simulation::SimulationResult;
-
-/// `spec` with every random profile (and every random profile inside a sum, wheel or
-/// contact patch) drawn as realisation `sample` of its seed.
-pub fn with_sample(spec: &ProfileSpec, sample: u64) -> ProfileSpec {
-    let mut p = spec.clone();
-    set_sample(&mut p, sample);
-    p
-}
-
-fn set_sample(spec: &mut ProfileSpec, sample: u64) {
-    match spec {
-        ProfileSpec::Iso8608(s) => s.synthesis.sample = sample,
-        ProfileSpec::RailIrregularity(s) => s.synthesis.sample = sample,
-        ProfileSpec::DeckRoughness(s) => s.synthesis.sample = sample,
-        ProfileSpec::FilteredWhiteNoise(s) => s.sample = sample,
-        ProfileSpec::Wheel(s) => {
-            s.sample = sample;
-            set_sample(&mut s.profile, sample);
-        }
-        ProfileSpec::ContactPatch(s) => set_sample(&mut s.profile, sample),
-        ProfileSpec::Sum { parts } => parts.iter_mut().for_each(|p| set_sample(p, sample)),
-        ProfileSpec::Smooth
-        | ProfileSpec::Sampled { .. }
-        | ProfileSpec::Ramp { .. }
-        | ProfileSpec::Step { .. }
-        | ProfileSpec::Bump { .. }
-        | ProfileSpec::DippedJoint(_) => {}
-    }
-}
 
 /// Run `model` once per entry of `samples` on `threads` threads (`None`: one per core).
 pub fn run_many(

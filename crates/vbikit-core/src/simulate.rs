@@ -104,7 +104,7 @@ impl PreparedModel {
     /// Validate `spec` and build everything a run needs. Claims its memory against the
     /// budget in scope (`simulate` and `validate` open one; see `crate::validate`).
     pub fn new(spec: &SimulationSpec) -> Result<Self> {
-        crate::validate::check_run(spec)?;
+        check_run(spec)?;
         let dt = spec.time_step;
         require_positive("time_step", dt)?;
         let params = match spec.scheme {
@@ -305,7 +305,7 @@ impl PreparedModel {
                     .profile_specs
                     .iter()
                     .enumerate()
-                    .map(|(i, p)| Profile::from_spec(&crate::ensemble::with_sample(p, k), &format!("profiles[{i}]")))
+                    .map(|(i, p)| Profile::from_spec(&crate::excitation::with_sample(p, k), &format!("profiles[{i}]")))
                     .collect::<Result<Vec<_>>>()?;
                 &resampled
             }
@@ -388,6 +388,18 @@ impl PreparedModel {
         let kin = &self.kinematics[c.vehicle];
         profiles[c.profile].eval(kin.motion(t).x + kin.direction() * c.x_offset)[0]
     }
+}
+
+/// Rules on the run as a whole that no builder owns (checked first).
+fn check_run(spec: &SimulationSpec) -> Result<()> {
+    require_positive("time_step", spec.time_step)?;
+    if let Some(d) = spec.duration {
+        require_positive("duration", d)?;
+        if spec.time_step > d {
+            return Err(CoreError::config("time_step", spec.time_step, format!("must not exceed the duration ({d} s)")));
+        }
+    }
+    crate::validate::resolve_limit(spec.memory_limit, "memory_limit").map(|_| ())
 }
 
 /// Time at which the last wheel of every vehicle has left the deck.

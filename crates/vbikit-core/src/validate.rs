@@ -173,18 +173,6 @@ pub fn claim(field: &str, value: impl std::fmt::Display, what: &str, bytes: f64)
 /// in a way that matters before the first step).
 const PROBE_FROM: f64 = 64.0 * 1024.0 * 1024.0;
 
-/// Rules on the run as a whole that no builder owns (checked first by `simulate`).
-pub fn check_run(spec: &crate::simulation::SimulationSpec) -> Result<()> {
-    crate::error::require_positive("time_step", spec.time_step)?;
-    if let Some(d) = spec.duration {
-        crate::error::require_positive("duration", d)?;
-        if spec.time_step > d {
-            return Err(CoreError::config("time_step", spec.time_step, format!("must not exceed the duration ({d} s)")));
-        }
-    }
-    resolve_limit(spec.memory_limit, "memory_limit").map(|_| ())
-}
-
 /// Claim the FE model of a beam of `n_elements` elements.
 pub fn claim_beam(field: &str, n_elements: f64) -> Result<()> {
     claim(field, n_elements, &format!("a beam of {n_elements} elements"), n_elements * BEAM_BYTES_PER_ELEMENT)

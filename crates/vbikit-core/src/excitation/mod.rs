@@ -9,6 +9,7 @@
 //! sampled or analytic profiles; wheel irregularities and contact-patch smoothing are
 //! per-wheel profiles (`wheel`).
 
+pub mod ensemble_sample;
 pub mod profile;
 pub mod psd;
 pub mod random;
@@ -16,4 +17,5 @@ pub mod roads;
 pub mod spline;
 pub mod wheel;
 
+pub use ensemble_sample::with_sample;
 pub use profile::{Profile, ProfileSpec};
