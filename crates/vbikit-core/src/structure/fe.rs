@@ -13,9 +13,11 @@
 //! - The lowest modes (modal analysis, Rayleigh fitting) do not read the assembled K: its
 //!   rounding gives them relative errors growing roughly like `eps (k h)^-4` (2e-3 at 5000
 //!   elements over 100 m). They use the strain form `K = A^T A` kept here
-//!   (`strain_form.rs`). Statics and the FE time stepping still use the assembled K and carry
-//!   that error on fine meshes (measured: static midspan deflection 4e-3 off at 5000
-//!   elements, 0.14 at 20 000).
+//!   (`strain_form.rs`). So does `factor(0, 0, c_k)` (statics, the quasi-static influence
+//!   lines of a run): the static midspan deflection is within 1e-8 of `P L^3 / (48 EI)` up
+//!   to 50 000 elements (with the assembled K: 4e-3 off at 5000 elements, 0.14 at 20 000).
+//!   The FE time stepping still forms `K y` with the assembled K and carries that error on
+//!   fine meshes (the FE crossing on 5000 elements is 7e-3 off Fryba's series): left open.
 //! - `solve_in_place` keeps its own scratch (`MemBuffer`) sized for the widest right-hand
 //!   side seen so far, so repeated solves never allocate.
 //! - Rayleigh damping `C = a0 M + a1 K`; from (mode, ratio) pairs the two coefficients solve
@@ -58,6 +60,27 @@ pub struct LocalShape {
     pub n: [f64; 4],
     pub dn: [f64; 4],
     pub ddn: [f64; 4],
+}
+
+/// `(beta K)^-1` through the strain-form factor `K = R^T R`.
+#[derive(Debug, Clone)]
+struct ScaledStiffness {
+    factor: super::strain_form::StiffnessFactor,
+    inv_scale: f64,
+}
+
+impl FactoredMatrix for ScaledStiffness {
+    fn dim(&self) -> usize {
+        self.factor.dim()
+    }
+    fn solve_in_place(&mut self, rhs: &mut [f64], ncols: usize) {
+        assert!(rhs.len() == self.dim() * ncols, "solve_in_place: dimension mismatch");
+        self.factor.solve_columns(rhs, ncols);
+        rhs.iter_mut().for_each(|x| *x *= self.inv_scale);
+    }
+    fn box_clone(&self) -> Box<dyn FactoredMatrix> {
+        Box::new(self.clone())
+    }
 }
 
 /// A multi-span Euler–Bernoulli beam discretised with Hermitian elements.
@@ -390,6 +413,13 @@ impl Structure for FeBeam {
             }
         }
         let (alpha, beta) = (c_m + c_c * self.a0, c_k + c_c * self.a1);
+        // Stiffness alone (statics, influence lines): from the strain form, not the assembled
+        // K, whose rounding ruins the smooth (low-mode) part of the solution on fine meshes.
+        if alpha == 0.0 && beta > 0.0 {
+            if let Some(f) = self.strain.factor() {
+                return Ok(Box::new(ScaledStiffness { factor: f, inv_scale: 1.0 / beta }));
+            }
+        }
         match &self.bands {
             Some(b) => {
                 let a = SymBand::lin_comb(alpha, &b.mass, beta, &b.stiffness);

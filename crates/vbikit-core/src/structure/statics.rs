@@ -23,7 +23,8 @@ pub fn static_response(fe: &FeBeam, loads: &[(f64, f64)]) -> Result<Vec<f64>> {
     }
     let mut u = vec![0.0; fe.n_free()];
     fe.add_point_forces(loads, &mut u);
-    let mut kf = fe.factor_mk(0.0, 1.0)?;
-    kf.solve(&mut u, 1);
+    // Through the strain-form factor (see `FeBeam::factor`): exact on fine meshes too.
+    use super::Structure;
+    fe.factor(0.0, 0.0, 1.0)?.solve_in_place(&mut u, 1);
     Ok(u)
 }
