@@ -23,6 +23,9 @@ def slow_road_run():
 @pytest.mark.parametrize("entry", ["validate", "simulate"])
 def test_ctrl_c_during_profile_synthesis_takes_effect_promptly(entry):
     sim = slow_road_run()
+    # Python's own Ctrl-C handler, whatever this process inherited: a shell running the
+    # tests in the background starts them with SIGINT ignored, and Python then installs none.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     t0 = time.monotonic()
     timer.start()
@@ -31,6 +34,7 @@ def test_ctrl_c_during_profile_synthesis_takes_effect_promptly(entry):
             vb.validate(sim) if entry == "validate" else vb.simulate(sim, progress=False)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     # Seen within the core's check interval (50 ms) of a harmonic's pass, not after the
     # synthesis: a generous bound far below the synthesis time.
     assert time.monotonic() - t0 < 5.0
