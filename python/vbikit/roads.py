@@ -1,4 +1,4 @@
-"""Random road and rail profiles, wheel irregularities, contact patch (issue 3).
+"""Random road and rail profiles, wheel irregularities, contact patch.
 
 Each class is a profile like those of :mod:`vbikit.profiles` (usable under any wheel path of
 ``vbikit.simulate``); the synthesis happens in the Rust core, a pure function of the

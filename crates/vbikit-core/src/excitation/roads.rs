@@ -1,4 +1,4 @@
-//! Configured random and defect profiles (the `ProfileSpec` variants of issue 3) and how
+//! Configured random and defect profiles (the random `ProfileSpec` variants) and how
 //! they are turned into evaluable profiles.
 //!
 //! Every random profile becomes either a sampled profile (cubic spline through the synthesised
