@@ -17,8 +17,13 @@ use vbikit_core::structure::{BeamSpec, Damping, FactoredMatrix, FeBeam, ModalBea
 use vbikit_core::vehicle::{NewmarkVehicle, WheelBase};
 use vbikit_core::Result;
 
-/// The FE beam behind a wrapper structure and a wrapper factor (as a user-defined structure).
-struct Unbanded(FeBeam);
+/// A structure behind a wrapper and its factor behind a wrapper factor (as a user-defined
+/// structure is seen: no band fast paths known to the carrier); `declared_nnz` optionally
+/// declares longer shapes than it has (so the carrier takes the run-time-length path).
+struct Wrapped<S: Structure> {
+    inner: S,
+    declared_nnz: Option<usize>,
+}
 struct Opaque(Box<dyn FactoredMatrix>);
 
 impl FactoredMatrix for Opaque {
@@ -33,36 +38,36 @@ impl FactoredMatrix for Opaque {
     }
 }
 
-impl Structure for Unbanded {
+impl<S: Structure> Structure for Wrapped<S> {
     fn n_dof(&self) -> usize {
-        self.0.n_dof()
+        self.inner.n_dof()
     }
     fn length(&self) -> f64 {
-        self.0.length()
+        self.inner.length()
     }
     fn max_nnz(&self) -> usize {
-        self.0.max_nnz()
+        self.declared_nnz.unwrap_or_else(|| self.inner.max_nnz())
     }
     fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec) {
-        self.0.shape_at(x, y, out)
+        self.inner.shape_at(x, y, out)
     }
     fn flexural_rigidity_at(&self, x: f64) -> f64 {
-        self.0.flexural_rigidity_at(x)
+        self.inner.flexural_rigidity_at(x)
     }
     fn mul_mass(&self, q: &[f64], out: &mut [f64]) {
-        self.0.mul_mass(q, out)
+        self.inner.mul_mass(q, out)
     }
     fn mul_damping(&self, q: &[f64], out: &mut [f64]) {
-        self.0.mul_damping(q, out)
+        self.inner.mul_damping(q, out)
     }
     fn mul_stiffness(&self, q: &[f64], out: &mut [f64]) {
-        self.0.mul_stiffness(q, out)
+        self.inner.mul_stiffness(q, out)
     }
     fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>> {
-        Ok(Box::new(Opaque(self.0.factor(c_m, c_c, c_k)?)))
+        Ok(Box::new(Opaque(self.inner.factor(c_m, c_c, c_k)?)))
     }
     fn max_circular_frequency(&self) -> Result<f64> {
-        self.0.max_circular_frequency()
+        self.inner.max_circular_frequency()
     }
 }
 
@@ -170,7 +175,7 @@ fn influence_basis_equals_direct_columns() {
 fn wrapped_structure_equals_direct_run() {
     let spec = beam(18);
     let banded = FeBeam::new(&spec, "bridge.beam").unwrap();
-    let opaque = Unbanded(FeBeam::new(&spec, "bridge.beam").unwrap());
+    let opaque = Wrapped { inner: FeBeam::new(&spec, "bridge.beam").unwrap(), declared_nnz: None };
     // 1500 steps of 2 ms: the first car's wheels cross element boundaries and both bumps,
     // the force meets it on the deck.
     let (y_split, f_split) = run(&banded, 1500, true);
@@ -185,43 +190,6 @@ fn wrapped_structure_equals_direct_run() {
     assert!(df <= 1e-10 * f_peak, "wrapped vs direct: max |dP| = {df:e} N, peak {f_peak:e} N");
 }
 
-/// A structure that declares longer shapes than it has (so the carrier takes the run-time
-/// length path), otherwise the wrapped one.
-struct LongShapes<S: Structure>(S);
-
-impl<S: Structure> Structure for LongShapes<S> {
-    fn n_dof(&self) -> usize {
-        self.0.n_dof()
-    }
-    fn length(&self) -> f64 {
-        self.0.length()
-    }
-    fn max_nnz(&self) -> usize {
-        20
-    }
-    fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec) {
-        self.0.shape_at(x, y, out)
-    }
-    fn flexural_rigidity_at(&self, x: f64) -> f64 {
-        self.0.flexural_rigidity_at(x)
-    }
-    fn mul_mass(&self, q: &[f64], out: &mut [f64]) {
-        self.0.mul_mass(q, out)
-    }
-    fn mul_damping(&self, q: &[f64], out: &mut [f64]) {
-        self.0.mul_damping(q, out)
-    }
-    fn mul_stiffness(&self, q: &[f64], out: &mut [f64]) {
-        self.0.mul_stiffness(q, out)
-    }
-    fn factor(&self, c_m: f64, c_c: f64, c_k: f64) -> Result<Box<dyn FactoredMatrix>> {
-        self.0.factor(c_m, c_c, c_k)
-    }
-    fn max_circular_frequency(&self) -> Result<f64> {
-        self.0.max_circular_frequency()
-    }
-}
-
 /// Six-entry shapes (a six-mode modal bridge, as long as a bending-torsion element's): the
 /// carrier picks its six-entry kernels, and they agree with direct columns and with the
 /// run-time-length path to round-off (the modal effective matrix is diagonal and well
@@ -232,7 +200,7 @@ fn six_entry_shapes_take_their_own_kernels_and_agree_with_the_generic_path() {
     let modal = ModalBeam::new(&fe, 6, "bridge.form").unwrap();
     let p = Newmark::new(0.5, 0.25, 2e-3, "scheme").unwrap();
     let kernel = |s: &dyn Structure| NewmarkCarrier::new(s, s.factor(1.0, p.c_coef(), p.k_coef()).unwrap(), p, 3).kernel_shape_length();
-    let long = LongShapes(ModalBeam::new(&fe, 6, "bridge.form").unwrap());
+    let long = Wrapped { inner: ModalBeam::new(&fe, 6, "bridge.form").unwrap(), declared_nnz: Some(20) };
     assert_eq!((kernel(&fe), kernel(&modal), kernel(&long)), (4, 6, 0));
     let (y_fixed, f_fixed) = run(&modal, 1500, true);
     let (y_direct, f_direct) = run(&modal, 1500, false);
