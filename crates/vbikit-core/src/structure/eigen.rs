@@ -97,14 +97,10 @@ pub fn dense_generalized_eigen(m: MatRef<'_, f64>, k: MatRef<'_, f64>, accurate:
         .llt(Side::Lower)
         .map_err(|e| numerical(format!("{} matrix is not positive definite ({e:?})", if accurate == Accurate::High { "mass" } else { "stiffness" })))?;
     let l = llt.L();
-    let mut x = g.to_owned();
-    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq); // L^-1 g
-    let mut a = x.transpose().to_owned(); // g L^-T (g symmetric)
-    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq); // L^-1 g L^-T
-    let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-    let (s, y) = sym_eigen(a.as_ref(), vectors)?;
     match accurate {
+        Accurate::Low => dense_eigen_low_factored(g, l, vectors),
         Accurate::High => {
+            let (s, y) = sym_eigen(reduced(g, l).as_ref(), vectors)?;
             // K phi = lam M phi with phi = L_M^-T y: phi^T M phi = y^T y = 1.
             let phi = y.map(|mut y| {
                 solve_upper_triangular_in_place(l.transpose(), y.as_mut(), Par::Seq);
@@ -112,18 +108,17 @@ pub fn dense_generalized_eigen(m: MatRef<'_, f64>, k: MatRef<'_, f64>, accurate:
             });
             Ok((s, phi))
         }
-        Accurate::Low => {
-            // B = L_K^-1 M L_K^-T has eigenvalues mu = 1/lam (descending lam = ascending mu,
-            // so reverse); phi = L_K^-T y / sqrt(mu) gives phi^T M phi = y^T B y / mu = 1.
-            let lam: Vec<f64> = s.iter().rev().map(|&mu| 1.0 / mu).collect();
-            let phi = y.map(|y| {
-                let mut phi = Mat::from_fn(n, n, |i, j| y[(i, n - 1 - j)] / s[n - 1 - j].sqrt());
-                solve_upper_triangular_in_place(l.transpose(), phi.as_mut(), Par::Seq);
-                phi
-            });
-            Ok((lam, phi))
-        }
     }
+}
+
+/// `L^-1 g L^-T` (symmetrised) for a symmetric `g` and a lower triangular `L`.
+fn reduced(g: MatRef<'_, f64>, l: MatRef<'_, f64>) -> Mat<f64> {
+    let n = g.nrows();
+    let mut x = g.to_owned();
+    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq); // L^-1 g
+    let mut a = x.transpose().to_owned(); // g L^-T (g symmetric)
+    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq); // L^-1 g L^-T
+    Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 
 /// Symmetric eigen decomposition (ascending). With vectors, faer's divide-and-conquer result
@@ -220,12 +215,7 @@ pub fn dense_eigen_low_factored(m: MatRef<'_, f64>, l: MatRef<'_, f64>, vectors:
     if n == 0 {
         return Ok((Vec::new(), vectors.then(|| Mat::zeros(0, 0))));
     }
-    let mut x = m.to_owned();
-    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq); // L^-1 M
-    let mut a = x.transpose().to_owned(); // M L^-T
-    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq); // L^-1 M L^-T
-    let a = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-    let (s, y) = sym_eigen(a.as_ref(), vectors)?;
+    let (s, y) = sym_eigen(reduced(m, l).as_ref(), vectors)?;
     // Eigenvalues mu = 1/lam of L^-1 M L^-T, descending lam = ascending mu, so reverse;
     // phi = L^-T y / sqrt(mu) gives phi^T M phi = y^T B y / mu = 1.
     let lam: Vec<f64> = s.iter().rev().map(|&mu| 1.0 / mu).collect();
