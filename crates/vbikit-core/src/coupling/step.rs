@@ -178,6 +178,11 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             let kin = &self.kinematics[i];
             let m = kin.motion(t);
             self.motions[i] = m;
+            // A parked vehicle has not moved since t = 0: its contact points, profile terms and
+            // wheel states are those computed then.
+            if t > 0.0 && self.parked[i] && m.dx == 0.0 && m.x == kin.x_start() {
+                continue;
+            }
             let dir = kin.direction();
             for j in a..b {
                 let c = &self.contacts[j];
