@@ -1,6 +1,10 @@
-"""Run many cases one after the other, each result saved as soon as it is done.
+"""Batches: ``run_batch`` dispatches a batch description (a base case with a grid of
+overrides and samples, run in parallel and streamed: :mod:`vbikit.batch_plan`,
+:mod:`vbikit.batch_runner`) or a list of cases (below).
 
-``run_batch(cases, out_dir)`` writes ``out_dir/<name>.npz`` per case through a temporary
+Run many cases one after the other, each result saved as soon as it is done.
+
+``run_cases(cases, out_dir)`` writes ``out_dir/<name>.npz`` per case through a temporary
 file renamed into place, so an interrupted batch loses at most the run in flight, and skips
 cases whose result file already exists (rerun the same command to resume). After each case it
 rewrites ``out_dir/summary.csv``: one row per case (run now or before) with its peaks and DAF
@@ -29,7 +33,7 @@ from .errors import ConfigError, SolverError
 from .results import Result
 from .simulation import Simulation
 
-__all__ = ["run_batch", "collect_cases", "BatchResult", "CaseFailure", "clean_stale_temporaries"]
+__all__ = ["run_batch", "run_cases", "collect_cases", "BatchResult", "CaseFailure", "clean_stale_temporaries"]
 
 
 @dataclass(frozen=True)
@@ -159,7 +163,44 @@ def write_summary(rows: List[Dict[str, object]], path: str) -> None:
             os.remove(tmp)
 
 
-def run_batch(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = False,
+def run_batch(batch, out_dir: Union[str, "os.PathLike[str]"], workers: Optional[int] = None, client=None,
+              progress=None, log=None, *, checkpoint_interval: float = 5.0, chunk_steps: Optional[int] = None,
+              overwrite: bool = False, runner: Optional[Callable[[Simulation], Result]] = None, plot: bool = False):
+    """Run a batch into ``out_dir``.
+
+    ``batch`` is a batch description (a batch TOML path with a ``[base]`` table, a dict of
+    one, or a :class:`vbikit.batch_plan.BatchPlan`): its runs go in parallel on ``workers``
+    threads (default: one per core) or on a ``dask.distributed.Client`` ``client``, each
+    streamed into ``out_dir/runs/<id>.zarr``, with ``out_dir/summary.csv`` and
+    ``summary.parquet`` growing as runs finish (see :mod:`vbikit.batch_runner`); returns a
+    :class:`vbikit.batch_runner.BatchOutcome`. ``progress``: None (a line on a terminal),
+    True, False, or ``callable(done, running, failed, total)``. ``checkpoint_interval`` [s]
+    and ``chunk_steps`` go to :func:`vbikit.stream.run_to_store`.
+
+    Otherwise ``batch`` is a list of cases (the older form, :func:`run_cases`: one after the
+    other, one ``<name>.npz`` each; ``overwrite``, ``runner`` and ``plot`` apply to it)."""
+    from .batch_plan import BatchPlan, is_batch_file, load_batch
+    plan = None
+    if isinstance(batch, BatchPlan):
+        plan = batch
+    elif isinstance(batch, Mapping) and "base" in batch:
+        plan = BatchPlan.from_dict(batch)
+    elif is_batch_file(batch):
+        plan = load_batch(batch)
+    if plan is None:
+        if workers is not None or client is not None:
+            raise ConfigError("workers" if client is None else "client", workers if client is None else client,
+                              "parallel runs need a batch description (a TOML with a [base] case)")
+        return run_cases(batch, out_dir, overwrite=overwrite, progress=progress, log=log, runner=runner, plot=plot)
+    if overwrite or runner is not None or plot:
+        raise ConfigError("overwrite" if overwrite else "runner" if runner is not None else "plot", True,
+                          "applies to a list of cases, not to a batch description")
+    from .batch_runner import run_plan
+    return run_plan(plan, out_dir, workers=workers, client=client, progress=progress, log=log,
+                    checkpoint_interval=checkpoint_interval, chunk_steps=chunk_steps)
+
+
+def run_cases(cases, out_dir: Union[str, "os.PathLike[str]"], overwrite: bool = False,
               progress: Optional[bool] = None, log=None,
               runner: Optional[Callable[[Simulation], Result]] = None, plot: bool = False) -> BatchResult:
     """Run ``cases`` (see :func:`collect_cases`) one by one; write ``out_dir/<name>.npz`` as

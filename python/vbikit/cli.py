@@ -9,6 +9,12 @@
                                        also an animation of the crossing (MP4 through ffmpeg,
                                        else GIF through Pillow); the nodal histories are
                                        recorded at about the frame rate for it
+    vbikit batch BATCH.toml --out DIR [--workers N] [--dask ADDRESS]
+                                       a batch description (a [base] case, a [grid] of
+                                       overrides, [[runs]], samples): runs in parallel, each
+                                       streamed into DIR/runs/<id>.zarr; DIR/summary.csv and
+                                       .parquet grow as runs finish; killed at any moment, the
+                                       same command resumes it
     vbikit batch DIR_OR_TOMLS... --out DIR [--plot]
                                        every case, one result file each (named by file stem),
                                        resumable; DIR/summary.csv: each run's peaks and DAF
@@ -149,8 +155,17 @@ def _parser() -> argparse.ArgumentParser:
                    help="animate only t0 .. t1 [s]")
     b = sub.add_parser("batch", help="run many TOML cases (directories or files), resumable; writes OUT/summary.csv "
                        "(each run's peak contact forces, peak midspan displacement and DAF)")
-    b.add_argument("cases", nargs="+", help="TOML files or directories of them")
-    b.add_argument("--out", required=True, help="output directory: <name>.npz per case (named by file stem), summary.csv")
+    b.add_argument("cases", nargs="+", help="a batch TOML (with a [base] case), or case TOML files or directories of them")
+    b.add_argument("--out", required=True, help="output directory: runs/<id>.zarr per run of a batch TOML, or "
+                   "<name>.npz per case (named by file stem); summary.csv")
+    b.add_argument("--workers", type=int, default=None, help="runs in parallel (threads; default: one per core); "
+                   "batch TOML only")
+    b.add_argument("--dask", metavar="ADDRESS", default=None, help="run on a Dask cluster (scheduler address, "
+                   "e.g. tcp://host:8786; needs vbikit[dask]); OUT must be on a file system the workers share")
+    b.add_argument("--checkpoint-interval", type=float, default=5.0, metavar="SECONDS",
+                   help="seconds between checkpoints of a run in flight (default 5); batch TOML only")
+    b.add_argument("--no-progress", dest="progress", action="store_false", default=None,
+                   help="no progress line (one log line per run still)")
     b.add_argument("--overwrite", action="store_true", help="rerun cases whose result exists")
     b.add_argument("--plot", action="store_true", help="also write OUT/<name>.png per case")
     rd = sub.add_parser("ride", help="run a ride-comfort TOML case (7-DOF car on a random road)")
@@ -201,6 +216,31 @@ def _check(path: str, as_json: bool) -> str:
             f"about {info['estimated_bytes'] / 2 ** 20:.1f} MiB of a {info['memory_limit'] / 2 ** 30:.1f} GiB limit)")
 
 
+def _batch(args) -> int:
+    """``vbikit batch BATCH.toml``: the batch on threads or on a Dask cluster."""
+    from .batch import run_batch
+    if args.overwrite or args.plot:
+        raise ConfigError("--overwrite" if args.overwrite else "--plot", True, "applies to case files, not to a batch TOML")
+    client = None
+    if args.dask is not None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ImportError("--dask needs dask.distributed: pip install 'vbikit[dask]'") from None
+        client = Client(args.dask)
+    try:
+        outcome = run_batch(args.cases[0], args.out, workers=args.workers, client=client, progress=args.progress,
+                            checkpoint_interval=args.checkpoint_interval)
+    finally:
+        if client is not None:
+            client.close()
+    n = len(outcome.plan.runs)
+    print(f"vbikit batch: {len(outcome)} of {n} run(s) finished in {args.out}; summary: {outcome.summary}")
+    if outcome.failed:
+        print(f"vbikit: {len(outcome.failed)} run(s) failed (see above and {args.out}/failed/*.json)", file=sys.stderr)
+    return outcome.exit_code
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     where = getattr(args, "case", None)
@@ -219,6 +259,13 @@ def main(argv: Optional[List[str]] = None) -> int:
                         "time_window": args.time_window}
             _run_one(sim, name, args.out or args.out_top or "vbikit-out", args.plot and args.plot_top, args.progress, anim)
         elif args.command == "batch":
+            from .batch_plan import is_batch_file
+            if len(args.cases) == 1 and is_batch_file(args.cases[0]):
+                where = f"{args.cases[0]}: "
+                return _batch(args)
+            if args.workers is not None or args.dask is not None:
+                raise ConfigError("--workers" if args.dask is None else "--dask", args.workers or args.dask,
+                                  "needs one batch TOML (a file with a [base] case)")
             from .batch import run_batch
             failed = run_batch(args.cases, args.out, overwrite=args.overwrite, plot=args.plot).failed
             if failed:
