@@ -1,0 +1,294 @@
+"""One run streamed into a store on disk, resumable to the step: :func:`run_to_store`.
+
+The run writes ``PATH.partial/`` while it goes: its histories in chunks along time (a Zarr 3
+group, see :mod:`vbikit.store`), and every ``checkpoint_interval`` seconds a checkpoint
+(``checkpoint.bin``: the core's whole run state at that step and the row count of every
+history). When the run ends, the static arrays, reductions and the group metadata are
+written, and ``PATH.partial`` is renamed to ``PATH``. So:
+
+- a directory named ``PATH`` is always a complete run (the rename is the last act);
+- a run killed at any moment (kill -9, power loss) loses at most the steps since its last
+  checkpoint: rerun the same call and it continues from there, and the store it leaves is
+  byte for byte the one an uninterrupted run writes (the core restores its state bit for
+  bit; chunks after the checkpoint are rewritten with the same bytes);
+- memory stays flat in run length: one chunk of each history is held at a time.
+
+Decisions:
+- Order of durable writes at a checkpoint: the partial chunks and metadata of every history
+  first (fsynced), then ``checkpoint.bin`` through a temporary file, fsynced and renamed. A
+  checkpoint therefore never names rows that are not on disk.
+- ``PATH.partial/zarr.json`` (the group metadata) is written only when every array is on
+  disk; a ``PATH.partial`` that has it is complete and only waits for its rename.
+- A checkpoint the core refuses (written by another version of vbikit, or for other
+  parameters) is discarded and the run starts again from step 0, said on the log.
+- The stored group attribute ``vbikit`` holds the run's configuration (``spec``, the JSON the
+  core ran), ``sample``, ``deck_length``, and ``summary`` (the run's scalars,
+  :meth:`vbikit.Result.summary_record`), so a store explains itself.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import struct
+import sys
+import time as _time
+from typing import Any, Callable, Dict, List, Optional
+
+import numpy as np
+
+from . import store as _store
+from .errors import ConfigError
+from .results import Result
+from .simulation import Simulation
+
+__all__ = ["run_to_store", "read_summary", "read_run", "open_run", "CHECKPOINT_FILE", "HISTORY_DIMS"]
+
+CHECKPOINT_FILE = "checkpoint.bin"
+#: Dimensions along which a run's arrays grow step by step (its histories).
+HISTORY_DIMS = ("time", "receiver_time", "nodal_time")
+_MAGIC = b"VBIKITRUN1\n"
+#: Largest chunk of one history on disk [bytes] (rows per chunk shrink for wide arrays).
+CHUNK_BYTES = 1 << 22
+
+
+def _chunk_rows(trailing) -> int:
+    width = max(1, int(np.prod(trailing, dtype=np.int64)))
+    rows = 4096
+    while rows > 64 and rows * width * 8 > CHUNK_BYTES:
+        rows //= 2
+    return rows
+
+
+class _StoreSink:
+    """Receives the core's streamed rows and checkpoints and writes them into the store."""
+
+    def __init__(self, root: str, n_steps: int, checkpoint_interval: float, progress, header: Dict[str, Any]):
+        self.root = root
+        self.n_steps = n_steps
+        self.interval = float(checkpoint_interval)
+        self.progress = progress
+        self.header = header
+        self.arrays: Dict[str, _store.StreamedArray] = {}
+        self.order: List[str] = []
+        self.last_checkpoint = _time.monotonic()
+        self.checkpoints = 0
+
+    def restore(self, described: List[Dict[str, Any]]) -> None:
+        for d in described:
+            a = _store.StreamedArray.from_description(self.root, d)
+            self.arrays[a.name] = a
+            self.order.append(a.name)
+
+    # --- the core calls these -------------------------------------------------------------
+    def rows(self, step: int, rows: Dict[str, Any]) -> bool:
+        units, dims = rows.get("_units", {}), rows.get("_dims", {})
+        for name, value in rows.items():
+            if name.startswith("_"):
+                continue
+            a = self.arrays.get(name)
+            if a is None:
+                v = np.asarray(value)
+                a = _store.StreamedArray(self.root, name, dims[name], units.get(name, ""), v.shape[1:],
+                                         _store._dtype_of(v), _chunk_rows(v.shape[1:]))
+                self.arrays[name] = a
+                self.order.append(name)
+            a.append(value)
+        if self.progress is not None:
+            self.progress(step, self.n_steps)
+        return True
+
+    def wants_checkpoint(self, step: int) -> bool:
+        return self.interval >= 0 and _time.monotonic() - self.last_checkpoint >= self.interval
+
+    def checkpoint(self, step: int, state: bytes) -> None:
+        written: List[str] = []
+        for name in self.order:
+            a = self.arrays[name]
+            a.flush()
+            written += a.take_written()
+        _store.fsync_paths(written)
+        head = dict(self.header, step=int(step), arrays=[self.arrays[n].describe() for n in self.order])
+        hb = json.dumps(head, sort_keys=True).encode()
+        blob = _MAGIC + struct.pack("<Q", len(hb)) + hb + bytes(state)
+        path = _store.atomic_write(os.path.join(self.root, CHECKPOINT_FILE), blob, pause="checkpoint-write")
+        _store.fsync_paths([path])
+        self.last_checkpoint = _time.monotonic()
+        self.checkpoints += 1
+
+
+def _read_checkpoint(root: str):
+    path = os.path.join(root, CHECKPOINT_FILE)
+    try:
+        with open(path, "rb") as f:
+            blob = f.read()
+    except FileNotFoundError:
+        return None
+    if not blob.startswith(_MAGIC) or len(blob) < len(_MAGIC) + 8:
+        return None
+    (n,) = struct.unpack_from("<Q", blob, len(_MAGIC))
+    start = len(_MAGIC) + 8
+    try:
+        head = json.loads(blob[start:start + n].decode())
+    except (UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    return head, blob[start + n:]
+
+
+def _is_text(v) -> bool:
+    return isinstance(v, str) or (isinstance(v, list) and all(isinstance(s, str) for s in v))
+
+
+def _finish(root: str, sink: _StoreSink, final: Dict[str, Any], attrs: Dict[str, Any]) -> Dict[str, Any]:
+    """Write the static arrays, the histories' last chunks and the group metadata."""
+    units, dims = dict(final.get("_units", {})), dict(final.get("_dims", {}))
+    written: List[str] = []
+    text: Dict[str, Any] = {}
+    empty: Dict[str, Any] = {}
+    names: List[str] = []
+    for name in sink.order:
+        a = sink.arrays[name]
+        a.flush()
+        written += a.take_written()
+        units[name], dims[name] = a.unit, tuple(a.dims)
+        if not a.stored:
+            empty[name] = {"shape": [a.rows, *a.trailing], "dtype": a.dtype.str}
+        names.append(name)
+    for name, value in final.items():
+        if name.startswith("_") or name in sink.arrays:
+            continue
+        names.append(name)
+        if _is_text(value):
+            text[name] = value
+            continue
+        v = np.asarray(value)
+        if v.size == 0:
+            empty[name] = {"shape": list(v.shape), "dtype": _store._dtype_of(v).str}
+            continue
+        written += _store.write_array(root, name, v, dims.get(name, ()), units.get(name, ""))
+    _store.fsync_paths(written)
+    table = {n: final[n] for n in final if not n.startswith("_") and n not in sink.arrays}
+    for n in sink.order:  # histories for the Result: empty (the summary needs reductions only)
+        a = sink.arrays[n]
+        table[n] = np.zeros((0, *a.trailing))
+    table["_units"], table["_dims"] = units, dims
+    summary = _summary(table, attrs.get("deck_length"))
+    group = {"vbikit": dict(attrs, format=_store.FORMAT_VERSION, arrays=names, units={n: units.get(n, "") for n in names},
+                            dims={n: list(dims.get(n, ())) for n in names}, text=text, empty=empty,
+                            stored_names={_store.store_name(n): n for n in names}, summary=summary)}
+    _store.fsync_paths([_store.write_group(root, group)])
+    return summary
+
+
+def _summary(table: Dict[str, Any], deck_length) -> Dict[str, Any]:
+    r = Result.from_dict(table, deck_length=float("nan") if deck_length is None else deck_length)
+    rec = r.summary_record()
+    return {k: (float(v) if isinstance(v, (np.floating,)) else v) for k, v in rec.items()}
+
+
+def _publish(partial: str, path: str) -> None:
+    for junk in (CHECKPOINT_FILE,):
+        try:
+            os.remove(os.path.join(partial, junk))
+        except FileNotFoundError:
+            pass
+    _remove_temporaries(partial)
+    from . import _faults
+    _faults.pause_point("finalize")
+    os.replace(partial, path)
+    _store.fsync_paths([path])
+
+
+def _remove_temporaries(root: str) -> None:
+    for d, _, files in os.walk(root):
+        for f in files:
+            if ".tmp-" in f:
+                try:
+                    os.remove(os.path.join(d, f))
+                except FileNotFoundError:
+                    pass
+
+
+def read_summary(path) -> Dict[str, Any]:
+    """The summary record (the run's scalars) of a finished store."""
+    with open(os.path.join(os.fspath(path), "zarr.json"), encoding="utf-8") as f:
+        return json.load(f)["attributes"]["vbikit"]["summary"]
+
+
+def read_run(path) -> Result:
+    """A finished store as a :class:`vbikit.Result` (every array read into memory)."""
+    t = _store.read_table(os.fspath(path))
+    attrs = t.pop("_attrs")
+    dl = attrs.get("deck_length")
+    return Result.from_dict(t, deck_length=float("nan") if dl is None else dl)
+
+
+def open_run(path):
+    """A finished store as an ``xarray.Dataset`` (lazy; needs xarray and zarr)."""
+    try:
+        import xarray as xr
+    except ImportError:
+        raise ImportError("open_run needs xarray and zarr: pip install 'vbikit[xarray]'") from None
+    ds = xr.open_zarr(os.fspath(path), consolidated=False)
+    return ds
+
+
+def run_to_store(sim: Simulation, path, sample: Optional[int] = None, *, model=None,
+                 checkpoint_interval: float = 5.0, chunk_steps: Optional[int] = None,
+                 progress: Optional[Callable[[int, int], None]] = None, log=None) -> Dict[str, Any]:
+    """Run ``sim`` (realisation ``sample`` of its random profiles; None: as configured) into
+    the store ``path`` (a Zarr 3 group), streamed and resumable (see the module doc). Returns
+    the run's summary record. If ``path`` already exists the run is not redone; if
+    ``path.partial`` holds a checkpoint the run continues from it.
+
+    model: a prepared :class:`vbikit.Model` of ``sim`` to reuse (runs of many samples of one
+    case); checkpoint_interval: seconds between checkpoints (0: at every chunk; negative:
+    never); chunk_steps: steps between the core's hand-overs of rows (default 4096);
+    progress: called as ``progress(steps_done, n_steps)``; log: where notes go (stderr).
+    Raises ConfigError or SolverError like :func:`vbikit.simulate`; ``path`` is then absent.
+    """
+    from .solve import prepare
+
+    path = os.fspath(path)
+    log = log or sys.stderr
+    if os.path.isdir(path):
+        return read_summary(path)
+    partial = path + ".partial"
+    if os.path.exists(os.path.join(partial, "zarr.json")):  # complete, killed before its rename
+        _publish(partial, path)
+        return read_summary(path)
+    if model is None:
+        model = prepare(sim)
+    if chunk_steps is None:
+        chunk_steps = 4096
+    if isinstance(chunk_steps, bool) or not isinstance(chunk_steps, (int, np.integer)) or chunk_steps < 1:
+        raise ConfigError("chunk_steps", chunk_steps, "must be a positive int")
+    from .spec import to_json
+
+    spec_json = to_json(sim)
+    deck = sim.bridge.length if sim.bridge is not None else None
+    header = {"sample": sample}
+    attrs = {"spec": spec_json, "sample": sample, "deck_length": deck, "n_steps": model.n_steps}
+    os.makedirs(partial, exist_ok=True)
+    _remove_temporaries(partial)
+    sink = _StoreSink(partial, model.n_steps, checkpoint_interval, progress, header)
+    resume = None
+    found = _read_checkpoint(partial)
+    if found is not None:
+        head, state = found
+        if head.get("sample") == sample:
+            sink.restore(head["arrays"])
+            resume = state
+    try:
+        final = model.run_streamed(sink, sample=sample, chunk_steps=int(chunk_steps), resume=resume)
+    except ConfigError as err:
+        if resume is None or err.field != "resume":
+            raise
+        log.write(f"{path}: checkpoint not usable ({err.rule}); running again from step 0\n")
+        shutil.rmtree(partial)
+        return run_to_store(sim, path, sample, model=model, checkpoint_interval=checkpoint_interval,
+                            chunk_steps=chunk_steps, progress=progress, log=log)
+    summary = _finish(partial, sink, final, attrs)
+    _publish(partial, path)
+    return summary
