@@ -22,7 +22,7 @@ from conftest import half_car_10t
 
 def _sim(beam, n_modes=None, duration=None, energy=False, every=1):
     road = vb.Iso8608(length=130.0, class_="C", x_start=-10.0, spacing=0.05, method="fft", seed=3)
-    form = vb.Modal(n_modes) if n_modes else vb.Fe()
+    form = vb.Modal(n_modes) if n_modes else vb.FE()
     return vb.Simulation(vb.Bridge(beam, form=form), [vb.VehicleRun(half_car_10t(), speed=20.0)], profiles=[road],
                          time_step=1e-3, duration=duration, outputs=vb.Outputs(energy=energy, history_every=every))
 

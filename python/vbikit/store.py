@@ -176,7 +176,11 @@ class StreamedArray:
         return os.path.join(self.node, "c", str(i), *(["0"] * len(self.trailing)))
 
     def append(self, block) -> None:
-        b = np.asarray(block, dtype=self.dtype).reshape((-1,) + self.trailing)
+        b = np.asarray(block, dtype=self.dtype)
+        if int(np.prod(self.trailing, dtype=np.int64)) == 0:  # no columns: only the row count
+            self.rows += b.shape[0] if b.ndim else 0
+            return
+        b = b.reshape((-1,) + self.trailing)
         if b.shape[0] == 0:
             return
         self._buffer.append(b)

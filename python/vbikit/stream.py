@@ -231,7 +231,28 @@ def open_run(path):
     except ImportError:
         raise ImportError("open_run needs xarray and zarr: pip install 'vbikit[xarray]'") from None
     ds = xr.open_zarr(os.fspath(path), consolidated=False)
-    return ds
+    attrs = ds.attrs.get("vbikit", {})
+    text = attrs.get("text", {})
+    # Label the dimensions: output positions and node coordinates [m], names where they exist.
+    coords = {}
+    for dim, source in (("position", "output_positions"), ("node", "node_x"), ("receiver_time", "receiver_time"),
+                        ("nodal_time", "nodal_time")):
+        if dim in ds.dims and source in ds and ds[source].dims == (dim,) and source != dim:
+            coords[dim] = ds[source].values
+    for dim, name in (("energy_term", "energy_terms"), ("receiver", "receiver_names")):
+        if dim in ds.dims and name in text and len(text[name]) == ds.sizes[dim]:
+            coords[dim] = list(text[name])
+    for dim in ds.dims:
+        key = f"{store_vehicle_dof(dim)}"
+        if key and key in text and len(text[key]) == ds.sizes[dim]:
+            coords[dim] = list(text[key])
+    return ds.assign_coords(coords)
+
+
+def store_vehicle_dof(dim: str) -> str:
+    """``vehicles_i.dof`` (a stored dimension) -> ``vehicles[i].dof_names`` (its labels)."""
+    name = _store.table_name(str(dim))
+    return name[:-len(".dof")] + ".dof_names" if name.startswith("vehicles[") and name.endswith(".dof") else ""
 
 
 def run_to_store(sim: Simulation, path, sample: Optional[int] = None, *, model=None,
