@@ -37,7 +37,7 @@ from .batch_plan import BatchPlan, BatchRun
 from .batch_summary import summary_rows, write_summary_files
 from .errors import ConfigError, SolverError
 
-__all__ = ["run_plan", "BatchOutcome", "store_api"]
+__all__ = ["run_plan", "BatchOutcome", "store_api", "streaming_available"]
 
 RUNS_DIR = "runs"
 FAILED_DIR = "failed"
@@ -45,12 +45,23 @@ PLAN_FILE = "plan.json"
 STORE_SUFFIX = ".zarr"
 
 
+def streaming_available() -> bool:
+    """True when :mod:`vbikit.stream` and the compiled core's streamed runs are both there."""
+    try:
+        from . import stream  # noqa: F401
+        from .solve import Model, _core
+        return hasattr(Model, "run_streamed") and hasattr(_core().PreparedModel, "run_streamed")
+    except ImportError:
+        return False
+
+
 def store_api() -> Tuple[Callable, Callable]:
     """``(run_to_store, read_summary)``: the streamed store of :mod:`vbikit.stream`, or the
-    in-memory stand-in of :mod:`vbikit._batch_fallback` while that module is missing."""
-    try:
+    in-memory stand-in of :mod:`vbikit._batch_fallback` while the core cannot stream runs
+    (PARTIAL: that stand-in has no checkpoints; a run killed in flight starts again)."""
+    if streaming_available():
         from .stream import read_summary, run_to_store
-    except ImportError:
+    else:
         from ._batch_fallback import read_summary, run_to_store
     return run_to_store, read_summary
 
