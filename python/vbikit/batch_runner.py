@@ -189,6 +189,10 @@ class BatchProgress:
                 self.failed += 1
         self.refresh(force=True)
 
+    def running_ids(self) -> List[str]:
+        with self._lock:
+            return list(self._fractions)
+
     def eta(self) -> Optional[float]:
         units = self.done + self.failed + sum(self._fractions.values())
         elapsed = _time.monotonic() - self._t0
@@ -454,15 +458,39 @@ def _run_dask(client, plan, pending, out, bar, finished, checkpoint_interval, ch
                 "chunk_steps": chunk_steps}
         fut = client.submit(remote_run, task, key=f"vbikit-run-{run.id}-{nonce}", pure=False)
         futures[fut] = run
-        bar.start(run.id)
+    # The scheduler starts tasks about in submission order: count as running the first as
+    # many as the cluster has threads, and the next one each time one finishes.
+    order = list(futures)
     try:
-        for fut in as_completed(list(futures)):
+        slots = max(1, sum(client.nthreads().values()))
+    except Exception:  # an unusual client: count every task in flight
+        slots = len(order)
+    counted = set()
+
+    def top_up() -> None:
+        for f in order:
+            if len(bar.running_ids()) >= slots:
+                break
+            if f not in counted and not f.done():
+                counted.add(f)
+                bar.start(futures[f].id)
+
+    top_up()
+    try:
+        for fut in as_completed(order):
             run = futures[fut]
-            status, payload, seconds = fut.result()
+            if fut not in counted:
+                counted.add(fut)
+                bar.start(run.id)
+            try:
+                status, payload, seconds = fut.result()
+            except Exception as err:  # the task itself failed (a worker lost too often, ...)
+                status, payload, seconds = "failed", failure_record(run, err), 0.0
             if status == "ok":
                 finished(run, payload, None, seconds)
             else:
                 finished(run, None, payload, seconds)
+            top_up()
     except BaseException:
         client.cancel(list(futures))
         raise
