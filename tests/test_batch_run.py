@@ -138,6 +138,10 @@ def test_dask_local_cluster_writes_the_same_bytes(tmp_path, reference):
             log = io.StringIO()
             vb.run_batch(path, tmp_path / "out", client=client, log=log, progress=False)
             assert "6 of 9 run(s) already finished" in log.getvalue() and ": done (" not in log.getvalue()
+        # The command line: vbikit batch BATCH.toml --dask ADDRESS.
+        assert main(["batch", path, "--out", str(tmp_path / "cli"), "--dask", cluster.scheduler_address,
+                     "--no-progress"]) == 2
+        assert tree(tmp_path / "cli") == tree(ref)
 
 
 def test_cli_batch_toml(tmp_path, reference, capsys):
