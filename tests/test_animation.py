@@ -192,3 +192,37 @@ def test_refusals_name_the_field():
     with pytest.raises(vb.ConfigError) as err:
         Animation(res, fps=2.0).save("crossing.avi")
     assert err.value.field == "path"
+
+
+def test_rail_view_draws_the_track_run_values(tmp_path, monkeypatch):
+    # A moving force on a Kelvin rail over a half-space with two receivers: every frame
+    # carries the recorded rail deflection under the wheel and the receivers' velocity at the
+    # recorded receiver time nearest the frame; the GIF is written without ffmpeg.
+    pytest.importorskip("PIL")
+    from matplotlib import animation as mpl_animation
+    kelvin = {"type": "kelvin_rail", "bending_stiffness": 6.4e6, "mass_per_length": 60.0,
+              "foundation_stiffness": 5e7, "foundation_damping": 1.2e5}
+    ground = {"type": "half_space", "shear_modulus": 4.5e7, "poisson_ratio": 0.25, "density": 2000.0,
+              "smoothing_time": 0.002}
+    track = vb.Track(rail=kelvin, ground=ground, receivers=[vb.Receiver(1.0, 8.0, "near"), vb.Receiver(2.0, 24.0, "far")],
+                     kernel_duration=0.03, ground_duration=0.3, receiver_every=3)
+    sim = vb.Simulation(None, [vb.VehicleRun(vb.MovingForce(load=1e5), speed=10.0)], time_step=5e-4, duration=0.3,
+                        scheme=vb.CentralDifference(), track=track)
+    res = vb.simulate(sim)
+    an = vb.animation.Animation(res, fps=20)
+    assert an.has_track and an.n_frames == 7
+    for i in range(an.n_frames):
+        f = an.frame(i)
+        np.testing.assert_array_equal(f.rail_deflection, res.deflection_under_wheel[f.index])
+        k = f.receiver_index
+        assert abs(res.receiver_time[k] - f.time) <= 0.5 * 3 * 5e-4 + 1e-12
+        np.testing.assert_array_equal(f.receiver_velocity, res.receiver_velocity[k])
+    an.draw(4)
+    marks = an.artists["rail_marks"].get_ydata()
+    np.testing.assert_allclose(marks, an.exaggeration * res.deflection_under_wheel[an.frame(4).index], rtol=1e-15)
+    np.testing.assert_allclose(an.artists["receiver_marks"].get_ydata(), an.frame(4).receiver_velocity * 1e3, rtol=1e-15)
+    monkeypatch.setattr(mpl_animation.writers, "is_available", lambda name: False)
+    out = an.save(tmp_path / "rail.gif")
+    from PIL import Image
+    with Image.open(out) as im:
+        assert im.n_frames == an.n_frames

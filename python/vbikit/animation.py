@@ -20,6 +20,13 @@ What is drawn is the result's own values, not a re-computation:
   that wheel (bounce and pitch combined as the suspension sees them, from the vehicle's
   stiffness matrix).
 
+A run on a Green's-function track (``vbikit.Track``) is drawn as a rail view: the rail at its
+top irregularity (the "road" line) with its deflection under each wheel marked (the track's
+Green's functions give it at the contacts, not between them, so no rail shape is invented
+there), the receivers beside the track at their x with their distance y, and a third panel
+with the free-field vertical velocity at each receiver against time (the instant marked at
+the recorded receiver time nearest the frame).
+
 Frames: one every ``playback / fps`` seconds of the run (``playback = 1``: real time), each
 at the recorded instant nearest (no interpolation); a long run is decimated to the frame rate,
 not rendered step by step.
@@ -34,7 +41,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -52,7 +59,10 @@ class Frame:
     a bridge); x [m] and w [m]: the deck's shape; road_x [m], road_r [m]: the road profile;
     wheel_x [m], contact [m] (deck + road under each wheel), axle [m] (the axle DOF's
     displacement, NaN for a wheel without one), body [m] (the body's displacement above the
-    wheel, NaN without a suspension), force [N] per wheel; speed [m/s] per vehicle."""
+    wheel, NaN without a suspension), force [N] per wheel; speed [m/s] per vehicle. On a track:
+    rail_deflection [m] per wheel (the rail under the wheel), receiver_index into
+    ``result.receiver_time`` (-1 without receivers) and receiver_velocity [m/s] per receiver
+    at that time."""
     time: float
     index: int
     nodal_index: int
@@ -66,6 +76,9 @@ class Frame:
     body: np.ndarray
     force: np.ndarray
     speed: np.ndarray
+    rail_deflection: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    receiver_index: int = -1
+    receiver_velocity: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 def _nice(v: float) -> float:
@@ -146,6 +159,16 @@ class Animation:
         self.nodal_indices = sel if self.has_deck else np.full(sel.size, -1)
         self.indices = np.searchsorted(t, times[sel]) if self.has_deck else sel
         self.n_frames = int(sel.size)
+        # A run on a Green's-function track: the rail view (see the module doc).
+        self.has_track = bool(result.receiver_x.size) or getattr(self.simulation, "track", None) is not None
+        rt = result.receiver_time
+        if rt.size and result.receiver_velocity.size:
+            frame_t = t[self.indices]
+            r = np.clip(np.searchsorted(rt, frame_t), 0, rt.size - 1)
+            l_ = np.clip(r - 1, 0, rt.size - 1)
+            self.receiver_indices = np.where(np.abs(rt[l_] - frame_t) <= np.abs(rt[r] - frame_t), l_, r)
+        else:
+            self.receiver_indices = np.full(self.n_frames, -1)
 
         # The deck's shape at the frames, from the core's Hermite shape functions.
         if self.has_deck:
@@ -161,13 +184,16 @@ class Animation:
         wx = result.wheel_position[self.indices] if result.n_wheels else np.zeros((self.n_frames, 0))
         lo = min(0.0 if self.has_deck else np.inf, float(wx.min()) if wx.size else 0.0)
         hi = max(result.deck_length if self.has_deck else -np.inf, float(wx.max()) if wx.size else 1.0)
+        if result.receiver_x.size:  # the receivers stay in view
+            lo, hi = min(lo, float(result.receiver_x.min())), max(hi, float(result.receiver_x.max()))
         span = max(hi - lo, 1.0)
         self.x_range = (lo - 0.05 * span, hi + 0.05 * span)
         self._road()
         self._geometry()
         self._speeds()
         amp = max(float(np.max(np.abs(self.deck_w))) if self.deck_w.size else 0.0,
-                  float(np.max(np.abs(self.road_r))) if self.road_r.size else 0.0)
+                  float(np.max(np.abs(self.road_r))) if self.road_r.size else 0.0,
+                  self._rail_amplitude())
         if exaggeration is None:
             exaggeration = _nice(0.05 * span / amp) if amp > 0 else 1.0
         self.exaggeration = ck.positive("exaggeration", exaggeration)
@@ -175,6 +201,10 @@ class Animation:
         self._fig = None
 
     # --- data ------------------------------------------------------------------------------------
+
+    def _rail_amplitude(self) -> float:
+        d = self.result.deflection_under_wheel
+        return float(np.max(np.abs(d[self.indices]))) if self.has_track and d.size else 0.0
 
     def _road(self) -> None:
         res, sim = self.result, self.simulation
@@ -245,9 +275,13 @@ class Animation:
                 if g.body is not None:
                     body[g.j] = float(g.body @ q)
         contact = (res.deflection_under_wheel[k] if res.deflection_under_wheel.size else 0.0) + res.road_input[k]
+        rail = (res.deflection_under_wheel[k].copy() if self.has_track and res.deflection_under_wheel.size
+                else np.full(n_w, np.nan))
+        ri = int(self.receiver_indices[i])
+        rv = res.receiver_velocity[ri].copy() if ri >= 0 else np.zeros(0)
         return Frame(float(res.time[k]), k, int(self.nodal_indices[i]), self.deck_x, self.deck_w[i],
                      self.road_x, self.road_r, res.wheel_position[k].copy(), np.asarray(contact, dtype=float),
-                     axle, body, res.contact_force[k].copy(), self.speeds[i].copy())
+                     axle, body, res.contact_force[k].copy(), self.speeds[i].copy(), rail, ri, rv)
 
     # --- drawing sizes -------------------------------------------------------------------------------
 
@@ -271,7 +305,9 @@ class Animation:
         self.body_height = 1.2 * u
         self.unit = u
         self.span = span
-        self.y_range = (-amp - 0.5 * u, self.tyre_height + self.suspension_height + self.body_height + amp + 0.5 * u)
+        # Room below the rail for the receivers' row.
+        below = 2.5 * u if self.result.receiver_x.size else 0.5 * u
+        self.y_range = (-amp - below, self.tyre_height + self.suspension_height + self.body_height + amp + 0.5 * u)
 
     def axle_height(self, displacement: float) -> float:
         """Drawn height [figure m] of an axle with DOF displacement ``displacement`` [m]."""
@@ -290,9 +326,13 @@ class Animation:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
         res = self.result
-        fig = Figure(figsize=(10, 5.6))
+        receivers = res.receiver_x.size > 0 and res.receiver_velocity.size > 0
+        fig = Figure(figsize=(10, 7.4 if receivers else 5.6))
         FigureCanvasAgg(fig)
-        ax, axf = fig.subplots(2, 1, gridspec_kw={"height_ratios": [2.2, 1]})
+        if receivers:
+            ax, axf, axr = fig.subplots(3, 1, gridspec_kw={"height_ratios": [2.2, 1, 1]})
+        else:
+            ax, axf = fig.subplots(2, 1, gridspec_kw={"height_ratios": [2.2, 1]})
         ax.set_xlim(*self.x_range)
         ax.set_ylim(*self.y_range)
         ax.set_xlabel("x [m]")
@@ -305,7 +345,15 @@ class Animation:
             for xs in (0.0, L):
                 ax.plot([xs], [-0.6 * self.unit], marker="^", color="0.3", ms=9)
             a["deck"], = ax.plot([], [], color="0.35", lw=3.0, label="deck")
-        a["road"], = ax.plot([], [], color="k", lw=0.8, label="road")
+        a["road"], = ax.plot([], [], color="k", lw=0.8, label="rail (its irregularity)" if self.has_track else "road")
+        if self.has_track:
+            a["rail_marks"], = ax.plot([], [], "v", color="C3", ms=6, zorder=5, label="rail deflection under the wheel")
+            y_row = self.y_range[0] + 1.2 * self.unit
+            for k, (xr, yr) in enumerate(zip(res.receiver_x, res.receiver_y)):
+                name = res.receiver_names[k] if k < len(res.receiver_names) else f"r{k}"
+                ax.plot([xr], [y_row], marker="s", color=f"C{4 + k % 6}", ms=6)
+                ax.annotate(f"receiver {name}: y = {yr:g} m", (xr, y_row), textcoords="offset points",
+                            xytext=(6, 2 - 9 * k), fontsize="x-small")
         a["wheels"] = []
         for wheels in self.vehicle_wheels:
             for g in wheels:
@@ -315,7 +363,8 @@ class Animation:
                 a["wheels"].append((g, tyre, susp, axle))
         a["bodies"] = [ax.fill([0], [0], color="C1", alpha=0.8)[0] for _ in self.vehicle_wheels]
         a["text"] = ax.text(0.01, 0.97, "", transform=ax.transAxes, va="top", fontsize="small", family="monospace")
-        ax.text(0.99, 0.97, f"deck, road and vehicle motions x {e:g}\nvehicle sizes not to scale",
+        moving = "rail and vehicle" if self.has_track and not self.has_deck else "deck, road and vehicle"
+        ax.text(0.99, 0.97, f"{moving} motions x {e:g}\nvehicle sizes not to scale",
                 transform=ax.transAxes, va="top", ha="right", fontsize="small")
         ax.legend(loc="upper center", fontsize="x-small", ncol=2)
         t = res.time
@@ -331,6 +380,19 @@ class Animation:
         if res.n_wheels:
             axf.legend(fontsize="x-small", ncol=4, loc="upper right")
         axf.grid(True, lw=0.3)
+        if receivers:
+            rt = res.receiver_time
+            keep_r = (rt >= lo - 1e-12) & (rt <= hi + 1e-12)
+            for k in range(res.receiver_x.size):
+                name = res.receiver_names[k] if k < len(res.receiver_names) else f"r{k}"
+                axr.plot(rt[keep_r], res.receiver_velocity[keep_r, k] * 1e3, lw=0.8, color=f"C{4 + k % 6}",
+                         label=f"{name} (y = {res.receiver_y[k]:g} m)")
+            a["receiver_cursor"] = axr.axvline(lo, color="k", lw=0.8)
+            a["receiver_marks"], = axr.plot([], [], "ko", ms=3)
+            axr.set_xlabel("time t [s]")
+            axr.set_ylabel("free-field velocity [mm/s]")
+            axr.legend(fontsize="x-small", loc="upper right")
+            axr.grid(True, lw=0.3)
         fig.tight_layout()
         self._fig, self._artists = fig, a
         self.draw(0)
@@ -339,7 +401,8 @@ class Animation:
     @property
     def artists(self) -> dict:
         """The figure's artists by name ("deck", "road", "wheels": (geometry, tyre, suspension,
-        axle) per wheel, "bodies", "text", "cursor", "force_marks")."""
+        axle) per wheel, "bodies", "text", "cursor", "force_marks"; on a track "rail_marks",
+        and with receivers "receiver_cursor", "receiver_marks")."""
         self.figure()
         return self._artists
 
@@ -395,6 +458,12 @@ class Animation:
         a["text"].set_text("\n".join(lines))
         a["cursor"].set_xdata([f.time, f.time])
         a["force_marks"].set_data(np.full(res.n_wheels, f.time), f.force / 1e3)
+        if "rail_marks" in a:
+            a["rail_marks"].set_data(f.wheel_x, e * f.rail_deflection)
+        if "receiver_marks" in a and f.receiver_index >= 0:
+            tr = float(res.receiver_time[f.receiver_index])
+            a["receiver_cursor"].set_xdata([tr, tr])
+            a["receiver_marks"].set_data(np.full(f.receiver_velocity.size, tr), f.receiver_velocity * 1e3)
         return [a["road"], a["text"], a["cursor"], a["force_marks"]]
 
     # --- files --------------------------------------------------------------------------------------
