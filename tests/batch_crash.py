@@ -51,8 +51,13 @@ def write_crash_batch(directory: str) -> str:
         """)
 
 
-def _command(batch: str, out: str, workers: int) -> List[str]:
-    return [sys.executable, "-m", "vbikit", "batch", batch, "--out", out, "--workers", str(workers),
+VBIKIT = [sys.executable, "-m", "vbikit"]
+#: ``vbikit`` with the Python stand-in for the core's streamed runs (tests/fake_streaming.py).
+VBIKIT_PYTHON_STREAMED = [sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "fake_streaming.py")]
+
+
+def _command(batch: str, out: str, workers: int, vbikit: Optional[List[str]] = None) -> List[str]:
+    return (vbikit or VBIKIT) + ["batch", batch, "--out", out, "--workers", str(workers),
             "--checkpoint-interval", str(CHECKPOINT_INTERVAL), "--no-progress"]
 
 
@@ -63,8 +68,8 @@ def _env(extra: Optional[Dict[str, str]] = None) -> Dict[str, str]:
     return env
 
 
-def run_batch_process(batch: str, out: str, workers: int) -> None:
-    p = subprocess.run(_command(batch, out, workers), env=_env(), capture_output=True, text=True, timeout=600)
+def run_batch_process(batch: str, out: str, workers: int, vbikit: Optional[List[str]] = None) -> None:
+    p = subprocess.run(_command(batch, out, workers, vbikit), env=_env(), capture_output=True, text=True, timeout=600)
     if p.returncode != 0:
         raise AssertionError(f"batch failed (rc {p.returncode}):\n{p.stderr}")
 
@@ -121,14 +126,15 @@ def check_nothing_half_written(out: str, ref: str, want: Dict[str, str]) -> None
 
 
 def crash_test(work: str, n_random: int = 8, seed: int = 20261216, workers: int = 2, log=None,
-               points: Optional[Tuple[str, ...]] = None) -> Dict[str, object]:
-    """Run the whole test in ``work``; returns counts (kills, per moment kind, restarts)."""
+               points: Optional[Tuple[str, ...]] = None, vbikit: Optional[List[str]] = None) -> Dict[str, object]:
+    """Run the whole test in ``work``; returns counts (kills, per moment kind, restarts).
+    ``vbikit``: the command to run (default ``python -m vbikit``)."""
     log = log or (lambda s: None)
     os.makedirs(work, exist_ok=True)
     batch = write_crash_batch(work)
     ref, out = os.path.join(work, "ref"), os.path.join(work, "out")
     t0 = time.monotonic()
-    run_batch_process(batch, ref, workers)
+    run_batch_process(batch, ref, workers, vbikit)
     reference_seconds = time.monotonic() - t0
     want = tree(ref)
     if points is None:
@@ -142,7 +148,7 @@ def crash_test(work: str, n_random: int = 8, seed: int = 20261216, workers: int 
             os.remove(ready)
         extra = {} if kind == "time" else {"VBIKIT_FAULT_PAUSE": kind, "VBIKIT_FAULT_READY": ready,
                                            "VBIKIT_FAULT_SKIP": str(int(arg))}
-        proc = subprocess.Popen(_command(batch, out, workers), env=_env(extra), stdout=subprocess.DEVNULL,
+        proc = subprocess.Popen(_command(batch, out, workers, vbikit), env=_env(extra), stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE, text=True)
         start = time.monotonic()
         while proc.poll() is None:
@@ -171,7 +177,7 @@ def crash_test(work: str, n_random: int = 8, seed: int = 20261216, workers: int 
             log(f"{kind} {arg}: the batch finished before the kill; starting afresh")
             assert tree(out) == want and not leftovers(out)
             shutil.rmtree(out)
-    run_batch_process(batch, out, workers)  # the final resume
+    run_batch_process(batch, out, workers, vbikit)  # the final resume
     got = tree(out)
     assert set(got) == set(want), sorted(set(got) ^ set(want))
     assert got == want, [k for k in want if got[k] != want[k]]
@@ -185,9 +191,12 @@ def main() -> int:
     ap.add_argument("--random", type=int, default=8, help="kills at random times (plus two per fault point)")
     ap.add_argument("--seed", type=int, default=20261216)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--python-streamed", action="store_true",
+                    help="use the Python stand-in for the core's streamed runs (tests/fake_streaming.py)")
     args = ap.parse_args()
     shutil.rmtree(args.work, ignore_errors=True)
-    stats = crash_test(args.work, args.random, args.seed, args.workers, log=print)
+    stats = crash_test(args.work, args.random, args.seed, args.workers, log=print,
+                       vbikit=VBIKIT_PYTHON_STREAMED if args.python_streamed else None)
     print(stats)
     return 0
 
