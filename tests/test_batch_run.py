@@ -190,3 +190,17 @@ def test_the_progress_line_counts_runs_and_time_left():
     bar.finish("a", False)
     assert "4/10 done, 0 running, 1 failed" in bar.line()
     assert batch_runner._duration(3725) == "1 h 02 min" and batch_runner._duration(75) == "1 min 15 s"
+
+
+def test_a_second_batch_in_the_same_directory_is_refused(tmp_path):
+    pytest.importorskip("fcntl")
+    path = _batch(tmp_path, bad=False)
+    out = tmp_path / "out"
+    out.mkdir()
+    held = batch_runner._lock(str(out))
+    try:
+        with pytest.raises(vb.ConfigError, match="another batch is running in this directory"):
+            vb.run_batch(path, out, workers=1, log=io.StringIO(), progress=False)
+    finally:
+        held.close()
+    assert len(vb.run_batch(path, out, workers=1, log=io.StringIO(), progress=False)) == 6

@@ -4,6 +4,7 @@ resumable at any moment.
 Layout of ``out_dir``::
 
     plan.json               every run of the batch: id, label, overrides, sample
+    .vbikit-batch.lock      held while a batch runs here (a second one is refused)
     runs/<id>.zarr          one finished run (a directory with that name is always complete);
     runs/<id>.zarr.partial  a run in flight (its checkpoint resumes it)
     failed/<id>.json        why a run failed: kind, field, value, rule, message
@@ -130,6 +131,27 @@ def _write_json_atomic(path: str, obj: Any) -> None:
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+LOCK_FILE = ".vbikit-batch.lock"
+
+
+def _lock(out: str):
+    """Hold an exclusive lock on ``out`` while the batch runs (two batches in one directory
+    would compute the same runs into the same stores); the system drops it when the process
+    dies, even by kill -9. Returns the open lock file (None where there is no ``fcntl``)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover (Windows: no lock)
+        return None
+    f = open(os.path.join(out, LOCK_FILE), "a+b")
+    try:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.close()
+        raise ConfigError("out_dir", out, "another batch is running in this directory (wait for it, or use "
+                          "another directory)") from None
+    return f
 
 
 def clean_stale(out: str) -> List[str]:
@@ -291,6 +313,16 @@ def run_plan(plan: BatchPlan, out_dir, workers: Optional[int] = None, client=Non
     runs_dir, failed_dir = os.path.join(out, RUNS_DIR), os.path.join(out, FAILED_DIR)
     os.makedirs(runs_dir, exist_ok=True)
     os.makedirs(failed_dir, exist_ok=True)
+    lock = _lock(out)
+    try:
+        return _run_locked(plan, out, workers, client, progress, log, checkpoint_interval, chunk_steps)
+    finally:
+        if lock is not None:
+            lock.close()
+
+
+def _run_locked(plan, out, workers, client, progress, log, checkpoint_interval, chunk_steps) -> BatchOutcome:
+    failed_dir = os.path.join(out, FAILED_DIR)
     for stale in clean_stale(out):
         log.write(f"removed stale temporary {stale}\n")
     _write_json_atomic(os.path.join(out, PLAN_FILE), plan.describe())
