@@ -204,3 +204,25 @@ def test_a_second_batch_in_the_same_directory_is_refused(tmp_path):
     finally:
         held.close()
     assert len(vb.run_batch(path, out, workers=1, log=io.StringIO(), progress=False)) == 6
+
+
+def test_a_solver_failure_is_recorded_with_step_and_time_and_retried(tmp_path, monkeypatch):
+    path = _batch(tmp_path, bad=False)
+    real_run, read = batch_runner.store_api()
+    state = {"fail": True}
+
+    def run_to_store(sim, store, sample=None, **kw):
+        if state["fail"] and sample == 1 and sim.vehicles[0].speed == 12.0:
+            raise vb.SolverError("the response is not finite", 1234, 1.234)
+        return real_run(sim, store, sample, **kw)
+
+    monkeypatch.setattr(batch_runner, "store_api", lambda: (run_to_store, read))
+    out = vb.run_batch(path, tmp_path / "out", workers=2, log=io.StringIO(), progress=False)
+    (rid, rec), = out.failed.items()
+    assert (rec["kind"], rec["step"], rec["time"], rec["message"]) == ("solver", 1234, 1.234, "the response is not finite")
+    assert out.exit_code == 1 and json.loads((tmp_path / "out" / "failed" / f"{rid}.json").read_text()) == rec
+    assert len(_rows(tmp_path / "out" / "summary.csv")) == 5
+    state["fail"] = False  # a rerun tries it again; done, its failure record goes
+    out = vb.run_batch(path, tmp_path / "out", workers=2, log=io.StringIO(), progress=False)
+    assert not out.failed and len(out) == 6 and not os.listdir(tmp_path / "out" / "failed")
+    assert [r["run_id"] for r in _rows(tmp_path / "out" / "summary.csv")] == [r.id for r in out.plan.runs]
