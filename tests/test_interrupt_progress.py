@@ -40,6 +40,42 @@ def test_ctrl_c_during_profile_synthesis_takes_effect_promptly(entry):
     assert time.monotonic() - t0 < 5.0
 
 
+@pytest.mark.skipif(os.name != "posix", reason="sends SIGINT to itself")
+@pytest.mark.parametrize("delay", [0.3, 0.9, 1.5])
+def test_ctrl_c_during_a_fine_mesh_set_up_takes_effect_promptly(delay):
+    # A 1e6-element beam: about 3 s of set-up (assembly, faer's AMD analysis and numeric
+    # factorisation, each a single library call of about a second). The factorisations run
+    # on a helper thread while the calling thread watches for Ctrl-C (interrupt::interruptible).
+    beam = vb.Beam.uniform([100.0], 1_000_000, flexural_rigidity=156e9, mass_per_length=3000.0)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    sent = []
+    timer = threading.Timer(delay, lambda: (sent.append(time.monotonic()), os.kill(os.getpid(), signal.SIGINT)))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            try:
+                vb.modal_analysis(beam, 2)
+            except vb.ConfigError:  # the set-up's end (too fine, below) came before the signal
+                timer.cancel()
+                pytest.skip(f"this machine set the mesh up in under {delay} s")
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
+    # Seen within a few check intervals (50 ms) plus the longest stretch without a poll,
+    # not at the end of the set-up: a generous bound.
+    assert time.monotonic() - sent[0] < 1.0
+
+
+def test_a_mesh_too_fine_for_double_precision_is_refused_with_the_reason():
+    # 2e5 elements on 100 m: (L/h)^4 = 1.6e21, beyond 1/eps = 4.5e15; the factorisation fails in
+    # floating point (measured here: 5e4 elements still factor).
+    beam = vb.Beam.uniform([100.0], 200_000, flexural_rigidity=156e9, mass_per_length=3000.0)
+    with pytest.raises(vb.ConfigError) as e:
+        vb.modal_analysis(beam, 2)
+    assert e.value.field == "beam.node_x"
+    assert "double precision" in e.value.rule and "1.6e21" in e.value.rule
+
+
 class Tty(io.StringIO):
     def isatty(self):
         return True

@@ -74,6 +74,59 @@ pub fn poll() -> bool {
     })
 }
 
+/// Run the check now if [`CHECK_INTERVAL`] has passed since it last ran (whatever the call
+/// count); `true` once a stop was asked for.
+fn poll_now() -> bool {
+    STATE.with(|s| {
+        let mut guard = s.borrow_mut();
+        let Some(st) = guard.as_mut() else {
+            return false;
+        };
+        if !st.stopped && st.last.elapsed() >= CHECK_INTERVAL {
+            st.last = Instant::now();
+            st.stopped = (st.check)();
+        }
+        st.stopped
+    })
+}
+
+fn installed() -> bool {
+    STATE.with(|s| s.borrow().is_some())
+}
+
+/// Run `work`, a long call that cannot poll itself (a library's sparse factorisation), so
+/// that a stop asked for meanwhile is seen within [`CHECK_INTERVAL`]: with a check installed,
+/// `work` runs on a helper thread while this thread waits and runs the check; on a stop this
+/// returns `Interrupted` at once, and the helper finishes on its own and drops its result
+/// (nothing can stop a library call from outside). Without a check, or when `small` (the
+/// call is short: a thread is not worth it), `work` runs inline.
+pub fn interruptible<T: Send + 'static>(small: bool, work: impl FnOnce() -> T + Send + 'static) -> Result<T> {
+    if small || !installed() {
+        return Ok(work());
+    }
+    check()?;
+    let (tx, rx) = std::sync::mpsc::channel();
+    let spawned = std::thread::Builder::new().name("vbikit-setup".into()).spawn(move || {
+        let _ = tx.send(work());
+    });
+    if spawned.is_err() {
+        return Err(CoreError::OutOfMemory { field: "set-up thread".into(), bytes: 0 });
+    }
+    loop {
+        match rx.recv_timeout(Duration::from_millis(10)) {
+            Ok(value) => return Ok(value),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if poll_now() {
+                    return Err(CoreError::Interrupted);
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(CoreError::Solver { step: 0, time: 0.0, message: "internal error: a set-up computation panicked".into() });
+            }
+        }
+    }
+}
+
 /// Whether a stop was requested, without running the check.
 pub fn requested() -> bool {
     STATE.with(|s| s.borrow().as_ref().is_some_and(|st| st.stopped))
@@ -112,5 +165,23 @@ mod tests {
         assert_eq!(stopped, (true, true));
         // Uninstalled again afterwards.
         assert!(!poll());
+    }
+
+    #[test]
+    fn a_stop_during_a_long_library_call_is_seen_at_once() {
+        // The work takes 3 s; a stop asked for after 0.2 s returns within a few check intervals.
+        let t0 = Instant::now();
+        let out = with_check(Box::new(move || t0.elapsed() > Duration::from_millis(200)), || {
+            interruptible(false, || {
+                std::thread::sleep(Duration::from_secs(3));
+                1
+            })
+        });
+        assert!(matches!(out, Err(CoreError::Interrupted)));
+        // (It did not wait for the work: a bound far above the check interval, far below 3 s.)
+        assert!(t0.elapsed() < Duration::from_millis(2500), "{:?}", t0.elapsed());
+        // Without a stop the work's value comes back; without a check it runs inline.
+        assert_eq!(with_check(Box::new(|| false), || interruptible(false, || 7)).ok(), Some(7));
+        assert_eq!(interruptible(false, || 8).ok(), Some(8));
     }
 }

@@ -120,6 +120,10 @@ struct Bands {
     damping: Option<SymBand>,
 }
 
+/// Free DOFs from which a sparse factorisation runs on a helper thread so that an interrupt
+/// is seen while faer works (below it the factorisation takes well under a second).
+const LONG_FACTOR_DOFS: usize = 200_000;
+
 impl FeBeam {
     /// Validate `spec` (field paths start with `prefix`, e.g. `bridge`), assemble M and K,
     /// analyse their pattern and fit the damping.
@@ -132,8 +136,12 @@ impl FeBeam {
     pub fn with_layout(spec: &BeamSpec, prefix: &str, layout: DofLayout) -> Result<FeBeam> {
         spec.validate(prefix)?;
         let asm = assemble_layout(spec, prefix, layout)?;
-        let symbolic = factorize_symbolic_cholesky(asm.stiffness.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
-            .map_err(|e| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("symbolic factorisation failed: {e:?}")))?;
+        // The AMD analysis of a fine mesh takes seconds inside faer: run so that Ctrl-C is seen.
+        let pattern = asm.stiffness.clone();
+        let symbolic = crate::interrupt::interruptible(asm.dofs.n_free() < LONG_FACTOR_DOFS, move || {
+            factorize_symbolic_cholesky(pattern.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| format!("{e:?}"))
+        })?
+        .map_err(|e| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("symbolic factorisation failed: {e}")))?;
         let strain = Arc::new(StrainForm::new(spec, &asm.dofs));
         let mut fe = FeBeam {
             prefix: prefix.to_string(),
@@ -208,13 +216,42 @@ impl FeBeam {
 
     /// Numeric Cholesky of `alpha M + beta K`.
     fn factor_values(&self, alpha: f64, beta: f64) -> Result<SparseLlt> {
-        let vals: Vec<f64> = self.mass.val().iter().zip(self.stiffness.val()).map(|(m, k)| alpha * m + beta * k).collect();
-        let a = SparseColMatRef::new(self.stiffness.symbolic(), &vals);
-        SparseLlt::new(self.symbolic.clone(), a).map_err(|_| self.not_positive_definite(alpha, beta))
+        let small = self.n_free() < LONG_FACTOR_DOFS;
+        if small {
+            let vals: Vec<f64> = self.mass.val().iter().zip(self.stiffness.val()).map(|(m, k)| alpha * m + beta * k).collect();
+            let a = SparseColMatRef::new(self.stiffness.symbolic(), &vals);
+            return SparseLlt::new(self.symbolic.clone(), a).map_err(|_| self.not_positive_definite(alpha, beta));
+        }
+        // A fine mesh: faer's numeric factorisation takes seconds, run so that Ctrl-C is seen.
+        let mut a = self.stiffness.clone();
+        for (v, m) in a.val_mut().iter_mut().zip(self.mass.val()) {
+            *v = alpha * m + beta * *v;
+        }
+        let symbolic = self.symbolic.clone();
+        crate::interrupt::interruptible(false, move || SparseLlt::new(symbolic, a.as_ref()))?.map_err(|_| self.not_positive_definite(alpha, beta))
     }
 
     /// The error for a factorisation of `alpha M + beta K` that failed (sparse or banded).
+    /// On a mesh so fine that K's condition number, about `(L / h_min)^4`, is beyond double
+    /// precision (`eps (L/h)^4 > 1`), that is the reason given: K is then positive definite
+    /// in exact arithmetic but not in floating point.
     fn not_positive_definite(&self, alpha: f64, beta: f64) -> CoreError {
+        let x = &self.node_x;
+        let length = x.last().copied().unwrap_or(0.0) - x.first().copied().unwrap_or(0.0);
+        let h_min = x.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let ratio = length / h_min;
+        if ratio.is_finite() && f64::EPSILON * ratio.powi(4) > 1.0 {
+            let h_limit = length * f64::EPSILON.powf(0.25);
+            return CoreError::config(
+                format!("{}.node_x", self.prefix),
+                format!("{} elements, shortest {h_min:.3e} m", x.len() - 1),
+                format!(
+                    "too fine for double precision: the stiffness matrix's condition number, about (L/h)^4 = {:.1e}, exceeds 1/eps = {:.1e}, so its Cholesky factorisation fails in floating point; use elements longer than about L eps^(1/4) = {h_limit:.2e} m (the accuracy of a crossing does not improve beyond a few thousand elements)",
+                    ratio.powi(4),
+                    1.0 / f64::EPSILON
+                ),
+            );
+        }
         CoreError::config(
             format!("{}.supports", self.prefix),
             format!("{} support(s)", self.n_supports_hint()),
