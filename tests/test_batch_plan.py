@@ -51,6 +51,9 @@ def test_ids_do_not_depend_on_the_order_of_the_grid(tmp_path):
     b = BatchPlan.from_dict({"base": {"case": base}, "grid": {"profiles[0].seed": [2, 1], "vehicles[0].speed": [15.0, 10.0]}})
     key = lambda r: (r.overrides["vehicles[0].speed"], r.overrides["profiles[0].seed"])  # noqa: E731
     assert {key(r): r.id for r in a.runs} == {key(r): r.id for r in b.runs}
+    # The id is that of the case the run computes: 15 and 15.0 are the same speed.
+    ints = BatchPlan.from_dict({"base": {"case": base}, "grid": {"vehicles[0].speed": [10, 15], "profiles[0].seed": [1, 2]}})
+    assert [r.id for r in ints.runs] == [r.id for r in a.runs]
     # A changed grid keeps the ids of the runs it still contains.
     c = BatchPlan.from_dict({"base": {"case": base}, "grid": {"vehicles[0].speed": [10.0, 20.0], "profiles[0].seed": [1, 2]}})
     assert {r.id for r in a.runs} & {r.id for r in c.runs} == {r.id for r in a.runs if r.overrides["vehicles[0].speed"] == 10.0}

@@ -24,10 +24,13 @@ rule is the case's own: the overridden case goes through :func:`vbikit.from_spec
 core's validation, so a bad override is refused as a ConfigError naming its dotted field.
 
 Runs come in batch order: each ``[[runs]]`` entry (or one empty entry), then each grid point
-(the last key varying fastest), then each sample. A run's id is a short hash of the base
-case's canonical content (its JSON for the core), its overrides (as a mapping: the order of
-keys and of grid values does not matter) and its sample: the same run has the same id in any
-batch, so a changed grid reuses the finished runs it still contains.
+(the last key varying fastest), then each sample. A run's id is a short hash of what it
+computes: the canonical JSON of the base case with its overrides applied (the JSON the core
+runs, so comments, key order, ``10`` against ``10.0`` and TOML conveniences do not matter,
+and a profile file's samples do) and its sample. The same run has the same id in any batch,
+whatever the order of the grid's keys and values, so a changed grid reuses the finished runs
+it still contains. (A case its overrides make invalid is hashed from the base's content and
+the overrides as a mapping; it fails when it runs.)
 """
 
 from __future__ import annotations
@@ -46,7 +49,7 @@ from .errors import ConfigError
 from .simulation import Simulation
 from .spec import from_spec, to_spec
 
-__all__ = ["BatchRun", "BatchPlan", "load_batch", "is_batch_file", "apply_overrides", "run_id"]
+__all__ = ["BatchRun", "BatchPlan", "load_batch", "is_batch_file", "apply_overrides", "run_id", "case_key"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -80,9 +83,18 @@ def _hash(*parts: Any) -> str:
     return hashlib.sha256(_canonical(list(parts)).encode()).hexdigest()[:ID_LENGTH]
 
 
-def run_id(base_content: Any, overrides: Mapping[str, Any], sample: Optional[int]) -> str:
-    """The stable id of a run (see the module doc)."""
-    return _hash(base_content, dict(overrides), sample)
+def run_id(case_key: str, sample: Optional[int]) -> str:
+    """The stable id of realisation ``sample`` of the case ``case_key`` (see the module doc)."""
+    return _hash(case_key, sample)
+
+
+def case_key(base: Mapping[str, Any], base_dir: Optional[str], overrides: Mapping[str, Any], base_content: Any) -> str:
+    """The hash of the case ``base`` with ``overrides`` (see the module doc)."""
+    try:
+        spec = to_spec(from_spec(apply_overrides(base, overrides), base_dir=base_dir))
+    except (ConfigError, TypeError, ValueError):
+        return _hash("invalid", base_content, dict(overrides))
+    return _hash("case", spec)
 
 
 # --- dotted paths ------------------------------------------------------------------------------
@@ -204,13 +216,13 @@ class BatchPlan:
             for point in itertools.product(*(values for _, values in axes)):
                 overrides = {**entry, **{p: v for (p, _), v in zip(axes, point)}}
                 columns += [p for p in overrides if p not in columns]
-                case_key = _hash(content, overrides)
+                key = case_key(base, case_dir, overrides, content)
                 for sample in samples:
-                    rid = run_id(content, overrides, sample)
+                    rid = run_id(key, sample)
                     if rid in seen:  # the same run listed twice: run it once
                         continue
                     seen.add(rid)
-                    runs.append(BatchRun(rid, _label(overrides, sample, name), overrides, sample, case_key, len(runs)))
+                    runs.append(BatchRun(rid, _label(overrides, sample, name), overrides, sample, key, len(runs)))
         name = d.get("name", "batch")
         return cls(base, case_dir, runs, columns, name=str(name), source=source)
 
@@ -259,9 +271,8 @@ def _base(b: Any, batch_dir: Optional[str]) -> Tuple[Dict[str, Any], Optional[st
 
 
 def _base_content(base: Dict[str, Any], base_dir: Optional[str]) -> Any:
-    """The base case's canonical content for the ids: its JSON for the core (so comments,
-    key order and TOML conveniences do not change ids, and a profile file's samples do), or
-    the raw dict when the base alone is not a valid case (an override completes it)."""
+    """The base case's canonical content (for the ids of invalid cases): its JSON for the
+    core, or the raw dict when the base alone is not a valid case."""
     try:
         return to_spec(from_spec(base, base_dir=base_dir))
     except (ConfigError, TypeError, ValueError):
