@@ -334,6 +334,9 @@ def _run_locked(plan, out, workers, client, progress, log, checkpoint_interval, 
         path = _store_path(out, run)
         if os.path.isdir(path):
             records[run.id] = read_summary(path)
+            stale = os.path.join(failed_dir, f"{run.id}.json")
+            if os.path.exists(stale):  # failed once, finished since (by another batch)
+                os.remove(stale)
         else:
             pending.append(run)
     n = len(plan.runs)
