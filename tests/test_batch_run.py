@@ -226,3 +226,13 @@ def test_a_solver_failure_is_recorded_with_step_and_time_and_retried(tmp_path, m
     out = vb.run_batch(path, tmp_path / "out", workers=2, log=io.StringIO(), progress=False)
     assert not out.failed and len(out) == 6 and not os.listdir(tmp_path / "out" / "failed")
     assert [r["run_id"] for r in _rows(tmp_path / "out" / "summary.csv")] == [r.id for r in out.plan.runs]
+
+
+def test_check_a_batch_before_running_it(tmp_path, capsys):
+    path = _batch(tmp_path)
+    assert main(["check", path]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "vehicles[0].speed=-4 sample=0): invalid configuration: vehicles[0].speed = -4.0: " \
+        "must be finite and > 0" in err[0]
+    assert main(["check", _batch(tmp_path, bad=False)]) == 0
+    assert "valid batch: 6 run(s) of 2 case(s), 18000 steps in all" in capsys.readouterr().out

@@ -45,19 +45,27 @@ def plan(n: int) -> BatchPlan:
                                 "samples": {"start": 0, "stop": max(1, n // 2)}})
 
 
-def timed_batch(n: int, workers: int, repeats: int) -> float:
-    times = []
+def one_batch(n: int, workers: int) -> float:
+    out = tempfile.mkdtemp(prefix="vbikit-bench-")
+    try:
+        with open(os.devnull, "w") as log:
+            t0 = time.perf_counter()
+            res = vb.run_batch(plan(n), out, workers=workers, progress=False, log=log)
+            seconds = time.perf_counter() - t0
+        assert not res.failed, res.failed
+        return seconds
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def timed_batches(n: int, repeats: int):
+    """Medians of 1-worker and 2-worker batches, run alternately (a neighbour's load then
+    weighs on both alike)."""
+    t1, t2 = [], []
     for _ in range(repeats):
-        out = tempfile.mkdtemp(prefix="vbikit-bench-")
-        try:
-            with open(os.devnull, "w") as log:
-                t0 = time.perf_counter()
-                res = vb.run_batch(plan(n), out, workers=workers, progress=False, log=log)
-                times.append(time.perf_counter() - t0)
-            assert not res.failed, res.failed
-        finally:
-            shutil.rmtree(out, ignore_errors=True)
-    return statistics.median(times)
+        t1.append(one_batch(n, 1))
+        t2.append(one_batch(n, 2))
+    return statistics.median(t1), statistics.median(t2)
 
 
 def long_run(steps: int):
@@ -86,12 +94,11 @@ def main() -> None:
     p = plan(n)
     print(f"Batch throughput, {len(p.runs)} runs of {int(CASE['duration'] / CASE['time_step'])} steps "
           f"({'streamed' if streaming_available() else 'in-memory stand-in store'}), median of {repeats}:")
-    t1 = timed_batch(n, 1, repeats)
-    t2 = timed_batch(n, 2, repeats)
+    t1, t2 = timed_batches(n, repeats)
     print(f"  1 worker : {t1:7.3f} s ({len(p.runs) / t1:.2f} runs/s)")
     print(f"  2 workers: {t2:7.3f} s ({len(p.runs) / t2:.2f} runs/s)")
     print(f"  speed-up {t1 / t2:.2f}x, parallel efficiency t1 / (2 t2) = {t1 / (2 * t2):.2f} "
-          f"({os.cpu_count()} cores on this machine)")
+          f"({os.cpu_count()} cores on this machine, load average {os.getloadavg()[0]:.1f})")
     if not streaming_available():
         print("Checkpoint cost and streamed vs in-memory: not measured (this build of the core cannot stream runs).")
         return

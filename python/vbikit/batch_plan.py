@@ -235,6 +235,27 @@ class BatchPlan:
             self._sims[run.case_key] = sim
         return sim
 
+    def check(self) -> Tuple[List[Tuple[BatchRun, ConfigError]], int]:
+        """Validate every case of the batch in the core without running it (as
+        :func:`vbikit.validate`): ``([(first run of a bad case, its ConfigError), ...], total
+        steps of the valid runs)``. A batch checked before the night finds its bad overrides
+        before the night."""
+        from .validation import validate
+        bad: List[Tuple[BatchRun, ConfigError]] = []
+        steps = 0
+        per_case: Dict[str, Optional[int]] = {}
+        for run in self.runs:
+            if run.case_key not in per_case:
+                try:
+                    per_case[run.case_key] = int(validate(self.simulation(run))["n_steps"])
+                except ConfigError as err:
+                    per_case[run.case_key] = None
+                    bad.append((run, err))
+                self.forget(run)
+            if per_case[run.case_key] is not None:
+                steps += per_case[run.case_key]
+        return bad, steps
+
     def forget(self, run: BatchRun) -> None:
         """Drop the cached Simulation of ``run``'s case (all its runs are done)."""
         self._sims.pop(run.case_key, None)

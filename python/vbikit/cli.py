@@ -19,7 +19,8 @@
                                        every case, one result file each (named by file stem),
                                        resumable; DIR/summary.csv: each run's peaks and DAF
     vbikit check CASE.toml [--json]    validate a case (simulation or ride) as the run would,
-                                       without stepping; --json prints the JSON for the core
+                                       without stepping; --json prints the JSON for the core;
+                                       a batch TOML: every case of the batch
     vbikit ride CASE.toml [--out DIR]  ride-comfort study (7-DOF car on the filtered-noise or an
                                        ISO 8608 road): prints RMS and Wk-weighted body
                                        acceleration and the comfort label, writes
@@ -195,6 +196,21 @@ def _is_ride_case(path: str) -> bool:
     return "vehicles" not in data and any(k in ride_keys for k in data)
 
 
+def _check_batch(path: str) -> int:
+    """Validate every case of a batch TOML through the core (without stepping), one line per
+    bad case; exits 2 when there is one."""
+    from .batch_plan import load_batch
+    plan = load_batch(path)
+    bad, steps = plan.check()
+    n_cases = len({r.case_key for r in plan.runs})
+    for run, err in bad:
+        print(f"vbikit: {path}: run {run.id} ({run.label}): invalid configuration: {err}", file=sys.stderr)
+    if bad:
+        return 2
+    print(f"{path}: valid batch: {len(plan.runs)} run(s) of {n_cases} case(s), {steps} steps in all")
+    return 0
+
+
 def _check(path: str, as_json: bool) -> str:
     """Validate a case through the core as the run would (without stepping)."""
     if _is_ride_case(path):
@@ -277,6 +293,9 @@ def main(argv: Optional[List[str]] = None) -> int:
             print("\n".join(lines))
             print(f"wrote {dest}")
         elif args.command == "check":
+            from .batch_plan import is_batch_file
+            if is_batch_file(args.case) and not args.json:
+                return _check_batch(args.case)
             print(_check(args.case, args.json))
     except ConfigError as err:
         print(f"vbikit: {where}invalid configuration: {err}", file=sys.stderr)
