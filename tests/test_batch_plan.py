@@ -36,7 +36,8 @@ def test_grid_runs_and_samples_expand_in_batch_order(tmp_path):
     first = plan.runs[:4]
     assert [(r.overrides["vehicles[0].speed"], r.overrides["profiles[0].class"], r.sample) for r in first] == [
         (10.0, "A", 2), (10.0, "A", 3), (10.0, "C", 2), (10.0, "C", 3)]  # last key fastest, samples innermost
-    assert first[0].label == "light vehicles[0].vehicle.sprung_mass=150 vehicles[0].speed=10 profiles[0].class=A sample=2"
+    assert first[0].label == "light vehicles[0].speed=10 profiles[0].class=A sample=2"  # the label names its overrides
+    assert plan.runs[8].label == "vehicles[0].vehicle.sprung_mass=250 vehicles[0].speed=10 profiles[0].class=A sample=2"
     assert [r.index for r in plan.runs] == list(range(16))
     assert len({r.id for r in plan.runs}) == 16
     assert first[0].case_key == first[1].case_key != first[2].case_key  # samples of a case share a model
@@ -119,3 +120,10 @@ def test_overrides_replace_values_and_tables_without_touching_the_base():
     out = apply_overrides(base, {"vehicles[0].vehicle": {"type": "moving_force", "force": 2.0}, "outputs.every": 2})
     assert out["vehicles"][0]["vehicle"]["force"] == 2.0 and out["outputs"] == {"every": 2}
     assert base["vehicles"][0]["vehicle"]["force"] == 1.0 and "outputs" not in base
+
+
+@pytest.mark.parametrize("name", sorted(f for f in os.listdir(os.path.join(EXAMPLES, "batch")) if f.endswith(".toml")))
+def test_the_example_batches_are_valid(name, capsys):
+    from vbikit.cli import main
+    assert main(["check", os.path.join(EXAMPLES, "batch", name)]) == 0
+    assert "valid batch" in capsys.readouterr().out

@@ -14,7 +14,7 @@ A batch TOML::
     "profiles[0].class" = ["A", "B"]
 
     [[runs]]                                  # optional: explicit runs (each crossed with the grid)
-    label = "heavy"                           # optional readable name
+    label = "heavy"                           # optional readable name (for the entry's overrides)
     "vehicles[0].vehicle.sprung_mass" = 12000.0
 
 A path is the dotted field path of the case as TOML/JSON (``vehicles[0].speed``,
@@ -222,7 +222,8 @@ class BatchPlan:
                     if rid in seen:  # the same run listed twice: run it once
                         continue
                     seen.add(rid)
-                    runs.append(BatchRun(rid, _label(overrides, sample, name), overrides, sample, key, len(runs)))
+                    shown = {p: v for p, v in overrides.items() if p not in entry} if name else overrides
+                    runs.append(BatchRun(rid, _label(shown, sample, name), overrides, sample, key, len(runs)))
         name = d.get("name", "batch")
         return cls(base, case_dir, runs, columns, name=str(name), source=source)
 
