@@ -4,6 +4,7 @@ xarray) read it with units and dimension names, and a run interrupted at any poi
 exception, or SIGKILL halfway through a checkpoint or chunk write -- resumes to a store byte
 for byte the same as an uninterrupted run's, with nothing half-written under a final name."""
 
+import dataclasses
 import hashlib
 import os
 import signal
@@ -68,8 +69,7 @@ def test_the_store_holds_the_in_memory_run_bit_for_bit(seed000_beam, tmp_path, n
 
 def test_histories_off_and_decimated_histories_round_trip(seed000_beam, tmp_path):
     for k, outputs in enumerate([vb.Outputs(histories=False), vb.Outputs(history_every=7)]):
-        sim = _sim(seed000_beam)
-        sim.outputs = outputs
+        sim = dataclasses.replace(_sim(seed000_beam), outputs=outputs)
         model = vb.prepare(sim)
         raw = model._prepared.run(None, None)
         stream.run_to_store(sim, tmp_path / f"r{k}.zarr", model=model, chunk_steps=333)
@@ -103,7 +103,7 @@ def test_a_run_interrupted_after_a_checkpoint_resumes_to_the_same_bytes(seed000_
     model = vb.prepare(sim)
     stream.run_to_store(sim, tmp_path / "whole.zarr", model=model, chunk_steps=250)
     reference = _files(tmp_path / "whole.zarr")
-    for stop_at in (250, 1000, model.n_steps - 1):
+    for stop_at in (500, 1000, model.n_steps - 1):
         target = tmp_path / f"cut{stop_at}.zarr"
 
         def crash(done, total, stop_at=stop_at):
@@ -115,7 +115,9 @@ def test_a_run_interrupted_after_a_checkpoint_resumes_to_the_same_bytes(seed000_
         assert not os.path.exists(target) and os.path.exists(str(target) + ".partial/checkpoint.bin")
         seen = []
         stream.run_to_store(sim, target, model=model, chunk_steps=250, progress=lambda d, t: seen.append(d))
-        assert seen[0] > 0  # it continued, it did not start again
+        # It continued from the last checkpoint (one chunk before the crash), not from step 0.
+        first = min(-(-stop_at // 250) * 250, model.n_steps)
+        assert [d for d in seen if d > 0][0] == first
         assert _files(target) == reference
 
 
