@@ -378,12 +378,20 @@ def _run_locked(plan, out, workers, client, progress, log, checkpoint_interval, 
     return outcome
 
 
+def _cores() -> int:
+    """The cores this process may run on (its affinity where the system tells it)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover (macOS, Windows)
+        return os.cpu_count() or 1
+
+
 def _store_path(out: str, run: BatchRun) -> str:
     return os.path.join(out, RUNS_DIR, run.id + STORE_SUFFIX)
 
 
 def _run_threads(plan, pending, out, workers, bar, finished, run_to_store, checkpoint_interval, chunk_steps) -> None:
-    workers = min(workers or os.cpu_count() or 1, len(pending))
+    workers = min(workers or _cores(), len(pending))
     models = _Models(plan, pending)
     stop = threading.Event()
 
