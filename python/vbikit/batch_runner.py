@@ -202,6 +202,11 @@ class BatchProgress:
                 self._fractions[run_id] = min(1.0, steps / n_steps)
         self.refresh()
 
+    def end(self, run_id: str) -> None:
+        """``run_id`` is no longer running (its worker moves on; :meth:`finish` counts it)."""
+        with self._lock:
+            self._fractions.pop(run_id, None)
+
     def finish(self, run_id: str, ok: bool) -> None:
         with self._lock:
             self._fractions.pop(run_id, None)
@@ -420,6 +425,7 @@ def _run_threads(plan, pending, out, workers, bar, finished, run_to_store, check
             fail["traceback"] = traceback.format_exc()
             return run, None, fail, _time.monotonic() - t0
         finally:
+            bar.end(run.id)
             models.done(run)
 
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vbikit-batch")
