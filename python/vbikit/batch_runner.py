@@ -468,15 +468,16 @@ def _worker_model(case_key: str, spec_json: str):
     return model
 
 
-def remote_run(task: Dict[str, Any]) -> Tuple[str, Any, float]:
-    """One run on a Dask worker: ``("ok", record, seconds)`` or ``("failed", failure, seconds)``
-    (failures travel as records, so nothing but plain data crosses the network)."""
+def remote_run(task: Dict[str, Any], spec_json: str) -> Tuple[str, Any, float]:
+    """One run on a Dask worker (``spec_json``: its case as the core's JSON):
+    ``("ok", record, seconds)`` or ``("failed", failure, seconds)`` (failures travel as
+    records, so nothing but plain data crosses the network)."""
     from .batch_plan import BatchRun
     run = BatchRun(**task["run"])
     t0 = _time.monotonic()
     run_to_store, _ = store_api()
     try:
-        model = _worker_model(run.case_key, task["spec"])
+        model = _worker_model(run.case_key, spec_json)
         rec = run_to_store(model.simulation, task["path"], run.sample, model=model,
                            checkpoint_interval=task["checkpoint_interval"], chunk_steps=task["chunk_steps"])
         return "ok", rec, _time.monotonic() - t0
@@ -494,18 +495,24 @@ def _run_dask(client, plan, pending, out, bar, finished, checkpoint_interval, ch
     from .spec import to_json
     futures = {}
     nonce = uuid.uuid4().hex[:8]
+    specs: Dict[str, Any] = {}  # case -> its JSON on the cluster (one copy, shared by its samples)
     for run in pending:
-        try:  # validated here: a bad case fails without reaching a worker
-            spec = to_json(plan.simulation(run))
-        except (ConfigError, SolverError, MemoryError) as err:
+        if run.case_key not in specs:
+            try:  # validated here: a bad case fails without reaching a worker
+                spec = to_json(plan.simulation(run))
+                specs[run.case_key] = client.scatter(spec, hash=False)
+            except (ConfigError, SolverError, MemoryError) as err:
+                specs[run.case_key] = err
+            plan.forget(run)
+        spec = specs[run.case_key]
+        if isinstance(spec, BaseException):
             bar.start(run.id)
-            finished(run, None, failure_record(run, err), 0.0)
+            finished(run, None, failure_record(run, spec), 0.0)
             continue
         task = {"run": {"id": run.id, "label": run.label, "overrides": run.overrides, "sample": run.sample,
                         "case_key": run.case_key, "index": run.index},
-                "spec": spec, "path": _store_path(out, run), "checkpoint_interval": checkpoint_interval,
-                "chunk_steps": chunk_steps}
-        fut = client.submit(remote_run, task, key=f"vbikit-run-{run.id}-{nonce}", pure=False)
+                "path": _store_path(out, run), "checkpoint_interval": checkpoint_interval, "chunk_steps": chunk_steps}
+        fut = client.submit(remote_run, task, spec, key=f"vbikit-run-{run.id}-{nonce}", pure=False)
         futures[fut] = run
     # The scheduler starts tasks about in submission order: count as running the first as
     # many as the cluster has threads, and the next one each time one finishes.
