@@ -6,7 +6,9 @@ against the same run in memory.
    speeds x N/2 samples, 600 s of travel each = 6e5 steps, every 10th step kept) through
    ``vb.run_batch(..., workers=w)`` into a fresh directory, ``w`` = 1 and 2; prints the
    median wall time of ``repeats`` batches each, runs per second, and the parallel
-   efficiency ``t1 / (2 t2)`` (1.0: two workers twice as fast).
+   efficiency ``t1 / (2 t2)`` (1.0: two workers twice as fast), and the process's CPU time
+   over its wall time (about 2 with two workers when both cores are free: the core releases
+   the GIL; a busy machine shows lower).
 2. Checkpoints (streamed runs only): one 1e6-step run through ``run_to_store`` with a
    checkpoint every 0.5 s against none (``checkpoint_interval=-1``): the ratio of times.
 3. Streamed against in memory (streamed runs only): the same 1e6-step run through
@@ -19,6 +21,7 @@ machine should be otherwise idle: the ratio measures the cores, not the neighbou
 from __future__ import annotations
 
 import os
+import resource
 import shutil
 import statistics
 import sys
@@ -45,13 +48,19 @@ def plan(n: int) -> BatchPlan:
                                 "samples": {"start": 0, "stop": max(1, n // 2)}})
 
 
-def one_batch(n: int, workers: int) -> float:
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def one_batch(n: int, workers: int, cpu: list) -> float:
     out = tempfile.mkdtemp(prefix="vbikit-bench-")
     try:
         with open(os.devnull, "w") as log:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _cpu()
             res = vb.run_batch(plan(n), out, workers=workers, progress=False, log=log)
             seconds = time.perf_counter() - t0
+            cpu.append((_cpu() - c0) / seconds)
         assert not res.failed, res.failed
         return seconds
     finally:
@@ -61,11 +70,11 @@ def one_batch(n: int, workers: int) -> float:
 def timed_batches(n: int, repeats: int):
     """Medians of 1-worker and 2-worker batches, run alternately (a neighbour's load then
     weighs on both alike)."""
-    t1, t2 = [], []
+    t1, t2, c1, c2 = [], [], [], []
     for _ in range(repeats):
-        t1.append(one_batch(n, 1))
-        t2.append(one_batch(n, 2))
-    return statistics.median(t1), statistics.median(t2)
+        t1.append(one_batch(n, 1, c1))
+        t2.append(one_batch(n, 2, c2))
+    return statistics.median(t1), statistics.median(t2), statistics.median(c1), statistics.median(c2)
 
 
 def long_run(steps: int):
@@ -94,9 +103,9 @@ def main() -> None:
     p = plan(n)
     print(f"Batch throughput, {len(p.runs)} runs of {int(CASE['duration'] / CASE['time_step'])} steps "
           f"({'streamed' if streaming_available() else 'in-memory stand-in store'}), median of {repeats}:")
-    t1, t2 = timed_batches(n, repeats)
-    print(f"  1 worker : {t1:7.3f} s ({len(p.runs) / t1:.2f} runs/s)")
-    print(f"  2 workers: {t2:7.3f} s ({len(p.runs) / t2:.2f} runs/s)")
+    t1, t2, c1, c2 = timed_batches(n, repeats)
+    print(f"  1 worker : {t1:7.3f} s ({len(p.runs) / t1:.2f} runs/s, CPU time / wall time {c1:.2f})")
+    print(f"  2 workers: {t2:7.3f} s ({len(p.runs) / t2:.2f} runs/s, CPU time / wall time {c2:.2f})")
     print(f"  speed-up {t1 / t2:.2f}x, parallel efficiency t1 / (2 t2) = {t1 / (2 * t2):.2f} "
           f"({os.cpu_count()} cores on this machine, load average {os.getloadavg()[0]:.1f})")
     if not streaming_available():
