@@ -154,8 +154,9 @@ def _parser() -> argparse.ArgumentParser:
                    "(default: automatic, written on the frames)")
     r.add_argument("--time-window", type=float, nargs=2, metavar=("T0", "T1"), default=None,
                    help="animate only t0 .. t1 [s]")
-    b = sub.add_parser("batch", help="run many TOML cases (directories or files), resumable; writes OUT/summary.csv "
-                       "(each run's peak contact forces, peak midspan displacement and DAF)")
+    b = sub.add_parser("batch", help="run a batch TOML (a base case, a grid of overrides, samples) in parallel, or "
+                       "many TOML cases (directories or files); resumable; writes OUT/summary.csv (each run's peak "
+                       "contact forces, peak midspan displacement and DAF)")
     b.add_argument("cases", nargs="+", help="a batch TOML (with a [base] case), or case TOML files or directories of them")
     b.add_argument("--out", required=True, help="output directory: runs/<id>.zarr per run of a batch TOML, or "
                    "<name>.npz per case (named by file stem); summary.csv")
