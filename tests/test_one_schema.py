@@ -70,3 +70,62 @@ def test_modal_n_modes_bound_is_checked_once_in_the_core():
     sim = vb.Simulation(bridge, [vb.VehicleRun(vb.MovingForce(1e3), 10.0)], 1e-3)
     with pytest.raises(ConfigError, match=r"^bridge\.form\.n_modes = '5': .*\(4\)"):
         vb.validate(sim)
+
+
+# --- the result's arrays come from the core's table (names, dims, units) ----------------------
+
+def _core_table():
+    core = pytest.importorskip("vbikit._core")
+    from vbikit.spec import to_json
+    sim = vb.Simulation(vb.Bridge(vb.Beam.uniform([20.0], 8, 1e10, 1e4)),
+                        [vb.VehicleRun(vb.cases.half_car_100m_bridge().vehicles[0].vehicle, 10.0)], 2e-3,
+                        duration=0.2)
+    return core.simulate(to_json(sim), None)
+
+
+def test_known_fields_agree_with_the_cores_table():
+    from vbikit.result_schema import KNOWN_FIELDS
+    raw = _core_table()
+    dims, units = raw["_dims"], raw["_units"]
+    fields = {n for n in dims if not n.startswith("vehicles[") and
+              not (n.rpartition(".")[0] in dims and n.rpartition(".")[0] != "deck_peak")}
+    assert set(KNOWN_FIELDS) == fields
+    for name, f in KNOWN_FIELDS.items():
+        assert (f.dims, f.unit) == (tuple(dims[name]), units[name]), name
+
+
+def test_an_array_the_core_adds_appears_with_its_unit_everywhere(tmp_path):
+    from vbikit.results import Result
+    raw = dict(_core_table())
+    n_t, n_w = raw["contact_force"].shape
+    raw["tyre_deflection"] = np.arange(n_t * n_w, dtype=float).reshape(n_t, n_w) * 1e-6
+    raw["axle_count"] = 2
+    raw["_dims"] = dict(raw["_dims"], tyre_deflection=("time", "wheel"), axle_count=())
+    raw["_units"] = dict(raw["_units"], tyre_deflection="m", axle_count="")
+    r = Result.from_dict(raw)
+    np.testing.assert_array_equal(r.tyre_deflection, raw["tyre_deflection"])
+    assert r.units["tyre_deflection"] == "m" and r.dims["tyre_deflection"] == ("time", "wheel")
+    assert r.axle_count == 2 and "tyre_deflection" not in r.extra
+    assert "tyre_deflection_w1 [m]" in r.csv_columns()
+    r.to_csv(tmp_path / "r.csv")
+    header = (tmp_path / "r.csv").read_text().splitlines()[0].split(",")
+    table = np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(table[:, header.index("tyre_deflection_w1 [m]")], raw["tyre_deflection"][:, 1])
+    r.to_npz(tmp_path / "r.npz")
+    with np.load(tmp_path / "r.npz") as z:
+        meta = {str(n): (str(u), str(d)) for n, u, d in zip(z["field_names"], z["field_units"], z["field_dims"])}
+    assert meta["tyre_deflection"] == ("m", "time,wheel")
+    back = Result.from_npz(tmp_path / "r.npz")
+    np.testing.assert_array_equal(back.tyre_deflection, r.tyre_deflection)
+    assert back.units["tyre_deflection"] == "m" and back.dims["tyre_deflection"] == ("time", "wheel")
+    assert back.axle_count == 2
+    xr = pytest.importorskip("xarray")
+    ds = r.to_xarray()
+    assert isinstance(ds, xr.Dataset)
+    assert ds["tyre_deflection"].dims == ("time", "wheel") and ds["tyre_deflection"].attrs["units"] == "m"
+
+
+def test_results_module_keeps_no_hand_list_of_units():
+    from vbikit import results
+    src = inspect.getsource(results)
+    assert '"contact_force": "N"' not in src and '"m/s^2"' not in src

@@ -7,64 +7,59 @@ recorded time): ``contact_force`` and friends have one column per wheel (all veh
 order, each vehicle's wheels front to rear), ``displacement`` and friends one column per
 output position.
 
-The ``.npz`` file (:meth:`Result.to_npz`) describes itself with plain arrays: ``field_names``
-and ``field_units`` (the unit of every stored array, "" for counts, flags and indices),
-``wheel_labels``, and per vehicle ``vehicle<i>_name``, ``vehicle<i>_dof_names`` and
-``vehicle<i>_dof_units``. (Files of earlier versions, with a ``vehicles_json`` string, still
-load.)
+Names, dimensions and units come from the core's table of named arrays (``_units``,
+``_dims``; see :mod:`vbikit.result_schema`): an array the core adds becomes an attribute and
+is exported to npz, CSV and xarray with its unit, with no edit here. ``Result.units`` and
+``Result.dims`` hold them per array.
+
+The ``.npz`` file (:meth:`Result.to_npz`) describes itself with plain arrays: ``field_names``,
+``field_units`` (the unit of every stored array, "" for counts, flags and indices) and
+``field_dims`` (its dimensions, comma-separated), ``wheel_labels``, and per vehicle
+``vehicle<i>_name``, ``vehicle<i>_dof_names`` and ``vehicle<i>_dof_units``. (Files of earlier
+versions, without ``field_dims`` or with a ``vehicles_json`` string, still load.)
 """
 
 from __future__ import annotations
 
 import io
-import json
+import keyword
 import os
-from dataclasses import dataclass
-from typing import Any, Dict, List, Optional, Sequence, Union
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
+
+from . import result_files
+from .result_schema import (ROTATION_WORDS, KNOWN_FIELDS, Field, doc_table, dof_unit, fields_with_dims,  # noqa: F401
+                            is_rotation, kind_of, vehicle_key)
 
 __all__ = ["Result", "VehicleResponse"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-# name -> (per-time matrix?, unit); the order is the order of the npz/CSV.
-WHEEL_FIELDS = {"contact_force": "N", "wheel_position": "m", "road_input": "m", "deflection_under_wheel": "m"}
-POSITION_FIELDS = {"displacement": "m", "velocity": "m/s", "acceleration": "m/s^2", "bending_moment": "N m",
-                   "static_displacement": "m", "static_bending_moment": "N m"}
-VECTOR_FIELDS = ("static_wheel_load", "contact_lost", "first_loss_time", "wheel_vehicle", "output_positions",
-                 "daf_displacement", "daf_bending_moment", "node_x", "nodal_time")
-NODAL_FIELDS = ("nodal_displacement", "nodal_velocity", "nodal_acceleration", "nodal_rotation")
-# Receivers beside a track (vbikit.Track): n_t x n_receivers, vertical, upward positive.
-RECEIVER_FIELDS = {"receiver_displacement": "m", "receiver_velocity": "m/s", "receiver_acceleration": "m/s^2"}
-ROTATION_WORDS = ("pitch", "roll", "theta", "phi", "rot", "yaw")
-# Units of the arrays of the npz file ("" = a count, flag or index).
-FIELD_UNITS = {"time": "s", "deck_length": "m", "n_steps": "", **WHEEL_FIELDS, **POSITION_FIELDS,
-               "static_wheel_load": "N", "contact_lost": "", "first_loss_time": "s", "wheel_vehicle": "",
-               "output_positions": "m", "daf_displacement": "", "daf_bending_moment": "", "node_x": "m",
-               "nodal_time": "s", "nodal_displacement": "m", "nodal_velocity": "m/s",
-               "nodal_acceleration": "m/s^2", "nodal_rotation": "rad", "energy": "J", "energy_terms": "",
-               "twist": "rad", **RECEIVER_FIELDS, "receiver_x": "m", "receiver_y": "m", "receiver_names": "",
-               "receiver_time": "s"}
+# Views of vbikit.result_schema.KNOWN_FIELDS by dimension, kept for code that imported them.
+WHEEL_FIELDS = {n: KNOWN_FIELDS[n].unit for n in fields_with_dims(("time", "wheel"))}
+POSITION_FIELDS = {n: KNOWN_FIELDS[n].unit for n in fields_with_dims(("time", "position")) if n != "twist"}
+NODAL_FIELDS = tuple(fields_with_dims(("nodal_time", "node")))
+RECEIVER_FIELDS = {n: KNOWN_FIELDS[n].unit for n in fields_with_dims(("receiver_time", "receiver"))}
+VECTOR_FIELDS = tuple(n for d in ("wheel", "position", "node", "nodal_time") for n in fields_with_dims((d,)))
+FIELD_UNITS = {n: f.unit for n, f in KNOWN_FIELDS.items() if "." not in n}
 # Wheel labels of the built-in vehicles with more than one wheel, front to rear.
 WHEEL_LABELS = {"half_car": ("front", "rear"),
                 "full_car": ("front left", "front right", "rear left", "rear right"),
                 "rail_wagon": tuple(f"axle {k + 1} {side}" for k in range(4) for side in ("left", "right"))}
+# A vehicle's DOF histories, in the order of the npz and the CSV.
+VEHICLE_HISTORIES = ("displacement", "velocity", "acceleration")
+_DTYPES = {"b": bool, "i": np.int64, "f": float}
 
 
-def is_rotation(dof: str) -> bool:
-    """Whether a vehicle DOF name is a rotation [rad] (pitch, roll, ...) rather than a
-    displacement [m]."""
-    return any(w in dof.lower() for w in ROTATION_WORDS)
+_dof_unit = dof_unit
 
 
-def _dof_unit(dof: str, order: int) -> str:
-    base = "rad" if is_rotation(dof) else "m"
-    return base + ("", "/s", "/s^2")[order]
-
-
-def _matrix(v: Any, n_rows: int) -> np.ndarray:
+def _matrix(v: Any, n_rows: Optional[int]) -> np.ndarray:
     a = np.asarray(v if v is not None else [], dtype=float)
+    if n_rows is None:  # a row axis this version cannot size: as given
+        return a.reshape(0, 0) if a.size == 0 and a.ndim < 2 else a
     if a.ndim == 2 and a.shape[0] == n_rows:
         return a
     if a.size == 0:
@@ -78,17 +73,40 @@ def _matrix(v: Any, n_rows: int) -> np.ndarray:
     return a.reshape(-1, 1)
 
 
+def _value(name: str, f: Field, v: Any, n_rows: Optional[int] = None) -> Any:
+    """One table entry in the type ``Result`` keeps it: a str or list of str for text, a
+    Python number for a scalar, a 1-D array per entry of a dimension, a matrix per time row."""
+    kind = kind_of(name, v)
+    if kind == "s":
+        a = np.asarray([] if v is None else v).reshape(-1)
+        if not f.dims:
+            return str(a[0]) if a.size else ""
+        return [str(x) for x in a]
+    if not f.dims:
+        if v is None or np.size(v) == 0:
+            return 0 if kind == "i" else float("nan")
+        x = np.asarray(v).reshape(-1)[0]
+        return int(x) if kind == "i" else bool(x) if kind == "b" else float(x)
+    if len(f.dims) == 1:
+        return np.asarray([] if v is None else v).astype(_DTYPES[kind]).reshape(-1)
+    if len(f.dims) == 2:
+        return _matrix(v, n_rows)
+    return np.asarray([] if v is None else v, dtype=_DTYPES[kind])
+
+
 @dataclass
 class VehicleResponse:
     """One vehicle's DOF histories from static equilibrium (``n_t x n_dof``): displacement
     [m or rad], velocity [m/s or rad/s], acceleration [m/s^2 or rad/s^2], per DOF as
     ``dof_units`` says (rotations: pitch, roll). ``name`` is the core's model name
-    (``half_car``, ...)."""
+    (``half_car``, ...). ``arrays``: any further per-vehicle array of the core's table
+    (``vehicles[i].quantity``), by quantity."""
     name: str
     dof_names: List[str]
     displacement: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+    arrays: Dict[str, np.ndarray] = field(default_factory=dict)
 
     def dof(self, name: str) -> np.ndarray:
         """Displacement history of the DOF called ``name`` [m or rad]."""
@@ -98,6 +116,14 @@ class VehicleResponse:
     def dof_units(self) -> List[str]:
         """Unit of each DOF's displacement: "rad" for rotations, "m" otherwise."""
         return [_dof_unit(d, 0) for d in self.dof_names]
+
+
+def _reduction_base(name: str, fields) -> Optional[str]:
+    """``quantity.reducer`` -> quantity when quantity is a field or a vehicle's array."""
+    base = name.rpartition(".")[0]
+    if base and (base in fields or vehicle_key(base) is not None):
+        return base
+    return None
 
 
 class Result:
@@ -124,69 +150,90 @@ class Result:
       ``deck_shape``).
     - ``vehicles``: one :class:`VehicleResponse` per vehicle (DOF histories).
     - ``energy`` [J] with ``energy_terms`` (``Outputs(energy=True)``).
-    - ``deck_length`` [m] (NaN without a bridge), used for ``midspan_displacement``.
+    - ``deck_length`` [m] (NaN without a bridge), used for ``midspan_displacement``;
+      ``deck_peak_displacement`` [m], ``deck_peak_x`` [m], ``deck_peak_time`` [s]: the deck's
+      overall peak (signed, largest |w| over the nodes and the run), where and when.
     - Receivers beside a track (``vbikit.Track``): ``receiver_names``, ``receiver_x``,
       ``receiver_y`` [m], ``receiver_time`` [s], and ``n_rt x n_receivers`` vertical free-field
       ``receiver_displacement`` [m], ``receiver_velocity`` [m/s], ``receiver_acceleration``
       [m/s^2] (upward positive); ``plot_receivers()``.
+    - ``reductions``: online reductions over every step, kept with or without histories, by
+      name ``quantity.reducer``: ``contact_force.max`` / ``.min`` / ``.peak`` (signed value of
+      largest magnitude) / ``.peak_time`` [s] / ``.rms`` per wheel, the same for the per-position
+      histories, and ``vehicles[i].displacement.rms`` ... per DOF.
+    - ``units`` / ``dims``: the unit and the dimensions of every array, by table name;
+      ``fields``: every array by table name (an array whose name is not a Python identifier,
+      or would shadow a method, is reachable only there); ``extra``: anything the core
+      returned without dimensions (kept, not exported).
 
     Conveniences: ``midspan_displacement``, ``midspan_daf``, ``peak_contact_force``,
     ``summary()``, ``summary_record()``, ``plot()``, ``to_npz()``, ``to_csv()``,
     ``to_xarray()``, ``deck_shape(x)``, ``animate(path)``.
-    """
+
+    The arrays of this version's core table (more appear as the core adds them):
+
+"""
 
     def __init__(self, time, vehicles: Sequence[VehicleResponse] = (), deck_length: float = float("nan"), **arrays):
+        units_in: Dict[str, str] = dict(arrays.pop("units", None) or {})
+        dims_in: Dict[str, Tuple[str, ...]] = {k: tuple(v) for k, v in (arrays.pop("dims", None) or {}).items()}
+        reductions = dict(arrays.pop("reductions", None) or {})
+        given = set(arrays)
         self.time = np.asarray(time, dtype=float).reshape(-1)
         n_t = self.time.shape[0]
         self.vehicles: List[VehicleResponse] = list(vehicles)
         self.deck_length = float(deck_length) if deck_length is not None else float("nan")
-        for name in WHEEL_FIELDS:
-            setattr(self, name, _matrix(arrays.pop(name, None), n_t))
-        for name in POSITION_FIELDS:
-            setattr(self, name, _matrix(arrays.pop(name, None), n_t))
-        #: twist phi [rad] of the cross-section at the output positions (``n_t x n_positions``;
-        #: empty without torsion)
-        self.twist = _matrix(arrays.pop("twist", None), n_t)
-        for name in VECTOR_FIELDS:
-            v = arrays.pop(name, None)
-            v = np.asarray([] if v is None else v)
-            dtype = bool if name == "contact_lost" else int if name == "wheel_vehicle" else float
-            setattr(self, name, v.astype(dtype).reshape(-1))
-        n_nt = self.nodal_time.shape[0]
-        for name in NODAL_FIELDS:
-            setattr(self, name, _matrix(arrays.pop(name, None), n_nt))
-        #: energy terms [J] per time (``n_t x len(energy_terms)``; empty unless outputs.energy)
-        self.energy = _matrix(arrays.pop("energy", None), n_t)
-        terms = arrays.pop("energy_terms", None)
-        self.energy_terms: List[str] = [str(x) for x in (terms if terms is not None else [])]
-        peak = arrays.pop("deck_peak", None)
-        peak = np.asarray([np.nan] * 3 if peak is None else peak, dtype=float).reshape(-1)
-        #: the deck's overall peak displacement [m] (signed, largest |w| over the nodes and
-        #: the run), where [m] and when [s] it occurred (NaN without a bridge)
-        self.deck_peak_displacement, self.deck_peak_x, self.deck_peak_time = (float(v) for v in peak[:3])
-        rt = arrays.pop("receiver_time", None)
-        #: times [s] of the receiver histories (every ``Track.receiver_every``-th step)
-        self.receiver_time = np.asarray([] if rt is None else rt, dtype=float).reshape(-1)
-        n_rt = self.receiver_time.shape[0]
-        for name in RECEIVER_FIELDS:
-            m = _matrix(arrays.pop(name, None), n_rt)
-            setattr(self, name, m if m.size else np.zeros((n_rt, 0)))
-        for name in ("receiver_x", "receiver_y"):
-            v = arrays.pop(name, None)
-            setattr(self, name, np.asarray([] if v is None else v, dtype=float).reshape(-1))
-        names = arrays.pop("receiver_names", None)
-        self.receiver_names: List[str] = [str(x) for x in (names if names is not None else [])]
-        n_steps = arrays.pop("n_steps", None)
-        self.n_steps = int(n_steps) if n_steps is not None else max(n_t - 1, 0)
-        #: online reductions over every step (kept with or without histories), by name
-        #: ``quantity.reducer``: ``contact_force.max`` / ``.min`` / ``.peak`` (signed value of
-        #: largest magnitude) / ``.peak_time`` [s] / ``.rms`` per wheel, the same for
-        #: ``displacement``, ``velocity``, ``acceleration``, ``bending_moment`` and their static
-        #: counterparts per output position, and ``vehicles[i].displacement.rms`` ... per DOF
-        reductions = arrays.pop("reductions", None) or {}
-        self.reductions: Dict[str, np.ndarray] = {str(k): np.asarray(v, dtype=float).reshape(-1) for k, v in reductions.items()}
-        #: units of the arrays as the core names them
-        self.units: Dict[str, str] = dict(arrays.pop("units", None) or {})
+        peak = arrays.pop("deck_peak", None)  # the (displacement, x, time) triple of npz files
+        if peak is not None:
+            for k, v in zip(("displacement", "x", "time"), np.asarray(peak, dtype=float).reshape(-1)):
+                arrays[f"deck_peak.{k}"] = v
+        # The schema: the core's table where it came with one (its order, its units), then the
+        # arrays every result has (vbikit.result_schema.KNOWN_FIELDS) that it lacked.
+        schema: Dict[str, Field] = {}
+        for name, dims in dims_in.items():
+            if name in arrays and name != "time" and vehicle_key(name) is None:
+                schema[name] = Field(dims, units_in.get(name, ""))
+        for name in [n for n in schema if _reduction_base(n, schema)]:
+            del schema[name]
+            reductions[name] = arrays.pop(name)
+        for name, f in KNOWN_FIELDS.items():
+            if name != "time" and name not in schema:
+                schema[name] = Field(f.dims, units_in.get(name, f.unit))
+        #: every array of the result by table name (attributes are views of these)
+        self.fields: Dict[str, Any] = {"time": self.time}
+        #: the dimensions of every array by table name (``()`` for a scalar)
+        self.dims: Dict[str, Tuple[str, ...]] = {"time": ("time",)}
+        #: the unit of every array by table name ("" for counts, flags, indices and ratios)
+        self.units: Dict[str, str] = {"time": units_in.get("time", "s")}
+        # Vectors and scalars first: the time-like ones give the matrices their row count.
+        rows = {"time": n_t}
+        for name, f in sorted(schema.items(), key=lambda kv: len(kv[1].dims) >= 2):
+            v = _value(name, f, arrays.pop(name, None), rows.get(f.dims[0]) if f.dims else None)
+            if f.dims == (name,) and not isinstance(v, list):
+                rows[name] = len(v)
+            self.fields[name] = v
+        for name, f in schema.items():
+            self.dims[name], self.units[name] = f.dims, f.unit
+            attr = name.replace(".", "_")
+            if attr.isidentifier() and not keyword.iskeyword(attr) and not hasattr(Result, attr) \
+                    and attr not in ("vehicles", "reductions", "units", "dims", "fields", "extra", "simulation"):
+                setattr(self, attr, self.fields[name])
+        if "n_steps" not in given:
+            self.n_steps = self.fields["n_steps"] = max(n_t - 1, 0)
+        # Anything else with a dot is a reduction (quantity.reducer) of a hand-made dict.
+        for name in [n for n in arrays if "." in n]:
+            reductions[name] = arrays.pop(name)
+        self.reductions: Dict[str, np.ndarray] = {str(k): np.asarray(v, dtype=float).reshape(-1)
+                                                  for k, v in reductions.items()}
+        for name in self.reductions:
+            base = _reduction_base(name, self.fields) or name.rpartition(".")[0]
+            vk = vehicle_key(base)
+            self.dims[name] = dims_in.get(name) or (("dof",) if vk else self.dims.get(base, ("",))[1:])
+            self.units[name] = units_in.get(name, "s" if name.endswith(".peak_time") else self.units.get(base, ""))
+        for name, unit in units_in.items():  # the core's units of the per-vehicle arrays too
+            self.units.setdefault(name, unit)
+        for name, dims in dims_in.items():
+            self.dims.setdefault(name, dims)
         #: anything else the core returned (kept, not exported)
         self.extra: Dict[str, Any] = arrays
         #: the run's Simulation when ``vb.simulate`` / ``Model.run`` made this result (not
@@ -199,30 +246,31 @@ class Result:
     def from_dict(cls, d: Dict[str, Any], deck_length: Optional[float] = None) -> "Result":
         """From the core's table of named arrays (``_core.simulate``): ``{name: array,
         "_units": {name: unit}, "_dims": {name: dims}}``; per-vehicle arrays are named
-        ``vehicles[i].quantity``, reductions ``quantity.reducer``."""
+        ``vehicles[i].quantity``, reductions ``quantity.reducer``. (A dict without ``_dims``,
+        as earlier versions returned, is read with the arrays of
+        ``vbikit.result_schema.KNOWN_FIELDS``.)"""
         d = dict(d)
         units = d.pop("_units", None) or {}
-        d.pop("_dims", None)
+        dims = d.pop("_dims", None) or {}
         time = np.asarray(d.pop("time"), dtype=float).reshape(-1)
         vehicles = []
         for v in d.pop("vehicles", None) or []:  # the nested layout of earlier versions
             vehicles.append(VehicleResponse(str(v["name"]), [str(x) for x in v["dof_names"]],
-                                            *(_matrix(v[k], time.shape[0]) for k in ("displacement", "velocity", "acceleration"))))
+                                            *(_matrix(v[k], time.shape[0]) for k in VEHICLE_HISTORIES)))
         i = 0
         while f"vehicles[{i}].name" in d:
             key = f"vehicles[{i}]."
             name, dofs = str(d.pop(key + "name")), [str(s) for s in d.pop(key + "dof_names")]
-            vehicles.append(VehicleResponse(name, dofs, *(np.asarray(d.pop(key + k), dtype=float) for k in ("displacement", "velocity", "acceleration"))))
+            hist = [_matrix(d.pop(key + k), time.shape[0]) for k in VEHICLE_HISTORIES]
+            more = {k[len(key):]: np.asarray(d.pop(k)) for k in [k for k in d if k.startswith(key)]
+                    if "." not in k[len(key):]}  # further per-vehicle arrays, not their reductions
+            vehicles.append(VehicleResponse(name, dofs, *hist, arrays=more))
             i += 1
-        if "deck_peak.displacement" in d:
-            d["deck_peak"] = tuple(d.pop(f"deck_peak.{k}") for k in ("displacement", "x", "time"))
-        d["reductions"] = {k: d.pop(k) for k in [k for k in d if "." in k]}
-        d["units"] = units
         if deck_length is None:
             node_x = np.asarray(d["node_x"] if d.get("node_x") is not None else [], dtype=float).reshape(-1)
             deck_length = float(node_x[-1]) if node_x.size else float("nan")
         d.pop("deck_length", None)
-        return cls(time, vehicles, deck_length, **d)
+        return cls(time, vehicles, deck_length, units=units, dims=dims, **d)
 
     # --- convenience ------------------------------------------------------------------------------
 
@@ -430,45 +478,14 @@ class Result:
         from .animation import animate
         return animate(self, path, fps=fps, time_window=time_window, exaggeration=exaggeration, playback=playback,
                        simulation=simulation, dpi=dpi)
-
     # --- files -------------------------------------------------------------------------------------
 
     def _arrays(self) -> Dict[str, np.ndarray]:
-        out = {"time": self.time, "deck_length": np.array(self.deck_length), "n_steps": np.array(self.n_steps),
-               "deck_peak": np.array([self.deck_peak_displacement, self.deck_peak_x, self.deck_peak_time])}
-        for name in (*WHEEL_FIELDS, *POSITION_FIELDS, *VECTOR_FIELDS, *NODAL_FIELDS, "energy",
-                     *RECEIVER_FIELDS, "receiver_x", "receiver_y", "receiver_time"):
-            out[name] = getattr(self, name)
-        if self.twist.size:  # bending-only files keep their layout
-            out["twist"] = self.twist
-        out["receiver_names"] = np.array(self.receiver_names, dtype=str)
-        out["energy_terms"] = np.array(self.energy_terms, dtype=str)
-        units = {**FIELD_UNITS, **self.units}
-        for name, v in self.reductions.items():
-            out[f"reduction:{name}"] = v
-            units[f"reduction:{name}"] = self.units.get(name, "")
-        units["deck_peak"] = "m, m, s (displacement, x, t)"
-        out["wheel_labels"] = np.array(self.wheel_labels, dtype=str)
-        units["wheel_labels"] = ""
-        out["n_vehicles"] = np.array(len(self.vehicles))
-        units["n_vehicles"] = ""
-        for i, v in enumerate(self.vehicles):
-            out[f"vehicle{i}_name"] = np.array(v.name, dtype=str)
-            out[f"vehicle{i}_dof_names"] = np.array(v.dof_names, dtype=str)
-            out[f"vehicle{i}_dof_units"] = np.array(v.dof_units, dtype=str)
-            for key in ("name", "dof_names", "dof_units"):
-                units[f"vehicle{i}_{key}"] = ""
-            for order, k in enumerate(("displacement", "velocity", "acceleration")):
-                out[f"vehicle{i}_{k}"] = getattr(v, k)
-                units[f"vehicle{i}_{k}"] = "m or rad" + ("", " per s", " per s^2")[order] + " (see dof_units)"
-        names = list(out) + ["field_names", "field_units"]
-        units["field_names"] = units["field_units"] = ""
-        out["field_names"] = np.array(names, dtype=str)
-        out["field_units"] = np.array([units[n] for n in names], dtype=str)
-        return out
+        return result_files.npz_arrays(self)
 
     def to_npz(self, path: Union[PathLike, io.IOBase]) -> None:
-        """Save every array to a ``.npz`` file (``from_npz`` reads it back)."""
+        """Save every array to a ``.npz`` file (``from_npz`` reads it back), each described in
+        ``field_names``, ``field_units`` and ``field_dims``."""
         if isinstance(path, (str, os.PathLike)):
             with open(os.fspath(path), "wb") as f:
                 np.savez(f, **self._arrays())
@@ -477,110 +494,36 @@ class Result:
 
     @classmethod
     def from_npz(cls, path: Union[PathLike, io.IOBase]) -> "Result":
+        """Read a file of :meth:`to_npz` (of this or an earlier version)."""
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
-        if "vehicles_json" in data:  # files written before the self-describing layout
-            meta = json.loads(str(data.pop("vehicles_json")))
-        else:
-            meta = [{"name": str(data.pop(f"vehicle{i}_name")),
-                     "dof_names": [str(d) for d in data.pop(f"vehicle{i}_dof_names").reshape(-1)]}
-                    for i in range(int(data.pop("n_vehicles", 0)))]
-        for key in ["field_names", "field_units", "wheel_labels"] + [f"vehicle{i}_dof_units" for i in range(len(meta))]:
-            data.pop(key, None)
-        vehicles = [VehicleResponse(m["name"], list(m["dof_names"]),
-                                    *(data.pop(f"vehicle{i}_{k}") for k in ("displacement", "velocity", "acceleration")))
-                    for i, m in enumerate(meta)]
-        data["reductions"] = {k[len("reduction:"):]: data.pop(k) for k in [k for k in data if k.startswith("reduction:")]}
-        deck_length = float(data.pop("deck_length"))
-        time = data.pop("time")
-        if "n_steps" in data:
-            data["n_steps"] = int(data["n_steps"])
-        return cls(time, vehicles, deck_length, **data)
+        time, meta, deck_length, kwargs = result_files.read_npz(data)
+        vehicles = [VehicleResponse(m["name"], m["dof_names"], *(m[k] for k in VEHICLE_HISTORIES), arrays=m["arrays"])
+                    for m in meta]
+        return cls(time, vehicles, deck_length, **kwargs)
 
     def csv_columns(self) -> List[str]:
         """The CSV column headers (name [unit])."""
-        cols = ["time [s]"]
-        for name, unit in WHEEL_FIELDS.items():
-            cols += [f"{name}_w{j} [{unit}]" for j in range(self.n_wheels)]
-        for name, unit in POSITION_FIELDS.items():
-            m = getattr(self, name)
-            cols += [f"{name}_x{x:g}m [{unit}]" for x in self.output_positions[: m.shape[1]]]
-        if self.twist.size:
-            cols += [f"twist_x{x:g}m [rad]" for x in self.output_positions[: self.twist.shape[1]]]
-        for i, v in enumerate(self.vehicles):
-            for order, k in enumerate(("displacement", "velocity", "acceleration")):
-                cols += [f"vehicle{i}.{d}_{k} [{_dof_unit(d, order)}]" for d in v.dof_names]
-        if self.energy.size:
-            names = self.energy_terms or [str(k) for k in range(self.energy.shape[1])]
-            cols += [f"energy.{name} [J]" for name in names]
-        if self._receivers_on_time_axis():
-            for name, unit in RECEIVER_FIELDS.items():
-                cols += [f"{name}_{r} [{unit}]" for r in self.receiver_names[: getattr(self, name).shape[1]]]
-        return cols
-
-    def _receivers_on_time_axis(self) -> bool:
-        return self.receiver_time.shape[0] == self.time.shape[0] and self.receiver_x.size > 0
+        return result_files.csv_blocks(self)[0]
 
     def to_csv(self, path: PathLike) -> None:
         """One row per time step: time, per-wheel histories, deck histories at the output
-        positions, vehicle DOF histories; headers carry units. (Nodal histories, on their own
-        decimated time axis, are in the npz / xarray exports only, and so are receivers recorded
-        on their own time axis, ``Track(receiver_every > 1)``.)"""
-        blocks = [self.time[:, None]]
-        blocks += [getattr(self, n) for n in WHEEL_FIELDS]
-        blocks += [getattr(self, n) for n in POSITION_FIELDS]
-        if self.twist.size:
-            blocks.append(self.twist)
-        for v in self.vehicles:
-            blocks += [v.displacement, v.velocity, v.acceleration]
-        if self.energy.size:
-            blocks.append(self.energy)
-        if self._receivers_on_time_axis():
-            blocks += [getattr(self, n) for n in RECEIVER_FIELDS]
-        n_t = self.time.shape[0]
-        table = np.hstack([b.reshape(n_t, -1) for b in blocks])
-        header = ",".join(self.csv_columns())
-        np.savetxt(os.fspath(path), table, delimiter=",", header=header, comments="", fmt="%.10g")
+        positions, vehicle DOF histories, energy, then any further per-time array of the core;
+        headers carry units. (Nodal histories, on their own decimated time axis, are in the npz
+        / xarray exports only, and so are receivers recorded on their own time axis,
+        ``Track(receiver_every > 1)``.)"""
+        cols, blocks = result_files.csv_blocks(self)
+        np.savetxt(os.fspath(path), np.hstack(blocks), delimiter=",", header=",".join(cols), comments="", fmt="%.10g")
 
     def to_xarray(self):
-        """An ``xarray.Dataset`` with dims time, wheel, position, node, nodal_time and one DOF
-        dim per vehicle. Needs xarray (``pip install xarray``)."""
+        """An ``xarray.Dataset``: every array on the core's dimensions (time, wheel, position,
+        node, nodal_time, receiver, ..., one DOF dim per vehicle) with its unit, reductions
+        included. Needs xarray (``pip install xarray``)."""
         try:
             import xarray as xr
         except ImportError:
             raise ImportError("Result.to_xarray needs xarray: pip install xarray (or vbikit[xarray])") from None
-        units = {**WHEEL_FIELDS, **POSITION_FIELDS}
-        data = {}
-        for name in WHEEL_FIELDS:
-            data[name] = (("time", "wheel"), getattr(self, name), {"units": units[name]})
-        for name in POSITION_FIELDS:
-            data[name] = (("time", "position"), getattr(self, name), {"units": units[name]})
-        if self.twist.size:
-            data["twist"] = (("time", "position"), self.twist, {"units": "rad"})
-        for name in ("static_wheel_load", "contact_lost", "first_loss_time", "wheel_vehicle"):
-            data[name] = (("wheel",), getattr(self, name))
-        for name in ("daf_displacement", "daf_bending_moment"):
-            data[name] = (("position",), getattr(self, name))
-        for name, unit in zip(NODAL_FIELDS, ("m", "m/s", "m/s^2", "rad")):
-            data[name] = (("nodal_time", "node"), getattr(self, name), {"units": unit})
-        coords = {"time": ("time", self.time, {"units": "s"}),
-                  "position": ("position", self.output_positions, {"units": "m"}),
-                  "wheel": np.arange(self.n_wheels),
-                  "node_x": ("node", self.node_x, {"units": "m"}),
-                  "nodal_time": ("nodal_time", self.nodal_time, {"units": "s"})}
-        if self.energy.size:
-            coords["energy_term"] = self.energy_terms or list(range(self.energy.shape[1]))
-            data["energy"] = (("time", "energy_term"), self.energy, {"units": "J"})
-        if self.receiver_x.size:
-            coords["receiver"] = self.receiver_names or list(range(self.receiver_x.size))
-            coords["receiver_x"] = ("receiver", self.receiver_x, {"units": "m"})
-            coords["receiver_y"] = ("receiver", self.receiver_y, {"units": "m"})
-            for name, unit in RECEIVER_FIELDS.items():
-                data[name] = (("receiver_time", "receiver"), getattr(self, name), {"units": unit})
-            coords["receiver_time"] = ("receiver_time", self.receiver_time, {"units": "s"})
-        for i, v in enumerate(self.vehicles):
-            dim = f"vehicle{i}_dof"
-            coords[dim] = v.dof_names
-            for k in ("displacement", "velocity", "acceleration"):
-                data[f"vehicle{i}_{k}"] = (("time", dim), getattr(v, k))
-        return xr.Dataset(data, coords=coords, attrs={"deck_length": self.deck_length})
+        return result_files.xarray_dataset(self, xr)
+
+
+Result.__doc__ = (Result.__doc__ or "") + doc_table() + "\n"
