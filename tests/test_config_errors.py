@@ -62,8 +62,8 @@ def test_the_limit_is_the_users_to_raise():
     info = vb.validate(road_run(road, memory_limit=1e9))
     assert info["n_steps"] == 1000 and 0 < info["estimated_bytes"] < 1e9 and info["memory_limit"] == 1e9
     assert vb.validate(road_run(road))["memory_limit"] == pytest.approx(vb.default_memory_limit())
-    with raises_at("memory_limit"):
-        road_run(road, memory_limit=-1.0)
+    with raises_at("memory_limit"):  # the core's rule
+        vb.validate(road_run(road, memory_limit=-1.0))
 
 
 def test_an_allocation_the_machine_cannot_make_is_a_memory_error_not_an_abort():

@@ -1,5 +1,7 @@
 """Configuration objects refuse invalid values before any computation, naming the dotted
-field path (as the Rust validators do), the value and the rule. No compiled core needed."""
+field path (as the Rust validators do), the value and the rule. The classes coerce types;
+the rules that live in the core are reached through ``vb.validate`` (those tests need the
+compiled core, as ``vb.validate`` does)."""
 
 import math
 import pickle
@@ -31,6 +33,11 @@ def case_dict():
 
 def raises_at(path):
     return pytest.raises(ConfigError, match="^" + re.escape(path) + " = ")
+
+
+def on_the_bridge(*runs, **kw):
+    """The seed case's bridge with these runs (dt 1 ms): a whole run for ``vb.validate``."""
+    return vb.Simulation(half_car_100m_bridge().bridge, list(runs), kw.pop("time_step", 1e-3), **kw)
 
 
 # --- the error itself --------------------------------------------------------------------------
@@ -176,8 +183,8 @@ def test_lengths_and_node_coordinates():
         vb.Beam([1.0, 2.0], 1e9, 1e3, [vb.Fixed(0)])
     with raises_at("length"):
         vb.Bump(start=10.0, length=0.0, height=0.01)
-    with raises_at("approach_length"):
-        vb.VehicleRun(half_car_10t(), 10.0, approach_length=-1.0)
+    with raises_at("vehicles[0].approach_length"):  # the core's rule
+        vb.validate(on_the_bridge(vb.VehicleRun(half_car_10t(), 10.0, approach_length=-1.0)))
 
 
 def test_zero_elements():
@@ -263,20 +270,20 @@ def test_modal_form():
 @pytest.mark.parametrize("bad", [0.0, -1e-3, math.nan])
 def test_time_step_must_be_positive(bad):
     sim = half_car_100m_bridge()
-    with raises_at("time_step"):
-        vb.Simulation(sim.bridge, sim.vehicles, bad)
+    with raises_at("time_step"):  # NaN: not a number JSON carries; <= 0: the core's rule
+        vb.validate(vb.Simulation(sim.bridge, sim.vehicles, bad))
     d = case_dict()
     d["time_step"] = bad
     with raises_at("time_step"):
-        from_spec(d)
+        vb.validate(from_spec(d))
 
 
 def test_duration_rules():
     run = vb.VehicleRun(vb.QuarterCar1Dof(1e4, 1e4, 2e3), 10.0)
+    with raises_at("duration"):                    # rigid road, one wheel, no approach: how long?
+        vb.validate(vb.Simulation(None, [run], 1e-3))
     with raises_at("duration"):
-        vb.Simulation(None, [run], 1e-3)               # rigid road: how long?
-    with raises_at("duration"):
-        vb.Simulation(None, [run], 1e-3, duration=-1.0)
+        vb.validate(vb.Simulation(None, [run], 1e-3, duration=-1.0))
     with raises_at("time_step"):  # the core's rule, reached through validate (and simulate)
         vb.validate(vb.Simulation(None, [run], 1.0, duration=0.5))
     with raises_at("time_step"):
@@ -286,21 +293,22 @@ def test_duration_rules():
 
 @pytest.mark.parametrize("bad", [0, 2, -2, 0.5, True])
 def test_direction_must_be_plus_or_minus_one(bad):
-    with raises_at("direction"):
-        vb.VehicleRun(half_car_10t(), 10.0, direction=bad)
+    # 0.5 and True are not integers (refused when built); 0, 2, -2 by the core's rule.
+    with pytest.raises(ConfigError, match=r"^(vehicles\[0\]\.)?direction = "):
+        vb.validate(on_the_bridge(vb.VehicleRun(half_car_10t(), 10.0, direction=bad)))
     d = case_dict()
     d["vehicles"][0]["direction"] = bad
     with raises_at("vehicles[0].direction"):
-        from_spec(d)
+        vb.validate(from_spec(d))
 
 
 def test_speed():
     with raises_at("speed"):
         vb.VehicleRun(half_car_10t(), 0.0)
-    with raises_at("time[1]"):
-        vb.SpeedHistory([0.0, 0.0], [10.0, 12.0])
-    with raises_at("speed[0]"):
-        vb.SpeedHistory([0.0, 1.0], [-1.0, 12.0])
+    with raises_at("vehicles[0].speed.time[1]"):  # the core's rules on a speed history
+        vb.validate(on_the_bridge(vb.VehicleRun(half_car_10t(), vb.SpeedHistory([0.0, 0.0], [10.0, 12.0]))))
+    with raises_at("vehicles[0].speed.speed[0]"):
+        vb.validate(on_the_bridge(vb.VehicleRun(half_car_10t(), vb.SpeedHistory([0.0, 1.0], [-1.0, 12.0]))))
     d = case_dict()
     d["vehicles"][0]["speed"] = {"type": "history", "time": [0.0, 2.0], "speed": [10.0, math.nan]}
     with raises_at("vehicles[0].speed.speed[1]"):
@@ -313,35 +321,35 @@ def test_speed():
 def test_wheel_profiles_index_out_of_range():
     sim = half_car_100m_bridge()
     run = vb.VehicleRun(half_car_10t(), 10.0, wheel_profiles=(0, 1))
-    with raises_at("vehicles[0].wheel_profiles[1]"):
-        vb.Simulation(sim.bridge, [run], 1e-3, profiles=[vb.Smooth()])
+    with raises_at("vehicles[0].wheel_profiles[1]"):  # the core's rule
+        vb.validate(vb.Simulation(sim.bridge, [run], 1e-3, profiles=[vb.Smooth()]))
     ok = vb.Simulation(sim.bridge, [run], 1e-3, profiles=[vb.Smooth(), vb.Bump(50.0, 1.0, 0.01)])
     assert ok.vehicles[0].wheel_profiles == (0, 1)
-    with raises_at("wheel_profiles"):
-        vb.VehicleRun(half_car_10t(), 10.0, wheel_profiles=(0,))      # one per wheel
+    with raises_at("vehicles[0].wheel_profiles"):                     # one per wheel
+        vb.validate(on_the_bridge(vb.VehicleRun(half_car_10t(), 10.0, wheel_profiles=(0,))))
     with raises_at("wheel_profiles[0]"):
         vb.VehicleRun(half_car_10t(), 10.0, wheel_profiles=(-1, 0))
     d = case_dict()
     d["vehicles"][0]["wheel_profiles"] = [0, 3]
     with raises_at("vehicles[0].wheel_profiles[1]"):
-        from_spec(d)
+        vb.validate(from_spec(d))
 
 
 def test_outputs():
     sim = half_car_100m_bridge()
-    with raises_at("outputs.positions[1]"):
-        vb.Simulation(sim.bridge, sim.vehicles, 1e-3, outputs=vb.Outputs([50.0, 120.0]))
-    with raises_at("every"):
-        vb.Outputs(every=0)
+    with raises_at("outputs.positions[1]"):  # the core's rules
+        vb.validate(vb.Simulation(sim.bridge, sim.vehicles, 1e-3, outputs=vb.Outputs([50.0, 120.0])))
+    with raises_at("outputs.every"):
+        vb.validate(vb.Simulation(sim.bridge, sim.vehicles, 1e-3, outputs=vb.Outputs(every=0)))
     d = case_dict()
     d["outputs"]["every"] = 0
     with raises_at("outputs.every"):
-        from_spec(d)
+        vb.validate(from_spec(d))
 
 
 def test_scheme():
-    with raises_at("beta"):
-        vb.Newmark(0.5, -0.1)
+    with raises_at("scheme.beta"):  # the core's rule
+        vb.validate(on_the_bridge(*half_car_100m_bridge().vehicles, scheme=vb.Newmark(0.5, -0.1)))
     d = case_dict()
     d["scheme"] = {"type": "runge_kutta"}
     with raises_at("scheme.type"):

@@ -129,3 +129,63 @@ def test_results_module_keeps_no_hand_list_of_units():
     from vbikit import results
     src = inspect.getsource(results)
     assert '"contact_force": "N"' not in src and '"m/s^2"' not in src
+
+
+# --- the run-level rules are the core's only --------------------------------------------------
+
+def _bridge_run(*runs, **kw):
+    return vb.Simulation(vb.cases.half_car_100m_bridge().bridge, list(runs), kw.pop("time_step", 1e-3), **kw)
+
+
+def _car(**kw):
+    return vb.VehicleRun(vb.cases.half_car_10t(), 10.0, **kw)
+
+
+# (what is refused, a builder of it): each builds in Python (no copy of the rule there) and
+# the core's validate refuses it naming the field.
+CORE_RULES = [
+    ("outputs.every", lambda: _bridge_run(_car(), outputs=vb.Outputs(every=0))),
+    ("outputs.history_every", lambda: _bridge_run(_car(), outputs=vb.Outputs(history_every=0))),
+    ("outputs.positions[1]", lambda: _bridge_run(_car(), outputs=vb.Outputs([50.0, 120.0]))),
+    ("outputs.positions", lambda: vb.Simulation(None, [_car()], 1e-3, duration=1.0, outputs=vb.Outputs([5.0]))),
+    ("vehicles[0].wheel_profiles", lambda: _bridge_run(_car(wheel_profiles=(0,)))),
+    ("vehicles[0].wheel_profiles[1]", lambda: _bridge_run(_car(wheel_profiles=(0, 1)))),
+    ("vehicles[0].direction", lambda: _bridge_run(_car(direction=2))),
+    ("vehicles[0].entry_time", lambda: _bridge_run(_car(entry_time=-1.0))),
+    ("vehicles[0].approach_length", lambda: _bridge_run(_car(approach_length=-1.0))),
+    ("vehicles[0].speed.time[1]", lambda: _bridge_run(vb.VehicleRun(vb.cases.half_car_10t(),
+                                                                    vb.SpeedHistory([0.0, 0.0], [10.0, 12.0])))),
+    ("vehicles[0].speed.speed[0]", lambda: _bridge_run(vb.VehicleRun(vb.cases.half_car_10t(),
+                                                                     vb.SpeedHistory([0.0, 1.0], [-1.0, 12.0])))),
+    ("vehicles", lambda: _bridge_run()),
+    ("scheme.gamma", lambda: _bridge_run(_car(), scheme=vb.Newmark(0.4, 0.25))),
+    ("scheme.beta", lambda: _bridge_run(_car(), scheme=vb.Newmark(0.5, -0.1))),
+    ("time_step", lambda: _bridge_run(_car(), time_step=0.0)),
+    ("duration", lambda: _bridge_run(_car(), duration=-1.0)),
+    ("duration", lambda: vb.Simulation(None, [vb.VehicleRun(vb.MovingForce(1e3), 10.0)], 1e-3)),
+    ("memory_limit", lambda: _bridge_run(_car(), memory_limit=-1.0)),
+]
+
+
+@pytest.mark.parametrize("field,build", CORE_RULES, ids=[f for f, _ in CORE_RULES])
+def test_run_rules_are_checked_once_in_the_core(field, build):
+    sim = build()  # a Python copy of the rule would refuse here
+    pytest.importorskip("vbikit._core")
+    with pytest.raises(ConfigError) as e:
+        vb.validate(sim)
+    assert e.value.field == field and e.value.rule
+
+
+def test_the_default_duration_on_a_rigid_road_is_the_cores():
+    # No deck: the core runs until the vehicle has travelled its wheelbase (3.5 m at 10 m/s).
+    pytest.importorskip("vbikit._core")
+    sim = vb.Simulation(None, [_car()], 1e-3)
+    assert sim.estimated_duration() == pytest.approx(0.35)
+
+
+def test_simulation_module_keeps_no_copy_of_the_run_rules():
+    src = inspect.getsource(simulation)
+    for text in ("profile index out of range", "needs a duration", "no bridge to record", "must lie on the deck",
+                 "must be +1 or -1", "must be strictly increasing", "a run has either a bridge or a track",
+                 "needs at least one vehicle", "needs one profile index per wheel"):
+        assert text not in src, text

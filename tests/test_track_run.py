@@ -109,9 +109,9 @@ def test_refusals_name_the_field():
     with pytest.raises(vb.ConfigError) as e:
         vb.Track(rail=KELVIN, receivers=[(0.0, 8.0)])
     assert field_of(e) == "receivers"
-    with pytest.raises(vb.ConfigError) as e:
-        vb.Simulation(vb.Bridge(vb.Beam.uniform([20.0], 4, flexural_rigidity=1e9, mass_per_length=1e3)),
-                      [vb.VehicleRun(vb.MovingForce(load=1e4), speed=10.0)], time_step=1e-3, track=good)
+    with pytest.raises(vb.ConfigError) as e:  # the core's rule
+        vb.validate(vb.Simulation(vb.Bridge(vb.Beam.uniform([20.0], 4, flexural_rigidity=1e9, mass_per_length=1e3)),
+                                  [vb.VehicleRun(vb.MovingForce(load=1e4), speed=10.0)], time_step=1e-3, track=good))
     assert field_of(e) == "track"
 
 

@@ -2,6 +2,14 @@
 road profiles, the time integration scheme and what to record.
 
 Units: time [s], speed [m/s], positions and lengths [m].
+
+The classes coerce types (numbers, finite values as JSON can carry them, integers in the
+core's unsigned range, booleans) and nothing else: the rules on ranges and on how fields
+relate (speed histories, directions, Newmark's parameters, profile indices and counts, output
+positions on the deck, the default duration, bridge or track) are the core's, reached through
+:func:`vbikit.validate` (and ``simulate``), which names the dotted field, the value and the rule.
+The rules left here (a constant speed > 0, a speed history that is not all zeros) have no
+counterpart in the core yet: it accepts a standing vehicle when the run has a duration.
 """
 
 from __future__ import annotations
@@ -29,14 +37,11 @@ class SpeedHistory(ck.Config):
     speed: np.ndarray
 
     def __post_init__(self):
-        t = ck.array("time", self.time, 1, "non_negative", min_len=1)
-        for i in range(1, t.shape[0]):
-            if not t[i] > t[i - 1]:
-                raise ConfigError(f"time[{i}]", float(t[i]), "must be strictly increasing")
-        v = ck.array("speed", self.speed, 1, "non_negative")
-        if v.shape[0] != t.shape[0]:
-            raise ConfigError("speed", f"{v.shape[0]} values", f"needs one value per time ({t.shape[0]})")
-        if not (v > 0).any():
+        # Times from 0, strictly increasing, speeds >= 0, one per time: the core's rules.
+        t = ck.array("time", self.time, 1, "finite")
+        v = ck.array("speed", self.speed, 1, "finite")
+        # Not in the core (it accepts a history of zeros when the run has a duration).
+        if v.size and not (v > 0).any():
             raise ConfigError("speed", v.tolist(), "the vehicle never moves (all speeds are 0)")
         self._set("time", t)
         self._set("speed", v)
@@ -47,6 +52,7 @@ class VehicleRun(ck.Config):
     """One vehicle in the run.
 
     speed: constant speed [m/s] (> 0), or a SpeedHistory.
+    (Ranges and counts are checked by the core, see the module doc.)
     entry_time: time [s] at which the vehicle starts moving (standing still before).
     direction: +1 travels toward +x entering at x = 0; -1 toward -x entering at x = L.
     approach_length: distance [m] from the front wheel to the deck entry at the start.
@@ -66,20 +72,16 @@ class VehicleRun(ck.Config):
         if not isinstance(self.vehicle, VEHICLE_TYPES):
             raise ConfigError("vehicle", self.vehicle, "must be a vbikit vehicle (HalfCar, GenericVehicle, ...)")
         if not isinstance(self.speed, SpeedHistory):
+            # > 0 is not the core's rule (it accepts a standing vehicle when the run has a
+            # duration); kept until the core has it.
             self._set("speed", ck.positive("speed", self.speed))
-        self._set("entry_time", ck.non_negative("entry_time", self.entry_time))
-        if not ck._is_number(self.direction) or self.direction not in (1, -1):
-            raise ConfigError("direction", self.direction, "must be +1 or -1")
-        self._set("direction", int(self.direction))
-        self._set("approach_length", ck.non_negative("approach_length", self.approach_length))
+        self._set("entry_time", ck.finite("entry_time", self.entry_time))
+        self._set("direction", ck.integer("direction", self.direction, -(2 ** 31), 2 ** 31 - 1))
+        self._set("approach_length", ck.finite("approach_length", self.approach_length))
         self._set("lateral_position", ck.finite("lateral_position", self.lateral_position))
         if self.wheel_profiles is not None:
             wp = ck.sequence("wheel_profiles", self.wheel_profiles, "profile indices (one per wheel)")
-            idx = tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(wp))
-            n = self.vehicle.n_wheels
-            if len(idx) != n:
-                raise ConfigError("wheel_profiles", list(idx), f"needs one profile index per wheel ({n})")
-            self._set("wheel_profiles", idx)
+            self._set("wheel_profiles", tuple(ck.integer(f"wheel_profiles[{j}]", i, 0) for j, i in enumerate(wp)))
 
     @property
     def min_speed(self) -> float:
@@ -96,8 +98,9 @@ class Newmark(ck.Config):
     beta: float = 0.25
 
     def __post_init__(self):
-        self._set("gamma", ck.non_negative("gamma", self.gamma))
-        self._set("beta", ck.non_negative("beta", self.beta))
+        # gamma >= 1/2 and beta >= 0 are the core's rules.
+        self._set("gamma", ck.finite("gamma", self.gamma))
+        self._set("beta", ck.finite("beta", self.beta))
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,10 +140,10 @@ class Outputs(ck.Config):
             p = self.positions
             self._set("positions", ck.array("positions", [p] if ck._is_number(p) else p, 1, "finite", min_len=1))
         self._set("all_nodes", ck.boolean("all_nodes", self.all_nodes))
-        self._set("every", ck.integer("every", self.every, 1))
+        # The range rules (>= 1) of every and history_every are the core's: coerce only.
+        self._set("every", ck.integer("every", self.every, 0))
         self._set("energy", ck.boolean("energy", self.energy))
         self._set("histories", ck.boolean("histories", self.histories))
-        # The range rule (>= 1) is the core's: coerce only.
         self._set("history_every", ck.integer("history_every", self.history_every))
         if self.lateral_positions is not None:
             y = self.lateral_positions
@@ -196,8 +199,10 @@ class Simulation(ck.Config):
     time_step: dt [s].
     profiles: road profiles (default: one Smooth profile).
     scheme: Newmark() or CentralDifference().
-    duration: run length [s]; default: until the last wheel has left the deck (required on a
-        rigid road unless a vehicle has an approach_length).
+    duration: run length [s]; default (the core's rule, ``estimated_duration()``): until the
+        last wheel of every vehicle has left the deck; without a deck (a rigid road, a track)
+        until every vehicle has travelled its approach_length plus its wheelbase, so a
+        single-wheel vehicle there is given a duration or an approach_length.
     outputs: Outputs().
     memory_limit: limit [bytes] for the buffers that grow with the input (synthesised
         profiles, the bridge model, the recorded histories); default: half of the machine's
@@ -226,13 +231,11 @@ class Simulation(ck.Config):
         runs = (self.vehicles,) if isinstance(self.vehicles, VehicleRun) else ck.sequence("vehicles", self.vehicles, "vbikit.VehicleRun objects")
         # A train (vbikit.Train) is its wagons' runs.
         runs = tuple(x for r in runs for x in (r.runs() if _is_train(r) else (r,)))
-        if not runs:
-            raise ConfigError("vehicles", "[]", "a run needs at least one vehicle")
         for i, r in enumerate(runs):
             if not isinstance(r, VehicleRun):
                 raise ConfigError(f"vehicles[{i}]", r, "must be a vbikit.VehicleRun")
         self._set("vehicles", runs)
-        self._set("time_step", ck.positive("time_step", self.time_step))
+        self._set("time_step", ck.finite("time_step", self.time_step))
         profiles = (self.profiles,) if isinstance(self.profiles, Profile) else ck.sequence("profiles", self.profiles, "profiles")
         if not profiles:
             profiles = (Smooth(),)
@@ -240,43 +243,21 @@ class Simulation(ck.Config):
             if not isinstance(p, PROFILE_TYPES):
                 raise ConfigError(f"profiles[{k}]", p, "must be a profile (Smooth, Sampled, Ramp, Step, Bump, Sum)")
         self._set("profiles", profiles)
-        for i, r in enumerate(runs):
-            if r.wheel_profiles is not None:
-                for j, k in enumerate(r.wheel_profiles):
-                    if k >= len(profiles):
-                        raise ConfigError(f"vehicles[{i}].wheel_profiles[{j}]", k,
-                                          f"profile index out of range: there are {len(profiles)} profile(s)")
         if not isinstance(self.scheme, (Newmark, CentralDifference)):
             raise ConfigError("scheme", self.scheme, "must be Newmark(gamma, beta) or CentralDifference()")
-        if self.track is not None:
-            if not isinstance(self.track, Track):
-                raise ConfigError("track", self.track, "must be a vbikit.Track or None")
-            if self.bridge is not None:
-                raise ConfigError("track", "a track and a bridge", "a run has either a bridge or a track, not both")
+        if self.track is not None and not isinstance(self.track, Track):
+            raise ConfigError("track", self.track, "must be a vbikit.Track or None")
         if self.duration is not None:
-            self._set("duration", ck.positive("duration", self.duration))
-        elif self.track is not None:
-            raise ConfigError("duration", None, "a run on a track needs a duration")
-        elif self.bridge is None and all(r.approach_length == 0.0 for r in runs):
-            raise ConfigError("duration", None,
-                              "a run on a rigid road needs a duration (or a vehicle approach_length)")
+            self._set("duration", ck.finite("duration", self.duration))
         if not isinstance(self.outputs, Outputs):
             raise ConfigError("outputs", self.outputs, "must be a vbikit.Outputs")
         if self.memory_limit is not None:
-            self._set("memory_limit", ck.positive("memory_limit", self.memory_limit))
+            self._set("memory_limit", ck.finite("memory_limit", self.memory_limit))
         if isinstance(self.solver, str) and self.solver in SOLVERS:
             if self.solver == "semi_analytical":
                 self._set("solver", SemiAnalytical())
         elif not isinstance(self.solver, SemiAnalytical):
             raise ConfigError("solver", self.solver, "must be 'newmark', 'semi_analytical' or a vbikit.SemiAnalytical")
-        if self.outputs.positions is not None:
-            if self.bridge is None:
-                raise ConfigError("outputs.positions", self.outputs.positions.tolist(),
-                                  "there is no bridge to record positions on")
-            L = self.bridge.length
-            for k, x in enumerate(self.outputs.positions):
-                if not 0.0 <= x <= L:
-                    raise ConfigError(f"outputs.positions[{k}]", float(x), f"must lie on the deck [0, {L}] m")
 
     @property
     def n_wheels(self) -> int:
