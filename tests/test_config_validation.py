@@ -159,7 +159,8 @@ def test_generic_wheels_must_be_ordered_front_to_rear():
 
 @pytest.mark.parametrize("bad", [0.0, -156e9, math.nan])
 def test_flexural_rigidity_must_be_positive(bad):
-    with raises_at("flexural_rigidity"):
+    # NaN is refused as a number JSON cannot carry; <= 0 by the core's rule, on element 0.
+    with pytest.raises(ConfigError, match=r"^flexural_rigidity(\[0\])? = "):
         vb.Beam.uniform([100.0], 20, bad, 3000.0)
     d = case_dict()
     d["bridge"]["beam"]["flexural_rigidity"][3] = bad

@@ -146,6 +146,17 @@ def per_item(field: str, v: Any, n: int, rule: str = "positive", what: str = "el
     return a
 
 
+def broadcast(field: str, v: Any, n: int) -> np.ndarray:
+    """A scalar repeated ``n`` times, or a 1-D array as given: finite numbers only (what JSON
+    carries). The count and the range are left to the core's rules (``per_item`` is the
+    helper for objects the core does not check)."""
+    if _is_number(v):
+        a = np.full(max(n, 0), finite(field, v))
+        a.setflags(write=False)
+        return a
+    return array(field, v, 1, "finite")
+
+
 def same(a: Any, b: Any) -> bool:
     """Equality that understands numpy arrays and sequences of them."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):

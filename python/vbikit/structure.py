@@ -144,23 +144,15 @@ class Beam(ck.Config):
     polar_mass_per_length: Optional[np.ndarray] = None
 
     def __post_init__(self):
+        # Types here; the beam's rules (at least 2 nodes from x = 0, strictly increasing, one
+        # positive value per element, supports on the beam, torsion both or neither, damping,
+        # the mechanism check) are the core's, checked below.
         x = ck.array("node_x", self.node_x, 1, "finite")
-        if x.shape[0] < 2:
-            raise ConfigError("node_x", f"{x.shape[0]} node(s)", "needs at least 2 nodes (1 element)")
-        if x[0] != 0.0:
-            raise ConfigError("node_x[0]", float(x[0]), "the deck starts at x = 0")
-        for i in range(1, x.shape[0]):
-            if not x[i] > x[i - 1]:
-                raise ConfigError(f"node_x[{i}]", float(x[i]),
-                                  "node coordinates must be strictly increasing (element length > 0)")
         n_el = x.shape[0] - 1
         self._set("node_x", x)
-        self._set("flexural_rigidity", ck.per_item("flexural_rigidity", self.flexural_rigidity, n_el))
-        self._set("mass_per_length", ck.per_item("mass_per_length", self.mass_per_length, n_el))
-        # Both or neither: the core's rule (checked below).
-        for name in ("torsional_stiffness", "polar_mass_per_length"):
+        for name in ("flexural_rigidity", "mass_per_length", "torsional_stiffness", "polar_mass_per_length"):
             if getattr(self, name) is not None:
-                self._set(name, ck.per_item(name, getattr(self, name), n_el))
+                self._set(name, ck.broadcast(name, getattr(self, name), n_el))
         if isinstance(self.supports, SUPPORT_TYPES):
             supports = (self.supports,)
         else:
@@ -168,13 +160,9 @@ class Beam(ck.Config):
         for s, sup in enumerate(supports):
             if not isinstance(sup, SUPPORT_TYPES):
                 raise ConfigError(f"supports[{s}]", sup, "must be Pinned, Fixed, VerticalSpring or RotationalSpring")
-            if sup.node >= x.shape[0]:
-                raise ConfigError(f"supports[{s}].node", sup.node,
-                                  f"support is off the beam: node index must be < {x.shape[0]}")
         self._set("supports", supports)
         if self.damping is not None and not isinstance(self.damping, (Rayleigh, RayleighCoefficients)):
             raise ConfigError("damping", self.damping, "must be None, Rayleigh or RayleighCoefficients")
-        # The mechanism check (both rigid-body motions restrained) is the core's rule.
         ck.core_check("beam", self)
 
     @classmethod
