@@ -243,14 +243,16 @@ def test_mechanism_named_in_a_case():
 
 
 def test_rayleigh_damping():
-    with raises_at("modes[0]"):
-        vb.Rayleigh((0, 2), (0.02, 0.02))
-    with raises_at("ratios[1]"):
-        vb.Rayleigh((1, 2), (0.02, 1.5))
-    with raises_at("modes"):
-        vb.Rayleigh((2, 2), (0.02, 0.02))
-    with raises_at("stiffness_coefficient"):
-        vb.RayleighCoefficients(0.1, -1e-4)
+    def beam(damping):  # the damping's rules are the core's, checked with the beam
+        return vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=damping)
+    with raises_at("damping.modes[0]"):
+        beam(vb.Rayleigh((0, 2), (0.02, 0.02)))
+    with raises_at("damping.ratios[1]"):
+        beam(vb.Rayleigh((1, 2), (0.02, 1.5)))
+    with raises_at("damping.modes"):
+        beam(vb.Rayleigh((2, 2), (0.02, 0.02)))
+    with raises_at("damping.stiffness_coefficient"):
+        beam(vb.RayleighCoefficients(0.1, -1e-4))
     d = case_dict()
     d["bridge"]["beam"]["damping"] = {"type": "rayleigh", "modes": [1, 3], "ratios": [0.02, -0.1]}
     with raises_at("bridge.beam.damping.ratios[1]"):

@@ -58,7 +58,7 @@ class VerticalSpring(ck.Config):
 
     def __post_init__(self):
         self._set("node", ck.integer("node", self.node, 0))
-        self._set("stiffness", ck.positive("stiffness", self.stiffness))
+        self._set("stiffness", ck.finite("stiffness", self.stiffness))  # > 0: the core's rule
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +69,7 @@ class RotationalSpring(ck.Config):
 
     def __post_init__(self):
         self._set("node", ck.integer("node", self.node, 0))
-        self._set("stiffness", ck.positive("stiffness", self.stiffness))
+        self._set("stiffness", ck.finite("stiffness", self.stiffness))  # > 0: the core's rule
 
 
 Support = Union[Pinned, Fixed, VerticalSpring, RotationalSpring]
@@ -83,7 +83,8 @@ class Rayleigh(ck.Config):
     """Rayleigh damping C = a M + b K fitted to two modal damping ratios:
     ``modes`` (two different 1-based mode numbers), ``ratios`` (two ratios in [0, 1)).
 
-    ``Rayleigh((1, 2), (0.02, 0.02))`` is 2 % in the first two bending modes."""
+    ``Rayleigh((1, 2), (0.02, 0.02))`` is 2 % in the first two bending modes. (Mode numbers
+    from 1, two different ones, ratios in [0, 1): the core's rules, checked with the beam.)"""
     modes: Tuple[int, int] = (1, 2)
     ratios: Tuple[float, float] = (0.02, 0.02)
 
@@ -92,16 +93,8 @@ class Rayleigh(ck.Config):
             raise ConfigError("modes", self.modes, "needs two mode numbers")
         if len(ck.sequence("ratios", self.ratios, "two damping ratios")) != 2:
             raise ConfigError("ratios", self.ratios, "needs two damping ratios")
-        modes = tuple(ck.integer(f"modes[{k}]", m) for k, m in enumerate(self.modes))
-        for k, m in enumerate(modes):
-            if m < 1:
-                raise ConfigError(f"modes[{k}]", m, "mode numbers start at 1")
-        ratios = tuple(ck.non_negative(f"ratios[{k}]", r) for k, r in enumerate(self.ratios))
-        for k, r in enumerate(ratios):
-            if r >= 1.0:
-                raise ConfigError(f"ratios[{k}]", r, "damping ratio must be < 1")
-        if modes[0] == modes[1]:
-            raise ConfigError("modes", list(modes), "two different modes are needed")
+        modes = tuple(ck.integer(f"modes[{k}]", m, 0) for k, m in enumerate(self.modes))
+        ratios = tuple(ck.finite(f"ratios[{k}]", r) for k, r in enumerate(self.ratios))
         self._set("modes", modes)
         self._set("ratios", ratios)
 
@@ -114,8 +107,9 @@ class RayleighCoefficients(ck.Config):
     stiffness_coefficient: float = 0.0
 
     def __post_init__(self):
-        self._set("mass_coefficient", ck.non_negative("mass_coefficient", self.mass_coefficient))
-        self._set("stiffness_coefficient", ck.non_negative("stiffness_coefficient", self.stiffness_coefficient))
+        # >= 0: the core's rule, checked with the beam.
+        self._set("mass_coefficient", ck.finite("mass_coefficient", self.mass_coefficient))
+        self._set("stiffness_coefficient", ck.finite("stiffness_coefficient", self.stiffness_coefficient))
 
 
 Damping = Union[None, Rayleigh, RayleighCoefficients]
