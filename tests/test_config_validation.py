@@ -83,7 +83,9 @@ def test_sprung_mass_must_be_positive(bad):
                           tyre_stiffness=1), "suspension_damping"),
     (vb.MovingMass, dict(mass=-1.0), "mass"),
     (vb.MovingForce, dict(load=0.0), "load"),
-    (vb.Wheel, dict(x_offset=0.0, dof=0, tyre_stiffness=0.0), "tyre_stiffness"),
+    # a wheel's rules are the core's, checked with its vehicle
+    (vb.GenericVehicle, dict(mass=[[1.0]], damping=[[0.0]], stiffness=[[0.0]], gravity_load=[-9.81],
+                             wheels=[vb.Wheel(x_offset=0.0, dof=0, tyre_stiffness=0.0)]), "wheels[0].tyre_stiffness"),
 ])
 def test_builtin_vehicle_parameters(cls, kw, field):
     with raises_at(field):

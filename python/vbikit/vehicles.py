@@ -76,23 +76,12 @@ class Wheel(ck.Config):
     applied_load: float = 0.0
 
     def __post_init__(self):
-        _check_fields(self, {"x_offset": "finite", "y_offset": "finite"})
+        # Types only: which fields a wheel with or without a DOF takes, and their ranges, are
+        # the core's rules (checked with the vehicle, fields ``wheels[j]...``).
+        _check_fields(self, {"x_offset": "finite", "y_offset": "finite", "tyre_stiffness": "finite",
+                             "tyre_damping": "finite", "contact_mass": "finite", "applied_load": "finite"})
         if self.dof is not None:
             self._set("dof", ck.integer("dof", self.dof, 0))
-            self._set("tyre_stiffness", ck.positive("tyre_stiffness", self.tyre_stiffness))
-            self._set("tyre_damping", ck.non_negative("tyre_damping", self.tyre_damping))
-            if self.contact_mass != 0.0 or self.applied_load != 0.0:
-                raise ConfigError("contact_mass", self.contact_mass,
-                                  "contact_mass and applied_load are for wheels without a DOF")
-        else:
-            self._set("contact_mass", ck.non_negative("contact_mass", self.contact_mass))
-            self._set("applied_load", ck.finite("applied_load", self.applied_load))
-            if self.tyre_stiffness != 0.0 or self.tyre_damping != 0.0:
-                raise ConfigError("tyre_stiffness", self.tyre_stiffness, "a wheel without a DOF has no tyre")
-        self._set("tyre_stiffness", float(self.tyre_stiffness))
-        self._set("tyre_damping", float(self.tyre_damping))
-        self._set("contact_mass", float(self.contact_mass))
-        self._set("applied_load", float(self.applied_load))
 
 
 def _matrix(field: str, v, n: Optional[int]) -> np.ndarray:
@@ -106,16 +95,8 @@ def _matrix(field: str, v, n: Optional[int]) -> np.ndarray:
         a = np.zeros((0, 0))
     if a.ndim == 0 and n == 1:
         a = a.reshape(1, 1)
-    a = ck.array(field, a, 2, "finite")
-    m = a.shape[0] if n is None else n
-    if a.shape != (m, m):
-        raise ConfigError(field, f"{a.shape[0]}x{a.shape[1]}", f"must be a square {m}x{m} matrix")
-    for i in range(m):
-        for j in range(i + 1, m):
-            scale = max(abs(a[i, j]), abs(a[j, i]))
-            if abs(a[i, j] - a[j, i]) > 1e-12 * scale:
-                raise ConfigError(field, f"[{i}][{j}] = {a[i, j]} vs [{j}][{i}] = {a[j, i]}", "must be symmetric")
-    return a
+    # A 2-D array of finite numbers; its size (n x n) and symmetry are the core's rules.
+    return ck.array(field, a, 2, "finite")
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,31 +126,20 @@ class GenericVehicle(_Builtin):
         if ck._is_number(g):
             g = [g]
         g = ck.array("gravity_load", g, 1, "finite") if np.size(g) else np.zeros(0)
-        if g.shape[0] != n:
-            raise ConfigError("gravity_load", f"{g.shape[0]} values", f"needs {n} values")
         self._set("gravity_load", g)
         wheels = (self.wheels,) if isinstance(self.wheels, Wheel) else ck.sequence("wheels", self.wheels, "vbikit.Wheel objects")
-        if not wheels:
-            raise ConfigError("wheels", "[]", "a vehicle needs at least one wheel")
         for j, w in enumerate(wheels):
             if not isinstance(w, Wheel):
                 raise ConfigError(f"wheels[{j}]", w, "must be a vbikit.Wheel")
-            if j > 0 and w.x_offset > wheels[j - 1].x_offset:
-                raise ConfigError(
-                    f"wheels[{j}].x_offset", w.x_offset,
-                    "wheels must be ordered front to rear (x_offset non-increasing; "
-                    f"previous wheel at {wheels[j - 1].x_offset})")
-            if w.dof is not None and w.dof >= n:
-                raise ConfigError(f"wheels[{j}].dof", w.dof, f"must be a vehicle DOF index < {n}")
         self._set("wheels", wheels)
         if self.name is not None:
             self._set("name", ck.text("name", self.name))
         if self.dof_names is not None:
             names = tuple(ck.text(f"dof_names[{k}]", s) for k, s in enumerate(ck.sequence("dof_names", self.dof_names, "names")))
-            if len(names) != n:
-                raise ConfigError("dof_names", len(names), f"needs {n} names")
             self._set("dof_names", names)
-        # The model's own rules (mass positive definite, ...) are the core's.
+        # The model's rules (n x n symmetric matrices, mass positive definite, one gravity load
+        # per DOF, at least one wheel, ordered front to rear, on a DOF or not, one name per
+        # DOF) are the core's.
         ck.core_check("vehicle", self)
 
     @property
