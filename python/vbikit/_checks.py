@@ -12,6 +12,7 @@ import contextlib
 import dataclasses
 import math
 import numbers
+import re
 from typing import Any, Iterator, Optional
 
 import numpy as np
@@ -185,7 +186,28 @@ def core_check(kind: str, obj: Any) -> None:
         check(kind, to_json(obj))
     except ConfigError as err:
         field = err.field[len(kind):].lstrip(".") if err.field.startswith(kind) else err.field
-        raise ConfigError(field, err.value, err.rule) from None
+        raise ConfigError(field, _users_value(obj, field, err.value), err.rule) from None
+
+
+def _users_value(obj: Any, field: str, text: Any) -> Any:
+    """The core hands values over as text (``'-9000'``); where the field's path leads to a
+    number of ``obj`` equal to it, that number, so the message shows the value as the user
+    gave it (``-9000.0``)."""
+    if not isinstance(text, str):
+        return text
+    try:
+        wanted = float(text)
+    except ValueError:
+        return text
+    v: Any = obj
+    try:
+        for name, index in re.findall(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]", field):
+            v = getattr(v, name) if name else v[int(index)]
+    except (AttributeError, IndexError, TypeError, KeyError):
+        return text
+    if _is_number(v) and (float(v) == wanted or (math.isnan(float(v)) and math.isnan(wanted))):
+        return v.item() if isinstance(v, np.generic) else v
+    return text
 
 
 class Config:

@@ -24,14 +24,15 @@ __all__ = [
 ]
 
 
-def _check_fields(obj, rules: dict, optional: tuple = ()) -> None:
-    """Check scalar fields by rule name and store them as float; ``None`` only for the
-    ``optional`` fields (those the core gives a default)."""
-    for name, rule in rules.items():
+def _check_fields(obj, names, optional: tuple = ()) -> None:
+    """Coerce scalar fields to finite floats; ``None`` only for the ``optional`` fields (those
+    the core gives a default). Their ranges (masses and stiffnesses > 0, dampings >= 0, ...)
+    are the core's rules: every vehicle class ends with ``ck.core_check("vehicle", self)``."""
+    for name in names:
         v = getattr(obj, name)
         if v is None and name in optional:
             continue
-        obj._set(name, {"positive": ck.positive, "non_negative": ck.non_negative, "finite": ck.finite}[rule](name, v))
+        obj._set(name, ck.finite(name, v))
 
 
 class _Builtin(ck.Config):
@@ -78,8 +79,7 @@ class Wheel(ck.Config):
     def __post_init__(self):
         # Types only: which fields a wheel with or without a DOF takes, and their ranges, are
         # the core's rules (checked with the vehicle, fields ``wheels[j]...``).
-        _check_fields(self, {"x_offset": "finite", "y_offset": "finite", "tyre_stiffness": "finite",
-                             "tyre_damping": "finite", "contact_mass": "finite", "applied_load": "finite"})
+        _check_fields(self, ("x_offset", "y_offset", "tyre_stiffness", "tyre_damping", "contact_mass", "applied_load"))
         if self.dof is not None:
             self._set("dof", ck.integer("dof", self.dof, 0))
 
@@ -155,7 +155,8 @@ class MovingForce(_Builtin):
     load: float
 
     def __post_init__(self):
-        _check_fields(self, {"load": "positive"})
+        _check_fields(self, ("load",))
+        ck.core_check("vehicle", self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,7 +166,8 @@ class MovingMass(_Builtin):
     mass: float
 
     def __post_init__(self):
-        _check_fields(self, {"mass": "positive"})
+        _check_fields(self, ("mass",))
+        ck.core_check("vehicle", self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,7 +182,8 @@ class QuarterCar1Dof(_Builtin):
     damping: float = 0.0
 
     def __post_init__(self):
-        _check_fields(self, {"mass": "positive", "stiffness": "positive", "damping": "non_negative"})
+        _check_fields(self, ("mass", "stiffness", "damping"))
+        ck.core_check("vehicle", self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -199,10 +202,8 @@ class QuarterCar2Dof(_Builtin):
     tyre_damping: float = 0.0
 
     def __post_init__(self):
-        _check_fields(self, {
-            "sprung_mass": "positive", "unsprung_mass": "positive",
-            "suspension_stiffness": "positive", "suspension_damping": "non_negative",
-            "tyre_stiffness": "positive", "tyre_damping": "non_negative"})
+        _check_fields(self, [f.name for f in fields(self)])
+        ck.core_check("vehicle", self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,14 +238,8 @@ class HalfCar(_Builtin):
     pitch_inertia: Optional[float] = None
 
     def __post_init__(self):
-        _check_fields(self, {
-            "sprung_mass": "positive", "front_distance": "positive", "rear_distance": "positive",
-            "front_unsprung_mass": "positive", "rear_unsprung_mass": "positive",
-            "front_suspension_stiffness": "positive", "rear_suspension_stiffness": "positive",
-            "front_suspension_damping": "non_negative", "rear_suspension_damping": "non_negative",
-            "front_tyre_stiffness": "positive", "rear_tyre_stiffness": "positive",
-            "front_tyre_damping": "non_negative", "rear_tyre_damping": "non_negative",
-            "pitch_inertia": "positive"}, optional=("pitch_inertia",))
+        _check_fields(self, [f.name for f in fields(self)], optional=("pitch_inertia",))
+        ck.core_check("vehicle", self)
 
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:
@@ -281,11 +276,8 @@ class FullCar(_Builtin):
     rear_tyre_damping: float = 0.0
 
     def __post_init__(self):
-        rules = {f.name: "positive" for f in fields(self)}
-        for name in ("front_suspension_damping", "rear_suspension_damping",
-                     "front_tyre_damping", "rear_tyre_damping"):
-            rules[name] = "non_negative"
-        _check_fields(self, rules)
+        _check_fields(self, [f.name for f in fields(self)])
+        ck.core_check("vehicle", self)
 
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:
@@ -312,23 +304,14 @@ class RigidTruck(_Builtin):
     tyre_damping: np.ndarray = 0.0  # type: ignore[assignment]
 
     def __post_init__(self):
-        _check_fields(self, {"body_mass": "positive", "pitch_inertia": "positive"})
-        off = ck.array("axle_offsets", self.axle_offsets, 1, "finite", min_len=2)
-        for j in range(1, off.shape[0]):
-            if not off[j] < off[j - 1]:
-                raise ConfigError(f"axle_offsets[{j}]", float(off[j]),
-                                  "axles must be ordered front to rear (strictly decreasing; "
-                                  f"previous axle at {off[j - 1]})")
-        if not off[0] > 0.0 > off[-1]:
-            raise ConfigError("axle_offsets", off.tolist(),
-                              "the CG (offset 0) must lie strictly between the first and the last axle")
+        _check_fields(self, ("body_mass", "pitch_inertia"))
+        off = ck.array("axle_offsets", self.axle_offsets, 1, "finite")
         self._set("axle_offsets", off)
-        n = off.shape[0]
-        for name, rule in (("unsprung_masses", "positive"), ("suspension_stiffness", "positive"),
-                           ("suspension_damping", "non_negative"), ("tyre_stiffness", "positive"),
-                           ("tyre_damping", "non_negative")):
-            self._set(name, ck.per_item(name, getattr(self, name), n, rule, what="axle"))
-        ck.core_check("vehicle", self)  # e.g. an axle that would carry no static load
+        for name in ("unsprung_masses", "suspension_stiffness", "suspension_damping", "tyre_stiffness", "tyre_damping"):
+            self._set(name, ck.broadcast(name, getattr(self, name), off.shape[0]))
+        # At least two axles front to rear around the CG, one value per axle, the ranges, an
+        # axle that would carry no static load: the core's rules.
+        ck.core_check("vehicle", self)
 
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:
@@ -367,20 +350,17 @@ class FlexibleTruck(_Builtin):
     body_damping_ratio: float = 0.0
 
     def __post_init__(self):
-        _check_fields(self, {"length": "positive", "mass_per_length": "positive",
-                             "flexural_rigidity": "positive", "body_damping_ratio": "non_negative"},
+        _check_fields(self, ("length", "mass_per_length", "flexural_rigidity", "body_damping_ratio"),
                       optional=("flexural_rigidity",))
         self._set("n_modes", ck.integer("n_modes", self.n_modes, 0))
-        pos = ck.array("axle_positions", self.axle_positions, 1, "finite", min_len=2)
+        pos = ck.array("axle_positions", self.axle_positions, 1, "finite")
         self._set("axle_positions", pos)
-        n = pos.shape[0]
         if not ck._is_number(self.tyre_damping) and len(self.tyre_damping) == 0:
             self._set("tyre_damping", 0.0)  # the core's default: an empty list is 0 on every axle
-        for name, rule in (("unsprung_masses", "positive"), ("suspension_stiffness", "positive"),
-                           ("suspension_damping", "non_negative"), ("tyre_stiffness", "positive"),
-                           ("tyre_damping", "non_negative")):
-            self._set(name, ck.per_item(name, getattr(self, name), n, rule, what="axle"))
-        ck.core_check("vehicle", self)  # ordering, CG between the axles, EI, static loads
+        for name in ("unsprung_masses", "suspension_stiffness", "suspension_damping", "tyre_stiffness", "tyre_damping"):
+            self._set(name, ck.broadcast(name, getattr(self, name), pos.shape[0]))
+        # Axle count and order, one value per axle, the ranges, EI, static loads: the core's.
+        ck.core_check("vehicle", self)
 
     @classmethod
     def builtin(cls, name: str) -> "FlexibleTruck":
