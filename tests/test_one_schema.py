@@ -189,3 +189,56 @@ def test_simulation_module_keeps_no_copy_of_the_run_rules():
                  "must be +1 or -1", "must be strictly increasing", "a run has either a bridge or a track",
                  "needs at least one vehicle", "needs one profile index per wheel"):
         assert text not in src, text
+
+
+# --- the parts' rules are the core's: with the core's part check switched off, nothing in
+# Python refuses them (a copy put back would), and with it on, the core names the field ------
+
+_HALF_CAR = dict(sprung_mass=9000.0, front_distance=1.75, rear_distance=1.75, front_unsprung_mass=500.0,
+                 rear_unsprung_mass=500.0, front_suspension_stiffness=4500.0, rear_suspension_stiffness=4500.0,
+                 front_suspension_damping=2000.0, rear_suspension_damping=2000.0, front_tyre_stiffness=6e4,
+                 rear_tyre_stiffness=6e4)
+_M, _Z = np.diag([1000.0, 100.0]), np.zeros((2, 2))
+_W = vb.Wheel(0.0, dof=1, tyre_stiffness=1e5)
+PART_RULES = [
+    ("node_x[2]", lambda: vb.Beam([0.0, 1.0, 1.0, 2.0], 1e9, 1e3, [vb.Pinned(0), vb.Pinned(3)])),
+    ("node_x[0]", lambda: vb.Beam([1.0, 2.0], 1e9, 1e3, [vb.Fixed(0)])),
+    ("mass_per_length", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, [3000.0], [vb.Pinned(0), vb.Pinned(2)])),
+    ("mass_per_length[1]", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, [3e3, -1.0], [vb.Pinned(0), vb.Pinned(2)])),
+    ("supports[1].node", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, 1e3, [vb.Pinned(0), vb.Pinned(3)])),
+    ("supports[1].stiffness", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, 1e3, [vb.Pinned(0), vb.VerticalSpring(2, -1.0)])),
+    ("damping.modes[0]", lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.Rayleigh((0, 2)))),
+    ("damping.ratios[1]", lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.Rayleigh((1, 2), (0.02, 1.5)))),
+    ("damping.modes", lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.Rayleigh((2, 2)))),
+    ("damping.stiffness_coefficient",
+     lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.RayleighCoefficients(0.1, -1e-4))),
+    ("stiffness", lambda: vb.GenericVehicle(_M, _Z, np.array([[1.0, 2.0], [0.0, 1.0]]), [0, 0], [_W])),
+    ("damping", lambda: vb.GenericVehicle(_M, np.zeros((3, 3)), _Z, [0, 0], [_W])),
+    ("gravity_load", lambda: vb.GenericVehicle(_M, _Z, _Z, [0.0], [_W])),
+    ("wheels", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [])),
+    ("wheels[0].dof", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(0.0, dof=2, tyre_stiffness=1e5)])),
+    ("wheels[1].x_offset", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(-1.0, dof=1, tyre_stiffness=1e5),
+                                                                         vb.Wheel(1.0, dof=0, tyre_stiffness=1e5)])),
+    ("wheels[0].tyre_stiffness", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(0.0, dof=1)])),
+    ("wheels[0].tyre_stiffness", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(0.0, tyre_stiffness=1e5)])),
+    ("dof_names", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [_W], dof_names=("a",))),
+    ("mass", lambda: vb.QuarterCar1Dof(0.0, 1e4)),
+    ("tyre_damping", lambda: vb.QuarterCar2Dof(4500.0, 500.0, 1e5, 1e3, 1e6, -1.0)),
+    ("sprung_mass", lambda: vb.HalfCar(**dict(_HALF_CAR, sprung_mass=-9000.0))),
+    ("load", lambda: vb.MovingForce(0.0)),
+    ("mass", lambda: vb.MovingMass(-1.0)),
+    ("axle_offsets[1]", lambda: vb.RigidTruck(2e4, 1e5, [-2.0, 3.0], 500.0, 1e6, 1e4, 2e6)),
+    ("unsprung_masses", lambda: vb.RigidTruck(2e4, 1e5, [3.0, -2.0], [500.0], 1e6, 1e4, 2e6)),
+]
+
+
+@pytest.mark.parametrize("field,build", PART_RULES, ids=[f"{k}-{f}" for k, (f, _) in enumerate(PART_RULES)])
+def test_part_rules_are_checked_once_in_the_core(field, build, monkeypatch):
+    from vbikit import _checks
+    with monkeypatch.context() as m:
+        m.setattr(_checks, "core_check", lambda kind, obj: None)
+        build()  # a Python copy of the rule would refuse here
+    pytest.importorskip("vbikit._core")
+    with pytest.raises(ConfigError) as e:
+        build()
+    assert e.value.field == field and e.value.rule
