@@ -73,6 +73,13 @@ def _matrix(v: Any, n_rows: Optional[int]) -> np.ndarray:
     return a.reshape(-1, 1)
 
 
+def _vector(v: Any) -> np.ndarray:
+    """A 1-D float64 array (the core's reductions already are: kept as they are)."""
+    if type(v) is np.ndarray and v.dtype == np.float64 and v.ndim == 1:
+        return v
+    return np.asarray(v, dtype=float).reshape(-1)
+
+
 def _value(name: str, f: Field, v: Any, n_rows: Optional[int] = None) -> Any:
     """One table entry in the type ``Result`` keeps it: a str or list of str for text, a
     Python number for a scalar, a 1-D array per entry of a dimension, a matrix per time row."""
@@ -118,12 +125,17 @@ class VehicleResponse:
         return [_dof_unit(d, 0) for d in self.dof_names]
 
 
-def _reduction_base(name: str, fields) -> Optional[str]:
-    """``quantity.reducer`` -> quantity when quantity is a field or a vehicle's array."""
-    base = name.rpartition(".")[0]
-    if base and (base in fields or vehicle_key(base) is not None):
-        return base
-    return None
+_BLOCKED: Optional[frozenset] = None
+
+
+def _not_attributes() -> frozenset:
+    """Names a table array may not take as a Result attribute (methods, properties and the
+    attributes of their own)."""
+    global _BLOCKED
+    if _BLOCKED is None:
+        _BLOCKED = frozenset(dir(Result)) | {"vehicles", "reductions", "units", "dims", "fields", "extra",
+                                             "simulation", "time", "deck_length"}
+    return _BLOCKED
 
 
 class Result:
@@ -176,7 +188,7 @@ class Result:
 
     def __init__(self, time, vehicles: Sequence[VehicleResponse] = (), deck_length: float = float("nan"), **arrays):
         units_in: Dict[str, str] = dict(arrays.pop("units", None) or {})
-        dims_in: Dict[str, Tuple[str, ...]] = {k: tuple(v) for k, v in (arrays.pop("dims", None) or {}).items()}
+        dims_in: Dict[str, Tuple[str, ...]] = dict(arrays.pop("dims", None) or {})
         reductions = dict(arrays.pop("reductions", None) or {})
         given = set(arrays)
         self.time = np.asarray(time, dtype=float).reshape(-1)
@@ -191,11 +203,13 @@ class Result:
         # arrays every result has (vbikit.result_schema.KNOWN_FIELDS) that it lacked.
         schema: Dict[str, Field] = {}
         for name, dims in dims_in.items():
-            if name in arrays and name != "time" and vehicle_key(name) is None:
-                schema[name] = Field(dims, units_in.get(name, ""))
-        for name in [n for n in schema if _reduction_base(n, schema)]:
-            del schema[name]
-            reductions[name] = arrays.pop(name)
+            if name not in arrays or name == "time" or name.startswith("vehicles["):
+                continue
+            base = name.rpartition(".")[0]
+            if base and base in dims_in:  # quantity.reducer of one of the table's arrays
+                reductions[name] = arrays.pop(name)
+            else:
+                schema[name] = Field(tuple(dims), units_in.get(name, ""))
         for name, f in KNOWN_FIELDS.items():
             if name != "time" and name not in schema:
                 schema[name] = Field(f.dims, units_in.get(name, f.unit))
@@ -212,28 +226,28 @@ class Result:
             if f.dims == (name,) and not isinstance(v, list):
                 rows[name] = len(v)
             self.fields[name] = v
+        blocked = _not_attributes()
         for name, f in schema.items():
             self.dims[name], self.units[name] = f.dims, f.unit
             attr = name.replace(".", "_")
-            if attr.isidentifier() and not keyword.iskeyword(attr) and not hasattr(Result, attr) \
-                    and attr not in ("vehicles", "reductions", "units", "dims", "fields", "extra", "simulation"):
+            if attr not in blocked and attr.isidentifier() and not keyword.iskeyword(attr):
                 setattr(self, attr, self.fields[name])
         if "n_steps" not in given:
             self.n_steps = self.fields["n_steps"] = max(n_t - 1, 0)
         # Anything else with a dot is a reduction (quantity.reducer) of a hand-made dict.
         for name in [n for n in arrays if "." in n]:
             reductions[name] = arrays.pop(name)
-        self.reductions: Dict[str, np.ndarray] = {str(k): np.asarray(v, dtype=float).reshape(-1)
-                                                  for k, v in reductions.items()}
+        self.reductions: Dict[str, np.ndarray] = {str(k): _vector(v) for k, v in reductions.items()}
         for name in self.reductions:
-            base = _reduction_base(name, self.fields) or name.rpartition(".")[0]
-            vk = vehicle_key(base)
-            self.dims[name] = dims_in.get(name) or (("dof",) if vk else self.dims.get(base, ("",))[1:])
-            self.units[name] = units_in.get(name, "s" if name.endswith(".peak_time") else self.units.get(base, ""))
-        for name, unit in units_in.items():  # the core's units of the per-vehicle arrays too
-            self.units.setdefault(name, unit)
-        for name, dims in dims_in.items():
-            self.dims.setdefault(name, dims)
+            d, u = dims_in.get(name), units_in.get(name)
+            if d is None or u is None:  # a hand-made dict or an old file: from the reduced array
+                base = name.rpartition(".")[0]
+                d = ("dof",) if vehicle_key(base) else self.dims.get(base, ("",))[1:] if d is None else d
+                u = ("s" if name.endswith(".peak_time") else self.units.get(base, "")) if u is None else u
+            self.dims[name], self.units[name] = d if type(d) is tuple else tuple(d), u
+        # The core's units and dims of the per-vehicle arrays too.
+        self.units = {**units_in, **self.units}
+        self.dims = {**{k: v if type(v) is tuple else tuple(v) for k, v in dims_in.items()}, **self.dims}
         #: anything else the core returned (kept, not exported)
         self.extra: Dict[str, Any] = arrays
         #: the run's Simulation when ``vb.simulate`` / ``Model.run`` made this result (not
