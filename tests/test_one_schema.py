@@ -242,3 +242,23 @@ def test_part_rules_are_checked_once_in_the_core(field, build, monkeypatch):
     with pytest.raises(ConfigError) as e:
         build()
     assert e.value.field == field and e.value.rule
+
+
+def test_the_wagons_ranges_are_the_cores(monkeypatch):
+    import dataclasses
+    from vbikit import _checks
+    pytest.importorskip("vbikit._core")
+    w = vb.Wagon.preset("manchester_benchmark")
+    with monkeypatch.context() as m:
+        m.setattr(_checks, "core_check", lambda kind, obj: None)
+        dataclasses.replace(w, wheelset_mass=-1.0, primary_damping=-1.0)  # no copy in Python
+    with pytest.raises(ConfigError) as e:
+        dataclasses.replace(w, primary_damping=-1.0)
+    assert e.value.field == "primary_damping"
+
+
+def test_the_torsion_of_the_semi_analytical_solver_is_the_cores():
+    t = vb.Torsion(1e10, 1e4, 0, damping_ratio=1.5)  # builds: the rules are the core's
+    assert t.n_modes == 0
+    src = inspect.getsource(simulation.Torsion)
+    assert "positive" not in src and "non_negative" not in src

@@ -68,10 +68,10 @@ class Wagon(ck.Config):
         for f in dataclasses.fields(self):
             if f.name == "contact":
                 continue
-            rule = ck.non_negative if f.name.endswith("damping") else ck.positive
-            self._set(f.name, rule(f.name, getattr(self, f.name)))
+            self._set(f.name, ck.finite(f.name, getattr(self, f.name)))
         self._set("contact", ck.text("contact", self.contact, CONTACT_LAWS))
-        # The model's own rules (axles inside the bogie spacing, ...) are the core's.
+        # The model's rules (masses, stiffnesses, spacings > 0, dampings >= 0, axles inside the
+        # bogie spacing, ...) are the core's.
         ck.core_check("vehicle", self)
 
     @staticmethod

@@ -164,10 +164,11 @@ class Torsion(ck.Config):
     damping_ratio: float = 0.0
 
     def __post_init__(self):
-        self._set("torsional_rigidity", ck.positive("torsional_rigidity", self.torsional_rigidity))
-        self._set("polar_inertia", ck.positive("polar_inertia", self.polar_inertia))
-        self._set("n_modes", ck.integer("n_modes", self.n_modes, 1))
-        self._set("damping_ratio", ck.non_negative("damping_ratio", self.damping_ratio))
+        # GJ, I_b > 0, 1 <= n_modes <= the core's maximum, 0 <= damping_ratio < 1: the core's rules.
+        self._set("torsional_rigidity", ck.finite("torsional_rigidity", self.torsional_rigidity))
+        self._set("polar_inertia", ck.finite("polar_inertia", self.polar_inertia))
+        self._set("n_modes", ck.integer("n_modes", self.n_modes, 0))
+        self._set("damping_ratio", ck.finite("damping_ratio", self.damping_ratio))
 
 
 @dataclass(frozen=True, eq=False)
