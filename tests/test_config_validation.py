@@ -262,12 +262,13 @@ def test_rayleigh_damping():
 
 
 def test_modal_form():
-    with raises_at("n_modes"):
-        vb.Modal(0)
+    sim = half_car_100m_bridge()
+    with raises_at("bridge.form.n_modes"):  # the core's rule
+        vb.validate(vb.Simulation(vb.Bridge(sim.bridge.beam, vb.Modal(0)), sim.vehicles, 1e-3))
     d = case_dict()
     d["bridge"]["form"] = {"type": "modal", "n_modes": 0}
     with raises_at("bridge.form.n_modes"):
-        from_spec(d)
+        vb.validate(from_spec(d))
 
 
 # --- time step, run, outputs ---------------------------------------------------------------------

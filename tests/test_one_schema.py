@@ -164,6 +164,8 @@ CORE_RULES = [
     ("duration", lambda: _bridge_run(_car(), duration=-1.0)),
     ("duration", lambda: vb.Simulation(None, [vb.VehicleRun(vb.MovingForce(1e3), 10.0)], 1e-3)),
     ("memory_limit", lambda: _bridge_run(_car(), memory_limit=-1.0)),
+    ("bridge.form.n_modes", lambda: vb.Simulation(vb.Bridge(vb.cases.half_car_100m_bridge().bridge.beam, vb.Modal(0)),
+                                                  [_car()], 1e-3)),
 ]
 
 

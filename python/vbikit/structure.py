@@ -227,10 +227,9 @@ class Modal(ck.Config):
     torsion_modes: Optional[int] = None
 
     def __post_init__(self):
-        if self.torsion_modes is None:
-            self._set("n_modes", ck.integer("n_modes", self.n_modes, 1))
-        else:
-            self._set("n_modes", ck.integer("n_modes", self.n_modes, 0))
+        # At least one mode, at most the free DOFs: the core's rules (``bridge.form.n_modes``).
+        self._set("n_modes", ck.integer("n_modes", self.n_modes, 0))
+        if self.torsion_modes is not None:
             self._set("torsion_modes", ck.integer("torsion_modes", self.torsion_modes, 0))
 
 
