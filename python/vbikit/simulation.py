@@ -52,13 +52,15 @@ class VehicleRun(ck.Config):
     """One vehicle in the run.
 
     speed: constant speed [m/s] (> 0), or a SpeedHistory.
-    (Ranges and counts are checked by the core, see the module doc.)
     entry_time: time [s] at which the vehicle starts moving (standing still before).
     direction: +1 travels toward +x entering at x = 0; -1 toward -x entering at x = L.
     approach_length: distance [m] from the front wheel to the deck entry at the start.
     wheel_profiles: index into ``Simulation.profiles`` under each wheel (default: all 0).
     lateral_position: lateral position [m] of the vehicle's centre line on the deck, positive
         to the left of +x (the eccentricity of its wheel path; wheels add their own offsets).
+
+    Ranges and counts (entry_time, approach_length >= 0, direction +1 or -1, one profile index
+    per wheel, each below the number of profiles) are the core's rules (see the module doc).
     """
     vehicle: Vehicle
     speed: Union[float, SpeedHistory]
