@@ -56,8 +56,8 @@ _DTYPES = {"b": bool, "i": np.int64, "f": float}
 _dof_unit = dof_unit
 
 
-def _matrix(v: Any, n_rows: Optional[int]) -> np.ndarray:
-    a = np.asarray(v if v is not None else [], dtype=float)
+def _matrix(v: Any, n_rows: Optional[int], dtype=float) -> np.ndarray:
+    a = np.asarray(v if v is not None else [], dtype=dtype)
     if n_rows is None:  # a row axis this version cannot size: as given
         return a.reshape(0, 0) if a.size == 0 and a.ndim < 2 else a
     if a.ndim == 2 and a.shape[0] == n_rows:
@@ -65,7 +65,7 @@ def _matrix(v: Any, n_rows: Optional[int]) -> np.ndarray:
     if a.size == 0:
         # No columns (no output positions, no receivers): one empty row per time, so that
         # every per-time matrix shares the time axis (xarray, CSV).
-        return np.zeros((n_rows, 0))
+        return np.zeros((n_rows, 0), dtype=dtype)
     if a.ndim == 2:
         return a
     if n_rows and a.size % n_rows == 0:
@@ -97,7 +97,7 @@ def _value(name: str, f: Field, v: Any, n_rows: Optional[int] = None) -> Any:
     if len(f.dims) == 1:
         return np.asarray([] if v is None else v).astype(_DTYPES[kind]).reshape(-1)
     if len(f.dims) == 2:
-        return _matrix(v, n_rows)
+        return _matrix(v, n_rows, _DTYPES[kind])
     return np.asarray([] if v is None else v, dtype=_DTYPES[kind])
 
 
