@@ -70,3 +70,197 @@ def test_modal_n_modes_bound_is_checked_once_in_the_core():
     sim = vb.Simulation(bridge, [vb.VehicleRun(vb.MovingForce(1e3), 10.0)], 1e-3)
     with pytest.raises(ConfigError, match=r"^bridge\.form\.n_modes = '5': .*\(4\)"):
         vb.validate(sim)
+
+
+# --- the result's arrays come from the core's table (names, dims, units) ----------------------
+
+def _core_table():
+    core = pytest.importorskip("vbikit._core")
+    from vbikit.spec import to_json
+    sim = vb.Simulation(vb.Bridge(vb.Beam.uniform([20.0], 8, 1e10, 1e4)),
+                        [vb.VehicleRun(vb.cases.half_car_100m_bridge().vehicles[0].vehicle, 10.0)], 2e-3,
+                        duration=0.2)
+    return core.simulate(to_json(sim), None)
+
+
+def test_known_fields_agree_with_the_cores_table():
+    from vbikit.result_schema import KNOWN_FIELDS
+    raw = _core_table()
+    dims, units = raw["_dims"], raw["_units"]
+    fields = {n for n in dims if not n.startswith("vehicles[") and
+              not (n.rpartition(".")[0] in dims and n.rpartition(".")[0] != "deck_peak")}
+    assert set(KNOWN_FIELDS) == fields
+    for name, f in KNOWN_FIELDS.items():
+        assert (f.dims, f.unit) == (tuple(dims[name]), units[name]), name
+
+
+def test_an_array_the_core_adds_appears_with_its_unit_everywhere(tmp_path):
+    from vbikit.results import Result
+    raw = dict(_core_table())
+    n_t, n_w = raw["contact_force"].shape
+    raw["tyre_deflection"] = np.arange(n_t * n_w, dtype=float).reshape(n_t, n_w) * 1e-6
+    raw["axle_count"] = 2
+    raw["_dims"] = dict(raw["_dims"], tyre_deflection=("time", "wheel"), axle_count=())
+    raw["_units"] = dict(raw["_units"], tyre_deflection="m", axle_count="")
+    r = Result.from_dict(raw)
+    np.testing.assert_array_equal(r.tyre_deflection, raw["tyre_deflection"])
+    assert r.units["tyre_deflection"] == "m" and r.dims["tyre_deflection"] == ("time", "wheel")
+    assert r.axle_count == 2 and "tyre_deflection" not in r.extra
+    assert "tyre_deflection_w1 [m]" in r.csv_columns()
+    r.to_csv(tmp_path / "r.csv")
+    header = (tmp_path / "r.csv").read_text().splitlines()[0].split(",")
+    table = np.loadtxt(tmp_path / "r.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(table[:, header.index("tyre_deflection_w1 [m]")], raw["tyre_deflection"][:, 1])
+    r.to_npz(tmp_path / "r.npz")
+    with np.load(tmp_path / "r.npz") as z:
+        meta = {str(n): (str(u), str(d)) for n, u, d in zip(z["field_names"], z["field_units"], z["field_dims"])}
+    assert meta["tyre_deflection"] == ("m", "time,wheel")
+    back = Result.from_npz(tmp_path / "r.npz")
+    np.testing.assert_array_equal(back.tyre_deflection, r.tyre_deflection)
+    assert back.units["tyre_deflection"] == "m" and back.dims["tyre_deflection"] == ("time", "wheel")
+    assert back.axle_count == 2
+    xr = pytest.importorskip("xarray")
+    ds = r.to_xarray()
+    assert isinstance(ds, xr.Dataset)
+    assert ds["tyre_deflection"].dims == ("time", "wheel") and ds["tyre_deflection"].attrs["units"] == "m"
+
+
+def test_results_module_keeps_no_hand_list_of_units():
+    from vbikit import results
+    src = inspect.getsource(results)
+    assert '"contact_force": "N"' not in src and '"m/s^2"' not in src
+
+
+# --- the run-level rules are the core's only --------------------------------------------------
+
+def _bridge_run(*runs, **kw):
+    return vb.Simulation(vb.cases.half_car_100m_bridge().bridge, list(runs), kw.pop("time_step", 1e-3), **kw)
+
+
+def _car(**kw):
+    return vb.VehicleRun(vb.cases.half_car_10t(), 10.0, **kw)
+
+
+# (what is refused, a builder of it): each builds in Python (no copy of the rule there) and
+# the core's validate refuses it naming the field.
+CORE_RULES = [
+    ("outputs.every", lambda: _bridge_run(_car(), outputs=vb.Outputs(every=0))),
+    ("outputs.history_every", lambda: _bridge_run(_car(), outputs=vb.Outputs(history_every=0))),
+    ("outputs.positions[1]", lambda: _bridge_run(_car(), outputs=vb.Outputs([50.0, 120.0]))),
+    ("outputs.positions", lambda: vb.Simulation(None, [_car()], 1e-3, duration=1.0, outputs=vb.Outputs([5.0]))),
+    ("vehicles[0].wheel_profiles", lambda: _bridge_run(_car(wheel_profiles=(0,)))),
+    ("vehicles[0].wheel_profiles[1]", lambda: _bridge_run(_car(wheel_profiles=(0, 1)))),
+    ("vehicles[0].direction", lambda: _bridge_run(_car(direction=2))),
+    ("vehicles[0].entry_time", lambda: _bridge_run(_car(entry_time=-1.0))),
+    ("vehicles[0].approach_length", lambda: _bridge_run(_car(approach_length=-1.0))),
+    ("vehicles[0].speed.time[1]", lambda: _bridge_run(vb.VehicleRun(vb.cases.half_car_10t(),
+                                                                    vb.SpeedHistory([0.0, 0.0], [10.0, 12.0])))),
+    ("vehicles[0].speed.speed[0]", lambda: _bridge_run(vb.VehicleRun(vb.cases.half_car_10t(),
+                                                                     vb.SpeedHistory([0.0, 1.0], [-1.0, 12.0])))),
+    ("vehicles", lambda: _bridge_run()),
+    ("scheme.gamma", lambda: _bridge_run(_car(), scheme=vb.Newmark(0.4, 0.25))),
+    ("scheme.beta", lambda: _bridge_run(_car(), scheme=vb.Newmark(0.5, -0.1))),
+    ("time_step", lambda: _bridge_run(_car(), time_step=0.0)),
+    ("duration", lambda: _bridge_run(_car(), duration=-1.0)),
+    ("duration", lambda: vb.Simulation(None, [vb.VehicleRun(vb.MovingForce(1e3), 10.0)], 1e-3)),
+    ("memory_limit", lambda: _bridge_run(_car(), memory_limit=-1.0)),
+    ("bridge.form.n_modes", lambda: vb.Simulation(vb.Bridge(vb.cases.half_car_100m_bridge().bridge.beam, vb.Modal(0)),
+                                                  [_car()], 1e-3)),
+]
+
+
+@pytest.mark.parametrize("field,build", CORE_RULES, ids=[f for f, _ in CORE_RULES])
+def test_run_rules_are_checked_once_in_the_core(field, build):
+    sim = build()  # a Python copy of the rule would refuse here
+    pytest.importorskip("vbikit._core")
+    with pytest.raises(ConfigError) as e:
+        vb.validate(sim)
+    assert e.value.field == field and e.value.rule
+
+
+def test_the_default_duration_on_a_rigid_road_is_the_cores():
+    # No deck: the core runs until the vehicle has travelled its wheelbase (3.5 m at 10 m/s).
+    pytest.importorskip("vbikit._core")
+    sim = vb.Simulation(None, [_car()], 1e-3)
+    assert sim.estimated_duration() == pytest.approx(0.35)
+
+
+def test_simulation_module_keeps_no_copy_of_the_run_rules():
+    src = inspect.getsource(simulation)
+    for text in ("profile index out of range", "needs a duration", "no bridge to record", "must lie on the deck",
+                 "must be +1 or -1", "must be strictly increasing", "a run has either a bridge or a track",
+                 "needs at least one vehicle", "needs one profile index per wheel"):
+        assert text not in src, text
+
+
+# --- the parts' rules are the core's: with the core's part check switched off, nothing in
+# Python refuses them (a copy put back would), and with it on, the core names the field ------
+
+_HALF_CAR = dict(sprung_mass=9000.0, front_distance=1.75, rear_distance=1.75, front_unsprung_mass=500.0,
+                 rear_unsprung_mass=500.0, front_suspension_stiffness=4500.0, rear_suspension_stiffness=4500.0,
+                 front_suspension_damping=2000.0, rear_suspension_damping=2000.0, front_tyre_stiffness=6e4,
+                 rear_tyre_stiffness=6e4)
+_M, _Z = np.diag([1000.0, 100.0]), np.zeros((2, 2))
+_W = vb.Wheel(0.0, dof=1, tyre_stiffness=1e5)
+PART_RULES = [
+    ("node_x[2]", lambda: vb.Beam([0.0, 1.0, 1.0, 2.0], 1e9, 1e3, [vb.Pinned(0), vb.Pinned(3)])),
+    ("node_x[0]", lambda: vb.Beam([1.0, 2.0], 1e9, 1e3, [vb.Fixed(0)])),
+    ("mass_per_length", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, [3000.0], [vb.Pinned(0), vb.Pinned(2)])),
+    ("mass_per_length[1]", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, [3e3, -1.0], [vb.Pinned(0), vb.Pinned(2)])),
+    ("supports[1].node", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, 1e3, [vb.Pinned(0), vb.Pinned(3)])),
+    ("supports[1].stiffness", lambda: vb.Beam([0.0, 1.0, 2.0], 1e9, 1e3, [vb.Pinned(0), vb.VerticalSpring(2, -1.0)])),
+    ("damping.modes[0]", lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.Rayleigh((0, 2)))),
+    ("damping.ratios[1]", lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.Rayleigh((1, 2), (0.02, 1.5)))),
+    ("damping.modes", lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.Rayleigh((2, 2)))),
+    ("damping.stiffness_coefficient",
+     lambda: vb.Beam.uniform([20.0], 4, 1e9, 1e3, damping=vb.RayleighCoefficients(0.1, -1e-4))),
+    ("stiffness", lambda: vb.GenericVehicle(_M, _Z, np.array([[1.0, 2.0], [0.0, 1.0]]), [0, 0], [_W])),
+    ("damping", lambda: vb.GenericVehicle(_M, np.zeros((3, 3)), _Z, [0, 0], [_W])),
+    ("gravity_load", lambda: vb.GenericVehicle(_M, _Z, _Z, [0.0], [_W])),
+    ("wheels", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [])),
+    ("wheels[0].dof", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(0.0, dof=2, tyre_stiffness=1e5)])),
+    ("wheels[1].x_offset", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(-1.0, dof=1, tyre_stiffness=1e5),
+                                                                         vb.Wheel(1.0, dof=0, tyre_stiffness=1e5)])),
+    ("wheels[0].tyre_stiffness", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(0.0, dof=1)])),
+    ("wheels[0].tyre_stiffness", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [vb.Wheel(0.0, tyre_stiffness=1e5)])),
+    ("dof_names", lambda: vb.GenericVehicle(_M, _Z, _Z, [0, 0], [_W], dof_names=("a",))),
+    ("mass", lambda: vb.QuarterCar1Dof(0.0, 1e4)),
+    ("tyre_damping", lambda: vb.QuarterCar2Dof(4500.0, 500.0, 1e5, 1e3, 1e6, -1.0)),
+    ("sprung_mass", lambda: vb.HalfCar(**dict(_HALF_CAR, sprung_mass=-9000.0))),
+    ("load", lambda: vb.MovingForce(0.0)),
+    ("mass", lambda: vb.MovingMass(-1.0)),
+    ("axle_offsets[1]", lambda: vb.RigidTruck(2e4, 1e5, [-2.0, 3.0], 500.0, 1e6, 1e4, 2e6)),
+    ("unsprung_masses", lambda: vb.RigidTruck(2e4, 1e5, [3.0, -2.0], [500.0], 1e6, 1e4, 2e6)),
+]
+
+
+@pytest.mark.parametrize("field,build", PART_RULES, ids=[f"{k}-{f}" for k, (f, _) in enumerate(PART_RULES)])
+def test_part_rules_are_checked_once_in_the_core(field, build, monkeypatch):
+    from vbikit import _checks
+    with monkeypatch.context() as m:
+        m.setattr(_checks, "core_check", lambda kind, obj: None)
+        build()  # a Python copy of the rule would refuse here
+    pytest.importorskip("vbikit._core")
+    with pytest.raises(ConfigError) as e:
+        build()
+    assert e.value.field == field and e.value.rule
+
+
+def test_the_wagons_ranges_are_the_cores(monkeypatch):
+    import dataclasses
+    from vbikit import _checks
+    pytest.importorskip("vbikit._core")
+    w = vb.Wagon.preset("manchester_benchmark")
+    with monkeypatch.context() as m:
+        m.setattr(_checks, "core_check", lambda kind, obj: None)
+        dataclasses.replace(w, wheelset_mass=-1.0, primary_damping=-1.0)  # no copy in Python
+    with pytest.raises(ConfigError) as e:
+        dataclasses.replace(w, primary_damping=-1.0)
+    assert e.value.field == "primary_damping"
+
+
+def test_the_torsion_of_the_semi_analytical_solver_is_the_cores():
+    t = vb.Torsion(1e10, 1e4, 0, damping_ratio=1.5)  # builds: the rules are the core's
+    assert t.n_modes == 0
+    src = inspect.getsource(simulation.Torsion)
+    assert "positive" not in src and "non_negative" not in src
