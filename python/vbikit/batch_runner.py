@@ -60,11 +60,18 @@ def store_api() -> Tuple[Callable, Callable]:
     """``(run_to_store, read_summary)``: the streamed store of :mod:`vbikit.stream`, or the
     in-memory stand-in of :mod:`vbikit._batch_fallback` while the core cannot stream runs
     (PARTIAL: that stand-in has no checkpoints; a run killed in flight starts again)."""
-    if streaming_available():
-        from .stream import read_summary, run_to_store
-    else:
-        from ._batch_fallback import read_summary, run_to_store
-    return run_to_store, read_summary
+    from . import _batch_fallback as fallback
+    if not streaming_available():
+        return fallback.run_to_store, fallback.read_summary
+    from .stream import read_summary, run_to_store
+
+    def read_either(path):
+        """A Zarr store's summary, or that of a store the stand-in wrote before the upgrade."""
+        if not os.path.exists(os.path.join(os.fspath(path), "zarr.json")) and \
+                os.path.exists(os.path.join(os.fspath(path), fallback.SUMMARY_FILE)):
+            return fallback.read_summary(path)
+        return read_summary(path)
+    return run_to_store, read_either
 
 
 class BatchOutcome(dict):
