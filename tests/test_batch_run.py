@@ -64,7 +64,7 @@ def test_the_samples_of_a_case_share_one_prepared_model(tmp_path, monkeypatch):
     import vbikit.solve as solve
     prepared = []
     real = solve.prepare
-    monkeypatch.setattr(solve, "prepare", lambda sim: prepared.append(sim) or real(sim))
+    monkeypatch.setattr(solve, "prepare", lambda sim, **kw: prepared.append(sim) or real(sim, **kw))
     vb.run_batch(_batch(tmp_path, bad=False), tmp_path / "out", workers=2, log=io.StringIO(), progress=False)
     assert len(prepared) == 2  # two speeds, three samples each
 

@@ -38,7 +38,7 @@ from .batch_plan import BatchPlan, BatchRun
 from .batch_summary import summary_rows, write_summary_files
 from .errors import ConfigError, SolverError
 
-__all__ = ["run_plan", "BatchOutcome", "store_api", "streaming_available"]
+__all__ = ["run_plan", "BatchOutcome", "store_api", "streaming_available", "prepare_for_store"]
 
 RUNS_DIR = "runs"
 FAILED_DIR = "failed"
@@ -72,6 +72,18 @@ def store_api() -> Tuple[Callable, Callable]:
             return fallback.read_summary(path)
         return read_summary(path)
     return run_to_store, read_either
+
+
+def prepare_for_store(sim):
+    """``sim`` prepared for :func:`store_api`'s ``run_to_store``: for a streamed run when the
+    core streams (its whole recording is then not claimed against the memory limit: a streamed
+    run holds one chunk of it), else as for ``Model.run``."""
+    import inspect
+
+    from . import solve
+    if streaming_available() and "streamed" in inspect.signature(solve.prepare).parameters:
+        return solve.prepare(sim, streamed=True)
+    return solve.prepare(sim)
 
 
 class BatchOutcome(dict):
@@ -295,13 +307,12 @@ class _Models:
             self._left[r.case_key] = self._left.get(r.case_key, 0) + 1
 
     def get(self, run: BatchRun):
-        from .solve import prepare
         with self._lock:
             lock = self._case_locks.setdefault(run.case_key, threading.Lock())
         with lock:
             if run.case_key not in self._models:
                 sim = self._plan.simulation(run)
-                self._models[run.case_key] = prepare(sim)
+                self._models[run.case_key] = prepare_for_store(sim)
             return self._models[run.case_key]
 
     def done(self, run: BatchRun) -> None:
@@ -462,12 +473,11 @@ _WORKER_KEEP = 2  # prepared models a worker keeps (the samples of one case arri
 
 def _worker_model(case_key: str, spec_json: str):
     """This worker's prepared model of a case (prepared once, the last few kept)."""
-    from .solve import prepare
     from .spec import from_spec
     with _WORKER_LOCK:
         model = _WORKER_MODELS.get(case_key)
     if model is None:
-        model = prepare(from_spec(json.loads(spec_json)))
+        model = prepare_for_store(from_spec(json.loads(spec_json)))
         with _WORKER_LOCK:
             _WORKER_MODELS[case_key] = model
             while len(_WORKER_MODELS) > _WORKER_KEEP:
