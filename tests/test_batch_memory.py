@@ -1,7 +1,8 @@
-"""Memory stays flat in run length when a run streams into its store: the peak resident set
-of a fresh process running one 1e6-step run streamed is within a few MiB of a 1e4-step
+"""Memory stays flat in run length when a run streams into its store: what a 1e6-step run
+adds to its prepared model's peak resident set, streamed, is within a few MiB of a 1e4-step
 run's, where in memory it grows by about the history's size (benches/python/batch_memory.py
-prints the table)."""
+prints the table). The preparation itself grows with the road's length (its profile
+samples): that is input, not history."""
 
 import importlib.util
 import os
@@ -23,9 +24,10 @@ def _bench():
 @pytest.mark.skipif(not streaming_available(), reason="this build of the core cannot stream runs")
 def test_peak_memory_of_a_streamed_run_is_flat_in_run_length():
     bench = _bench()
+    run = lambda d: d["peak_kib"] - d["prepared_kib"]  # noqa: E731  (what the run adds)
     small, large = bench.measure(10_000, True), bench.measure(1_000_000, True)
     in_memory = bench.measure(1_000_000, False)
-    # The in-memory run keeps ~12 histories of 1e6 float64 rows (~100 MiB): the probe sees it.
-    assert in_memory["peak_kib"] - small["peak_kib"] > 60 * 1024, (small, in_memory)
-    # Streamed: one chunk (4096 rows) of each history, plus the longer road profile (1.6 MB).
-    assert large["peak_kib"] - small["peak_kib"] < 16 * 1024, (small, large)
+    # In memory the run keeps ~12 histories of 1e6 float64 rows (~90 MiB): the probe sees it.
+    assert run(in_memory) > 60 * 1024, in_memory
+    # Streamed: one chunk (4096 rows) of each history at a time.
+    assert run(large) - run(small) < 8 * 1024, (small, large)

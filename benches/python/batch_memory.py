@@ -1,8 +1,9 @@
 """Peak memory of one run against its length: 1e4, 1e5 and 1e6 steps of a 2-DOF quarter car
 on an ISO 8608 road (every step kept in the histories), streamed to a store
 (``vbikit.stream.run_to_store``) and in memory (``Model.run``), each in a fresh process
-(peak resident set size, ``ru_maxrss``). Streamed, the peak should stay flat (one chunk of
-history held at a time); in memory it grows with the run.
+(peak resident set size, ``VmHWM``, once the model is prepared and at the end). Streamed,
+what the run adds should stay flat (one chunk of history held at a time); in memory it grows
+with the run. The prepared model grows with the road's length (its profile samples).
 
 Run: ``python benches/python/batch_memory.py``. ``measure(steps, streamed)`` is also used by
 tests/test_batch_memory.py.
@@ -33,18 +34,36 @@ def case(steps: int) -> dict:
     }
 
 
+def peak_kib() -> int:
+    """This process's peak resident set [KiB]: ``VmHWM`` of /proc/self/status (its own
+    address space: ``ru_maxrss`` would include the parent's size at the fork that started
+    it), else ``ru_maxrss``."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
 def _child(steps: int, streamed: bool) -> None:
     import vbikit as vb
     sim = vb.from_spec(case(steps))
-    model = vb.prepare(sim)
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    if streamed:
+        from vbikit.batch_runner import prepare_for_store
+        model = prepare_for_store(sim)  # as a batch prepares it: histories not claimed in memory
+    else:
+        model = vb.prepare(sim)
+    before = peak_kib()
     if streamed:
         from vbikit.stream import run_to_store
         with tempfile.TemporaryDirectory() as d:
             run_to_store(sim, os.path.join(d, "run.zarr"), model=model, checkpoint_interval=-1)
     else:
         model.run()
-    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    after = peak_kib()
     print(json.dumps({"steps": steps, "streamed": streamed, "peak_kib": after, "prepared_kib": before}))
 
 
@@ -63,11 +82,11 @@ def main() -> None:
     sys.path.insert(0, PYTHON)
     from vbikit.batch_runner import streaming_available
     modes = [False] + ([True] if streaming_available() else [])
-    print("peak RSS of one run [MiB] (fresh process each):")
-    print(f"{'steps':>10} " + " ".join(f"{'streamed' if m else 'in memory':>12}" for m in modes))
+    print("peak RSS [MiB] of a fresh process: once the model is prepared / at the end of the run")
+    print(f"{'steps':>10} " + " ".join(f"{'streamed' if m else 'in memory':>16}" for m in modes))
     for steps in (10_000, 100_000, 1_000_000):
-        cells = [measure(steps, m)["peak_kib"] / 1024 for m in modes]
-        print(f"{steps:>10} " + " ".join(f"{c:12.1f}" for c in cells))
+        cells = [measure(steps, m) for m in modes]
+        print(f"{steps:>10} " + " ".join(f"{c['prepared_kib'] / 1024:7.1f} / {c['peak_kib'] / 1024:6.1f}" for c in cells))
     if not streaming_available():
         print("streamed: not measured (this build of the core cannot stream runs)")
 
