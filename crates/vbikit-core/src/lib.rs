@@ -12,6 +12,7 @@
 //! - Vehicle DOFs are measured from the static equilibrium of the vehicle standing on a rigid,
 //!   flat road; gravity enters through the static wheel loads `W_j`.
 
+pub mod checkpoint;
 pub mod contact;
 pub mod coupling;
 pub mod ensemble;
@@ -28,6 +29,7 @@ pub mod semi_analytical;
 pub mod simulate;
 pub mod simulation;
 pub mod stats;
+pub mod stream;
 pub mod structure;
 pub mod track;
 mod track_run;

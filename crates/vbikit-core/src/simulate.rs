@@ -86,24 +86,24 @@ pub fn validate(spec: &SimulationSpec) -> Result<crate::validate::Summary> {
 
 /// A validated, assembled and factored run description, reusable (see the module doc).
 pub struct PreparedModel {
-    spec: SimulationSpec,
-    profile_specs: Vec<ProfileSpec>,
+    pub(crate) spec: SimulationSpec,
+    pub(crate) profile_specs: Vec<ProfileSpec>,
     /// `M + gamma dt C + beta dt^2 K` of the structure, factored once.
-    factored: Option<Box<dyn crate::linalg::FactoredMatrix>>,
-    bridge: Option<BridgeModel>,
-    node_x: Vec<f64>,
-    profiles: Vec<Profile>,
-    vehicles: Vec<Vehicle>,
-    kinematics: Vec<Kinematics>,
-    contacts: Vec<Contact>,
+    pub(crate) factored: Option<Box<dyn crate::linalg::FactoredMatrix>>,
+    pub(crate) bridge: Option<BridgeModel>,
+    pub(crate) node_x: Vec<f64>,
+    pub(crate) profiles: Vec<Profile>,
+    pub(crate) vehicles: Vec<Vehicle>,
+    pub(crate) kinematics: Vec<Kinematics>,
+    pub(crate) contacts: Vec<Contact>,
     /// The contact law of each contact (linear unless a wheel says otherwise).
-    contact_laws: Vec<crate::vehicle::ContactLaw>,
-    params: Newmark,
-    n_steps: usize,
+    pub(crate) contact_laws: Vec<crate::vehicle::ContactLaw>,
+    pub(crate) params: Newmark,
+    pub(crate) n_steps: usize,
     /// The semi-analytical model when `spec.solver` asks for it (runs go there).
-    semi: Option<crate::semi_analytical::SemiAnalyticalModel>,
+    pub(crate) semi: Option<crate::semi_analytical::SemiAnalyticalModel>,
     /// The track's tables when the carrier is a Green's-function track (`spec.track`).
-    track: Option<crate::track_run::PreparedTrackRun>,
+    pub(crate) track: Option<crate::track_run::PreparedTrackRun>,
 }
 
 impl PreparedModel {
@@ -400,7 +400,7 @@ impl PreparedModel {
     /// Each vehicle's Newmark block in static equilibrium on `profiles` at its start
     /// position, its energy data and its initial contact forces.
     #[allow(clippy::type_complexity)]
-    fn run_parts(&self, profiles: &[Profile]) -> Result<(Vec<NewmarkVehicle>, Vec<VehicleEnergyData>, Vec<f64>)> {
+    pub(crate) fn run_parts(&self, profiles: &[Profile]) -> Result<(Vec<NewmarkVehicle>, Vec<VehicleEnergyData>, Vec<f64>)> {
         let mut sides = Vec::with_capacity(self.vehicles.len());
         let mut energy = Vec::with_capacity(self.vehicles.len());
         let mut initial_forces = Vec::with_capacity(self.contacts.len());

@@ -31,10 +31,10 @@ use crate::vehicle::{NewmarkVehicle, Vehicle};
 pub struct PreparedTrackRun {
     pub track: PreparedTrack,
     pub receivers: Option<PreparedReceivers>,
-    sources: Vec<SourceContact>,
-    line_of: Vec<usize>,
-    receiver_names: Vec<String>,
-    receiver_every: usize,
+    pub(crate) sources: Vec<SourceContact>,
+    pub(crate) line_of: Vec<usize>,
+    pub(crate) receiver_names: Vec<String>,
+    pub(crate) receiver_every: usize,
 }
 
 /// Number of lags of a kernel `duration` [s] long at step `dt` (at least 2).

@@ -58,6 +58,22 @@ impl Extremes {
     }
 }
 
+impl crate::checkpoint::RunState for Extremes {
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        for v in [&self.max, &self.min, &self.peak, &self.peak_time, &self.sum_sq] {
+            w.f64s(v);
+        }
+        w.usize(self.count);
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
+        for v in [&mut self.max, &mut self.min, &mut self.peak, &mut self.peak_time, &mut self.sum_sq] {
+            r.f64s_into("reducer channels", v)?;
+        }
+        self.count = r.usize()?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

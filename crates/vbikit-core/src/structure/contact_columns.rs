@@ -415,3 +415,45 @@ impl<const N: usize> ContactColumns<N> {
         }
     }
 }
+
+impl<const N: usize> crate::checkpoint::RunState for ContactColumns<N> {
+    /// Each wheel's influence basis and its run-length bookkeeping (the rest is rewritten
+    /// every step).
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"COLS");
+        w.bool(self.use_basis);
+        w.usize(self.basis.len());
+        for b in &self.basis {
+            w.usizes(&b.idx);
+            w.usize(b.len);
+            w.f64s(&b.cols);
+            w.bool(b.valid);
+            w.usize(b.run);
+            w.usize(b.prev_run);
+        }
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
+        r.tag(b"COLS")?;
+        self.use_basis = r.bool()?;
+        r.len_of("influence bases", self.basis.len())?;
+        for b in &mut self.basis {
+            r.usizes_into("basis index", &mut b.idx)?;
+            b.len = r.usize()?;
+            if b.len > N {
+                return Err(crate::checkpoint::resume_error(b.len, format!("corrupt checkpoint: a basis holds at most {N} entries")));
+            }
+            r.f64s_into("basis columns", &mut b.cols)?;
+            b.valid = r.bool()?;
+            b.run = r.usize()?;
+            b.prev_run = r.usize()?;
+        }
+        if b_idx_out_of_range(&self.basis, self.n_b) {
+            return Err(crate::checkpoint::resume_error("basis index", "corrupt checkpoint: index beyond the structure's DOFs"));
+        }
+        Ok(())
+    }
+}
+
+fn b_idx_out_of_range<const N: usize>(basis: &[Basis<N>], n_b: usize) -> bool {
+    basis.iter().any(|b| b.idx.iter().any(|&i| i >= n_b.max(1)))
+}

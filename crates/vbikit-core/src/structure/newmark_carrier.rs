@@ -255,3 +255,32 @@ impl Carrier for NewmarkCarrier<'_> {
         sum_of_squares(&self.ydd) <= 1e24
     }
 }
+
+use crate::checkpoint::RunState;
+
+impl RunState for NewmarkCarrier<'_> {
+    /// The structure's state and its predictors, and the contact columns' influence bases
+    /// (carried from step to step); the shape vectors are recomputed by the next `predict`.
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"NMKC");
+        for v in [&self.y, &self.yd, &self.ydd, &self.y_pred, &self.v_pred] {
+            w.f64s(v);
+        }
+        w.bool(self.convective);
+        with_columns!(&self.columns, c => c.save_state(w));
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
+        r.tag(b"NMKC")?;
+        for (name, v) in [
+            ("structure y", &mut self.y),
+            ("structure y'", &mut self.yd),
+            ("structure y''", &mut self.ydd),
+            ("structure predictor", &mut self.y_pred),
+            ("structure predictor'", &mut self.v_pred),
+        ] {
+            r.f64s_into(name, v)?;
+        }
+        self.convective = r.bool()?;
+        with_columns!(&mut self.columns, c => c.restore_state(r))
+    }
+}

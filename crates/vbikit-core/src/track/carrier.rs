@@ -306,3 +306,27 @@ impl Carrier for GreensCarrier {
         self.u1.iter().all(|u| u.is_finite() && u.abs() <= 1e12)
     }
 }
+
+impl crate::checkpoint::RunState for GreensCarrier {
+    /// The displacement under each contact at the last two steps and every line's history
+    /// (the rest is rewritten by `predict` and `advance`).
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"GRNC");
+        w.f64s(&self.u1);
+        w.f64s(&self.u2);
+        w.usize(self.lines.len());
+        for line in &self.lines {
+            line.history.save_state(w);
+        }
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
+        r.tag(b"GRNC")?;
+        r.f64s_into("track displacement", &mut self.u1)?;
+        r.f64s_into("track displacement", &mut self.u2)?;
+        r.len_of("rail lines", self.lines.len())?;
+        for line in &mut self.lines {
+            line.history.restore_state(r)?;
+        }
+        Ok(())
+    }
+}

@@ -76,6 +76,11 @@ pub trait History: Send {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
+    /// Save what the next steps read: the forces of the last `n_lags` steps (older ones are
+    /// never read again) and the engine's own carried state (checkpoints, `checkpoint.rs`).
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter);
+    /// Restore into a history freshly built for the same run.
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()>;
 }
 
 /// State both engines share: the kernels, the forces so far, the prehistory.
@@ -119,6 +124,33 @@ impl Common {
     }
 }
 
+impl Common {
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        let ns = self.k.n_src;
+        let first = self.n.saturating_sub(self.k.n_lags);
+        w.usize(self.n);
+        w.usize(first);
+        w.f64s(&self.f[first * ns..self.n * ns]);
+    }
+    /// The steps before the saved window are zeros in the restored buffer (never read: the
+    /// sums reach `n_lags - 1` steps back).
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
+        let ns = self.k.n_src;
+        let (n, first) = (r.usize()?, r.usize()?);
+        if first > n || n.saturating_mul(ns) > self.f.capacity() || first != n.saturating_sub(self.k.n_lags) {
+            return Err(crate::checkpoint::resume_error(format!("{n} steps pushed"), "checkpoint layout mismatch: force history of another run length or kernel"));
+        }
+        self.f.clear();
+        self.f.resize(first * ns, 0.0);
+        r.f64s_extend(&mut self.f)?;
+        if self.f.len() != n * ns {
+            return Err(crate::checkpoint::resume_error(self.f.len(), "checkpoint layout mismatch: force history length"));
+        }
+        self.n = n;
+        Ok(())
+    }
+}
+
 /// The history sum as written (the reference engine).
 pub struct DirectHistory {
     c: Common,
@@ -142,6 +174,14 @@ impl History for DirectHistory {
     }
     fn len(&self) -> usize {
         self.c.n
+    }
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"DHIS");
+        self.c.save_state(w);
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
+        r.tag(b"DHIS")?;
+        self.c.restore_state(r)
     }
 }
 
@@ -281,5 +321,24 @@ impl History for FastHistory {
 
     fn len(&self) -> usize {
         self.c.n
+    }
+    /// The forces and the rings of future contributions (the segments' spectra are
+    /// recomputed from the forces when their block completes).
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"FHIS");
+        self.c.save_state(w);
+        w.usize(self.ring.len());
+        for ring in &self.ring {
+            w.f64s(ring);
+        }
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
+        r.tag(b"FHIS")?;
+        self.c.restore_state(r)?;
+        r.len_of("receiver rings", self.ring.len())?;
+        for ring in &mut self.ring {
+            r.f64s_into("ring", ring)?;
+        }
+        Ok(())
     }
 }

@@ -353,3 +353,45 @@ impl Decimator {
         m
     }
 }
+
+impl crate::checkpoint::RunState for ReceiverState {
+    /// The rings of future displacements and the displacement rows not yet handed on.
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"RCVS");
+        w.usize(self.ring.len());
+        for ring in &self.ring {
+            w.f64s(ring);
+        }
+        w.f64s(&self.displacement);
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
+        r.tag(b"RCVS")?;
+        r.len_of("receivers", self.ring.len())?;
+        for ring in &mut self.ring {
+            r.f64s_into("receiver ring", ring)?;
+        }
+        self.displacement.clear();
+        r.f64s_extend(&mut self.displacement)
+    }
+}
+
+impl crate::checkpoint::RunState for Decimator {
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"DECI");
+        w.f64s(&self.f);
+        w.f64s(&self.x);
+        w.usize(self.count);
+        w.usize(self.next);
+        w.f64s(&self.xs);
+        w.f64s(&self.fs);
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
+        r.tag(b"DECI")?;
+        r.f64s_into("decimator forces", &mut self.f)?;
+        r.f64s_into("decimator positions", &mut self.x)?;
+        self.count = r.usize()?;
+        self.next = r.usize()?;
+        r.f64s_into("decimator positions", &mut self.xs)?;
+        r.f64s_into("decimator forces", &mut self.fs)
+    }
+}

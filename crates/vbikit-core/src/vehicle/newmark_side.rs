@@ -227,3 +227,27 @@ impl VehicleSide for NewmarkVehicle {
         sum_of_squares(&self.zdd) <= 1e24
     }
 }
+
+impl crate::checkpoint::RunState for NewmarkVehicle {
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"VEHI");
+        for v in [&self.z, &self.zd, &self.zdd, &self.z_pred, &self.zv_pred, &self.u, &self.vc] {
+            w.f64s(v);
+        }
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
+        r.tag(b"VEHI")?;
+        for (name, v) in [
+            ("vehicle z", &mut self.z),
+            ("vehicle z'", &mut self.zd),
+            ("vehicle z''", &mut self.zdd),
+            ("vehicle predictor", &mut self.z_pred),
+            ("vehicle predictor'", &mut self.zv_pred),
+            ("vehicle free acceleration", &mut self.u),
+            ("vehicle vc", &mut self.vc),
+        ] {
+            r.f64s_into(name, v)?;
+        }
+        Ok(())
+    }
+}
