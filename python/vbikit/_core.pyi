@@ -35,6 +35,13 @@ class PreparedModel:
     def run(self, sample: Optional[int] = None, progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, object]:
         """One run (keys as ``simulate``); ``sample=k`` draws realisation k of every random profile."""
         ...
+    def run_streamed(self, sink: object, sample: Optional[int] = None, chunk_steps: int = 4096,
+                     resume: Optional[bytes] = None) -> Dict[str, object]:
+        """One run streamed to ``sink`` (``rows(step, rows: dict) -> bool``,
+        ``wants_checkpoint(step) -> bool``, ``checkpoint(step, state: bytes) -> None``) in chunks
+        of ``chunk_steps`` steps, resumable from a checkpoint's bytes; returns the non-history
+        table (keys as ``run`` without the histories)."""
+        ...
     def run_many(self, samples: Sequence[int], threads: Optional[int] = None,
                  progress: Optional[Callable[[int, int], None]] = None) -> List[Dict[str, object]]:
         """One run per sample, in parallel (GIL released), in input order; ``progress(runs_done, runs_total)``."""

@@ -134,6 +134,20 @@ class Model:
                 bar.close()
         return _attach(Result.from_dict(raw, deck_length=_deck_length(self.simulation)), self.simulation)
 
+    def run_streamed(self, sink, sample: Optional[int] = None, chunk_steps: int = 4096, resume: Optional[bytes] = None) -> dict:
+        """One run streamed to ``sink`` in chunks of ``chunk_steps`` steps (only one chunk of
+        history is held): ``sink.rows(step, rows) -> bool`` gets the new history rows (a dict
+        like ``run``'s raw table, with ``_units`` and ``_dims``; False interrupts),
+        ``sink.wants_checkpoint(step) -> bool`` and ``sink.checkpoint(step, state: bytes)``
+        take the run's state after a chunk; ``resume``: such bytes, the run continues from
+        their step, bit for bit. Returns the non-history part of the table (reductions, DAF,
+        static arrays, ``n_steps``). An exception raised by the sink propagates unchanged."""
+        if isinstance(chunk_steps, bool) or not isinstance(chunk_steps, (int, np.integer)) or chunk_steps < 1:
+            raise ConfigError("chunk_steps", chunk_steps, "must be a positive int")
+        if resume is not None and not isinstance(resume, (bytes, bytearray)):
+            raise ConfigError("resume", type(resume).__name__, "must be the bytes of a checkpoint or None")
+        return self._prepared.run_streamed(sink, _sample_index(sample, "sample"), int(chunk_steps), None if resume is None else bytes(resume))
+
     def run_many(self, samples, threads: Optional[int] = None, progress: Optional[bool] = None) -> list:
         """One Result per entry of ``samples`` (an int n means ``range(n)``)."""
         ks = self._samples(samples)

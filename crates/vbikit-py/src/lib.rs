@@ -9,6 +9,7 @@ mod lumped;
 mod observe;
 mod rail;
 mod simulation;
+mod stream;
 mod structure;
 mod validate;
 mod vehicle;

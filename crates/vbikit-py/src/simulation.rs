@@ -111,6 +111,13 @@ impl PreparedModel {
         result_to_dict(py, r)
     }
 
+    /// One run streamed to `sink` in chunks of `chunk_steps` steps, resumable from a
+    /// checkpoint's bytes (`resume`); returns the non-history table (see `stream.rs`).
+    #[pyo3(signature = (sink, sample=None, chunk_steps=4096, resume=None))]
+    fn run_streamed<'py>(&self, py: Python<'py>, sink: Py<PyAny>, sample: Option<u64>, chunk_steps: usize, resume: Option<std::borrow::Cow<'_, [u8]>>) -> PyResult<Bound<'py, PyDict>> {
+        crate::stream::run_streamed(py, &self.model, sink, sample, chunk_steps, resume.as_deref())
+    }
+
     /// One run per entry of `samples` on `threads` threads (None: one per core);
     /// `progress(runs_done, runs_total)`.
     #[pyo3(signature = (samples, threads=None, progress=None))]
