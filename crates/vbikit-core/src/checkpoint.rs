@@ -151,10 +151,9 @@ impl<'a> StateReader<'a> {
                 self.pos = e;
                 Ok(s)
             }
-            None => Err(resume_error(
-                format!("{} payload bytes", self.buf.len()),
-                format!("truncated checkpoint: {n} more bytes needed at offset {}", self.pos),
-            )),
+            None => {
+                Err(resume_error(format!("{} payload bytes", self.buf.len()), format!("truncated checkpoint: {n} more bytes needed at offset {}", self.pos)))
+            }
         }
     }
     pub fn tag(&mut self, t: &[u8; 4]) -> Result<()> {

@@ -233,10 +233,12 @@ impl<C: RecordedCarrier + RunState> Streamed<'_, '_, C> {
         Ok(())
     }
 
-    /// Step from `start` (0: a fresh run, its initial row already recorded) to `n_steps`,
-    /// handing rows and checkpoints to `sink`. Returns the finished result (no histories).
-    fn drive(mut self, start: usize, n_steps: usize, chunk: usize, fp: u64, sink: &mut dyn StreamSink) -> Result<SimulationResult> {
-        if start == 0 {
+    /// Step from `start` (`None`: a fresh run, its initial row already recorded; `Some(s)`:
+    /// restored at step s) to `n_steps`, handing rows and checkpoints to `sink`. Returns the
+    /// finished result (no histories).
+    fn drive(mut self, resumed: Option<usize>, n_steps: usize, chunk: usize, fp: u64, sink: &mut dyn StreamSink) -> Result<SimulationResult> {
+        let start = resumed.unwrap_or(0);
+        if resumed.is_none() {
             let rows = self.rows(n_steps == 0);
             if !sink.rows(0, rows)? {
                 return Err(interrupted(0, 0.0));
@@ -333,7 +335,7 @@ impl PreparedModel {
             let start = match resume {
                 Some((step, payload)) => {
                     s.restore(payload, step)?;
-                    step
+                    Some(step)
                 }
                 None => {
                     // The wheels at t = 0: the track in its steady state (as `track_run`).
@@ -349,7 +351,7 @@ impl PreparedModel {
                     if let Some(r) = &mut s.receivers {
                         r.after_step(&s.stepper.wheels);
                     }
-                    0
+                    None
                 }
             };
             let mut out = s.drive(start, n_steps, chunk, fp, sink)?;
@@ -380,11 +382,11 @@ impl PreparedModel {
             let start = match resume {
                 Some((step, payload)) => {
                     s.restore(payload, step)?;
-                    step
+                    Some(step)
                 }
                 None => {
                     s.recorder.record(&s.stepper);
-                    0
+                    None
                 }
             };
             s.drive(start, n_steps, chunk, fp, sink)?

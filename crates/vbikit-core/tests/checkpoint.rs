@@ -155,9 +155,9 @@ fn check_case(name: &str) -> Vec<(usize, Vec<u8>)> {
     assert_eq!(calls.last(), Some(&n));
     assert!(sink.asked.iter().all(|&s| s < n) && sink.asked.len() == calls.len() - 1, "{name}: asked at every chunk but the last");
     assert_eq!(sink.checkpoints.iter().map(|c| c.0).collect::<Vec<_>>(), vec![0, mid, last_but_one]);
+    // A fresh model (as another process would build it), for every resume.
+    let fresh = PreparedModel::new(&spec).unwrap();
     for (s, bytes) in &sink.checkpoints {
-        // A fresh model (as another process would build it).
-        let fresh = PreparedModel::new(&spec).unwrap();
         let mut again = Keep { at: vec![last_but_one], ..Keep::default() };
         let rest = fresh.run_streamed(None, chunk, Some(bytes), &mut again).unwrap();
         let before = sink.rows.iter().filter(|r| r.0 <= *s).map(|r| &r.1);

@@ -114,7 +114,14 @@ impl PreparedModel {
     /// One run streamed to `sink` in chunks of `chunk_steps` steps, resumable from a
     /// checkpoint's bytes (`resume`); returns the non-history table (see `stream.rs`).
     #[pyo3(signature = (sink, sample=None, chunk_steps=4096, resume=None))]
-    fn run_streamed<'py>(&self, py: Python<'py>, sink: Py<PyAny>, sample: Option<u64>, chunk_steps: usize, resume: Option<std::borrow::Cow<'_, [u8]>>) -> PyResult<Bound<'py, PyDict>> {
+    fn run_streamed<'py>(
+        &self,
+        py: Python<'py>,
+        sink: Py<PyAny>,
+        sample: Option<u64>,
+        chunk_steps: usize,
+        resume: Option<std::borrow::Cow<'_, [u8]>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         crate::stream::run_streamed(py, &self.model, sink, sample, chunk_steps, resume.as_deref())
     }
 

@@ -138,7 +138,10 @@ impl Common {
         let ns = self.k.n_src;
         let (n, first) = (r.usize()?, r.usize()?);
         if first > n || n.saturating_mul(ns) > self.f.capacity() || first != n.saturating_sub(self.k.n_lags) {
-            return Err(crate::checkpoint::resume_error(format!("{n} steps pushed"), "checkpoint layout mismatch: force history of another run length or kernel"));
+            return Err(crate::checkpoint::resume_error(
+                format!("{n} steps pushed"),
+                "checkpoint layout mismatch: force history of another run length or kernel",
+            ));
         }
         self.f.clear();
         self.f.resize(first * ns, 0.0);
