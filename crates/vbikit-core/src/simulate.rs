@@ -478,10 +478,13 @@ impl PreparedModel {
         let mut recorder = Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy)?;
         recorder.record(&stepper);
         let report_every = (self.n_steps / 200).max(1);
-        for n in 1..=self.n_steps {
-            stepper.step()?;
-            recorder.record(&stepper);
-            if (n % report_every == 0 || n == self.n_steps) && !progress(n, self.n_steps) {
+        let mut n = 0;
+        while n < self.n_steps {
+            // The loop over the steps is shared with the streamed run (`stream::advance`).
+            let to = ((n / report_every + 1) * report_every).min(self.n_steps);
+            crate::stream::advance(&mut stepper, &mut recorder, n, to, None)?;
+            n = to;
+            if !progress(n, self.n_steps) {
                 return Err(CoreError::Solver { step: n, time: stepper.time, message: "interrupted".into() });
             }
         }

@@ -187,6 +187,29 @@ impl RunState for ReceiverStream<'_> {
     }
 }
 
+/// Steps `from + 1 ..= to` of a run: step, record, and `each` (the receivers) after every
+/// step. The one loop over the steps of `run()` and of the streamed runs: a single
+/// out-of-line copy per carrier, into which the step is inlined (`CoupledStep::step` is
+/// `inline(always)`), as when `run()`'s loop was its only caller: two callers of an
+/// out-of-line step measured 0.5 % more instructions in the main job, this form 0.2 %.
+#[inline(never)]
+pub(crate) fn advance<C: RecordedCarrier>(
+    stepper: &mut CoupledStep<'_, C, NewmarkVehicle>,
+    recorder: &mut Recorder<'_>,
+    from: usize,
+    to: usize,
+    mut each: Option<&mut dyn FnMut(&CoupledStep<'_, C, NewmarkVehicle>)>,
+) -> Result<()> {
+    for _ in from + 1..=to {
+        stepper.step()?;
+        recorder.record(stepper);
+        if let Some(f) = each.as_mut() {
+            f(stepper);
+        }
+    }
+    Ok(())
+}
+
 /// One streamed run's loop state, generic over the carrier.
 struct Streamed<'p, 'm, C: RecordedCarrier + RunState> {
     stepper: CoupledStep<'p, C, NewmarkVehicle>,
@@ -247,21 +270,21 @@ impl<C: RecordedCarrier + RunState> Streamed<'_, '_, C> {
                 sink.checkpoint(0, checkpoint::encode(fp, 0, n_steps, &self.save()))?;
             }
         }
-        for n in start + 1..=n_steps {
-            self.stepper.step()?;
-            self.recorder.record(&self.stepper);
-            if let Some(r) = &mut self.receivers {
-                r.after_step(&self.stepper.wheels);
+        let mut n = start;
+        while n < n_steps {
+            let to = ((n / chunk + 1) * chunk).min(n_steps);
+            match &mut self.receivers {
+                Some(r) => advance(&mut self.stepper, &mut self.recorder, n, to, Some(&mut |st| r.after_step(&st.wheels)))?,
+                None => advance(&mut self.stepper, &mut self.recorder, n, to, None)?,
             }
-            if n.is_multiple_of(chunk) || n == n_steps {
-                crate::interrupt::check()?;
-                let rows = self.rows(n == n_steps);
-                if !sink.rows(n, rows)? {
-                    return Err(interrupted(n, self.stepper.time));
-                }
-                if n < n_steps && sink.wants_checkpoint(n) {
-                    sink.checkpoint(n, checkpoint::encode(fp, n, n_steps, &self.save()))?;
-                }
+            n = to;
+            crate::interrupt::check()?;
+            let rows = self.rows(n == n_steps);
+            if !sink.rows(n, rows)? {
+                return Err(interrupted(n, self.stepper.time));
+            }
+            if n < n_steps && sink.wants_checkpoint(n) {
+                sink.checkpoint(n, checkpoint::encode(fp, n, n_steps, &self.save()))?;
             }
         }
         Ok(self.recorder.finish(n_steps))

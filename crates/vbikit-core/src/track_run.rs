@@ -190,11 +190,14 @@ pub fn step_and_record(
     recorder.record(&stepper);
     record_receivers(&prepared.line_of, &stepper, 0, &mut receivers, &mut xs, &mut fs);
     let report_every = (n_steps / 200).max(1);
-    for n in 1..=n_steps {
-        stepper.step()?;
-        recorder.record(&stepper);
-        record_receivers(&prepared.line_of, &stepper, n, &mut receivers, &mut xs, &mut fs);
-        if (n % report_every == 0 || n == n_steps) && !progress(n, n_steps) {
+    let mut n = 0;
+    while n < n_steps {
+        // The loop over the steps is shared with the streamed run (`stream::advance`).
+        let to = ((n / report_every + 1) * report_every).min(n_steps);
+        let mut each = |st: &CoupledStep<'_, GreensCarrier, NewmarkVehicle>| record_receivers(&prepared.line_of, st, 0, &mut receivers, &mut xs, &mut fs);
+        crate::stream::advance(&mut stepper, &mut recorder, n, to, Some(&mut each))?;
+        n = to;
+        if !progress(n, n_steps) {
             return Err(CoreError::Solver { step: n, time: stepper.time, message: "interrupted".into() });
         }
     }

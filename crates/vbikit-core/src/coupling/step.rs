@@ -271,6 +271,9 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     }
 
     /// Advance one time step to t + dt.
+    // Inlined into the one time loop (`stream::advance`, shared by `run` and the streamed
+    // runs): measured fewer instructions than an out-of-line step.
+    #[inline(always)]
     pub fn step(&mut self) -> Result<()> {
         let t = (self.step_index + 1) as f64 * self.dt;
         self.locate(t);
