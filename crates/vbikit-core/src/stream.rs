@@ -187,6 +187,9 @@ impl RunState for ReceiverStream<'_> {
     }
 }
 
+/// What runs after every step of [`advance`] (the receivers of a track run).
+pub(crate) type EachStep<'f, C> = &'f mut dyn FnMut(&CoupledStep<'_, C, NewmarkVehicle>);
+
 /// Steps `from + 1 ..= to` of a run: step, record, and `each` (the receivers) after every
 /// step. The one loop over the steps of `run()` and of the streamed runs: a single
 /// out-of-line copy per carrier, into which the step is inlined (`CoupledStep::step` is
@@ -198,7 +201,7 @@ pub(crate) fn advance<C: RecordedCarrier>(
     recorder: &mut Recorder<'_>,
     from: usize,
     to: usize,
-    mut each: Option<&mut dyn FnMut(&CoupledStep<'_, C, NewmarkVehicle>)>,
+    mut each: Option<EachStep<'_, C>>,
 ) -> Result<()> {
     for _ in from + 1..=to {
         stepper.step()?;
