@@ -4,6 +4,11 @@ table; a run resumed from a checkpoint's bytes gives the uninterrupted rows bit 
 exception raised by the sink propagates unchanged; bad resume bytes are a ConfigError naming
 ``resume``."""
 
+import os
+import signal
+import threading
+import time
+
 import numpy as np
 import pytest
 
@@ -166,3 +171,23 @@ def test_truncated_and_foreign_checkpoints_are_refused(seed000_beam):
     with pytest.raises(vb.ConfigError) as e:
         model.run_streamed(Keep(), chunk_steps=0)
     assert e.value.field == "chunk_steps"
+
+
+@pytest.mark.skipif(os.name != "posix", reason="sends SIGINT to itself")
+def test_ctrl_c_interrupts_a_streamed_run(seed000_beam):
+    # 1e6 steps on the smooth road past the deck (about a second), chunks of 4096 steps.
+    sim = vb.Simulation(vb.Bridge(seed000_beam), [vb.VehicleRun(half_car_10t(), speed=20.0)], time_step=1e-3,
+                        duration=1000.0)
+    model = vb.prepare(sim)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timer = threading.Timer(0.2, lambda: os.kill(os.getpid(), signal.SIGINT))
+    sink = Keep()
+    t0 = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            model.run_streamed(sink)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
+    assert sink.calls[-1][0] < model.n_steps and time.monotonic() - t0 < 5.0
