@@ -191,3 +191,16 @@ def test_ctrl_c_interrupts_a_streamed_run(seed000_beam):
         timer.cancel()
         signal.signal(signal.SIGINT, previous)
     assert sink.calls[-1][0] < model.n_steps and time.monotonic() - t0 < 5.0
+
+
+def test_a_streamed_model_does_not_claim_the_whole_recording(seed000_beam):
+    # A memory limit below the recording of the whole run: refused in memory, streamed fine.
+    sim = vb.Simulation(vb.Bridge(seed000_beam), [vb.VehicleRun(half_car_10t(), speed=20.0)], time_step=1e-3,
+                        duration=50.0, memory_limit=1e6)
+    with pytest.raises(vb.ConfigError) as e:
+        vb.prepare(sim)
+    assert e.value.field == "duration" and "recording" in str(e.value)
+    model = vb.prepare(sim, streamed=True)
+    sink = Keep()
+    rest = model.run_streamed(sink)
+    assert rest["n_steps"] == 50000 and sum(len(rows["time"]) for _, rows in sink.calls) == 50001

@@ -53,8 +53,9 @@ class PreparedModel:
         ``_units`` and ``_dims``; folded in sample order (independent of ``threads``)."""
         ...
 
-def prepare(spec_json: str) -> PreparedModel:
-    """Validate and prepare a SimulationSpec."""
+def prepare(spec_json: str, streamed: bool = False) -> PreparedModel:
+    """Validate and prepare a SimulationSpec (``streamed``: the whole run's recording is not
+    claimed against the memory limit, for ``run_streamed``)."""
     ...
 
 def modal_analysis(beam_json: str, n_modes: int) -> Dict[str, _F]:

@@ -209,12 +209,14 @@ def _is_tty() -> bool:
         return False
 
 
-def prepare(sim: Simulation) -> Model:
+def prepare(sim: Simulation, streamed: bool = False) -> Model:
     """Validate ``sim`` and build it once (assembly, factorisation, vehicles, profiles) for
-    :meth:`Model.run` and :meth:`Model.run_many`. Raises ConfigError before any computation."""
+    :meth:`Model.run` and :meth:`Model.run_many`. Raises ConfigError before any computation.
+    ``streamed=True``: for :meth:`Model.run_streamed`, the recording of the whole run is not
+    claimed against the memory limit (a streamed run holds one chunk of it)."""
     if not isinstance(sim, Simulation):
         raise ConfigError("simulation", sim, "must be a vbikit.Simulation")
-    return Model(sim, _core().prepare(to_json(sim)))
+    return Model(sim, _core().prepare(to_json(sim), bool(streamed)))
 
 
 def _beam_json(beam: Beam) -> str:

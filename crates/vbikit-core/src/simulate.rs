@@ -68,6 +68,15 @@ pub fn prepare(spec: &SimulationSpec) -> Result<PreparedModel> {
     crate::validate::with_budget(limit, || PreparedModel::new(spec))
 }
 
+/// [`prepare`] for streamed runs ([`PreparedModel::run_streamed`]): the recording of the whole
+/// run is not claimed against the memory budget (a streamed run holds one chunk), so a run
+/// too long to record in memory can still be prepared. Its `run()` still works; its
+/// histories are then reserved with `try_reserve` (an `OutOfMemory` error, never an abort).
+pub fn prepare_streamed(spec: &SimulationSpec) -> Result<PreparedModel> {
+    let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
+    crate::validate::with_budget(limit, || PreparedModel::build(spec, None, true))
+}
+
 /// Every check and preparation step of [`simulate`] (profiles synthesised, models built and
 /// factored, stability and memory checked), without stepping: everything `simulate` would
 /// refuse before its first step is refused here, with the same error.
@@ -110,17 +119,18 @@ impl PreparedModel {
     /// Validate `spec` and build everything a run needs. Claims its memory against the
     /// budget in scope (`simulate` and `validate` open one; see `crate::validate`).
     pub fn new(spec: &SimulationSpec) -> Result<Self> {
-        Self::build(spec, None)
+        Self::build(spec, None, false)
     }
 
     /// [`PreparedModel::new`] for a track run (`spec.track`) with providers of the caller's
     /// own (a Rust user's Green's functions) instead of those the spec describes; the spec's
     /// `track.rail` and `track.ground` are still validated.
     pub fn with_track_providers(spec: &SimulationSpec, providers: crate::track::spec::TrackProviders) -> Result<Self> {
-        Self::build(spec, Some(providers))
+        Self::build(spec, Some(providers), false)
     }
 
-    fn build(spec: &SimulationSpec, providers: Option<crate::track::spec::TrackProviders>) -> Result<Self> {
+    /// `streamed`: the whole run's recording is not claimed (see [`prepare_streamed`]).
+    fn build(spec: &SimulationSpec, providers: Option<crate::track::spec::TrackProviders>, streamed: bool) -> Result<Self> {
         check_run(spec)?;
         let dt = spec.time_step;
         require_positive("time_step", dt)?;
@@ -242,7 +252,9 @@ impl PreparedModel {
         let record_bytes = crate::record::estimated_bytes(spec, n_steps, contacts.len(), n_vehicle_dofs, node_x.len());
         let run_field = if spec.duration.is_some() { "duration" } else { "time_step" };
         let run_value = if spec.duration.is_some() { duration } else { dt };
-        crate::validate::claim(run_field, run_value, &format!("recording {n_steps} steps (outputs)"), record_bytes)?;
+        if !streamed {
+            crate::validate::claim(run_field, run_value, &format!("recording {n_steps} steps (outputs)"), record_bytes)?;
+        }
         let factored = match &bridge {
             Some(b) => Some(b.structure().factor(1.0, params.c_coef(), params.k_coef())?),
             None => None,

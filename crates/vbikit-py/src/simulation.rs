@@ -87,11 +87,14 @@ pub struct PreparedModel {
     model: CoreModel,
 }
 
-/// Validate and prepare `spec_json` (assembly, factorisation, vehicles, profiles).
+/// Validate and prepare `spec_json` (assembly, factorisation, vehicles, profiles);
+/// `streamed=True`: for `run_streamed`, the whole run's recording not claimed against the
+/// memory limit.
 #[pyfunction]
-pub fn prepare(py: Python<'_>, spec_json: &str) -> PyResult<PreparedModel> {
+#[pyo3(signature = (spec_json, streamed=false))]
+pub fn prepare(py: Python<'_>, spec_json: &str, streamed: bool) -> PyResult<PreparedModel> {
     let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
-    let model = detached(py, None, |_| vbikit_core::simulate::prepare(&spec))?;
+    let model = detached(py, None, |_| if streamed { vbikit_core::simulate::prepare_streamed(&spec) } else { vbikit_core::simulate::prepare(&spec) })?;
     Ok(PreparedModel { model })
 }
 
