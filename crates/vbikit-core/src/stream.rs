@@ -9,8 +9,10 @@
 //!   `run_streamed` returns is the rest of it (static arrays, reductions, DAF, `n_steps`).
 //! - Calls come at step 0 (the initial row), at every multiple of `chunk_steps` and at the
 //!   last step. A resumed run continues at the next multiple, so the chunks stay aligned.
-//! - The steps are those of `run()` (`CoupledStep`, `Recorder`, the receivers): `run()` keeps
-//!   its own loop, untouched, so its speed and bits do not depend on this file.
+//! - The steps are those of `run()`: both go through one loop, `advance` (`CoupledStep`,
+//!   `Recorder`, the receivers), called per progress interval by `run()` and per chunk here;
+//!   only the chunk's hand-over and the checkpoint are this file's. A model for long streamed
+//!   runs is prepared with `simulate::prepare_streamed` (the whole recording not claimed).
 //!
 //! Decisions:
 //! - Receiver histories lag by one row: their velocity and acceleration are central
@@ -23,8 +25,9 @@
 //!   is not checkpointed: `wants_checkpoint` is never asked and a `resume` is refused. Its
 //!   rows still stream, but after the run: the whole history is held meanwhile (memory is not
 //!   flat for that solver).
-//! - The Green's-function track keeps its force history for the whole run (8 bytes per
-//!   contact and step, as in `run()`); the recordings themselves are one chunk.
+//! - Memory is flat in run length (tested at 1e4 vs 1e6 steps for a bridge, 5e3 vs 5e4 for
+//!   the track with receivers): the recorder holds one chunk, the track's force history is a
+//!   window of twice its kernel, the receivers a ring.
 
 use crate::checkpoint::{self, RunState, StateReader, StateWriter};
 use crate::coupling::step::{CoupledStep, WheelState};

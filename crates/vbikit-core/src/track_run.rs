@@ -107,7 +107,9 @@ pub fn prepare(
     let track = PreparedTrack::new(providers.rail.as_ref(), &tcs, tab, spec.engine, "track.rail")?;
     let pairs: usize = track.lines.iter().map(|l| l.contacts.len().pow(2)).sum();
     crate::validate::claim("track.kernel_duration", spec.kernel_duration, "the pair kernels of the track", 8.0 * 3.0 * pairs as f64 * n_lags as f64)?;
-    crate::validate::claim("duration", n_steps as f64 * dt, "the track's force history", 8.0 * (n_steps as f64 + 1.0) * contacts.len() as f64)?;
+    // The force history is a window of at most 2 K + 1 steps (`convolution.rs`).
+    let history_rows = (n_steps + 1).min(2 * n_lags + 1) as f64;
+    crate::validate::claim("duration", n_steps as f64 * dt, "the track's force history", 8.0 * history_rows * contacts.len() as f64)?;
     let (worst, j) = track.settling();
     if worst > 1e-3 {
         return Err(CoreError::config(

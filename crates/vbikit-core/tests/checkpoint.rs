@@ -296,7 +296,16 @@ fn streamed_memory_is_flat_in_run_length() {
     let long = streamed_peak_bytes(&spec);
     eprintln!("peak heap of a streamed run (chunks of 4096 steps): {short} B at 1e4 steps, {long} B at 1e6 steps");
     assert!(long <= short + 4096, "streamed: {short} B at 1e4 steps, {long} B at 1e6 steps");
-    // The in-memory run of the same 1e4 steps holds them all: the check is not vacuous.
+    // The Green's-function track with receivers: 5e3 and 5e4 steps (the force history is a
+    // window of twice the kernel, the receiver rows leave with each chunk).
+    let mut track = self::spec("track_fast_receivers");
+    track.duration = Some(0.5);
+    let track_short = streamed_peak_bytes(&track);
+    track.duration = Some(5.0);
+    let track_long = streamed_peak_bytes(&track);
+    eprintln!("track with receivers: {track_short} B at 5e3 steps, {track_long} B at 5e4 steps");
+    assert!(track_long <= track_short + 4096, "track: {track_short} B at 5e3 steps, {track_long} B at 5e4 steps");
+    // The in-memory run of 1e5 steps holds them all: the check is not vacuous.
     spec.duration = Some(100.0);
     let model = PreparedModel::new(&spec).unwrap();
     let base = LIVE.with(Cell::get);

@@ -25,8 +25,9 @@
 //! Decisions:
 //! - The prehistory is a precomputed suffix sum: `f0_i sum_{k > n} h_ri[k]`, the same in both
 //!   engines.
-//! - All buffers (the force history for the whole run included) are allocated at
-//!   construction; `push` and `history` allocate nothing.
+//! - All buffers are allocated at construction; `push` and `history` allocate nothing. The
+//!   force history is a window of the last `2 K + 1` steps at most (it slides by one copy of
+//!   `K` rows every `K + 1` steps), so memory is flat in run length.
 
 use std::sync::Arc;
 
@@ -88,8 +89,11 @@ struct Common {
     k: Kernels,
     tails: Vec<Option<Vec<f64>>>,
     f0: Vec<f64>,
-    /// `f[m * n_src + i]`, capacity for the whole run.
+    /// `f[(m - base) * n_src + i]` for the steps `m = base .. n`: a window of the last steps
+    /// (at least `n_lags`, at most `window` rows, so memory is flat in run length).
     f: Vec<f64>,
+    base: usize,
+    window: usize,
     n: usize,
 }
 
@@ -97,25 +101,44 @@ impl Common {
     fn new(kernels: Kernels, f0: &[f64], n_steps: usize) -> Self {
         assert_eq!(f0.len(), kernels.n_src);
         let tails = kernels.tails();
-        let f = Vec::with_capacity((n_steps + 1) * kernels.n_src);
-        Common { k: kernels, tails, f0: f0.to_vec(), f, n: 0 }
+        // Twice the kernel: the window slides (one copy of `n_lags` rows) every `n_lags` steps.
+        let window = (n_steps + 1).min(2 * kernels.n_lags + 1).max(1);
+        let f = Vec::with_capacity(window * kernels.n_src);
+        Common { k: kernels, tails, f0: f0.to_vec(), f, base: 0, window, n: 0 }
     }
     fn push(&mut self, f: &[f64]) {
-        debug_assert_eq!(f.len(), self.k.n_src);
+        let ns = self.k.n_src;
+        debug_assert_eq!(f.len(), ns);
+        if self.f.len() == self.window * ns {
+            // Keep the last `n_lags` steps (the sums reach `n_lags - 1` back).
+            let keep = self.k.n_lags.min(self.window);
+            let drop = self.window - keep;
+            self.f.copy_within(drop * ns.., 0);
+            self.f.truncate(keep * ns);
+            self.base += drop;
+        }
         self.f.extend_from_slice(f);
         self.n += 1;
+    }
+    /// The forces of step `m` (one per source; `base <= m < n`).
+    #[inline]
+    fn forces_at(&self, m: usize) -> &[f64] {
+        let ns = self.k.n_src;
+        &self.f[(m - self.base) * ns..(m - self.base + 1) * ns]
     }
     /// Direct sum over lags `lo .. hi` (clipped to the forces pushed), plus the prehistory.
     #[inline]
     fn direct(&self, r: usize, lo: usize, hi: usize) -> f64 {
         let (n, ns) = (self.n, self.k.n_src);
+        // Index of step `n - k` in the window is `nb - k`.
+        let nb = n - self.base;
         let mut acc = 0.0;
         for i in 0..ns {
             let Some(h) = self.k.get(r, i) else { continue };
             let hi = hi.min(h.len()).min(n + 1);
             let mut s = 0.0;
             for k in lo..hi {
-                s += h[k] * self.f[(n - k) * ns + i];
+                s += h[k] * self.f[(nb - k) * ns + i];
             }
             let tail = self.tails[r * ns + i].as_ref().map_or(0.0, |t| t[n.min(t.len() - 1)]);
             acc += s + tail * self.f0[i];
@@ -130,23 +153,23 @@ impl Common {
         let first = self.n.saturating_sub(self.k.n_lags);
         w.usize(self.n);
         w.usize(first);
-        w.f64s(&self.f[first * ns..self.n * ns]);
+        w.f64s(&self.f[(first - self.base) * ns..(self.n - self.base) * ns]);
     }
-    /// The steps before the saved window are zeros in the restored buffer (never read: the
-    /// sums reach `n_lags - 1` steps back).
+    /// The restored window starts at the first saved step (the sums reach `n_lags - 1` steps
+    /// back).
     fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
         let ns = self.k.n_src;
         let (n, first) = (r.usize()?, r.usize()?);
-        if first > n || n.saturating_mul(ns) > self.f.capacity() || first != n.saturating_sub(self.k.n_lags) {
+        if first > n || n - first > self.window || first != n.saturating_sub(self.k.n_lags) {
             return Err(crate::checkpoint::resume_error(
                 format!("{n} steps pushed"),
                 "checkpoint layout mismatch: force history of another run length or kernel",
             ));
         }
         self.f.clear();
-        self.f.resize(first * ns, 0.0);
+        self.base = first;
         r.f64s_extend(&mut self.f)?;
-        if self.f.len() != n * ns {
+        if self.f.len() != (n - first) * ns {
             return Err(crate::checkpoint::resume_error(self.f.len(), "checkpoint layout mismatch: force history length"));
         }
         self.n = n;
@@ -285,7 +308,7 @@ impl History for FastHistory {
             for i in 0..ns {
                 seg.time.fill(0.0);
                 for a in 0..s {
-                    seg.time[a] = self.c.f[(n - s + a) * ns + i];
+                    seg.time[a] = self.c.forces_at(n - s + a)[i];
                 }
                 seg.fwd.process_with_scratch(&mut seg.time, &mut seg.x_spec[i], &mut seg.scratch).expect("FFT lengths are planned");
             }
