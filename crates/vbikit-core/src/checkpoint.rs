@@ -9,9 +9,9 @@
 //! | payload length u64 | payload checksum u64 | payload
 //! ```
 //!
-//! The fingerprint is a 64-bit FNV-1a hash of the spec's JSON (serde_json of the
-//! `SimulationSpec`), the sample and the state layout version: a checkpoint of another model,
-//! sample or build is refused. The payload is the sequence each [`RunState::save_state`]
+//! The fingerprint is a 64-bit FNV-1a hash ([`Fnv64`]) of the spec's JSON (serde_json of the
+//! `SimulationSpec`), the sample and the state layout version (`stream::fingerprint`, above
+//! this module's layer): a checkpoint of another model, sample or build is refused. The payload is the sequence each [`RunState::save_state`]
 //! writes, sections tagged so a mismatch is named.
 //!
 //! Decisions:
@@ -60,23 +60,6 @@ impl Fnv64 {
     pub fn finish(&self) -> u64 {
         self.0
     }
-}
-
-/// The fingerprint of a run: its spec's JSON, its sample and the state layout.
-pub fn fingerprint(spec: &crate::simulation::SimulationSpec, sample: Option<u64>) -> u64 {
-    let mut h = Fnv64::default();
-    // A spec that cannot be written as JSON (never for a validated one) hashes as empty.
-    h.write(&serde_json::to_vec(spec).unwrap_or_default());
-    match sample {
-        None => h.write(b"|sample:none"),
-        Some(k) => {
-            h.write(b"|sample:");
-            h.write(&k.to_le_bytes());
-        }
-    }
-    h.write(b"|layout:");
-    h.write(&STATE_LAYOUT.to_le_bytes());
-    h.finish()
 }
 
 /// Appends values to a checkpoint payload.

@@ -25,8 +25,9 @@ use crate::structure::beam::SupportKind;
 use crate::structure::{NewmarkCarrier, ShapeVec, Structure};
 use crate::vehicle::{NewmarkVehicle, Vehicle};
 
-// Draining rows and the checkpoint state (streamed runs, `stream.rs`).
+// The shared time loop, draining rows and the checkpoint state (streamed runs, `stream.rs`).
 mod streamed;
+pub(crate) use streamed::advance;
 
 /// What the recorder reads of a carrier beyond the seam: the structure's coordinates and the
 /// shape vectors under the contacts. A carrier without structure coordinates (a

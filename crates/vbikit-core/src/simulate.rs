@@ -492,9 +492,9 @@ impl PreparedModel {
         let report_every = (self.n_steps / 200).max(1);
         let mut n = 0;
         while n < self.n_steps {
-            // The loop over the steps is shared with the streamed run (`stream::advance`).
+            // The loop over the steps is shared with the streamed run (`record::advance`).
             let to = ((n / report_every + 1) * report_every).min(self.n_steps);
-            crate::stream::advance(&mut stepper, &mut recorder, n, to, None)?;
+            crate::record::advance(&mut stepper, &mut recorder, n, to, None)?;
             n = to;
             if !progress(n, self.n_steps) {
                 return Err(CoreError::Solver { step: n, time: stepper.time, message: "interrupted".into() });

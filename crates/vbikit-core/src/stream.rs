@@ -9,7 +9,7 @@
 //!   `run_streamed` returns is the rest of it (static arrays, reductions, DAF, `n_steps`).
 //! - Calls come at step 0 (the initial row), at every multiple of `chunk_steps` and at the
 //!   last step. A resumed run continues at the next multiple, so the chunks stay aligned.
-//! - The steps are those of `run()`: both go through one loop, `advance` (`CoupledStep`,
+//! - The steps are those of `run()`: both go through one loop, `record::advance` (`CoupledStep`,
 //!   `Recorder`, the receivers), called per progress interval by `run()` and per chunk here;
 //!   only the chunk's hand-over and the checkpoint are this file's. A model for long streamed
 //!   runs is prepared with `simulate::prepare_streamed` (the whole recording not claimed).
@@ -34,7 +34,7 @@ use crate::coupling::step::{CoupledStep, WheelState};
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
 use crate::observe::NamedArray;
-use crate::record::{RecordedCarrier, Recorder};
+use crate::record::{advance, RecordedCarrier, Recorder};
 use crate::simulate::PreparedModel;
 use crate::simulation::SimulationResult;
 use crate::structure::NewmarkCarrier;
@@ -52,6 +52,23 @@ pub trait StreamSink {
     fn wants_checkpoint(&mut self, step: usize) -> bool;
     /// The whole run state at step s (the rows up to s have all been given to `rows`).
     fn checkpoint(&mut self, step: usize, state: Vec<u8>) -> Result<()>;
+}
+
+/// The fingerprint of a run: its spec's JSON, its sample and the state layout.
+pub fn fingerprint(spec: &crate::simulation::SimulationSpec, sample: Option<u64>) -> u64 {
+    let mut h = checkpoint::Fnv64::default();
+    // A spec that cannot be written as JSON (never for a validated one) hashes as empty.
+    h.write(&serde_json::to_vec(spec).unwrap_or_default());
+    match sample {
+        None => h.write(b"|sample:none"),
+        Some(k) => {
+            h.write(b"|sample:");
+            h.write(&k.to_le_bytes());
+        }
+    }
+    h.write(b"|layout:");
+    h.write(&checkpoint::STATE_LAYOUT.to_le_bytes());
+    h.finish()
 }
 
 /// The first dimensions of the history arrays of a run's table.
@@ -190,32 +207,6 @@ impl RunState for ReceiverStream<'_> {
     }
 }
 
-/// What runs after every step of [`advance`] (the receivers of a track run).
-pub(crate) type EachStep<'f, C> = &'f mut dyn FnMut(&CoupledStep<'_, C, NewmarkVehicle>);
-
-/// Steps `from + 1 ..= to` of a run: step, record, and `each` (the receivers) after every
-/// step. The one loop over the steps of `run()` and of the streamed runs: a single
-/// out-of-line copy per carrier, into which the step is inlined (`CoupledStep::step` is
-/// `inline(always)`), as when `run()`'s loop was its only caller: two callers of an
-/// out-of-line step measured 0.5 % more instructions in the main job, this form 0.2 %.
-#[inline(never)]
-pub(crate) fn advance<C: RecordedCarrier>(
-    stepper: &mut CoupledStep<'_, C, NewmarkVehicle>,
-    recorder: &mut Recorder<'_>,
-    from: usize,
-    to: usize,
-    mut each: Option<EachStep<'_, C>>,
-) -> Result<()> {
-    for _ in from + 1..=to {
-        stepper.step()?;
-        recorder.record(stepper);
-        if let Some(f) = each.as_mut() {
-            f(stepper);
-        }
-    }
-    Ok(())
-}
-
 /// One streamed run's loop state, generic over the carrier.
 struct Streamed<'p, 'm, C: RecordedCarrier + RunState> {
     stepper: CoupledStep<'p, C, NewmarkVehicle>,
@@ -312,11 +303,11 @@ impl PreparedModel {
 
     /// The fingerprint a checkpoint of run `sample` of this model carries.
     pub fn checkpoint_fingerprint(&self, sample: Option<u64>) -> u64 {
-        checkpoint::fingerprint(&self.spec, sample)
+        fingerprint(&self.spec, sample)
     }
 
     fn streamed_in_budget(&self, sample: Option<u64>, chunk: usize, resume: Option<&[u8]>, sink: &mut dyn StreamSink) -> Result<Vec<NamedArray>> {
-        let fp = checkpoint::fingerprint(&self.spec, sample);
+        let fp = fingerprint(&self.spec, sample);
         let n_steps = self.n_steps;
         if self.semi.is_some() && resume.is_some() {
             return Err(checkpoint::resume_error("checkpoint bytes", "the semi-analytical solver does not checkpoint (resume a newmark run)"));

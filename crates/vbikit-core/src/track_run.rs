@@ -194,10 +194,10 @@ pub fn step_and_record(
     let report_every = (n_steps / 200).max(1);
     let mut n = 0;
     while n < n_steps {
-        // The loop over the steps is shared with the streamed run (`stream::advance`).
+        // The loop over the steps is shared with the streamed run (`record::advance`).
         let to = ((n / report_every + 1) * report_every).min(n_steps);
         let mut each = |st: &CoupledStep<'_, GreensCarrier, NewmarkVehicle>| record_receivers(&prepared.line_of, st, 0, &mut receivers, &mut xs, &mut fs);
-        crate::stream::advance(&mut stepper, &mut recorder, n, to, Some(&mut each))?;
+        crate::record::advance(&mut stepper, &mut recorder, n, to, Some(&mut each))?;
         n = to;
         if !progress(n, n_steps) {
             return Err(CoreError::Solver { step: n, time: stepper.time, message: "interrupted".into() });

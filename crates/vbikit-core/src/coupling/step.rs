@@ -271,7 +271,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     }
 
     /// Advance one time step to t + dt.
-    // Inlined into the one time loop (`stream::advance`, shared by `run` and the streamed
+    // Inlined into the one time loop (`record::advance`, shared by `run` and the streamed
     // runs): measured fewer instructions than an out-of-line step.
     #[inline(always)]
     pub fn step(&mut self) -> Result<()> {

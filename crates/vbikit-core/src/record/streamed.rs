@@ -1,9 +1,39 @@
-//! What a streamed run (`stream.rs`) needs of the recorder: the rows recorded since the last
-//! hand-over, and the recorder's state for a checkpoint (`checkpoint.rs`).
+//! The time loop shared by `run()` and the streamed runs ([`advance`]), and what a streamed
+//! run (`stream.rs`) needs of the recorder: the rows recorded since the last hand-over, and
+//! the recorder's state for a checkpoint (`checkpoint.rs`).
 
-use super::Recorder;
+use super::{RecordedCarrier, Recorder};
+use crate::coupling::step::CoupledStep;
 use crate::error::Result;
 use crate::simulation::{SimulationResult, VehicleHistory};
+use crate::vehicle::NewmarkVehicle;
+
+/// What runs after every step of [`advance`] (the receivers of a track run).
+pub(crate) type EachStep<'f, C> = &'f mut dyn FnMut(&CoupledStep<'_, C, NewmarkVehicle>);
+
+/// Steps `from + 1 ..= to` of a run: step, record, and `each` (the receivers) after every
+/// step. The one loop over the steps of `run()` and of the streamed runs: a single
+/// out-of-line copy per carrier, into which the step is inlined (`CoupledStep::step` is
+/// `inline(always)`), as when `run()`'s loop was its only caller: two callers of an
+/// out-of-line step measured 0.5 % more instructions in the main job; this form, next to
+/// `Recorder::record`, 0.04 % (124.90 M -> 124.94 M).
+#[inline(never)]
+pub(crate) fn advance<C: RecordedCarrier>(
+    stepper: &mut CoupledStep<'_, C, NewmarkVehicle>,
+    recorder: &mut Recorder<'_>,
+    from: usize,
+    to: usize,
+    mut each: Option<EachStep<'_, C>>,
+) -> Result<()> {
+    for _ in from + 1..=to {
+        stepper.step()?;
+        recorder.record(stepper);
+        if let Some(f) = each.as_mut() {
+            f(stepper);
+        }
+    }
+    Ok(())
+}
 
 impl Recorder<'_> {
     /// The history rows recorded since the last call, as a result holding only those (and
