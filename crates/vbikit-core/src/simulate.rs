@@ -68,6 +68,15 @@ pub fn prepare(spec: &SimulationSpec) -> Result<PreparedModel> {
     crate::validate::with_budget(limit, || PreparedModel::new(spec))
 }
 
+/// [`prepare`] for streamed runs ([`PreparedModel::run_streamed`]): the recording of the whole
+/// run is not claimed against the memory budget (a streamed run holds one chunk), so a run
+/// too long to record in memory can still be prepared. Its `run()` still works; its
+/// histories are then reserved with `try_reserve` (an `OutOfMemory` error, never an abort).
+pub fn prepare_streamed(spec: &SimulationSpec) -> Result<PreparedModel> {
+    let limit = crate::validate::resolve_limit(spec.memory_limit, "memory_limit")?;
+    crate::validate::with_budget(limit, || PreparedModel::build(spec, None, true))
+}
+
 /// Every check and preparation step of [`simulate`] (profiles synthesised, models built and
 /// factored, stability and memory checked), without stepping: everything `simulate` would
 /// refuse before its first step is refused here, with the same error.
@@ -86,41 +95,42 @@ pub fn validate(spec: &SimulationSpec) -> Result<crate::validate::Summary> {
 
 /// A validated, assembled and factored run description, reusable (see the module doc).
 pub struct PreparedModel {
-    spec: SimulationSpec,
-    profile_specs: Vec<ProfileSpec>,
+    pub(crate) spec: SimulationSpec,
+    pub(crate) profile_specs: Vec<ProfileSpec>,
     /// `M + gamma dt C + beta dt^2 K` of the structure, factored once.
-    factored: Option<Box<dyn crate::linalg::FactoredMatrix>>,
-    bridge: Option<BridgeModel>,
-    node_x: Vec<f64>,
-    profiles: Vec<Profile>,
-    vehicles: Vec<Vehicle>,
-    kinematics: Vec<Kinematics>,
-    contacts: Vec<Contact>,
+    pub(crate) factored: Option<Box<dyn crate::linalg::FactoredMatrix>>,
+    pub(crate) bridge: Option<BridgeModel>,
+    pub(crate) node_x: Vec<f64>,
+    pub(crate) profiles: Vec<Profile>,
+    pub(crate) vehicles: Vec<Vehicle>,
+    pub(crate) kinematics: Vec<Kinematics>,
+    pub(crate) contacts: Vec<Contact>,
     /// The contact law of each contact (linear unless a wheel says otherwise).
-    contact_laws: Vec<crate::vehicle::ContactLaw>,
-    params: Newmark,
-    n_steps: usize,
+    pub(crate) contact_laws: Vec<crate::vehicle::ContactLaw>,
+    pub(crate) params: Newmark,
+    pub(crate) n_steps: usize,
     /// The semi-analytical model when `spec.solver` asks for it (runs go there).
-    semi: Option<crate::semi_analytical::SemiAnalyticalModel>,
+    pub(crate) semi: Option<crate::semi_analytical::SemiAnalyticalModel>,
     /// The track's tables when the carrier is a Green's-function track (`spec.track`).
-    track: Option<crate::track_run::PreparedTrackRun>,
+    pub(crate) track: Option<crate::track_run::PreparedTrackRun>,
 }
 
 impl PreparedModel {
     /// Validate `spec` and build everything a run needs. Claims its memory against the
     /// budget in scope (`simulate` and `validate` open one; see `crate::validate`).
     pub fn new(spec: &SimulationSpec) -> Result<Self> {
-        Self::build(spec, None)
+        Self::build(spec, None, false)
     }
 
     /// [`PreparedModel::new`] for a track run (`spec.track`) with providers of the caller's
     /// own (a Rust user's Green's functions) instead of those the spec describes; the spec's
     /// `track.rail` and `track.ground` are still validated.
     pub fn with_track_providers(spec: &SimulationSpec, providers: crate::track::spec::TrackProviders) -> Result<Self> {
-        Self::build(spec, Some(providers))
+        Self::build(spec, Some(providers), false)
     }
 
-    fn build(spec: &SimulationSpec, providers: Option<crate::track::spec::TrackProviders>) -> Result<Self> {
+    /// `streamed`: the whole run's recording is not claimed (see [`prepare_streamed`]).
+    fn build(spec: &SimulationSpec, providers: Option<crate::track::spec::TrackProviders>, streamed: bool) -> Result<Self> {
         check_run(spec)?;
         let dt = spec.time_step;
         require_positive("time_step", dt)?;
@@ -242,7 +252,9 @@ impl PreparedModel {
         let record_bytes = crate::record::estimated_bytes(spec, n_steps, contacts.len(), n_vehicle_dofs, node_x.len());
         let run_field = if spec.duration.is_some() { "duration" } else { "time_step" };
         let run_value = if spec.duration.is_some() { duration } else { dt };
-        crate::validate::claim(run_field, run_value, &format!("recording {n_steps} steps (outputs)"), record_bytes)?;
+        if !streamed {
+            crate::validate::claim(run_field, run_value, &format!("recording {n_steps} steps (outputs)"), record_bytes)?;
+        }
         let factored = match &bridge {
             Some(b) => Some(b.structure().factor(1.0, params.c_coef(), params.k_coef())?),
             None => None,
@@ -400,7 +412,7 @@ impl PreparedModel {
     /// Each vehicle's Newmark block in static equilibrium on `profiles` at its start
     /// position, its energy data and its initial contact forces.
     #[allow(clippy::type_complexity)]
-    fn run_parts(&self, profiles: &[Profile]) -> Result<(Vec<NewmarkVehicle>, Vec<VehicleEnergyData>, Vec<f64>)> {
+    pub(crate) fn run_parts(&self, profiles: &[Profile]) -> Result<(Vec<NewmarkVehicle>, Vec<VehicleEnergyData>, Vec<f64>)> {
         let mut sides = Vec::with_capacity(self.vehicles.len());
         let mut energy = Vec::with_capacity(self.vehicles.len());
         let mut initial_forces = Vec::with_capacity(self.contacts.len());
@@ -478,10 +490,13 @@ impl PreparedModel {
         let mut recorder = Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy)?;
         recorder.record(&stepper);
         let report_every = (self.n_steps / 200).max(1);
-        for n in 1..=self.n_steps {
-            stepper.step()?;
-            recorder.record(&stepper);
-            if (n % report_every == 0 || n == self.n_steps) && !progress(n, self.n_steps) {
+        let mut n = 0;
+        while n < self.n_steps {
+            // The loop over the steps is shared with the streamed run (`record::advance`).
+            let to = ((n / report_every + 1) * report_every).min(self.n_steps);
+            crate::record::advance(&mut stepper, &mut recorder, n, to, None)?;
+            n = to;
+            if !progress(n, self.n_steps) {
                 return Err(CoreError::Solver { step: n, time: stepper.time, message: "interrupted".into() });
             }
         }

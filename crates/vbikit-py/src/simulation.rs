@@ -87,11 +87,14 @@ pub struct PreparedModel {
     model: CoreModel,
 }
 
-/// Validate and prepare `spec_json` (assembly, factorisation, vehicles, profiles).
+/// Validate and prepare `spec_json` (assembly, factorisation, vehicles, profiles);
+/// `streamed=True`: for `run_streamed`, the whole run's recording not claimed against the
+/// memory limit.
 #[pyfunction]
-pub fn prepare(py: Python<'_>, spec_json: &str) -> PyResult<PreparedModel> {
+#[pyo3(signature = (spec_json, streamed=false))]
+pub fn prepare(py: Python<'_>, spec_json: &str, streamed: bool) -> PyResult<PreparedModel> {
     let spec: SimulationSpec = parse_json("simulation", spec_json).map_err(|e| to_py_err(py, e))?;
-    let model = detached(py, None, |_| vbikit_core::simulate::prepare(&spec))?;
+    let model = detached(py, None, |_| if streamed { vbikit_core::simulate::prepare_streamed(&spec) } else { vbikit_core::simulate::prepare(&spec) })?;
     Ok(PreparedModel { model })
 }
 
@@ -109,6 +112,20 @@ impl PreparedModel {
     fn run<'py>(&self, py: Python<'py>, sample: Option<u64>, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyDict>> {
         let r = detached(py, progress, |report| self.model.run(sample, report))?;
         result_to_dict(py, r)
+    }
+
+    /// One run streamed to `sink` in chunks of `chunk_steps` steps, resumable from a
+    /// checkpoint's bytes (`resume`); returns the non-history table (see `stream.rs`).
+    #[pyo3(signature = (sink, sample=None, chunk_steps=4096, resume=None))]
+    fn run_streamed<'py>(
+        &self,
+        py: Python<'py>,
+        sink: Py<PyAny>,
+        sample: Option<u64>,
+        chunk_steps: usize,
+        resume: Option<std::borrow::Cow<'_, [u8]>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        crate::stream::run_streamed(py, &self.model, sink, sample, chunk_steps, resume.as_deref())
     }
 
     /// One run per entry of `samples` on `threads` threads (None: one per core);
