@@ -280,7 +280,7 @@ def run_to_store(sim: Simulation, path, sample: Optional[int] = None, *, model=N
         _publish(partial, path)
         return read_summary(path)
     if model is None:
-        model = prepare(sim)
+        model = prepare(sim, streamed=True)
     if chunk_steps is None:
         chunk_steps = 4096
     if isinstance(chunk_steps, bool) or not isinstance(chunk_steps, (int, np.integer)) or chunk_steps < 1:
