@@ -31,10 +31,10 @@ use crate::vehicle::{NewmarkVehicle, Vehicle};
 pub struct PreparedTrackRun {
     pub track: PreparedTrack,
     pub receivers: Option<PreparedReceivers>,
-    sources: Vec<SourceContact>,
-    line_of: Vec<usize>,
-    receiver_names: Vec<String>,
-    receiver_every: usize,
+    pub(crate) sources: Vec<SourceContact>,
+    pub(crate) line_of: Vec<usize>,
+    pub(crate) receiver_names: Vec<String>,
+    pub(crate) receiver_every: usize,
 }
 
 /// Number of lags of a kernel `duration` [s] long at step `dt` (at least 2).
@@ -107,7 +107,9 @@ pub fn prepare(
     let track = PreparedTrack::new(providers.rail.as_ref(), &tcs, tab, spec.engine, "track.rail")?;
     let pairs: usize = track.lines.iter().map(|l| l.contacts.len().pow(2)).sum();
     crate::validate::claim("track.kernel_duration", spec.kernel_duration, "the pair kernels of the track", 8.0 * 3.0 * pairs as f64 * n_lags as f64)?;
-    crate::validate::claim("duration", n_steps as f64 * dt, "the track's force history", 8.0 * (n_steps as f64 + 1.0) * contacts.len() as f64)?;
+    // The force history is a window of at most 2 K + 1 steps (`convolution.rs`).
+    let history_rows = (n_steps + 1).min(2 * n_lags + 1) as f64;
+    crate::validate::claim("duration", n_steps as f64 * dt, "the track's force history", 8.0 * history_rows * contacts.len() as f64)?;
     let (worst, j) = track.settling();
     if worst > 1e-3 {
         return Err(CoreError::config(
@@ -190,11 +192,14 @@ pub fn step_and_record(
     recorder.record(&stepper);
     record_receivers(&prepared.line_of, &stepper, 0, &mut receivers, &mut xs, &mut fs);
     let report_every = (n_steps / 200).max(1);
-    for n in 1..=n_steps {
-        stepper.step()?;
-        recorder.record(&stepper);
-        record_receivers(&prepared.line_of, &stepper, n, &mut receivers, &mut xs, &mut fs);
-        if (n % report_every == 0 || n == n_steps) && !progress(n, n_steps) {
+    let mut n = 0;
+    while n < n_steps {
+        // The loop over the steps is shared with the streamed run (`record::advance`).
+        let to = ((n / report_every + 1) * report_every).min(n_steps);
+        let mut each = |st: &CoupledStep<'_, GreensCarrier, NewmarkVehicle>| record_receivers(&prepared.line_of, st, 0, &mut receivers, &mut xs, &mut fs);
+        crate::record::advance(&mut stepper, &mut recorder, n, to, Some(&mut each))?;
+        n = to;
+        if !progress(n, n_steps) {
             return Err(CoreError::Solver { step: n, time: stepper.time, message: "interrupted".into() });
         }
     }
