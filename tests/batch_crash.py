@@ -52,8 +52,6 @@ def write_crash_batch(directory: str) -> str:
 
 
 VBIKIT = [sys.executable, "-m", "vbikit"]
-#: ``vbikit`` with the Python stand-in for the core's streamed runs (tests/fake_streaming.py).
-VBIKIT_PYTHON_STREAMED = [sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "fake_streaming.py")]
 
 
 def _command(batch: str, out: str, workers: int, vbikit: Optional[List[str]] = None) -> List[str]:
@@ -191,12 +189,9 @@ def main() -> int:
     ap.add_argument("--random", type=int, default=8, help="kills at random times (plus two per fault point)")
     ap.add_argument("--seed", type=int, default=20261216)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--python-streamed", action="store_true",
-                    help="use the Python stand-in for the core's streamed runs (tests/fake_streaming.py)")
     args = ap.parse_args()
     shutil.rmtree(args.work, ignore_errors=True)
-    stats = crash_test(args.work, args.random, args.seed, args.workers, log=print,
-                       vbikit=VBIKIT_PYTHON_STREAMED if args.python_streamed else None)
+    stats = crash_test(args.work, args.random, args.seed, args.workers, log=print)
     print(stats)
     return 0
 

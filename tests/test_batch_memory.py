@@ -7,10 +7,6 @@ samples): that is input, not history."""
 import importlib.util
 import os
 
-import pytest
-
-from vbikit.batch_runner import streaming_available
-
 BENCH = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "benches", "python", "batch_memory.py")
 
 
@@ -21,7 +17,6 @@ def _bench():
     return mod
 
 
-@pytest.mark.skipif(not streaming_available(), reason="this build of the core cannot stream runs")
 def test_peak_memory_of_a_streamed_run_is_flat_in_run_length():
     bench = _bench()
     run = lambda d: d["peak_kib"] - d["prepared_kib"]  # noqa: E731  (what the run adds)

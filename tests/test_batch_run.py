@@ -69,26 +69,8 @@ def test_the_samples_of_a_case_share_one_prepared_model(tmp_path, monkeypatch):
     assert len(prepared) == 2  # two speeds, three samples each
 
 
-@pytest.fixture(scope="module", params=["default", "python-streamed"])
-def mode(request):
-    """The store the runs go through: the default (vbikit.stream when the core streams runs,
-    else the in-memory stand-in), and vbikit.stream over the Python stand-in for the core's
-    streamed runs (tests/fake_streaming.py) while the core has none."""
-    if request.param == "default":
-        yield request.param
-        return
-    if batch_runner.streaming_available():
-        pytest.skip("the core streams runs: the default mode covers vbikit.stream")
-    import fake_streaming
-    import vbikit.solve as solve
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(solve.Model, "run_streamed", fake_streaming.model_run_streamed, raising=False)
-        mp.setattr(batch_runner, "streaming_available", lambda: True)
-        yield request.param
-
-
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory, mode):
+def reference(tmp_path_factory):
     d = tmp_path_factory.mktemp("ref")
     path = _batch(d)
     vb.run_batch(path, d / "out", workers=1, log=io.StringIO(), progress=False)
@@ -96,12 +78,11 @@ def reference(tmp_path_factory, mode):
 
 
 @pytest.mark.parametrize("workers", [2, 4])
-def test_any_number_of_workers_writes_the_same_bytes(tmp_path, reference, workers, mode):
+def test_any_number_of_workers_writes_the_same_bytes(tmp_path, reference, workers):
     path, ref = reference
     vb.run_batch(path, tmp_path / "out", workers=workers, log=io.StringIO(), progress=False)
     want = tree(ref)
-    if batch_runner.streaming_available():  # Zarr stores from vbikit.stream
-        assert sum(k.endswith(os.sep + "zarr.json") and k.count(os.sep) == 2 for k in want) == 6
+    assert sum(k.endswith(os.sep + "zarr.json") and k.count(os.sep) == 2 for k in want) == 6
     assert any(k.startswith("runs" + os.sep) for k in want) and "summary.csv" in want
     assert tree(tmp_path / "out") == want  # every file: stores, summary.csv/.parquet, plan, failures
 
@@ -146,14 +127,11 @@ def test_the_parquet_table_matches_the_csv(reference):
     assert table[0]["midspan_daf"] is None  # no bridge: empty in the CSV, null in Parquet
 
 
-def test_dask_local_cluster_writes_the_same_bytes(tmp_path, reference, mode):
+def test_dask_local_cluster_writes_the_same_bytes(tmp_path, reference):
     distributed = pytest.importorskip("distributed")
     path, ref = reference
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
-            if mode != "default":
-                import fake_streaming
-                client.run(fake_streaming.install)
             res = vb.run_batch(path, tmp_path / "out", client=client, log=io.StringIO(), progress=False)
             assert len(res) == 6 and len(res.failed) == 3
             assert tree(tmp_path / "out") == tree(ref)
@@ -161,7 +139,7 @@ def test_dask_local_cluster_writes_the_same_bytes(tmp_path, reference, mode):
             log = io.StringIO()
             vb.run_batch(path, tmp_path / "out", client=client, log=log, progress=False)
             assert "6 of 9 run(s) already finished" in log.getvalue() and ": done (" not in log.getvalue()
-        # The command line: vbikit batch BATCH.toml --dask ADDRESS (the workers keep their stand-in).
+        # The command line: vbikit batch BATCH.toml --dask ADDRESS.
         assert main(["batch", path, "--out", str(tmp_path / "cli"), "--dask", cluster.scheduler_address,
                      "--no-progress"]) == 2
         assert tree(tmp_path / "cli") == tree(ref)

@@ -51,11 +51,7 @@ def peak_kib() -> int:
 def _child(steps: int, streamed: bool) -> None:
     import vbikit as vb
     sim = vb.from_spec(case(steps))
-    if streamed:
-        from vbikit.batch_runner import prepare_for_store
-        model = prepare_for_store(sim)  # as a batch prepares it: histories not claimed in memory
-    else:
-        model = vb.prepare(sim)
+    model = vb.prepare(sim, streamed=streamed)  # streamed: as a batch prepares it
     before = peak_kib()
     if streamed:
         from vbikit.stream import run_to_store
@@ -79,16 +75,12 @@ def measure(steps: int, streamed: bool) -> dict:
 
 
 def main() -> None:
-    sys.path.insert(0, PYTHON)
-    from vbikit.batch_runner import streaming_available
-    modes = [False] + ([True] if streaming_available() else [])
+    modes = [False, True]
     print("peak RSS [MiB] of a fresh process: once the model is prepared / at the end of the run")
     print(f"{'steps':>10} " + " ".join(f"{'streamed' if m else 'in memory':>16}" for m in modes))
     for steps in (10_000, 100_000, 1_000_000):
         cells = [measure(steps, m) for m in modes]
         print(f"{steps:>10} " + " ".join(f"{c['prepared_kib'] / 1024:7.1f} / {c['peak_kib'] / 1024:6.1f}" for c in cells))
-    if not streaming_available():
-        print("streamed: not measured (this build of the core cannot stream runs)")
 
 
 if __name__ == "__main__":

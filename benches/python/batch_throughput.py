@@ -1,6 +1,5 @@
-"""Batch throughput: the same batch on 1 and 2 worker threads (parallel efficiency), and,
-when the core streams runs, the cost of checkpointing and a long run streamed to disk
-against the same run in memory.
+"""Batch throughput: the same batch on 1 and 2 worker threads (parallel efficiency), the cost
+of checkpointing, and a long run streamed to disk against the same run in memory.
 
 1. Throughput: a batch of ``N`` runs (a 2-DOF quarter car on ISO 8608 class C roads, two
    speeds x N/2 samples, 600 s of travel each = 6e5 steps, every 10th step kept) through
@@ -9,9 +8,9 @@ against the same run in memory.
    efficiency ``t1 / (2 t2)`` (1.0: two workers twice as fast), and the process's CPU time
    over its wall time (about 2 with two workers when both cores are free: the core releases
    the GIL; a busy machine shows lower).
-2. Checkpoints (streamed runs only): one 1e6-step run through ``run_to_store`` with a
+2. Checkpoints: one 1e6-step run through ``run_to_store`` with a
    checkpoint every 0.5 s against none (``checkpoint_interval=-1``): the ratio of times.
-3. Streamed against in memory (streamed runs only): the same 1e6-step run through
+3. Streamed against in memory: the same 1e6-step run through
    ``run_to_store`` and through ``Model.run`` (whole history in memory).
 
 Run: ``python benches/python/batch_throughput.py [N] [repeats]`` (defaults 16 and 3). The
@@ -30,7 +29,7 @@ import time
 
 import vbikit as vb
 from vbikit.batch_plan import BatchPlan
-from vbikit.batch_runner import store_api, streaming_available
+from vbikit.batch_runner import prepare_for_store, store_api
 
 CASE = {
     "time_step": 1e-3, "duration": 600.0,
@@ -80,7 +79,7 @@ def timed_batches(n: int, repeats: int):
 def long_run(steps: int):
     sim = vb.from_spec({**CASE, "duration": steps * 1e-3, "outputs": {"history_every": 1},
                         "profiles": [{**CASE["profiles"][0], "length": 10.0 * steps * 1e-3 + 30.0}]})
-    return sim, vb.prepare(sim)
+    return sim, prepare_for_store(sim)
 
 
 def timed_store(sim, model, repeats: int, **kw) -> float:
@@ -102,15 +101,12 @@ def main() -> None:
     repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 3
     p = plan(n)
     print(f"Batch throughput, {len(p.runs)} runs of {int(CASE['duration'] / CASE['time_step'])} steps "
-          f"({'streamed' if streaming_available() else 'in-memory stand-in store'}), median of {repeats}:")
+          f"(streamed), median of {repeats}:")
     t1, t2, c1, c2 = timed_batches(n, repeats)
     print(f"  1 worker : {t1:7.3f} s ({len(p.runs) / t1:.2f} runs/s, CPU time / wall time {c1:.2f})")
     print(f"  2 workers: {t2:7.3f} s ({len(p.runs) / t2:.2f} runs/s, CPU time / wall time {c2:.2f})")
     print(f"  speed-up {t1 / t2:.2f}x, parallel efficiency t1 / (2 t2) = {t1 / (2 * t2):.2f} "
           f"({os.cpu_count()} cores on this machine, load average {os.getloadavg()[0]:.1f})")
-    if not streaming_available():
-        print("Checkpoint cost and streamed vs in-memory: not measured (this build of the core cannot stream runs).")
-        return
     sim, model = long_run(1_000_000)
     with_ckpt = timed_store(sim, model, repeats, checkpoint_interval=0.5)
     without = timed_store(sim, model, repeats, checkpoint_interval=-1)

@@ -237,18 +237,14 @@ class BatchPlan:
         return sim
 
     def check(self) -> Tuple[List[Tuple[BatchRun, ConfigError]], int]:
-        """Validate every case of the batch in the core without running it (as
-        :func:`vbikit.validate`; with the core's streamed runs, prepared as the batch will
-        run it, its histories not held in memory): ``([(first run of a bad case, its
-        ConfigError), ...], total steps of the valid runs)``. A batch checked before the night
-        finds its bad overrides before the night."""
-        from .batch_runner import prepare_for_store, streaming_available
-        from .validation import validate
+        """Validate every case of the batch in the core without running it, prepared as the
+        batch will run it (streamed: :func:`vbikit.batch_runner.prepare_for_store`):
+        ``([(first run of a bad case, its ConfigError), ...], total steps of the valid
+        runs)``. A batch checked before the night finds its bad overrides before the night."""
+        from .batch_runner import prepare_for_store
 
         def steps_of(sim) -> int:
-            if streaming_available():
-                return prepare_for_store(sim).n_steps
-            return int(validate(sim)["n_steps"])
+            return prepare_for_store(sim).n_steps
         bad: List[Tuple[BatchRun, ConfigError]] = []
         steps = 0
         per_case: Dict[str, Optional[int]] = {}

@@ -38,7 +38,7 @@ from .batch_plan import BatchPlan, BatchRun
 from .batch_summary import summary_rows, write_summary_files
 from .errors import ConfigError, SolverError
 
-__all__ = ["run_plan", "BatchOutcome", "store_api", "streaming_available", "prepare_for_store"]
+__all__ = ["run_plan", "BatchOutcome", "store_api", "prepare_for_store"]
 
 RUNS_DIR = "runs"
 FAILED_DIR = "failed"
@@ -46,44 +46,18 @@ PLAN_FILE = "plan.json"
 STORE_SUFFIX = ".zarr"
 
 
-def streaming_available() -> bool:
-    """True when :mod:`vbikit.stream` and the compiled core's streamed runs are both there."""
-    try:
-        from . import stream  # noqa: F401
-        from .solve import Model, _core
-        return hasattr(Model, "run_streamed") and hasattr(_core().PreparedModel, "run_streamed")
-    except ImportError:
-        return False
-
-
 def store_api() -> Tuple[Callable, Callable]:
-    """``(run_to_store, read_summary)``: the streamed store of :mod:`vbikit.stream`, or the
-    in-memory stand-in of :mod:`vbikit._batch_fallback` while the core cannot stream runs
-    (PARTIAL: that stand-in has no checkpoints; a run killed in flight starts again)."""
-    from . import _batch_fallback as fallback
-    if not streaming_available():
-        return fallback.run_to_store, fallback.read_summary
+    """``(run_to_store, read_summary)`` of :mod:`vbikit.stream` (one indirection, so a test
+    can stand a failing store in)."""
     from .stream import read_summary, run_to_store
-
-    def read_either(path):
-        """A Zarr store's summary, or that of a store the stand-in wrote before the upgrade."""
-        if not os.path.exists(os.path.join(os.fspath(path), "zarr.json")) and \
-                os.path.exists(os.path.join(os.fspath(path), fallback.SUMMARY_FILE)):
-            return fallback.read_summary(path)
-        return read_summary(path)
-    return run_to_store, read_either
+    return run_to_store, read_summary
 
 
 def prepare_for_store(sim):
-    """``sim`` prepared for :func:`store_api`'s ``run_to_store``: for a streamed run when the
-    core streams (its whole recording is then not claimed against the memory limit: a streamed
-    run holds one chunk of it), else as for ``Model.run``."""
-    import inspect
-
+    """``sim`` prepared for a streamed run (``vb.prepare(sim, streamed=True)``: its whole
+    recording is not claimed against the memory limit, a streamed run holds one chunk of it)."""
     from . import solve
-    if streaming_available() and "streamed" in inspect.signature(solve.prepare).parameters:
-        return solve.prepare(sim, streamed=True)
-    return solve.prepare(sim)
+    return solve.prepare(sim, streamed=True)
 
 
 class BatchOutcome(dict):
