@@ -18,6 +18,7 @@ pub mod beam;
 pub mod beam_analysis;
 pub mod contact_columns;
 pub mod deck_shape;
+pub mod discrete_track_fe;
 pub mod eigen;
 pub mod fe;
 pub mod modal;

@@ -11,7 +11,9 @@
 //!   support damping has absorbed what is reflected within the window).
 //! - Elements: `elements_per_bay` cubic Hermite elements a bay (consistent mass); the DOFs
 //!   are numbered node by node with a sleeper's DOF after its rail node, so M, C and K are
-//!   band matrices (half-bandwidth 4) factored by the crate's banded LDL^T.
+//!   band matrices (half-bandwidth 4) factored by the crate's banded LDL^T. The matrices are
+//!   assembled in `structure/discrete_track_fe.rs` ([`DiscreteTrackFe`]), the same model a
+//!   direct coupled FE run carries as a `Structure`.
 //! - Time integration: Newmark average acceleration (gamma = 1/2, beta = 1/4, second order,
 //!   unconditionally stable) with [`SUBSTEPS`] internal steps per requested `dt`; the step
 //!   load is applied from `t = 0+` (consistent initial acceleration `M^-1 F`). The ramp is
@@ -31,34 +33,21 @@
 //!   samples on a loaded 2-core machine): the slowest provider (partial: no faster
 //!   per-step kernel for the half-bandwidth-4 pattern yet).
 //! - The rail is a line: lateral coordinates are ignored.
+//! - Periodic in the source position ([`GreensFunction::source_period`]: the spacing, with
+//!   `positions_per_bay` exact phases between which the family is linear), so the
+//!   recurrence can carry a moving load over it (`track/periodic.rs`).
 
 use std::sync::Mutex;
 
-use faer::sparse::{SparseColMat, Triplet};
-
-use super::greens::{GreensFunction, SurfacePoint};
+use super::greens::{GreensFunction, SourcePeriod, SurfacePoint};
 use crate::error::{CoreError, Result};
-use crate::linalg::banded::{half_bandwidth, BandedLdlt, SymBand};
-use crate::structure::assembly::{element_mass, element_stiffness, hermite_shape};
+use crate::linalg::banded::{BandedLdlt, SymBand};
+pub use crate::structure::discrete_track_fe::DiscreteTrackParams;
+use crate::structure::assembly::hermite_shape;
+use crate::structure::discrete_track_fe::DiscreteTrackFe;
 
 /// Newmark steps per requested time step.
 pub const SUBSTEPS: usize = 4;
-
-/// Parameters of [`DiscreteTrack`] (see [`super::greens_spec::GreensSpec::DiscreteTrack`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DiscreteTrackParams {
-    pub bending_stiffness: f64,
-    pub mass_per_length: f64,
-    pub pad_stiffness: f64,
-    pub pad_damping: f64,
-    pub sleeper_spacing: f64,
-    pub sleeper_mass: f64,
-    pub ballast_stiffness: f64,
-    pub ballast_damping: f64,
-    pub n_sleepers: usize,
-    pub elements_per_bay: usize,
-    pub positions_per_bay: usize,
-}
 
 /// Step and ramp histories of every rail node for one load position: `[k][node]` (one
 /// contiguous row a step: the run writes rows, a receiver reads four neighbours of a row).
@@ -81,87 +70,34 @@ pub struct DiscreteTrack {
     n_nodes: usize,
     idx_w: Vec<usize>,
     idx_th: Vec<usize>,
-    m: SymBand,
-    c: SymBand,
-    k: SymBand,
+    fe: DiscreteTrackFe,
     m_fact: BandedLdlt,
     k_fact: BandedLdlt,
     cache: Mutex<Vec<std::sync::Arc<Run>>>,
-}
-
-fn band_from_dense(a: &[f64], n: usize, field: &str) -> Result<SymBand> {
-    let mut trip = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let v = a[i * n + j];
-            if v != 0.0 {
-                trip.push(Triplet::new(i, j, v));
-            }
-        }
-    }
-    let sp = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).map_err(|_| CoreError::config(field, n, "internal: sparse pattern"))?;
-    let b = half_bandwidth(sp.as_ref());
-    Ok(SymBand::from_sparse(sp.as_ref(), b))
 }
 
 impl DiscreteTrack {
     /// Assemble the finite model (parameters as validated by
     /// [`super::greens_spec::GreensSpec::validate`]).
     pub fn new(p: DiscreteTrackParams) -> Result<Self> {
-        let ne = p.elements_per_bay;
-        let h = p.sleeper_spacing / ne as f64;
-        let n_el = (p.n_sleepers - 1) * ne;
-        let n_nodes = n_el + 1;
-        let (mut idx_w, mut idx_th, mut idx_z) = (Vec::with_capacity(n_nodes), Vec::with_capacity(n_nodes), Vec::new());
-        let mut n = 0;
-        for i in 0..n_nodes {
-            idx_w.push(n);
-            idx_th.push(n + 1);
-            n += 2;
-            if i % ne == 0 {
-                idx_z.push(n);
-                n += 1;
-            }
-        }
-        let (mut md, mut cd, mut kd) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
-        let ke = element_stiffness(p.bending_stiffness, h);
-        let me = element_mass(p.mass_per_length, h);
-        for e in 0..n_el {
-            let d = [idx_w[e], idx_th[e], idx_w[e + 1], idx_th[e + 1]];
-            for a in 0..4 {
-                for b in 0..4 {
-                    kd[d[a] * n + d[b]] += ke[a][b];
-                    md[d[a] * n + d[b]] += me[a][b];
-                }
-            }
-        }
-        for (s, &z) in idx_z.iter().enumerate() {
-            let w = idx_w[s * ne];
-            for (mat, val) in [(&mut kd, p.pad_stiffness), (&mut cd, p.pad_damping)] {
-                mat[w * n + w] += val;
-                mat[z * n + z] += val;
-                mat[w * n + z] -= val;
-                mat[z * n + w] -= val;
-            }
-            kd[z * n + z] += p.ballast_stiffness;
-            cd[z * n + z] += p.ballast_damping;
-            md[z * n + z] += p.sleeper_mass;
-        }
         let field = "greens.discrete_track";
-        let (m, c, k) = (band_from_dense(&md, n, field)?, band_from_dense(&cd, n, field)?, band_from_dense(&kd, n, field)?);
-        // C may have a narrower pattern than M and K: bring all three to one bandwidth.
-        let b = m.half_bandwidth().max(k.half_bandwidth());
-        let c = if c.half_bandwidth() == b { c } else { widen(&c, b) };
+        let fe = DiscreteTrackFe::new(p, field)?;
         let m_fact =
-            BandedLdlt::new(&m).map_err(|_| CoreError::config(format!("{field}.mass_per_length"), p.mass_per_length, "mass matrix not positive definite"))?;
-        let k_fact = BandedLdlt::new(&k)
+            BandedLdlt::new(&fe.m).map_err(|_| CoreError::config(format!("{field}.mass_per_length"), p.mass_per_length, "mass matrix not positive definite"))?;
+        let k_fact = BandedLdlt::new(&fe.k)
             .map_err(|_| CoreError::config(format!("{field}.ballast_stiffness"), p.ballast_stiffness, "stiffness matrix not positive definite"))?;
-        Ok(DiscreteTrack { p, h, n_nodes, idx_w, idx_th, m, c, k, m_fact, k_fact, cache: Mutex::new(Vec::new()) })
+        let (h, n_nodes, idx_w, idx_th) = (fe.h, fe.n_nodes, fe.idx_w.clone(), fe.idx_th.clone());
+        Ok(DiscreteTrack { p, h, n_nodes, idx_w, idx_th, fe, m_fact, k_fact, cache: Mutex::new(Vec::new()) })
+    }
+
+    /// The finite model the responses are computed from.
+    pub fn fe(&self) -> &DiscreteTrackFe {
+        &self.fe
     }
 
     /// Number of FE degrees of freedom.
     pub fn n_dof(&self) -> usize {
-        self.m.dim()
+        self.fe.n_dof()
     }
 
     /// Rail node of family member `j` (load position `j d / positions_per_bay` in the middle
@@ -190,8 +126,8 @@ impl DiscreteTrack {
         let nn = self.n_nodes;
         let hdt = dt / SUBSTEPS as f64;
         let (a0, a1, a2) = (4.0 / (hdt * hdt), 2.0 / hdt, 4.0 / hdt);
-        let s = SymBand::lin_comb(1.0, &self.k, a1, &self.c);
-        let s = SymBand::lin_comb(1.0, &s, a0, &self.m);
+        let s = SymBand::lin_comb(1.0, &self.fe.k, a1, &self.fe.c);
+        let s = SymBand::lin_comb(1.0, &s, a0, &self.fe.m);
         // Positive definite by construction (K >= 0 grounded by the ballast, M > 0).
         let s_fact = BandedLdlt::new(&s).expect("effective Newmark matrix K + 2C/dt + 4M/dt^2 is positive definite");
         let load = self.idx_w[self.load_node(j)];
@@ -209,7 +145,7 @@ impl DiscreteTrack {
                     t1[i] = a0 * u[i] + a2 * v[i] + acc[i];
                     t2[i] = a1 * u[i] + v[i];
                 }
-                SymBand::mul2(&self.m, &t1, &self.c, &t2, &mut rhs);
+                SymBand::mul2(&self.fe.m, &t1, &self.fe.c, &t2, &mut rhs);
                 rhs[load] += 1.0;
                 s_fact.solve(&mut rhs, 1);
                 for i in 0..nd {
@@ -267,22 +203,6 @@ impl DiscreteTrack {
     }
 }
 
-fn widen(a: &SymBand, b: usize) -> SymBand {
-    let n = a.dim();
-    let mut trip = Vec::new();
-    for i in 0..n {
-        for j in i.saturating_sub(a.half_bandwidth())..(i + a.half_bandwidth() + 1).min(n) {
-            let v = a.get(i, j);
-            if v != 0.0 {
-                trip.push(Triplet::new(i, j, v));
-            }
-        }
-    }
-    // The diagonal exists (pads on every sleeper DOF), so the pattern is never empty.
-    let sp = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip).expect("valid triplets");
-    SymBand::from_sparse(sp.as_ref(), b)
-}
-
 impl GreensFunction for DiscreteTrack {
     fn sample(&self, source: SurfacePoint, receiver: SurfacePoint, dt: f64, step: &mut [f64], ramp: &mut [f64]) {
         let n = step.len();
@@ -320,5 +240,8 @@ impl GreensFunction for DiscreteTrack {
     }
     fn translation_invariant(&self) -> bool {
         false
+    }
+    fn source_period(&self) -> Option<SourcePeriod> {
+        Some(SourcePeriod { period: self.p.sleeper_spacing, phases: self.p.positions_per_bay })
     }
 }

@@ -27,6 +27,17 @@ pub struct SurfacePoint {
     pub y: f64,
 }
 
+/// How the response of a provider that is not translation-invariant depends on the source
+/// position: the same after a shift of the source and receiver by `period` [m], exact at the
+/// `phases` source positions `q period / phases` (`q = 0 .. phases`) of a period and linear in
+/// the source position between them (a discretely supported track: the sleeper spacing and
+/// the load positions of its family within a bay).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SourcePeriod {
+    pub period: f64,
+    pub phases: usize,
+}
+
 /// A Green's-function provider (see the module doc).
 pub trait GreensFunction: Send + Sync {
     /// Fill `step[k]` with the downward displacement [m/N] at `receiver` at `t_k = k dt` after
@@ -41,4 +52,10 @@ pub trait GreensFunction: Send + Sync {
     /// rail, a homogeneous half-space); `false` for a discretely supported track, whose
     /// response depends on where the load stands within a sleeper bay.
     fn translation_invariant(&self) -> bool;
+    /// For a provider that is not translation-invariant, whether (and how) it is periodic in
+    /// the source position ([`SourcePeriod`]); `None` (the default) if not periodic, or if
+    /// translation-invariant.
+    fn source_period(&self) -> Option<SourcePeriod> {
+        None
+    }
 }
