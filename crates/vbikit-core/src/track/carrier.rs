@@ -35,6 +35,7 @@ use serde::{Deserialize, Serialize};
 use super::convolution::{DirectHistory, FastHistory, History, Kernels};
 use super::greens::GreensFunction;
 use super::kernel::{DistanceTable, Quadrature};
+use super::periodic::{self, PeriodicLine, PhaseState};
 use crate::contact::{Carrier, ContactPoint};
 use crate::error::{CoreError, Result};
 
@@ -69,12 +70,15 @@ pub struct Tabulation {
     pub quadrature: Quadrature,
 }
 
-/// One rail line: its contacts (run indices) and their pair kernels.
+/// One rail line: its contacts (run indices) and their pair kernels (on a periodic track:
+/// `P` phase sources per contact, see `periodic.rs`).
 #[derive(Debug, Clone)]
 pub struct RailLine {
     pub y: f64,
     pub contacts: Vec<usize>,
     pub kernels: Kernels,
+    /// The phase family of a track periodic in the load position (`None`: translation-invariant).
+    pub periodic: Option<PeriodicLine>,
 }
 
 /// The track's kernels for a run, prepared once (shared by every run of a prepared model).
@@ -90,18 +94,22 @@ impl PreparedTrack {
     /// Tabulate `rail` for `contacts` (all at one constant speed; checked by the caller) and
     /// build the pair kernels. `field` names the rail provider in errors (e.g. `track.rail`).
     pub fn new(rail: &dyn GreensFunction, contacts: &[TrackContact], tab: Tabulation, engine: Engine, field: &str) -> Result<Self> {
-        if !rail.translation_invariant() {
-            return Err(CoreError::config(
-                field,
-                "a response that depends on the load position",
-                "the recurrence needs a translation-invariant rail (a continuously supported track); discretely supported tracks are not supported by it yet",
-            ));
-        }
+        let period = match (rail.translation_invariant(), rail.source_period()) {
+            (true, _) => None,
+            (false, Some(sp)) if sp.phases >= 1 && sp.period > 0.0 && sp.period.is_finite() => Some(sp),
+            (false, _) => {
+                return Err(CoreError::config(
+                    field,
+                    "a response that depends on the load position",
+                    "the recurrence needs a translation-invariant rail or one periodic in the load position (GreensFunction::source_period)",
+                ))
+            }
+        };
         let mut lines: Vec<RailLine> = Vec::new();
         for (j, c) in contacts.iter().enumerate() {
             match lines.iter_mut().find(|l| (l.y - c.y).abs() <= 1e-9 * (1.0 + c.y.abs())) {
                 Some(l) => l.contacts.push(j),
-                None => lines.push(RailLine { y: c.y, contacts: vec![j], kernels: Kernels { n_src: 0, n_rcv: 0, n_lags: 0, h: vec![] } }),
+                None => lines.push(RailLine { y: c.y, contacts: vec![j], kernels: Kernels { n_src: 0, n_rcv: 0, n_lags: 0, h: vec![] }, periodic: None }),
             }
         }
         let t_h = tab.n_lags as f64 * tab.dt;
@@ -110,6 +118,7 @@ impl PreparedTrack {
         let mut done: Vec<(Vec<(f64, f64)>, Kernels)> = Vec::new();
         for line in &mut lines {
             let geometry: Vec<(f64, f64)> = line.contacts.iter().map(|&j| (contacts[j].x0, contacts[j].speed)).collect();
+            line.periodic = period.map(|sp| PeriodicLine { period: sp, x0: geometry.iter().map(|g| g.0).collect(), speed: geometry.iter().map(|g| g.1).collect() });
             if let Some((_, k)) = done.iter().find(|(g, _)| *g == geometry) {
                 line.kernels = k.clone();
                 continue;
@@ -122,6 +131,13 @@ impl PreparedTrack {
                     let d1 = d0 + contacts[i].speed * t_h;
                     ranges.push((d0.min(d1), d0.max(d1)));
                 }
+            }
+            if let Some(sp) = period {
+                let d0: Vec<f64> = line.contacts.iter().flat_map(|&j| line.contacts.iter().map(move |&i| contacts[j].x0 - contacts[i].x0)).collect();
+                let speeds: Vec<f64> = line.contacts.iter().map(|&i| contacts[i].speed).collect();
+                line.kernels = periodic::kernels(rail, sp, n, &d0, &speeds, &ranges, tab.distance_step, tab.dt, tab.n_lags, tab.quadrature, field)?;
+                done.push((geometry, line.kernels.clone()));
+                continue;
             }
             let table = DistanceTable::new(rail, 0.0, 0.0, &ranges, tab.distance_step, tab.dt, tab.n_lags, tab.quadrature, field)?;
             let mut h = Vec::with_capacity(n * n);
@@ -140,17 +156,21 @@ impl PreparedTrack {
 
     /// The kernel horizon must hold the response under a moving wheel until it has settled:
     /// over the last tenth of the lags the self kernel's sum may change by at most `tol`
-    /// (relative). Returns the worst relative change and its contact.
+    /// (relative; on a periodic track, every phase's self kernel). Returns the worst relative
+    /// change and its contact.
     pub fn settling(&self) -> (f64, usize) {
         let mut worst = (0.0, 0);
         for line in &self.lines {
+            let per = line.kernels.n_src / line.kernels.n_rcv.max(1);
             for (p, &j) in line.contacts.iter().enumerate() {
-                let Some(h) = line.kernels.get(p, p) else { continue };
-                let total: f64 = h.iter().sum();
-                let last: f64 = h[h.len() * 9 / 10..].iter().sum();
-                let rel = if total != 0.0 { (last / total).abs() } else { 0.0 };
-                if rel > worst.0 {
-                    worst = (rel, j);
+                for s in p * per..(p + 1) * per {
+                    let Some(h) = line.kernels.get(p, s) else { continue };
+                    let total: f64 = h.iter().sum();
+                    let last: f64 = h[h.len() * 9 / 10..].iter().sum();
+                    let rel = if total != 0.0 { (last / total).abs() } else { 0.0 };
+                    if rel > worst.0 {
+                        worst = (rel, j);
+                    }
                 }
             }
         }
@@ -172,6 +192,8 @@ struct LineState {
     b: Vec<f64>,
     a: Vec<f64>,
     f: Vec<f64>,
+    /// The phase weights of a line over a periodic track (`b` then changes every step).
+    phase: Option<PhaseState>,
 }
 
 /// The Green's-function track as a carrier (see the module doc).
@@ -200,6 +222,10 @@ impl GreensCarrier {
         for line in &track.lines {
             let n = line.contacts.len();
             let f0: Vec<f64> = line.contacts.iter().map(|&j| initial_forces[j]).collect();
+            if let Some(pl) = &line.periodic {
+                lines.push(periodic_line_state(line, pl, track.engine, &f0, track.dt, n_steps, &mut u0));
+                continue;
+            }
             let mut b = vec![0.0; n * n];
             for (p, &j) in line.contacts.iter().enumerate() {
                 for (q, &i) in line.contacts.iter().enumerate() {
@@ -216,7 +242,7 @@ impl GreensCarrier {
             };
             // The forces at t = 0 are step 0 of the history.
             history.push(&f0);
-            lines.push(LineState { contacts: line.contacts.clone(), history, b, a: vec![0.0; n], f: vec![0.0; n] });
+            lines.push(LineState { contacts: line.contacts.clone(), history, b, a: vec![0.0; n], f: vec![0.0; n], phase: None });
         }
         GreensCarrier {
             lines,
@@ -251,6 +277,17 @@ impl Carrier for GreensCarrier {
             for (p, &j) in line.contacts.iter().enumerate() {
                 // Sign conversion (module doc): upward fluctuation about the initial state.
                 self.u_free[j] = -(line.a[p] - self.u0[j]);
+            }
+            if let Some(ph) = &mut line.phase {
+                // The current matrix at the contacts' phases of this step.
+                ph.locate(line.contacts.iter().map(|&j| points[j].x));
+                ph.current(&mut line.b);
+                let n = line.contacts.len();
+                for (p, &j) in line.contacts.iter().enumerate() {
+                    for (q, &i) in line.contacts.iter().enumerate() {
+                        self.hu[j * n_c + i] = -line.b[p * n + q];
+                    }
+                }
             }
         }
         let (dt, dt2) = (self.dt, self.dt * self.dt);
@@ -293,7 +330,10 @@ impl Carrier for GreensCarrier {
                 self.u2[j] = self.u1[j];
                 self.u1[j] = self.u_free[j] - bu;
             }
-            line.history.push(&line.f);
+            match &mut line.phase {
+                Some(ph) => line.history.push(ph.spread(&line.f)),
+                None => line.history.push(&line.f),
+            }
         }
     }
 
@@ -305,4 +345,39 @@ impl Carrier for GreensCarrier {
     fn is_finite(&self) -> bool {
         self.u1.iter().all(|u| u.is_finite() && u.abs() <= 1e12)
     }
+}
+
+/// A line over a periodic track at the start of a run: the prehistory (the initial forces
+/// moving at the run's speed for the kernel's length) pushed as virtual phase forces, and the
+/// initial displacement `u0` of that steady state added for the line's contacts.
+fn periodic_line_state(line: &RailLine, pl: &PeriodicLine, engine: Engine, f0: &[f64], dt: f64, n_steps: usize, u0: &mut [f64]) -> LineState {
+    let n = line.contacts.len();
+    let k = &line.kernels;
+    let n_pre = k.n_lags.saturating_sub(1);
+    let mut phase = PhaseState::new(pl.clone(), k);
+    let zeros = vec![0.0; k.n_src];
+    let mut history: Box<dyn History> = match engine {
+        Engine::Fast => Box::new(FastHistory::new(k.clone(), &zeros, n_steps + 1 + n_pre)),
+        Engine::Direct => Box::new(DirectHistory::new(k.clone(), &zeros, n_steps + 1 + n_pre)),
+    };
+    // u0_p = sum_k sum_s h_{p,s}[k] fv_s(-k), and the history holds the steps -n_pre .. 0.
+    let mut fv_at = vec![0.0; (n_pre + 1) * k.n_src];
+    for m in 0..=n_pre {
+        phase.locate_step(-(m as i64), dt);
+        fv_at[m * k.n_src..(m + 1) * k.n_src].copy_from_slice(phase.spread(f0));
+    }
+    for (p, &j) in line.contacts.iter().enumerate() {
+        for s in 0..k.n_src {
+            if let Some(h) = k.get(p, s) {
+                u0[j] += h.iter().enumerate().take(n_pre + 1).map(|(lag, w)| w * fv_at[lag * k.n_src + s]).sum::<f64>();
+            }
+        }
+    }
+    for m in (0..=n_pre).rev() {
+        history.push(&fv_at[m * k.n_src..(m + 1) * k.n_src]);
+    }
+    phase.locate_step(0, dt);
+    let mut b = vec![0.0; n * n];
+    phase.current(&mut b);
+    LineState { contacts: line.contacts.clone(), history, b, a: vec![0.0; n], f: vec![0.0; n], phase: Some(phase) }
 }

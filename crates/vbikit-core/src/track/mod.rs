@@ -14,6 +14,7 @@ pub mod greens_spec;
 pub mod half_space;
 pub mod kelvin_rail;
 pub mod kernel;
+pub mod periodic;
 pub mod receivers;
 pub mod sampled;
 pub mod spec;
