@@ -158,7 +158,9 @@ fn case(v: f64, dip_profile: bool, dt: f64, per_bay: usize) -> f64 {
     let duration = START_UP + 0.02 + 2.0 / v;
     let (name, profile) = if dip_profile { ("dip", dip(v * (START_UP + 0.01))) } else { ("smooth", json!({"type": "smooth"})) };
     let (worst, swing) = worst_difference(track(per_bay, per_bay, PROVIDER_SLEEPERS), v, profile, dt, duration);
-    println!("v = {v} m/s, {name}: dt = {dt:e} s, {per_bay} elements and positions a bay: max |P_rec - P_FE| / W = {worst:.3e} (max |P - W| / W = {swing:.3e})");
+    println!(
+        "v = {v} m/s, {name}: dt = {dt:e} s, {per_bay} elements and positions a bay: max |P_rec - P_FE| / W = {worst:.3e} (max |P - W| / W = {swing:.3e})"
+    );
     worst
 }
 

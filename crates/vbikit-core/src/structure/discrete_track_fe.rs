@@ -56,6 +56,9 @@ pub struct DiscreteTrackParams {
     pub positions_per_bay: usize,
 }
 
+/// An element index and its Hermite shape functions `N`, `N'`, `N''` at a point.
+pub type ElementShape = (usize, [f64; 4], [f64; 4], [f64; 4]);
+
 /// The assembled finite track (see the module doc).
 #[derive(Debug, Clone)]
 pub struct DiscreteTrackFe {
@@ -147,7 +150,7 @@ impl DiscreteTrackFe {
 
     /// Element under `x` [m] and the Hermite shape functions there (`None` off the rail).
     #[inline]
-    pub fn element_shape(&self, x: f64) -> Option<(usize, [f64; 4], [f64; 4], [f64; 4])> {
+    pub fn element_shape(&self, x: f64) -> Option<ElementShape> {
         if !(0.0..=self.rail_length()).contains(&x) {
             return None;
         }
@@ -156,18 +159,10 @@ impl DiscreteTrackFe {
         Some((e, n, dn, ddn))
     }
 
-    /// Static rail deflection [m] (downward for a downward load) for a unit downward force at
-    /// rail node `node`, all DOFs (`K u = e_w`).
-    pub fn static_unit_load(&self, k_fact: &BandedLdlt, node: usize) -> Vec<f64> {
-        let mut u = vec![0.0; self.n_dof()];
-        u[self.idx_w[node]] = 1.0;
-        k_fact.solve(&mut u, 1);
-        u
-    }
-
     fn estimate_omega_max(&self) -> Result<f64> {
         let n = self.n_dof();
-        let m_fact = BandedLdlt::new(&self.m).map_err(|_| CoreError::config("track.mass_per_length", self.params.mass_per_length, "mass matrix not positive definite"))?;
+        let m_fact = BandedLdlt::new(&self.m)
+            .map_err(|_| CoreError::config("track.mass_per_length", self.params.mass_per_length, "mass matrix not positive definite"))?;
         // Power iteration on M^-1 K from an alternating start (the highest modes alternate
         // node to node); the Rayleigh quotient converges from below.
         let mut x: Vec<f64> = (0..n).map(|i| if (i / 2) % 2 == 0 { 1.0 } else { -1.0 }).collect();

@@ -29,6 +29,11 @@
 //!   track (two rails on independent supports; the ground couples them at the receivers).
 //! - The x-slope of the rail under a contact is not computed (reported as 0): the Green's
 //!   functions give the displacement under the contacts only.
+//! - **A track periodic in the load position** (a discretely supported track,
+//!   `GreensFunction::source_period`): each contact is `P` phase sources with Toeplitz
+//!   kernels, `B` follows the contacts' phases step by step, and the track starts in its
+//!   periodic steady state under the moving initial forces (`periodic.rs`). Any other
+//!   provider that is not translation-invariant is refused.
 
 use serde::{Deserialize, Serialize};
 
@@ -118,7 +123,8 @@ impl PreparedTrack {
         let mut done: Vec<(Vec<(f64, f64)>, Kernels)> = Vec::new();
         for line in &mut lines {
             let geometry: Vec<(f64, f64)> = line.contacts.iter().map(|&j| (contacts[j].x0, contacts[j].speed)).collect();
-            line.periodic = period.map(|sp| PeriodicLine { period: sp, x0: geometry.iter().map(|g| g.0).collect(), speed: geometry.iter().map(|g| g.1).collect() });
+            line.periodic =
+                period.map(|sp| PeriodicLine { period: sp, x0: geometry.iter().map(|g| g.0).collect(), speed: geometry.iter().map(|g| g.1).collect() });
             if let Some((_, k)) = done.iter().find(|(g, _)| *g == geometry) {
                 line.kernels = k.clone();
                 continue;

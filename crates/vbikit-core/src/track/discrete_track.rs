@@ -42,9 +42,8 @@ use std::sync::Mutex;
 use super::greens::{GreensFunction, SourcePeriod, SurfacePoint};
 use crate::error::{CoreError, Result};
 use crate::linalg::banded::{BandedLdlt, SymBand};
-pub use crate::structure::discrete_track_fe::DiscreteTrackParams;
-use crate::structure::assembly::hermite_shape;
 use crate::structure::discrete_track_fe::DiscreteTrackFe;
+pub use crate::structure::discrete_track_fe::DiscreteTrackParams;
 
 /// Newmark steps per requested time step.
 pub const SUBSTEPS: usize = 4;
@@ -82,8 +81,8 @@ impl DiscreteTrack {
     pub fn new(p: DiscreteTrackParams) -> Result<Self> {
         let field = "greens.discrete_track";
         let fe = DiscreteTrackFe::new(p, field)?;
-        let m_fact =
-            BandedLdlt::new(&fe.m).map_err(|_| CoreError::config(format!("{field}.mass_per_length"), p.mass_per_length, "mass matrix not positive definite"))?;
+        let m_fact = BandedLdlt::new(&fe.m)
+            .map_err(|_| CoreError::config(format!("{field}.mass_per_length"), p.mass_per_length, "mass matrix not positive definite"))?;
         let k_fact = BandedLdlt::new(&fe.k)
             .map_err(|_| CoreError::config(format!("{field}.ballast_stiffness"), p.ballast_stiffness, "stiffness matrix not positive definite"))?;
         let (h, n_nodes, idx_w, idx_th) = (fe.h, fe.n_nodes, fe.idx_w.clone(), fe.idx_th.clone());
@@ -110,12 +109,7 @@ impl DiscreteTrack {
     /// Rail deflection at `x` (model coordinate) from nodal values `w`, `th` (`[k][node]`
     /// layout), sample `k`.
     fn deflection(&self, w: &[f64], th: &[f64], k: usize, x: f64) -> f64 {
-        let len = self.h * (self.n_nodes - 1) as f64;
-        if !(0.0..=len).contains(&x) {
-            return 0.0;
-        }
-        let e = ((x / self.h).floor() as usize).min(self.n_nodes - 2);
-        let (sh, _, _) = hermite_shape(self.h, x - e as f64 * self.h);
+        let Some((e, sh, _, _)) = self.fe.element_shape(x) else { return 0.0 };
         let r = k * self.n_nodes;
         sh[0] * w[r + e] + sh[1] * th[r + e] + sh[2] * w[r + e + 1] + sh[3] * th[r + e + 1]
     }
