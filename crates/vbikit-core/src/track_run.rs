@@ -105,9 +105,12 @@ pub fn prepare(
     let n_lags = lags(spec.kernel_duration, dt);
     let tab = Tabulation { dt, n_lags, distance_step: spec.distance_step, quadrature: spec.quadrature };
     let track = PreparedTrack::new(providers.rail.as_ref(), &tcs, tab, spec.engine, "track.rail")?;
-    let pairs: usize = track.lines.iter().map(|l| l.contacts.len().pow(2)).sum();
+    // Kernels and force histories per source: a contact on a periodic track is one source per
+    // load position of the family (`track/periodic.rs`).
+    let pairs: usize = track.lines.iter().map(|l| l.kernels.h.len()).sum();
+    let sources: usize = track.lines.iter().map(|l| l.kernels.n_src).sum();
     crate::validate::claim("track.kernel_duration", spec.kernel_duration, "the pair kernels of the track", 8.0 * 3.0 * pairs as f64 * n_lags as f64)?;
-    crate::validate::claim("duration", n_steps as f64 * dt, "the track's force history", 8.0 * (n_steps as f64 + 1.0) * contacts.len() as f64)?;
+    crate::validate::claim("duration", n_steps as f64 * dt, "the track's force history", 8.0 * (n_steps as f64 + n_lags as f64) * sources as f64)?;
     let (worst, j) = track.settling();
     if worst > 1e-3 {
         return Err(CoreError::config(
