@@ -182,3 +182,44 @@ impl PhaseState {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The phase weights sum to 1, pick the phase itself at a phase position, are periodic,
+    /// and interpolate a smooth periodic function to fourth order (sin(2 pi x / D): the
+    /// Lagrange remainder bound 0.5625 h^4 max|f^(4)| / 24 is 8.9e-3 with 8 phases;
+    /// measured 7.8e-3, and 16 times less with 16 phases).
+    #[test]
+    fn phase_weights_interpolate_periodically() {
+        let sp = SourcePeriod { period: 0.6, phases: 8 };
+        let mut c = vec![0.0; 8];
+        for &x in &[0.0, 0.075, 0.1234, 0.5999, 0.6, 1.3, -0.2] {
+            phase_weights(sp, x, &mut c);
+            assert!((c.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+            let mut c2 = vec![0.0; 8];
+            phase_weights(sp, x + 3.0 * sp.period, &mut c2);
+            assert!(c.iter().zip(&c2).all(|(a, b)| (a - b).abs() < 1e-9));
+        }
+        phase_weights(sp, 3.0 * 0.075, &mut c);
+        assert!((c[3] - 1.0).abs() < 1e-12 && c.iter().enumerate().all(|(i, v)| i == 3 || v.abs() < 1e-12));
+        let f = |x: f64| (2.0 * std::f64::consts::PI * x / 0.6).sin();
+        let mut worst_of = vec![];
+        for (phases, tol) in [(8usize, 8.9e-3), (16, 8.9e-3 / 16.0)] {
+            let sp = SourcePeriod { period: 0.6, phases };
+            let nodes: Vec<f64> = (0..phases).map(|p| f(p as f64 * 0.6 / phases as f64)).collect();
+            let mut c = vec![0.0; phases];
+            let worst = (0..1000)
+                .map(|i| {
+                    let x = i as f64 * 0.6 / 1000.0;
+                    phase_weights(sp, x, &mut c);
+                    (c.iter().zip(&nodes).map(|(a, b)| a * b).sum::<f64>() - f(x)).abs()
+                })
+                .fold(0.0, f64::max);
+            assert!(worst < tol, "{phases} phases: {worst:e}");
+            worst_of.push(worst);
+        }
+        assert!(worst_of[0] / worst_of[1] > 14.0, "fourth order: {worst_of:?}");
+    }
+}
