@@ -236,3 +236,50 @@ impl Structure for DiscreteTrackFe {
         Ok(*self.omega_max.get_or_init(|| w))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    fn params(n_sleepers: usize, elements_per_bay: usize) -> DiscreteTrackParams {
+        DiscreteTrackParams {
+            bending_stiffness: 6.4e6,
+            mass_per_length: 60.3,
+            pad_stiffness: 1.2e8,
+            pad_damping: 5e4,
+            sleeper_spacing: 0.6,
+            sleeper_mass: 150.0,
+            ballast_stiffness: 5e7,
+            ballast_damping: 8e4,
+            n_sleepers,
+            elements_per_bay,
+            positions_per_bay: 1,
+        }
+    }
+
+    /// The power-iteration estimate of the highest frequency against the dense generalized
+    /// eigenproblem (Cholesky of M, symmetric eigenvalues), and the total static reaction:
+    /// the ballast springs carry a unit load on the rail (K u = e: sum of k_b z = 1).
+    #[test]
+    fn highest_frequency_and_static_equilibrium() {
+        let fe = DiscreteTrackFe::new(params(6, 3), "track").unwrap();
+        let n = fe.n_dof();
+        let dense = |a: &SymBand| DMatrix::from_fn(n, n, |i, j| a.get(i, j));
+        let (m, k) = (dense(&fe.m), dense(&fe.k));
+        let l = m.cholesky().unwrap().l();
+        let li = l.clone().try_inverse().unwrap();
+        let a = &li * k * li.transpose();
+        let a = (&a + a.transpose()) * 0.5;
+        let w_dense = a.symmetric_eigenvalues().iter().cloned().fold(0.0, f64::max).sqrt();
+        let w = fe.max_circular_frequency().unwrap();
+        assert!((w - w_dense).abs() < 1e-4 * w_dense, "{w} vs dense {w_dense}");
+
+        let kf = BandedLdlt::new(&fe.k).unwrap();
+        let mut u = vec![0.0; n];
+        u[fe.idx_w[7]] = 1.0;
+        kf.solve(&mut u, 1);
+        let reaction: f64 = fe.idx_z.iter().map(|&z| fe.params.ballast_stiffness * u[z]).sum();
+        assert!((reaction - 1.0).abs() < 1e-12, "{reaction}");
+    }
+}
