@@ -15,8 +15,10 @@ Units: positions [m], times [s]; receivers' outputs vertical, upward positive: d
 only, so there are no horizontal components.
 
 What the core supports on a track (refused otherwise, naming the field): every vehicle at
-one constant speed and direction from t = 0; a translation-invariant rail (continuous
-support); no energy output.
+one constant speed and direction from t = 0; no energy output. The rail may be continuously
+supported (translation-invariant) or discretely supported (``discrete_track``: periodic in the
+load position over a sleeper bay, one source per load position; checked against the direct
+coupled FE run of the same track within 0.5% of the static load).
 """
 
 from __future__ import annotations
