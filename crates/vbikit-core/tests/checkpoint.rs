@@ -236,6 +236,13 @@ fn greens_track_fast_convolution_with_receivers() {
 }
 
 #[test]
+fn discretely_supported_track_periodic_in_the_load_position() {
+    // One source per load position in the sleeper bay (track/periodic.rs), with its pushed
+    // prehistory: the phase forces' history is what the checkpoint must carry.
+    check_case("discrete_track_periodic");
+}
+
+#[test]
 fn greens_track_direct_convolution_with_decimated_receivers() {
     check_case("track_direct_receivers");
 }
