@@ -41,6 +41,7 @@ from .lumped import LumpedSystem, drive_chain
 from .ride import PASSIVE, RideStudy, comfort, ride_frequency_domain, ride_time_domain, skyhook
 from .drive_by import DriveBy, drive_by
 from .animation import Animation, animate
+from .sweep import sweep
 from . import cases
 from . import vibration
 
@@ -76,6 +77,8 @@ __all__ = [
     "animate", "Animation", "drive_by", "DriveBy",
     # tracks (Green's-function carrier, free-field receivers)
     "Track", "Receiver", "plot_receivers",
+    # parameter studies
+    "sweep",
 ]
 
 # Former names, kept as deprecated aliases (a DeprecationWarning on use; same objects).
