@@ -18,6 +18,11 @@
     vbikit batch DIR_OR_TOMLS... --out DIR [--plot]
                                        every case, one result file each (named by file stem),
                                        resumable; DIR/summary.csv: each run's peaks and DAF
+    vbikit sweep CASE.toml [--out DIR] [--workers N]
+                                       a parameter study: the case's [sweep] table (grid over
+                                       dotted paths or derived parameters, quantities, samples)
+                                       run in parallel; writes DIR/<name>_sweep.nc (or .zarr,
+                                       .npz) and DIR/<name>_sweep.png
     vbikit check CASE.toml [--json]    validate a case (simulation or ride) as the run would,
                                        without stepping; --json prints the JSON for the core
     vbikit ride CASE.toml [--out DIR]  ride-comfort study (7-DOF car on the filtered-noise or an
@@ -171,6 +176,12 @@ def _parser() -> argparse.ArgumentParser:
     rd = sub.add_parser("ride", help="run a ride-comfort TOML case (7-DOF car on a random road)")
     rd.add_argument("case", help="ride case file (.toml)")
     rd.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
+    sw = sub.add_parser("sweep", help="run a parameter study: a case with a [sweep] table (grid, quantities, "
+                        "samples); writes OUT/<name>_sweep.nc and .png")
+    sw.add_argument("case", help="case file (.toml) with a [sweep] table")
+    sw.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
+    sw.add_argument("--workers", type=int, default=None, help="grid points in parallel (threads; default: one per core)")
+    sw.add_argument("--no-plot", dest="plot", action="store_false", help="do not write the PNG")
     c = sub.add_parser("check", help="validate a TOML case without running it")
     c.add_argument("case")
     c.add_argument("--json", action="store_true", help="print the JSON handed to the core")
@@ -276,6 +287,14 @@ def main(argv: Optional[List[str]] = None) -> int:
             dest, lines = run_ride_case(args.case, args.out or args.out_top or "vbikit-out")
             print("\n".join(lines))
             print(f"wrote {dest}")
+        elif args.command == "sweep":
+            from .sweep_case import run_sweep_case
+            ds, written = run_sweep_case(args.case, args.out or args.out_top or "vbikit-out", workers=args.workers,
+                                         plot=args.plot)
+            print(f"vbikit sweep: {ds.attrs['n_points']} grid point(s)"
+                  + (f" x {ds.attrs['n_samples']} sample(s)" if ds.attrs["n_samples"] else ""))
+            for w in written:
+                print(f"wrote {w}")
         elif args.command == "check":
             print(_check(args.case, args.json))
     except ConfigError as err:

@@ -197,7 +197,7 @@ def _run_point(sim: Simulation, per_run: List[Quantity], ensemble: List[Quantity
         results = [model.run()] if per_run else []
     else:
         results = model.run_many(samples, threads=threads) if per_run else []
-    runs = np.array([[q.fn(r) for r in results] for q in per_run], dtype=float).reshape(len(per_run), -1)
+    runs = np.array([[q.fn(r) for r in results] for q in per_run], dtype=float).reshape(len(per_run), len(results))
     ens = np.full(len(ensemble), np.nan)
     if ensemble:
         st = model.statistics(samples, threads=threads)
@@ -255,7 +255,8 @@ def sweep(sim: Simulation, grid: Mapping[Key, Sequence[Any]], quantities: Sequen
         outcomes = pool.map(one, points)
     try:
         for idx, (runs, ens) in outcomes:
-            run_vals[idx] = runs
+            if per_run:
+                run_vals[idx] = runs
             ens_vals[idx] = ens
             done += 1
             if callable(progress):
@@ -288,6 +289,7 @@ def sweep(sim: Simulation, grid: Mapping[Key, Sequence[Any]], quantities: Sequen
     ds.attrs["case"] = to_json(sim)
     ds.attrs["quantities"] = ",".join(q.name for q in qs)
     ds.attrs["n_samples"] = n_s if ks is not None else 0
+    ds.attrs["n_points"] = len(points)
     return ds
 
 

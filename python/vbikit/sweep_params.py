@@ -13,6 +13,9 @@ function. The built-in ones (``DERIVED``):
   ``length`` lengthened by the change so it still covers the crossing.
 - ``gj_ei_ratio`` GJ/EI [-]: the torsional stiffness of each element set to the ratio times
   its flexural rigidity (the beam must have torsion: ``polar_mass_per_length``).
+- ``eccentricity`` e [m]: every vehicle's ``lateral_position`` and the outputs'
+  ``lateral_positions`` (the response is read on the vehicle's path, where the twist adds
+  e phi to the deflection; on the centre line a twist does not show).
 - ``vehicle_mass`` [kg]: the body mass of ``vehicles[0]``: a flexible truck's
   ``mass_per_length`` = M / length, else the vehicle's ``sprung_mass``, ``body_mass`` or
   ``mass`` field, whichever it has.
@@ -115,6 +118,19 @@ def _vehicle_mass(value: Any, case: Mapping[str, Any]) -> Dict[str, Any]:
                       "(sweep its field by its dotted path)")
 
 
+def _eccentricity(value: Any, case: Mapping[str, Any]) -> Dict[str, Any]:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not np.isfinite(value):
+        raise ConfigError("eccentricity", value, "must be a finite number [m]")
+    runs = case.get("vehicles") or []
+    if not runs:
+        raise ConfigError("eccentricity", value, "needs a case with vehicles")
+    out: Dict[str, Any] = {f"vehicles[{i}].lateral_position": float(value) for i in range(len(runs))}
+    pos = (case.get("outputs") or {}).get("positions")
+    n = 1 if pos is None else len(pos)
+    out["outputs.lateral_positions"] = [float(value)] * n
+    return out
+
+
 def _vehicle_ei(value: Any, case: Mapping[str, Any]) -> Dict[str, Any]:
     _vehicle(case, "vehicle_flexural_rigidity", value)
     return {"vehicles[0].vehicle.flexural_rigidity": value}
@@ -123,6 +139,7 @@ def _vehicle_ei(value: Any, case: Mapping[str, Any]) -> Dict[str, Any]:
 DERIVED: Dict[str, Derived] = {d.name: d for d in (
     Derived("span", "m", _span, "deck length L: node coordinates and output positions scaled, profiles lengthened"),
     Derived("gj_ei_ratio", "1", _gj_ei, "GJ/EI of the bridge beam: torsional_stiffness = ratio x flexural_rigidity"),
+    Derived("eccentricity", "m", _eccentricity, "lateral offset e of every vehicle's path, the outputs on that path"),
     Derived("vehicle_mass", "kg", _vehicle_mass, "body mass of vehicles[0]"),
     Derived("vehicle_flexural_rigidity", "N m^2", _vehicle_ei, "body EI of vehicles[0] (a flexible truck)"),
 )}

@@ -1,0 +1,159 @@
+"""A parameter study from one TOML case file: ``vbikit sweep CASE.toml [--out DIR]``.
+
+The case file is an ordinary case plus a ``[sweep]`` table::
+
+    [sweep]
+    quantities = ["ensemble_daf", "peak_midspan_displacement"]   # vbikit.sweep_params.QUANTITIES
+    samples = 20                      # optional: Monte Carlo realisations 0..19 per grid point
+                                      #   (or {start = 0, stop = 20}, or a list)
+    plot = { x = "vehicles[0].speed", hue = "gj_ei_ratio" }      # optional figure layout
+    [sweep.grid]                      # the axes: dotted field paths (quoted) or derived names
+    "vehicles[0].speed" = [10.0, 15.0, 20.0]
+    gj_ei_ratio = [0.002, 0.006, 0.01]
+
+Outputs in DIR (default ``vbikit-out``), named after the case (its ``name``, else the file
+stem): ``<name>_sweep.nc`` (netCDF through xarray's engines; else ``.zarr``; else ``.npz``
+with every variable and coordinate, units in ``<name>__units``) and ``<name>_sweep.png``: the
+first quantity (its sample mean with a one-standard-deviation band when it has samples)
+against ``plot.x`` (default: the first axis), one line per value of ``plot.hue`` (default:
+the second axis); every quantity gets its own panel. Other axes must have one value, or the
+figure is refused (the data file is still written).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Tuple
+
+import numpy as np
+
+from .case import tomllib
+from .errors import ConfigError
+from .simulation import Simulation
+from .spec import from_spec
+
+__all__ = ["load_sweep_case", "run_sweep_case", "write_dataset", "plot_sweep"]
+
+SWEEP_KEYS = ("grid", "quantities", "samples", "plot", "workers")
+
+
+def load_sweep_case(path) -> Tuple[Simulation, Dict[str, Any]]:
+    """``(simulation, sweep table)`` of a case file with a ``[sweep]`` table."""
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except OSError as err:
+        raise ConfigError("file", path, f"cannot read the case file ({err.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ConfigError("file", path, f"invalid TOML: {err}") from None
+    table = data.pop("sweep", None)
+    if table is None:
+        raise ConfigError("sweep", None, "a sweep case needs a [sweep] table (grid, quantities)")
+    if not isinstance(table, Mapping):
+        raise ConfigError("sweep", table, "must be a table")
+    for k in table:
+        if k not in SWEEP_KEYS:
+            raise ConfigError(f"sweep.{k}", table[k], f"unknown key (known: {', '.join(SWEEP_KEYS)})")
+    if "grid" not in table:
+        raise ConfigError("sweep.grid", None, "needs the grid: [sweep.grid] with parameter = [values]")
+    sim = from_spec(data, base_dir=os.path.dirname(os.path.abspath(path)))
+    plot = table.get("plot", {})
+    if not isinstance(plot, Mapping):
+        raise ConfigError("sweep.plot", plot, "must be a table {x = ..., hue = ...}")
+    for k in plot:
+        if k not in ("x", "hue"):
+            raise ConfigError(f"sweep.plot.{k}", plot[k], "unknown key (known: x, hue)")
+        if plot[k] not in table["grid"]:
+            raise ConfigError(f"sweep.plot.{k}", plot[k], f"is not an axis of sweep.grid ({', '.join(table['grid'])})")
+    return sim, dict(table)
+
+
+def write_dataset(ds, stem: str) -> str:
+    """Write ``ds`` as ``stem.nc`` (netCDF: any engine xarray has), else ``stem.zarr``, else
+    ``stem.npz``; returns the path written."""
+    nc = stem + ".nc"
+    try:
+        ds.to_netcdf(nc)
+        return nc
+    except (ImportError, ValueError) as err:  # no netCDF engine installed (ValueError names it)
+        if os.path.exists(nc):
+            os.remove(nc)
+        reason = err
+    try:
+        import zarr  # noqa: F401
+        path = stem + ".zarr"
+        ds.to_zarr(path, mode="w")
+        return path
+    except ImportError:
+        pass
+    path = stem + ".npz"
+    arrays = {str(k): np.asarray(v.values) for k, v in {**ds.coords, **ds.data_vars}.items()}
+    arrays.update({f"{k}__units": np.asarray(v.attrs.get("units", "")) for k, v in {**ds.coords, **ds.data_vars}.items()})
+    arrays.update({f"{k}__dims": np.asarray(list(v.dims), dtype=str) for k, v in ds.data_vars.items()})
+    np.savez(path, **arrays)
+    del reason
+    return path
+
+
+def _label(ds, name: str) -> str:
+    u = ds[name].attrs.get("units", "")
+    return f"{name} [{u}]" if u and u != "1" else name
+
+
+def plot_sweep(ds, path: str, x: Optional[str] = None, hue: Optional[str] = None, quantities: Optional[List[str]] = None) -> str:
+    """A figure of the sweep (see the module doc); returns ``path``."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    axes = [d for d in ds.dims if d != "sample"]
+    x = x or axes[0]
+    if hue is None and len(axes) > 1:
+        hue = next(a for a in axes if a != x)
+    for a in axes:
+        if a not in (x, hue) and ds.sizes[a] > 1:
+            raise ConfigError("sweep.plot", {"x": x, "hue": hue}, f"axis {a} has {ds.sizes[a]} values: name it as x or hue")
+    names = quantities or [q for q in ds.attrs.get("quantities", "").split(",") if q] or list(ds.data_vars)
+    fig, panels = plt.subplots(len(names), 1, figsize=(6.4, 3.2 * len(names)), squeeze=False)
+    for ax, q in zip(panels[:, 0], names):
+        mean_name = f"{q}_mean" if f"{q}_mean" in ds else q
+        da = ds[mean_name]
+        std = ds.get(f"{q}_std")
+        hues = [None] if hue is None else list(ds[hue].values)
+        for h in hues:
+            sel = {} if h is None else {hue: h}
+            y = da.sel(sel).squeeze()
+            xs = ds[x].values
+            line, = ax.plot(xs, np.atleast_1d(y.values), marker="o", label=None if h is None else f"{hue} = {h:g}"
+                            if isinstance(h, (float, np.floating)) else f"{hue} = {h}")
+            if std is not None:
+                s = np.atleast_1d(std.sel(sel).squeeze().values)
+                ax.fill_between(xs, np.atleast_1d(y.values) - s, np.atleast_1d(y.values) + s, color=line.get_color(), alpha=0.2)
+        ax.set_xlabel(_label(ds, x))
+        ax.set_ylabel(_label(ds, q) + (" (mean +- std)" if std is not None else ""))
+        ax.grid(True, alpha=0.3)
+        if hue is not None:
+            ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def run_sweep_case(path, out: str = "vbikit-out", workers: Optional[int] = None, plot: bool = True,
+                   progress: Any = None) -> Tuple[Any, List[str]]:
+    """Run the sweep of a case file; ``(dataset, paths written)``."""
+    from .cli import case_name
+    from .sweep import sweep
+    sim, table = load_sweep_case(path)
+    workers = workers if workers is not None else table.get("workers")
+    ds = sweep(sim, table["grid"], quantities=table.get("quantities", ("midspan_daf", "peak_midspan_displacement")),
+               samples=table.get("samples"), workers=workers, progress=progress)
+    os.makedirs(out, exist_ok=True)
+    stem = os.path.join(out, f"{case_name(os.fspath(path))}_sweep")
+    written = [write_dataset(ds, stem)]
+    if plot:
+        p = table.get("plot", {})
+        written.append(plot_sweep(ds, stem + ".png", x=p.get("x"), hue=p.get("hue")))
+    return ds, written
