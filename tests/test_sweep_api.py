@@ -145,3 +145,20 @@ def test_every_study_example_loads():
         sim, table = load_sweep_case(os.path.join(EXAMPLES, name))
         axes, points = sweep_points(sim, table["grid"])  # every grid point validated
         assert len(points) == int(np.prod([len(v) for _, v, _ in axes]))
+
+
+def test_npz_when_xarray_has_no_netcdf_or_zarr(tmp_path, monkeypatch):
+    import sys
+
+    from vbikit.sweep_case import write_dataset
+    ds = vb.sweep(case(rough=False), {"vehicles[0].speed": [12.0, 20.0]}, quantities=("midspan_daf",))
+
+    def no_engine(self, *a, **k):
+        raise ValueError("cannot find an engine for netCDF")
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", no_engine)
+    monkeypatch.setitem(sys.modules, "zarr", None)  # import zarr raises ImportError
+    path = write_dataset(ds, str(tmp_path / "s"))
+    assert path.endswith(".npz")
+    got = np.load(path)
+    np.testing.assert_array_equal(got["midspan_daf"], ds["midspan_daf"].values)
+    assert str(got["vehicles[0].speed__units"]) == "m/s" and list(got["midspan_daf__dims"]) == ["vehicles[0].speed"]

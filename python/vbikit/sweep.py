@@ -28,6 +28,12 @@ releases the GIL while it steps), each point's samples run on one prepared model
 fewer points than workers, the points run one after another and the core spreads the
 samples over the threads instead. Every run is computed alone, so the numbers do not depend
 on ``workers`` and equal the individual runs bit for bit.
+
+Cost: asking for per-run and ensemble quantities together runs each point's samples twice
+(``Model.run_many`` for the per-run values, ``Model.statistics`` for the ensemble, so the
+ensemble numbers are the core's own); ask for one kind to halve it. The Dataset is built in
+memory (no stores, no resume after a kill): for studies of hours, use a batch
+(:mod:`vbikit.batch_plan`) with the same grid.
 """
 
 from __future__ import annotations

@@ -76,10 +76,9 @@ def write_dataset(ds, stem: str) -> str:
     try:
         ds.to_netcdf(nc)
         return nc
-    except (ImportError, ValueError) as err:  # no netCDF engine installed (ValueError names it)
+    except (ImportError, ValueError):  # no netCDF engine installed (xarray's ValueError names it)
         if os.path.exists(nc):
             os.remove(nc)
-        reason = err
     try:
         import zarr  # noqa: F401
         path = stem + ".zarr"
@@ -92,7 +91,6 @@ def write_dataset(ds, stem: str) -> str:
     arrays.update({f"{k}__units": np.asarray(v.attrs.get("units", "")) for k, v in {**ds.coords, **ds.data_vars}.items()})
     arrays.update({f"{k}__dims": np.asarray(list(v.dims), dtype=str) for k, v in ds.data_vars.items()})
     np.savez(path, **arrays)
-    del reason
     return path
 
 
