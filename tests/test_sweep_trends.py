@@ -150,3 +150,28 @@ def test_daf_against_span():
     assert -0.12 < d.mean() < 0          # falls from 14 to 30 m, by less than the paper's 12 %
     assert np.all(d > -0.12)
     assert np.all(daf[1] > np.maximum(daf[0], daf[2]))  # 20 m is the largest: not monotonic
+
+
+def test_daf_over_mass_and_roughness_with_speed():
+    """Paper (4.3.2-4.3.3, Figs 27-28): the combined effect of a heavier vehicle and a higher
+    speed raises the DAF (against the classical fall with mass); a rougher deck raises it,
+    more so at speed.
+
+    Ours (body mass 12, 18, 24 t at 10 and 25 m/s; S(omega0) = 1e-6, 4e-6, 16e-6 m^3 at 60
+    km/h): a rougher deck raises the DAF monotonically (reproduced), and as the model is
+    linear, DAF - 1 (nearly all of it the scatter sigma, proportional to the roughness
+    amplitude sqrt(S)) doubles each time S quadruples (1.94x and 1.97x). A heavier truck lowers
+    it at both speeds, as in the classical studies: the paper's rise with mass and speed
+    together is not reproduced. Reason: the static response grows with the mass while the
+    dynamic increment, driven by the deck's roughness through the tyres, grows less; our
+    truck's suspension is the built-in TATA's at every mass, so its body frequency falls
+    with the mass."""
+    mass = vb.sweep(paper_case(), {"vehicle_mass": [12000.0, 18000.0, 24000.0], "vehicles[0].speed": [10.0, 25.0]},
+                    ("ensemble_daf",), samples=N_SAMPLES // 2)
+    rough = vb.sweep(paper_case(), {"profiles[0].s_omega0": [1e-6, 4e-6, 16e-6]}, ("ensemble_daf",), samples=N_SAMPLES // 2)
+    dm, dr = mass["ensemble_daf"].values, rough["ensemble_daf"].values
+    print(f"\nbody mass 12, 18, 24 t (rows) x 10, 25 m/s: DAF\n{np.round(dm, 3)}\nS(omega0) 1e-6, 4e-6, 16e-6 m^3: DAF {np.round(dr, 3)}")
+    assert np.all(np.diff(dr) > 0)
+    ratio = (dr[1:] - 1) / (dr[:-1] - 1)
+    assert np.all((ratio > 1.8) & (ratio < 2.1)), ratio
+    assert np.all(np.diff(dm, axis=0) < 0)
