@@ -162,3 +162,15 @@ def test_npz_when_xarray_has_no_netcdf_or_zarr(tmp_path, monkeypatch):
     got = np.load(path)
     np.testing.assert_array_equal(got["midspan_daf"], ds["midspan_daf"].values)
     assert str(got["vehicles[0].speed__units"]) == "m/s" and list(got["midspan_daf__dims"]) == ["vehicles[0].speed"]
+
+
+def test_surface_and_line_figures(tmp_path):
+    from vbikit.sweep_case import plot_sweep
+    ds = vb.sweep(case(rough=False), {"vehicles[0].speed": [12.0, 20.0], "span": [16.0, 24.0]},
+                  quantities=("midspan_daf", "peak_midspan_displacement"))
+    for kw in ({"x": "vehicles[0].speed", "y": "span"}, {"x": "span", "hue": "vehicles[0].speed"}, {}):
+        path = plot_sweep(ds, str(tmp_path / "f.png"), **kw)
+        assert os.path.getsize(path) > 10000
+    with pytest.raises(vb.ConfigError) as err:  # an axis of several values left out
+        plot_sweep(ds.expand_dims(extra=[1.0, 2.0]), str(tmp_path / "g.png"), x="span", hue="vehicles[0].speed")
+    assert err.value.field == "sweep.plot"

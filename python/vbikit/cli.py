@@ -252,6 +252,17 @@ def _batch(args) -> int:
     return outcome.exit_code
 
 
+def _sweep_progress():
+    """On a terminal, one line ``grid point i/n`` redrawn as the sweep's points finish."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(done: int, total: int) -> None:
+        sys.stderr.write(f"\r\x1b[2Kvbikit sweep: grid point {done}/{total}" + ("\n" if done == total else ""))
+        sys.stderr.flush()
+    return show
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     where = getattr(args, "case", None)
@@ -290,7 +301,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         elif args.command == "sweep":
             from .sweep_case import run_sweep_case
             ds, written = run_sweep_case(args.case, args.out or args.out_top or "vbikit-out", workers=args.workers,
-                                         plot=args.plot)
+                                         plot=args.plot, progress=_sweep_progress())
             print(f"vbikit sweep: {ds.attrs['n_points']} grid point(s)"
                   + (f" x {ds.attrs['n_samples']} sample(s)" if ds.attrs["n_samples"] else ""))
             for w in written:

@@ -7,6 +7,7 @@ The case file is an ordinary case plus a ``[sweep]`` table::
     samples = 20                      # optional: Monte Carlo realisations 0..19 per grid point
                                       #   (or {start = 0, stop = 20}, or a list)
     plot = { x = "vehicles[0].speed", hue = "gj_ei_ratio" }      # optional figure layout
+                                      #   (or { x = ..., y = ... }: a surface per quantity)
     [sweep.grid]                      # the axes: dotted field paths (quoted) or derived names
     "vehicles[0].speed" = [10.0, 15.0, 20.0]
     gj_ei_ratio = [0.002, 0.006, 0.01]
@@ -16,8 +17,10 @@ stem): ``<name>_sweep.nc`` (netCDF through xarray's engines; else ``.zarr``; els
 with every variable and coordinate, units in ``<name>__units``) and ``<name>_sweep.png``: the
 first quantity (its sample mean with a one-standard-deviation band when it has samples)
 against ``plot.x`` (default: the first axis), one line per value of ``plot.hue`` (default:
-the second axis); every quantity gets its own panel. Other axes must have one value, or the
-figure is refused (the data file is still written).
+the second axis); every quantity gets its own panel. With ``plot.y`` instead of ``hue``, each
+panel is a surface over (x, y), the paper's DAF surfaces (colours, values written in the
+cells). Other axes must have one value, or the figure is refused (the data file is still
+written).
 """
 
 from __future__ import annotations
@@ -61,9 +64,11 @@ def load_sweep_case(path) -> Tuple[Simulation, Dict[str, Any]]:
     plot = table.get("plot", {})
     if not isinstance(plot, Mapping):
         raise ConfigError("sweep.plot", plot, "must be a table {x = ..., hue = ...}")
+    if "hue" in plot and "y" in plot:
+        raise ConfigError("sweep.plot.y", plot["y"], "give hue (lines) or y (a surface), not both")
     for k in plot:
-        if k not in ("x", "hue"):
-            raise ConfigError(f"sweep.plot.{k}", plot[k], "unknown key (known: x, hue)")
+        if k not in ("x", "hue", "y"):
+            raise ConfigError(f"sweep.plot.{k}", plot[k], "unknown key (known: x, hue, y)")
         if plot[k] not in table["grid"]:
             raise ConfigError(f"sweep.plot.{k}", plot[k], f"is not an axis of sweep.grid ({', '.join(table['grid'])})")
     return sim, dict(table)
@@ -99,7 +104,8 @@ def _label(ds, name: str) -> str:
     return f"{name} [{u}]" if u and u != "1" else name
 
 
-def plot_sweep(ds, path: str, x: Optional[str] = None, hue: Optional[str] = None, quantities: Optional[List[str]] = None) -> str:
+def plot_sweep(ds, path: str, x: Optional[str] = None, hue: Optional[str] = None, quantities: Optional[List[str]] = None,
+               y: Optional[str] = None) -> str:
     """A figure of the sweep (see the module doc); returns ``path``."""
     import matplotlib
     matplotlib.use("Agg", force=False)
@@ -107,27 +113,31 @@ def plot_sweep(ds, path: str, x: Optional[str] = None, hue: Optional[str] = None
 
     axes = [d for d in ds.dims if d != "sample"]
     x = x or axes[0]
-    if hue is None and len(axes) > 1:
+    if hue is None and y is None and len(axes) > 1:
         hue = next(a for a in axes if a != x)
     for a in axes:
-        if a not in (x, hue) and ds.sizes[a] > 1:
-            raise ConfigError("sweep.plot", {"x": x, "hue": hue}, f"axis {a} has {ds.sizes[a]} values: name it as x or hue")
+        if a not in (x, hue, y) and ds.sizes[a] > 1:
+            raise ConfigError("sweep.plot", {"x": x, "hue": hue, "y": y}, f"axis {a} has {ds.sizes[a]} values: "
+                              "name it as x, hue or y")
     names = quantities or [q for q in ds.attrs.get("quantities", "").split(",") if q] or list(ds.data_vars)
-    fig, panels = plt.subplots(len(names), 1, figsize=(6.4, 3.2 * len(names)), squeeze=False)
+    fig, panels = plt.subplots(len(names), 1, figsize=(6.4, (4.2 if y else 3.2) * len(names)), squeeze=False)
     for ax, q in zip(panels[:, 0], names):
+        if y is not None:
+            _surface(fig, ax, ds, q, x, y)
+            continue
         mean_name = f"{q}_mean" if f"{q}_mean" in ds else q
         da = ds[mean_name]
         std = ds.get(f"{q}_std")
         hues = [None] if hue is None else list(ds[hue].values)
         for h in hues:
             sel = {} if h is None else {hue: h}
-            y = da.sel(sel).squeeze()
+            ys = np.atleast_1d(da.sel(sel).squeeze().values)
             xs = ds[x].values
-            line, = ax.plot(xs, np.atleast_1d(y.values), marker="o", label=None if h is None else f"{hue} = {h:g}"
+            line, = ax.plot(xs, ys, marker="o", label=None if h is None else f"{hue} = {h:g}"
                             if isinstance(h, (float, np.floating)) else f"{hue} = {h}")
             if std is not None:
                 s = np.atleast_1d(std.sel(sel).squeeze().values)
-                ax.fill_between(xs, np.atleast_1d(y.values) - s, np.atleast_1d(y.values) + s, color=line.get_color(), alpha=0.2)
+                ax.fill_between(xs, ys - s, ys + s, color=line.get_color(), alpha=0.2)
         ax.set_xlabel(_label(ds, x))
         ax.set_ylabel(_label(ds, q) + (" (mean +- std)" if std is not None else ""))
         ax.grid(True, alpha=0.3)
@@ -137,6 +147,21 @@ def plot_sweep(ds, path: str, x: Optional[str] = None, hue: Optional[str] = None
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _surface(fig, ax, ds, q: str, x: str, y: str) -> None:
+    """Quantity ``q`` (its sample mean when it has samples) over the (x, y) grid, cell by cell
+    (the grid may be uneven: cells are drawn by index, labelled with the values)."""
+    name = f"{q}_mean" if f"{q}_mean" in ds else q
+    z = ds[name].squeeze().transpose(y, x).values
+    mesh = ax.pcolormesh(np.arange(z.shape[1] + 1) - 0.5, np.arange(z.shape[0] + 1) - 0.5, z, shading="flat", cmap="viridis")
+    for (i, j), v in np.ndenumerate(z):
+        ax.text(j, i, f"{v:.3g}", ha="center", va="center", fontsize="x-small", color="w")
+    ax.set_xticks(range(z.shape[1]), [f"{v:g}" if isinstance(v, (float, np.floating)) else str(v) for v in ds[x].values])
+    ax.set_yticks(range(z.shape[0]), [f"{v:g}" if isinstance(v, (float, np.floating)) else str(v) for v in ds[y].values])
+    ax.set_xlabel(_label(ds, x))
+    ax.set_ylabel(_label(ds, y))
+    fig.colorbar(mesh, ax=ax, label=_label(ds, q) + (" (sample mean)" if name != q else ""))
 
 
 def run_sweep_case(path, out: str = "vbikit-out", workers: Optional[int] = None, plot: bool = True,
@@ -153,5 +178,5 @@ def run_sweep_case(path, out: str = "vbikit-out", workers: Optional[int] = None,
     written = [write_dataset(ds, stem)]
     if plot:
         p = table.get("plot", {})
-        written.append(plot_sweep(ds, stem + ".png", x=p.get("x"), hue=p.get("hue")))
+        written.append(plot_sweep(ds, stem + ".png", x=p.get("x"), hue=p.get("hue"), y=p.get("y")))
     return ds, written
