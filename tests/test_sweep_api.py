@@ -93,6 +93,8 @@ def test_refusals_name_the_field():
         (dict(grid={"span": [20.0]}, workers=0), "workers"),
         (dict(grid={"vehicles[0].vehicle.n_modes": [1.5]}), "vehicles[0].vehicle.n_modes"),
         (dict(grid={Derived("bad", "", lambda v, c: 1 / 0): [1.0]}), "bad"),
+        (dict(grid={"vehicles[0].lateral_position": [0.5], "eccentricity": [1.0]}), "grid.eccentricity"),
+        (dict(grid={"bridge.beam": [{}], "span": [25.0]}), "grid.span"),
     ]
     for kw, field in cases:
         with pytest.raises(vb.ConfigError) as err:

@@ -163,19 +163,33 @@ def sweep_points(sim: Simulation, grid: Mapping[Key, Sequence[Any]]):
     points = []
     for idx in itertools.product(*(range(len(v)) for _, v in axes)):
         overrides: Dict[str, Any] = {}
+        owner: Dict[str, str] = {}  # which axis set each path: two axes must not set one field
         for (key, values), i in zip(axes, idx):
             if isinstance(key, Derived):
                 try:
-                    overrides.update(key.overrides(values[i], base))
+                    these = dict(key.overrides(values[i], base))
                 except ConfigError:
                     raise
                 except Exception as err:  # a user's Derived failing: name the parameter
                     raise ConfigError(key.name, values[i], f"derived parameter failed: {type(err).__name__}: {err}") from None
             else:
-                overrides[key] = values[i]
+                these = {key: values[i]}
+            for path, v in these.items():
+                other = next((o for p, o in owner.items() if _overlap(p, path)), None)
+                if other is not None:
+                    raise ConfigError(f"grid.{_key_name(key)}", values[i], f"sets {path}, which axis {other} sets too")
+                owner[path] = _key_name(key)
+                overrides[path] = v
         point_sim = _point(base, overrides, axes, idx)
         points.append((idx, overrides, point_sim))
     return [(_key_name(k), v, k) for k, v in axes], points
+
+
+def _overlap(a: str, b: str) -> bool:
+    """Whether dotted paths ``a`` and ``b`` set the same field or one holds the other."""
+    ka, kb = _parse_path(a), _parse_path(b)
+    n = min(len(ka), len(kb))
+    return ka[:n] == kb[:n]
 
 
 def _point(base: Dict[str, Any], overrides: Dict[str, Any], axes, idx) -> Simulation:
