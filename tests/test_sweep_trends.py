@@ -89,8 +89,10 @@ def test_daf_against_torsional_to_flexural_rigidity():
     76-77 %, 12.5 -> 2.9 mm: the twist e phi dominates a torsionally soft deck), but the eq 47
     DAF changes by -9 %, +2 %, -9 % for the three vehicle EI (64 samples). Reason: our Y_static is
     the static response at the same point (on the path, twist included), which falls with GJ
-    as the dynamic response does, so their ratio barely moves. The paper's 23-34 % fall is not
-    reproduced; it would follow from a Y_static that does not soften with torsion."""
+    as the dynamic response does (9.4 -> 2.4 mm), so their ratio barely moves. The paper's
+    23-34 % fall is not reproduced. Normalising the path response by the centre-line static
+    response (0.71 mm, not changed by GJ) instead would make the "DAF" fall by about 68 %
+    (7.2 -> 2.3), not 23-34 % either: we find no reading of its eq 47 that gives them."""
     grid = {"gj_ei_ratio": [0.002, 0.01], "vehicle_flexural_rigidity": [5.3e6, 6.4e7, 8.2e10]}
     ds = vb.sweep(paper_case(), grid, STATS, samples=N_SAMPLES)
     daf = ds["ensemble_daf"].values
