@@ -329,3 +329,9 @@ def load_batch(path: PathLike) -> BatchPlan:
         raise ConfigError("file", path, f"invalid TOML: {err}") from None
     d = os.path.dirname(os.path.abspath(path))
     return BatchPlan.from_dict(data, base_dir=d, source=os.path.basename(path))
+
+
+# The parameter sweep (vbikit.sweep) shares these rules: its grid keys are the same dotted
+# paths, its case files' samples the same {start, stop} tables.
+parse_path = _parse_path
+parse_samples = _samples

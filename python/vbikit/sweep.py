@@ -46,7 +46,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .batch_plan import _parse_path, apply_overrides
+from .batch_plan import apply_overrides, parse_path, parse_samples
 from .errors import ConfigError
 from .simulation import Simulation
 from .spec import from_spec, to_json, to_spec
@@ -74,7 +74,7 @@ def _axes(grid: Any) -> List[Tuple[Key, List[Any]]]:
         elif isinstance(key, str) and key in DERIVED:
             key, name = DERIVED[key], key
         else:
-            _parse_path(key)  # refuses what is not a dotted path, naming it
+            parse_path(key)  # refuses what is not a dotted path, naming it
             name = key
         if name in names or name == "sample":
             raise ConfigError(f"grid.{name}", values, "names an axis twice (or is 'sample', the samples' axis)")
@@ -127,8 +127,7 @@ def _samples(samples: Any) -> Optional[List[int]]:
             raise ConfigError("samples", samples, "must be >= 1 (or a list of sample indices, or None)")
         return list(range(int(samples)))
     if isinstance(samples, Mapping):  # the case file's {start = 0, stop = n}
-        from .batch_plan import _samples as plan_samples
-        return [int(k) for k in plan_samples(dict(samples))]
+        return [int(k) for k in parse_samples(dict(samples))]
     try:
         ks = list(samples)
     except TypeError:
@@ -187,7 +186,7 @@ def sweep_points(sim: Simulation, grid: Mapping[Key, Sequence[Any]]):
 
 def _overlap(a: str, b: str) -> bool:
     """Whether dotted paths ``a`` and ``b`` set the same field or one holds the other."""
-    ka, kb = _parse_path(a), _parse_path(b)
+    ka, kb = parse_path(a), parse_path(b)
     n = min(len(ka), len(kb))
     return ka[:n] == kb[:n]
 
