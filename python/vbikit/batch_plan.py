@@ -14,7 +14,7 @@ A batch TOML::
     "profiles[0].class" = ["A", "B"]
 
     [[runs]]                                  # optional: explicit runs (each crossed with the grid)
-    label = "heavy"                           # optional readable name
+    label = "heavy"                           # optional readable name (for the entry's overrides)
     "vehicles[0].vehicle.sprung_mass" = 12000.0
 
 A path is the dotted field path of the case as TOML/JSON (``vehicles[0].speed``,
@@ -222,7 +222,8 @@ class BatchPlan:
                     if rid in seen:  # the same run listed twice: run it once
                         continue
                     seen.add(rid)
-                    runs.append(BatchRun(rid, _label(overrides, sample, name), overrides, sample, key, len(runs)))
+                    shown = {p: v for p, v in overrides.items() if p not in entry} if name else overrides
+                    runs.append(BatchRun(rid, _label(shown, sample, name), overrides, sample, key, len(runs)))
         name = d.get("name", "batch")
         return cls(base, case_dir, runs, columns, name=str(name), source=source)
 
@@ -234,6 +235,27 @@ class BatchPlan:
             sim = from_spec(apply_overrides(self.base, run.overrides), base_dir=self.base_dir)
             self._sims[run.case_key] = sim
         return sim
+
+    def check(self) -> Tuple[List[Tuple[BatchRun, ConfigError]], int]:
+        """Validate every case of the batch in the core without running it (as
+        :func:`vbikit.validate`): ``([(first run of a bad case, its ConfigError), ...], total
+        steps of the valid runs)``. A batch checked before the night finds its bad overrides
+        before the night."""
+        from .validation import validate
+        bad: List[Tuple[BatchRun, ConfigError]] = []
+        steps = 0
+        per_case: Dict[str, Optional[int]] = {}
+        for run in self.runs:
+            if run.case_key not in per_case:
+                try:
+                    per_case[run.case_key] = int(validate(self.simulation(run))["n_steps"])
+                except ConfigError as err:
+                    per_case[run.case_key] = None
+                    bad.append((run, err))
+                self.forget(run)
+            if per_case[run.case_key] is not None:
+                steps += per_case[run.case_key]
+        return bad, steps
 
     def forget(self, run: BatchRun) -> None:
         """Drop the cached Simulation of ``run``'s case (all its runs are done)."""

@@ -202,6 +202,11 @@ class BatchProgress:
                 self._fractions[run_id] = min(1.0, steps / n_steps)
         self.refresh()
 
+    def end(self, run_id: str) -> None:
+        """``run_id`` is no longer running (its worker moves on; :meth:`finish` counts it)."""
+        with self._lock:
+            self._fractions.pop(run_id, None)
+
     def finish(self, run_id: str, ok: bool) -> None:
         with self._lock:
             self._fractions.pop(run_id, None)
@@ -378,12 +383,20 @@ def _run_locked(plan, out, workers, client, progress, log, checkpoint_interval, 
     return outcome
 
 
+def _cores() -> int:
+    """The cores this process may run on (its affinity where the system tells it)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover (macOS, Windows)
+        return os.cpu_count() or 1
+
+
 def _store_path(out: str, run: BatchRun) -> str:
     return os.path.join(out, RUNS_DIR, run.id + STORE_SUFFIX)
 
 
 def _run_threads(plan, pending, out, workers, bar, finished, run_to_store, checkpoint_interval, chunk_steps) -> None:
-    workers = min(workers or os.cpu_count() or 1, len(pending))
+    workers = min(workers or _cores(), len(pending))
     models = _Models(plan, pending)
     stop = threading.Event()
 
@@ -412,6 +425,7 @@ def _run_threads(plan, pending, out, workers, bar, finished, run_to_store, check
             fail["traceback"] = traceback.format_exc()
             return run, None, fail, _time.monotonic() - t0
         finally:
+            bar.end(run.id)
             models.done(run)
 
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="vbikit-batch")
@@ -454,15 +468,16 @@ def _worker_model(case_key: str, spec_json: str):
     return model
 
 
-def remote_run(task: Dict[str, Any]) -> Tuple[str, Any, float]:
-    """One run on a Dask worker: ``("ok", record, seconds)`` or ``("failed", failure, seconds)``
-    (failures travel as records, so nothing but plain data crosses the network)."""
+def remote_run(task: Dict[str, Any], spec_json: str) -> Tuple[str, Any, float]:
+    """One run on a Dask worker (``spec_json``: its case as the core's JSON):
+    ``("ok", record, seconds)`` or ``("failed", failure, seconds)`` (failures travel as
+    records, so nothing but plain data crosses the network)."""
     from .batch_plan import BatchRun
     run = BatchRun(**task["run"])
     t0 = _time.monotonic()
     run_to_store, _ = store_api()
     try:
-        model = _worker_model(run.case_key, task["spec"])
+        model = _worker_model(run.case_key, spec_json)
         rec = run_to_store(model.simulation, task["path"], run.sample, model=model,
                            checkpoint_interval=task["checkpoint_interval"], chunk_steps=task["chunk_steps"])
         return "ok", rec, _time.monotonic() - t0
@@ -480,18 +495,24 @@ def _run_dask(client, plan, pending, out, bar, finished, checkpoint_interval, ch
     from .spec import to_json
     futures = {}
     nonce = uuid.uuid4().hex[:8]
+    specs: Dict[str, Any] = {}  # case -> its JSON on the cluster (one copy, shared by its samples)
     for run in pending:
-        try:  # validated here: a bad case fails without reaching a worker
-            spec = to_json(plan.simulation(run))
-        except (ConfigError, SolverError, MemoryError) as err:
+        if run.case_key not in specs:
+            try:  # validated here: a bad case fails without reaching a worker
+                spec = to_json(plan.simulation(run))
+                specs[run.case_key] = client.scatter(spec, hash=False)
+            except (ConfigError, SolverError, MemoryError) as err:
+                specs[run.case_key] = err
+            plan.forget(run)
+        spec = specs[run.case_key]
+        if isinstance(spec, BaseException):
             bar.start(run.id)
-            finished(run, None, failure_record(run, err), 0.0)
+            finished(run, None, failure_record(run, spec), 0.0)
             continue
         task = {"run": {"id": run.id, "label": run.label, "overrides": run.overrides, "sample": run.sample,
                         "case_key": run.case_key, "index": run.index},
-                "spec": spec, "path": _store_path(out, run), "checkpoint_interval": checkpoint_interval,
-                "chunk_steps": chunk_steps}
-        fut = client.submit(remote_run, task, key=f"vbikit-run-{run.id}-{nonce}", pure=False)
+                "path": _store_path(out, run), "checkpoint_interval": checkpoint_interval, "chunk_steps": chunk_steps}
+        fut = client.submit(remote_run, task, spec, key=f"vbikit-run-{run.id}-{nonce}", pure=False)
         futures[fut] = run
     # The scheduler starts tasks about in submission order: count as running the first as
     # many as the cluster has threads, and the next one each time one finishes.

@@ -24,7 +24,8 @@
                                        run in parallel; writes DIR/<name>_sweep.nc (or .zarr,
                                        .npz) and DIR/<name>_sweep.png
     vbikit check CASE.toml [--json]    validate a case (simulation or ride) as the run would,
-                                       without stepping; --json prints the JSON for the core
+                                       without stepping; --json prints the JSON for the core;
+                                       a batch TOML: every case of the batch
     vbikit ride CASE.toml [--out DIR]  ride-comfort study (7-DOF car on the filtered-noise or an
                                        ISO 8608 road): prints RMS and Wk-weighted body
                                        acceleration and the comfort label, writes
@@ -158,8 +159,9 @@ def _parser() -> argparse.ArgumentParser:
                    "(default: automatic, written on the frames)")
     r.add_argument("--time-window", type=float, nargs=2, metavar=("T0", "T1"), default=None,
                    help="animate only t0 .. t1 [s]")
-    b = sub.add_parser("batch", help="run many TOML cases (directories or files), resumable; writes OUT/summary.csv "
-                       "(each run's peak contact forces, peak midspan displacement and DAF)")
+    b = sub.add_parser("batch", help="run a batch TOML (a base case, a grid of overrides, samples) in parallel, or "
+                       "many TOML cases (directories or files); resumable; writes OUT/summary.csv (each run's peak "
+                       "contact forces, peak midspan displacement and DAF)")
     b.add_argument("cases", nargs="+", help="a batch TOML (with a [base] case), or case TOML files or directories of them")
     b.add_argument("--out", required=True, help="output directory: runs/<id>.zarr per run of a batch TOML, or "
                    "<name>.npz per case (named by file stem); summary.csv")
@@ -204,6 +206,21 @@ def _is_ride_case(path: str) -> bool:
         return False  # load_case reports it
     ride_keys = {f.name for f in fields(RideStudy)}
     return "vehicles" not in data and any(k in ride_keys for k in data)
+
+
+def _check_batch(path: str) -> int:
+    """Validate every case of a batch TOML through the core (without stepping), one line per
+    bad case; exits 2 when there is one."""
+    from .batch_plan import load_batch
+    plan = load_batch(path)
+    bad, steps = plan.check()
+    n_cases = len({r.case_key for r in plan.runs})
+    for run, err in bad:
+        print(f"vbikit: {path}: run {run.id} ({run.label}): invalid configuration: {err}", file=sys.stderr)
+    if bad:
+        return 2
+    print(f"{path}: valid batch: {len(plan.runs)} run(s) of {n_cases} case(s), {steps} steps in all")
+    return 0
 
 
 def _check(path: str, as_json: bool) -> str:
@@ -307,6 +324,9 @@ def main(argv: Optional[List[str]] = None) -> int:
             for w in written:
                 print(f"wrote {w}")
         elif args.command == "check":
+            from .batch_plan import is_batch_file
+            if is_batch_file(args.case) and not args.json:
+                return _check_batch(args.case)
             print(_check(args.case, args.json))
     except ConfigError as err:
         print(f"vbikit: {where}invalid configuration: {err}", file=sys.stderr)

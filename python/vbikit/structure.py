@@ -58,7 +58,7 @@ class VerticalSpring(ck.Config):
 
     def __post_init__(self):
         self._set("node", ck.integer("node", self.node, 0))
-        self._set("stiffness", ck.positive("stiffness", self.stiffness))
+        self._set("stiffness", ck.finite("stiffness", self.stiffness))  # > 0: the core's rule
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +69,7 @@ class RotationalSpring(ck.Config):
 
     def __post_init__(self):
         self._set("node", ck.integer("node", self.node, 0))
-        self._set("stiffness", ck.positive("stiffness", self.stiffness))
+        self._set("stiffness", ck.finite("stiffness", self.stiffness))  # > 0: the core's rule
 
 
 Support = Union[Pinned, Fixed, VerticalSpring, RotationalSpring]
@@ -83,7 +83,8 @@ class Rayleigh(ck.Config):
     """Rayleigh damping C = a M + b K fitted to two modal damping ratios:
     ``modes`` (two different 1-based mode numbers), ``ratios`` (two ratios in [0, 1)).
 
-    ``Rayleigh((1, 2), (0.02, 0.02))`` is 2 % in the first two bending modes."""
+    ``Rayleigh((1, 2), (0.02, 0.02))`` is 2 % in the first two bending modes. (Mode numbers
+    from 1, two different ones, ratios in [0, 1): the core's rules, checked with the beam.)"""
     modes: Tuple[int, int] = (1, 2)
     ratios: Tuple[float, float] = (0.02, 0.02)
 
@@ -92,16 +93,8 @@ class Rayleigh(ck.Config):
             raise ConfigError("modes", self.modes, "needs two mode numbers")
         if len(ck.sequence("ratios", self.ratios, "two damping ratios")) != 2:
             raise ConfigError("ratios", self.ratios, "needs two damping ratios")
-        modes = tuple(ck.integer(f"modes[{k}]", m) for k, m in enumerate(self.modes))
-        for k, m in enumerate(modes):
-            if m < 1:
-                raise ConfigError(f"modes[{k}]", m, "mode numbers start at 1")
-        ratios = tuple(ck.non_negative(f"ratios[{k}]", r) for k, r in enumerate(self.ratios))
-        for k, r in enumerate(ratios):
-            if r >= 1.0:
-                raise ConfigError(f"ratios[{k}]", r, "damping ratio must be < 1")
-        if modes[0] == modes[1]:
-            raise ConfigError("modes", list(modes), "two different modes are needed")
+        modes = tuple(ck.integer(f"modes[{k}]", m, 0) for k, m in enumerate(self.modes))
+        ratios = tuple(ck.finite(f"ratios[{k}]", r) for k, r in enumerate(self.ratios))
         self._set("modes", modes)
         self._set("ratios", ratios)
 
@@ -114,8 +107,9 @@ class RayleighCoefficients(ck.Config):
     stiffness_coefficient: float = 0.0
 
     def __post_init__(self):
-        self._set("mass_coefficient", ck.non_negative("mass_coefficient", self.mass_coefficient))
-        self._set("stiffness_coefficient", ck.non_negative("stiffness_coefficient", self.stiffness_coefficient))
+        # >= 0: the core's rule, checked with the beam.
+        self._set("mass_coefficient", ck.finite("mass_coefficient", self.mass_coefficient))
+        self._set("stiffness_coefficient", ck.finite("stiffness_coefficient", self.stiffness_coefficient))
 
 
 Damping = Union[None, Rayleigh, RayleighCoefficients]
@@ -144,23 +138,15 @@ class Beam(ck.Config):
     polar_mass_per_length: Optional[np.ndarray] = None
 
     def __post_init__(self):
+        # Types here; the beam's rules (at least 2 nodes from x = 0, strictly increasing, one
+        # positive value per element, supports on the beam, torsion both or neither, damping,
+        # the mechanism check) are the core's, checked below.
         x = ck.array("node_x", self.node_x, 1, "finite")
-        if x.shape[0] < 2:
-            raise ConfigError("node_x", f"{x.shape[0]} node(s)", "needs at least 2 nodes (1 element)")
-        if x[0] != 0.0:
-            raise ConfigError("node_x[0]", float(x[0]), "the deck starts at x = 0")
-        for i in range(1, x.shape[0]):
-            if not x[i] > x[i - 1]:
-                raise ConfigError(f"node_x[{i}]", float(x[i]),
-                                  "node coordinates must be strictly increasing (element length > 0)")
         n_el = x.shape[0] - 1
         self._set("node_x", x)
-        self._set("flexural_rigidity", ck.per_item("flexural_rigidity", self.flexural_rigidity, n_el))
-        self._set("mass_per_length", ck.per_item("mass_per_length", self.mass_per_length, n_el))
-        # Both or neither: the core's rule (checked below).
-        for name in ("torsional_stiffness", "polar_mass_per_length"):
+        for name in ("flexural_rigidity", "mass_per_length", "torsional_stiffness", "polar_mass_per_length"):
             if getattr(self, name) is not None:
-                self._set(name, ck.per_item(name, getattr(self, name), n_el))
+                self._set(name, ck.broadcast(name, getattr(self, name), n_el))
         if isinstance(self.supports, SUPPORT_TYPES):
             supports = (self.supports,)
         else:
@@ -168,13 +154,9 @@ class Beam(ck.Config):
         for s, sup in enumerate(supports):
             if not isinstance(sup, SUPPORT_TYPES):
                 raise ConfigError(f"supports[{s}]", sup, "must be Pinned, Fixed, VerticalSpring or RotationalSpring")
-            if sup.node >= x.shape[0]:
-                raise ConfigError(f"supports[{s}].node", sup.node,
-                                  f"support is off the beam: node index must be < {x.shape[0]}")
         self._set("supports", supports)
         if self.damping is not None and not isinstance(self.damping, (Rayleigh, RayleighCoefficients)):
             raise ConfigError("damping", self.damping, "must be None, Rayleigh or RayleighCoefficients")
-        # The mechanism check (both rigid-body motions restrained) is the core's rule.
         ck.core_check("beam", self)
 
     @classmethod
@@ -245,10 +227,9 @@ class Modal(ck.Config):
     torsion_modes: Optional[int] = None
 
     def __post_init__(self):
-        if self.torsion_modes is None:
-            self._set("n_modes", ck.integer("n_modes", self.n_modes, 1))
-        else:
-            self._set("n_modes", ck.integer("n_modes", self.n_modes, 0))
+        # At least one mode, at most the free DOFs: the core's rules (``bridge.form.n_modes``).
+        self._set("n_modes", ck.integer("n_modes", self.n_modes, 0))
+        if self.torsion_modes is not None:
             self._set("torsion_modes", ck.integer("torsion_modes", self.torsion_modes, 0))
 
 
