@@ -92,6 +92,8 @@ def test_refusals_name_the_field():
         (dict(grid={"span": [20.0]}, samples=0), "samples"),
         (dict(grid={"span": [20.0]}, workers=0), "workers"),
         (dict(grid={"vehicles[0].vehicle.n_modes": [1.5]}), "vehicles[0].vehicle.n_modes"),
+        (dict(grid={"time_step": [4e-3, -1.0]}), "time_step"),
+        (dict(grid={"bridge.form.torsion_modes": [2, 0], "vehicles[0].speed": [0.0]}), "vehicles[0].speed"),
         (dict(grid={Derived("bad", "", lambda v, c: 1 / 0): [1.0]}), "bad"),
         (dict(grid={"vehicles[0].lateral_position": [0.5], "eccentricity": [1.0]}), "grid.eccentricity"),
         (dict(grid={"bridge.beam": [{}], "span": [25.0]}), "grid.span"),
@@ -115,7 +117,7 @@ def test_refusals_name_the_field():
     assert calls == []
 
 
-def test_cli_writes_the_dataset_and_the_figure(tmp_path):
+def test_cli_writes_the_dataset_and_the_figure(tmp_path, capsys):
     src = open(os.path.join(EXAMPLES, "eccentricity.toml"), encoding="utf-8").read()
     small = src.replace("samples = 20", "samples = 3").replace("eccentricity = [0.5, 1.0, 1.5]", "eccentricity = [0.5, 1.5]")
     small = small.replace("time_step = 2e-3", "time_step = 5e-3")
@@ -136,6 +138,15 @@ def test_cli_writes_the_dataset_and_the_figure(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(small.replace('plot = { x = "eccentricity" }', 'plot = { x = "speed" }'), encoding="utf-8")
     assert main(["sweep", str(bad), "--out", str(tmp_path / "out")]) == 2
+    # `vbikit check` validates every grid point in the core; `vbikit run` runs the base case.
+    assert main(["check", str(path)]) == 0
+    assert "valid sweep (2 grid point(s) over eccentricity" in capsys.readouterr().out
+    bad.write_text(small.replace("eccentricity = [0.5, 1.5]", "eccentricity = [0.5, 1.5]\ntime_step = [-1.0]"),
+                   encoding="utf-8")
+    assert main(["check", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "time_step = " in err and "sweep point eccentricity = 0.5, time_step = -1.0" in err
+    assert main(["run", str(path), "--out", str(tmp_path / "base"), "--no-plot"]) == 0
 
 
 def test_every_study_example_loads():

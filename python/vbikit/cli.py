@@ -22,7 +22,8 @@
                                        a parameter study: the case's [sweep] table (grid over
                                        dotted paths or derived parameters, quantities, samples)
                                        run in parallel; writes DIR/<name>_sweep.nc (or .zarr,
-                                       .npz) and DIR/<name>_sweep.png
+                                       .npz) and DIR/<name>_sweep.png; `vbikit check` validates
+                                       its every grid point, `vbikit run` runs its base case
     vbikit check CASE.toml [--json]    validate a case (simulation or ride) as the run would,
                                        without stepping; --json prints the JSON for the core;
                                        a batch TOML: every case of the batch
@@ -233,10 +234,13 @@ def _check(path: str, as_json: bool) -> str:
         if as_json:
             return study.to_json()
         return f"{path}: valid ride case ({study.duration} s at {study.speed} m/s)"
+    from .sweep_case import check_sweep_case, is_sweep_file
+    if is_sweep_file(path) and not as_json:
+        return check_sweep_case(path)
     from .case import load_case
     from .spec import to_json
     from .validation import validate
-    sim = load_case(path)
+    sim = load_sweep_case_or_case(path)
     info = validate(sim)
     if as_json:
         return to_json(sim, indent=2)
@@ -269,6 +273,15 @@ def _batch(args) -> int:
     return outcome.exit_code
 
 
+def load_sweep_case_or_case(path: str):
+    """The case of a TOML file; of a sweep case (a ``[sweep]`` table), its base case."""
+    from .sweep_case import is_sweep_file, load_sweep_case
+    if is_sweep_file(path):
+        return load_sweep_case(path)[0]
+    from .case import load_case
+    return load_case(path)
+
+
 def _sweep_progress():
     """On a terminal, one line ``grid point i/n`` redrawn as the sweep's points finish."""
     if not sys.stderr.isatty():
@@ -289,8 +302,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             from .cases import half_car_100m_bridge
             _run_one(half_car_100m_bridge(), MAIN_JOB, args.out_top or "vbikit-out", args.plot_top, None)
         elif args.command == "run":
-            from .case import load_case
-            sim = load_case(args.case)
+            sim = load_sweep_case_or_case(args.case)
             name = case_name(args.case)
             anim = None
             if args.animate is not None:

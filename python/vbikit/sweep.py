@@ -154,7 +154,7 @@ def _is_random(sim: Simulation) -> bool:
 def sweep_points(sim: Simulation, grid: Mapping[Key, Sequence[Any]]):
     """``(axes, points)``: the axes ``[(name, values, key)]`` and, in grid order (the last axis
     varying fastest), each point's ``(index tuple, overrides, Simulation)``, every one
-    validated (a ConfigError naming the field of the first bad point)."""
+    validated in the core (a ConfigError naming the field of the first bad point)."""
     if not isinstance(sim, Simulation):
         raise ConfigError("simulation", sim, "must be a vbikit.Simulation")
     axes = _axes(grid)
@@ -192,8 +192,13 @@ def _overlap(a: str, b: str) -> bool:
 
 
 def _point(base: Dict[str, Any], overrides: Dict[str, Any], axes, idx) -> Simulation:
+    # from_spec coerces types; the rules are the core's: validate (every check and
+    # preparation step of a run, without stepping) refuses here what the run would.
+    from .validation import validate
     try:
-        return from_spec(apply_overrides(base, overrides))
+        sim = from_spec(apply_overrides(base, overrides))
+        validate(sim)
+        return sim
     except ConfigError as err:
         where = ", ".join(f"{_key_name(k)} = {v[i]!r}" for (k, v), i in zip(axes, idx))
         raise ConfigError(err.field, err.value, f"{err.rule} (sweep point {where})") from None

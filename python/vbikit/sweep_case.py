@@ -35,7 +35,7 @@ from .errors import ConfigError
 from .simulation import Simulation
 from .spec import from_spec
 
-__all__ = ["load_sweep_case", "run_sweep_case", "write_dataset", "plot_sweep"]
+__all__ = ["load_sweep_case", "run_sweep_case", "write_dataset", "plot_sweep", "is_sweep_file", "check_sweep_case"]
 
 SWEEP_KEYS = ("grid", "quantities", "samples", "plot", "workers")
 
@@ -72,6 +72,32 @@ def load_sweep_case(path) -> Tuple[Simulation, Dict[str, Any]]:
         if plot[k] not in table["grid"]:
             raise ConfigError(f"sweep.plot.{k}", plot[k], f"is not an axis of sweep.grid ({', '.join(table['grid'])})")
     return sim, dict(table)
+
+
+def is_sweep_file(path) -> bool:
+    """True for a TOML case file with a ``[sweep]`` table."""
+    p = os.fspath(path)
+    if not p.endswith(".toml") or not os.path.isfile(p):
+        return False
+    try:
+        with open(p, "rb") as f:
+            return isinstance(tomllib.load(f).get("sweep"), Mapping)
+    except (OSError, ValueError):
+        return False
+
+
+def check_sweep_case(path) -> str:
+    """Validate every grid point of a sweep case through the core (without stepping);
+    a ConfigError names the first bad field and its point."""
+    from .sweep import sweep_points
+    from .validation import validate
+    sim, table = load_sweep_case(path)
+    axes, points = sweep_points(sim, table["grid"])  # each point validated in the core
+    steps = sum(int(validate(point)["n_steps"]) for _, _, point in points)
+    samples = table.get("samples")
+    extra = "" if samples is None else f", samples = {samples}"
+    return (f"{os.fspath(path)}: valid sweep ({len(points)} grid point(s) over {', '.join(a for a, _, _ in axes)}, "
+            f"{steps} time steps per sample in all{extra})")
 
 
 def write_dataset(ds, stem: str) -> str:
