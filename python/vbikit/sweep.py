@@ -11,8 +11,9 @@ Each grid axis is a dotted field path of the case or a named derived parameter
 (:mod:`vbikit.sweep_params`: ``span``, ``gj_ei_ratio``, ``vehicle_mass``, your own
 ``Derived``). Grid points are the cartesian product of the axes; each point is the base case
 with its overrides applied by :func:`vbikit.batch_plan.apply_overrides` (the batch's own
-override logic) and validated by the case's own rules, every point before any computation,
-so a bad value is refused as a ConfigError naming its field.
+override logic) and validated by the core's rules (``validate``: every check of a run,
+without stepping), every point before any computation, so a bad value is refused as a
+ConfigError naming its field and the point.
 
 Dataset: one dimension per axis (named as given: the dotted path or the derived name, with
 ``units`` and ``path`` attributes), plus ``sample`` with ``samples`` (realisations of every
