@@ -53,7 +53,7 @@ def test_flexible_body_modes_against_the_rigid_truck():
 
     Ours: the model is linear and the deck's random part has zero mean, so the ensemble mean
     response IS the smooth-deck response; on the smooth deck the body modes change the peak
-    by less than 0.5 % either way (1 mode raises it by 0.08 %), and the rough-deck sample
+    by less than 0.5 % either way (1, 7 and 9 modes raise it by 0.08-0.12 %, 3 modes lower it by 0.43 %), and the rough-deck sample
     means agree with it within their sampling error. So the maximum mean is not reduced by
     the body modes; the paper's differences in its Fig 18 are larger than the exact answer
     allows (sampling error, or a mean deck profile we do not have). The scatter is not
@@ -62,8 +62,10 @@ def test_flexible_body_modes_against_the_rigid_truck():
     "flexibility reduces the response" holds for the 5-mode truck's scatter and DAF only.
     Reason: the elastic body modes (1.5 Hz and up for E_v I_v = 5.3e6) redistribute the axle
     loads at the roughness' wavelengths; whether that lowers or raises the scatter depends on
-    which modes are present. "5 modes suffice" is not tested (that needs a 7-, 9-mode truck)."""
-    modes = [0, 1, 3, 5]
+    which modes are present. "5 modes suffice": the 5-mode truck's DAF is within 2.3 % and its
+    standard deviation within 4.2 % of the 9-mode truck's (7 modes: 0.3 % and 0.6 %), so 5
+    modes are adequate at the few-per-cent level, 7 converged."""
+    modes = [0, 1, 3, 5, 7, 9]
     rough = vb.sweep(paper_case(), {"vehicles[0].vehicle.n_modes": modes}, STATS, samples=N_SAMPLES)
     smooth = vb.sweep(paper_case(rough=False), {"vehicles[0].vehicle.n_modes": modes}, ("peak_midspan_displacement",))
     mean = rough["peak_mean_midspan_displacement"].values
@@ -79,6 +81,8 @@ def test_flexible_body_modes_against_the_rigid_truck():
     assert np.all(np.abs(mean - peak) < 3 * std / np.sqrt(N_SAMPLES))
     assert std[1] > 1.1 * std[0] and daf[1] > daf[0]   # 1 mode: more scatter, larger DAF
     assert std[3] < std[0] and daf[3] < 0.97 * daf[0]  # 5 modes: less of both
+    assert abs(daf[3] / daf[5] - 1) < 0.03 and abs(std[3] / std[5] - 1) < 0.05  # 5 modes against 9
+    assert abs(daf[4] / daf[5] - 1) < 0.01 and abs(std[4] / std[5] - 1) < 0.01  # 7 against 9
 
 
 def test_daf_against_torsional_to_flexural_rigidity():
