@@ -53,13 +53,14 @@ def test_flexible_body_modes_against_the_rigid_truck():
 
     Ours: the model is linear and the deck's random part has zero mean, so the ensemble mean
     response IS the smooth-deck response; on the smooth deck the body modes change the peak
-    by less than 0.5 % either way (1, 7 and 9 modes raise it by 0.08-0.12 %, 3 modes lower it by 0.43 %), and the rough-deck sample
-    means agree with it within their sampling error. So the maximum mean is not reduced by
+    by less than 0.5 % either way (1, 7 and 9 modes raise it by 0.08-0.12 %, 3 modes lower
+    it by 0.43 %), and the rough-deck sample means agree with it within their sampling error. So the maximum mean is not reduced by
     the body modes; the paper's differences in its Fig 18 are larger than the exact answer
     allows (sampling error, or a mean deck profile we do not have). The scatter is not
     monotonic in the number of modes: 1 elastic mode raises the standard deviation (+22 % at
-    64 samples) and the eq 47 DAF (+12 %), 5 modes lower both (std -9 %, DAF -4 %): the paper's
-    "flexibility reduces the response" holds for the 5-mode truck's scatter and DAF only.
+    64 samples) and the eq 47 DAF (+12 %), 5 modes and more lower both (5: std -9 %, DAF -4 %;
+    9: -13 %, -6.5 %): the paper's "flexibility reduces the response" holds for the scatter
+    and the DAF of a truck with 5 or more modes, not for the mean.
     Reason: the elastic body modes (1.5 Hz and up for E_v I_v = 5.3e6) redistribute the axle
     loads at the roughness' wavelengths; whether that lowers or raises the scatter depends on
     which modes are present. "5 modes suffice": the 5-mode truck's DAF is within 2.3 % and its
