@@ -18,6 +18,12 @@
     vbikit batch DIR_OR_TOMLS... --out DIR [--plot]
                                        every case, one result file each (named by file stem),
                                        resumable; DIR/summary.csv: each run's peaks and DAF
+    vbikit sweep CASE.toml [--out DIR] [--workers N]
+                                       a parameter study: the case's [sweep] table (grid over
+                                       dotted paths or derived parameters, quantities, samples)
+                                       run in parallel; writes DIR/<name>_sweep.nc (or .zarr,
+                                       .npz) and DIR/<name>_sweep.png; `vbikit check` validates
+                                       its every grid point, `vbikit run` runs its base case
     vbikit check CASE.toml [--json]    validate a case (simulation or ride) as the run would,
                                        without stepping; --json prints the JSON for the core;
                                        a batch TOML: every case of the batch
@@ -173,6 +179,12 @@ def _parser() -> argparse.ArgumentParser:
     rd = sub.add_parser("ride", help="run a ride-comfort TOML case (7-DOF car on a random road)")
     rd.add_argument("case", help="ride case file (.toml)")
     rd.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
+    sw = sub.add_parser("sweep", help="run a parameter study: a case with a [sweep] table (grid, quantities, "
+                        "samples); writes OUT/<name>_sweep.nc and .png")
+    sw.add_argument("case", help="case file (.toml) with a [sweep] table")
+    sw.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
+    sw.add_argument("--workers", type=int, default=None, help="grid points in parallel (threads; default: one per core)")
+    sw.add_argument("--no-plot", dest="plot", action="store_false", help="do not write the PNG")
     c = sub.add_parser("check", help="validate a TOML case without running it")
     c.add_argument("case")
     c.add_argument("--json", action="store_true", help="print the JSON handed to the core")
@@ -222,10 +234,13 @@ def _check(path: str, as_json: bool) -> str:
         if as_json:
             return study.to_json()
         return f"{path}: valid ride case ({study.duration} s at {study.speed} m/s)"
+    from .sweep_case import check_sweep_case, is_sweep_file
+    if is_sweep_file(path) and not as_json:
+        return check_sweep_case(path)
     from .case import load_case
     from .spec import to_json
     from .validation import validate
-    sim = load_case(path)
+    sim = load_sweep_case_or_case(path)
     info = validate(sim)
     if as_json:
         return to_json(sim, indent=2)
@@ -258,6 +273,26 @@ def _batch(args) -> int:
     return outcome.exit_code
 
 
+def load_sweep_case_or_case(path: str):
+    """The case of a TOML file; of a sweep case (a ``[sweep]`` table), its base case."""
+    from .sweep_case import is_sweep_file, load_sweep_case
+    if is_sweep_file(path):
+        return load_sweep_case(path)[0]
+    from .case import load_case
+    return load_case(path)
+
+
+def _sweep_progress():
+    """On a terminal, one line ``grid point i/n`` redrawn as the sweep's points finish."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(done: int, total: int) -> None:
+        sys.stderr.write(f"\r\x1b[2Kvbikit sweep: grid point {done}/{total}" + ("\n" if done == total else ""))
+        sys.stderr.flush()
+    return show
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     where = getattr(args, "case", None)
@@ -267,8 +302,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             from .cases import half_car_100m_bridge
             _run_one(half_car_100m_bridge(), MAIN_JOB, args.out_top or "vbikit-out", args.plot_top, None)
         elif args.command == "run":
-            from .case import load_case
-            sim = load_case(args.case)
+            sim = load_sweep_case_or_case(args.case)
             name = case_name(args.case)
             anim = None
             if args.animate is not None:
@@ -293,6 +327,14 @@ def main(argv: Optional[List[str]] = None) -> int:
             dest, lines = run_ride_case(args.case, args.out or args.out_top or "vbikit-out")
             print("\n".join(lines))
             print(f"wrote {dest}")
+        elif args.command == "sweep":
+            from .sweep_case import run_sweep_case
+            ds, written = run_sweep_case(args.case, args.out or args.out_top or "vbikit-out", workers=args.workers,
+                                         plot=args.plot, progress=_sweep_progress())
+            print(f"vbikit sweep: {ds.attrs['n_points']} grid point(s)"
+                  + (f" x {ds.attrs['n_samples']} sample(s)" if ds.attrs["n_samples"] else ""))
+            for w in written:
+                print(f"wrote {w}")
         elif args.command == "check":
             from .batch_plan import is_batch_file
             if is_batch_file(args.case) and not args.json:
