@@ -49,15 +49,17 @@ CHECKPOINT_FILE = "checkpoint.bin"
 #: Dimensions along which a run's arrays grow step by step (its histories).
 HISTORY_DIMS = ("time", "receiver_time", "nodal_time")
 _MAGIC = b"VBIKITRUN1\n"
-#: Largest chunk of one history on disk [bytes] (rows per chunk shrink for wide arrays).
-CHUNK_BYTES = 1 << 22
+#: Size of one history chunk on disk [bytes]: rows per chunk are the power of two that fills
+#: it (at least 64 rows). Large enough that a long run writes few files (each file is fsynced
+#: once), small enough that the partial chunks rewritten at a checkpoint cost little.
+CHUNK_BYTES = 1 << 19
 
 
 def _chunk_rows(trailing) -> int:
     width = max(1, int(np.prod(trailing, dtype=np.int64)))
-    rows = 4096
-    while rows > 64 and rows * width * 8 > CHUNK_BYTES:
-        rows //= 2
+    rows = 64
+    while rows * 2 * width * 8 <= CHUNK_BYTES:
+        rows *= 2
     return rows
 
 
