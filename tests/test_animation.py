@@ -226,3 +226,19 @@ def test_rail_view_draws_the_track_run_values(tmp_path, monkeypatch):
     from PIL import Image
     with Image.open(out) as im:
         assert im.n_frames == an.n_frames
+
+
+def test_cli_animate_refuses_a_zero_time_step_as_a_config_error(tmp_path):
+    # The frame spacing divides by the time step: the core's rule comes first (exit 2, the
+    # field named), not a ZeroDivisionError.
+    import subprocess
+    import sys
+    case = tmp_path / "zero_dt.toml"
+    case.write_text(
+        'time_step = 0.0\n[bridge.beam]\nnode_x = [0.0, 5.0, 10.0]\nflexural_rigidity = 1e9\n'
+        'mass_per_length = 1000.0\nsupports = [{node = 0, type = "pinned"}, {node = 2, type = "pinned"}]\n'
+        '[[vehicles]]\nspeed = 10.0\n[vehicles.vehicle]\ntype = "moving_force"\nload = 1e4\n')
+    p = subprocess.run([sys.executable, "-m", "vbikit", "run", str(case), "--animate", str(tmp_path / "a.gif"),
+                        "--out", str(tmp_path)], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    assert "time_step" in p.stderr and "ZeroDivisionError" not in p.stderr

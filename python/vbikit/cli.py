@@ -108,7 +108,9 @@ def _for_animation(sim, fps: float):
     if sim.bridge is None:
         return sim
     from . import _checks as ck
+    from .validation import validate
     fps = ck.positive("fps", fps)
+    validate(sim)  # the core's rules (time_step > 0, ...) before the frame spacing uses them
     every = max(1, int(np.floor(1.0 / (fps * sim.time_step) + 1e-9)))
     if sim.outputs.all_nodes:
         every = min(every, sim.outputs.every)
