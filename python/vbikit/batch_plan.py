@@ -44,7 +44,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
-from .case import tomllib
+from .case import read_toml, tomllib
 from .errors import ConfigError
 from .simulation import Simulation
 from .spec import from_spec, to_spec
@@ -285,13 +285,7 @@ def _base(b: Any, batch_dir: Optional[str]) -> Tuple[Dict[str, Any], Optional[st
     if not isinstance(file, str):
         raise ConfigError("base.case", file, "must be the path of a case TOML file")
     path = file if os.path.isabs(file) or batch_dir is None else os.path.join(batch_dir, file)
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except OSError as err:
-        raise ConfigError("base.case", file, f"cannot read the case file ({err.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ConfigError("base.case", file, f"invalid TOML: {err}") from None
+    data = read_toml(path, "case file", field="base.case", value=file)
     return data, os.path.dirname(os.path.abspath(path))
 
 
@@ -345,13 +339,7 @@ def is_batch_file(path: Any) -> bool:
 def load_batch(path: PathLike) -> BatchPlan:
     """Read a batch TOML (see the module doc) into a :class:`BatchPlan`."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except OSError as err:
-        raise ConfigError("file", path, f"cannot read the batch file ({err.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ConfigError("file", path, f"invalid TOML: {err}") from None
+    data = read_toml(path, "batch file")
     d = os.path.dirname(os.path.abspath(path))
     return BatchPlan.from_dict(data, base_dir=d, source=os.path.basename(path))
 

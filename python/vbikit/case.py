@@ -72,19 +72,27 @@ __all__ = ["load_case", "save_case", "dumps_toml"]
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+def read_toml(path: PathLike, what: str = "case file", field: str = "file", value=None) -> dict:
+    """The table of a TOML file; an unreadable file or invalid TOML is a ConfigError on
+    ``field`` (default ``file``) with ``value`` (default: the path); ``what`` says which kind
+    of file it is."""
+    path = os.fspath(path)
+    value = path if value is None else value
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except OSError as err:
+        raise ConfigError(field, value, f"cannot read the {what} ({err.strerror})") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(field, value, f"invalid TOML: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(field, value, f"invalid TOML: not UTF-8 text (byte {err.object[err.start]:#04x} at offset {err.start})") from None
+
+
 def load_case(path: PathLike) -> Simulation:
     """Read a TOML case file into a validated Simulation."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except OSError as err:
-        raise ConfigError("file", path, f"cannot read the case file ({err.strerror})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError("file", path, f"invalid TOML: {err}") from None
-    except UnicodeDecodeError as err:
-        raise ConfigError("file", path, f"invalid TOML: not UTF-8 text (byte {err.object[err.start]:#04x} at offset {err.start})") from None
-    return from_spec(data, base_dir=os.path.dirname(os.path.abspath(path)))
+    return from_spec(read_toml(path), base_dir=os.path.dirname(os.path.abspath(path)))
 
 
 def save_case(sim: Simulation, path: PathLike, name: str = "") -> None:

@@ -30,7 +30,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
-from .case import tomllib
+from .case import read_toml, tomllib
 from .errors import ConfigError
 from .simulation import Simulation
 from .spec import from_spec
@@ -43,13 +43,7 @@ SWEEP_KEYS = ("grid", "quantities", "samples", "plot", "workers")
 def load_sweep_case(path) -> Tuple[Simulation, Dict[str, Any]]:
     """``(simulation, sweep table)`` of a case file with a ``[sweep]`` table."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except OSError as err:
-        raise ConfigError("file", path, f"cannot read the case file ({err.strerror})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ConfigError("file", path, f"invalid TOML: {err}") from None
+    data = read_toml(path)
     table = data.pop("sweep", None)
     if table is None:
         raise ConfigError("sweep", None, "a sweep case needs a [sweep] table (grid, quantities)")

@@ -388,20 +388,21 @@ impl PreparedModel {
         crate::validate::with_budget(limit, || self.run_in_budget(sample, progress))
     }
 
+    /// Realisation `sample` of every random profile (`None`: the profiles as configured are
+    /// used, nothing is built).
+    pub(crate) fn sampled_profiles(&self, sample: Option<u64>) -> Result<Option<Vec<Profile>>> {
+        let Some(k) = sample else { return Ok(None) };
+        self.profile_specs
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Profile::from_spec(&crate::excitation::with_sample(p, k), &format!("profiles[{i}]")))
+            .collect::<Result<Vec<_>>>()
+            .map(Some)
+    }
+
     fn run_in_budget(&self, sample: Option<u64>, progress: Progress<'_>) -> Result<SimulationResult> {
-        let resampled;
-        let profiles = match sample {
-            None => &self.profiles,
-            Some(k) => {
-                resampled = self
-                    .profile_specs
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| Profile::from_spec(&crate::excitation::with_sample(p, k), &format!("profiles[{i}]")))
-                    .collect::<Result<Vec<_>>>()?;
-                &resampled
-            }
-        };
+        let resampled = self.sampled_profiles(sample)?;
+        let profiles = resampled.as_deref().unwrap_or(&self.profiles);
         if let Some(sa) = &self.semi {
             return sa.run(profiles, progress);
         }

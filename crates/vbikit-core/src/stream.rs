@@ -316,19 +316,8 @@ impl PreparedModel {
             Some(bytes) => Some(checkpoint::decode(bytes, fp, n_steps)?),
             None => None,
         };
-        let resampled;
-        let profiles: &[Profile] = match sample {
-            None => &self.profiles,
-            Some(k) => {
-                resampled = self
-                    .profile_specs
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| Profile::from_spec(&crate::excitation::with_sample(p, k), &format!("profiles[{i}]")))
-                    .collect::<Result<Vec<_>>>()?;
-                &resampled
-            }
-        };
+        let resampled = self.sampled_profiles(sample)?;
+        let profiles: &[Profile] = resampled.as_deref().unwrap_or(&self.profiles);
         if let Some(sa) = &self.semi {
             return semi_streamed(sa, profiles, self.params.dt, n_steps, chunk, sink);
         }
