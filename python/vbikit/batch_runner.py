@@ -37,6 +37,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 from .batch_plan import BatchPlan, BatchRun
 from .batch_summary import summary_rows, write_summary_files
 from .errors import ConfigError, SolverError
+from .store import atomic_write
 
 __all__ = ["run_plan", "BatchOutcome", "store_api", "prepare_for_store"]
 
@@ -113,17 +114,7 @@ def failure_line(f: Dict[str, Any]) -> str:
 
 
 def _write_json_atomic(path: str, obj: Any) -> None:
-    tmp = f"{path}.tmp-{os.getpid()}"
-    try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            json.dump(obj, f, indent=1, default=repr)
-            f.write("\n")
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    atomic_write(path, (json.dumps(obj, indent=1, default=repr) + "\n").encode(), fsync=True)
 
 
 LOCK_FILE = ".vbikit-batch.lock"

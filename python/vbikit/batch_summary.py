@@ -22,7 +22,7 @@ import math
 import os
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence
 
-from . import _faults
+from .store import atomic_write
 
 __all__ = ["summary_rows", "write_summary_files", "SUMMARY_CSV", "SUMMARY_PARQUET", "have_pyarrow"]
 
@@ -92,21 +92,7 @@ def _csv_text(rows: List[Dict[str, Any]], cols: List[str]) -> str:
 def _write_atomic(path: str, data: bytes, pause: Optional[str] = None) -> None:
     """``data`` into ``path`` through ``path.tmp-<pid>`` (fsynced) and one rename; with
     ``pause``, the fault point of that name is passed halfway through the temp file."""
-    tmp = f"{path}.tmp-{os.getpid()}"
-    try:
-        with open(tmp, "wb") as f:
-            half = len(data) // 2
-            f.write(data[:half])
-            if pause:
-                f.flush()
-                _faults.pause_point(pause)
-            f.write(data[half:])
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    atomic_write(path, data, pause=pause, fsync=True)
 
 
 def _arrow_column(values: List[Any]):

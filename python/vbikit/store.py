@@ -64,20 +64,28 @@ def store_dims(name: str, dims: Sequence[str]) -> List[str]:
     return [f"vehicles_{m.group(1)}.dof" if (m and d == "dof") else str(d) for d in dims]
 
 
-def atomic_write(path: str, data: bytes, pause: Optional[str] = None) -> str:
-    """Write ``data`` to ``path`` through a temporary file renamed into place; returns the
-    path. ``pause`` names a fault point hit halfway through writing the temporary file."""
+def atomic_write(path: str, data: bytes, pause: Optional[str] = None, fsync: bool = False) -> str:
+    """Write ``data`` to ``path`` through ``path.tmp-<pid>`` renamed into place (removed if
+    the write fails); returns the path. ``pause`` names a fault point hit halfway through
+    writing the temporary file; ``fsync`` makes its bytes durable before the rename."""
     tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "wb") as f:
-        if pause is not None:
-            half = len(data) // 2
-            f.write(data[:half])
-            f.flush()
-            _faults.pause_point(pause)
-            f.write(data[half:])
-        else:
-            f.write(data)
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as f:
+            if pause is not None:
+                half = len(data) // 2
+                f.write(data[:half])
+                f.flush()
+                _faults.pause_point(pause)
+                f.write(data[half:])
+            else:
+                f.write(data)
+            if fsync:
+                f.flush()
+                os.fsync(f.fileno())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
     return path
 
 
