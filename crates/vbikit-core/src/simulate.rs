@@ -474,14 +474,7 @@ impl PreparedModel {
             );
         }
         let structure = self.bridge.as_ref().map(|b| b.structure());
-        let carrier = match (structure, &self.factored) {
-            (Some(s), Some(f)) => {
-                let mut c = NewmarkCarrier::new(s, f.box_clone(), self.params, self.contacts.len());
-                c.set_convective_terms(self.spec.bridge.as_ref().is_none_or(|b| b.convective_terms));
-                Some(c)
-            }
-            _ => None,
-        };
+        let carrier = self.bridge_carrier();
         let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), initial_forces, self.params.dt)?
             .with_contact_laws(&self.contact_laws)?;
         let points = stepper.points().to_vec();
@@ -502,6 +495,16 @@ impl PreparedModel {
             }
         }
         Ok(recorder.finish(self.n_steps))
+    }
+
+    /// A fresh carrier for one run on the bridge (its own copy of the factored effective
+    /// matrix), `None` without a bridge.
+    pub(crate) fn bridge_carrier(&self) -> Option<NewmarkCarrier<'_>> {
+        let s = self.bridge.as_ref()?.structure();
+        let f = self.factored.as_ref()?;
+        let mut c = NewmarkCarrier::new(s, f.box_clone(), self.params, self.contacts.len());
+        c.set_convective_terms(self.spec.bridge.as_ref().is_none_or(|b| b.convective_terms));
+        Some(c)
     }
 
     /// Profile elevation under contact `c` at time `t` [m].

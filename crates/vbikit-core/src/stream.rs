@@ -37,7 +37,6 @@ use crate::observe::NamedArray;
 use crate::record::{advance, RecordedCarrier, Recorder};
 use crate::simulate::PreparedModel;
 use crate::simulation::SimulationResult;
-use crate::structure::NewmarkCarrier;
 use crate::track::receivers::{Decimator, PreparedReceivers, ReceiverState};
 use crate::vehicle::NewmarkVehicle;
 
@@ -372,14 +371,7 @@ impl PreparedModel {
             out
         } else {
             let structure = self.bridge.as_ref().map(|b| b.structure());
-            let carrier = match (structure, &self.factored) {
-                (Some(s), Some(f)) => {
-                    let mut c = NewmarkCarrier::new(s, f.box_clone(), self.params, self.contacts.len());
-                    c.set_convective_terms(self.spec.bridge.as_ref().is_none_or(|b| b.convective_terms));
-                    Some(c)
-                }
-                _ => None,
-            };
+            let carrier = self.bridge_carrier();
             let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), &initial_forces, self.params.dt)?
                 .with_contact_laws(&self.contact_laws)?;
             let points = stepper.points().to_vec();
