@@ -157,3 +157,35 @@ def test_sigkill_inside_a_write_then_resume_gives_the_same_bytes(seed000_beam, t
     subprocess.run([sys.executable, str(script), target], env=env, check=True)
     assert _files(target) == reference
     assert not os.path.exists(target + ".partial")
+
+
+def test_a_track_run_store_carries_the_receivers_vibration_metrics(tmp_path):
+    # The one-third-octave levels and the largest fast / slow running RMS of each receiver's
+    # velocity, computed at the end of the streamed run from the stored history, equal the
+    # vibration functions applied to the in-memory run's history (the same core routines on
+    # the same numbers), and reach the summary record.
+    from vbikit.vibration import max_running_rms, third_octave_levels
+    kelvin = {"type": "kelvin_rail", "bending_stiffness": 6.4e6, "mass_per_length": 60.0,
+              "foundation_stiffness": 5e7, "foundation_damping": 1.2e5}
+    ground = {"type": "half_space", "shear_modulus": 4.5e7, "poisson_ratio": 0.25, "density": 2000.0,
+              "smoothing_time": 0.002}
+    track = vb.Track(rail=kelvin, ground=ground, receivers=[vb.Receiver(1.0, 8.0, "near"), vb.Receiver(1.0, 24.0, "far")],
+                     kernel_duration=0.03, ground_duration=0.3, receiver_every=2)
+    sim = vb.Simulation(None, [vb.VehicleRun(vb.MovingForce(load=1e5), speed=10.0)], time_step=5e-4, duration=0.6,
+                        scheme=vb.CentralDifference(), track=track)
+    model = vb.prepare(sim)
+    res = model.run()
+    summary = stream.run_to_store(sim, tmp_path / "t.zarr", model=model, chunk_steps=128)
+    t = store.read_table(str(tmp_path / "t.zarr"))
+    dt = res.receiver_time[1] - res.receiver_time[0]
+    for k, name in enumerate(["near", "far"]):
+        v = res.receiver_velocity[:, k]
+        b = third_octave_levels(v, dt)
+        np.testing.assert_array_equal(t["receiver_velocity.third_octave_band"], b.centre)
+        np.testing.assert_array_equal(t["receiver_velocity.third_octave_level"][k], b.level)
+        fast = max_running_rms(v, dt, weighting="exponential", tau=0.125)
+        assert t["receiver_velocity.max_running_rms_fast"][k] == fast
+        assert t["receiver_velocity.max_running_rms_slow"][k] == max_running_rms(v, dt, weighting="exponential", tau=1.0)
+        assert summary[f"receiver {name}: max running RMS fast [m/s]"] == fast
+    assert t["_units"]["receiver_velocity.third_octave_level"] == "dB"
+    assert tuple(t["_dims"]["receiver_velocity.third_octave_level"]) == ("receiver", "band")

@@ -34,7 +34,7 @@ import numpy as np
 
 from . import _faults
 
-__all__ = ["StreamedArray", "write_array", "write_group", "read_table", "store_name", "table_name",
+__all__ = ["StreamedArray", "write_array", "write_group", "read_table", "read_column", "store_name", "table_name",
            "fsync_paths", "atomic_write", "FORMAT_VERSION"]
 
 #: Layout version of vbikit's stores (the group attribute ``vbikit.format``).
@@ -282,6 +282,25 @@ def _read_array(node: str) -> Tuple[np.ndarray, Dict[str, Any]]:
         sl = tuple(slice(i * c, min((i + 1) * c, s)) for i, c, s in zip(idx, chunks, shape))
         out[sl] = block[tuple(slice(0, x.stop - x.start) for x in sl)]
     return out.astype(dtype.newbyteorder("=")), meta
+
+
+def read_column(root: str, name: str, column: Optional[int]) -> np.ndarray:
+    """Column ``column`` of the 2-D array ``name`` of a store (``None``: a 1-D array), read
+    chunk by chunk (memory: the column and one chunk)."""
+    node = os.path.join(root, store_name(name))
+    with open(os.path.join(node, "zarr.json"), encoding="utf-8") as f:
+        meta = json.load(f)
+    shape = tuple(meta["shape"])
+    chunks = tuple(meta["chunk_grid"]["configuration"]["chunk_shape"])
+    dtype = np.dtype(meta["data_type"]).newbyteorder("<")
+    out = np.empty(shape[0], dtype=float)
+    for i in range(-(-shape[0] // chunks[0])):
+        key = [str(i)] + (["0"] * (len(shape) - 1))
+        block = np.fromfile(os.path.join(node, "c", *key), dtype=dtype).reshape(chunks)
+        rows = slice(i * chunks[0], min((i + 1) * chunks[0], shape[0]))
+        n = rows.stop - rows.start
+        out[rows] = block[:n] if column is None else block[:n, column]
+    return out
 
 
 def read_table(root: str) -> Dict[str, Any]:

@@ -157,6 +157,10 @@ def _finish(root: str, sink: _StoreSink, final: Dict[str, Any], attrs: Dict[str,
         if not a.stored:
             empty[name] = {"shape": [a.rows, *a.trailing], "dtype": a.dtype.str}
         names.append(name)
+    metrics = _receiver_metrics(sink, final)
+    final = {**final, **metrics}
+    for name in metrics:
+        units[name], dims[name] = RECEIVER_METRICS[name.split(".", 1)[1]]
     for name, value in final.items():
         if name.startswith("_") or name in sink.arrays:
             continue
@@ -176,11 +180,49 @@ def _finish(root: str, sink: _StoreSink, final: Dict[str, Any], attrs: Dict[str,
         table[n] = np.zeros((0, *a.trailing))
     table["_units"], table["_dims"] = units, dims
     summary = _summary(table, attrs.get("deck_length"))
+    for k, rname in enumerate(final.get("receiver_names", []) if metrics else []):
+        summary[f"receiver {rname}: max running RMS fast [m/s]"] = float(metrics["receiver_velocity.max_running_rms_fast"][k])
+        summary[f"receiver {rname}: max running RMS slow [m/s]"] = float(metrics["receiver_velocity.max_running_rms_slow"][k])
+        summary[f"receiver {rname}: max one-third-octave level [dB]"] = float(np.max(metrics["receiver_velocity.third_octave_level"][k]))
     group = {"vbikit": dict(attrs, format=_store.FORMAT_VERSION, arrays=names, units={n: units.get(n, "") for n in names},
                             dims={n: list(dims.get(n, ())) for n in names}, text=text, empty=empty,
                             stored_names={_store.store_name(n): n for n in names}, summary=summary)}
     _store.fsync_paths([_store.write_group(root, group)])
     return summary
+
+
+#: The vibration metrics of the receivers' velocity a store gets at the end of a run:
+#: name suffix -> (unit, dimensions).
+RECEIVER_METRICS = {
+    "third_octave_band": ("Hz", ("band",)),
+    "third_octave_level": ("dB", ("receiver", "band")),
+    "max_running_rms_fast": ("m/s", ("receiver",)),
+    "max_running_rms_slow": ("m/s", ("receiver",)),
+}
+
+
+def _receiver_metrics(sink: _StoreSink, final: Dict[str, Any]) -> Dict[str, np.ndarray]:
+    """The vibration metrics of every receiver's free-field velocity, from the stored history
+    (read one receiver at a time, after the run): one-third-octave levels [dB re 1e-9 m/s]
+    in the bands from 1 Hz up (:func:`vbikit.vibration.third_octave_levels`), and the largest
+    exponentially weighted running RMS, "fast" (0.125 s) and "slow" (1 s), of DIN 4150-2 /
+    ISO 2631-1 (:func:`vbikit.vibration.max_running_rms`). Empty without receivers."""
+    from .vibration import max_running_rms, third_octave_levels
+    v, t = sink.arrays.get("receiver_velocity"), sink.arrays.get("receiver_time")
+    if v is None or t is None or not v.stored or v.rows < 4:
+        return {}
+    times = _store.read_column(v.root, "receiver_time", None)
+    dt = float(times[1] - times[0])
+    levels, fast, slow, bands = [], [], [], None
+    for k in range(v.trailing[0]):
+        x = _store.read_column(v.root, "receiver_velocity", k)
+        b = third_octave_levels(x, dt)
+        bands = b.centre
+        levels.append(b.level)
+        fast.append(max_running_rms(x, dt, weighting="exponential", tau=0.125))
+        slow.append(max_running_rms(x, dt, weighting="exponential", tau=1.0))
+    return {"receiver_velocity.third_octave_band": np.asarray(bands), "receiver_velocity.third_octave_level": np.asarray(levels),
+            "receiver_velocity.max_running_rms_fast": np.asarray(fast), "receiver_velocity.max_running_rms_slow": np.asarray(slow)}
 
 
 def _summary(table: Dict[str, Any], deck_length) -> Dict[str, Any]:
