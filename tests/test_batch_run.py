@@ -8,6 +8,7 @@ import io
 import json
 import os
 
+import numpy as np
 import pytest
 
 import vbikit as vb
@@ -214,3 +215,38 @@ def test_check_a_batch_before_running_it(tmp_path, capsys):
         "must be finite and > 0" in err[0]
     assert main(["check", _batch(tmp_path, bad=False)]) == 0
     assert "valid batch: 6 run(s) of 2 case(s), 18000 steps in all" in capsys.readouterr().out
+
+
+def test_store_options_count_exceedances_in_every_run_and_enter_the_ids(tmp_path):
+    # A [store] table: every run's store counts |x| > threshold per channel on the fly, the
+    # counts equal the in-memory run's, the local and Dask runners write the same bytes, and
+    # the options are part of the run ids (another threshold is another run).
+    from vbikit import store
+    from vbikit.batch_plan import load_batch
+    base = write_base(tmp_path, duration=2.0)
+    body = f"""
+        samples = {{ start = 0, stop = 2 }}
+        [base]
+        case = "{os.path.basename(base)}"
+        [store]
+        exceedance = {{ contact_force = [2000.0, 2300.0] }}
+        """
+    path = write_batch(tmp_path, body)
+    res = vb.run_batch(path, tmp_path / "out", log=io.StringIO(), progress=False)
+    assert len(res) == 2 and not res.failed
+    plan = load_batch(path)
+    for run in plan.runs:
+        t = store.read_table(str(tmp_path / "out" / "runs" / f"{run.id}.zarr"))
+        r = vb.prepare(plan.simulation(run)).run(sample=run.sample)
+        f = np.abs(r.contact_force)
+        np.testing.assert_array_equal(t["contact_force.exceedance_count"], [(f > 2000.0).sum(axis=0), (f > 2300.0).sum(axis=0)])
+    other = load_batch(write_batch(tmp_path, body.replace("2300.0", "2400.0"), name="other.toml"))
+    assert {r.id for r in other.runs}.isdisjoint({r.id for r in plan.runs})
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            vb.run_batch(path, tmp_path / "dask", client=client, log=io.StringIO(), progress=False)
+    assert tree(tmp_path / "dask") == tree(tmp_path / "out")
+    with pytest.raises(vb.ConfigError) as e:
+        load_batch(write_batch(tmp_path, body.replace("[2000.0, 2300.0]", "[-1.0]"), name="bad.toml"))
+    assert e.value.field == "store.exceedance.contact_force"

@@ -189,3 +189,39 @@ def test_a_track_run_store_carries_the_receivers_vibration_metrics(tmp_path):
         assert summary[f"receiver {name}: max running RMS fast [m/s]"] == fast
     assert t["_units"]["receiver_velocity.third_octave_level"] == "dB"
     assert tuple(t["_dims"]["receiver_velocity.third_octave_level"]) == ("receiver", "band")
+
+
+def test_exceedance_counts_are_counted_while_the_run_goes_and_survive_a_resume(seed000_beam, tmp_path):
+    # Counts of |x| > threshold per channel, from the rows as they stream, equal the counts over
+    # the in-memory run's whole history; a run interrupted after a checkpoint and resumed
+    # counts the same (the counts ride in the checkpoint); a name that is no history of the
+    # run is refused naming the field.
+    sim = _sim(seed000_beam)
+    model = vb.prepare(sim)
+    res = model.run()
+    thresholds = {"contact_force": [49_500.0, 50_500.0], "displacement": [0.005, 0.01]}
+    stream.run_to_store(sim, tmp_path / "a.zarr", model=model, chunk_steps=300, exceedance=thresholds)
+    t = store.read_table(str(tmp_path / "a.zarr"))
+    for name, thr in thresholds.items():
+        h = np.abs(getattr(res, name))
+        want = np.array([(h > x).sum(axis=0) for x in thr])
+        np.testing.assert_array_equal(t[f"{name}.exceedance_count"], want)
+        np.testing.assert_array_equal(t[f"{name}.exceedance_threshold"], thr)
+        assert want.min() > 0 and (want < h.shape[0]).all()  # the thresholds cut the histories
+
+    def crash(done, total):
+        if done >= 2400:
+            raise _Crash()
+
+    with pytest.raises(_Crash):
+        stream.run_to_store(sim, tmp_path / "b.zarr", model=model, chunk_steps=300, checkpoint_interval=0,
+                            progress=crash, exceedance=thresholds)
+    stream.run_to_store(sim, tmp_path / "b.zarr", model=model, chunk_steps=300, exceedance=thresholds)
+    assert _files(tmp_path / "b.zarr") == _files(tmp_path / "a.zarr")
+    with pytest.raises(vb.ConfigError) as e:
+        stream.run_to_store(sim, tmp_path / "c.zarr", model=model, exceedance={"receiver_velocity": [1e-4]})
+    assert e.value.field == "exceedance.receiver_velocity"
+    assert not os.path.exists(str(tmp_path / "c.zarr") + ".partial")
+    with pytest.raises(vb.ConfigError) as e:
+        stream.run_to_store(sim, tmp_path / "d.zarr", model=model, exceedance={"contact_force": [-1.0]})
+    assert e.value.field == "exceedance.contact_force"

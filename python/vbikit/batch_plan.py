@@ -17,6 +17,11 @@ A batch TOML::
     label = "heavy"                           # optional readable name (for the entry's overrides)
     "vehicles[0].vehicle.sprung_mass" = 12000.0
 
+    [store]                                   # optional: what each run's store counts on the fly
+    exceedance = { receiver_velocity = [1e-4, 3e-4], contact_force = [6e4] }
+                                              # samples with |x| > threshold, per channel
+                                              #   (see vbikit.stream.run_to_store)
+
 A path is the dotted field path of the case as TOML/JSON (``vehicles[0].speed``,
 ``bridge.beam.flexural_rigidity``, ``outputs.history_every``); its value replaces the base's
 (a table replaces the whole table). Paths into lists must name an existing entry; every other
@@ -30,7 +35,8 @@ runs, so comments, key order, ``10`` against ``10.0`` and TOML conveniences do n
 and a profile file's samples do) and its sample. The same run has the same id in any batch,
 whatever the order of the grid's keys and values, so a changed grid reuses the finished runs
 it still contains. (A case its overrides make invalid is hashed from the base's content and
-the overrides as a mapping; it fails when it runs.)
+the overrides as a mapping; it fails when it runs.) A ``[store]`` table, when given, is part
+of every run's id (its stores hold what it asks for).
 """
 
 from __future__ import annotations
@@ -53,7 +59,9 @@ __all__ = ["BatchRun", "BatchPlan", "load_batch", "is_batch_file", "apply_overri
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-BATCH_KEYS = ("name", "description", "base", "grid", "runs", "samples")
+BATCH_KEYS = ("name", "description", "base", "grid", "runs", "samples", "store")
+#: Keys of a batch's ``[store]`` table (the options of :func:`vbikit.stream.run_to_store`).
+STORE_KEYS = ("exceedance",)
 ID_LENGTH = 12  # hex digits of sha256: 48 bits, no collision in any realistic batch
 
 
@@ -83,9 +91,26 @@ def _hash(*parts: Any) -> str:
     return hashlib.sha256(_canonical(list(parts)).encode()).hexdigest()[:ID_LENGTH]
 
 
-def run_id(case_key: str, sample: Optional[int]) -> str:
-    """The stable id of realisation ``sample`` of the case ``case_key`` (see the module doc)."""
-    return _hash(case_key, sample)
+def run_id(case_key: str, sample: Optional[int], store: Optional[Mapping[str, Any]] = None) -> str:
+    """The stable id of realisation ``sample`` of the case ``case_key`` (see the module doc),
+    with the store options ``store`` when there are any."""
+    return _hash(case_key, sample, dict(store)) if store else _hash(case_key, sample)
+
+
+def _store_options(d: Any) -> Dict[str, Any]:
+    """The ``[store]`` table, its values in canonical form (thresholds by the store's own rule)."""
+    if d is None:
+        return {}
+    if not isinstance(d, Mapping):
+        raise ConfigError("store", d, "must be a table (exceedance = {...})")
+    for k in d:
+        if k not in STORE_KEYS:
+            raise ConfigError(f"store.{k}", d[k], f"unknown key of [store] (known: {', '.join(STORE_KEYS)})")
+    from .stream import exceedance_thresholds
+    try:
+        return {"exceedance": exceedance_thresholds(d["exceedance"])} if "exceedance" in d else {}
+    except ConfigError as err:
+        raise ConfigError(f"store.{err.field}", err.value, err.rule) from None
 
 
 def case_key(base: Mapping[str, Any], base_dir: Optional[str], overrides: Mapping[str, Any], base_content: Any) -> str:
@@ -176,6 +201,8 @@ class BatchPlan:
     columns: List[str]
     name: str = "batch"
     source: str = ""
+    #: the ``[store]`` options every run's store is written with (``exceedance``)
+    store: Dict[str, Any] = field(default_factory=dict)
     _sims: Dict[str, Simulation] = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -200,6 +227,7 @@ class BatchPlan:
         if not isinstance(entries, list) or not all(isinstance(e, Mapping) for e in entries) or not entries:
             raise ConfigError("runs", entries, "must be a non-empty list of tables ([[runs]])")
         samples = _samples(d.get("samples"))
+        store = _store_options(d.get("store"))
         content = _base_content(base, case_dir)
         runs: List[BatchRun] = []
         seen = set()
@@ -218,14 +246,14 @@ class BatchPlan:
                 columns += [p for p in overrides if p not in columns]
                 key = case_key(base, case_dir, overrides, content)
                 for sample in samples:
-                    rid = run_id(key, sample)
+                    rid = run_id(key, sample, store)
                     if rid in seen:  # the same run listed twice: run it once
                         continue
                     seen.add(rid)
                     shown = {p: v for p, v in overrides.items() if p not in entry} if name else overrides
                     runs.append(BatchRun(rid, _label(shown, sample, name), overrides, sample, key, len(runs)))
         name = d.get("name", "batch")
-        return cls(base, case_dir, runs, columns, name=str(name), source=source)
+        return cls(base, case_dir, runs, columns, name=str(name), source=source, store=store)
 
     def simulation(self, run: BatchRun) -> Simulation:
         """The run's case: the base with its overrides, validated (ConfigError naming the

@@ -397,7 +397,8 @@ def _run_threads(plan, pending, out, workers, bar, finished, run_to_store, check
         try:
             model = models.get(run)
             rec = run_to_store(model.simulation, _store_path(out, run), run.sample, model=model,
-                               checkpoint_interval=checkpoint_interval, chunk_steps=chunk_steps, progress=steps)
+                               checkpoint_interval=checkpoint_interval, chunk_steps=chunk_steps, progress=steps,
+                               **plan.store)
             return run, rec, None, _time.monotonic() - t0
         except (ConfigError, SolverError, MemoryError) as err:
             return run, None, failure_record(run, err), _time.monotonic() - t0
@@ -461,7 +462,8 @@ def remote_run(task: Dict[str, Any], spec_json: str) -> Tuple[str, Any, float]:
     try:
         model = _worker_model(run.case_key, spec_json)
         rec = run_to_store(model.simulation, task["path"], run.sample, model=model,
-                           checkpoint_interval=task["checkpoint_interval"], chunk_steps=task["chunk_steps"])
+                           checkpoint_interval=task["checkpoint_interval"], chunk_steps=task["chunk_steps"],
+                           **task.get("store", {}))
         return "ok", rec, _time.monotonic() - t0
     except (ConfigError, SolverError, MemoryError) as err:
         return "failed", failure_record(run, err), _time.monotonic() - t0
@@ -493,7 +495,8 @@ def _run_dask(client, plan, pending, out, bar, finished, checkpoint_interval, ch
             continue
         task = {"run": {"id": run.id, "label": run.label, "overrides": run.overrides, "sample": run.sample,
                         "case_key": run.case_key, "index": run.index},
-                "path": _store_path(out, run), "checkpoint_interval": checkpoint_interval, "chunk_steps": chunk_steps}
+                "path": _store_path(out, run), "checkpoint_interval": checkpoint_interval, "chunk_steps": chunk_steps,
+                "store": plan.store}
         fut = client.submit(remote_run, task, spec, key=f"vbikit-run-{run.id}-{nonce}", pure=False)
         futures[fut] = run
     # The scheduler starts tasks about in submission order: count as running the first as

@@ -34,16 +34,16 @@ import shutil
 import struct
 import sys
 import time as _time
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
 
 from . import store as _store
-from .errors import ConfigError
+from .errors import ConfigError, SolverError
 from .results import Result
 from .simulation import Simulation
 
-__all__ = ["run_to_store", "read_summary", "read_run", "open_run", "CHECKPOINT_FILE", "HISTORY_DIMS"]
+__all__ = ["run_to_store", "read_summary", "read_run", "open_run", "exceedance_thresholds", "CHECKPOINT_FILE", "HISTORY_DIMS"]
 
 CHECKPOINT_FILE = "checkpoint.bin"
 #: Dimensions along which a run's arrays grow step by step (its histories).
@@ -63,11 +63,21 @@ def _chunk_rows(trailing) -> int:
     return rows
 
 
+def _width(a: "_store.StreamedArray") -> int:
+    """Channels per row of a history (0: the run has none of it, e.g. receivers on a bridge)."""
+    return int(np.prod(a.trailing, dtype=np.int64))
+
+
 class _StoreSink:
     """Receives the core's streamed rows and checkpoints and writes them into the store."""
 
-    def __init__(self, root: str, n_steps: int, checkpoint_interval: float, progress, header: Dict[str, Any]):
+    def __init__(self, root: str, n_steps: int, checkpoint_interval: float, progress, header: Dict[str, Any],
+                 exceedance: Optional[Dict[str, List[float]]] = None):
         self.root = root
+        #: history name -> thresholds; counts[name]: (n_thresholds, n_channels) samples with
+        #: |value| > threshold so far (counted as rows arrive, so they need no history).
+        self.exceedance = dict(exceedance or {})
+        self.counts: Dict[str, np.ndarray] = {}
         self.n_steps = n_steps
         self.interval = float(checkpoint_interval)
         self.progress = progress
@@ -77,7 +87,8 @@ class _StoreSink:
         self.last_checkpoint = _time.monotonic()
         self.checkpoints = 0
 
-    def restore(self, described: List[Dict[str, Any]]) -> None:
+    def restore(self, described: List[Dict[str, Any]], counts: Optional[Dict[str, list]] = None) -> None:
+        self.counts = {k: np.asarray(v, dtype=np.int64) for k, v in (counts or {}).items()}
         for d in described:
             a = _store.StreamedArray.from_description(self.root, d)
             self.arrays[a.name] = a
@@ -97,9 +108,24 @@ class _StoreSink:
                 self.arrays[name] = a
                 self.order.append(name)
             a.append(value)
+            if name in self.exceedance and _width(a) > 0:
+                self._count(name, np.asarray(value))
+        if step == 0:
+            for name in self.exceedance:
+                if name not in self.arrays or _width(self.arrays[name]) == 0:
+                    known = ", ".join(n for n in self.order if _width(self.arrays[n]) > 0)
+                    raise ConfigError(f"exceedance.{name}", self.exceedance[name], f"not a history of this run (histories: {known})")
         if self.progress is not None:
             self.progress(step, self.n_steps)
         return True
+
+    def _count(self, name: str, block: np.ndarray) -> None:
+        thr = np.asarray(self.exceedance[name], dtype=float)
+        if block.shape[0] == 0:
+            return
+        b = np.abs(block.reshape(block.shape[0], -1))
+        c = (b[None, :, :] > thr[:, None, None]).sum(axis=1).astype(np.int64)
+        self.counts[name] = self.counts[name] + c if name in self.counts else c
 
     def wants_checkpoint(self, step: int) -> bool:
         return self.interval >= 0 and _time.monotonic() - self.last_checkpoint >= self.interval
@@ -111,7 +137,8 @@ class _StoreSink:
             a.flush()
             written += a.take_written()
         _store.fsync_paths(written)
-        head = dict(self.header, step=int(step), arrays=[self.arrays[n].describe() for n in self.order])
+        head = dict(self.header, step=int(step), arrays=[self.arrays[n].describe() for n in self.order],
+                    counts={k: v.tolist() for k, v in self.counts.items()})
         hb = json.dumps(head, sort_keys=True).encode()
         blob = _MAGIC + struct.pack("<Q", len(hb)) + hb + bytes(state)
         path = _store.atomic_write(os.path.join(self.root, CHECKPOINT_FILE), blob, pause="checkpoint-write")
@@ -161,6 +188,15 @@ def _finish(root: str, sink: _StoreSink, final: Dict[str, Any], attrs: Dict[str,
     final = {**final, **metrics}
     for name in metrics:
         units[name], dims[name] = RECEIVER_METRICS[name.split(".", 1)[1]]
+    for name, thr in sink.exceedance.items():  # counts of |x| > threshold over the whole run
+        a = sink.arrays[name]
+        channel = list(a.dims[1:]) or ["channel"]
+        threshold_dim = f"{_store.store_name(name)}.threshold"
+        final[f"{name}.exceedance_threshold"] = np.asarray(thr, dtype=float)
+        units[f"{name}.exceedance_threshold"], dims[f"{name}.exceedance_threshold"] = a.unit, (threshold_dim,)
+        counts = sink.counts.get(name, np.zeros((len(thr), int(np.prod(a.trailing, dtype=np.int64))), dtype=np.int64))
+        final[f"{name}.exceedance_count"] = counts.astype(np.uint64).reshape((len(thr),) + a.trailing)
+        units[f"{name}.exceedance_count"], dims[f"{name}.exceedance_count"] = "", (threshold_dim, *channel)
     for name, value in final.items():
         if name.startswith("_") or name in sink.arrays:
             continue
@@ -299,9 +335,29 @@ def store_vehicle_dof(dim: str) -> str:
     return name[:-len(".dof")] + ".dof_names" if name.startswith("vehicles[") and name.endswith(".dof") else ""
 
 
+def exceedance_thresholds(exceedance) -> Dict[str, List[float]]:
+    """``{history name: sorted thresholds}``; refuses anything else naming the field."""
+    if exceedance is None:
+        return {}
+    if not isinstance(exceedance, Mapping):
+        raise ConfigError("exceedance", exceedance, "must be a table of history name = list of thresholds")
+    out = {}
+    for name, thr in exceedance.items():
+        values = [thr] if isinstance(thr, (int, float)) and not isinstance(thr, bool) else thr
+        try:
+            values = [float(v) for v in values]
+        except (TypeError, ValueError):
+            raise ConfigError(f"exceedance.{name}", thr, "must be a list of thresholds (numbers)") from None
+        if not values or not all(np.isfinite(v) and v >= 0 for v in values):
+            raise ConfigError(f"exceedance.{name}", thr, "needs at least one threshold, each finite and >= 0 (in the history's unit)")
+        out[str(name)] = sorted(values)
+    return out
+
+
 def run_to_store(sim: Simulation, path, sample: Optional[int] = None, *, model=None,
                  checkpoint_interval: float = 5.0, chunk_steps: Optional[int] = None,
-                 progress: Optional[Callable[[int, int], None]] = None, log=None) -> Dict[str, Any]:
+                 progress: Optional[Callable[[int, int], None]] = None, log=None,
+                 exceedance: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
     """Run ``sim`` (realisation ``sample`` of its random profiles; None: as configured) into
     the store ``path`` (a Zarr 3 group), streamed and resumable (see the module doc). Returns
     the run's summary record. If ``path`` already exists the run is not redone; if
@@ -310,7 +366,11 @@ def run_to_store(sim: Simulation, path, sample: Optional[int] = None, *, model=N
     model: a prepared :class:`vbikit.Model` of ``sim`` to reuse (runs of many samples of one
     case); checkpoint_interval: seconds between checkpoints (0: at every chunk; negative:
     never); chunk_steps: steps between the core's hand-overs of rows (default 4096);
-    progress: called as ``progress(steps_done, n_steps)``; log: where notes go (stderr).
+    progress: called as ``progress(steps_done, n_steps)``; log: where notes go (stderr);
+    exceedance: ``{history name: thresholds}`` (e.g. ``{"receiver_velocity": [1e-4],
+    "contact_force": [6e4, 7e4]}``, in the history's unit): the samples of each channel with
+    |value| > threshold are counted while the run goes and stored as
+    ``NAME.exceedance_count`` (threshold x channel) with ``NAME.exceedance_threshold``.
     Raises ConfigError or SolverError like :func:`vbikit.simulate`; ``path`` is then absent.
     """
     from .solve import prepare
@@ -333,27 +393,32 @@ def run_to_store(sim: Simulation, path, sample: Optional[int] = None, *, model=N
 
     spec_json = to_json(sim)
     deck = sim.bridge.length if sim.bridge is not None else None
-    header = {"sample": sample}
+    thresholds = exceedance_thresholds(exceedance)
+    header = {"sample": sample, "exceedance": thresholds}
     attrs = {"spec": spec_json, "sample": sample, "deck_length": deck, "n_steps": model.n_steps}
     os.makedirs(partial, exist_ok=True)
     _remove_temporaries(partial)
-    sink = _StoreSink(partial, model.n_steps, checkpoint_interval, progress, header)
+    sink = _StoreSink(partial, model.n_steps, checkpoint_interval, progress, header, thresholds)
     resume = None
     found = _read_checkpoint(partial)
     if found is not None:
         head, state = found
-        if head.get("sample") == sample:
-            sink.restore(head["arrays"])
+        if head.get("sample") == sample and head.get("exceedance", {}) == header["exceedance"]:
+            sink.restore(head["arrays"], head.get("counts"))
             resume = state
     try:
         final = model.run_streamed(sink, sample=sample, chunk_steps=int(chunk_steps), resume=resume)
+    except SolverError:
+        shutil.rmtree(partial, ignore_errors=True)  # deterministic: a rerun fails the same way
+        raise
     except ConfigError as err:
         if resume is None or err.field != "resume":
+            shutil.rmtree(partial, ignore_errors=True)
             raise
         log.write(f"{path}: checkpoint not usable ({err.rule}); running again from step 0\n")
         shutil.rmtree(partial)
         return run_to_store(sim, path, sample, model=model, checkpoint_interval=checkpoint_interval,
-                            chunk_steps=chunk_steps, progress=progress, log=log)
+                            chunk_steps=chunk_steps, progress=progress, log=log, exceedance=exceedance)
     summary = _finish(partial, sink, final, attrs)
     _publish(partial, path)
     return summary
