@@ -7,7 +7,16 @@ import textwrap
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir)
 EXAMPLES = os.path.join(ROOT, "examples")
-PYTHON = os.path.abspath(os.path.join(ROOT, "python"))
+
+
+def _package_dir() -> str:
+    """The directory holding the vbikit under test (the source tree when it holds a built core,
+    as conftest.py decides, else the installed package's), for subprocesses' PYTHONPATH."""
+    import vbikit
+    return os.path.dirname(os.path.dirname(os.path.abspath(vbikit.__file__)))
+
+
+PYTHON = _package_dir()
 
 # A 2-DOF quarter car on an ISO 8608 class C road (random: one realisation per sample).
 QUARTER_CAR_ROAD = """\

@@ -135,7 +135,8 @@ def test_cli_config_error_exits_2_with_one_line(tmp_path):
     bad = tmp_path / "bad.toml"
     text = open(os.path.join(EXAMPLES, "half_car_100m_bridge.toml")).read()
     bad.write_text(text.replace("sprung_mass = 9000.0", "sprung_mass = -9000.0"))
-    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "python") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    pkg_dir = os.path.dirname(os.path.dirname(os.path.abspath(vb.__file__)))  # the vbikit under test
+    env = dict(os.environ, PYTHONPATH=pkg_dir + os.pathsep + os.environ.get("PYTHONPATH", ""))
     p = subprocess.run([sys.executable, "-m", "vbikit", "run", str(bad), "--out", str(tmp_path)],
                        capture_output=True, text=True, env=env)
     assert p.returncode == 2

@@ -18,8 +18,10 @@ import subprocess
 import sys
 import tempfile
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-PYTHON = os.path.abspath(os.path.join(HERE, os.pardir, os.pardir, "python"))
+import vbikit
+
+# The vbikit this process imported (the source tree or an installed one) is the one measured.
+PYTHON = os.path.dirname(os.path.dirname(os.path.abspath(vbikit.__file__)))
 
 
 def case(steps: int) -> dict:
