@@ -123,6 +123,22 @@ pub enum GreensSpec {
     },
 }
 
+/// The rail's bending stiffness EI [N m^2] and mass per length [kg/m]: both > 0.
+fn require_rail(f: &dyn Fn(&str) -> String, bending_stiffness: f64, mass_per_length: f64) -> Result<()> {
+    require_positive(&f("bending_stiffness"), bending_stiffness)?;
+    require_positive(&f("mass_per_length"), mass_per_length)
+}
+
+/// Pad stiffness and damping, sleeper mass, ballast stiffness and damping of a two-layer
+/// support (in that order): stiffnesses and the mass > 0, dampings >= 0.
+fn require_two_layer_support(f: &dyn Fn(&str) -> String, [pad_k, pad_c, sleeper_m, ballast_k, ballast_c]: [f64; 5]) -> Result<()> {
+    require_positive(&f("pad_stiffness"), pad_k)?;
+    require_non_negative(&f("pad_damping"), pad_c)?;
+    require_positive(&f("sleeper_mass"), sleeper_m)?;
+    require_positive(&f("ballast_stiffness"), ballast_k)?;
+    require_non_negative(&f("ballast_damping"), ballast_c)
+}
+
 impl GreensSpec {
     /// The variant's name as written in a spec (`type`).
     pub fn type_name(&self) -> &'static str {
@@ -140,19 +156,13 @@ impl GreensSpec {
         let f = |name: &str| format!("{field}.{name}");
         match self {
             GreensSpec::KelvinRail { bending_stiffness, mass_per_length, foundation_stiffness, foundation_damping } => {
-                require_positive(&f("bending_stiffness"), *bending_stiffness)?;
-                require_positive(&f("mass_per_length"), *mass_per_length)?;
+                require_rail(&f, *bending_stiffness, *mass_per_length)?;
                 require_positive(&f("foundation_stiffness"), *foundation_stiffness)?;
                 require_non_negative(&f("foundation_damping"), *foundation_damping)?;
             }
             GreensSpec::TwoLayerRail { bending_stiffness, mass_per_length, pad_stiffness, pad_damping, sleeper_mass, ballast_stiffness, ballast_damping } => {
-                require_positive(&f("bending_stiffness"), *bending_stiffness)?;
-                require_positive(&f("mass_per_length"), *mass_per_length)?;
-                require_positive(&f("pad_stiffness"), *pad_stiffness)?;
-                require_non_negative(&f("pad_damping"), *pad_damping)?;
-                require_positive(&f("sleeper_mass"), *sleeper_mass)?;
-                require_positive(&f("ballast_stiffness"), *ballast_stiffness)?;
-                require_non_negative(&f("ballast_damping"), *ballast_damping)?;
+                require_rail(&f, *bending_stiffness, *mass_per_length)?;
+                require_two_layer_support(&f, [*pad_stiffness, *pad_damping, *sleeper_mass, *ballast_stiffness, *ballast_damping])?;
             }
             GreensSpec::HalfSpace { shear_modulus, poisson_ratio, density, smoothing_time } => {
                 require_positive(&f("shear_modulus"), *shear_modulus)?;
@@ -176,14 +186,9 @@ impl GreensSpec {
                 elements_per_bay,
                 positions_per_bay,
             } => {
-                require_positive(&f("bending_stiffness"), *bending_stiffness)?;
-                require_positive(&f("mass_per_length"), *mass_per_length)?;
-                require_positive(&f("pad_stiffness"), *pad_stiffness)?;
-                require_non_negative(&f("pad_damping"), *pad_damping)?;
+                require_rail(&f, *bending_stiffness, *mass_per_length)?;
+                require_two_layer_support(&f, [*pad_stiffness, *pad_damping, *sleeper_mass, *ballast_stiffness, *ballast_damping])?;
                 require_positive(&f("sleeper_spacing"), *sleeper_spacing)?;
-                require_positive(&f("sleeper_mass"), *sleeper_mass)?;
-                require_positive(&f("ballast_stiffness"), *ballast_stiffness)?;
-                require_non_negative(&f("ballast_damping"), *ballast_damping)?;
                 if !(8..=4000).contains(n_sleepers) {
                     return Err(CoreError::config(f("n_sleepers"), n_sleepers, "must be in 8..=4000"));
                 }
