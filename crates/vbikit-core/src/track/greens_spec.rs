@@ -173,22 +173,12 @@ impl GreensSpec {
                 }
             }
             GreensSpec::Sampled { distances, dt, step } => validate_sampled(field, distances, *dt, step)?,
-            GreensSpec::DiscreteTrack {
-                bending_stiffness,
-                mass_per_length,
-                pad_stiffness,
-                pad_damping,
-                sleeper_spacing,
-                sleeper_mass,
-                ballast_stiffness,
-                ballast_damping,
-                n_sleepers,
-                elements_per_bay,
-                positions_per_bay,
-            } => {
-                require_rail(&f, *bending_stiffness, *mass_per_length)?;
-                require_two_layer_support(&f, [*pad_stiffness, *pad_damping, *sleeper_mass, *ballast_stiffness, *ballast_damping])?;
-                require_positive(&f("sleeper_spacing"), *sleeper_spacing)?;
+            GreensSpec::DiscreteTrack { .. } => {
+                let p = self.discrete_track_params().unwrap_or_else(|| unreachable!("matched DiscreteTrack"));
+                let (n_sleepers, elements_per_bay, positions_per_bay) = (&p.n_sleepers, &p.elements_per_bay, &p.positions_per_bay);
+                require_rail(&f, p.bending_stiffness, p.mass_per_length)?;
+                require_two_layer_support(&f, [p.pad_stiffness, p.pad_damping, p.sleeper_mass, p.ballast_stiffness, p.ballast_damping])?;
+                require_positive(&f("sleeper_spacing"), p.sleeper_spacing)?;
                 if !(8..=4000).contains(n_sleepers) {
                     return Err(CoreError::config(f("n_sleepers"), n_sleepers, "must be in 8..=4000"));
                 }
@@ -234,6 +224,15 @@ impl GreensSpec {
                 Box::new(HalfSpace::new(*shear_modulus, *poisson_ratio, *density, *smoothing_time))
             }
             GreensSpec::Sampled { distances, dt, step } => Box::new(Sampled::new(distances.clone(), *dt, step.clone())),
+            GreensSpec::DiscreteTrack { .. } => {
+                Box::new(DiscreteTrack::new(self.discrete_track_params().unwrap_or_else(|| unreachable!("matched DiscreteTrack")))?)
+            }
+        })
+    }
+
+    /// A discretely supported track's parameters (`None` for the other variants).
+    pub fn discrete_track_params(&self) -> Option<DiscreteTrackParams> {
+        match *self {
             GreensSpec::DiscreteTrack {
                 bending_stiffness,
                 mass_per_length,
@@ -246,20 +245,21 @@ impl GreensSpec {
                 n_sleepers,
                 elements_per_bay,
                 positions_per_bay,
-            } => Box::new(DiscreteTrack::new(DiscreteTrackParams {
-                bending_stiffness: *bending_stiffness,
-                mass_per_length: *mass_per_length,
-                pad_stiffness: *pad_stiffness,
-                pad_damping: *pad_damping,
-                sleeper_spacing: *sleeper_spacing,
-                sleeper_mass: *sleeper_mass,
-                ballast_stiffness: *ballast_stiffness,
-                ballast_damping: *ballast_damping,
-                n_sleepers: *n_sleepers,
-                elements_per_bay: *elements_per_bay,
-                positions_per_bay: *positions_per_bay,
-            })?),
-        })
+            } => Some(DiscreteTrackParams {
+                bending_stiffness,
+                mass_per_length,
+                pad_stiffness,
+                pad_damping,
+                sleeper_spacing,
+                sleeper_mass,
+                ballast_stiffness,
+                ballast_damping,
+                n_sleepers,
+                elements_per_bay,
+                positions_per_bay,
+            }),
+            _ => None,
+        }
     }
 }
 
