@@ -33,6 +33,7 @@ pub mod stream;
 pub mod structure;
 pub mod track;
 mod track_run;
+mod track_reference_run;
 pub mod train;
 pub mod validate;
 pub mod vehicle;

@@ -113,6 +113,9 @@ pub struct PreparedModel {
     pub(crate) semi: Option<crate::semi_analytical::SemiAnalyticalModel>,
     /// The track's tables when the carrier is a Green's-function track (`spec.track`).
     pub(crate) track: Option<crate::track_run::PreparedTrackRun>,
+    /// The reference path's tables when `spec.track.method` is `reference`
+    /// (`track_reference_run.rs`; then `track` is `None`).
+    pub(crate) reference: Option<crate::track_reference_run::PreparedReference>,
 }
 
 impl PreparedModel {
@@ -259,14 +262,18 @@ impl PreparedModel {
             Some(b) => Some(b.structure().factor(1.0, params.c_coef(), params.k_coef())?),
             None => None,
         };
-        let track = match &spec.track {
-            None => None,
+        let (track, reference) = match &spec.track {
+            None => (None, None),
             Some(t) => {
                 let providers = match providers {
                     Some(p) => p,
                     None => crate::track::spec::TrackProviders::from_spec(t, "track")?,
                 };
-                Some(crate::track_run::prepare(spec, t, &providers, &contacts, &kinematics, dt, n_steps)?)
+                if t.method == crate::track::reference::TrackMethod::Reference {
+                    (None, Some(crate::track_reference_run::prepare(spec, t, &providers, &vehicles, &contacts, &kinematics, dt, n_steps)?))
+                } else {
+                    (Some(crate::track_run::prepare(spec, t, &providers, &contacts, &kinematics, dt, n_steps)?), None)
+                }
             }
         };
         let semi = match &spec.solver {
@@ -295,7 +302,7 @@ impl PreparedModel {
         if track.is_some() && contact_laws.iter().any(|l| !l.is_linear()) {
             return Err(CoreError::config("track", "given", "a Green's-function track takes linear contacts only (a vehicle has a nonlinear Hertz wheel)"));
         }
-        if track.is_some() && semi.is_some() {
+        if (track.is_some() || reference.is_some()) && semi.is_some() {
             return Err(CoreError::config("solver", "semi_analytical", "the semi-analytical solver runs bridges, not tracks: use solver = newmark"));
         }
         let prepared = PreparedModel {
@@ -313,6 +320,7 @@ impl PreparedModel {
             n_steps,
             semi,
             track,
+            reference,
         };
         prepared.check_stability()?;
         // Everything a run builds from the spec is checked once here (vehicle equilibrium,
@@ -456,6 +464,22 @@ impl PreparedModel {
         initial_forces: &[f64],
         progress: Progress<'_>,
     ) -> Result<SimulationResult> {
+        if let Some(r) = &self.reference {
+            let dt = self.params.dt;
+            return crate::track_reference_run::run(
+                r,
+                &self.spec,
+                profiles,
+                &self.kinematics,
+                &self.vehicles,
+                &self.contacts,
+                &sides,
+                initial_forces,
+                dt,
+                self.n_steps,
+                progress,
+            );
+        }
         if let Some(t) = &self.track {
             let (kin, contacts) = (self.kinematics.clone(), self.contacts.clone());
             return crate::track_run::step_and_record(

@@ -308,6 +308,9 @@ impl PreparedModel {
     fn streamed_in_budget(&self, sample: Option<u64>, chunk: usize, resume: Option<&[u8]>, sink: &mut dyn StreamSink) -> Result<Vec<NamedArray>> {
         let fp = fingerprint(&self.spec, sample);
         let n_steps = self.n_steps;
+        if self.reference.is_some() {
+            return Err(CoreError::config("track.method", "reference", "the reference track path runs whole (run()), it is not streamed or checkpointed"));
+        }
         if self.semi.is_some() && resume.is_some() {
             return Err(checkpoint::resume_error("checkpoint bytes", "the semi-analytical solver does not checkpoint (resume a newmark run)"));
         }

@@ -8,8 +8,9 @@
 //! - A run has a bridge or a track, not both (a bridge on a track is a later carrier).
 //! - The Toeplitz kernels need every contact on a rail line to move at one constant speed
 //!   from `t = 0`: every vehicle of a track run has a constant speed, the same value and
-//!   direction, and entry time 0. Speed histories and entry times on a track are refused
-//!   (not implemented yet: they need the direct sum over a moving distance).
+//!   direction, and entry time 0. Speed histories, entry times and several speeds on a track
+//!   take the direct sum over the moving distances: `track.method = "reference"`
+//!   (`track_reference_run.rs`); here they are refused, naming that option.
 //! - The vehicle's DOFs are measured from its static equilibrium on the track (the track's
 //!   steady deflection under the initial forces is in `deflection_under_wheel`, not in the
 //!   vehicle's displacement; see `track/carrier.rs`).
@@ -71,14 +72,14 @@ pub fn prepare(
             return Err(CoreError::config(
                 format!("vehicles[{i}].speed"),
                 "a speed history",
-                "on a track every vehicle needs a constant speed (speed histories on a track are not implemented yet)",
+                "the Toeplitz fast path needs a constant speed (a speed history on a track runs with track.method = \"reference\")",
             ));
         };
         if v.entry_time != 0.0 {
             return Err(CoreError::config(
                 format!("vehicles[{i}].entry_time"),
                 v.entry_time,
-                "on a track every vehicle moves from t = 0 (entry times on a track are not implemented yet)",
+                "the Toeplitz fast path needs every vehicle moving from t = 0 (entry times on a track run with track.method = \"reference\")",
             ));
         }
         let signed = kin.direction() * value;
@@ -89,7 +90,7 @@ pub fn prepare(
                 return Err(CoreError::config(
                     format!("vehicles[{i}].speed.value"),
                     value,
-                    format!("on a track every vehicle runs at one speed and direction (vehicles[0]: {s} m/s signed); several speeds are not implemented yet"),
+                    format!("the Toeplitz fast path needs one speed and direction for every vehicle (vehicles[0]: {s} m/s signed); several speeds on a track run with track.method = \"reference\""),
                 ))
             }
         }

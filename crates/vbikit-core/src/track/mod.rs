@@ -16,5 +16,6 @@ pub mod kelvin_rail;
 pub mod kernel;
 pub mod periodic;
 pub mod receivers;
+pub mod reference;
 pub mod sampled;
 pub mod spec;

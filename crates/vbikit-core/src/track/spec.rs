@@ -86,6 +86,11 @@ pub struct TrackSpec {
     pub quadrature: Quadrature,
     #[serde(default)]
     pub engine: Engine,
+    /// Which recurrence: the Toeplitz fast path (default; one constant speed from `t = 0`)
+    /// or the scheme as written (`reference`: speed histories, entry times, several speeds;
+    /// `O(N K)`, central differences only; `track/reference.rs`). `engine` is the fast path's.
+    #[serde(default)]
+    pub method: super::reference::TrackMethod,
 }
 
 impl TrackSpec {
