@@ -323,7 +323,8 @@ pub fn run(
             }
         }
         let singular = |what: &str| CoreError::Solver { step: n, time: t, message: format!("the reference recurrence's {what} is singular") };
-        let x = w22.lu().solve(&rhs22).ok_or_else(|| singular("W22"))?;
+        // (nalgebra's LU does not take empty systems: no contact on the track yet.)
+        let x = if na == 0 { rhs22.clone() } else { w22.lu().solve(&rhs22).ok_or_else(|| singular("W22"))? };
         let (xf, xk, xc) = (x.column(0).into_owned(), x.columns(1, nz).into_owned(), x.columns(1 + nz, nz).into_owned());
         let (mut m0, mut c0, mut k0) = (DMatrix::<f64>::zeros(nz, nz), DMatrix::<f64>::zeros(nz, nz), DMatrix::<f64>::zeros(nz, nz));
         for (vi, p) in parts.iter().enumerate() {
@@ -359,7 +360,7 @@ pub fn run(
             }
         }
         let rhs = f * dt + &s_mk * &zn + &s_cm * &zp_known;
-        let zn1 = lhs.lu().solve(&rhs).ok_or_else(|| singular("central-difference matrix S_MC"))?;
+        let zn1 = if nz == 0 { rhs.clone() } else { lhs.lu().solve(&rhs).ok_or_else(|| singular("central-difference matrix S_MC"))? };
         let zp_eff = DVector::from_iterator(nz, (0..nz).map(|l| if start_dof[l] { zn1[l] } else { zp[l] }));
         let zd = (&zn1 - &zp_eff) / (2.0 * dt);
         let zdd = (&zn1 - &zn * 2.0 + &zp_eff) / (dt * dt);

@@ -239,7 +239,9 @@ fn an_accelerating_load_follows_the_quasi_static_moving_load_deflection() {
     let w = |n: usize| -res.deflection_under_wheel[n];
     let rel0 = (w(0) - hetenyi) / hetenyi;
     println!("t = 0: w = {:.6e} m, Hetenyi {hetenyi:.6e} m, rel {rel0:.2e}", w(0));
-    assert!(rel0.abs() < 2e-3, "static start: {rel0:e}");
+    // Measured 1e-8: from rest the prehistory is the static load, the kernel's sum the static
+    // compliance lambda / 2k.
+    assert!(rel0.abs() < 1e-6, "static start: {rel0:e}");
     let v_cr = (4.0 * K * EI / (M * M)).powf(0.25);
     for t in [0.25f64, 0.5, 0.75, 1.0] {
         let n = (t / dt).round() as usize;
@@ -249,8 +251,12 @@ fn an_accelerating_load_follows_the_quasi_static_moving_load_deflection() {
         let undamped = hetenyi / (1.0 - alpha * alpha).sqrt();
         let rel = (w(n) - steady) / steady;
         println!("t = {t}: v = {v} m/s, w = {:.6e} m, steady moving load {steady:.6e} m (undamped closed form {undamped:.6e}), rel {rel:.2e}", w(n));
-        assert!(rel.abs() < 2e-3, "t = {t}: {rel:e}");
-        assert!((steady - undamped).abs() < 2e-3 * undamped, "low speed: the damped steady value is near the closed form");
+        // Measured within 1.4e-6 (dt = 2e-4, h = 0.05 m): the response follows the load's
+        // steady state at its instantaneous speed; the acceleration leaves no visible lag.
+        assert!(rel.abs() < 1e-5, "t = {t}: {rel:e}");
+        // At alpha <= 0.052 the undamped closed form is within 1.4e-3 of Hetenyi, and this
+        // heavy track damping lowers the steady value by under 3e-3 of it.
+        assert!((steady - undamped).abs() < 5e-3 * undamped, "low speed: the damped steady value is near the closed form");
     }
 }
 
