@@ -253,7 +253,8 @@ pub fn run(
     let mut rec = Recording::new(spec, vehicles, contacts, n_steps);
     let every = prep.receiver_every;
     let dt_g = dt * every as f64;
-    let mut receivers = prep.receivers.as_ref().map(|r| (r, r.start(&prep.sources, initial_forces, dt_g, n_steps / every + 1), Decimator::new(every, initial_forces)));
+    let mut receivers =
+        prep.receivers.as_ref().map(|r| (r, r.start(&prep.sources, initial_forces, dt_g, n_steps / every + 1), Decimator::new(every, initial_forces)));
     let lines_of: Vec<usize> = track.line_of.clone();
     let report_every = (n_steps / 200).max(1);
     let mut xs = vec![0.0; n_c];
@@ -374,7 +375,11 @@ pub fn run(
             }
         }
         if !(forces.iter().all(|f| f.is_finite()) && zn1.iter().all(|z| z.is_finite() && z.abs() <= 1e12)) {
-            return Err(CoreError::Solver { step: n, time: t, message: "the reference recurrence diverged (non-finite contact forces or vehicle state)".into() });
+            return Err(CoreError::Solver {
+                step: n,
+                time: t,
+                message: "the reference recurrence diverged (non-finite contact forces or vehicle state)".into(),
+            });
         }
         // The track under each contact with the solved forces.
         for j in 0..n_c {

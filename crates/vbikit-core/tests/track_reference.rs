@@ -86,7 +86,10 @@ fn tram_on_a_kelvin_rail_same_numbers_as_the_fast_path() {
         let err = max_diff(&fast.contact_force, &reference.contact_force);
         let err_w = max_diff(&fast.deflection_under_wheel, &reference.deflection_under_wheel);
         let err_z = max_diff(&fast.vehicles[0].displacement, &reference.vehicles[0].displacement);
-        println!("toeplitz ({engine}) - reference: contact force {err:.3e} N ({:.1e} W; dynamic amplitude {amp:.3e} N), deflection {err_w:.2e} m, DOFs {err_z:.2e}", err / w);
+        println!(
+            "toeplitz ({engine}) - reference: contact force {err:.3e} N ({:.1e} W; dynamic amplitude {amp:.3e} N), deflection {err_w:.2e} m, DOFs {err_z:.2e}",
+            err / w
+        );
         assert!(err <= 1e-10 * w, "{engine}: contact forces differ by {err:e} N");
         assert!(err_w <= 1e-12, "{engine}: deflection differs by {err_w:e} m");
     }
