@@ -31,10 +31,12 @@ import numpy as np
 from . import _checks as ck
 from .errors import ConfigError
 
-__all__ = ["Receiver", "Track", "QUADRATURES", "ENGINES", "plot_receivers"]
+__all__ = ["Receiver", "Track", "QUADRATURES", "ENGINES", "METHODS", "plot_receivers"]
 
 QUADRATURES = ("product_integration", "rectangle")
 ENGINES = ("fast", "direct")
+#: Recurrences of a track run (``Track.method``).
+METHODS = ("toeplitz", "reference")
 
 
 def _provider(field: str, p: Any) -> Dict[str, Any]:
@@ -92,7 +94,12 @@ class Track(ck.Config):
         histories have their own time axis ``Result.receiver_time``.
     quadrature: "product_integration" (exact for piecewise-linear forces) or "rectangle"
         (the original recurrence's rule, for comparison).
-    engine: "fast" (partitioned FFT convolution) or "direct" (the sum as written).
+    engine: "fast" (partitioned FFT convolution) or "direct" (the sum as written); the
+        Toeplitz path's history engine.
+    method: "toeplitz" (the fast path: every vehicle at one constant speed from t = 0) or
+        "reference" (the original recurrence as written: central differences, the direct sum
+        over the actual moving distances; takes speed histories, entry times and several
+        speeds; cost O(N K); needs ``scheme = central_difference``).
     """
     rail: Any
     ground: Any = None
@@ -104,6 +111,7 @@ class Track(ck.Config):
     receiver_every: int = 1
     quadrature: str = "product_integration"
     engine: str = "fast"
+    method: str = "toeplitz"
 
     def __post_init__(self):
         self._set("rail", _provider("rail", self.rail))
@@ -127,6 +135,8 @@ class Track(ck.Config):
             raise ConfigError("quadrature", self.quadrature, f"must be one of {', '.join(QUADRATURES)}")
         if self.engine not in ENGINES:
             raise ConfigError("engine", self.engine, f"must be one of {', '.join(ENGINES)}")
+        if self.method not in METHODS:
+            raise ConfigError("method", self.method, f"must be one of {', '.join(METHODS)}")
         if self.receivers and self.ground is None:
             raise ConfigError("receivers", f"{len(self.receivers)} receivers", "receivers need a ground provider (ground)")
 
@@ -136,7 +146,8 @@ class Track(ck.Config):
                 "receivers": [{"x": r.x, "y": r.y, "name": r.name} for r in self.receivers],
                 "kernel_duration": self.kernel_duration, "distance_step": self.distance_step,
                 "source_spacing": self.source_spacing, "ground_duration": self.ground_duration,
-                "receiver_every": self.receiver_every, "quadrature": self.quadrature, "engine": self.engine}
+                "receiver_every": self.receiver_every, "quadrature": self.quadrature, "engine": self.engine,
+                "method": self.method}
 
     @classmethod
     def from_spec(cls, d: Any, path: str = "track") -> "Track":
@@ -144,7 +155,7 @@ class Track(ck.Config):
         if not isinstance(d, dict):
             raise ConfigError(path, d, "must be a table (rail, ground, receivers, ...)")
         known = {"rail", "ground", "receivers", "kernel_duration", "distance_step", "source_spacing",
-                 "ground_duration", "receiver_every", "quadrature", "engine"}
+                 "ground_duration", "receiver_every", "quadrature", "engine", "method"}
         for k in d:
             if k not in known:
                 raise ConfigError(f"{path}.{k}", d[k], f"unknown field of a track (known: {', '.join(sorted(known))})")
