@@ -59,3 +59,13 @@ def test_entry_time_is_a_shift_and_the_fast_path_names_the_option():
     with pytest.raises(vb.ConfigError) as e:
         vb.Track(rail=KELVIN, method="exact")
     assert field_of(e) == "method"
+
+
+def test_braking_example_case_round_trips():
+    import os
+    path = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "rail", "tram_braking.toml")
+    sim = vb.load_case(path)
+    assert sim.track.method == "reference" and sim.n_wheels == 8
+    assert isinstance(sim.vehicles[0].speed, vb.SpeedHistory)
+    again = vb.from_spec(vb.to_spec(sim))
+    assert vb.to_json(again) == vb.to_json(sim)
