@@ -15,8 +15,12 @@
 //!   instantaneous speed (moving-frame quadrature, RAIL_REFERENCE 2.1), and starts from the
 //!   Hetenyi static value.
 
+mod track_providers;
+
 use serde_json::{json, Value};
+use track_providers::SeparableOscillator;
 use vbikit_core::simulation::{SimulationResult, SimulationSpec};
+use vbikit_core::track::spec::TrackProviders;
 use vbikit_core::vehicle::rail::preset;
 use vbikit_core::vehicle::VehicleSpec;
 use vbikit_core::{CoreError, PreparedModel};
@@ -270,6 +274,47 @@ fn the_reference_path_needs_central_differences() {
         CoreError::Config { field, rule, .. } => {
             assert_eq!(field, "scheme");
             assert!(rule.contains("central_difference"), "{rule}");
+        }
+        e => panic!("{e}"),
+    }
+}
+
+/// Two quarter cars at different speeds on the same rails, 30 m apart and separating, each over
+/// a bump of its own profile, the one ahead entering later: each runs as if alone, in the
+/// stacked system of both (its DOFs and contacts beside the other's). The track is the
+/// separable test provider with a 2 m Gaussian reach (`exp(-(30/2)^2)`: no interaction at all);
+/// on the Kelvin rail the Euler-Bernoulli bending waves couple them at ~1e-7 of the wheel load.
+#[test]
+fn several_speeds_and_entry_times_on_one_track() {
+    let car = json!({"type": "quarter_car_2", "sprung_mass": 4000.0, "unsprung_mass": 600.0, "suspension_stiffness": 4e5,
+        "suspension_damping": 1e4, "tyre_stiffness": 1e9});
+    let profiles = json!([{"type": "bump", "start": -27.0, "length": 0.5, "height": 1e-3}, {"type": "bump", "start": 3.0, "length": 0.5, "height": 1e-3}]);
+    let vehicle = |speed: f64, entry: f64, approach: f64, profile: usize| json!({"vehicle": car, "speed": constant(speed), "entry_time": entry, "approach_length": approach, "wheel_profiles": [profile]});
+    let go = |vehicles: Vec<Value>, method: &str| -> Result<SimulationResult, CoreError> {
+        let spec: SimulationSpec = serde_json::from_value(json!({
+            "profiles": profiles, "vehicles": vehicles, "scheme": central(), "time_step": 2e-4, "duration": 0.5,
+            "track": {"rail": kelvin_rail(), "kernel_duration": 0.3, "distance_step": 0.1, "method": method}
+        }))
+        .expect("spec parses");
+        let providers = TrackProviders { rail: Box::new(SeparableOscillator::rail_like()), ground: None };
+        PreparedModel::with_track_providers(&spec, providers)?.run(None, &mut |_, _| true)
+    };
+    let (behind, ahead) = (vehicle(12.0, 0.0, 30.0, 0), vehicle(20.0, 0.1, 0.0, 1));
+    let both = go(vec![behind.clone(), ahead.clone()], "reference").unwrap();
+    let first = go(vec![behind.clone()], "reference").unwrap();
+    let second = go(vec![ahead.clone()], "reference").unwrap();
+    let w = both.static_wheel_load[0];
+    assert!(dynamic_amplitude(&first) > 1e-2 * w && dynamic_amplitude(&second) > 1e-2 * w, "both cars cross their bumps");
+    let col = |r: &SimulationResult, j: usize| -> Vec<f64> { r.contact_force.chunks_exact(r.static_wheel_load.len()).map(|row| row[j]).collect() };
+    let e0 = max_diff(&col(&both, 0), &col(&first, 0));
+    let e1 = max_diff(&col(&both, 1), &col(&second, 0));
+    println!("two cars at 12 and 20 m/s, 30 m apart: {e0:.2e} N, {e1:.2e} N from each run alone");
+    assert!(e0 <= 1e-10 * w && e1 <= 1e-10 * w, "{e0:e}, {e1:e}");
+    // The fast path refuses two speeds, naming the option.
+    match go(vec![behind, vehicle(20.0, 0.0, 0.0, 1)], "toeplitz").unwrap_err() {
+        CoreError::Config { field, rule, .. } => {
+            assert_eq!(field, "vehicles[1].speed.value");
+            assert!(rule.contains("track.method = \"reference\""), "{rule}");
         }
         e => panic!("{e}"),
     }
