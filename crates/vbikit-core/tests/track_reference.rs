@@ -10,10 +10,11 @@
 //!   is periodic in the load position). Against the fast path with average-acceleration
 //!   Newmark the difference falls at second order as dt halves.
 //! - A speed history that is constant gives the constant-speed run; a wagon entering at
-//!   t0 > 0 gives the t0 = 0 run shifted by t0.
+//!   t0 > 0 gives the t0 = 0 run shifted by t0; two cars at different speeds, one entering
+//!   later, each run as if alone when the track does not couple them.
 //! - A load accelerating on a Kelvin rail follows the steady moving-load deflection at its
-//!   instantaneous speed (moving-frame quadrature, RAIL_REFERENCE 2.1), and starts from the
-//!   Hetenyi static value.
+//!   instantaneous speed (the moving-frame quadrature of `tests/track_kelvin.rs`, near the
+//!   undamped closed form at low speed), and starts from the Hetenyi static value.
 
 mod track_providers;
 
