@@ -170,10 +170,17 @@ def same(a: Any, b: Any) -> bool:
     return a == b
 
 
-def core_check(kind: str, obj: Any) -> None:
-    """Check ``obj`` (a beam or a vehicle) against the core's rules, which live only there
-    (the mechanism check, the vehicle model's consistency); errors name fields relative to
-    ``obj``. Without the compiled core the check waits for ``vbikit.validate``/``simulate``."""
+def core_check(kind: str, obj: Any, spec: Any = None, rename: Optional[dict] = None,
+               defer_non_finite: bool = False) -> None:
+    """Check ``obj`` (a part of ``kind``: "beam", "vehicle", "profile", "speed", "track")
+    against the core's rules, which live only there (the mechanism check, the vehicle model's
+    consistency, the profiles' and the track's ranges, a speed's); errors name fields
+    relative to ``obj``. ``spec``: the core's JSON dict of the part when ``obj`` has no
+    mapping in :mod:`vbikit.spec`; ``rename``: field paths of the core (relative) to those of
+    ``obj`` where they differ. ``defer_non_finite``: a NaN or infinity left in a field whose
+    rule is the core's (JSON cannot carry it to the check) is named when the run is
+    validated, not here. Without the compiled core the check waits for
+    ``vbikit.validate``/``simulate``."""
     try:
         from . import _core
     except ImportError:
@@ -181,11 +188,20 @@ def core_check(kind: str, obj: Any) -> None:
     check = getattr(_core, "check_part", None)
     if check is None:
         return
+    import json
     from .spec import to_json
     try:
-        check(kind, to_json(obj))
+        text = to_json(obj) if spec is None else json.dumps(spec, allow_nan=False)
+    except (ConfigError, ValueError):
+        if defer_non_finite:
+            return
+        raise
+    try:
+        check(kind, text)
     except ConfigError as err:
         field = err.field[len(kind):].lstrip(".") if err.field.startswith(kind) else err.field
+        if rename and field in rename:
+            field = rename[field]
         raise ConfigError(field, _users_value(obj, field, err.value), err.rule) from None
 
 

@@ -42,30 +42,23 @@ class Smooth(Profile):
 @dataclass(frozen=True, eq=False)
 class Sampled(Profile):
     """Samples ``elevation`` [m] at ``x`` [m] (strictly increasing), or at
-    ``x_start + i * spacing`` [m]; at least 2 samples, interpolated by a cubic spline."""
+    ``x_start + i * spacing`` [m]; at least 2 samples, interpolated by a cubic spline.
+    Every rule is the core's (checked when the profile is made, naming the field)."""
     elevation: np.ndarray
     x: Optional[np.ndarray] = None
     spacing: Optional[float] = None
     x_start: float = 0.0
 
     def __post_init__(self):
-        r = ck.array("elevation", self.elevation, 1, "finite")
-        if r.shape[0] < 2:
-            raise ConfigError("elevation", f"{r.shape[0]} sample(s)", "a sampled profile needs at least 2 samples")
-        self._set("elevation", r)
+        # Types only; the rules (at least 2 samples, exactly one of x and spacing, one x per
+        # sample, strictly increasing, spacing > 0) are the core's.
+        self._set("elevation", ck.array("elevation", self.elevation, 1, "finite"))
         self._set("x_start", ck.finite("x_start", self.x_start))
-        if (self.x is None) == (self.spacing is None):
-            raise ConfigError("x", "both" if self.x is not None else None, "give exactly one of x and spacing")
         if self.x is not None:
-            x = ck.array("x", self.x, 1, "finite")
-            if x.shape[0] != r.shape[0]:
-                raise ConfigError("x", f"{x.shape[0]} values", f"needs one value per sample ({r.shape[0]})")
-            for i in range(1, x.shape[0]):
-                if not x[i] > x[i - 1]:
-                    raise ConfigError(f"x[{i}]", float(x[i]), "must be strictly increasing")
-            self._set("x", x)
-        else:
-            self._set("spacing", ck.positive("spacing", self.spacing))
+            self._set("x", ck.array("x", self.x, 1, "finite"))
+        if self.spacing is not None:
+            self._set("spacing", ck.finite("spacing", self.spacing))
+        ck.core_check("profile", self)
 
     @property
     def positions(self) -> np.ndarray:
@@ -84,8 +77,9 @@ class Ramp(Profile):
 
     def __post_init__(self):
         self._set("start", ck.finite("start", self.start))
-        self._set("length", ck.positive("length", self.length))
+        self._set("length", ck.finite("length", self.length))
         self._set("height", ck.finite("height", self.height))
+        ck.core_check("profile", self)  # length > 0: the core's rule
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,6 +91,7 @@ class Step(Profile):
     def __post_init__(self):
         self._set("position", ck.finite("position", self.position))
         self._set("height", ck.finite("height", self.height))
+        ck.core_check("profile", self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,8 +104,9 @@ class Bump(Profile):
 
     def __post_init__(self):
         self._set("start", ck.finite("start", self.start))
-        self._set("length", ck.positive("length", self.length))
+        self._set("length", ck.finite("length", self.length))
         self._set("height", ck.finite("height", self.height))
+        ck.core_check("profile", self)  # length > 0: the core's rule
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,12 +116,11 @@ class Sum(Profile):
 
     def __post_init__(self):
         parts = ck.sequence("parts", self.parts, "profiles")
-        if not parts:
-            raise ConfigError("parts", "[]", "a sum needs at least one profile")
         for i, p in enumerate(parts):
             if not isinstance(p, Profile):
                 raise ConfigError(f"parts[{i}]", p, "must be a profile")
         self._set("parts", parts)
+        ck.core_check("profile", self)  # at least one part: the core's rule
 
 
 # Every vbikit profile is a Profile: these deterministic ones, and the random and per-wheel

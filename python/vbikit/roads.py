@@ -55,19 +55,6 @@ from .roadstats import (ISO_CLASSES, fit_iso8608_class, iso_class_bounds, iso_cl
                         welch_coherence, welch_csd, welch_psd)
 
 
-def _band(obj, default):
-    lo = default[0] if obj.n_min is None else ck.positive("n_min", obj.n_min)
-    hi = default[1] if obj.n_max is None else ck.positive("n_max", obj.n_max)
-    if lo >= hi:
-        raise ConfigError("n_min", lo, f"must be < n_max ({hi})")
-    if obj.spacing is not None:
-        dx = ck.positive("spacing", obj.spacing)
-        if 2.0 * hi * dx >= 1.0:
-            raise ConfigError("spacing", dx, f"cannot resolve the band: needs spacing < 1/(2 n_max) = {0.5 / hi} m")
-    ck.positive("length", obj.length)
-    return lo, hi
-
-
 class _Synthesized(Profile):
     """A profile synthesised by the core on a grid: ``samples()``, ``plot()``."""
 
@@ -131,9 +118,10 @@ METHODS = ("harmonic", "harmonic_exact", "fft")
 
 
 def _track(obj) -> None:
-    """Validate ``track = {"side": "left"|"right", "coherence": {...}}`` (coherence on the right
-    track only: identical, independent (default), constant ``value`` in [0, 1], exponential
-    gamma(n) = exp(-n / n_c) with ``n_c`` [cycle/m] > 0) and store a plain copy."""
+    """Coerce ``track = {"side": "left"|"right", "coherence": {...}}`` (coherence: identical,
+    independent (default), constant ``value``, exponential ``n_c``) to a plain copy: the
+    table's keys and tags and the numbers' types. The ranges (a constant coherence in [0, 1],
+    n_c > 0 [cycle/m], a coherence on the right track only) are the core's."""
     t = obj.track
     if t is None:
         return
@@ -142,12 +130,9 @@ def _track(obj) -> None:
     for k in t:
         if k not in ("side", "coherence"):
             raise ConfigError(f"track.{k}", t[k], "unknown field of a track (known: coherence, side)")
-    side = ck.text("track.side", t.get("side"), ("left", "right"))
-    out = {"side": side}
+    out = {"side": ck.text("track.side", t.get("side"), ("left", "right"))}
     if "coherence" in t:
         c = t["coherence"]
-        if side == "left":
-            raise ConfigError("track.coherence", c, "applies to the right track only (the left one is the reference)")
         if not isinstance(c, dict):
             raise ConfigError("track.coherence", c, "must be a table {type, ...}")
         kind = ck.text("track.coherence.type", c.get("type"), COHERENCE_TYPES)
@@ -155,15 +140,7 @@ def _track(obj) -> None:
         for k in c:
             if k != "type" and k not in known:
                 raise ConfigError(f"track.coherence.{k}", c[k], f"unknown field of a {kind} coherence")
-        cc = {"type": kind}
-        if kind == "constant":
-            v = ck.finite("track.coherence.value", c.get("value"))
-            if not 0.0 <= v <= 1.0:
-                raise ConfigError("track.coherence.value", v, "must be in [0, 1]")
-            cc["value"] = v
-        elif kind == "exponential":
-            cc["n_c"] = ck.positive("track.coherence.n_c", c.get("n_c"))
-        out["coherence"] = cc
+        out["coherence"] = {"type": kind, **{k: ck.finite(f"track.coherence.{k}", c.get(k)) for k in known}}
     obj._set("track", out)
 
 
@@ -173,17 +150,24 @@ def _seeds(obj) -> None:
         obj._set(name, ck.integer(name, getattr(obj, name), 0))
 
 
-def _common_check(obj):
+def _finite(obj, *names: str, optional: bool = False) -> None:
+    """Coerce the named fields to finite floats (None kept where ``optional``)."""
+    for name in names:
+        v = getattr(obj, name)
+        if not (optional and v is None):
+            obj._set(name, ck.finite(name, v))
+
+
+def _common(obj) -> None:
+    """The synthesis fields of every random road, coerced; then every rule, in the core
+    (band, grid, method, coherence; without synthesising)."""
     ck.text("method", obj.method, METHODS)
-    if obj.method == "fft" and obj.spacing is None:
-        raise ConfigError("spacing", None, "the fft method needs a spacing")
-    if obj.method == "harmonic_exact" and obj.spacing is not None:
-        raise ConfigError("spacing", obj.spacing, "the exact harmonic sum is evaluated at every wheel position: "
-                          "give no spacing (or method='harmonic')")
-    obj._set("n_harmonics", ck.integer("n_harmonics", obj.n_harmonics, 1))
+    _finite(obj, "length", "x_start")
+    _finite(obj, "n_min", "n_max", "spacing", optional=True)
+    obj._set("n_harmonics", ck.integer("n_harmonics", obj.n_harmonics, 0))
     _seeds(obj)
-    obj._set("x_start", ck.finite("x_start", obj.x_start))
     _track(obj)
+    ck.core_check("profile", obj, defer_non_finite=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,17 +198,13 @@ class Iso8608(_Random):
     track: Optional[dict] = None
 
     def __post_init__(self):
-        if self.gd_n0 is not None:
-            g = ck.finite("gd_n0", self.gd_n0)
-            if g < 0:
-                raise ConfigError("gd_n0", g, "must be finite and >= 0")
-        elif self.class_ is None:
-            raise ConfigError("class", None, "give an ISO 8608 class (A-H) or gd_n0")
-        else:
-            iso_class_gd(self.class_)
-        ck.positive("n0", self.n0)
-        _band(self, (0.011, 2.83))
-        _common_check(self)
+        # A class or gd_n0 >= 0, the class's letter, n0 > 0: the core's rules.
+        _finite(self, "gd_n0", optional=True)
+        if self.class_ is not None:
+            ck.text("class", self.class_)
+        _finite(self, "n0")
+        self._set("waviness", ck.number("waviness", self.waviness))  # NaN: named by validate
+        _common(self)
 
     @property
     def level(self) -> float:
@@ -250,18 +230,11 @@ class RailIrregularity(_Random):
     track: Optional[dict] = None
 
     def __post_init__(self):
+        # FRA classes 1..6 (and none for the German spectra): the core's rules.
         ck.text("spectrum", self.spectrum, ("fra", "german_low", "german_high"))
-        if self.spectrum == "fra":
-            c = self.class_
-            ok = isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool) and c in (1, 2, 3, 4, 5, 6)
-            if not ok:
-                raise ConfigError("class", c, "unknown FRA class (expected 1..6)")
-            self._set("class_", int(c))
-        if self.spectrum != "fra" and self.class_ is not None:
-            raise ConfigError("class", self.class_, "the German spectra have no class (use german_low or german_high)")
-        band = (1 / 304.8, 1 / 1.524) if self.spectrum == "fra" else (1 / 80.0, 1.0)
-        _band(self, band)
-        _common_check(self)
+        if self.class_ is not None:
+            self._set("class_", ck.integer("class", self.class_, 0, 2 ** 32 - 1))
+        _common(self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -290,11 +263,8 @@ class DeckRoughness(_Random):
     track: Optional[dict] = None
 
     def __post_init__(self):
-        ck.non_negative("s_omega0", self.s_omega0)
-        ck.positive("omega0", self.omega0)
-        ck.finite("h0", self.h0)
-        _band(self, (0.01, 3.0))
-        _common_check(self)
+        _finite(self, "s_omega0", "omega0", "h0")  # s_omega0 >= 0, omega0 > 0: the core's rules
+        _common(self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,12 +286,10 @@ class FilteredWhiteNoise(_Synthesized):
     sample: int = 0
 
     def __post_init__(self):
-        for name in ("g0", "speed", "f0", "dt", "duration"):
-            ck.positive(name, getattr(self, name))
-        ck.finite("x_start", self.x_start)
+        # Each > 0, at least 4 samples over the duration: the core's rules.
+        _finite(self, "g0", "speed", "f0", "dt", "duration", "x_start")
         _seeds(self)
-        if math.floor(self.duration / self.dt + 1e-9) < 3:
-            raise ConfigError("dt", self.dt, "gives fewer than 4 samples over the duration")
+        ck.core_check("profile", self)
 
     def positions(self) -> np.ndarray:
         """x = x_start + v dt k, k = 0 .. floor(duration / dt) (the core's grid)."""
@@ -337,9 +305,8 @@ class DippedJoint(Profile):
     length: float
 
     def __post_init__(self):
-        ck.finite("position", self.position)
-        ck.non_negative("depth", self.depth)
-        ck.positive("length", self.length)
+        _finite(self, "position", "depth", "length")  # depth >= 0, length > 0: the core's rules
+        ck.core_check("profile", self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -358,19 +325,17 @@ class WheelIrregularity(Profile):
     sample: int = 0
 
     def __post_init__(self):
-        r = ck.positive("radius", self.radius)
+        # Types only; radius > 0, orders >= 1, one amplitude (and phase) per order, flats
+        # shorter than the circumference: the core's rules.
+        _finite(self, "radius", "x_ref")
         if not isinstance(self.profile, Profile):
             raise ConfigError("profile", self.profile, "must be a profile")
-        orders = tuple(ck.integer(f"orders[{i}]", k, 1, 2 ** 32 - 1) for i, k in enumerate(ck.sequence("orders", self.orders, "harmonic orders")))
+        orders = ck.sequence("orders", self.orders, "harmonic orders")
+        self._set("orders", tuple(ck.integer(f"orders[{i}]", k, 0, 2 ** 32 - 1) for i, k in enumerate(orders)))
         amplitudes = ck.sequence("amplitudes", self.amplitudes, "amplitudes")
-        if len(amplitudes) != len(orders):
-            raise ConfigError("amplitudes", f"{len(amplitudes)} values", f"needs one amplitude per order ({len(orders)})")
-        self._set("orders", orders)
         self._set("amplitudes", tuple(ck.finite(f"amplitudes[{i}]", a) for i, a in enumerate(amplitudes)))
         if self.phases is not None:
             phases = ck.sequence("phases", self.phases, "phases")
-            if len(phases) != len(orders):
-                raise ConfigError("phases", f"{len(phases)} values", f"needs one phase per order ({len(orders)})")
             self._set("phases", tuple(ck.finite(f"phases[{i}]", a) for i, a in enumerate(phases)))
         flats = []
         for i, fl in enumerate(ck.sequence("flats", self.flats, "flats {length, angle}")):
@@ -379,14 +344,11 @@ class WheelIrregularity(Profile):
             for k in fl:
                 if k not in ("length", "angle"):
                     raise ConfigError(f"flats[{i}].{k}", fl[k], "unknown field of a flat (known: angle, length)")
-            length = ck.positive(f"flats[{i}].length", fl.get("length"))
-            if length >= 2 * math.pi * r:
-                raise ConfigError(f"flats[{i}].length", length, f"must be < the circumference {2 * math.pi * r} m")
-            flats.append({"length": length, "angle": ck.finite(f"flats[{i}].angle", fl.get("angle", 0.0))})
+            flats.append({"length": ck.finite(f"flats[{i}].length", fl.get("length")),
+                          "angle": ck.finite(f"flats[{i}].angle", fl.get("angle", 0.0))})
         self._set("flats", tuple(flats))
-        ck.finite("x_ref", self.x_ref)
-        for name in ("seed", "sample"):
-            self._set(name, ck.integer(name, getattr(self, name), 0))
+        _seeds(self)
+        ck.core_check("profile", self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -403,10 +365,10 @@ class ContactPatch(Profile):
     def __post_init__(self):
         if not isinstance(self.profile, Profile):
             raise ConfigError("profile", self.profile, "must be a profile")
-        a = ck.positive("length", self.length)
-        h = ck.positive("spacing", self.spacing)
-        if h > a / 4.0:
-            raise ConfigError("spacing", h, f"must be <= length / 4 = {a / 4.0}")
+        # length > 0, 0 < spacing <= length / 4 and the patch shorter than the profile's
+        # extent (checked when the run is prepared): the core's rules.
+        _finite(self, "length", "spacing")
+        ck.core_check("profile", self)
 
 
 ROAD_TAGS = {Iso8608: "iso8608", RailIrregularity: "rail_irregularity", DeckRoughness: "deck_roughness",

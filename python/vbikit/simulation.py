@@ -8,8 +8,9 @@ core's unsigned range, booleans) and nothing else: the rules on ranges and on ho
 relate (speed histories, directions, Newmark's parameters, profile indices and counts, output
 positions on the deck, the default duration, bridge or track) are the core's, reached through
 :func:`vbikit.validate` (and ``simulate``), which names the dotted field, the value and the rule.
-The rules left here (a constant speed > 0, a speed history that is not all zeros) have no
-counterpart in the core yet: it accepts a standing vehicle when the run has a duration.
+A constant speed (> 0) is checked by the core when the VehicleRun is made (``check_part``);
+a speed history's rules (times from 0, strictly increasing, speeds >= 0 and not all 0) when
+the run is validated.
 """
 
 from __future__ import annotations
@@ -37,14 +38,10 @@ class SpeedHistory(ck.Config):
     speed: np.ndarray
 
     def __post_init__(self):
-        # Times from 0, strictly increasing, speeds >= 0, one per time: the core's rules.
-        t = ck.array("time", self.time, 1, "finite")
-        v = ck.array("speed", self.speed, 1, "finite")
-        # Not in the core (it accepts a history of zeros when the run has a duration).
-        if v.size and not (v > 0).any():
-            raise ConfigError("speed", v.tolist(), "the vehicle never moves (all speeds are 0)")
-        self._set("time", t)
-        self._set("speed", v)
+        # Times from 0, strictly increasing, speeds >= 0 and not all 0, one per time: the
+        # core's rules (checked when the run is validated).
+        self._set("time", ck.array("time", self.time, 1, "finite"))
+        self._set("speed", ck.array("speed", self.speed, 1, "finite"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,9 +71,9 @@ class VehicleRun(ck.Config):
         if not isinstance(self.vehicle, VEHICLE_TYPES):
             raise ConfigError("vehicle", self.vehicle, "must be a vbikit vehicle (HalfCar, GenericVehicle, ...)")
         if not isinstance(self.speed, SpeedHistory):
-            # > 0 is not the core's rule (it accepts a standing vehicle when the run has a
-            # duration); kept until the core has it.
-            self._set("speed", ck.positive("speed", self.speed))
+            # > 0 is the core's rule; the field is ``speed`` here (``speed.value`` in the JSON).
+            self._set("speed", ck.finite("speed", self.speed))
+            ck.core_check("speed", self, spec={"type": "constant", "value": self.speed}, rename={"value": "speed"})
         self._set("entry_time", ck.finite("entry_time", self.entry_time))
         self._set("direction", ck.integer("direction", self.direction, -(2 ** 31), 2 ** 31 - 1))
         self._set("approach_length", ck.finite("approach_length", self.approach_length))

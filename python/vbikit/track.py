@@ -7,8 +7,9 @@ providers in the core's form: a dict tagged by ``"type"`` (``kelvin_rail``,
 ``two_layer_rail``, ``half_space``, ``sampled``, ``discrete_track``; field names as the core's
 ``GreensSpec``), or any object with a ``to_spec()`` method returning that dict. Arrays in a
 dict (a sampled step response) may be numpy arrays; a 2-D ``step`` is flattened
-distance-major. Every rule is checked by the core (``vbikit.ConfigError`` naming the dotted
-field, e.g. ``track.rail.foundation_stiffness``).
+distance-major. Every rule is checked by the core when the Track is made (``vbikit.ConfigError``
+naming the dotted field, ``rail.foundation_stiffness``; ``track.rail.foundation_stiffness`` in a
+whole run).
 
 Units: positions [m], times [s]; receivers' outputs vertical, upward positive: displacement
 [m], velocity [m/s], acceleration [m/s^2]. The Green's functions give the vertical response
@@ -120,15 +121,14 @@ class Track(ck.Config):
                     raise ConfigError(f"receivers[{i}]", r, "must be a vbikit.Receiver or an (x, y) pair")
             out.append(r)
         self._set("receivers", tuple(out))
-        self._set("receiver_every", ck.integer("receiver_every", self.receiver_every, 1))
+        # Types only; the ranges (durations and spacings > 0, receiver_every >= 1, receivers
+        # with a ground, the providers' own rules) are the core's.
+        self._set("receiver_every", ck.integer("receiver_every", self.receiver_every, 0))
         for name in ("kernel_duration", "distance_step", "source_spacing", "ground_duration"):
-            self._set(name, ck.positive(name, getattr(self, name)))
-        if self.quadrature not in QUADRATURES:
-            raise ConfigError("quadrature", self.quadrature, f"must be one of {', '.join(QUADRATURES)}")
-        if self.engine not in ENGINES:
-            raise ConfigError("engine", self.engine, f"must be one of {', '.join(ENGINES)}")
-        if self.receivers and self.ground is None:
-            raise ConfigError("receivers", f"{len(self.receivers)} receivers", "receivers need a ground provider (ground)")
+            self._set(name, ck.finite(name, getattr(self, name)))
+        ck.text("quadrature", self.quadrature, QUADRATURES)
+        ck.text("engine", self.engine, ENGINES)
+        ck.core_check("track", self, spec=self.to_spec(), defer_non_finite=True)
 
     def to_spec(self) -> Dict[str, Any]:
         """The core's JSON dict (``SimulationSpec.track``)."""

@@ -60,6 +60,42 @@ pub enum Speed {
     },
 }
 
+impl Speed {
+    /// The speed's rules; `field` names it (`vehicles[0].speed`). A constant speed is > 0
+    /// and a history has as many times as speeds (at least one), times from 0 strictly
+    /// increasing, speeds >= 0 and not all 0: a vehicle that never moves crosses nothing (a
+    /// standing load is a static case, not a run of this solver).
+    pub fn validate(&self, field: &str) -> crate::Result<()> {
+        use crate::error::{require_finite, require_non_negative, require_positive, CoreError};
+        match self {
+            Speed::Constant { value } => require_positive(&format!("{field}.value"), *value),
+            Speed::History { time, speed } => {
+                if time.len() != speed.len() || time.is_empty() {
+                    return Err(CoreError::config(
+                        format!("{field}.time"),
+                        format!("{} times, {} speeds", time.len(), speed.len()),
+                        "a speed history needs as many times as speeds, at least one",
+                    ));
+                }
+                if time[0] != 0.0 {
+                    return Err(CoreError::config(format!("{field}.time[0]"), time[0], "speed history times are since entry and start at 0"));
+                }
+                for i in 0..time.len() {
+                    require_finite(&format!("{field}.time[{i}]"), time[i])?;
+                    require_non_negative(&format!("{field}.speed[{i}]"), speed[i])?;
+                    if i > 0 && time[i] <= time[i - 1] {
+                        return Err(CoreError::config(format!("{field}.time[{i}]"), time[i], "times must be strictly increasing"));
+                    }
+                }
+                if speed.iter().all(|&v| v == 0.0) {
+                    return Err(CoreError::config(format!("{field}.speed"), format!("{speed:?}"), "the vehicle never moves (all speeds are 0)"));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
 /// One vehicle in the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VehicleRunSpec {

@@ -112,6 +112,13 @@ pub fn with_budget<R>(limit: f64, f: impl FnOnce() -> R) -> R {
     f()
 }
 
+/// Run `f` checking rules only: the claims made inside are neither counted nor refused.
+/// For a part checked on its own (a configuration object when it is made): memory is the
+/// run's, checked against the run's own limit when the run is validated.
+pub fn rules_only<R>(f: impl FnOnce() -> R) -> R {
+    with_budget(f64::INFINITY, f)
+}
+
 /// The bytes claimed so far in the current scope (0 outside one).
 pub fn used() -> f64 {
     BUDGET.with(|b| b.borrow().as_ref().map_or(0.0, |b| b.used))
@@ -141,6 +148,9 @@ fn human(bytes: f64) -> String {
 pub fn claim(field: &str, value: impl std::fmt::Display, what: &str, bytes: f64) -> Result<()> {
     let bytes = if bytes.is_nan() { f64::INFINITY } else { bytes.max(0.0) };
     let (limit, used) = BUDGET.with(|b| b.borrow().as_ref().map(|b| (b.limit, b.used))).unwrap_or_else(|| (default_memory_limit(), 0.0));
+    if limit == f64::INFINITY {
+        return Ok(()); // `rules_only`
+    }
     if used + bytes > limit {
         let already = if used > 0.0 { format!(" on top of {} already claimed by the run", human(used)) } else { String::new() };
         return Err(CoreError::config(

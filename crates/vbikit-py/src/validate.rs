@@ -62,16 +62,27 @@ pub fn default_memory_limit() -> f64 {
 }
 
 /// Validate one part of a configuration on its own: `kind` "beam" (the beam's rules, the
-/// mechanism check included) or "vehicle" (the model built from it). Field paths in errors
-/// start with `kind`.
+/// mechanism check included), "vehicle" (the model built from it), "profile" (any road, rail
+/// or wheel profile: every rule of building it, without synthesising a random one), "speed"
+/// (a vehicle's speed, constant or history) or "track" (a track run's carrier: its own
+/// rules; its Green's-function providers' are checked with the run). Field paths in errors start with `kind`. Memory is
+/// left to the run (its own limit): a part's claims are not counted here.
 #[pyfunction]
 pub fn check_part(py: Python<'_>, kind: &str, json: &str) -> PyResult<()> {
     let kind = kind.to_string();
     py.detach(|| {
-        guarded(|| match kind.as_str() {
-            "beam" => parse_json::<vbikit_core::structure::BeamSpec>("beam", json)?.validate("beam"),
-            "vehicle" => parse_json::<vbikit_core::vehicle::VehicleSpec>("vehicle", json)?.build("vehicle").map(|_| ()),
-            other => Err(vbikit_core::CoreError::config("kind", other, "must be beam or vehicle")),
+        guarded(|| {
+            vbikit_core::validate::rules_only(|| match kind.as_str() {
+                "beam" => parse_json::<vbikit_core::structure::BeamSpec>("beam", json)?.validate("beam"),
+                "vehicle" => parse_json::<vbikit_core::vehicle::VehicleSpec>("vehicle", json)?.build("vehicle").map(|_| ()),
+                "profile" => {
+                    let spec = parse_json::<vbikit_core::excitation::ProfileSpec>("profile", json)?;
+                    vbikit_core::excitation::Profile::check(&spec, "profile").map(|_| ())
+                }
+                "speed" => parse_json::<vbikit_core::simulation::Speed>("speed", json)?.validate("speed"),
+                "track" => parse_json::<vbikit_core::track::spec::TrackSpec>("track", json)?.validate_own("track"),
+                other => Err(vbikit_core::CoreError::config("kind", other, "must be beam, vehicle, profile, speed or track")),
+            })
         })
     })
     .map_err(|e| to_py_err(py, e))

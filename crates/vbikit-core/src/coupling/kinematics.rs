@@ -5,7 +5,7 @@
 //! constant and its travelled distance piecewise quadratic: integrated exactly, no time
 //! stepping error in the positions).
 
-use crate::error::{require_finite, require_non_negative, CoreError, Result};
+use crate::error::{require_non_negative, CoreError, Result};
 use crate::simulation::Speed;
 
 #[derive(Debug, Clone)]
@@ -48,29 +48,10 @@ impl Kinematics {
         if direction != 1 && direction != -1 {
             return Err(CoreError::config(format!("{prefix}.direction"), direction, "must be +1 (toward +x) or -1 (toward -x)"));
         }
+        speed.validate(&format!("{prefix}.speed"))?;
         let law = match speed {
-            Speed::Constant { value } => {
-                require_non_negative(&format!("{prefix}.speed.value"), *value)?;
-                SpeedLaw::Constant(*value)
-            }
+            Speed::Constant { value } => SpeedLaw::Constant(*value),
             Speed::History { time, speed } => {
-                if time.len() != speed.len() || time.is_empty() {
-                    return Err(CoreError::config(
-                        format!("{prefix}.speed.time"),
-                        format!("{} times, {} speeds", time.len(), speed.len()),
-                        "a speed history needs as many times as speeds, at least one",
-                    ));
-                }
-                if time[0] != 0.0 {
-                    return Err(CoreError::config(format!("{prefix}.speed.time[0]"), time[0], "speed history times are since entry and start at 0"));
-                }
-                for i in 0..time.len() {
-                    require_finite(&format!("{prefix}.speed.time[{i}]"), time[i])?;
-                    require_non_negative(&format!("{prefix}.speed.speed[{i}]"), speed[i])?;
-                    if i > 0 && time[i] <= time[i - 1] {
-                        return Err(CoreError::config(format!("{prefix}.speed.time[{i}]"), time[i], "times must be strictly increasing"));
-                    }
-                }
                 let mut s = vec![0.0; time.len()];
                 for i in 1..time.len() {
                     s[i] = s[i - 1] + 0.5 * (speed[i] + speed[i - 1]) * (time[i] - time[i - 1]);

@@ -16,8 +16,8 @@
 //! - **Bump**: `r = h/2 (1 - cos(2 pi xi))`, `xi = (x - start)/length` on `[start, start + length]`,
 //!   with exact derivatives; r and r' are continuous, r'' jumps by `2 pi^2 h / length^2` at
 //!   both ends (the cosine bump is C1, not C2).
-//! - **Sum**: the sum of its parts; its domain is the intersection of theirs (refused if
-//!   empty).
+//! - **Sum**: the sum of its parts (at least one); its domain is the intersection of theirs
+//!   (refused if empty).
 //! - Analytic shapes (smooth, ramp, step, bump) are defined on the whole real line.
 //!
 //! Evaluation never allocates (the solver calls it per wheel per step).
@@ -151,11 +151,9 @@ impl Profile {
                 Kind::Bump { start: *start, length: *length, height: *height }
             }
             ProfileSpec::Sum { parts } => {
+                require_parts(parts, prefix)?;
                 let parts = parts.iter().enumerate().map(|(i, p)| Profile::from_spec(p, &format!("{prefix}.parts[{i}]"))).collect::<Result<Vec<_>>>()?;
-                let domain = parts.iter().map(Profile::domain).fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), (c, d)| (a.max(c), b.min(d)));
-                if domain.0 > domain.1 {
-                    return Err(CoreError::config(f("parts"), format!("domains intersect in [{}, {}]", domain.0, domain.1), "the sampled parts must overlap"));
-                }
+                let domain = sum_domain(parts.iter().map(Profile::domain), prefix)?;
                 Kind::Sum { parts, domain }
             }
             ProfileSpec::Iso8608(s) => built(s.build(prefix)?, prefix)?,
@@ -170,6 +168,38 @@ impl Profile {
             }
         };
         Ok(Profile { kind })
+    }
+
+    /// The rules of `spec` on its own (the field paths of [`Profile::from_spec`]), without
+    /// synthesising a random profile or smoothing a contact patch: what a configuration object
+    /// checks when it is made. Left to building, where the extents are at hand: a sum's
+    /// overlap of its parts and a patch's fit in the profile it smooths. The memory claims
+    /// are made as when building (run it in [`crate::validate::rules_only`] to leave memory
+    /// to the run's limit).
+    pub fn check(spec: &ProfileSpec, prefix: &str) -> Result<()> {
+        match spec {
+            ProfileSpec::Iso8608(s) => s.check(prefix),
+            ProfileSpec::RailIrregularity(s) => s.check(prefix),
+            ProfileSpec::DeckRoughness(s) => s.check(prefix),
+            ProfileSpec::FilteredWhiteNoise(s) => s.check(prefix),
+            ProfileSpec::Sum { parts } => {
+                require_parts(parts, prefix)?;
+                parts.iter().enumerate().try_for_each(|(i, p)| Profile::check(p, &format!("{prefix}.parts[{i}]")))
+            }
+            ProfileSpec::Wheel(s) => {
+                Profile::check(&s.profile, &format!("{prefix}.profile"))?;
+                s.check_wheel(prefix)
+            }
+            ProfileSpec::ContactPatch(s) => {
+                Profile::check(&s.profile, &format!("{prefix}.profile"))?;
+                s.check_patch(prefix)
+            }
+            // Cheap to build (a sampled profile's spline is O(n)): their rules are those of
+            // building them.
+            ProfileSpec::Smooth | ProfileSpec::Sampled { .. } | ProfileSpec::Ramp { .. } | ProfileSpec::Step { .. } | ProfileSpec::Bump { .. } | ProfileSpec::DippedJoint(_) => {
+                Profile::from_spec(spec, prefix).map(|_| ())
+            }
+        }
     }
 
     /// `[r, dr/dx, d2r/dx2]` at `x` [m, -, 1/m].
@@ -227,4 +257,21 @@ impl Profile {
             _ => (f64::NEG_INFINITY, f64::INFINITY),
         }
     }
+}
+
+/// The domain [m] of a sum: the intersection of its parts' (refused if empty).
+fn sum_domain(parts: impl Iterator<Item = (f64, f64)>, prefix: &str) -> Result<(f64, f64)> {
+    let domain = parts.fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), (c, d)| (a.max(c), b.min(d)));
+    if domain.0 > domain.1 {
+        return Err(CoreError::config(format!("{prefix}.parts"), format!("domains intersect in [{}, {}]", domain.0, domain.1), "the sampled parts must overlap"));
+    }
+    Ok(domain)
+}
+
+/// A sum has at least one part.
+fn require_parts(parts: &[ProfileSpec], prefix: &str) -> Result<()> {
+    if parts.is_empty() {
+        return Err(CoreError::config(format!("{prefix}.parts"), "[]", "a sum needs at least one profile"));
+    }
+    Ok(())
 }

@@ -243,8 +243,30 @@ pub fn coherence(c: &CoherenceSpec, f: &dyn Fn(&str) -> String) -> Result<Cohere
     })
 }
 
-/// Validate and synthesise a spectrum with its synthesis parameters.
-pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), prefix: &str) -> Result<Built> {
+/// The synthesis grid a random spec's rules resolved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Grid {
+    /// The exact harmonic sum, evaluated at every wheel position (no grid).
+    Exact,
+    /// `n` samples every `dx` [m] from `x_start`.
+    Sampled { dx: f64, n: usize },
+}
+
+/// What the rules of a random spec resolved, before anything is synthesised: the band
+/// [cycle/m], the right track's coherence and the grid. [`plan`] makes it (every rule and
+/// memory claim), [`synthesize`] computes from it; a check without synthesis
+/// ([`super::Profile::check`]) stops at the plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    pub n_min: f64,
+    pub n_max: f64,
+    pub right: Option<Coherence>,
+    pub grid: Grid,
+}
+
+/// Every rule (and memory claim) of a spectrum with its synthesis parameters: the band, the
+/// grid, the method, the coherence of the right track.
+pub fn plan(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), prefix: &str) -> Result<Plan> {
     let f = |n: &str| format!("{prefix}.{n}");
     let n_min = s.n_min.unwrap_or(default_band.0);
     let n_max = s.n_max.unwrap_or(default_band.1);
@@ -263,9 +285,12 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
     }
     let right = match &s.track {
         Some(TrackSpec { side: Side::Right, coherence: c }) => Some(coherence(c, &f)?),
+        Some(TrackSpec { side: Side::Left, coherence: c }) if *c != CoherenceSpec::Independent => {
+            return Err(CoreError::config(f("track.coherence"), format!("{c:?}"), "applies to the right track only (the left one is the reference)"));
+        }
         _ => None,
     };
-    let grid = match s.spacing {
+    let given = match s.spacing {
         Some(dx) => {
             require_positive(&f("spacing"), dx)?;
             if n_max * 2.0 * dx >= 1.0 {
@@ -290,7 +315,7 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
         }
         None => None,
     };
-    match s.method {
+    let grid = match s.method {
         Method::Harmonic | Method::HarmonicExact => {
             if s.n_harmonics == 0 {
                 return Err(CoreError::config(f("n_harmonics"), 0, "must be >= 1"));
@@ -305,39 +330,58 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
                 }
             }
             crate::validate::claim(&f("n_harmonics"), s.n_harmonics, &format!("{} harmonics", s.n_harmonics), HARMONIC_BYTES * s.n_harmonics as f64)?;
-            crate::interrupt::check()?;
-            let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
             if s.method == Method::HarmonicExact {
-                return Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) });
-            }
-            let (dx, n) = match grid {
-                Some(g) => g,
-                None => {
-                    // The default grid: its samples are claimed like a given spacing's.
-                    let dx = default_spacing(s.length, n_max);
-                    let n_f = (s.length / dx + 1e-9).floor() + 1.0;
-                    crate::validate::claim(
-                        &f("length"),
-                        s.length,
-                        &format!("the synthesised profile of {n_f:.4e} samples (default grid)"),
-                        SAMPLED_BYTES_PER_POINT * n_f,
-                    )?;
-                    (dx, n_f as usize)
+                Grid::Exact
+            } else {
+                match given {
+                    Some((dx, n)) => Grid::Sampled { dx, n },
+                    None => {
+                        // The default grid: its samples are claimed like a given spacing's.
+                        let dx = default_spacing(s.length, n_max);
+                        let n_f = (s.length / dx + 1e-9).floor() + 1.0;
+                        crate::validate::claim(
+                            &f("length"),
+                            s.length,
+                            &format!("the synthesised profile of {n_f:.4e} samples (default grid)"),
+                            SAMPLED_BYTES_PER_POINT * n_f,
+                        )?;
+                        Grid::Sampled { dx, n: n_f as usize }
+                    }
                 }
-            };
-            let r = h.sample(s.x_start, dx, n);
-            // `sample` stops early when an interrupt was requested: its output is then unused.
-            crate::interrupt::check()?;
-            Ok(Built::Sampled { x_start: s.x_start, dx, r })
+            }
         }
         Method::Fft => {
-            let (dx, n) = grid.ok_or_else(|| CoreError::config(f("spacing"), "missing", "the fft method needs a spacing"))?;
+            let (dx, n) = given.ok_or_else(|| CoreError::config(f("spacing"), "missing", "the fft method needs a spacing"))?;
             // The FFT grid must put bins inside the band: df = 1/(N dx) <= band width.
             let df = 1.0 / (n.next_power_of_two() as f64 * dx);
             if df > n_max - n_min {
                 return Err(CoreError::config(f("length"), s.length, format!("too short for the band: the FFT resolution {df} cycle/m exceeds n_max - n_min")));
             }
+            Grid::Sampled { dx, n }
+        }
+    };
+    Ok(Plan { n_min, n_max, right, grid })
+}
+
+/// Validate ([`plan`]) and synthesise a spectrum with its synthesis parameters.
+pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), prefix: &str) -> Result<Built> {
+    let Plan { n_min, n_max, right, grid } = plan(spectrum, s, default_band, prefix)?;
+    match (s.method, grid) {
+        (Method::Fft, Grid::Sampled { dx, n }) => {
             Ok(Built::Sampled { x_start: s.x_start, dx, r: random::fft_profile(spectrum, n_min, n_max, dx, n, s.seed, s.sample, right) })
+        }
+        (_, grid) => {
+            crate::interrupt::check()?;
+            let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
+            match grid {
+                Grid::Exact => Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) }),
+                Grid::Sampled { dx, n } => {
+                    let r = h.sample(s.x_start, dx, n);
+                    // `sample` stops early when an interrupt was requested: its output is then unused.
+                    crate::interrupt::check()?;
+                    Ok(Built::Sampled { x_start: s.x_start, dx, r })
+                }
+            }
         }
     }
 }
@@ -358,6 +402,11 @@ impl Iso8608Spec {
         require_positive(&f("n0"), self.n0)?;
         require_finite(&f("waviness"), self.waviness)?;
         Ok(Spectrum::Iso8608 { gd_n0: gd, n0: self.n0, w: self.waviness })
+    }
+
+    /// Every rule, without synthesising.
+    pub fn check(&self, prefix: &str) -> Result<()> {
+        plan(&self.spectrum(prefix)?, &self.synthesis, (default_iso_n_min(), default_iso_n_max()), prefix).map(|_| ())
     }
 
     pub fn build(&self, prefix: &str) -> Result<Built> {
@@ -386,6 +435,12 @@ impl RailSpec {
         })
     }
 
+    /// Every rule, without synthesising.
+    pub fn check(&self, prefix: &str) -> Result<()> {
+        let (sp, band) = self.spectrum(prefix)?;
+        plan(&sp, &self.synthesis, band, prefix).map(|_| ())
+    }
+
     pub fn build(&self, prefix: &str) -> Result<Built> {
         let (sp, band) = self.spectrum(prefix)?;
         synthesize(&sp, &self.synthesis, band, prefix)
@@ -405,24 +460,36 @@ impl DeckRoughnessSpec {
         Ok(Spectrum::DeckRoughness { s0: self.s_omega0, omega0: self.omega0, omega_l })
     }
 
+    /// The mean's rule: a parabolic mean (h0 != 0) is added to samples, so it needs a
+    /// sampled method.
+    fn mean_rule(&self, prefix: &str) -> Result<()> {
+        if self.h0 != 0.0 && self.synthesis.method == Method::HarmonicExact {
+            return Err(CoreError::config(
+                format!("{prefix}.method"),
+                "harmonic_exact",
+                "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Every rule, without synthesising.
+    pub fn check(&self, prefix: &str) -> Result<()> {
+        let spectrum = self.spectrum(prefix)?;
+        self.mean_rule(prefix)?;
+        plan(&spectrum, &self.synthesis, DECK_BAND, prefix).map(|_| ())
+    }
+
     pub fn build(&self, prefix: &str) -> Result<Built> {
-        // Default band 0.01-3 cycle/m (wavelengths 0.33-100 m; the paper gives no values).
-        let mut built = synthesize(&self.spectrum(prefix)?, &self.synthesis, (0.01, 3.0), prefix)?;
-        if self.h0 != 0.0 {
-            let (x0, l, h0) = (self.synthesis.x_start, self.synthesis.length, self.h0);
-            match &mut built {
-                Built::Sampled { x_start, dx, r } => {
-                    for (j, v) in r.iter_mut().enumerate() {
-                        let xi = *x_start + j as f64 * *dx - x0;
-                        *v += 4.0 * h0 / (l * l) * xi * (l - xi);
-                    }
-                }
-                Built::Harmonic { .. } => {
-                    return Err(CoreError::config(
-                        format!("{prefix}.method"),
-                        "harmonic_exact",
-                        "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")",
-                    ))
+        let spectrum = self.spectrum(prefix)?;
+        self.mean_rule(prefix)?;
+        let mut built = synthesize(&spectrum, &self.synthesis, DECK_BAND, prefix)?;
+        if let Built::Sampled { x_start, dx, r } = &mut built {
+            if self.h0 != 0.0 {
+                let (x0, l, h0) = (self.synthesis.x_start, self.synthesis.length, self.h0);
+                for (j, v) in r.iter_mut().enumerate() {
+                    let xi = *x_start + j as f64 * *dx - x0;
+                    *v += 4.0 * h0 / (l * l) * xi * (l - xi);
                 }
             }
         }
@@ -430,8 +497,13 @@ impl DeckRoughnessSpec {
     }
 }
 
+/// Default band of the deck roughness [cycle/m]: 0.01-3 (wavelengths 0.33-100 m; the paper
+/// gives no values).
+const DECK_BAND: (f64, f64) = (0.01, 3.0);
+
 impl FilteredNoiseSpec {
-    pub fn build(&self, prefix: &str) -> Result<Built> {
+    /// Every rule (and the memory claim): the number of steps of the noise (samples - 1).
+    fn n_steps(&self, prefix: &str) -> Result<usize> {
         let f = |n: &str| format!("{prefix}.{n}");
         require_positive(&f("g0"), self.g0)?;
         require_positive(&f("speed"), self.speed)?;
@@ -450,6 +522,16 @@ impl FilteredNoiseSpec {
         if n < 3 {
             return Err(CoreError::config(f("dt"), self.dt, "gives fewer than 4 samples over the duration"));
         }
+        Ok(n)
+    }
+
+    /// Every rule, without synthesising.
+    pub fn check(&self, prefix: &str) -> Result<()> {
+        self.n_steps(prefix).map(|_| ())
+    }
+
+    pub fn build(&self, prefix: &str) -> Result<Built> {
+        let n = self.n_steps(prefix)?;
         let q = random::filtered_white_noise(self.g0, self.speed, self.f0, self.dt, n, self.seed, self.sample);
         crate::interrupt::check()?;
         Ok(Built::Sampled { x_start: self.x_start, dx: self.speed * self.dt, r: q })

@@ -85,47 +85,56 @@ pub struct Wheel {
     flats: Vec<(f64, f64, f64)>,
 }
 
-impl Wheel {
-    pub fn from_spec(s: &WheelSpec, prefix: &str) -> Result<Wheel> {
+impl WheelSpec {
+    /// The wheel's own rules (radius, orders with their amplitudes and phases, flats), its
+    /// base profile aside (checked first by the caller: [`Wheel::from_spec`],
+    /// [`Profile::check`]).
+    pub fn check_wheel(&self, prefix: &str) -> Result<()> {
         let f = |n: &str| format!("{prefix}.{n}");
-        let base = Box::new(Profile::from_spec(&s.profile, &f("profile"))?);
-        require_positive(&f("radius"), s.radius)?;
-        require_finite(&f("x_ref"), s.x_ref)?;
-        if s.amplitudes.len() != s.orders.len() {
+        require_positive(&f("radius"), self.radius)?;
+        require_finite(&f("x_ref"), self.x_ref)?;
+        if self.amplitudes.len() != self.orders.len() {
             return Err(CoreError::config(
                 f("amplitudes"),
-                format!("{} values", s.amplitudes.len()),
-                format!("needs one amplitude per order ({})", s.orders.len()),
+                format!("{} values", self.amplitudes.len()),
+                format!("needs one amplitude per order ({})", self.orders.len()),
             ));
         }
-        for (i, &k) in s.orders.iter().enumerate() {
+        for (i, &k) in self.orders.iter().enumerate() {
             if k == 0 {
                 return Err(CoreError::config(format!("{prefix}.orders[{i}]"), k, "must be >= 1"));
             }
-            require_finite(&format!("{prefix}.amplitudes[{i}]"), s.amplitudes[i])?;
+            require_finite(&format!("{prefix}.amplitudes[{i}]"), self.amplitudes[i])?;
         }
-        let phase = match &s.phases {
-            Some(p) => {
-                if p.len() != s.orders.len() {
-                    return Err(CoreError::config(f("phases"), format!("{} values", p.len()), format!("needs one phase per order ({})", s.orders.len())));
-                }
-                for (i, v) in p.iter().enumerate() {
-                    require_finite(&format!("{prefix}.phases[{i}]"), *v)?;
-                }
-                p.clone()
+        if let Some(p) = &self.phases {
+            if p.len() != self.orders.len() {
+                return Err(CoreError::config(f("phases"), format!("{} values", p.len()), format!("needs one phase per order ({})", self.orders.len())));
             }
-            None => random::phases(s.seed, s.sample, random::STREAM_WHEEL, s.orders.len()),
-        };
-        let circ = 2.0 * std::f64::consts::PI * s.radius;
-        let mut flats = Vec::new();
-        for (i, fl) in s.flats.iter().enumerate() {
+            for (i, v) in p.iter().enumerate() {
+                require_finite(&format!("{prefix}.phases[{i}]"), *v)?;
+            }
+        }
+        let circ = 2.0 * std::f64::consts::PI * self.radius;
+        for (i, fl) in self.flats.iter().enumerate() {
             require_positive(&format!("{prefix}.flats[{i}].length"), fl.length)?;
             require_finite(&format!("{prefix}.flats[{i}].angle"), fl.angle)?;
             if fl.length >= circ {
                 return Err(CoreError::config(format!("{prefix}.flats[{i}].length"), fl.length, format!("must be < the circumference {circ} m")));
             }
-            flats.push((fl.angle, fl.length, fl.length * fl.length / (16.0 * s.radius)));
         }
+        Ok(())
+    }
+}
+
+impl Wheel {
+    pub fn from_spec(s: &WheelSpec, prefix: &str) -> Result<Wheel> {
+        let base = Box::new(Profile::from_spec(&s.profile, &format!("{prefix}.profile"))?);
+        s.check_wheel(prefix)?;
+        let phase = match &s.phases {
+            Some(p) => p.clone(),
+            None => random::phases(s.seed, s.sample, random::STREAM_WHEEL, s.orders.len()),
+        };
+        let flats = s.flats.iter().map(|fl| (fl.angle, fl.length, fl.length * fl.length / (16.0 * s.radius))).collect();
         Ok(Wheel { base, radius: s.radius, x_ref: s.x_ref, orders: s.orders.iter().map(|&k| k as f64).collect(), amp: s.amplitudes.clone(), phase, flats })
     }
 
@@ -180,42 +189,68 @@ pub struct ContactPatchSpec {
 /// abscissae, averages and the spline built on them (about thirteen f64).
 pub const PATCH_BYTES_PER_POINT: f64 = 104.0;
 
+/// The smoothing grid of a contact patch: windows of `m` steps of `h` [m], `n` points on the
+/// inner profile's domain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatchGrid {
+    pub m: usize,
+    pub n: usize,
+    pub h: f64,
+}
+
+impl ContactPatchSpec {
+    /// The patch's own rules (its inner profile aside).
+    pub fn check_patch(&self, prefix: &str) -> Result<()> {
+        let f = |n: &str| format!("{prefix}.{n}");
+        require_positive(&f("length"), self.length)?;
+        require_positive(&f("spacing"), self.spacing)?;
+        if self.spacing > self.length / 4.0 {
+            return Err(CoreError::config(f("spacing"), self.spacing, format!("must be <= length / 4 = {}", self.length / 4.0)));
+        }
+        Ok(())
+    }
+
+    /// The patch's rules on an inner profile of `domain` [m] (the patch's own, then its fit
+    /// in the inner profile's extent, and the memory claim): the smoothing grid.
+    pub fn grid(&self, domain: (f64, f64), prefix: &str) -> Result<PatchGrid> {
+        let f = |n: &str| format!("{prefix}.{n}");
+        self.check_patch(prefix)?;
+        let (d0, d1) = domain;
+        if !(d0.is_finite() && d1.is_finite()) {
+            return Err(CoreError::config(
+                f("profile"),
+                "unbounded",
+                "contact-patch smoothing needs a profile of finite extent (a sampled or random one, or a sum with one)",
+            ));
+        }
+        // Averages over windows of m = length/spacing steps (rounded) on the inner grid. Sizes
+        // are compared in f64 before any cast: a patch of 1e20 m must be refused, not wrap.
+        let m_f = (self.length / self.spacing).round();
+        let h = self.length / m_f;
+        let n_f = ((d1 - d0) / h).floor() + 1.0;
+        if n_f.is_nan() || n_f <= m_f + 4.0 {
+            return Err(CoreError::config(
+                f("length"),
+                self.length,
+                format!("the profile is too short for this patch: the patch must be shorter than the profile's extent ({} m) by 4 spacings", d1 - d0),
+            ));
+        }
+        crate::validate::claim(
+            &f("spacing"),
+            self.spacing,
+            &format!("contact-patch smoothing on {n_f:.4e} points (profile extent / spacing)"),
+            PATCH_BYTES_PER_POINT * n_f,
+        )?;
+        Ok(PatchGrid { m: m_f as usize, n: n_f as usize, h })
+    }
+}
+
 /// Build the smoothed profile as a spline.
 pub fn contact_patch(s: &ContactPatchSpec, prefix: &str) -> Result<CubicSpline> {
     let f = |n: &str| format!("{prefix}.{n}");
     let inner = Profile::from_spec(&s.profile, &f("profile"))?;
-    require_positive(&f("length"), s.length)?;
-    require_positive(&f("spacing"), s.spacing)?;
-    if s.spacing > s.length / 4.0 {
-        return Err(CoreError::config(f("spacing"), s.spacing, format!("must be <= length / 4 = {}", s.length / 4.0)));
-    }
-    let (d0, d1) = inner.domain();
-    if !(d0.is_finite() && d1.is_finite()) {
-        return Err(CoreError::config(
-            f("profile"),
-            "unbounded",
-            "contact-patch smoothing needs a profile of finite extent (a sampled or random one, or a sum with one)",
-        ));
-    }
-    // Averages over windows of m = length/spacing steps (rounded) on the inner grid. Sizes
-    // are compared in f64 before any cast: a patch of 1e20 m must be refused, not wrap.
-    let m_f = (s.length / s.spacing).round();
-    let h = s.length / m_f;
-    let n_f = ((d1 - d0) / h).floor() + 1.0;
-    if n_f.is_nan() || n_f <= m_f + 4.0 {
-        return Err(CoreError::config(
-            f("length"),
-            s.length,
-            format!("the profile is too short for this patch: the patch must be shorter than the profile's extent ({} m) by 4 spacings", d1 - d0),
-        ));
-    }
-    crate::validate::claim(
-        &f("spacing"),
-        s.spacing,
-        &format!("contact-patch smoothing on {n_f:.4e} points (profile extent / spacing)"),
-        PATCH_BYTES_PER_POINT * n_f,
-    )?;
-    let (m, n) = (m_f as usize, n_f as usize);
+    let (d0, _) = inner.domain();
+    let PatchGrid { m, n, h } = s.grid(inner.domain(), prefix)?;
     let mut r: Vec<f64> = Vec::new();
     crate::error::try_reserve(&mut r, n, &f("spacing"))?;
     for j in 0..n {

@@ -96,6 +96,13 @@ impl TrackSpec {
         if let Some(g) = &self.ground {
             g.validate(&f("ground"))?;
         }
+        self.validate_own(field)
+    }
+
+    /// The track's own rules, its providers' aside (what a track object checks when it is
+    /// made; a provider's, a sampled table's above all, are checked with the run).
+    pub fn validate_own(&self, field: &str) -> Result<()> {
+        let f = |n: &str| format!("{field}.{n}");
         require_positive(&f("kernel_duration"), self.kernel_duration)?;
         require_positive(&f("distance_step"), self.distance_step)?;
         require_positive(&f("source_spacing"), self.source_spacing)?;
