@@ -373,8 +373,10 @@ def test_sampled_profile_nan_and_too_short():
         vb.Sampled([0.0, 1.0], spacing=0.0)
     with raises_at("x[1]"):
         vb.Sampled([0.0, 1.0], x=[1.0, 1.0])
-    with raises_at("x"):
+    with raises_at("spacing"):  # the core's rule: "give either x or spacing, not both"
         vb.Sampled([0.0, 1.0], x=[0.0, 1.0], spacing=0.2)
+    with raises_at("x"):
+        vb.Sampled([0.0, 1.0])
     d = case_dict()
     d["profiles"] = [{"type": "smooth"}, {"type": "sampled", "elevation": [0.0, math.nan], "spacing": 0.2}]
     with raises_at("profiles[1].elevation[1]"):
