@@ -157,6 +157,8 @@ CORE_RULES = [
                                                                     vb.SpeedHistory([0.0, 0.0], [10.0, 12.0])))),
     ("vehicles[0].speed.speed[0]", lambda: _bridge_run(vb.VehicleRun(vb.cases.half_car_10t(),
                                                                      vb.SpeedHistory([0.0, 1.0], [-1.0, 12.0])))),
+    ("vehicles[0].speed.speed", lambda: _bridge_run(vb.VehicleRun(vb.cases.half_car_10t(),
+                                                                  vb.SpeedHistory([0.0, 1.0], [0.0, 0.0])))),
     ("vehicles", lambda: _bridge_run()),
     ("scheme.gamma", lambda: _bridge_run(_car(), scheme=vb.Newmark(0.4, 0.25))),
     ("scheme.beta", lambda: _bridge_run(_car(), scheme=vb.Newmark(0.5, -0.1))),
@@ -200,6 +202,8 @@ _HALF_CAR = dict(sprung_mass=9000.0, front_distance=1.75, rear_distance=1.75, fr
                  rear_unsprung_mass=500.0, front_suspension_stiffness=4500.0, rear_suspension_stiffness=4500.0,
                  front_suspension_damping=2000.0, rear_suspension_damping=2000.0, front_tyre_stiffness=6e4,
                  rear_tyre_stiffness=6e4)
+_KELVIN = {"type": "kelvin_rail", "bending_stiffness": 6.4e6, "mass_per_length": 60.0,
+           "foundation_stiffness": 2.5e7, "foundation_damping": 5e4}
 _M, _Z = np.diag([1000.0, 100.0]), np.zeros((2, 2))
 _W = vb.Wheel(0.0, dof=1, tyre_stiffness=1e5)
 PART_RULES = [
@@ -231,6 +235,53 @@ PART_RULES = [
     ("mass", lambda: vb.MovingMass(-1.0)),
     ("axle_offsets[1]", lambda: vb.RigidTruck(2e4, 1e5, [-2.0, 3.0], 500.0, 1e6, 1e4, 2e6)),
     ("unsprung_masses", lambda: vb.RigidTruck(2e4, 1e5, [3.0, -2.0], [500.0], 1e6, 1e4, 2e6)),
+    # profiles, roads, the track, a constant speed ("profile", "track", "speed" part checks)
+    ("elevation", lambda: vb.Sampled([0.0], spacing=0.2)),
+    ("x", lambda: vb.Sampled([0.0, 1.0])),
+    ("spacing", lambda: vb.Sampled([0.0, 1.0], x=[0.0, 1.0], spacing=0.2)),
+    ("x", lambda: vb.Sampled([0.0, 1.0], x=[0.0, 1.0, 2.0])),
+    ("x[1]", lambda: vb.Sampled([0.0, 1.0], x=[1.0, 0.5])),
+    ("spacing", lambda: vb.Sampled([0.0, 1.0], spacing=-0.2)),
+    ("length", lambda: vb.Ramp(0.0, 0.0, 0.01)),
+    ("length", lambda: vb.Bump(0.0, -1.0, 0.01)),
+    ("parts", lambda: vb.Sum(())),
+    ("gd_n0", lambda: vb.Iso8608(100.0, gd_n0=-1e-6)),
+    ("class", lambda: vb.Iso8608(100.0)),
+    ("class", lambda: vb.Iso8608(100.0, class_="Z")),
+    ("n0", lambda: vb.Iso8608(100.0, "C", n0=0.0)),
+    ("n_min", lambda: vb.Iso8608(100.0, "C", n_min=2.0, n_max=1.0)),
+    ("n_max", lambda: vb.Iso8608(100.0, "C", n_max=-1.0)),
+    ("length", lambda: vb.Iso8608(-1.0, "C")),
+    ("spacing", lambda: vb.Iso8608(100.0, "C", spacing=0.2)),
+    ("spacing", lambda: vb.Iso8608(100.0, "C", method="fft")),
+    ("spacing", lambda: vb.Iso8608(100.0, "C", spacing=0.05, method="harmonic_exact")),
+    ("n_harmonics", lambda: vb.Iso8608(100.0, "C", n_harmonics=0)),
+    ("track.coherence.value", lambda: vb.Iso8608(100.0, "C", track={"side": "right", "coherence": {"type": "constant", "value": 1.2}})),
+    ("track.coherence.n_c", lambda: vb.Iso8608(100.0, "C", track={"side": "right", "coherence": {"type": "exponential", "n_c": 0.0}})),
+    ("track.coherence", lambda: vb.Iso8608(100.0, "C", track={"side": "left", "coherence": {"type": "identical"}})),
+    ("class", lambda: vb.RailIrregularity(100.0, class_=7)),
+    ("class", lambda: vb.RailIrregularity(100.0)),
+    ("class", lambda: vb.RailIrregularity(100.0, "german_low", class_=1)),
+    ("s_omega0", lambda: vb.DeckRoughness(100.0, s_omega0=-1.0)),
+    ("omega0", lambda: vb.DeckRoughness(100.0, omega0=0.0)),
+    ("method", lambda: vb.DeckRoughness(20.0, s_omega0=1e-6, h0=0.01, method="harmonic_exact")),
+    ("g0", lambda: vb.FilteredWhiteNoise(0.0, 5.0, 0.06, 0.01, 20.0)),
+    ("dt", lambda: vb.FilteredWhiteNoise(6e-6, 5.0, 0.06, 1.0, 2.0)),
+    ("depth", lambda: vb.DippedJoint(1.0, -1e-3, 1.0)),
+    ("radius", lambda: vb.WheelIrregularity(-0.45)),
+    ("orders[0]", lambda: vb.WheelIrregularity(0.45, orders=(0,), amplitudes=(1e-4,))),
+    ("amplitudes", lambda: vb.WheelIrregularity(0.45, orders=(1, 2), amplitudes=(1e-4,))),
+    ("phases", lambda: vb.WheelIrregularity(0.45, orders=(1,), amplitudes=(1e-4,), phases=(0.0, 1.0))),
+    ("flats[0].length", lambda: vb.WheelIrregularity(0.45, flats=({"length": 3.0},))),
+    ("flats[0].length", lambda: vb.WheelIrregularity(0.45, flats=({"length": -0.05},))),
+    ("length", lambda: vb.ContactPatch(vb.Sampled([0.0, 0.0], spacing=1.0), -0.1)),
+    ("spacing", lambda: vb.ContactPatch(vb.Sampled([0.0, 0.0], spacing=1.0), 0.1, spacing=0.05)),
+    ("kernel_duration", lambda: vb.Track(rail=_KELVIN, kernel_duration=0.0)),
+    ("source_spacing", lambda: vb.Track(rail=_KELVIN, source_spacing=-0.25)),
+    ("receiver_every", lambda: vb.Track(rail=_KELVIN, receiver_every=0)),
+    ("receivers", lambda: vb.Track(rail=_KELVIN, receivers=[(0.0, 8.0)])),
+    ("speed", lambda: vb.VehicleRun(vb.MovingForce(1e3), 0.0)),
+    ("speed", lambda: vb.VehicleRun(vb.MovingForce(1e3), -10.0)),
 ]
 
 
@@ -238,7 +289,7 @@ PART_RULES = [
 def test_part_rules_are_checked_once_in_the_core(field, build, monkeypatch):
     from vbikit import _checks
     with monkeypatch.context() as m:
-        m.setattr(_checks, "core_check", lambda kind, obj: None)
+        m.setattr(_checks, "core_check", lambda kind, obj, **kw: None)
         build()  # a Python copy of the rule would refuse here
     pytest.importorskip("vbikit._core")
     with pytest.raises(ConfigError) as e:
@@ -252,7 +303,7 @@ def test_the_wagons_ranges_are_the_cores(monkeypatch):
     pytest.importorskip("vbikit._core")
     w = vb.Wagon.preset("manchester_benchmark")
     with monkeypatch.context() as m:
-        m.setattr(_checks, "core_check", lambda kind, obj: None)
+        m.setattr(_checks, "core_check", lambda kind, obj, **kw: None)
         dataclasses.replace(w, wheelset_mass=-1.0, primary_damping=-1.0)  # no copy in Python
     with pytest.raises(ConfigError) as e:
         dataclasses.replace(w, primary_damping=-1.0)
@@ -264,3 +315,50 @@ def test_the_torsion_of_the_semi_analytical_solver_is_the_cores():
     assert t.n_modes == 0
     src = inspect.getsource(simulation.Torsion)
     assert "positive" not in src and "non_negative" not in src
+
+
+def test_the_profile_track_and_speed_modules_keep_no_range_rule():
+    # Python coerces types there (numbers, finite values as JSON carries them, integers in the
+    # core's ranges, tags); every range and consistency rule is the core's (PART_RULES above).
+    from vbikit import profiles, track
+    for module in (profiles, roads, track, simulation):
+        src = inspect.getsource(module)
+        for helper in ("ck.positive(", "ck.non_negative(", "per_item("):
+            assert helper not in src, (module.__name__, helper)
+    texts = {
+        profiles: ("a sampled profile needs at least 2 samples", "exactly one of x and spacing", "must be strictly increasing",
+                   "a sum needs at least one profile", "needs one value per sample"),
+        roads: ("must be < n_max", "cannot resolve the band", "must be in [0, 1]", "applies to the right track only",
+                "unknown FRA class", "the German spectra have no class", "fewer than 4 samples", "the fft method needs",
+                "exact harmonic sum", "must be < the circumference", "needs one amplitude per order",
+                "needs one phase per order", "must be <= length / 4", "give an ISO 8608 class"),
+        track: ("receivers need a ground",),
+        simulation: ("never moves",),
+    }
+    for module, rules in texts.items():
+        src = inspect.getsource(module)
+        for text in rules:
+            assert text not in src, (module.__name__, text)
+
+
+def test_a_random_road_is_checked_without_being_synthesised():
+    # 2e11 samples: accepted when made (memory is the run's, against its own limit) ...
+    road = vb.Iso8608(length=200.0, class_="C", x_start=-50.0, spacing=1e-9)
+    pytest.importorskip("vbikit._core")
+    # ... and refused by the run, naming the field.
+    with pytest.raises(ConfigError) as e:
+        vb.validate(vb.Simulation(None, [vb.VehicleRun(vb.QuarterCar1Dof(1e4, 1e4, 2e3), 10.0)], 1e-3,
+                                  profiles=[road], duration=1.0))
+    assert e.value.field == "profiles[0].spacing" and "bytes" in e.value.rule
+
+
+def test_a_constant_speed_is_named_as_the_user_wrote_it():
+    pytest.importorskip("vbikit._core")
+    with pytest.raises(ConfigError) as e:
+        vb.VehicleRun(vb.MovingForce(1e3), 0.0)
+    assert (e.value.field, e.value.value, e.value.rule) == ("speed", 0.0, "must be finite and > 0")
+    with pytest.raises(ConfigError) as e:
+        vb.from_spec({"time_step": 1e-3, "duration": 1.0,
+                      "vehicles": [{"speed": {"type": "constant", "value": -3.0},
+                                    "vehicle": {"type": "moving_force", "load": 1e3}}]})
+    assert e.value.field == "vehicles[0].speed"

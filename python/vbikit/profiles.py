@@ -50,7 +50,7 @@ class Sampled(Profile):
     x_start: float = 0.0
 
     def __post_init__(self):
-        # Types only; the rules (at least 2 samples, exactly one of x and spacing, one x per
+        # Types only; the rules (at least 2 samples, x or spacing but not both, one x per
         # sample, strictly increasing, spacing > 0) are the core's.
         self._set("elevation", ck.array("elevation", self.elevation, 1, "finite"))
         self._set("x_start", ck.finite("x_start", self.x_start))
