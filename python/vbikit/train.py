@@ -37,17 +37,29 @@ class Train(ck.Config):
 
     def __post_init__(self):
         items = ck.sequence("wagons", self.wagons, "(Wagon, offset) pairs")
-        if not items:
-            raise ConfigError("wagons", "[]", "a train needs at least one wagon")
         pairs = []
         for i, item in enumerate(items):
             if isinstance(item, Wagon):
                 item = (item, 0.0)
             if not (isinstance(item, (tuple, list)) and len(item) == 2 and isinstance(item[0], Wagon)):
                 raise ConfigError(f"wagons[{i}]", item, "must be a (vbikit.Wagon, offset) pair")
-            pairs.append((item[0], ck.non_negative(f"wagons[{i}].offset", item[1])))
+            pairs.append((item[0], ck.finite(f"wagons[{i}].offset", item[1])))
         self._set("wagons", tuple(pairs))
+        # At least one wagon, offsets >= 0, the approach length: the core's rules (TrainSpec).
+        ck.core_check("train", self, spec=self._core_spec())
         self.runs()  # the run fields are checked as VehicleRun checks them
+
+    def _core_spec(self) -> dict:
+        """The core's JSON dict of the train (``TrainSpec``)."""
+        from .spec import to_spec
+        speed = (to_spec(self.speed) if isinstance(self.speed, SpeedHistory)
+                 else {"type": "constant", "value": ck.finite("speed", self.speed)})
+        wagons = [{"wagon": {k: v for k, v in to_spec(w).items() if k != "type"}, "offset": off} for w, off in self.wagons]
+        return {"wagons": wagons, "speed": speed, "entry_time": ck.finite("entry_time", self.entry_time),
+                "direction": ck.integer("direction", self.direction, -(2 ** 31), 2 ** 31 - 1),
+                "approach_length": ck.finite("approach_length", self.approach_length),
+                "lateral_position": ck.finite("lateral_position", self.lateral_position),
+                "wheel_profiles": None if self.wheel_profiles is None else list(self.wheel_profiles)}
 
     def runs(self) -> Tuple[VehicleRun, ...]:
         """One VehicleRun per wagon, in train order."""

@@ -65,7 +65,8 @@ pub fn default_memory_limit() -> f64 {
 /// mechanism check included), "vehicle" (the model built from it), "profile" (any road, rail
 /// or wheel profile: every rule of building it, without synthesising a random one), "speed"
 /// (a vehicle's speed, constant or history) or "track" (a track run's carrier: its own
-/// rules; its Green's-function providers' are checked with the run). Field paths in errors start with `kind`. Memory is
+/// rules; its Green's-function providers' are checked with the run) or "train" (its wagons and
+/// offsets, `TrainSpec::runs`). Field paths in errors start with `kind`. Memory is
 /// left to the run (its own limit): a part's claims are not counted here.
 #[pyfunction]
 pub fn check_part(py: Python<'_>, kind: &str, json: &str) -> PyResult<()> {
@@ -81,7 +82,8 @@ pub fn check_part(py: Python<'_>, kind: &str, json: &str) -> PyResult<()> {
                 }
                 "speed" => parse_json::<vbikit_core::simulation::Speed>("speed", json)?.validate("speed"),
                 "track" => parse_json::<vbikit_core::track::spec::TrackSpec>("track", json)?.validate_own("track"),
-                other => Err(vbikit_core::CoreError::config("kind", other, "must be beam, vehicle, profile, speed or track")),
+                "train" => parse_json::<vbikit_core::train::TrainSpec>("train", json)?.runs("train").map(|_| ()),
+                other => Err(vbikit_core::CoreError::config("kind", other, "must be beam, vehicle, profile, speed, track or train")),
             })
         })
     })

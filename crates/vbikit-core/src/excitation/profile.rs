@@ -196,9 +196,12 @@ impl Profile {
             }
             // Cheap to build (a sampled profile's spline is O(n)): their rules are those of
             // building them.
-            ProfileSpec::Smooth | ProfileSpec::Sampled { .. } | ProfileSpec::Ramp { .. } | ProfileSpec::Step { .. } | ProfileSpec::Bump { .. } | ProfileSpec::DippedJoint(_) => {
-                Profile::from_spec(spec, prefix).map(|_| ())
-            }
+            ProfileSpec::Smooth
+            | ProfileSpec::Sampled { .. }
+            | ProfileSpec::Ramp { .. }
+            | ProfileSpec::Step { .. }
+            | ProfileSpec::Bump { .. }
+            | ProfileSpec::DippedJoint(_) => Profile::from_spec(spec, prefix).map(|_| ()),
         }
     }
 
@@ -263,7 +266,11 @@ impl Profile {
 fn sum_domain(parts: impl Iterator<Item = (f64, f64)>, prefix: &str) -> Result<(f64, f64)> {
     let domain = parts.fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), (c, d)| (a.max(c), b.min(d)));
     if domain.0 > domain.1 {
-        return Err(CoreError::config(format!("{prefix}.parts"), format!("domains intersect in [{}, {}]", domain.0, domain.1), "the sampled parts must overlap"));
+        return Err(CoreError::config(
+            format!("{prefix}.parts"),
+            format!("domains intersect in [{}, {}]", domain.0, domain.1),
+            "the sampled parts must overlap",
+        ));
     }
     Ok(domain)
 }
