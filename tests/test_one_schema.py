@@ -282,7 +282,14 @@ PART_RULES = [
     ("receivers", lambda: vb.Track(rail=_KELVIN, receivers=[(0.0, 8.0)])),
     ("speed", lambda: vb.VehicleRun(vb.MovingForce(1e3), 0.0)),
     ("speed", lambda: vb.VehicleRun(vb.MovingForce(1e3), -10.0)),
+    ("wagons", lambda: vb.Train([], speed=10.0)),
+    ("wagons[0].offset", lambda: vb.Train([(_wagon(), -1.0)], speed=10.0)),
+    ("approach_length", lambda: vb.Train([(_wagon(), 0.0)], speed=10.0, approach_length=-1.0)),
 ]
+
+
+def _wagon():
+    return vb.Wagon.preset("manchester_benchmark")
 
 
 @pytest.mark.parametrize("field,build", PART_RULES, ids=[f"{k}-{f}" for k, (f, _) in enumerate(PART_RULES)])
@@ -317,11 +324,11 @@ def test_the_torsion_of_the_semi_analytical_solver_is_the_cores():
     assert "positive" not in src and "non_negative" not in src
 
 
-def test_the_profile_track_and_speed_modules_keep_no_range_rule():
+def test_the_profile_track_speed_train_and_vibration_modules_keep_no_range_rule():
     # Python coerces types there (numbers, finite values as JSON carries them, integers in the
     # core's ranges, tags); every range and consistency rule is the core's (PART_RULES above).
-    from vbikit import profiles, track
-    for module in (profiles, roads, track, simulation):
+    from vbikit import profiles, track, train, vibration
+    for module in (profiles, roads, track, simulation, train, vibration):
         src = inspect.getsource(module)
         for helper in ("ck.positive(", "ck.non_negative(", "per_item("):
             assert helper not in src, (module.__name__, helper)
@@ -334,6 +341,7 @@ def test_the_profile_track_and_speed_modules_keep_no_range_rule():
                 "needs one phase per order", "must be <= length / 4", "give an ISO 8608 class"),
         track: ("receivers need a ground",),
         simulation: ("never moves",),
+        train: ("a train needs at least one wagon",),
     }
     for module, rules in texts.items():
         src = inspect.getsource(module)
@@ -362,3 +370,16 @@ def test_a_constant_speed_is_named_as_the_user_wrote_it():
                       "vehicles": [{"speed": {"type": "constant", "value": -3.0},
                                     "vehicle": {"type": "moving_force", "load": 1e3}}]})
     assert e.value.field == "vehicles[0].speed"
+
+
+def test_the_vibration_metrics_rules_are_the_cores_with_the_arguments_names():
+    from vbikit import vibration as vib
+    pytest.importorskip("vbikit._core")
+    for call, field in ((lambda: vib.amplitude_spectrum([0.0, 1.0, 0.0], 0.0), "dt"),
+                        (lambda: vib.third_octave_levels(np.ones(100), 1e-2, f_min=-1.0), "f_min"),
+                        (lambda: vib.third_octave_levels(np.ones(100), 0.0), "dt"),
+                        (lambda: vib.running_rms(np.ones(10), 1e-2, window=0.0), "window"),
+                        (lambda: vib.running_rms(np.ones(10), 1e-2, weighting="exponential", tau=-1.0), "tau")):
+        with pytest.raises(ConfigError) as e:
+            call()
+        assert e.value.field == field and "> 0" in e.value.rule

@@ -72,7 +72,7 @@ class ThirdOctaveBands:
 def amplitude_spectrum(x, dt: float) -> Tuple[np.ndarray, np.ndarray]:
     """Frequencies [Hz] and one-sided amplitudes of ``x`` sampled every ``dt`` [s]."""
     from . import _core
-    return _core.amplitude_spectrum(_signal(x), ck.positive("dt", dt))
+    return _core.amplitude_spectrum(_signal(x), ck.number("dt", dt))  # dt > 0: the core's rule
 
 
 def third_octave_levels(v, dt: float, f_min: float = 1.0, f_max: Optional[float] = None,
@@ -81,11 +81,12 @@ def third_octave_levels(v, dt: float, f_min: float = 1.0, f_max: Optional[float]
     ``[f_min, f_max]`` Hz (default 1 Hz to the largest centre below the Nyquist frequency
     ``1/(2 dt)``, capped at 10 kHz)."""
     from . import _core
-    dt = ck.positive("dt", dt)
+    # dt, f_min, reference > 0 and f_min <= f_max <= 1/(2 dt): the core's rules.
+    dt = ck.number("dt", dt)
     if f_max is None:
-        f_max = min(0.5 / dt, 1e4)
-    d = _core.third_octave_levels(_signal(v), dt, ck.positive("f_min", f_min), ck.positive("f_max", f_max),
-                                  ck.positive("reference", reference))
+        f_max = min(0.5 / dt, 1e4) if dt > 0 else 1e4
+    d = _core.third_octave_levels(_signal(v), dt, ck.number("f_min", f_min), ck.number("f_max", f_max),
+                                  ck.number("reference", reference))
     return ThirdOctaveBands(reference=float(reference), **d)
 
 
@@ -96,11 +97,16 @@ def running_rms(v, dt: float, window: float = 1.0, weighting: str = "linear",
     [s] (default ``window``)."""
     from . import _core
     kind = ck.text("weighting", weighting, ("linear", "exponential"))
-    if kind == "linear":
-        w = {"type": "linear", "window": ck.positive("window", window)}
-    else:
-        w = {"type": "exponential", "tau": ck.positive("tau", window if tau is None else tau)}
-    return _core.running_rms(_signal(v), ck.positive("dt", dt), json.dumps(w))
+    # dt, window, tau > 0 (and a window not longer than 1000 signals): the core's rules;
+    # the core names the window ``weighting.window``, the argument here is ``window``.
+    name = "window" if kind == "linear" else "tau"
+    w = {"type": kind, name: ck.finite(name, window if tau is None or kind == "linear" else tau)}
+    try:
+        return _core.running_rms(_signal(v), ck.number("dt", dt), json.dumps(w))
+    except ConfigError as err:
+        if err.field.startswith("weighting."):
+            raise ConfigError(err.field[len("weighting."):], err.value, err.rule) from None
+        raise
 
 
 def max_running_rms(v, dt: float, **kw) -> float:
