@@ -383,3 +383,18 @@ def test_the_vibration_metrics_rules_are_the_cores_with_the_arguments_names():
         with pytest.raises(ConfigError) as e:
             call()
         assert e.value.field == field and "> 0" in e.value.rule
+
+
+def test_the_iso_8608_class_table_is_the_cores():
+    from vbikit import roadstats
+    src = inspect.getsource(roadstats)
+    assert "16e-6 *" not in src and "8e-6 *" not in src and "math.log(gd" not in src
+    pytest.importorskip("vbikit._core")
+    # ISO 8608: class k (A = 0) has Gd(n0) in [8e-6 4^k, 32e-6 4^k) m^3, geometric mean 16e-6 4^k.
+    assert roadstats.iso_class_gd("C") == pytest.approx(256e-6, rel=1e-15)
+    assert roadstats.iso_class_bounds("C") == pytest.approx((128e-6, 512e-6), rel=1e-15)
+    with pytest.raises(ConfigError) as e:
+        roadstats.iso_class_gd("Z")
+    assert e.value.field == "class"
+    r = vb.Iso8608(length=400.0, class_="D", spacing=0.05, seed=1).samples()[1]
+    assert roadstats.fit_iso8608_class(r, 0.05)[0] == "D"

@@ -23,18 +23,23 @@ ISO_CLASSES = "ABCDEFGH"
 ISO_N0 = 0.1
 
 
+def _core():
+    from .solve import _core as core
+    return core()
+
+
 def iso_class_gd(cls: str) -> float:
-    """Gd(n0) [m^3] of an ISO 8608 class: geometric mean of its bounds, 16e-6 * 4^k."""
-    k = ISO_CLASSES.find(str(cls).upper()) if len(str(cls)) == 1 else -1
-    if k < 0:
-        raise ConfigError("class", cls, "unknown ISO 8608 class (expected one of A-H)")
-    return 16e-6 * 4.0 ** k
+    """Gd(n0) [m^3] of an ISO 8608 class: geometric mean of its bounds, 16e-6 * 4^k (the
+    core's table, ``excitation::psd``; an unknown class is a ConfigError on ``class``)."""
+    return float(_core().iso_class_gd(str(cls)))
 
 
 def iso_class_bounds(cls: str) -> Tuple[float, float]:
-    """[lower, upper) bounds of Gd(n0) [m^3] of an ISO 8608 class: 8e-6 4^k, 32e-6 4^k."""
-    g = iso_class_gd(cls)
-    return g / 2.0, g * 2.0
+    """[lower, upper) bounds of Gd(n0) [m^3] of an ISO 8608 class: 8e-6 4^k, 32e-6 4^k (the
+    core's)."""
+    iso_class_gd(cls)  # the core's refusal of an unknown class
+    lo, hi = _core().iso_class_bounds(ISO_CLASSES.index(str(cls).upper()))
+    return float(lo), float(hi)
 
 
 def _welch_args(size: int, spacing: float, segment: int, window, detrend, average) -> dict:
@@ -103,8 +108,7 @@ def fit_iso8608_class(r, spacing: float, n_min: float = 0.011, n_max: float = 2.
     n, g = welch_psd(r, spacing, seg)
     m = (n >= n_min) & (n <= n_max)
     gd = float(np.sum(g[m]) / np.sum((n[m] / n0) ** (-waviness)))
-    k = int(np.clip(math.floor(math.log(gd / 8e-6, 4)) if gd > 0 else 0, 0, 7))
-    return ISO_CLASSES[k], gd
+    return str(_core().iso_class_of(gd)), gd
 
 
 def plot_profile(profile, ax=None):
@@ -139,11 +143,12 @@ def plot_psd(profile, ax=None, iso_bands: Optional[bool] = None, segment: Option
         iso_bands = isinstance(profile, (Iso8608, DeckRoughness))
     if iso_bands:
         xb = np.array(sorted({n[0], n[-1]} | ({ISO_N0} if n[0] < ISO_N0 < n[-1] else set())))
+        core = _core()
         for k in range(9):
-            ax.loglog(xb, 8e-6 * 4.0 ** k * (xb / ISO_N0) ** -2.0, color="0.8", lw=0.5, gid=f"iso_bound_{k}")
-        for k in range(8):
-            ax.text(xb[-1], 16e-6 * 4.0 ** k * (xb[-1] / ISO_N0) ** -2.0, ISO_CLASSES[k], fontsize=7,
-                    color="0.5", gid=f"iso_class_{ISO_CLASSES[k]}")
+            ax.loglog(xb, core.iso_class_bounds(k)[0] * (xb / ISO_N0) ** -2.0, color="0.8", lw=0.5, gid=f"iso_bound_{k}")
+        for k, letter in enumerate(ISO_CLASSES):
+            ax.text(xb[-1], core.iso_class_gd(letter) * (xb[-1] / ISO_N0) ** -2.0, letter, fontsize=7,
+                    color="0.5", gid=f"iso_class_{letter}")
     ax.set_xlabel("n [cycle/m]")
     ax.set_ylabel("G(n) [m^3]")
     ax.legend()

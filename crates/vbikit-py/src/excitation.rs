@@ -34,3 +34,24 @@ pub fn evaluate_profile<'py>(
         .map_err(|e| to_py_err(py, e))?;
     Ok((out.0.into_pyarray(py), out.1.into_pyarray(py), out.2.into_pyarray(py)))
 }
+
+/// `iso_class_gd(class) -> Gd(n0)` [m^3] of an ISO 8608 class letter (A-H): the core's table
+/// (`excitation::psd`); an unknown class is a ConfigError on `class`.
+#[pyfunction]
+pub fn iso_class_gd(py: Python<'_>, class: &str) -> PyResult<f64> {
+    vbikit_core::excitation::psd::iso_class_gd(class, "class").map_err(|e| to_py_err(py, e))
+}
+
+/// `iso_class_bounds(k) -> (lower, upper)` [m^3]: the bounds of Gd(n0) of ISO 8608 class
+/// index k (0 = A; k = 8 gives the upper bound of H as its lower one).
+#[pyfunction]
+pub fn iso_class_bounds(k: usize) -> (f64, f64) {
+    vbikit_core::excitation::psd::iso_class_bounds(k)
+}
+
+/// `iso_class_of(gd_n0) -> letter`: the ISO 8608 class whose bounds hold Gd(n0) [m^3]
+/// (clipped to A..H).
+#[pyfunction]
+pub fn iso_class_of(gd_n0: f64) -> &'static str {
+    vbikit_core::excitation::psd::iso_class_of(gd_n0)
+}

@@ -20,7 +20,7 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
-    use super::excitation::evaluate_profile;
+    use super::excitation::{evaluate_profile, iso_class_bounds, iso_class_gd, iso_class_of};
     #[pymodule_export]
     use super::integrate::newmark_beta;
     #[pymodule_export]
