@@ -398,3 +398,11 @@ def test_the_iso_8608_class_table_is_the_cores():
     assert e.value.field == "class"
     r = vb.Iso8608(length=400.0, class_="D", spacing=0.05, seed=1).samples()[1]
     assert roadstats.fit_iso8608_class(r, 0.05)[0] == "D"
+
+
+def test_a_lumped_systems_rules_are_the_cores():
+    s = vb.LumpedSystem([], [])  # no copy of "at least one body" in Python
+    pytest.importorskip("vbikit._core")
+    with pytest.raises(ConfigError) as e:
+        s.natural_frequencies()
+    assert e.value.field == "bodies" and "at least one body" in e.value.rule

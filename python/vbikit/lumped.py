@@ -41,8 +41,8 @@ class LumpedSystem:
     def __init__(self, bodies: Sequence[dict], elements: Sequence[dict], inputs: Optional[Sequence[str]] = None,
                  wheels: Sequence[dict] = (), name: Optional[str] = None,
                  outputs: Optional[Sequence[dict]] = None):
-        if not isinstance(bodies, (list, tuple)) or not bodies:
-            raise ConfigError("bodies", bodies, "a non-empty list of body dicts")
+        if not isinstance(bodies, (list, tuple)):  # at least one body: the core's rule
+            raise ConfigError("bodies", bodies, "must be a list of body dicts")
         self.spec = {"bodies": list(bodies), "elements": list(elements), "wheels": list(wheels)}
         if inputs is not None:
             self.spec["inputs"] = list(inputs)
