@@ -8,6 +8,10 @@
 //! same profile at their own positions, so the rear wheel's input is the front's delayed by
 //! wheelbase / v (automatic in the space domain).
 //!
+//! Rules first: [`plan`] holds every rule and memory claim of a random spec and resolves its
+//! band and grid; [`synthesize`] computes from the plan, and a part checked on its own
+//! (`Profile::check`) stops at it, so checking never synthesises.
+//!
 //! Two tracks (left/right wheel paths, left/right rails) are two profiles with the same
 //! parameters and `track = {side = "right", coherence = ...}` on the right one: the left track
 //! uses the phase stream of `(seed, sample)`, the right one mixes it with an independent
