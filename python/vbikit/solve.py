@@ -142,8 +142,8 @@ class Model:
         take the run's state after a chunk; ``resume``: such bytes, the run continues from
         their step, bit for bit. Returns the non-history part of the table (reductions, DAF,
         static arrays, ``n_steps``). An exception raised by the sink propagates unchanged."""
-        if isinstance(chunk_steps, bool) or not isinstance(chunk_steps, (int, np.integer)) or chunk_steps < 1:
-            raise ConfigError("chunk_steps", chunk_steps, "must be a positive int")
+        if isinstance(chunk_steps, bool) or not isinstance(chunk_steps, (int, np.integer)) or chunk_steps < 0:
+            raise ConfigError("chunk_steps", chunk_steps, "must be a non-negative int")  # >= 1: the core's rule
         if resume is not None and not isinstance(resume, (bytes, bytearray)):
             raise ConfigError("resume", type(resume).__name__, "must be the bytes of a checkpoint or None")
         return self._prepared.run_streamed(sink, _sample_index(sample, "sample"), int(chunk_steps), None if resume is None else bytes(resume))

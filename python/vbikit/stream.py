@@ -387,6 +387,8 @@ def run_to_store(sim: Simulation, path, sample: Optional[int] = None, *, model=N
         model = prepare(sim, streamed=True)
     if chunk_steps is None:
         chunk_steps = 4096
+    # The core's rule (>= 1, stream.rs) repeated here on purpose: refused before the store's
+    # directory (and a checkpoint in it) is touched.
     if isinstance(chunk_steps, bool) or not isinstance(chunk_steps, (int, np.integer)) or chunk_steps < 1:
         raise ConfigError("chunk_steps", chunk_steps, "must be a positive int")
     from .spec import to_json
