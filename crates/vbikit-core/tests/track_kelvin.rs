@@ -67,10 +67,11 @@ fn run_moving_load(alpha: f64, c: f64, dt: f64, kernel: f64, h: f64) -> f64 {
 fn moving_constant_load_on_a_kelvin_rail() {
     let v_cr = (4.0 * K * EI / (M * M)).powf(0.25);
     // Track damping (c = 1.2e5 N s/m^2, decay rate c / 2m = 1000 1/s) settles the kernel in
-    // ~10 ms; the damped moving-frame solution is the reference, and at alpha = 0 the static
-    // Hetenyi value (damping-free).
+    // ~10 ms; the damped moving-frame solution is the reference, and in the static limit the
+    // Hetenyi value (damping-free). The static limit is a creeping load (alpha = 1e-6, 0.8 mm/s:
+    // it moves 0.15 um in the run), as a vehicle that never moves is refused (Speed::validate).
     let c = 1.2e5;
-    for (alpha, dt, kernel, h) in [(0.0, 2e-4, 0.03, 0.05), (0.5, 2e-4, 0.025, 0.05), (0.9, 2e-4, 0.025, 0.1)] {
+    for (alpha, dt, kernel, h) in [(1e-6, 2e-4, 0.03, 0.05), (0.5, 2e-4, 0.025, 0.05), (0.9, 2e-4, 0.025, 0.1)] {
         let t0 = std::time::Instant::now();
         let w = run_moving_load(alpha, c, dt, kernel, h);
         let reference = moving_frame_w0(alpha * v_cr, c);
@@ -81,7 +82,7 @@ fn moving_constant_load_on_a_kelvin_rail() {
             t0.elapsed().as_secs_f64()
         );
         assert!(rel.abs() < 1e-2, "alpha {alpha}: relative error {rel:e}");
-        if alpha == 0.0 {
+        if alpha < 1e-3 {
             assert!((w - closed_form_w0(0.0)).abs() < 1e-2 * w, "Hetenyi static limit");
         }
     }
