@@ -8,6 +8,10 @@
 //! to end (or the case on an `n_el`
 //! beam) `repeats` times and prints the minimum and median wall time (a quick A/B check
 //! between builds; criterion's `coupled` bench is the reported measurement).
+//! `profile_step ensemble FILE N [nohist]` prepares the run described by the JSON spec FILE
+//! (e.g. `vbikit.spec.to_json(sim)`) and runs samples `0..N` one after the other (serially,
+//! so that callgrind counts are per sample), timing the profile synthesis of each sample
+//! apart from the whole run; `nohist` keeps only the reductions.
 //!
 //! Build: `cargo build --release -p vbikit-benches --example profile_step`.
 
@@ -57,6 +61,10 @@ fn main() {
         println!("{n_el} elements, {repeats} runs: min {:.3} ms, median {:.3} ms", times[0] * 1e3, times[repeats / 2] * 1e3);
         return;
     }
+    if args.first().map(String::as_str) == Some("ensemble") {
+        ensemble(&args[1..]);
+        return;
+    }
     let s = match args.first().map(String::as_str) {
         Some("main_job") | Some("seed000") | None => spec(20, None),
         Some(n) => {
@@ -67,5 +75,57 @@ fn main() {
     };
     let r = vbikit_core::simulate(&s, &mut |_, _| true).expect("run");
     let peak = r.displacement.iter().cloned().fold(0.0f64, f64::min);
-    println!("steps {} peak midspan {:.12e}", r.n_steps, peak);
+    let (n_steps, table) = (r.n_steps, r.into_table());
+    println!("steps {n_steps} peak midspan {peak:.12e} table hash {:016x}", table_hash(&table, 0xcbf2_9ce4_8422_2325));
+}
+
+/// FNV-1a over every array's name, shape and value bits (compares two builds' results bit
+/// for bit).
+fn table_hash(table: &[vbikit_core::observe::NamedArray], mut h: u64) -> u64 {
+    use vbikit_core::observe::Values;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    };
+    for a in table {
+        eat(a.name.as_bytes());
+        a.shape.iter().for_each(|n| eat(&n.to_le_bytes()));
+        match &a.values {
+            Values::F64(v) => v.iter().for_each(|x| eat(&x.to_bits().to_le_bytes())),
+            Values::Bool(v) => v.iter().for_each(|&x| eat(&[x as u8])),
+            Values::Index(v) => v.iter().for_each(|x| eat(&x.to_le_bytes())),
+            Values::Text(v) => v.iter().for_each(|x| eat(x.as_bytes())),
+        }
+    }
+    h
+}
+
+fn ensemble(args: &[String]) {
+    let text = std::fs::read_to_string(&args[0]).expect("spec file");
+    let mut s: SimulationSpec = serde_json::from_str(&text).expect("spec");
+    let n: u64 = args.get(1).map_or(10, |a| a.parse().expect("N"));
+    if args.get(2).map(String::as_str) == Some("nohist") {
+        s.outputs.histories = false;
+    }
+    let model = vbikit_core::prepare(&s).expect("prepare");
+    let (mut t_profiles, mut t_runs) = (0.0, 0.0);
+    let mut hash = 0xcbf2_9ce4_8422_2325;
+    for k in 0..n {
+        let t0 = std::time::Instant::now();
+        for p in &s.profiles {
+            let built = vbikit_core::excitation::Profile::from_spec(&vbikit_core::excitation::with_sample(p, k), "profiles").expect("profile");
+            std::hint::black_box(built);
+        }
+        let t1 = std::time::Instant::now();
+        let r = model.run(Some(k), &mut |_, _| true).expect("run");
+        hash = table_hash(&r.into_table(), hash);
+        t_profiles += (t1 - t0).as_secs_f64();
+        t_runs += t1.elapsed().as_secs_f64();
+    }
+    println!(
+        "{n} samples: profile synthesis {:.3} ms a sample, run (incl. its synthesis) {:.3} ms a sample; table hash {hash:016x}",
+        1e3 * t_profiles / n as f64,
+        1e3 * t_runs / n as f64
+    );
 }
