@@ -4,7 +4,7 @@
 //! `profile_step main_job` runs the main job (the 10 t half car over the 100 m bridge) end to
 //! end once (10 350 steps, incl. set-up and recording); `profile_step <n_el> <n_steps>` runs
 //! `simulate` on the same car over an `n_el`-element beam for `n_steps` steps (front axle on
-//! the deck from the first step); `profile_step time [repeats] [n_el]` times the main job end
+//! the deck from the first step; a last argument `hash` prints a hash of the result table); `profile_step time [repeats] [n_el]` times the main job end
 //! to end (or the case on an `n_el`
 //! beam) `repeats` times and prints the minimum and median wall time (a quick A/B check
 //! between builds; criterion's `coupled` bench is the reported measurement).
@@ -76,7 +76,9 @@ fn main() {
     let r = vbikit_core::simulate(&s, &mut |_, _| true).expect("run");
     let peak = r.displacement.iter().cloned().fold(0.0f64, f64::min);
     let (n_steps, table) = (r.n_steps, r.into_table());
-    println!("steps {n_steps} peak midspan {peak:.12e} table hash {:016x}", table_hash(&table, 0xcbf2_9ce4_8422_2325));
+    // The hash only on request: it costs 8% of the run's instructions.
+    let hash = if args.iter().any(|a| a == "hash") { format!(" table hash {:016x}", table_hash(&table, 0xcbf2_9ce4_8422_2325)) } else { String::new() };
+    println!("steps {n_steps} peak midspan {peak:.12e}{hash}");
 }
 
 /// FNV-1a over every array's name, shape and value bits (compares two builds' results bit

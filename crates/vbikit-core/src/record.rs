@@ -92,6 +92,19 @@ impl Functional {
     fn apply(&self, q: &[f64]) -> f64 {
         self.terms.iter().map(|&(i, c)| c * q[i]).sum()
     }
+    /// [`Functional::apply`] to three vectors in one pass over the terms (the same sums, in
+    /// the same order, from the same start as `Iterator::sum`).
+    #[inline]
+    fn apply3(&self, a: &[f64], b: &[f64], c: &[f64]) -> [f64; 3] {
+        let zero: f64 = std::iter::empty::<f64>().sum();
+        let mut s = [zero; 3];
+        for &(i, k) in &self.terms {
+            s[0] += k * a[i];
+            s[1] += k * b[i];
+            s[2] += k * c[i];
+        }
+        s
+    }
     fn add(&mut self, i: usize, c: f64) {
         match self.terms.iter_mut().find(|t| t.0 == i) {
             Some(t) => t.1 += c,
@@ -146,7 +159,8 @@ fn reserve(v: &mut Vec<f64>, n: usize) -> Result<()> {
     crate::error::try_reserve(v, n, "outputs")
 }
 
-/// Indices of the per-position quantities in [`Recorder::position_extremes`].
+/// The per-position quantities, in the order of their channel groups in
+/// [`Recorder::position_extremes`].
 const POSITION_QUANTITIES: [(&str, &str); 6] = [
     ("displacement", "m"),
     ("velocity", "m/s"),
@@ -164,7 +178,10 @@ pub struct Recorder<'a> {
     /// Time of the previous step (the contact work's trapezoidal rule).
     prev_time: f64,
     wheel_extremes: Extremes,
-    position_extremes: [Extremes; 6],
+    /// The six quantities of [`POSITION_QUANTITIES`] at every output position, one reducer
+    /// over `6 n_p` channels (quantity `q` at position `p` is channel `q n_p + p`), so that a
+    /// step updates them in one pass.
+    position_extremes: Extremes,
     /// Per vehicle: displacement, velocity, acceleration of its DOFs.
     vehicle_extremes: Vec<[Extremes; 3]>,
     /// The twist at the output positions (no channels without torsion).
@@ -188,6 +205,13 @@ pub struct Recorder<'a> {
     node_x: Vec<f64>,
     /// |w| of the deck's peak so far (-1 before the first record).
     deck_peak_abs: f64,
+    /// The nodes whose w is one coordinate times a coefficient (every free node of an FE
+    /// beam; restrained nodes read none and are left out, their |w| is 0), in node order:
+    /// (node, coordinate, coefficient). `None` when some node reads more than one coordinate
+    /// (a modal deck): the deck-peak scan then applies every node's functional.
+    node_single: Option<(Vec<usize>, Vec<usize>, Vec<f64>)>,
+    /// Scratch: one step's contact forces (the wheels' reducers take a row).
+    wheel_values: Vec<f64>,
     /// Influence vectors K^-1 N_p and K^-1 m_p, each n_b long.
     psi_disp: Vec<Vec<f64>>,
     psi_moment: Vec<Vec<f64>>,
@@ -316,6 +340,10 @@ impl<'a> Recorder<'a> {
             _ => vec![],
         };
 
+        let node_single = node_fn.iter().all(|f| f.terms.len() <= 1).then(|| {
+            let terms: Vec<(usize, (usize, f64))> = node_fn.iter().enumerate().filter_map(|(n, f)| Some((n, *f.terms.first()?))).collect();
+            (terms.iter().map(|t| t.0).collect(), terms.iter().map(|t| t.1 .0).collect(), terms.iter().map(|t| t.1 .1).collect())
+        });
         let n_t = history_rows(o, n_steps);
         let n_wheels: usize = vehicles.iter().map(|v| v.wheels.len()).sum();
         let mut out = SimulationResult::default();
@@ -369,7 +397,7 @@ impl<'a> Recorder<'a> {
             history_every: o.history_every,
             prev_time: 0.0,
             wheel_extremes: Extremes::new(n_wheels),
-            position_extremes: std::array::from_fn(|_| Extremes::new(n_p)),
+            position_extremes: Extremes::new(6 * n_p),
             vehicle_extremes: vehicles.iter().map(|v| std::array::from_fn(|_| Extremes::new(v.n_dof()))).collect(),
             position_values: vec![0.0; 6 * n_p],
             twist_extremes: Extremes::new(twist_fn.len()),
@@ -386,6 +414,8 @@ impl<'a> Recorder<'a> {
             node_slope_fn,
             node_x: node_x.to_vec(),
             deck_peak_abs: -1.0,
+            node_single,
+            wheel_values: vec![0.0; n_wheels],
             psi_disp,
             psi_moment,
             buf: vec![0.0; n_b],
@@ -396,6 +426,13 @@ impl<'a> Recorder<'a> {
     }
 
     /// Take the stepper's current state: reductions every step, histories on the kept steps.
+    ///
+    /// The reducers take each group's row at once (`Extremes::update_row`), the output
+    /// positions' displacement, velocity and acceleration come from one pass over their
+    /// functional, and the deck-peak scan of an FE deck is a branch-free maximum over the
+    /// free nodes, with the node found again only on a step that raises the peak: the same
+    /// numbers as channel-by-channel updates (tested bit for bit against them), in about a
+    /// third of the instructions (README_BENCH.md, 2026-12-17).
     pub fn record<C: RecordedCarrier>(&mut self, st: &CoupledStep<'_, C, NewmarkVehicle>) {
         let t = st.time;
         let keep = self.histories && st.step_index.is_multiple_of(self.history_every);
@@ -403,8 +440,8 @@ impl<'a> Recorder<'a> {
         if keep {
             o.time.push(t);
         }
-        for (j, w) in st.wheels.iter().enumerate() {
-            self.wheel_extremes.update(j, t, w.contact_force);
+        for ((j, w), f) in st.wheels.iter().enumerate().zip(self.wheel_values.iter_mut()) {
+            *f = w.contact_force;
             if keep {
                 o.contact_force.push(w.contact_force);
                 o.wheel_position.push(w.x);
@@ -416,13 +453,10 @@ impl<'a> Recorder<'a> {
                 o.first_loss_time[j] = t;
             }
         }
-        self.wheel_extremes.end_step();
+        self.wheel_extremes.update_row(t, &self.wheel_values);
         for ((vh, v), ext) in o.vehicles.iter_mut().zip(st.vehicles()).zip(self.vehicle_extremes.iter_mut()) {
             for (e, values) in ext.iter_mut().zip([v.displacement(), v.velocity(), v.acceleration()]) {
-                for (i, &x) in values.iter().enumerate() {
-                    e.update(i, t, x);
-                }
-                e.end_step();
+                e.update_row(t, values);
             }
             if keep {
                 // `extend` over copied elements, not `extend_from_slice`: a few values each,
@@ -440,9 +474,7 @@ impl<'a> Recorder<'a> {
         if n_p > 0 {
             let pv = &mut self.position_values;
             for p in 0..n_p {
-                pv[p] = self.disp_fn[p].apply(y);
-                pv[n_p + p] = self.disp_fn[p].apply(yd);
-                pv[2 * n_p + p] = self.disp_fn[p].apply(ydd);
+                [pv[p], pv[n_p + p], pv[2 * n_p + p]] = self.disp_fn[p].apply3(y, yd, ydd);
                 pv[3 * n_p + p] = self.moment_fn[p].apply(y);
             }
             // Quasi-static response: the wheels' shape vectors are the stepper's own (same x).
@@ -462,12 +494,7 @@ impl<'a> Recorder<'a> {
                     pv[5 * n_p + p] = sm;
                 }
             }
-            for (q, e) in self.position_extremes.iter_mut().enumerate() {
-                for p in 0..n_p {
-                    e.update(p, t, pv[q * n_p + p]);
-                }
-                e.end_step();
-            }
+            self.position_extremes.update_row(t, pv);
             if keep {
                 for (q, h) in
                     [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
@@ -488,16 +515,8 @@ impl<'a> Recorder<'a> {
             }
             self.twist_extremes.end_step();
         }
-        // The deck's overall peak |w| over the nodes, with where and when (nodal resolution).
-        for (f, &x) in self.node_fn.iter().zip(&self.node_x) {
-            let w = f.apply(y);
-            if w.abs() > self.deck_peak_abs {
-                self.deck_peak_abs = w.abs();
-                o.deck_peak_displacement = w;
-                o.deck_peak_x = x;
-                o.deck_peak_time = t;
-            }
-        }
+        self.scan_deck_peak(y, t);
+        let o = &mut self.out;
         if self.all_nodes && st.step_index.is_multiple_of(self.every) {
             o.nodal_time.push(t);
             for f in &self.node_fn {
@@ -517,6 +536,39 @@ impl<'a> Recorder<'a> {
             self.record_energy(st, keep);
         }
         self.prev_time = t;
+    }
+
+    /// The deck's overall peak |w| over the nodes, with where and when (nodal resolution):
+    /// the first node, in node order, whose |w| exceeds the peak so far.
+    #[inline]
+    fn scan_deck_peak(&mut self, y: &[f64], t: f64) {
+        if let Some((node, idx, coef)) = &self.node_single {
+            if self.deck_peak_abs >= 0.0 {
+                // One product a node; the restrained nodes (|w| = 0) cannot raise a peak
+                // that is already >= 0. A raised peak is > 0, so the node's w is the
+                // product itself, bit for bit (a one-term sum).
+                let m = max_abs_product(idx, coef, y);
+                if m > self.deck_peak_abs {
+                    let k = idx.iter().zip(coef).position(|(&i, &c)| (c * y[i]).abs() == m).expect("the maximum is attained");
+                    self.deck_peak_abs = m;
+                    let o = &mut self.out;
+                    o.deck_peak_displacement = coef[k] * y[idx[k]];
+                    o.deck_peak_x = self.node_x[node[k]];
+                    o.deck_peak_time = t;
+                }
+                return;
+            }
+        }
+        for (f, &x) in self.node_fn.iter().zip(&self.node_x) {
+            let w = f.apply(y);
+            if w.abs() > self.deck_peak_abs {
+                self.deck_peak_abs = w.abs();
+                let o = &mut self.out;
+                o.deck_peak_displacement = w;
+                o.deck_peak_x = x;
+                o.deck_peak_time = t;
+            }
+        }
     }
 
     fn record_energy<C: RecordedCarrier>(&mut self, st: &CoupledStep<'_, C, NewmarkVehicle>, keep: bool) {
@@ -574,7 +626,8 @@ impl<'a> Recorder<'a> {
     /// Close the recording: dynamic amplification (from the online peaks, so it needs no
     /// history), the reductions, the step count.
     pub fn finish(mut self, n_steps: usize) -> SimulationResult {
-        let pe = &self.position_extremes;
+        let n_p = self.positions.len();
+        let pe: Vec<Extremes> = (0..6).map(|q| self.position_extremes.channels(q * n_p..(q + 1) * n_p)).collect();
         let o = &mut self.out;
         o.daf_displacement = dynamic_amplification(&pe[0].peak_abs(), &pe[4].peak_abs());
         o.daf_bending_moment = dynamic_amplification(&pe[3].peak_abs(), &pe[5].peak_abs());
@@ -660,6 +713,30 @@ fn push_extremes(out: &mut Vec<NamedArray>, name: &str, dim: &'static str, unit:
     ] {
         out.push(NamedArray::f64(format!("{name}.{suffix}"), &[dim], unit, values, &[n]));
     }
+}
+
+/// `max_k |coef[k] y[idx[k]]|` (0 for none; NaN products are skipped), in four independent
+/// running maxima (a maximum does not depend on the order it is taken in).
+#[inline]
+fn max_abs_product(idx: &[usize], coef: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (i4, c4) = (idx.chunks_exact(4), coef.chunks_exact(4));
+    let (ir, cr) = (i4.remainder(), c4.remainder());
+    for (i, c) in i4.zip(c4) {
+        for l in 0..4 {
+            let a = (c[l] * y[i[l]]).abs();
+            if a > acc[l] {
+                acc[l] = a;
+            }
+        }
+    }
+    for (&i, &c) in ir.iter().zip(cr) {
+        let a = (c * y[i]).abs();
+        if a > acc[0] {
+            acc[0] = a;
+        }
+    }
+    acc.into_iter().fold(0.0, |m, a| if a > m { a } else { m })
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

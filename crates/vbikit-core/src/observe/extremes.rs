@@ -41,6 +41,56 @@ impl Extremes {
         self.sum_sq[ch] += x * x;
     }
 
+    /// Take one step's values of every channel (`xs[ch]` for channel `ch`, `xs.len()` channels
+    /// at most) at time `t` [s] and end the step: the same comparisons and sums as
+    /// [`Extremes::update`] per channel then [`Extremes::end_step`], in one pass over the
+    /// channels without an index check per array (the recorder's reducers, every step).
+    #[inline]
+    pub fn update_row(&mut self, t: f64, xs: &[f64]) {
+        let n = xs.len().min(self.max.len());
+        let (max, min) = (&mut self.max[..n], &mut self.min[..n]);
+        let (peak, peak_time, sum_sq) = (&mut self.peak[..n], &mut self.peak_time[..n], &mut self.sum_sq[..n]);
+        for ch in 0..n {
+            let x = xs[ch];
+            if !(max[ch] >= x) {
+                max[ch] = x;
+            }
+            if !(min[ch] <= x) {
+                min[ch] = x;
+            }
+            if !(peak[ch].abs() >= x.abs()) {
+                peak[ch] = x;
+                peak_time[ch] = t;
+            }
+            sum_sq[ch] += x * x;
+        }
+        self.count += 1;
+    }
+
+    /// Channels `range` as reducers of their own (the same values and step count).
+    pub fn channels(&self, range: std::ops::Range<usize>) -> Extremes {
+        Extremes {
+            max: self.max[range.clone()].to_vec(),
+            min: self.min[range.clone()].to_vec(),
+            peak: self.peak[range.clone()].to_vec(),
+            peak_time: self.peak_time[range.clone()].to_vec(),
+            sum_sq: self.sum_sq[range].to_vec(),
+            count: self.count,
+        }
+    }
+
+    /// Overwrite channels `offset..offset + part.n_channels()` and the step count with `part`'s
+    /// (the inverse of [`Extremes::channels`]).
+    pub fn set_channels(&mut self, offset: usize, part: &Extremes) {
+        let r = offset..offset + part.n_channels();
+        self.max[r.clone()].copy_from_slice(&part.max);
+        self.min[r.clone()].copy_from_slice(&part.min);
+        self.peak[r.clone()].copy_from_slice(&part.peak);
+        self.peak_time[r.clone()].copy_from_slice(&part.peak_time);
+        self.sum_sq[r].copy_from_slice(&part.sum_sq);
+        self.count = part.count;
+    }
+
     /// One more step seen (for the RMS).
     #[inline]
     pub fn end_step(&mut self) {
@@ -91,5 +141,29 @@ mod tests {
         assert!((e.max[0] - a).abs() < 1e-12 && (e.min[0] + a).abs() < 1e-12);
         assert!((e.peak[0] - a).abs() < 1e-12 && (e.peak_time[0] - 0.25).abs() < 1e-12);
         assert!((e.rms()[0] - a / 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_row_update_equals_the_channel_updates() {
+        // Reference: `update` per channel then `end_step`; NaN first values and ties included.
+        let rows = [[f64::NAN, 1.0, -2.0], [0.5, -1.0, 2.0], [-0.5, 3.0, -2.0], [0.5, f64::NAN, 1.0]];
+        let (mut a, mut b) = (Extremes::new(3), Extremes::new(3));
+        for (k, row) in rows.iter().enumerate() {
+            let t = 0.1 * k as f64;
+            for (ch, &x) in row.iter().enumerate() {
+                a.update(ch, t, x);
+            }
+            a.end_step();
+            b.update_row(t, row);
+        }
+        let bits = |e: &Extremes| [&e.max, &e.min, &e.peak, &e.peak_time, &e.sum_sq].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        assert_eq!(bits(&a), bits(&b));
+        assert_eq!(a.count, b.count);
+        // Channels taken out and put back give the same reducers.
+        let mut c = Extremes::new(3);
+        c.set_channels(0, &b.channels(0..2));
+        c.set_channels(2, &b.channels(2..3));
+        assert_eq!(bits(&c), bits(&b));
+        assert_eq!(c.count, b.count);
     }
 }

@@ -107,8 +107,10 @@ impl RunState for Recorder<'_> {
         w.tag(b"RCRD");
         w.f64(self.prev_time);
         self.wheel_extremes.save_state(w);
-        for e in &self.position_extremes {
-            e.save_state(w);
+        // One reducer per quantity, as before the quantities shared one reducer.
+        let n_p = self.positions.len();
+        for q in 0..6 {
+            self.position_extremes.channels(q * n_p..(q + 1) * n_p).save_state(w);
         }
         w.usize(self.vehicle_extremes.len());
         for ext in &self.vehicle_extremes {
@@ -132,8 +134,11 @@ impl RunState for Recorder<'_> {
         r.tag(b"RCRD")?;
         self.prev_time = r.f64()?;
         self.wheel_extremes.restore_state(r)?;
-        for e in &mut self.position_extremes {
+        let n_p = self.positions.len();
+        for q in 0..6 {
+            let mut e = crate::observe::Extremes::new(n_p);
             e.restore_state(r)?;
+            self.position_extremes.set_channels(q * n_p, &e);
         }
         r.len_of("vehicles", self.vehicle_extremes.len())?;
         for ext in &mut self.vehicle_extremes {

@@ -498,6 +498,29 @@ impl Structure for FeBeam {
         2 * self.layout.per_node()
     }
     fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec) {
+        if !self.layout.torsion && out.idx.len() >= 4 {
+            // Bending only (every wheel, every step): the element's Hermite functions
+            // written straight into `out`, the same values as `element_shape` without the
+            // copy through a `LocalShape` (~100 instructions a wheel fewer).
+            let Some(e) = self.element_at(x) else {
+                out.len = 0;
+                return;
+            };
+            let x0 = self.node_x[e];
+            let l = self.node_x[e + 1] - x0;
+            let (n, dn, ddn) = hermite_shape(l, (x - x0).clamp(0.0, l));
+            let free = &self.dofs.as_slice()[2 * e..2 * e + 4];
+            let (idx, on, odn, oddn) = (&mut out.idx[..4], &mut out.n[..4], &mut out.dn[..4], &mut out.ddn[..4]);
+            let mut k = 0;
+            for a in 0..4 {
+                if let Some(i) = free[a] {
+                    (idx[k], on[k], odn[k], oddn[k]) = (i, n[a], dn[a], ddn[a]);
+                    k += 1;
+                }
+            }
+            out.len = k;
+            return;
+        }
         let s = self.local_shape_at(x, y);
         out.len = s.len;
         // Element by element: `copy_from_slice` of a run-time length is a `memcpy` call.
