@@ -177,8 +177,13 @@ impl VehicleSide for NewmarkVehicle {
             return;
         }
         let p = self.newmark;
-        for i in 0..n {
-            (self.z_pred[i], self.zv_pred[i]) = p.predict(self.z[i], self.zd[i], self.zdd[i]);
+        {
+            // Slices of length `n` first: one bounds check each, not one per entry and field.
+            let (z, zd, zdd) = (&self.z[..n], &self.zd[..n], &self.zdd[..n]);
+            let (zp, zvp) = (&mut self.z_pred[..n], &mut self.zv_pred[..n]);
+            for i in 0..n {
+                (zp[i], zvp[i]) = p.predict(z[i], zd[i], zdd[i]);
+            }
         }
         let (zv, zp) = (&self.zv_pred[..n], &self.z_pred[..n]);
         for ((ui, row), ew) in self.u.iter_mut().zip(self.a_inv_ck_rows.chunks_exact(2 * n)).zip(&self.a_inv_ew) {
@@ -218,8 +223,10 @@ impl VehicleSide for NewmarkVehicle {
             }
         }
         let p = self.newmark;
+        let (zp, zvp, zdd) = (&self.z_pred[..n], &self.zv_pred[..n], &self.zdd[..n]);
+        let (z, zd) = (&mut self.z[..n], &mut self.zd[..n]);
         for i in 0..n {
-            (self.z[i], self.zd[i]) = p.correct(self.z_pred[i], self.zv_pred[i], self.zdd[i]);
+            (z[i], zd[i]) = p.correct(zp[i], zvp[i], zdd[i]);
         }
     }
 
