@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::contact::Carrier;
 use crate::coupling::step::CoupledStep;
 use crate::error::{CoreError, Result};
-use crate::observe::{Extremes, NamedArray};
+use crate::observe::{max_abs_product, Extremes, NamedArray};
 use crate::simulation::{OutputSpec, SimulationResult, SimulationSpec, VehicleHistory, ENERGY_TERMS};
 use crate::stats::daf::dynamic_amplification;
 use crate::structure::beam::SupportKind;
@@ -713,30 +713,6 @@ fn push_extremes(out: &mut Vec<NamedArray>, name: &str, dim: &'static str, unit:
     ] {
         out.push(NamedArray::f64(format!("{name}.{suffix}"), &[dim], unit, values, &[n]));
     }
-}
-
-/// `max_k |coef[k] y[idx[k]]|` (0 for none; NaN products are skipped), in four independent
-/// running maxima (a maximum does not depend on the order it is taken in).
-#[inline]
-fn max_abs_product(idx: &[usize], coef: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (i4, c4) = (idx.chunks_exact(4), coef.chunks_exact(4));
-    let (ir, cr) = (i4.remainder(), c4.remainder());
-    for (i, c) in i4.zip(c4) {
-        for l in 0..4 {
-            let a = (c[l] * y[i[l]]).abs();
-            if a > acc[l] {
-                acc[l] = a;
-            }
-        }
-    }
-    for (&i, &c) in ir.iter().zip(cr) {
-        let a = (c * y[i]).abs();
-        if a > acc[0] {
-            acc[0] = a;
-        }
-    }
-    acc.into_iter().fold(0.0, |m, a| if a > m { a } else { m })
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

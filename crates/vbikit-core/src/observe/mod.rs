@@ -14,9 +14,11 @@
 //!   the statistics of an ensemble are bit-identical whatever the number of threads.
 
 mod extremes;
+mod peak_scan;
 mod table;
 mod welford;
 
 pub use extremes::Extremes;
+pub use peak_scan::max_abs_product;
 pub use table::{find, NamedArray, Values};
 pub use welford::Welford;
