@@ -431,8 +431,8 @@ impl<'a> Recorder<'a> {
     /// positions' displacement, velocity and acceleration come from one pass over their
     /// functional, and the deck-peak scan of an FE deck is a branch-free maximum over the
     /// free nodes, with the node found again only on a step that raises the peak: the same
-    /// numbers as channel-by-channel updates (tested bit for bit against them), in about a
-    /// third of the instructions (README_BENCH.md, 2026-12-17).
+    /// numbers as channel-by-channel updates (tested bit for bit against them), with a
+    /// quarter fewer instructions on the main job (README_BENCH.md, 2026-12-17).
     pub fn record<C: RecordedCarrier>(&mut self, st: &CoupledStep<'_, C, NewmarkVehicle>) {
         let t = st.time;
         let keep = self.histories && st.step_index.is_multiple_of(self.history_every);
