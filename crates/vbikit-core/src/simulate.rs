@@ -292,9 +292,6 @@ impl PreparedModel {
                 "the semi-analytical solver is for linear contacts (a vehicle has a nonlinear Hertz wheel)",
             ));
         }
-        if track.is_some() && contact_laws.iter().any(|l| !l.is_linear()) {
-            return Err(CoreError::config("track", "given", "a Green's-function track takes linear contacts only (a vehicle has a nonlinear Hertz wheel)"));
-        }
         if track.is_some() && semi.is_some() {
             return Err(CoreError::config("solver", "semi_analytical", "the semi-analytical solver runs bridges, not tracks: use solver = newmark"));
         }
@@ -468,6 +465,7 @@ impl PreparedModel {
                 contacts,
                 energy,
                 initial_forces,
+                &self.contact_laws,
                 self.params.dt,
                 self.n_steps,
                 progress,

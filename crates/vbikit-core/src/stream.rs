@@ -323,7 +323,8 @@ impl PreparedModel {
         let (sides, energy, initial_forces) = self.run_parts(profiles)?;
         let out = if let Some(t) = &self.track {
             let carrier = t.track.carrier(&initial_forces, n_steps);
-            let stepper = CoupledStep::new(Some(carrier), profiles, self.kinematics.clone(), sides, self.contacts.clone(), &initial_forces, self.params.dt)?;
+            let stepper = CoupledStep::new(Some(carrier), profiles, self.kinematics.clone(), sides, self.contacts.clone(), &initial_forces, self.params.dt)?
+                .with_contact_laws(&self.contact_laws)?;
             let recorder = Recorder::new(&self.spec, None, &[], &self.vehicles, chunk, energy)?;
             let every = t.receiver_every;
             let dt_g = self.params.dt * every as f64;

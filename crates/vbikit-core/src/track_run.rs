@@ -10,11 +10,15 @@
 //!   from `t = 0`: every vehicle of a track run has a constant speed, the same value and
 //!   direction, and entry time 0. Speed histories and entry times on a track are refused
 //!   (not implemented yet: they need the direct sum over a moving distance).
+//! - Every contact law of the coupled step works on a track: the nonlinear Hertz contact with
+//!   loss of contact (flagged per wheel with its first time) is solved by Newton's method with
+//!   the track's current compliance `B` (`coupling/hertz.rs`).
 //! - The vehicle's DOFs are measured from its static equilibrium on the track (the track's
 //!   steady deflection under the initial forces is in `deflection_under_wheel`, not in the
 //!   vehicle's displacement; see `track/carrier.rs`).
 
 use crate::contact::Carrier;
+use crate::coupling::hertz::ContactLaw;
 use crate::coupling::kinematics::Kinematics;
 use crate::coupling::step::{Contact, CoupledStep};
 use crate::error::{CoreError, Result};
@@ -172,12 +176,15 @@ pub fn step_and_record(
     contacts: Vec<Contact>,
     energy: Vec<VehicleEnergyData>,
     initial_forces: &[f64],
+    contact_laws: &[ContactLaw],
     dt: f64,
     n_steps: usize,
     progress: &mut dyn FnMut(usize, usize) -> bool,
 ) -> Result<SimulationResult> {
     let carrier = prepared.track.carrier(initial_forces, n_steps);
-    let mut stepper = CoupledStep::new(Some(carrier), profiles, kinematics, sides, contacts, initial_forces, dt)?;
+    // Each wheel's contact law (nonlinear Hertz too: its Newton solve sees the track's current
+    // compliance `B` as the carrier's `H`, `coupling/hertz.rs`).
+    let mut stepper = CoupledStep::new(Some(carrier), profiles, kinematics, sides, contacts, initial_forces, dt)?.with_contact_laws(contact_laws)?;
     let mut recorder = Recorder::new(spec, None, &[], vehicles, n_steps, energy)?;
     let every = prepared.receiver_every;
     let dt_g = dt * every as f64;

@@ -24,6 +24,10 @@
 //!   `u'' = (u(n) - 2u(n-1) + u(n-2))/dt^2` (first order at `t_n`); hence
 //!   `H_v = 3 H_u / (2 dt)`, `H_a = H_u / dt^2`. Rail vehicles on linearised Hertz contact
 //!   (wheelset masses as DOFs, no contact damping) use neither.
+//! - **Nonlinear Hertz wheels** are given unit weights by the coupled step (stiffness 1, no
+//!   damping or mass), so their rows of `fc` and `Hc` are the free displacement and the
+//!   current compliance `-B` themselves: the Newton solve of `coupling/hertz.rs` works on the
+//!   track as on a bridge, with `B` as the step's `H`.
 //! - **Rail lines.** Contacts are grouped by their lateral position; each line is its own rail
 //!   described by the rail provider (`y = 0` on it), and the lines do not interact through the
 //!   track (two rails on independent supports; the ground couples them at the receivers).
