@@ -82,9 +82,10 @@ class Track(ck.Config):
         settle within it (checked).
     distance_step: spacing [m] of the distances at which the rail is sampled.
     source_spacing: spacing [m] of the source points carrying the contact forces into the
-        ground; receivers must be at least this far from every rail line. Keep it below about
-        2 sigma v (sigma: the ground's smoothing time, v: the speed): passing the points
-        shows as a ripple at v / source_spacing otherwise.
+        ground; receivers must be at least this far from every rail line. At most
+        2 sigma v (sigma: the ground's smoothing time, v: the speed; a coarser spacing, which
+        shows as a ripple at v / source_spacing, is refused with a ConfigError naming the
+        limit).
     ground_duration: length of the ground kernels [s] (beyond the Rayleigh arrival from the
         farthest source point that matters).
     receiver_every: the receivers are computed every this many time steps (the ground's

@@ -317,4 +317,7 @@ impl GreensFunction for HalfSpace {
     fn translation_invariant(&self) -> bool {
         true
     }
+    fn band_limit(&self) -> Option<f64> {
+        Some(self.sigma)
+    }
 }

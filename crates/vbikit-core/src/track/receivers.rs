@@ -31,16 +31,40 @@
 //! - **Source spacing against the band limit.** A contact passing the source points at speed
 //!   `v` switches their forces on and off at `v / l0`; with a band-limited ground (a Gaussian
 //!   of standard deviation `sigma`) that spurious content is attenuated by
-//!   `exp(-(2 pi sigma v / l0)^2 / 2)`. The spacing must make it negligible (`l0 <= ~2 sigma v`,
-//!   e.g. 0.1 m at 40 km/h with `sigma` = 5 ms); a coarser one shows a ripple at `v / l0` in
-//!   velocity and acceleration. Not checked by the core (the band limit is the provider's).
-//!   A moving-source integration inside the provider would remove the rule (not built).
+//!   `exp(-(2 pi sigma v / l0)^2 / 2)`. The spacing must make it negligible: `l0 <= 2 sigma |v|`
+//!   (e.g. 0.1 m at 40 km/h with `sigma` = 5 ms), where the ripple at `v / l0` is attenuated to
+//!   `exp(-pi^2 / 2)` = 0.72 % of its amplitude without the band limit; a coarser spacing is
+//!   refused before computing ([`check_source_spacing`], a `ConfigError` on
+//!   `track.source_spacing` naming the limit). A ground provider without a declared Gaussian
+//!   band limit (`GreensFunction::band_limit`, e.g. user-sampled responses) is not checked. A
+//!   moving-source integration inside the provider would remove the rule (not built).
 
 use rayon::prelude::*;
 
 use super::greens::{GreensFunction, SurfacePoint};
 use super::kernel::{check_samples, pair_weights, samples_needed, Quadrature};
 use crate::error::{CoreError, Result};
+
+/// The source-point spacing rule of the module doc: `spacing` [m] must be at most
+/// `2 sigma |v|`, with `sigma` [s] the ground's Gaussian band limit and `|v|` [m/s] the fastest
+/// contact's speed (no rule for a standing load, nor for a ground without a declared band
+/// limit). `field` names the spacing, `gfield` the ground provider, in the error.
+pub fn check_source_spacing(ground: &dyn GreensFunction, spacing: f64, contacts: &[SourceContact], field: &str, gfield: &str) -> Result<()> {
+    let Some(sigma) = ground.band_limit() else { return Ok(()) };
+    let v = contacts.iter().fold(0.0f64, |m, c| m.max(c.speed.abs()));
+    let limit = 2.0 * sigma * v;
+    if v > 0.0 && spacing > limit * (1.0 + 1e-9) {
+        return Err(CoreError::config(
+            field,
+            spacing,
+            format!(
+                "must be at most 2 sigma |v| = {limit:.4e} m ({gfield} band-limited by a Gaussian of sigma = {sigma} s, contacts at {v} m/s): a coarser spacing shows a ripple at v / spacing = {:.1} Hz in the receivers' velocity and acceleration",
+                v / spacing
+            ),
+        ));
+    }
+    Ok(())
+}
 
 /// One source point's weights to one receiver: `w[q]` for lag `start + q`.
 #[derive(Debug, Clone, Default)]
