@@ -170,7 +170,7 @@ def test_a_track_run_store_carries_the_receivers_vibration_metrics(tmp_path):
     ground = {"type": "half_space", "shear_modulus": 4.5e7, "poisson_ratio": 0.25, "density": 2000.0,
               "smoothing_time": 0.002}
     track = vb.Track(rail=kelvin, ground=ground, receivers=[vb.Receiver(1.0, 8.0, "near"), vb.Receiver(1.0, 24.0, "far")],
-                     kernel_duration=0.03, ground_duration=0.3, receiver_every=2)
+                     kernel_duration=0.03, ground_duration=0.3, source_spacing=0.04, receiver_every=2)
     sim = vb.Simulation(None, [vb.VehicleRun(vb.MovingForce(load=1e5), speed=10.0)], time_step=5e-4, duration=0.6,
                         scheme=vb.CentralDifference(), track=track)
     model = vb.prepare(sim)

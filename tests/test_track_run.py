@@ -39,7 +39,7 @@ def test_free_field_of_a_slow_load_is_boussinesq():
     # A 100 kN load at 5 m/s passing a receiver 8 m beside the track: quasi-static, so the
     # peak vertical displacement is Boussinesq's P (1 - nu) / (2 pi G r) at r = 8 m.
     track = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[vb.Receiver(1.0, 8.0, "near")],
-                     kernel_duration=0.03, ground_duration=0.3)
+                     kernel_duration=0.03, ground_duration=0.3, source_spacing=0.02)
     res = vb.simulate(moving_force_run(track, dt=5e-4, duration=0.4))
     u = res.receiver_displacement[:, 0]
     bouss = 1e5 * (1 - NU) / (2 * np.pi * G * 8.0)
@@ -56,7 +56,7 @@ def test_free_field_of_a_slow_load_is_boussinesq():
 def test_receiver_outputs_in_files_and_plots(tmp_path):
     pytest.importorskip("matplotlib")
     track = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(0.0, 8.0), (0.0, -24.0)],
-                     kernel_duration=0.03, ground_duration=0.3)
+                     kernel_duration=0.03, ground_duration=0.3, source_spacing=0.02)
     res = vb.simulate(moving_force_run(track, dt=5e-4, duration=0.05))
     assert res.receiver_displacement.shape == (res.time.size, 2)
     p = tmp_path / "r.npz"
@@ -79,12 +79,18 @@ def field_of(excinfo):
 
 
 def test_refusals_name_the_field():
-    good = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(0.0, 8.0)], kernel_duration=0.03)
+    good = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(0.0, 8.0)], kernel_duration=0.03, source_spacing=0.02)
     # a receiver on the track axis (the wheels run on y = 0)
     with pytest.raises(vb.ConfigError) as e:
         vb.simulate(moving_force_run(vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(0.0, 8.0), (3.0, 0.0)],
-                                              kernel_duration=0.03)))
+                                              kernel_duration=0.03, source_spacing=0.02)))
     assert field_of(e) == "track.receivers[1].y" and "singular" in e.value.rule
+    # a source spacing above 2 sigma v (the ripple rule; the core's, named with its limit)
+    with pytest.raises(vb.ConfigError) as e:
+        vb.simulate(moving_force_run(vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(0.0, 8.0)],
+                                              kernel_duration=0.03, source_spacing=0.05)))
+    assert field_of(e) == "track.source_spacing" and e.value.value == "0.05"
+    assert "at most 2 sigma |v| = 2.0000e-2 m" in e.value.rule and "ripple" in e.value.rule
     # a NaN and a non-causal sampled kernel
     d = np.array([0.0, 1.0, 2.0])
     step = np.tile(np.linspace(0.0, 1e-9, 50), (3, 1))
@@ -131,7 +137,7 @@ def test_receivers_every_k_steps_agree_with_every_step():
     out = []
     for every in (1, 4):
         track = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(3.0, 8.0)], kernel_duration=0.03,
-                         ground_duration=0.3, receiver_every=every)
+                         ground_duration=0.3, receiver_every=every, source_spacing=0.04)
         sim = vb.Simulation(None, [vb.VehicleRun(car, speed=10.0)], time_step=1e-4, duration=0.4,
                             profiles=[vb.Bump(start=1.0, length=0.3, height=-1e-3)],
                             scheme=vb.CentralDifference(), track=track)
@@ -143,3 +149,21 @@ def test_receivers_every_k_steps_agree_with_every_step():
     amp_u, amp_v = np.abs(u_f).max(), np.abs(fine.receiver_velocity).max()
     assert np.abs(u_f - u_c).max() < 2e-3 * amp_u
     assert np.abs(v_f - coarse.receiver_velocity[:, 0]).max() < 2e-2 * amp_v
+
+
+def test_nonlinear_hertz_wheels_on_a_track_lift_off_and_are_flagged():
+    # The tram over a 4 mm deep, 0.3 m long dip in both rails at 40 km/h on the Kelvin rail:
+    # the front bogie's wheels lift off (F = 0, flagged with their first time), left and right
+    # together; the linearised contact pulls instead.
+    def run(contact):
+        w = vb.Wagon.preset("tram_105na", contact=contact)
+        sim = vb.Simulation(None, [vb.VehicleRun(w, speed=40 / 3.6, approach_length=0.0)], time_step=1e-4,
+                            duration=0.4, profiles=[vb.Bump(start=1.0, length=0.3, height=-4e-3)],
+                            scheme=vb.CentralDifference(), track=vb.Track(rail=KELVIN, kernel_duration=0.05))
+        return vb.simulate(sim)
+    res = run("nonlinear_hertz")
+    assert res.contact_lost[:4].all() and not res.contact_lost[4:].any()
+    assert np.all(np.isfinite(res.first_loss_time[:4]))
+    np.testing.assert_array_equal(res.first_loss_time[0::2], res.first_loss_time[1::2])
+    assert np.all(res.contact_force >= 0.0) and (res.contact_force[:, 0] == 0.0).any()
+    assert run("linearised_hertz").contact_force.min() < 0.0
