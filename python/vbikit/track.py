@@ -94,6 +94,8 @@ class Track(ck.Config):
     quadrature: "product_integration" (exact for piecewise-linear forces) or "rectangle"
         (the original recurrence's rule, for comparison).
     engine: "fast" (partitioned FFT convolution) or "direct" (the sum as written).
+    parallel_receivers: split each step's receiver sums across threads (True / False); None
+        (default) decides by the size of the work. Bit-identical results either way.
     """
     rail: Any
     ground: Any = None
@@ -105,6 +107,7 @@ class Track(ck.Config):
     receiver_every: int = 1
     quadrature: str = "product_integration"
     engine: str = "fast"
+    parallel_receivers: Optional[bool] = None
 
     def __post_init__(self):
         self._set("rail", _provider("rail", self.rail))
@@ -128,6 +131,8 @@ class Track(ck.Config):
             raise ConfigError("quadrature", self.quadrature, f"must be one of {', '.join(QUADRATURES)}")
         if self.engine not in ENGINES:
             raise ConfigError("engine", self.engine, f"must be one of {', '.join(ENGINES)}")
+        if self.parallel_receivers is not None and not isinstance(self.parallel_receivers, bool):
+            raise ConfigError("parallel_receivers", self.parallel_receivers, "must be True, False or None")
         if self.receivers and self.ground is None:
             raise ConfigError("receivers", f"{len(self.receivers)} receivers", "receivers need a ground provider (ground)")
 
@@ -137,7 +142,8 @@ class Track(ck.Config):
                 "receivers": [{"x": r.x, "y": r.y, "name": r.name} for r in self.receivers],
                 "kernel_duration": self.kernel_duration, "distance_step": self.distance_step,
                 "source_spacing": self.source_spacing, "ground_duration": self.ground_duration,
-                "receiver_every": self.receiver_every, "quadrature": self.quadrature, "engine": self.engine}
+                "receiver_every": self.receiver_every, "quadrature": self.quadrature, "engine": self.engine,
+                "parallel_receivers": self.parallel_receivers}
 
     @classmethod
     def from_spec(cls, d: Any, path: str = "track") -> "Track":
@@ -145,7 +151,7 @@ class Track(ck.Config):
         if not isinstance(d, dict):
             raise ConfigError(path, d, "must be a table (rail, ground, receivers, ...)")
         known = {"rail", "ground", "receivers", "kernel_duration", "distance_step", "source_spacing",
-                 "ground_duration", "receiver_every", "quadrature", "engine"}
+                 "ground_duration", "receiver_every", "quadrature", "engine", "parallel_receivers"}
         for k in d:
             if k not in known:
                 raise ConfigError(f"{path}.{k}", d[k], f"unknown field of a track (known: {', '.join(sorted(known))})")

@@ -331,7 +331,11 @@ impl PreparedModel {
             let receivers = t.receivers.as_ref().map(|r| ReceiverStream {
                 prepared: r,
                 line_of: &t.line_of,
-                state: r.start(&t.sources, &initial_forces, dt_g, chunk / every + 4),
+                state: {
+                    let mut state = r.start(&t.sources, &initial_forces, dt_g, chunk / every + 4);
+                    state.parallel = crate::track::receivers::parallel_by_size(t.parallel_receivers, r, initial_forces.len());
+                    state
+                },
                 dec: Decimator::new(every, &initial_forces),
                 xs: vec![0.0; initial_forces.len()],
                 fs: vec![0.0; initial_forces.len()],

@@ -39,6 +39,8 @@ pub struct PreparedTrackRun {
     pub(crate) line_of: Vec<usize>,
     pub(crate) receiver_names: Vec<String>,
     pub(crate) receiver_every: usize,
+    /// `TrackSpec::parallel_receivers` (`None`: by size).
+    pub(crate) parallel_receivers: Option<bool>,
 }
 
 /// Number of lags of a kernel `duration` [s] long at step `dt` (at least 2).
@@ -161,7 +163,15 @@ pub fn prepare(
         _ => None,
     };
     let receiver_names = spec.receivers.iter().enumerate().map(|(i, r)| r.name.clone().unwrap_or_else(|| format!("r{i}"))).collect();
-    Ok(PreparedTrackRun { track, receivers, sources, line_of, receiver_names, receiver_every: spec.receiver_every })
+    Ok(PreparedTrackRun {
+        track,
+        receivers,
+        sources,
+        line_of,
+        receiver_names,
+        receiver_every: spec.receiver_every,
+        parallel_receivers: spec.parallel_receivers,
+    })
 }
 
 /// The time loop of a track run: the coupled step with the track as carrier, the vehicles'
@@ -189,8 +199,11 @@ pub fn step_and_record(
     let mut recorder = Recorder::new(spec, None, &[], vehicles, n_steps, energy)?;
     let every = prepared.receiver_every;
     let dt_g = dt * every as f64;
-    let mut receivers =
-        prepared.receivers.as_ref().map(|r| (r, r.start(&prepared.sources, initial_forces, dt_g, n_steps / every + 1), Decimator::new(every, initial_forces)));
+    let mut receivers = prepared.receivers.as_ref().map(|r| {
+        let mut state = r.start(&prepared.sources, initial_forces, dt_g, n_steps / every + 1);
+        state.parallel = crate::track::receivers::parallel_by_size(prepared.parallel_receivers, r, initial_forces.len());
+        (r, state, Decimator::new(every, initial_forces))
+    });
     let n_c = initial_forces.len();
     let (mut xs, mut fs) = (vec![0.0; n_c], vec![0.0; n_c]);
     // The wheels' state at t = 0: the track in its steady state under the initial forces.

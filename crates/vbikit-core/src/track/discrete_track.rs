@@ -26,9 +26,13 @@
 //!   the receiver's offset `receiver.x - source.x` from the load is interpolated linearly
 //!   between them. Within a member the rail deflection is interpolated with the elements'
 //!   Hermite shape functions. Receivers beyond the model's ends see 0.
-//! - Runs are cached for the last two family members and `(dt, n)` (a carrier tabulating
-//!   many receivers for one source position runs the model twice, the two members on two
-//!   threads); memory per member is `4 n_nodes n` values. Cost: `SUBSTEPS n` banded
+//! - Runs are cached for the last few family members and `(dt, n)` (two per thread, plus
+//!   one: the phases of a periodic track are tabulated in parallel, `track/periodic.rs`);
+//!   a run asked for by several threads at once is computed once, the others wait for it
+//!   (a carrier tabulating many distances for one source position runs the model once, or
+//!   twice between members, the two on two threads); memory per member is `4 n_nodes n`
+//!   values. A source within `1e-12` of a bay's phase is that phase's member alone (the
+//!   interpolation weight of the other, `< 1e-12`, dropped: one run instead of two). Cost: `SUBSTEPS n` banded
 //!   solves a member (about 1 s per member for 60 sleepers, 4 elements a bay and 10^4
 //!   samples on a loaded 2-core machine): the slowest provider (partial: no faster
 //!   per-step kernel for the half-bandwidth-4 pattern yet).
@@ -52,9 +56,6 @@ pub const SUBSTEPS: usize = 4;
 /// contiguous row a step: the run writes rows, a receiver reads four neighbours of a row).
 #[derive(Debug)]
 struct Run {
-    member: usize,
-    dt: f64,
-    n: usize,
     w: Vec<f64>,
     th: Vec<f64>,
     w_ramp: Vec<f64>,
@@ -72,8 +73,20 @@ pub struct DiscreteTrack {
     fe: DiscreteTrackFe,
     m_fact: BandedLdlt,
     k_fact: BandedLdlt,
-    cache: Mutex<Vec<std::sync::Arc<Run>>>,
+    cache: Mutex<Vec<std::sync::Arc<Slot>>>,
 }
+
+/// A cached run: its key, and the run once computed (threads asking for it meanwhile wait).
+#[derive(Debug)]
+struct Slot {
+    member: usize,
+    dt: f64,
+    n: usize,
+    run: std::sync::OnceLock<Run>,
+}
+
+/// Interpolation weights between family members below this are dropped (module doc).
+const SNAP: f64 = 1e-12;
 
 impl DiscreteTrack {
     /// Assemble the finite model (parameters as validated by
@@ -132,7 +145,7 @@ impl DiscreteTrack {
         self.m_fact.solve(&mut acc, 1);
         let mut ur = vec![0.0; nd];
         let (mut t1, mut t2, mut rhs) = (vec![0.0; nd], vec![0.0; nd], vec![0.0; nd]);
-        let mut out = Run { member: j, dt, n, w: vec![0.0; nn * n], th: vec![0.0; nn * n], w_ramp: vec![0.0; nn * n], th_ramp: vec![0.0; nn * n] };
+        let mut out = Run { w: vec![0.0; nn * n], th: vec![0.0; nn * n], w_ramp: vec![0.0; nn * n], th_ramp: vec![0.0; nn * n] };
         for k in 1..n {
             for _ in 0..SUBSTEPS {
                 for i in 0..nd {
@@ -162,20 +175,24 @@ impl DiscreteTrack {
         out
     }
 
-    fn cached_run(&self, j: usize, dt: f64, n: usize) -> std::sync::Arc<Run> {
-        {
-            let cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
-            if let Some(r) = cache.iter().find(|r| r.member == j && r.dt == dt && r.n == n) {
-                return r.clone();
+    fn cached_run(&self, j: usize, dt: f64, n: usize) -> std::sync::Arc<Slot> {
+        let slot = {
+            let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
+            match cache.iter().find(|r| r.member == j && r.dt == dt && r.n == n) {
+                Some(r) => r.clone(),
+                None => {
+                    if cache.len() > 2 * rayon::current_num_threads() {
+                        cache.remove(0);
+                    }
+                    let r = std::sync::Arc::new(Slot { member: j, dt, n, run: std::sync::OnceLock::new() });
+                    cache.push(r.clone());
+                    r
+                }
             }
-        }
-        let r = std::sync::Arc::new(self.run(j, dt, n));
-        let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
-        if cache.len() >= 2 {
-            cache.remove(0);
-        }
-        cache.push(r.clone());
-        r
+        };
+        // Outside the lock: other members' runs proceed on other threads meanwhile.
+        slot.run.get_or_init(|| self.run(j, dt, n));
+        slot
     }
 
     /// The two family members around `source_x` and the weight of the second.
@@ -183,7 +200,12 @@ impl DiscreteTrack {
         let pp = self.p.positions_per_bay;
         let u = source_x.rem_euclid(self.p.sleeper_spacing) / self.p.sleeper_spacing * pp as f64;
         let j = (u.floor() as usize).min(pp - 1);
-        (j, j + 1, (u - j as f64).clamp(0.0, 1.0))
+        let th = (u - j as f64).clamp(0.0, 1.0);
+        if th > 1.0 - SNAP {
+            (j + 1, j + 1, 0.0)
+        } else {
+            (j, j + 1, if th < SNAP { 0.0 } else { th })
+        }
     }
 
     /// Static rail deflection [m/N] at offset `dx` from a unit load at family member `j`.
@@ -207,18 +229,20 @@ impl GreensFunction for DiscreteTrack {
         let (j0, j1, th) = self.members(source.x);
         let dx = receiver.x - source.x;
         // The two members' runs are independent: on two threads when both are needed.
-        let (r0, r1) = if th > 0.0 {
+        let (s0, s1) = if th > 0.0 {
             let (a, b) = rayon::join(|| self.cached_run(j0, dt, n), || self.cached_run(j1, dt, n));
             (a, Some(b))
         } else {
             (self.cached_run(j0, dt, n), None)
         };
+        let r0 = s0.run.get().expect("computed by cached_run");
+        let r1 = s1.as_ref().map(|s| s.run.get().expect("computed by cached_run"));
         let x0 = self.load_node(j0) as f64 * self.h + dx;
         let x1 = self.load_node(j1) as f64 * self.h + dx;
         for k in 0..n {
             let mut s = self.deflection(&r0.w, &r0.th, k, x0);
             let mut q = self.deflection(&r0.w_ramp, &r0.th_ramp, k, x0);
-            if let Some(r1) = &r1 {
+            if let Some(r1) = r1 {
                 s += th * (self.deflection(&r1.w, &r1.th, k, x1) - s);
                 q += th * (self.deflection(&r1.w_ramp, &r1.th_ramp, k, x1) - q);
             }

@@ -65,4 +65,10 @@ pub trait GreensFunction: Send + Sync {
     fn band_limit(&self) -> Option<f64> {
         None
     }
+    /// Whether the response depends on the horizontal distance `|receiver - source|` only
+    /// (a homogeneous half-space, a sampled response): source–receiver pairs at one distance
+    /// are then sampled once. `false` (the default) otherwise.
+    fn isotropic(&self) -> bool {
+        false
+    }
 }

@@ -320,4 +320,7 @@ impl GreensFunction for HalfSpace {
     fn band_limit(&self) -> Option<f64> {
         Some(self.sigma)
     }
+    fn isotropic(&self) -> bool {
+        true
+    }
 }

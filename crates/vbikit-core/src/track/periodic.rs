@@ -38,6 +38,8 @@
 //!   from) is the displacement of that state at `t = 0`. On a smooth rail the vehicle then
 //!   sees the parametric excitation of the sleepers (from its start, a small start-up).
 
+use rayon::prelude::*;
+
 use super::convolution::Kernels;
 use super::greens::{GreensFunction, SourcePeriod, SurfacePoint};
 use super::kernel::{DistanceTable, Quadrature};
@@ -111,9 +113,17 @@ pub fn kernels(
 ) -> Result<Kernels> {
     let pp = sp.phases;
     let mut h = vec![None; n * n * pp];
-    for ph in 0..pp {
-        let shifted = Shifted { inner: rail, shift: ph as f64 * sp.period / pp as f64 };
-        let table = DistanceTable::new(&shifted, 0.0, 0.0, ranges, distance_step, dt, n_lags, quadrature, field)?;
+    // The phases are independent: tabulated in parallel (a discretely supported track runs
+    // its finite model once per phase, serially in time); the first failure in phase order.
+    let tables: Vec<Result<DistanceTable>> = (0..pp)
+        .into_par_iter()
+        .map(|ph| {
+            let shifted = Shifted { inner: rail, shift: ph as f64 * sp.period / pp as f64 };
+            DistanceTable::new(&shifted, 0.0, 0.0, ranges, distance_step, dt, n_lags, quadrature, field)
+        })
+        .collect();
+    for (ph, table) in tables.into_iter().enumerate() {
+        let table = table?;
         for p in 0..n {
             for q in 0..n {
                 let mut k = vec![0.0; n_lags];

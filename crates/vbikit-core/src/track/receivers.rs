@@ -66,6 +66,52 @@ pub fn check_source_spacing(ground: &dyn GreensFunction, spacing: f64, contacts:
     Ok(())
 }
 
+/// Multiply-adds of one receiver step above which splitting the receivers across threads
+/// pays (measured on 2 cores, README_BENCH.md): below it the threads' hand-over costs more
+/// than the work saved.
+pub const PARALLEL_WORK: f64 = 5e4;
+
+/// Whether a run's receivers are split across threads: `setting` if given
+/// (`TrackSpec::parallel_receivers`), else by size (at least two receivers and
+/// [`PARALLEL_WORK`] multiply-adds a step, on more than one thread).
+pub fn parallel_by_size(setting: Option<bool>, prepared: &PreparedReceivers, n_contacts: usize) -> bool {
+    setting.unwrap_or_else(|| prepared.n_receivers() >= 2 && rayon::current_num_threads() > 1 && prepared.work_per_record(n_contacts) >= PARALLEL_WORK)
+}
+
+/// Relative tolerance under which two source–receiver distances are one (a sample at a
+/// distance `1e-12` relative off changes the weights by far less than `1e-12` of their size
+/// for a band-limited ground: the arrivals move by `1e-12 r / c`, against a pulse `sigma` wide).
+const SAME_DISTANCE: f64 = 1e-13;
+
+/// The pairs `0 .. n_pairs` to sample (`jobs`, pair indices) and, for every pair, the job
+/// whose samples it takes: every pair its own unless the provider depends on the distance
+/// only (`GreensFunction::isotropic`), when pairs at one distance (to `SAME_DISTANCE`) share
+/// the first one's.
+fn distinct_pairs(ground: &dyn GreensFunction, n_pairs: usize, pair: &dyn Fn(usize) -> (SurfacePoint, SurfacePoint)) -> (Vec<usize>, Vec<usize>) {
+    if !ground.isotropic() {
+        return ((0..n_pairs).collect(), (0..n_pairs).collect());
+    }
+    let dist = |i: usize| {
+        let (s, r) = pair(i);
+        (r.x - s.x).hypot(r.y - s.y)
+    };
+    let mut order: Vec<(f64, usize)> = (0..n_pairs).map(|i| (dist(i), i)).collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let (mut jobs, mut job_of) = (Vec::new(), vec![0; n_pairs]);
+    let mut group: Option<f64> = None;
+    for &(d, i) in &order {
+        match group {
+            Some(g) if (d - g).abs() <= SAME_DISTANCE * g => {}
+            _ => {
+                group = Some(d);
+                jobs.push(i);
+            }
+        }
+        job_of[i] = jobs.len() - 1;
+    }
+    (jobs, job_of)
+}
+
 /// One source point's weights to one receiver: `w[q]` for lag `start + q`.
 #[derive(Debug, Clone, Default)]
 struct Trimmed {
@@ -147,16 +193,22 @@ impl PreparedReceivers {
             8.0 * n_pairs as f64 * n_lags as f64,
         )?;
         let ns = samples_needed(n_lags);
+        let pair = |idx: usize| {
+            let (r, rest) = (idx / (lines.len() * n_nodes), idx % (lines.len() * n_nodes));
+            let (y, node) = (lines[rest / n_nodes], rest % n_nodes);
+            (SurfacePoint { x: (p_lo + node as i64) as f64 * spacing, y }, receivers[r])
+        };
+        // The pairs to sample: one per distinct distance when the response depends on the
+        // distance only (source points mirrored about a receiver, rail lines at one offset).
+        let (jobs, job_of) = distinct_pairs(ground, n_pairs, &pair);
         // Pairs are independent: sampled in parallel, each thread with its own buffers.
-        let kernels: Vec<Result<Trimmed>> = (0..n_pairs)
+        let kernels: Vec<Result<Trimmed>> = jobs
             .into_par_iter()
             .map_init(
                 || (vec![0.0; ns], vec![0.0; ns], vec![0.0; n_lags]),
                 |(step, ramp, w), idx| {
-                    let (r, rest) = (idx / (lines.len() * n_nodes), idx % (lines.len() * n_nodes));
-                    let (y, node) = (lines[rest / n_nodes], rest % n_nodes);
-                    let rcv = receivers[r];
-                    let src = SurfacePoint { x: (p_lo + node as i64) as f64 * spacing, y };
+                    let (src, rcv) = pair(idx);
+                    let y = src.y;
                     ground.sample(src, rcv, dt, step, ramp);
                     check_samples(step, ramp, dt, ((rcv.x - src.x).powi(2) + (rcv.y - y).powi(2)).sqrt(), field)?;
                     pair_weights(step, ramp, dt, quadrature, w);
@@ -169,7 +221,8 @@ impl PreparedReceivers {
             )
             .collect();
         crate::interrupt::check()?;
-        let kernels = kernels.into_iter().collect::<Result<Vec<Trimmed>>>()?;
+        let sampled = kernels.into_iter().collect::<Result<Vec<Trimmed>>>()?;
+        let kernels: Vec<Trimmed> = job_of.iter().map(|&j| sampled[j].clone()).collect();
         let reach = kernels.iter().map(|k| k.start + k.w.len()).max().unwrap_or(0);
         Ok(PreparedReceivers { receivers: receivers.to_vec(), lines: lines.to_vec(), spacing, p_lo, n_nodes, kernels, reach })
     }
@@ -183,8 +236,13 @@ impl PreparedReceivers {
     pub fn start(&self, contacts: &[SourceContact], initial_forces: &[f64], dt: f64, n_steps: usize) -> ReceiverState {
         let len = (self.reach + 1).next_power_of_two();
         let n_r = self.receivers.len();
-        let mut st =
-            ReceiverState { ring: vec![vec![0.0; len]; n_r], mask: len - 1, offset: self.reach, displacement: Vec::with_capacity((n_steps + 1) * n_r) };
+        let mut st = ReceiverState {
+            ring: vec![vec![0.0; len]; n_r],
+            mask: len - 1,
+            offset: self.reach,
+            displacement: Vec::with_capacity((n_steps + 1) * n_r),
+            parallel: false,
+        };
         // Prehistory: steps -reach .. -1 at the initial forces, extrapolated positions.
         for m in 0..self.reach {
             let back = (self.reach - m) as f64 * dt;
@@ -224,12 +282,56 @@ impl PreparedReceivers {
         }
     }
 
+    /// Multiply-adds of one [`Self::record`] with `n_contacts` contacts (each shared between
+    /// two source points, every receiver): the size that decides whether the receivers are
+    /// split across threads ([`parallel_by_size`]).
+    pub fn work_per_record(&self, n_contacts: usize) -> f64 {
+        let mean = self.kernels.iter().map(|k| k.w.len()).sum::<usize>() as f64 / self.kernels.len().max(1) as f64 * self.lines.len() as f64;
+        2.0 * n_contacts as f64 * mean * self.receivers.len() as f64 / self.lines.len().max(1) as f64
+    }
+
+    /// Add force `f` at `x` on `line` to receiver `r`'s ring only (the parallel path: every
+    /// ring element receives the same additions in the same order as in [`Self::scatter`]).
+    #[inline]
+    fn scatter_one(&self, r: usize, ring: &mut [f64], mask: usize, s: usize, line: usize, x: f64, f: f64) {
+        let u = x / self.spacing;
+        let p = u.floor();
+        let eta = u - p;
+        let node = (p as i64 - self.p_lo) as usize;
+        let nl = self.lines.len();
+        for (dn, share) in [(0, 1.0 - eta), (1, eta)] {
+            if node + dn >= self.n_nodes {
+                continue;
+            }
+            let k = &self.kernels[(r * nl + line) * self.n_nodes + node + dn];
+            let c = share * f;
+            if c == 0.0 {
+                continue;
+            }
+            let base = s + k.start;
+            for (q, w) in k.w.iter().enumerate() {
+                ring[(base + q) & mask] += c * w;
+            }
+        }
+    }
+
     /// Step `n` (0 = the initial state): add the contact forces `forces` at `positions` and
-    /// record the receivers' displacement at `t_n`. Call once per step, in order.
+    /// record the receivers' displacement at `t_n`. Call once per step, in order. With
+    /// `st.parallel` the receivers are split across the threads (bit-identical: each
+    /// receiver's additions in the same order).
     pub fn record(&self, st: &mut ReceiverState, n: usize, lines: &[usize], positions: &[f64], forces: &[f64]) {
         let s = n + st.offset;
-        for ((&line, &x), &f) in lines.iter().zip(positions).zip(forces) {
-            self.scatter(st, s, line, x, f);
+        if st.parallel {
+            let mask = st.mask;
+            st.ring.par_iter_mut().enumerate().for_each(|(r, ring)| {
+                for ((&line, &x), &f) in lines.iter().zip(positions).zip(forces) {
+                    self.scatter_one(r, ring, mask, s, line, x, f);
+                }
+            });
+        } else {
+            for ((&line, &x), &f) in lines.iter().zip(positions).zip(forces) {
+                self.scatter(st, s, line, x, f);
+            }
         }
         for ring in &mut st.ring {
             let idx = s & st.mask;
@@ -248,6 +350,8 @@ pub struct ReceiverState {
     offset: usize,
     /// `n_t x n_R`, upward positive [m].
     pub displacement: Vec<f64>,
+    /// Split each step's receivers across the threads (set after `start`; default serial).
+    pub parallel: bool,
 }
 
 impl ReceiverState {

@@ -86,6 +86,10 @@ pub struct TrackSpec {
     pub quadrature: Quadrature,
     #[serde(default)]
     pub engine: Engine,
+    /// Split each step's receiver sums across threads (`None`, the default: by the size of
+    /// the work, `receivers::parallel_by_size`); the results are bit-identical either way.
+    #[serde(default)]
+    pub parallel_receivers: Option<bool>,
 }
 
 impl TrackSpec {
