@@ -3,7 +3,9 @@
 //! 16 load positions a bay; each timed through `PreparedModel::new` (median of `REPEAT`).
 //! Also prints a few provider samples to 17 digits (`--samples`) to compare implementations.
 //!
-//! Run: cargo run --release -p vbikit-benches --example provider_cost [-- --samples]
+//! Run: cargo run --release -p vbikit-benches --example provider_cost [-- tram | two_layer |
+//! discrete | run | --samples] (`run`: the run time with the receivers' per-step sums serial
+//! and split across threads, bit-identical).
 
 use serde_json::json;
 use std::time::Instant;
@@ -115,26 +117,12 @@ fn time_run(name: &str, mut spec: SimulationSpec) {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.get(1).map(String::as_str) == Some("run") {
-        if args.get(2).map(String::as_str) != Some("every_step") {
-            time_run("tram 10 s, 2 receivers", tram_spec(kelvin(), true, 0.05, 10.0));
-        }
+        time_run("tram 10 s, 2 receivers", tram_spec(kelvin(), true, 0.05, 10.0));
         let mut big = tram_spec(kelvin(), true, 0.05, 2.0);
-        if args.get(2).map(String::as_str) == Some("every_step") {
-            big.track.as_mut().unwrap().receivers.clear();
-        }
         let t = big.track.as_mut().unwrap();
         t.ground_duration = 0.3;
         t.receivers = (0..16).map(|i| serde_json::from_value(json!({"x": 10.0 + i as f64, "y": 8.0 + 2.0 * i as f64})).unwrap()).collect();
-        if !big.track.as_ref().unwrap().receivers.is_empty() {
-            time_run("tram 2 s, 16 receivers", big);
-        }
-        let mut one = tram_spec(kelvin(), true, 0.05, 2.0);
-        let t = one.track.as_mut().unwrap();
-        t.ground_duration = 0.3;
-        t.receiver_every = 1;
-        // (At dt = 1e-4 the 5 ms Gaussian's tail reaches t = 0 closer than ~11 m: refused as non-causal.)
-        t.receivers = (0..16).map(|i| serde_json::from_value(json!({"x": 10.0 + i as f64, "y": 12.0 + 2.0 * i as f64})).unwrap()).collect();
-        time_run("tram 2 s, 16 receivers every step", one);
+        time_run("tram 2 s, 16 receivers", big);
         return;
     }
     if args.iter().any(|a| a == "--samples") {
