@@ -167,3 +167,17 @@ def test_nonlinear_hertz_wheels_on_a_track_lift_off_and_are_flagged():
     np.testing.assert_array_equal(res.first_loss_time[0::2], res.first_loss_time[1::2])
     assert np.all(res.contact_force >= 0.0) and (res.contact_force[:, 0] == 0.0).any()
     assert run("linearised_hertz").contact_force.min() < 0.0
+
+
+def test_parallel_receiver_sums_are_bit_identical():
+    # Three receivers split across threads or summed serially: the same numbers bit for bit.
+    out = []
+    for parallel in (False, True):
+        track = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(1.0, 8.0), (1.0, -12.0), (2.0, 20.0)],
+                         kernel_duration=0.03, ground_duration=0.3, source_spacing=0.04, parallel_receivers=parallel)
+        out.append(vb.simulate(moving_force_run(track, speed=10.0, dt=5e-4, duration=0.2)))
+    np.testing.assert_array_equal(out[0].receiver_displacement, out[1].receiver_displacement)
+    assert np.abs(out[0].receiver_displacement).max() > 0.0
+    with pytest.raises(vb.ConfigError) as e:
+        vb.Track(rail=KELVIN, parallel_receivers="yes")
+    assert field_of(e) == "parallel_receivers"
