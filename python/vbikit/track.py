@@ -85,9 +85,10 @@ class Track(ck.Config):
         settle within it (checked).
     distance_step: spacing [m] of the distances at which the rail is sampled.
     source_spacing: spacing [m] of the source points carrying the contact forces into the
-        ground; receivers must be at least this far from every rail line. Keep it below about
-        2 sigma v (sigma: the ground's smoothing time, v: the speed): passing the points
-        shows as a ripple at v / source_spacing otherwise.
+        ground; receivers must be at least this far from every rail line. At most
+        2 sigma v (sigma: the ground's smoothing time, v: the speed; a coarser spacing, which
+        shows as a ripple at v / source_spacing, is refused with a ConfigError naming the
+        limit).
     ground_duration: length of the ground kernels [s] (beyond the Rayleigh arrival from the
         farthest source point that matters).
     receiver_every: the receivers are computed every this many time steps (the ground's
@@ -101,6 +102,8 @@ class Track(ck.Config):
         "reference" (the original recurrence as written: central differences, the direct sum
         over the actual moving distances; takes speed histories, entry times and several
         speeds; cost O(N K); needs ``scheme = central_difference``).
+    parallel_receivers: split each step's receiver sums across threads (True / False); None
+        (default) decides by the size of the work. Bit-identical results either way.
     """
     rail: Any
     ground: Any = None
@@ -113,6 +116,7 @@ class Track(ck.Config):
     quadrature: str = "product_integration"
     engine: str = "fast"
     method: str = "toeplitz"
+    parallel_receivers: Optional[bool] = None
 
     def __post_init__(self):
         self._set("rail", _provider("rail", self.rail))
@@ -137,6 +141,8 @@ class Track(ck.Config):
         ck.text("quadrature", self.quadrature, QUADRATURES)
         ck.text("engine", self.engine, ENGINES)
         ck.text("method", self.method, METHODS)
+        if self.parallel_receivers is not None and not isinstance(self.parallel_receivers, bool):
+            raise ConfigError("parallel_receivers", self.parallel_receivers, "must be True, False or None")
         ck.core_check("track", self, spec=self.to_spec(), defer_non_finite=True)
 
     def to_spec(self) -> Dict[str, Any]:
@@ -146,7 +152,7 @@ class Track(ck.Config):
                 "kernel_duration": self.kernel_duration, "distance_step": self.distance_step,
                 "source_spacing": self.source_spacing, "ground_duration": self.ground_duration,
                 "receiver_every": self.receiver_every, "quadrature": self.quadrature, "engine": self.engine,
-                "method": self.method}
+                "method": self.method, "parallel_receivers": self.parallel_receivers}
 
     @classmethod
     def from_spec(cls, d: Any, path: str = "track") -> "Track":
@@ -154,7 +160,7 @@ class Track(ck.Config):
         if not isinstance(d, dict):
             raise ConfigError(path, d, "must be a table (rail, ground, receivers, ...)")
         known = {"rail", "ground", "receivers", "kernel_duration", "distance_step", "source_spacing",
-                 "ground_duration", "receiver_every", "quadrature", "engine", "method"}
+                 "ground_duration", "receiver_every", "quadrature", "engine", "method", "parallel_receivers"}
         for k in d:
             if k not in known:
                 raise ConfigError(f"{path}.{k}", d[k], f"unknown field of a track (known: {', '.join(sorted(known))})")

@@ -326,14 +326,19 @@ impl PreparedModel {
         let (sides, energy, initial_forces) = self.run_parts(profiles)?;
         let out = if let Some(t) = &self.track {
             let carrier = t.track.carrier(&initial_forces, n_steps);
-            let stepper = CoupledStep::new(Some(carrier), profiles, self.kinematics.clone(), sides, self.contacts.clone(), &initial_forces, self.params.dt)?;
+            let stepper = CoupledStep::new(Some(carrier), profiles, self.kinematics.clone(), sides, self.contacts.clone(), &initial_forces, self.params.dt)?
+                .with_contact_laws(&self.contact_laws)?;
             let recorder = Recorder::new(&self.spec, None, &[], &self.vehicles, chunk, energy)?;
             let every = t.receiver_every;
             let dt_g = self.params.dt * every as f64;
             let receivers = t.receivers.as_ref().map(|r| ReceiverStream {
                 prepared: r,
                 line_of: &t.line_of,
-                state: r.start(&t.sources, &initial_forces, dt_g, chunk / every + 4),
+                state: {
+                    let mut state = r.start(&t.sources, &initial_forces, dt_g, chunk / every + 4);
+                    state.parallel = crate::track::receivers::parallel_by_size(t.parallel_receivers, r, initial_forces.len());
+                    state
+                },
                 dec: Decimator::new(every, &initial_forces),
                 xs: vec![0.0; initial_forces.len()],
                 fs: vec![0.0; initial_forces.len()],

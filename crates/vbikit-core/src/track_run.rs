@@ -11,11 +11,15 @@
 //!   direction, and entry time 0. Speed histories, entry times and several speeds on a track
 //!   take the direct sum over the moving distances: `track.method = "reference"`
 //!   (`track_reference_run.rs`); here they are refused, naming that option.
+//! - Every contact law of the coupled step works on a track: the nonlinear Hertz contact with
+//!   loss of contact (flagged per wheel with its first time) is solved by Newton's method with
+//!   the track's current compliance `B` (`coupling/hertz.rs`).
 //! - The vehicle's DOFs are measured from its static equilibrium on the track (the track's
 //!   steady deflection under the initial forces is in `deflection_under_wheel`, not in the
 //!   vehicle's displacement; see `track/carrier.rs`).
 
 use crate::contact::Carrier;
+use crate::coupling::hertz::ContactLaw;
 use crate::coupling::kinematics::Kinematics;
 use crate::coupling::step::{Contact, CoupledStep};
 use crate::error::{CoreError, Result};
@@ -36,6 +40,8 @@ pub struct PreparedTrackRun {
     pub(crate) line_of: Vec<usize>,
     pub(crate) receiver_names: Vec<String>,
     pub(crate) receiver_every: usize,
+    /// `TrackSpec::parallel_receivers` (`None`: by size).
+    pub(crate) parallel_receivers: Option<bool>,
 }
 
 /// Number of lags of a kernel `duration` [s] long at step `dt` (at least 2).
@@ -139,6 +145,7 @@ pub fn prepare(
             let x_end = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
             let dt_g = dt * spec.receiver_every as f64;
             let n_g = lags(spec.ground_duration, dt_g);
+            crate::track::receivers::check_source_spacing(g.as_ref(), spec.source_spacing, &sources, "track.source_spacing", "track.ground")?;
             crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
             Some(PreparedReceivers::new(
                 g.as_ref(),
@@ -157,7 +164,15 @@ pub fn prepare(
         _ => None,
     };
     let receiver_names = spec.receivers.iter().enumerate().map(|(i, r)| r.name.clone().unwrap_or_else(|| format!("r{i}"))).collect();
-    Ok(PreparedTrackRun { track, receivers, sources, line_of, receiver_names, receiver_every: spec.receiver_every })
+    Ok(PreparedTrackRun {
+        track,
+        receivers,
+        sources,
+        line_of,
+        receiver_names,
+        receiver_every: spec.receiver_every,
+        parallel_receivers: spec.parallel_receivers,
+    })
 }
 
 /// The time loop of a track run: the coupled step with the track as carrier, the vehicles'
@@ -173,17 +188,23 @@ pub fn step_and_record(
     contacts: Vec<Contact>,
     energy: Vec<VehicleEnergyData>,
     initial_forces: &[f64],
+    contact_laws: &[ContactLaw],
     dt: f64,
     n_steps: usize,
     progress: &mut dyn FnMut(usize, usize) -> bool,
 ) -> Result<SimulationResult> {
     let carrier = prepared.track.carrier(initial_forces, n_steps);
-    let mut stepper = CoupledStep::new(Some(carrier), profiles, kinematics, sides, contacts, initial_forces, dt)?;
+    // Each wheel's contact law (nonlinear Hertz too: its Newton solve sees the track's current
+    // compliance `B` as the carrier's `H`, `coupling/hertz.rs`).
+    let mut stepper = CoupledStep::new(Some(carrier), profiles, kinematics, sides, contacts, initial_forces, dt)?.with_contact_laws(contact_laws)?;
     let mut recorder = Recorder::new(spec, None, &[], vehicles, n_steps, energy)?;
     let every = prepared.receiver_every;
     let dt_g = dt * every as f64;
-    let mut receivers =
-        prepared.receivers.as_ref().map(|r| (r, r.start(&prepared.sources, initial_forces, dt_g, n_steps / every + 1), Decimator::new(every, initial_forces)));
+    let mut receivers = prepared.receivers.as_ref().map(|r| {
+        let mut state = r.start(&prepared.sources, initial_forces, dt_g, n_steps / every + 1);
+        state.parallel = crate::track::receivers::parallel_by_size(prepared.parallel_receivers, r, initial_forces.len());
+        (r, state, Decimator::new(every, initial_forces))
+    });
     let n_c = initial_forces.len();
     let (mut xs, mut fs) = (vec![0.0; n_c], vec![0.0; n_c]);
     // The wheels' state at t = 0: the track in its steady state under the initial forces.

@@ -317,4 +317,10 @@ impl GreensFunction for HalfSpace {
     fn translation_invariant(&self) -> bool {
         true
     }
+    fn band_limit(&self) -> Option<f64> {
+        Some(self.sigma)
+    }
+    fn isotropic(&self) -> bool {
+        true
+    }
 }

@@ -91,6 +91,10 @@ pub struct TrackSpec {
     /// `O(N K)`, central differences only; `track/reference.rs`). `engine` is the fast path's.
     #[serde(default)]
     pub method: super::reference::TrackMethod,
+    /// Split each step's receiver sums across threads (`None`, the default: by the size of
+    /// the work, `receivers::parallel_by_size`); the results are bit-identical either way.
+    #[serde(default)]
+    pub parallel_receivers: Option<bool>,
 }
 
 impl TrackSpec {
