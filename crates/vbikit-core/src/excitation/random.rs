@@ -56,6 +56,12 @@ pub fn phases(seed: u64, sample: u64, stream: u64, n: usize) -> Vec<f64> {
     (0..n).map(|_| 2.0 * PI * uniform(&mut r)).collect()
 }
 
+/// Points between exact re-seeds of a harmonic's phasor recurrence in [`Harmonics::sample`].
+const SAMPLE_BLOCK: usize = 512;
+/// Harmonics advanced side by side in [`Harmonics::sample`] (8: the recurrences of 8
+/// harmonics hide one another's multiply-add latency).
+const HARMONIC_LANES: usize = 8;
+
 /// Harmonic components `r(x) = sum_s amp_s cos(2 pi freq_s (x - x_ref) + phase_s)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Harmonics {
@@ -143,19 +149,78 @@ impl Harmonics {
 
     /// r at `x_start + j dx`, j < n_points (phasor recurrence, re-seeded exactly every 512
     /// points so that rounding does not accumulate over kilometres).
+    ///
+    /// Each harmonic's recurrence is one serial dependency chain over the points (a multiply
+    /// and an add per point), so [`HARMONIC_LANES`] harmonics are advanced side by side: the
+    /// chains overlap in the pipeline, and each point still receives `amp_i cos_i` for i in
+    /// ascending order, every term computed as by one harmonic alone, so the sum is the same
+    /// to the bit as harmonic after harmonic (`sample_one_by_one`, tested).
     pub fn sample(&self, x_start: f64, dx: f64, n_points: usize) -> Vec<f64> {
         let mut r = vec![0.0; n_points];
-        const BLOCK: usize = 512;
+        let n = self.freq.len();
+        let mut i = 0;
+        while i < n {
+            // One poll per harmonic, as when they went one by one.
+            let lanes = HARMONIC_LANES.min(n - i);
+            if (0..lanes).fold(false, |stop, _| crate::interrupt::poll() | stop) {
+                // The caller checks `interrupt::check()` and discards the partial sum.
+                break;
+            }
+            if lanes == HARMONIC_LANES {
+                self.add_lanes::<HARMONIC_LANES>(i, &mut r, x_start, dx);
+            } else {
+                for j in i..n {
+                    self.add_lanes::<1>(j, &mut r, x_start, dx);
+                }
+            }
+            i += lanes;
+        }
+        r
+    }
+
+    /// Add harmonics `i0 .. i0 + L` to `r` (r[j] at `x_start + j dx`), in ascending order per
+    /// point.
+    #[inline(always)]
+    fn add_lanes<const L: usize>(&self, i0: usize, r: &mut [f64], x_start: f64, dx: f64) {
+        let (mut k, mut sd, mut cd, mut a, mut phase) = ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+        for l in 0..L {
+            k[l] = 2.0 * PI * self.freq[i0 + l];
+            (sd[l], cd[l]) = (k[l] * dx).sin_cos();
+            a[l] = self.amp[i0 + l];
+            phase[l] = self.phase[i0 + l];
+        }
+        for (b, chunk) in r.chunks_mut(SAMPLE_BLOCK).enumerate() {
+            let x0 = x_start + (b * SAMPLE_BLOCK) as f64 * dx;
+            let (mut s, mut c) = ([0.0; L], [0.0; L]);
+            for l in 0..L {
+                (s[l], c[l]) = (k[l] * (x0 - self.x_ref) + phase[l]).sin_cos();
+            }
+            for v in chunk.iter_mut() {
+                let mut acc = *v;
+                for l in 0..L {
+                    acc += a[l] * c[l];
+                }
+                *v = acc;
+                for l in 0..L {
+                    let c2 = c[l] * cd[l] - s[l] * sd[l];
+                    s[l] = s[l] * cd[l] + c[l] * sd[l];
+                    c[l] = c2;
+                }
+            }
+        }
+    }
+
+    /// [`Harmonics::sample`] one harmonic after the other: the reference its interleaved
+    /// lanes must equal bit for bit.
+    #[cfg(test)]
+    fn sample_one_by_one(&self, x_start: f64, dx: f64, n_points: usize) -> Vec<f64> {
+        let mut r = vec![0.0; n_points];
         for i in 0..self.freq.len() {
             let k = 2.0 * PI * self.freq[i];
             let (sd, cd) = (k * dx).sin_cos();
             let a = self.amp[i];
-            if crate::interrupt::poll() {
-                // The caller checks `interrupt::check()` and discards the partial sum.
-                break;
-            }
-            for (b, chunk) in r.chunks_mut(BLOCK).enumerate() {
-                let x0 = x_start + (b * BLOCK) as f64 * dx;
+            for (b, chunk) in r.chunks_mut(SAMPLE_BLOCK).enumerate() {
+                let x0 = x_start + (b * SAMPLE_BLOCK) as f64 * dx;
                 let (mut s, mut c) = (k * (x0 - self.x_ref) + self.phase[i]).sin_cos();
                 for v in chunk.iter_mut() {
                     *v += a * c;
@@ -292,4 +357,27 @@ pub fn fit_gd_n0(r: &[f64], dx: f64, n_min: f64, n_max: f64, n0: f64, w: f64) ->
         }
     }
     num / den
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The interleaved synthesis equals harmonic-after-harmonic to the bit: every count of
+    /// harmonics modulo the lanes, fewer harmonics than lanes, grids shorter and longer than a
+    /// re-seeding block and not a multiple of it.
+    #[test]
+    fn interleaved_sample_equals_one_by_one_bit_for_bit() {
+        let spec = Spectrum::DeckRoughness { s0: 16e-6, omega0: 1.0 / (2.0 * PI), omega_l: 0.01 };
+        for n_harm in [1, 3, 7, 8, 9, 16, 23, 1000] {
+            let h = harmonic_components(&spec, 0.01, 3.0, n_harm, 7, 3, -20.0, None);
+            for n_points in [1, 5, 511, 512, 513, 2881] {
+                let (a, b) = (h.sample(-20.0, 1.0 / 48.0, n_points), h.sample_one_by_one(-20.0, 1.0 / 48.0, n_points));
+                assert_eq!(a.len(), b.len());
+                for (j, (x, y)) in a.iter().zip(&b).enumerate() {
+                    assert_eq!(x.to_bits(), y.to_bits(), "n_harm {n_harm}, n_points {n_points}, point {j}: {x} != {y}");
+                }
+            }
+        }
+    }
 }
