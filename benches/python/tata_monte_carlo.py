@@ -46,12 +46,16 @@ def tata_case(fe=False, e=1.0):
 
 
 def timed(f, repeats):
-    times, out = [], None
+    """Median wall time, the wall times, the median CPU time of the process (every thread: on
+    a shared machine the CPU time is what the runs cost, the wall time what they waited) and
+    the last output."""
+    times, cpu, out = [], [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = f()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), times, out
+        cpu.append(time.process_time() - c0)
+    return statistics.median(times), times, statistics.median(cpu), out
 
 
 def main():
@@ -72,14 +76,14 @@ def main():
           f"'poor' deck, 60 km/h, e = 1 m: {model.n_steps} steps a run; preparation {1e3 * t_prep:.1f} ms")
     print(f"threads: {shown}; load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
-    t_stat, ts, st = timed(lambda: model.statistics(n, threads=threads, progress=False), args.repeats)
+    t_stat, ts, c_stat, st = timed(lambda: model.statistics(n, threads=threads, progress=False), args.repeats)
     print(f"Model.statistics({n}): median {t_stat:.3f} s of {len(ts)} ({', '.join(f'{t:.3f}' for t in ts)}), "
-          f"{1e3 * t_stat / n:.3f} ms a run; ensemble DAF {float(st.daf[0]):.5f}, "
+          f"{1e3 * t_stat / n:.3f} ms a run, CPU {c_stat:.3f} s; ensemble DAF {float(st.daf[0]):.5f}, "
           f"peak CoV of the midspan displacement {float(st.peak_cov('displacement').ravel()[0]):.4f}")
 
-    t_many, ts, runs = timed(lambda: model.run_many(n, threads=threads, progress=False), args.repeats)
+    t_many, ts, c_many, runs = timed(lambda: model.run_many(n, threads=threads, progress=False), args.repeats)
     print(f"Model.run_many({n}):   median {t_many:.3f} s of {len(ts)} ({', '.join(f'{t:.3f}' for t in ts)}), "
-          f"{1e3 * t_many / n:.3f} ms a run")
+          f"{1e3 * t_many / n:.3f} ms a run, CPU {c_many:.3f} s")
 
     k = min(n, 8)
     serial = model.run_many(k, threads=1, progress=False)

@@ -1,4 +1,5 @@
-//! One-column triangular sweeps of a half-bandwidth-3 `L D L^T` factor, four rows at a time.
+//! One-column triangular sweeps of a half-bandwidth-3 or -4 `L D L^T` factor, four rows at a
+//! time.
 //!
 //! Why: the coupled step solves one column a step (`x0`, see `coupling/structure_side.rs`),
 //! and a row-by-row sweep is one serial chain: row `i` waits for row `i - 1` (a multiply and
@@ -6,65 +7,82 @@
 //! however few instructions it has. In blocks of four rows `B = i0..i0+4`,
 //!
 //! ```text
-//! L_BB x_B = r_B - L_BW w        (w = the three unknowns before the block)
-//! x_B = (L_BB^-1 r_B) - G w,     G = L_BB^-1 L_BW   (4 x 3, precomputed)
+//! L_BB x_B = r_B - L_BW w        (w = the b unknowns before the block, b = 3 or 4)
+//! x_B = (L_BB^-1 r_B) - G w,     G = L_BB^-1 L_BW   (4 x b, precomputed)
 //! ```
 //!
 //! `L_BB^-1 r_B` does not depend on earlier blocks (the out-of-order core runs it ahead),
 //! and the four rows of `x_B` are independent given `w`: the chain is one multiply and two
 //! adds per *block*. The backward sweep (`L^T`, with the `D^-1` scaling folded in) is the
-//! same from the bottom. Cost: 4.5 multiply-adds a row instead of 3, and 36 stored values
-//! per block; the results differ from the row-by-row sweep by round-off only (the tests
-//! compare them and check the residual).
+//! same from the bottom. Cost at b = 3: 4.5 multiply-adds a row instead of 3, and 36 stored
+//! values per block (b = 4, bending-torsion beams: 5.5 instead of 4, 44 values); the results
+//! differ from the row-by-row sweep by round-off only (the tests compare them and check the
+//! residual).
 //!
 //! Decision: used for single columns only; groups of columns already overlap their chains
 //! (`BandedLdlt::solve_group`).
 
-/// Values stored per block: the strict triangle of `L_BB^-1` (6), then `G` column-major
-/// (12: the four rows' coefficients of `w_0`, then of `w_1`, then of `w_2`, so that pairs of
-/// rows are contiguous and the compiler's two-lane vectors need no shuffles).
-const PER_BLOCK: usize = 18;
+/// Rows per block.
+const ROWS: usize = 4;
+
+/// Values stored per block for half-bandwidth `b`: the strict triangle of `L_BB^-1` (6), then
+/// `G` column-major (`4 b`: the four rows' coefficients of `w_0`, then of `w_1`, ..., so that
+/// pairs of rows are contiguous and the compiler's two-lane vectors need no shuffles).
+const fn per_block(b: usize) -> usize {
+    6 + ROWS * b
+}
+
+/// The half-bandwidths with blocked sweeps: 3 (node-major bending beams) and 4 (bending-torsion
+/// beams, `structure/torsion.rs`: `(w, theta, phi)` a node). The window `w` of the previous
+/// unknowns must fit in one block (`b <= 4`).
+pub const BLOCKED_HALF_BANDWIDTHS: [usize; 2] = [3, 4];
 
 /// The precomputed block operators of one factor (see the module doc).
 #[derive(Debug, Clone)]
 pub struct BlockedSweeps {
     n: usize,
+    /// Half-bandwidth, one of [`BLOCKED_HALF_BANDWIDTHS`].
+    b: usize,
     /// Forward blocks, rows `4j..4j+4`, top down: `[m10, m20, m21, m30, m31, m32, G]`.
-    /// (`G` column-major, see [`PER_BLOCK`].)
+    /// (`G` column-major, see [`per_block`].)
     fwd: Vec<f64>,
     /// Backward blocks, rows `n-4j-4..n-4j`, bottom up: `[u01, u02, u03, u12, u13, u23, H]`.
     bwd: Vec<f64>,
 }
 
 impl BlockedSweeps {
-    /// From the unit lower factor `L` stored as `l[3 i + (j + 3 - i)] = L[i][j]`
-    /// (`i - 3 <= j < i`, zero before column 0), `n` rows.
-    pub fn new(l: &[f64], n: usize) -> BlockedSweeps {
-        debug_assert_eq!(l.len(), 3 * n);
+    /// From the unit lower factor `L` of half-bandwidth `b` (one of
+    /// [`BLOCKED_HALF_BANDWIDTHS`]) stored as `l[b i + (j + b - i)] = L[i][j]`
+    /// (`i - b <= j < i`, zero before column 0), `n` rows. `None` for another `b`.
+    pub fn new(l: &[f64], n: usize, b: usize) -> Option<BlockedSweeps> {
+        if !BLOCKED_HALF_BANDWIDTHS.contains(&b) {
+            return None;
+        }
+        debug_assert_eq!(l.len(), b * n);
         // L[i][j] for any i, j (1 on the diagonal, 0 outside the band or the matrix).
         let lij = |i: usize, j: usize| -> f64 {
             if i == j {
                 1.0
-            } else if j < i && i - j <= 3 && i < n {
-                l[3 * i + (j + 3 - i)]
+            } else if j < i && i - j <= b && i < n {
+                l[b * i + (j + b - i)]
             } else {
                 0.0
             }
         };
-        let n_blocks = n / 4;
-        let mut fwd = Vec::with_capacity(n_blocks * PER_BLOCK);
+        let n_blocks = n / ROWS;
+        let mut fwd = Vec::with_capacity(n_blocks * per_block(b));
         for blk in 0..n_blocks {
-            let i0 = 4 * blk;
+            let i0 = ROWS * blk;
             // Unit lower L_BB and its inverse by forward substitution on the identity.
             let lbb = |r: usize, c: usize| lij(i0 + r, i0 + c);
             let minv = unit_lower_inverse(&lbb);
             fwd.extend_from_slice(&[minv[1][0], minv[2][0], minv[2][1], minv[3][0], minv[3][1], minv[3][2]]);
-            // L_BW[r][m] = L[i0 + r][i0 - 3 + m] (zero before column 0).
-            for m in 0..3 {
-                for r in 0..4 {
+            // L_BW[r][m] = L[i0 + r][i0 - b + m] (zero before column 0).
+            for m in 0..b {
+                for r in 0..ROWS {
                     let g: f64 = (0..=r)
                         .map(|c| {
-                            let col = (i0 + m).checked_sub(3);
+                            let col = (i0 + m).checked_sub(b);
                             minv[r][c] * col.map_or(0.0, |j| lij(i0 + c, j))
                         })
                         .sum();
@@ -72,9 +90,9 @@ impl BlockedSweeps {
                 }
             }
         }
-        let mut bwd = Vec::with_capacity(n_blocks * PER_BLOCK);
+        let mut bwd = Vec::with_capacity(n_blocks * per_block(b));
         for blk in 0..n_blocks {
-            let k0 = n - 4 * blk - 4;
+            let k0 = n - ROWS * blk - ROWS;
             // U = L^T: U_BB[r][c] = L[k0 + c][k0 + r]; its inverse is the transpose of the
             // inverse of the lower block L_BB[r][c] = L[k0 + r][k0 + c].
             let lbb = |r: usize, c: usize| lij(k0 + r, k0 + c);
@@ -82,59 +100,95 @@ impl BlockedSweeps {
             let uinv = |r: usize, c: usize| minv[c][r];
             bwd.extend_from_slice(&[uinv(0, 1), uinv(0, 2), uinv(0, 3), uinv(1, 2), uinv(1, 3), uinv(2, 3)]);
             // U_BW[c][m] = L[k0 + 4 + m][k0 + c] (zero past the last row).
-            for m in 0..3 {
-                for r in 0..4 {
-                    let h: f64 = (r..4).map(|c| uinv(r, c) * lij(k0 + 4 + m, k0 + c)).sum();
+            for m in 0..b {
+                for r in 0..ROWS {
+                    let h: f64 = (r..ROWS).map(|c| uinv(r, c) * lij(k0 + ROWS + m, k0 + c)).sum();
                     bwd.push(h);
                 }
             }
         }
-        BlockedSweeps { n, fwd, bwd }
+        Some(BlockedSweeps { n, b, fwd, bwd })
     }
 
     /// Solve `L D L^T x = r` in place (`x` holds `r` on entry). `l`, `inv_d`: the factor.
     pub fn solve(&self, l: &[f64], inv_d: &[f64], x: &mut [f64]) {
+        match self.b {
+            3 => self.solve_fixed::<3>(l, inv_d, x),
+            4 => self.solve_fixed::<4>(l, inv_d, x),
+            b => unreachable!("no blocked sweeps at half-bandwidth {b}"),
+        }
+    }
+
+    /// [`Self::solve`] with the half-bandwidth `B` known at compile time (`2 <= B <= 4`): the
+    /// window of the `B` previous unknowns lives in registers. At `B = 3` the operations and
+    /// their order are those of the half-bandwidth-3 kernel this generalises (the same bits).
+    #[inline(always)]
+    fn solve_fixed<const B: usize>(&self, l: &[f64], inv_d: &[f64], x: &mut [f64]) {
         let n = self.n;
-        let nb = 4 * (n / 4);
-        // Forward: L z = r.
-        let (mut w0, mut w1, mut w2) = (0.0, 0.0, 0.0);
-        for (blk, xs) in self.fwd.chunks_exact(PER_BLOCK).zip(x[..nb].chunks_exact_mut(4)) {
+        let nb = ROWS * (n / ROWS);
+        // Forward: L z = r; `w` = the B unknowns before the block.
+        let mut w = [0.0; B];
+        for (blk, xs) in self.fwd.chunks_exact(per_block(B)).zip(x[..nb].chunks_exact_mut(ROWS)) {
             let (r0, r1, r2, r3) = (xs[0], xs[1], xs[2], xs[3]);
             let t1 = r1 + blk[0] * r0;
             let t2 = r2 + blk[1] * r0 + blk[2] * r1;
             let t3 = r3 + blk[3] * r0 + blk[4] * r1 + blk[5] * r2;
-            let (g, t) = (&blk[6..18], [r0, t1, t2, t3]);
-            for r in 0..4 {
-                xs[r] = (t[r] - g[r] * w0) - (g[4 + r] * w1 + g[8 + r] * w2);
+            let (g, t) = (&blk[6..per_block(B)], [r0, t1, t2, t3]);
+            for r in 0..ROWS {
+                let mut rest = g[ROWS + r] * w[1];
+                for m in 2..B {
+                    rest += g[ROWS * m + r] * w[m];
+                }
+                xs[r] = (t[r] - g[r] * w[0]) - rest;
             }
-            (w0, w1, w2) = (xs[1], xs[2], xs[3]);
+            for m in 0..B {
+                w[m] = xs[ROWS - B + m];
+            }
         }
         for i in nb..n {
-            let r = &l[3 * i..3 * i + 3];
-            let s = x[i] - r[0] * w0 - r[1] * w1 - r[2] * w2;
+            let r = &l[B * i..B * i + B];
+            let mut s = x[i];
+            for m in 0..B {
+                s -= r[m] * w[m];
+            }
             x[i] = s;
-            (w0, w1, w2) = (w1, w2, s);
+            for m in 0..B - 1 {
+                w[m] = w[m + 1];
+            }
+            w[B - 1] = s;
         }
-        // Backward: L^T x = D^-1 z, bottom up; the window is the three unknowns below.
+        // Backward: L^T x = D^-1 z, bottom up; the window `v` is the B unknowns below.
         let top = n - nb;
-        let (mut v0, mut v1, mut v2) = (0.0, 0.0, 0.0);
-        for (blk, (xs, ds)) in self.bwd.chunks_exact(PER_BLOCK).zip(x[top..].rchunks_exact_mut(4).zip(inv_d[top..].rchunks_exact(4))) {
+        let mut v = [0.0; B];
+        for (blk, (xs, ds)) in self.bwd.chunks_exact(per_block(B)).zip(x[top..].rchunks_exact_mut(ROWS).zip(inv_d[top..].rchunks_exact(ROWS))) {
             let (z0, z1, z2, z3) = (xs[0] * ds[0], xs[1] * ds[1], xs[2] * ds[2], xs[3] * ds[3]);
             let t0 = z0 + blk[0] * z1 + blk[1] * z2 + blk[2] * z3;
             let t1 = z1 + blk[3] * z2 + blk[4] * z3;
             let t2 = z2 + blk[5] * z3;
-            let (h, t) = (&blk[6..18], [t0, t1, t2, z3]);
-            for r in 0..4 {
-                xs[r] = (t[r] - h[r] * v0) - (h[4 + r] * v1 + h[8 + r] * v2);
+            let (h, t) = (&blk[6..per_block(B)], [t0, t1, t2, z3]);
+            for r in 0..ROWS {
+                let mut rest = h[ROWS + r] * v[1];
+                for m in 2..B {
+                    rest += h[ROWS * m + r] * v[m];
+                }
+                xs[r] = (t[r] - h[r] * v[0]) - rest;
             }
-            (v0, v1, v2) = (xs[0], xs[1], xs[2]);
+            for m in 0..B {
+                v[m] = xs[m];
+            }
         }
         for k in (0..top).rev() {
-            // x_k = z_k - sum_{i = k+1}^{k+3} L[i][k] x_i, the window (v0, v1, v2) = x_{k+1..k+3}.
-            let lk = |i: usize| if i < n { l[3 * i + (k + 3 - i)] } else { 0.0 };
-            let s = x[k] * inv_d[k] - lk(k + 1) * v0 - lk(k + 2) * v1 - lk(k + 3) * v2;
+            // x_k = z_k - sum_{i = k+1}^{k+B} L[i][k] x_i, the window v = x_{k+1..k+B}.
+            let lk = |i: usize| if i < n { l[B * i + (k + B - i)] } else { 0.0 };
+            let mut s = x[k] * inv_d[k];
+            for m in 0..B {
+                s -= lk(k + 1 + m) * v[m];
+            }
             x[k] = s;
-            (v0, v1, v2) = (s, v0, v1);
+            for m in (1..B).rev() {
+                v[m] = v[m - 1];
+            }
+            v[0] = s;
         }
     }
 }
@@ -156,38 +210,76 @@ fn unit_lower_inverse(a: &dyn Fn(usize, usize) -> f64) -> [[f64; 4]; 4] {
 mod tests {
     use crate::linalg::banded::{BandedLdlt, SymBand};
 
-    /// A random-ish SPD band matrix of half-bandwidth 3 (diagonally dominant).
-    fn band_matrix(n: usize) -> SymBand {
+    /// A random-ish SPD band matrix of half-bandwidth `b` (diagonally dominant).
+    fn band_matrix(n: usize, b: usize) -> SymBand {
         let mut dense = vec![0.0; n * n];
         for i in 0..n {
-            for j in i.saturating_sub(3)..=i {
+            for j in i.saturating_sub(b)..=i {
                 let v = if i == j { 10.0 + (i % 7) as f64 } else { ((i * 31 + j * 17) % 11) as f64 / 11.0 - 0.5 };
                 dense[i * n + j] = v;
                 dense[j * n + i] = v;
             }
         }
-        SymBand::from_dense(&dense, n, 3)
+        SymBand::from_dense(&dense, n, b)
     }
 
-    /// Against the row-by-row sweep (to round-off) and through the residual, for sizes with
-    /// every remainder `n mod 4` and fewer rows than a block.
+    /// Against the row-by-row sweep (to round-off: 1e-13 of the solution) and through the
+    /// residual, at half-bandwidths 3 and 4 (bending-torsion), for sizes with every remainder
+    /// `n mod 4` and fewer rows than a block (or than the bandwidth). The reference at b = 3
+    /// is the dedicated row recurrence, at b = 4 the generic any-bandwidth solve.
     #[test]
     fn blocked_sweeps_solve_like_the_row_recurrence() {
-        for n in [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 40, 41, 42, 43, 403] {
-            let a = band_matrix(n);
-            let f = BandedLdlt::new(&a).expect("SPD");
-            let rhs: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
-            let mut rowwise = rhs.clone();
-            f.solve_rows(&mut rowwise);
-            let mut blocked = rhs.clone();
-            f.blocked().expect("b = 3").solve(f.l(), f.inv_d(), &mut blocked);
-            let scale = rowwise.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let diff = rowwise.iter().zip(&blocked).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            assert!(diff <= 1e-13 * scale, "n = {n}: blocked and row-wise differ by {diff:e} (scale {scale:e})");
-            let mut ax = vec![0.0; n];
-            a.mul(&blocked, &mut ax);
-            let res = ax.iter().zip(&rhs).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-            assert!(res <= 1e-12 * 20.0 * scale, "n = {n}: residual {res:e}");
+        for b in super::BLOCKED_HALF_BANDWIDTHS {
+            for n in [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 40, 41, 42, 43, 403, 600, 601, 602, 603] {
+                let a = band_matrix(n, b);
+                let f = BandedLdlt::new(&a).expect("SPD");
+                let rhs: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+                let mut rowwise = rhs.clone();
+                f.solve_rows(&mut rowwise);
+                let mut blocked = rhs.clone();
+                f.blocked().expect("b = 3 or 4").solve(f.l(), f.inv_d(), &mut blocked);
+                // The factor's own one-column solve takes the blocked sweeps.
+                let mut solved = rhs.clone();
+                f.solve(&mut solved, 1);
+                assert_eq!(solved, blocked, "b = {b}, n = {n}: solve(.., 1) is not the blocked sweep");
+                let scale = rowwise.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let diff = rowwise.iter().zip(&blocked).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                assert!(diff <= 1e-13 * scale, "b = {b}, n = {n}: blocked and row-wise differ by {diff:e} (scale {scale:e})");
+                let mut ax = vec![0.0; n];
+                a.mul(&blocked, &mut ax);
+                let res = ax.iter().zip(&rhs).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                assert!(res <= 1e-12 * 20.0 * scale, "b = {b}, n = {n}: residual {res:e}");
+            }
+        }
+    }
+
+    /// The fixed-bandwidth products (`mul`, `mul2`) at b = 3 and 4 give the bits of the
+    /// diagonal-by-diagonal loop, and agree with a dense product, for sizes around the
+    /// kernels' threshold `n > 2 b`.
+    #[test]
+    fn band_products_equal_the_diagonal_loop() {
+        for b in [2, 3, 4, 5] {
+            for n in [1, 2, 5, 6, 7, 8, 9, 10, 17, 600, 603] {
+                let a = band_matrix(n, b);
+                let c = SymBand::lin_comb(-1.4, &a, 0.0, &a);
+                let q: Vec<f64> = (0..n).map(|i| ((i * 37) % 17) as f64 / 3.0 - 2.5).collect();
+                let y: Vec<f64> = (0..n).map(|i| ((i * 53) % 19) as f64 / 7.0 - 1.0).collect();
+                let (mut fast, mut slow) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+                a.mul(&q, &mut fast);
+                a.mul_by_diagonals(&q, None, &mut slow);
+                assert_eq!(fast.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), slow.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "mul, b = {b}, n = {n}");
+                let dense: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a.get(i, j) * q[j]).sum()).collect();
+                let scale = dense.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                assert!(fast.iter().zip(&dense).all(|(f, d)| (f - d).abs() <= 1e-14 * 20.0 * scale), "mul against dense, b = {b}, n = {n}");
+                let (mut fast2, mut slow2) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+                SymBand::mul2(&a, &q, &c, &y, &mut fast2);
+                a.mul_by_diagonals(&q, Some((&c, &y)), &mut slow2);
+                assert_eq!(
+                    fast2.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    slow2.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    "mul2, b = {b}, n = {n}"
+                );
+            }
         }
     }
 }

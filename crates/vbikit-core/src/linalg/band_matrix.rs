@@ -2,12 +2,13 @@
 //!
 //! Why band storage: see `banded.rs`, which factors these matrices. Decisions:
 //! - Both triangles are stored by diagonals, so a product is `2b + 1` contiguous,
-//!   vectorisable multiply-adds; half-bandwidth 3 (every node-major beam) has its own
-//!   one-pass kernel ([`SymBand::mul`]).
+//!   vectorisable multiply-adds; half-bandwidths 3 (every node-major bending beam) and 4
+//!   (bending-torsion beams) have a one-pass kernel ([`SymBand::mul`]).
 
 use faer::sparse::SparseColMatRef;
 
-/// Largest half-bandwidth for which band storage is used (beams have at most 3).
+/// Largest half-bandwidth for which band storage is used (bending beams have at most 3,
+/// bending-torsion beams 4).
 pub const MAX_HALF_BANDWIDTH: usize = 8;
 
 /// Half-bandwidth `max |i - j|` over the stored entries of `a`'s pattern.
@@ -101,8 +102,10 @@ impl SymBand {
     /// `out = A q`. Allocation-free.
     pub fn mul(&self, q: &[f64], out: &mut [f64]) {
         assert!(q.len() == self.n && out.len() == self.n, "SymBand::mul: dimension mismatch");
-        if self.b == 3 && self.n > 6 {
-            return SymBand::mul_b3(self, q, None, out);
+        match self.b {
+            3 if self.n > 6 => return SymBand::mul_fixed::<3, 7>(self, q, None, out),
+            4 if self.n > 8 => return SymBand::mul_fixed::<4, 9>(self, q, None, out),
+            _ => {}
         }
         out.fill(0.0);
         for k in 0..=2 * self.b {
@@ -116,8 +119,10 @@ impl SymBand {
     pub fn mul2(a: &SymBand, v: &[f64], b: &SymBand, y: &[f64], out: &mut [f64]) {
         let n = a.n;
         assert!(b.n == n && b.b == a.b && v.len() == n && y.len() == n && out.len() == n, "SymBand::mul2: dimension mismatch");
-        if a.b == 3 && n > 6 {
-            return SymBand::mul_b3(a, v, Some((b, y)), out);
+        match a.b {
+            3 if n > 6 => return SymBand::mul_fixed::<3, 7>(a, v, Some((b, y)), out),
+            4 if n > 8 => return SymBand::mul_fixed::<4, 9>(a, v, Some((b, y)), out),
+            _ => {}
         }
         out.fill(0.0);
         for k in 0..=2 * a.b {
@@ -132,62 +137,85 @@ impl SymBand {
         }
     }
 
-    /// `out = A q` (or `A q + B y` with `second = (B, y)`) for half-bandwidth 3, one pass over
-    /// the rows: the interior rows `3..n-3` as seven (fourteen) multiply-adds each over
+    /// `out = A q` (or `A q + B y` with `second = (B, y)`) for half-bandwidth `B` (3: every
+    /// node-major bending beam; 4: bending-torsion beams) with `D = 2 B + 1` diagonals, one
+    /// pass over the rows: the interior rows `B..n-B` as `D` (`2 D`) multiply-adds each over
     /// equal-length slices, which the compiler vectorises across rows without bounds checks;
-    /// the three rows at each end entry by entry. The same summation order as the
-    /// diagonal-by-diagonal loop of [`Self::mul`], so the same bits. `n > 6`.
-    fn mul_b3(a: &SymBand, q: &[f64], second: Option<(&SymBand, &[f64])>, out: &mut [f64]) {
+    /// the `B` rows at each end entry by entry. The same summation order as the
+    /// diagonal-by-diagonal loop of [`Self::mul`], so the same bits (tested). `n > 2 B`.
+    #[inline(always)]
+    fn mul_fixed<const B: usize, const D: usize>(a: &SymBand, q: &[f64], second: Option<(&SymBand, &[f64])>, out: &mut [f64]) {
+        debug_assert!(D == 2 * B + 1 && a.b == B && a.n > 2 * B);
         let n = a.n;
-        let m = n - 6;
-        fn diag(x: &SymBand, k: usize, n: usize, m: usize) -> &[f64] {
-            &x.band[k * n + 3..k * n + 3 + m]
+        let m = n - 2 * B;
+        fn diag<const B: usize>(x: &SymBand, k: usize, n: usize, m: usize) -> &[f64] {
+            &x.band[k * n + B..k * n + B + m]
         }
-        let da: [&[f64]; 7] = std::array::from_fn(|k| diag(a, k, n, m));
-        let qa: [&[f64]; 7] = std::array::from_fn(|k| &q[k..k + m]);
-        let o = &mut out[3..3 + m];
+        let da: [&[f64]; D] = std::array::from_fn(|k| diag::<B>(a, k, n, m));
+        let qa: [&[f64]; D] = std::array::from_fn(|k| &q[k..k + m]);
+        let o = &mut out[B..B + m];
         match second {
             None => {
                 for t in 0..m {
-                    o[t] = da[0][t] * qa[0][t]
-                        + da[1][t] * qa[1][t]
-                        + da[2][t] * qa[2][t]
-                        + da[3][t] * qa[3][t]
-                        + da[4][t] * qa[4][t]
-                        + da[5][t] * qa[5][t]
-                        + da[6][t] * qa[6][t];
+                    let mut acc = da[0][t] * qa[0][t];
+                    for k in 1..D {
+                        acc += da[k][t] * qa[k][t];
+                    }
+                    o[t] = acc;
                 }
             }
             Some((b, y)) => {
-                let db: [&[f64]; 7] = std::array::from_fn(|k| diag(b, k, n, m));
-                let yb: [&[f64]; 7] = std::array::from_fn(|k| &y[k..k + m]);
+                let db: [&[f64]; D] = std::array::from_fn(|k| diag::<B>(b, k, n, m));
+                let yb: [&[f64]; D] = std::array::from_fn(|k| &y[k..k + m]);
                 for t in 0..m {
-                    o[t] = (da[0][t] * qa[0][t] + db[0][t] * yb[0][t])
-                        + (da[1][t] * qa[1][t] + db[1][t] * yb[1][t])
-                        + (da[2][t] * qa[2][t] + db[2][t] * yb[2][t])
-                        + (da[3][t] * qa[3][t] + db[3][t] * yb[3][t])
-                        + (da[4][t] * qa[4][t] + db[4][t] * yb[4][t])
-                        + (da[5][t] * qa[5][t] + db[5][t] * yb[5][t])
-                        + (da[6][t] * qa[6][t] + db[6][t] * yb[6][t]);
+                    let mut acc = da[0][t] * qa[0][t] + db[0][t] * yb[0][t];
+                    for k in 1..D {
+                        acc += da[k][t] * qa[k][t] + db[k][t] * yb[k][t];
+                    }
+                    o[t] = acc;
                 }
             }
         }
-        // End rows: diagonals k with a column i + k - 3 inside the matrix only.
-        for (i, ks) in [(0, 3..7), (1, 2..7), (2, 1..7), (n - 3, 0..6), (n - 2, 0..5), (n - 1, 0..4)] {
-            let mut acc = 0.0;
-            match second {
-                None => {
-                    for k in ks {
-                        acc += a.band[k * n + i] * q[i + k - 3];
+        // End rows: diagonals k with a column i + k - B inside the matrix only.
+        for j in 0..B {
+            for (i, ks) in [(j, B - j..D), (n - B + j, 0..D - 1 - j)] {
+                let mut acc = 0.0;
+                match second {
+                    None => {
+                        for k in ks {
+                            acc += a.band[k * n + i] * q[i + k - B];
+                        }
+                    }
+                    Some((b, y)) => {
+                        for k in ks {
+                            acc += a.band[k * n + i] * q[i + k - B] + b.band[k * n + i] * y[i + k - B];
+                        }
                     }
                 }
+                out[i] = acc;
+            }
+        }
+    }
+
+    /// `out = A q` diagonal by diagonal, whatever the bandwidth: the reference of the
+    /// fixed-bandwidth kernels (tests).
+    #[cfg(test)]
+    pub(crate) fn mul_by_diagonals(&self, q: &[f64], second: Option<(&SymBand, &[f64])>, out: &mut [f64]) {
+        out.fill(0.0);
+        for k in 0..=2 * self.b {
+            let (da, i0, i1, j0) = self.diagonal(k);
+            let m = i1 - i0;
+            match second {
+                None => out[i0..i1].iter_mut().zip(da).zip(&q[j0..j0 + m]).for_each(|((o, a), x)| *o += a * x),
                 Some((b, y)) => {
-                    for k in ks {
-                        acc += a.band[k * n + i] * q[i + k - 3] + b.band[k * n + i] * y[i + k - 3];
-                    }
+                    let (db, _, _, _) = b.diagonal(k);
+                    out[i0..i1]
+                        .iter_mut()
+                        .zip(da.iter().zip(db))
+                        .zip(q[j0..j0 + m].iter().zip(&y[j0..j0 + m]))
+                        .for_each(|((o, (ca, cb)), (vv, yy))| *o += ca * vv + cb * yy)
                 }
             }
-            out[i] = acc;
         }
     }
 }

@@ -35,7 +35,8 @@ pub struct BandedLdlt {
     l: Vec<f64>,
     /// `1 / D[i]`.
     inv_d: Vec<f64>,
-    /// Four-row block operators for one-column solves (half-bandwidth 3 only).
+    /// Four-row block operators for one-column solves (half-bandwidths 3 and 4:
+    /// `band_blocked::BLOCKED_HALF_BANDWIDTHS`).
     blocked: Option<BlockedSweeps>,
 }
 
@@ -68,7 +69,7 @@ impl BandedLdlt {
             d[i] = s;
             inv_d[i] = 1.0 / s;
         }
-        let blocked = (b == 3).then(|| BlockedSweeps::new(&l, n));
+        let blocked = BlockedSweeps::new(&l, n, b);
         Ok(BandedLdlt { n, b, l, inv_d, blocked })
     }
 
@@ -102,8 +103,8 @@ impl BandedLdlt {
 
     /// Solve `A X = B` in place, `rhs` column-major `dim x ncols`. Allocation-free.
     /// Columns go through in groups of up to 4 ([`Self::solve_group`]); a single column of a
-    /// half-bandwidth-3 factor through the four-row blocked sweeps (`band_blocked.rs`: one
-    /// column alone is a single dependency chain, which the blocks shorten four-fold);
+    /// half-bandwidth-3 or -4 factor through the four-row blocked sweeps (`band_blocked.rs`:
+    /// one column alone is a single dependency chain, which the blocks shorten four-fold);
     /// other single columns skip their leading zeros in the forward pass.
     pub fn solve(&self, rhs: &mut [f64], ncols: usize) {
         let n = self.n;
