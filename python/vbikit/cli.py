@@ -18,12 +18,14 @@
     vbikit batch DIR_OR_TOMLS... --out DIR [--plot]
                                        every case, one result file each (named by file stem),
                                        resumable; DIR/summary.csv: each run's peaks and DAF
-    vbikit sweep CASE.toml [--out DIR] [--workers N]
+    vbikit sweep CASE.toml [--out DIR] [--workers N] [--restart]
                                        a parameter study: the case's [sweep] table (grid over
                                        dotted paths or derived parameters, quantities, samples)
                                        run in parallel; writes DIR/<name>_sweep.nc (or .zarr,
                                        .npz) and DIR/<name>_sweep.png; `vbikit check` validates
-                                       its every grid point, `vbikit run` runs its base case
+                                       its every grid point, `vbikit run` runs its base case;
+                                       finished points are kept in DIR/<name>_sweep.points, so
+                                       a killed sweep resumes (--restart: start afresh)
     vbikit check CASE.toml [--json]    validate a case (simulation or ride) as the run would,
                                        without stepping; --json prints the JSON for the core;
                                        a batch TOML: every case of the batch
@@ -187,6 +189,8 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", default=None, help="output directory (default: vbikit-out)")
     sw.add_argument("--workers", type=int, default=None, help="grid points in parallel (threads; default: one per core)")
     sw.add_argument("--no-plot", dest="plot", action="store_false", help="do not write the PNG")
+    sw.add_argument("--restart", action="store_true", help="discard the grid points an earlier run of this case "
+                    "kept in OUT/<name>_sweep.points (by default a rerun resumes from them)")
     c = sub.add_parser("check", help="validate a TOML case without running it")
     c.add_argument("case")
     c.add_argument("--json", action="store_true", help="print the JSON handed to the core")
@@ -332,7 +336,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         elif args.command == "sweep":
             from .sweep_case import run_sweep_case
             ds, written = run_sweep_case(args.case, args.out or args.out_top or "vbikit-out", workers=args.workers,
-                                         plot=args.plot, progress=_sweep_progress())
+                                         plot=args.plot, progress=_sweep_progress(), restart=args.restart)
             print(f"vbikit sweep: {ds.attrs['n_points']} grid point(s)"
                   + (f" x {ds.attrs['n_samples']} sample(s)" if ds.attrs["n_samples"] else ""))
             for w in written:

@@ -32,9 +32,13 @@ on ``workers`` and equal the individual runs bit for bit.
 
 Cost: asking for per-run and ensemble quantities together runs each point's samples twice
 (``Model.run_many`` for the per-run values, ``Model.statistics`` for the ensemble, so the
-ensemble numbers are the core's own); ask for one kind to halve it. The Dataset is built in
-memory (no stores, no resume after a kill): for studies of hours, use a batch
-(:mod:`vbikit.batch_plan`) with the same grid.
+ensemble numbers are the core's own); ask for one kind to halve it.
+
+Resuming: by default the Dataset is built in memory and a killed sweep loses everything.
+With ``out=DIR`` every grid point's values are written to ``DIR`` as soon as the point is
+done (atomically: :mod:`vbikit.sweep_store`), and a rerun with the same ``out`` reads the
+finished points instead of computing them again; the Dataset is the same, bit for bit, as an
+uninterrupted sweep's. A directory holding another sweep is refused.
 """
 
 from __future__ import annotations
@@ -232,7 +236,7 @@ def _run_point(sim: Simulation, per_run: List[Quantity], ensemble: List[Quantity
 
 
 def sweep(sim: Simulation, grid: Mapping[Key, Sequence[Any]], quantities: Sequence[Union[str, Quantity]] = DEFAULT_QUANTITIES,
-          samples: Any = None, workers: Optional[int] = None, progress: Any = None):
+          samples: Any = None, workers: Optional[int] = None, progress: Any = None, out: Any = None):
     """Run ``sim`` at every point of ``grid`` and return an ``xarray.Dataset`` of
     ``quantities`` (see the module doc).
 
@@ -243,6 +247,8 @@ def sweep(sim: Simulation, grid: Mapping[Key, Sequence[Any]], quantities: Sequen
         0..n-1) or a list of sample indices.
     workers: threads (default: one per core).
     progress: a callable ``progress(done, total)`` called after each grid point, or None.
+    out: None (in memory), or a directory where each finished grid point is written and from
+        which a rerun resumes (see the module doc and :mod:`vbikit.sweep_store`).
     """
     try:
         import xarray as xr
@@ -263,21 +269,50 @@ def sweep(sim: Simulation, grid: Mapping[Key, Sequence[Any]], quantities: Sequen
     n_s = 1 if ks is None else len(ks)
     run_vals = np.full(shape + (len(per_run), n_s), np.nan)
     ens_vals = np.full(shape + (len(ensemble),), np.nan)
+    store = None
+    if out is not None:
+        # Every point is validated (sweep_points) before the directory is touched.
+        from .sweep_store import PointStore, point_id
+        store = PointStore(out, {"case": to_json(sim), "axes": [name for name, _, _ in axes],
+                                 "quantities": [q.name for q in qs], "samples": ks})
+        coords = {p[0]: [(name, values[i]) for (name, values, _), i in zip(axes, p[0])] for p in points}
+        ids = {idx: point_id(c) for idx, c in coords.items()}
     # Many points: one point per thread, its samples in series; few points: the core spreads
     # a point's samples over the threads. Either way each run is computed alone.
     outer = workers if len(points) >= workers else 1
     inner = 1 if outer > 1 else workers
     done = 0
+    if store is not None:
+        todo = []
+        for p in points:
+            found = store.load(ids[p[0]], coords[p[0]], (len(per_run), n_s if per_run else 0), len(ensemble))
+            if found is None:
+                todo.append(p)
+                continue
+            if per_run:
+                run_vals[p[0]] = found[0]
+            ens_vals[p[0]] = found[1]
+            done += 1
+            if callable(progress):
+                progress(done, len(points))
+        outer = outer if len(todo) >= outer else 1
+        inner = 1 if outer > 1 else workers
+    else:
+        todo = points
 
     def one(p):
-        return p[0], _run_point(p[2], per_run, ensemble, ks, inner)
+        values = _run_point(p[2], per_run, ensemble, ks, inner)
+        if store is not None:
+            # In the worker: a point is kept as soon as it is done, whatever the order.
+            store.save(ids[p[0]], p[0], coords[p[0]], *values)
+        return p[0], values
 
     if outer == 1:
-        outcomes = map(one, points)
+        outcomes = map(one, todo)
         pool = None
     else:
         pool = ThreadPoolExecutor(max_workers=outer, thread_name_prefix="vbikit-sweep")
-        outcomes = pool.map(one, points)
+        outcomes = pool.map(one, todo)
     try:
         for idx, (runs, ens) in outcomes:
             if per_run:

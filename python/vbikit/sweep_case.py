@@ -13,7 +13,8 @@ The case file is an ordinary case plus a ``[sweep]`` table::
     gj_ei_ratio = [0.002, 0.006, 0.01]
 
 Outputs in DIR (default ``vbikit-out``), named after the case (its ``name``, else the file
-stem): ``<name>_sweep.nc`` (netCDF through xarray's engines; else ``.zarr``; else ``.npz``
+stem): ``<name>_sweep.points/``, every grid point's values as soon as the point is done (a
+rerun of a killed sweep computes only the rest; ``--restart`` discards them), ``<name>_sweep.nc`` (netCDF through xarray's engines; else ``.zarr``; else ``.npz``
 with every variable and coordinate, units in ``<name>__units``) and ``<name>_sweep.png``: the
 first quantity (its sample mean with a one-standard-deviation band when it has samples)
 against ``plot.x`` (default: the first axis), one line per value of ``plot.hue`` (default:
@@ -185,16 +186,23 @@ def _surface(fig, ax, ds, q: str, x: str, y: str) -> None:
 
 
 def run_sweep_case(path, out: str = "vbikit-out", workers: Optional[int] = None, plot: bool = True,
-                   progress: Any = None) -> Tuple[Any, List[str]]:
-    """Run the sweep of a case file; ``(dataset, paths written)``."""
+                   progress: Any = None, restart: bool = False) -> Tuple[Any, List[str]]:
+    """Run the sweep of a case file; ``(dataset, paths written)``. Each finished grid point is
+    kept in ``OUT/<name>_sweep.points`` (:mod:`vbikit.sweep_store`), so a rerun after a kill
+    computes only the points not yet done; ``restart`` discards those of an earlier run."""
+    import shutil
+
     from .cli import case_name
     from .sweep import sweep
     sim, table = load_sweep_case(path)
     workers = workers if workers is not None else table.get("workers")
-    ds = sweep(sim, table["grid"], quantities=table.get("quantities", ("midspan_daf", "peak_midspan_displacement")),
-               samples=table.get("samples"), workers=workers, progress=progress)
-    os.makedirs(out, exist_ok=True)
     stem = os.path.join(out, f"{case_name(os.fspath(path))}_sweep")
+    points = stem + ".points"
+    if restart and os.path.isdir(points):
+        shutil.rmtree(points)
+    ds = sweep(sim, table["grid"], quantities=table.get("quantities", ("midspan_daf", "peak_midspan_displacement")),
+               samples=table.get("samples"), workers=workers, progress=progress, out=points)
+    os.makedirs(out, exist_ok=True)
     written = [write_dataset(ds, stem)]
     if plot:
         p = table.get("plot", {})
