@@ -4,10 +4,11 @@
 //! `profile_step main_job` runs the main job (the 10 t half car over the 100 m bridge) end to
 //! end once (10 350 steps, incl. set-up and recording); `profile_step <n_el> <n_steps>` runs
 //! `simulate` on the same car over an `n_el`-element beam for `n_steps` steps (front axle on
-//! the deck from the first step); `profile_step time [repeats] [n_el]` times the main job end
-//! to end (or the case on an `n_el`
-//! beam) `repeats` times and prints the minimum and median wall time (a quick A/B check
-//! between builds; criterion's `coupled` bench is the reported measurement).
+//! the deck from the first step); `profile_step torsion [n_el] [n_steps]` the same on the
+//! bending-torsion beam (a twist DOF per node, half-bandwidth 4); `profile_step time
+//! [repeats] [n_el]` times the main job end to end (or the case on an `n_el` beam) `repeats`
+//! times and prints the minimum and median wall time (a quick A/B check between builds;
+//! criterion's `coupled` bench is the reported measurement).
 //!
 //! Build: `cargo build --release -p vbikit-benches --example profile_step`.
 
@@ -59,6 +60,17 @@ fn main() {
     }
     let s = match args.first().map(String::as_str) {
         Some("main_job") | Some("seed000") | None => spec(20, None),
+        Some("torsion") => {
+            // The bending-torsion beam of the `coupled` bench's `shape_length/fe_torsion_6`
+            // (GJ = 1.24e10 N m^2, I_b = 1.87e5 kg m^2/m), the car on the centre line.
+            let n_el: usize = args.get(1).map_or(200, |s| s.parse().expect("n_el"));
+            let n_steps: usize = args.get(2).map_or(2000, |s| s.parse().expect("n_steps"));
+            let mut s = spec(n_el, Some(n_steps as f64 * 1e-3));
+            if let Some(b) = s.bridge.as_mut() {
+                b.beam = b.beam.clone().with_uniform_torsion(1.24e10, 1.87e5);
+            }
+            s
+        }
         Some(n) => {
             let n_el: usize = n.parse().expect("n_el");
             let n_steps: usize = args.get(1).map_or(200, |s| s.parse().expect("n_steps"));

@@ -28,7 +28,7 @@ const ROWS: usize = 4;
 /// Values stored per block for half-bandwidth `b`: the strict triangle of `L_BB^-1` (6), then
 /// `G` column-major (`4 b`: the four rows' coefficients of `w_0`, then of `w_1`, ..., so that
 /// pairs of rows are contiguous and the compiler's two-lane vectors need no shuffles).
-const fn per_block(b: usize) -> usize {
+pub(super) const fn per_block(b: usize) -> usize {
     6 + ROWS * b
 }
 
@@ -113,82 +113,60 @@ impl BlockedSweeps {
     /// Solve `L D L^T x = r` in place (`x` holds `r` on entry). `l`, `inv_d`: the factor.
     pub fn solve(&self, l: &[f64], inv_d: &[f64], x: &mut [f64]) {
         match self.b {
-            3 => self.solve_fixed::<3>(l, inv_d, x),
-            4 => self.solve_fixed::<4>(l, inv_d, x),
+            3 => self.solve_b3(l, inv_d, x),
+            4 => super::band_blocked_b4::solve(self.n, &self.fwd, &self.bwd, l, inv_d, x),
             b => unreachable!("no blocked sweeps at half-bandwidth {b}"),
         }
     }
 
-    /// [`Self::solve`] with the half-bandwidth `B` known at compile time (`2 <= B <= 4`): the
-    /// window of the `B` previous unknowns lives in registers. At `B = 3` the operations and
-    /// their order are those of the half-bandwidth-3 kernel this generalises (the same bits).
-    #[inline(always)]
-    fn solve_fixed<const B: usize>(&self, l: &[f64], inv_d: &[f64], x: &mut [f64]) {
+    /// Half-bandwidth 3, the window of three previous unknowns in scalars. (Measured: the
+    /// same sweeps written once for any `B` with the window in a `[f64; B]` array ran the
+    /// 200-element bending crossing 30 % slower at `B = 3` for fewer instructions, the
+    /// window's loop-carried array not kept in registers; so each bandwidth has its own
+    /// kernel, `band_blocked_b4.rs` for 4.)
+    fn solve_b3(&self, l: &[f64], inv_d: &[f64], x: &mut [f64]) {
+        const PER_BLOCK: usize = per_block(3);
         let n = self.n;
-        let nb = ROWS * (n / ROWS);
-        // Forward: L z = r; `w` = the B unknowns before the block.
-        let mut w = [0.0; B];
-        for (blk, xs) in self.fwd.chunks_exact(per_block(B)).zip(x[..nb].chunks_exact_mut(ROWS)) {
+        let nb = 4 * (n / 4);
+        // Forward: L z = r.
+        let (mut w0, mut w1, mut w2) = (0.0, 0.0, 0.0);
+        for (blk, xs) in self.fwd.chunks_exact(PER_BLOCK).zip(x[..nb].chunks_exact_mut(4)) {
             let (r0, r1, r2, r3) = (xs[0], xs[1], xs[2], xs[3]);
             let t1 = r1 + blk[0] * r0;
             let t2 = r2 + blk[1] * r0 + blk[2] * r1;
             let t3 = r3 + blk[3] * r0 + blk[4] * r1 + blk[5] * r2;
-            let (g, t) = (&blk[6..per_block(B)], [r0, t1, t2, t3]);
-            for r in 0..ROWS {
-                let mut rest = g[ROWS + r] * w[1];
-                for m in 2..B {
-                    rest += g[ROWS * m + r] * w[m];
-                }
-                xs[r] = (t[r] - g[r] * w[0]) - rest;
+            let (g, t) = (&blk[6..18], [r0, t1, t2, t3]);
+            for r in 0..4 {
+                xs[r] = (t[r] - g[r] * w0) - (g[4 + r] * w1 + g[8 + r] * w2);
             }
-            for m in 0..B {
-                w[m] = xs[ROWS - B + m];
-            }
+            (w0, w1, w2) = (xs[1], xs[2], xs[3]);
         }
         for i in nb..n {
-            let r = &l[B * i..B * i + B];
-            let mut s = x[i];
-            for m in 0..B {
-                s -= r[m] * w[m];
-            }
+            let r = &l[3 * i..3 * i + 3];
+            let s = x[i] - r[0] * w0 - r[1] * w1 - r[2] * w2;
             x[i] = s;
-            for m in 0..B - 1 {
-                w[m] = w[m + 1];
-            }
-            w[B - 1] = s;
+            (w0, w1, w2) = (w1, w2, s);
         }
-        // Backward: L^T x = D^-1 z, bottom up; the window `v` is the B unknowns below.
+        // Backward: L^T x = D^-1 z, bottom up; the window is the three unknowns below.
         let top = n - nb;
-        let mut v = [0.0; B];
-        for (blk, (xs, ds)) in self.bwd.chunks_exact(per_block(B)).zip(x[top..].rchunks_exact_mut(ROWS).zip(inv_d[top..].rchunks_exact(ROWS))) {
+        let (mut v0, mut v1, mut v2) = (0.0, 0.0, 0.0);
+        for (blk, (xs, ds)) in self.bwd.chunks_exact(PER_BLOCK).zip(x[top..].rchunks_exact_mut(4).zip(inv_d[top..].rchunks_exact(4))) {
             let (z0, z1, z2, z3) = (xs[0] * ds[0], xs[1] * ds[1], xs[2] * ds[2], xs[3] * ds[3]);
             let t0 = z0 + blk[0] * z1 + blk[1] * z2 + blk[2] * z3;
             let t1 = z1 + blk[3] * z2 + blk[4] * z3;
             let t2 = z2 + blk[5] * z3;
-            let (h, t) = (&blk[6..per_block(B)], [t0, t1, t2, z3]);
-            for r in 0..ROWS {
-                let mut rest = h[ROWS + r] * v[1];
-                for m in 2..B {
-                    rest += h[ROWS * m + r] * v[m];
-                }
-                xs[r] = (t[r] - h[r] * v[0]) - rest;
+            let (h, t) = (&blk[6..18], [t0, t1, t2, z3]);
+            for r in 0..4 {
+                xs[r] = (t[r] - h[r] * v0) - (h[4 + r] * v1 + h[8 + r] * v2);
             }
-            for m in 0..B {
-                v[m] = xs[m];
-            }
+            (v0, v1, v2) = (xs[0], xs[1], xs[2]);
         }
         for k in (0..top).rev() {
-            // x_k = z_k - sum_{i = k+1}^{k+B} L[i][k] x_i, the window v = x_{k+1..k+B}.
-            let lk = |i: usize| if i < n { l[B * i + (k + B - i)] } else { 0.0 };
-            let mut s = x[k] * inv_d[k];
-            for m in 0..B {
-                s -= lk(k + 1 + m) * v[m];
-            }
+            // x_k = z_k - sum_{i = k+1}^{k+3} L[i][k] x_i, the window (v0, v1, v2) = x_{k+1..k+3}.
+            let lk = |i: usize| if i < n { l[3 * i + (k + 3 - i)] } else { 0.0 };
+            let s = x[k] * inv_d[k] - lk(k + 1) * v0 - lk(k + 2) * v1 - lk(k + 3) * v2;
             x[k] = s;
-            for m in (1..B).rev() {
-                v[m] = v[m - 1];
-            }
-            v[0] = s;
+            (v0, v1, v2) = (s, v0, v1);
         }
     }
 }

@@ -103,7 +103,7 @@ impl SymBand {
     pub fn mul(&self, q: &[f64], out: &mut [f64]) {
         assert!(q.len() == self.n && out.len() == self.n, "SymBand::mul: dimension mismatch");
         match self.b {
-            3 if self.n > 6 => return SymBand::mul_fixed::<3, 7>(self, q, None, out),
+            3 if self.n > 6 => return SymBand::mul_b3(self, q, None, out),
             4 if self.n > 8 => return SymBand::mul_fixed::<4, 9>(self, q, None, out),
             _ => {}
         }
@@ -120,7 +120,7 @@ impl SymBand {
         let n = a.n;
         assert!(b.n == n && b.b == a.b && v.len() == n && y.len() == n && out.len() == n, "SymBand::mul2: dimension mismatch");
         match a.b {
-            3 if n > 6 => return SymBand::mul_fixed::<3, 7>(a, v, Some((b, y)), out),
+            3 if n > 6 => return SymBand::mul_b3(a, v, Some((b, y)), out),
             4 if n > 8 => return SymBand::mul_fixed::<4, 9>(a, v, Some((b, y)), out),
             _ => {}
         }
@@ -137,9 +137,67 @@ impl SymBand {
         }
     }
 
-    /// `out = A q` (or `A q + B y` with `second = (B, y)`) for half-bandwidth `B` (3: every
-    /// node-major bending beam; 4: bending-torsion beams) with `D = 2 B + 1` diagonals, one
-    /// pass over the rows: the interior rows `B..n-B` as `D` (`2 D`) multiply-adds each over
+    /// `out = A q` (or `A q + B y` with `second = (B, y)`) for half-bandwidth 3, one pass over
+    /// the rows: the interior rows `3..n-3` as seven (fourteen) multiply-adds each over
+    /// equal-length slices, which the compiler vectorises across rows without bounds checks;
+    /// the three rows at each end entry by entry. The same summation order as the
+    /// diagonal-by-diagonal loop of [`Self::mul`], so the same bits. `n > 6`.
+    fn mul_b3(a: &SymBand, q: &[f64], second: Option<(&SymBand, &[f64])>, out: &mut [f64]) {
+        let n = a.n;
+        let m = n - 6;
+        fn diag(x: &SymBand, k: usize, n: usize, m: usize) -> &[f64] {
+            &x.band[k * n + 3..k * n + 3 + m]
+        }
+        let da: [&[f64]; 7] = std::array::from_fn(|k| diag(a, k, n, m));
+        let qa: [&[f64]; 7] = std::array::from_fn(|k| &q[k..k + m]);
+        let o = &mut out[3..3 + m];
+        match second {
+            None => {
+                for t in 0..m {
+                    o[t] = da[0][t] * qa[0][t]
+                        + da[1][t] * qa[1][t]
+                        + da[2][t] * qa[2][t]
+                        + da[3][t] * qa[3][t]
+                        + da[4][t] * qa[4][t]
+                        + da[5][t] * qa[5][t]
+                        + da[6][t] * qa[6][t];
+                }
+            }
+            Some((b, y)) => {
+                let db: [&[f64]; 7] = std::array::from_fn(|k| diag(b, k, n, m));
+                let yb: [&[f64]; 7] = std::array::from_fn(|k| &y[k..k + m]);
+                for t in 0..m {
+                    o[t] = (da[0][t] * qa[0][t] + db[0][t] * yb[0][t])
+                        + (da[1][t] * qa[1][t] + db[1][t] * yb[1][t])
+                        + (da[2][t] * qa[2][t] + db[2][t] * yb[2][t])
+                        + (da[3][t] * qa[3][t] + db[3][t] * yb[3][t])
+                        + (da[4][t] * qa[4][t] + db[4][t] * yb[4][t])
+                        + (da[5][t] * qa[5][t] + db[5][t] * yb[5][t])
+                        + (da[6][t] * qa[6][t] + db[6][t] * yb[6][t]);
+                }
+            }
+        }
+        // End rows: diagonals k with a column i + k - 3 inside the matrix only.
+        for (i, ks) in [(0, 3..7), (1, 2..7), (2, 1..7), (n - 3, 0..6), (n - 2, 0..5), (n - 1, 0..4)] {
+            let mut acc = 0.0;
+            match second {
+                None => {
+                    for k in ks {
+                        acc += a.band[k * n + i] * q[i + k - 3];
+                    }
+                }
+                Some((b, y)) => {
+                    for k in ks {
+                        acc += a.band[k * n + i] * q[i + k - 3] + b.band[k * n + i] * y[i + k - 3];
+                    }
+                }
+            }
+            out[i] = acc;
+        }
+    }
+    /// `out = A q` (or `A q + B y` with `second = (B, y)`) for half-bandwidth `B` with
+    /// `D = 2 B + 1` diagonals (used at 4, bending-torsion beams; 3 keeps its hand-unrolled
+    /// [`Self::mul_b3`], which this equals at 3 bit for bit), one pass over the rows: the interior rows `B..n-B` as `D` (`2 D`) multiply-adds each over
     /// equal-length slices, which the compiler vectorises across rows without bounds checks;
     /// the `B` rows at each end entry by entry. The same summation order as the
     /// diagonal-by-diagonal loop of [`Self::mul`], so the same bits (tested). `n > 2 B`.

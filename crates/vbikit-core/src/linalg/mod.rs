@@ -10,6 +10,7 @@
 //!   run (and every thread of a parallel ensemble) takes its own copy.
 
 pub mod band_blocked;
+mod band_blocked_b4;
 pub mod band_matrix;
 pub mod banded;
 pub mod dense;
