@@ -195,12 +195,14 @@ impl SymBand {
             out[i] = acc;
         }
     }
+
     /// `out = A q` (or `A q + B y` with `second = (B, y)`) for half-bandwidth `B` with
     /// `D = 2 B + 1` diagonals (used at 4, bending-torsion beams; 3 keeps its hand-unrolled
-    /// [`Self::mul_b3`], which this equals at 3 bit for bit), one pass over the rows: the interior rows `B..n-B` as `D` (`2 D`) multiply-adds each over
-    /// equal-length slices, which the compiler vectorises across rows without bounds checks;
-    /// the `B` rows at each end entry by entry. The same summation order as the
-    /// diagonal-by-diagonal loop of [`Self::mul`], so the same bits (tested). `n > 2 B`.
+    /// [`Self::mul_b3`], which this equals at 3 bit for bit), one pass over the rows: the
+    /// interior rows `B..n-B` as `D` (`2 D`) multiply-adds each over equal-length slices,
+    /// which the compiler vectorises across rows; the `B` rows at each end entry by entry.
+    /// The same summation order as the diagonal-by-diagonal loop of [`Self::mul`], so the
+    /// same bits (tested). `n > 2 B`.
     #[inline(always)]
     fn mul_fixed<const B: usize, const D: usize>(a: &SymBand, q: &[f64], second: Option<(&SymBand, &[f64])>, out: &mut [f64]) {
         debug_assert!(D == 2 * B + 1 && a.b == B && a.n > 2 * B);
