@@ -53,6 +53,19 @@ def test_free_field_of_a_slow_load_is_boussinesq():
     assert np.allclose(res.receiver_velocity[1:-1, 0], np.gradient(u, res.receiver_time)[1:-1], rtol=0, atol=1e-9 * bouss / 5e-4)
 
 
+def test_without_a_source_spacing_the_run_takes_the_ripple_rule_limit():
+    # 2 sigma v = 2 * 2 ms * 5 m/s = 0.02 m: the default is that limit (below the 0.25 m cap),
+    # never refused, and the same run as 0.02 given, bit for bit.
+    def run(**spacing):
+        track = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(1.0, 8.0)],
+                         kernel_duration=0.03, ground_duration=0.3, **spacing)
+        return vb.simulate(moving_force_run(track, dt=5e-4, duration=0.1))
+    a, b = run(), run(source_spacing=0.02)
+    assert vb.Track(rail=KELVIN).source_spacing is None
+    assert np.array_equal(a.receiver_displacement, b.receiver_displacement)
+    assert np.array_equal(a.contact_force, b.contact_force)
+
+
 def test_receiver_outputs_in_files_and_plots(tmp_path):
     pytest.importorskip("matplotlib")
     track = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[(0.0, 8.0), (0.0, -24.0)],

@@ -86,9 +86,9 @@ class Track(ck.Config):
     distance_step: spacing [m] of the distances at which the rail is sampled.
     source_spacing: spacing [m] of the source points carrying the contact forces into the
         ground; receivers must be at least this far from every rail line. At most
-        2 sigma v (sigma: the ground's smoothing time, v: the speed; a coarser spacing, which
-        shows as a ripple at v / source_spacing, is refused with a ConfigError naming the
-        limit).
+        2 sigma v (sigma: the ground's smoothing time, v: the fastest speed; a coarser spacing,
+        which shows as a ripple at v / source_spacing, is refused with a ConfigError naming the
+        limit). None (default): that limit, at most 0.25 m.
     ground_duration: length of the ground kernels [s] (beyond the Rayleigh arrival from the
         farthest source point that matters).
     receiver_every: the receivers are computed every this many time steps (the ground's
@@ -110,7 +110,7 @@ class Track(ck.Config):
     receivers: Tuple[Receiver, ...] = ()
     kernel_duration: float = 0.5
     distance_step: float = 0.05
-    source_spacing: float = 0.25
+    source_spacing: Optional[float] = None
     ground_duration: float = 1.0
     receiver_every: int = 1
     quadrature: str = "product_integration"
@@ -137,7 +137,8 @@ class Track(ck.Config):
         # with a ground, the providers' own rules) are the core's.
         self._set("receiver_every", ck.integer("receiver_every", self.receiver_every, 0))
         for name in ("kernel_duration", "distance_step", "source_spacing", "ground_duration"):
-            self._set(name, ck.finite(name, getattr(self, name)))
+            if name != "source_spacing" or self.source_spacing is not None:
+                self._set(name, ck.finite(name, getattr(self, name)))
         ck.text("quadrature", self.quadrature, QUADRATURES)
         ck.text("engine", self.engine, ENGINES)
         ck.text("method", self.method, METHODS)

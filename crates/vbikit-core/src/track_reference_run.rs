@@ -173,6 +173,14 @@ pub fn prepare(
             }
             let dt_g = dt * spec.receiver_every as f64;
             let n_g = lags(spec.ground_duration, dt_g);
+            // The spacing rule with the fastest speed a contact reaches in the run.
+            let mut v_max = 0.0f64;
+            for j in 0..contacts.len() {
+                for m in 0..n_steps as i64 {
+                    v_max = v_max.max((track.position(j, m + 1) - track.position(j, m)).abs() / dt);
+                }
+            }
+            let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v_max, "track.source_spacing", "track.ground")?;
             crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
             Some(PreparedReceivers::new(
                 g.as_ref(),
@@ -180,7 +188,7 @@ pub fn prepare(
                 &lines,
                 &sources,
                 (lo, hi),
-                spec.source_spacing,
+                spacing,
                 dt_g,
                 n_g,
                 spec.quadrature,

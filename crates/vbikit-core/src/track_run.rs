@@ -145,21 +145,9 @@ pub fn prepare(
             let x_end = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
             let dt_g = dt * spec.receiver_every as f64;
             let n_g = lags(spec.ground_duration, dt_g);
-            crate::track::receivers::check_source_spacing(g.as_ref(), spec.source_spacing, &sources, "track.source_spacing", "track.ground")?;
+            let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v.abs(), "track.source_spacing", "track.ground")?;
             crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
-            Some(PreparedReceivers::new(
-                g.as_ref(),
-                &points,
-                &lines,
-                &sources,
-                x_end,
-                spec.source_spacing,
-                dt_g,
-                n_g,
-                spec.quadrature,
-                "track.ground",
-                "track.receivers",
-            )?)
+            Some(PreparedReceivers::new(g.as_ref(), &points, &lines, &sources, x_end, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?)
         }
         _ => None,
     };

@@ -65,6 +65,36 @@ fn a_source_spacing_above_the_band_limit_rule_is_refused() {
     assert!(run(&spec(sigma, limit)).is_ok());
 }
 
+/// A track that gives no spacing takes the rule's limit (here 2 sigma |v| = 0.2 m, below the
+/// 0.25 m cap): never refused, and the same run as the limit given explicitly, bit for bit.
+#[test]
+fn without_a_spacing_the_run_takes_the_rule_limit() {
+    let sigma = 5e-3;
+    let mut default = spec(sigma, 0.0);
+    default.track.as_mut().unwrap().source_spacing = None;
+    let a = run(&default).expect("a default spacing is never refused");
+    let b = run(&spec(sigma, 2.0 * sigma * V)).unwrap();
+    let (ta, tb) = (a.into_table(), b.into_table());
+    assert_eq!(ta.len(), tb.len());
+    for (x, y) in ta.iter().zip(&tb) {
+        assert_eq!(x.name, y.name);
+        assert!(x.as_f64().iter().zip(y.as_f64()).all(|(p, q)| p.to_bits() == q.to_bits()), "{} differs", x.name);
+    }
+    // Faster, the limit passes the cap: at 30 m/s 2 sigma |v| = 0.3 m, the run takes 0.25 m.
+    let fast = |mut s: SimulationSpec| {
+        s.vehicles[0].speed = serde_json::from_value(json!({"type": "constant", "value": 30.0})).unwrap();
+        s
+    };
+    let mut capped = fast(spec(sigma, 0.0));
+    capped.track.as_mut().unwrap().source_spacing = None;
+    let c = run(&capped).unwrap().into_table();
+    let d = run(&fast(spec(sigma, 0.25))).unwrap().into_table();
+    assert_eq!(c.len(), d.len());
+    for (x, y) in c.iter().zip(&d) {
+        assert!(x.as_f64().iter().zip(y.as_f64()).all(|(p, q)| p.to_bits() == q.to_bits()), "{} differs", x.name);
+    }
+}
+
 /// Largest amplitude of the discrete Fourier transform of `v` (sampled at `dt`) over the
 /// band `[f_lo, f_hi]` [Hz], on a 0.25 Hz grid.
 fn band_peak(v: &[f64], dt: f64, f_lo: f64, f_hi: f64) -> f64 {

@@ -61,7 +61,7 @@ pub trait GreensFunction: Send + Sync {
     /// The standard deviation [s] of the Gaussian that band-limits the response in time, for
     /// a provider that is band-limited so (the elastic half-space); `None` (the default)
     /// otherwise. The receivers' source-point spacing is checked against it
-    /// (`receivers::check_source_spacing`).
+    /// (`receivers::source_spacing`).
     fn band_limit(&self) -> Option<f64> {
         None
     }

@@ -34,8 +34,9 @@
 //!   `exp(-(2 pi sigma v / l0)^2 / 2)`. The spacing must make it negligible: `l0 <= 2 sigma |v|`
 //!   (e.g. 0.1 m at 40 km/h with `sigma` = 5 ms), where the ripple at `v / l0` is attenuated to
 //!   `exp(-pi^2 / 2)` = 0.72 % of its amplitude without the band limit; a coarser spacing is
-//!   refused before computing ([`check_source_spacing`], a `ConfigError` on
-//!   `track.source_spacing` naming the limit). A ground provider without a declared Gaussian
+//!   refused before computing ([`source_spacing`], a `ConfigError` on
+//!   `track.source_spacing` naming the limit), and a track that gives no spacing takes the
+//!   limit (at most 0.25 m), so that a default is never refused. A ground provider without a declared Gaussian
 //!   band limit (`GreensFunction::band_limit`, e.g. user-sampled responses) is not checked. A
 //!   moving-source integration inside the provider would remove the rule (not built).
 
@@ -45,25 +46,34 @@ use super::greens::{GreensFunction, SurfacePoint};
 use super::kernel::{check_samples, pair_weights, samples_needed, Quadrature};
 use crate::error::{CoreError, Result};
 
-/// The source-point spacing rule of the module doc: `spacing` [m] must be at most
-/// `2 sigma |v|`, with `sigma` [s] the ground's Gaussian band limit and `|v|` [m/s] the fastest
-/// contact's speed (no rule for a standing load, nor for a ground without a declared band
-/// limit). `field` names the spacing, `gfield` the ground provider, in the error.
-pub fn check_source_spacing(ground: &dyn GreensFunction, spacing: f64, contacts: &[SourceContact], field: &str, gfield: &str) -> Result<()> {
-    let Some(sigma) = ground.band_limit() else { return Ok(()) };
-    let v = contacts.iter().fold(0.0f64, |m, c| m.max(c.speed.abs()));
-    let limit = 2.0 * sigma * v;
-    if v > 0.0 && spacing > limit * (1.0 + 1e-9) {
-        return Err(CoreError::config(
-            field,
-            spacing,
-            format!(
-                "must be at most 2 sigma |v| = {limit:.4e} m ({gfield} band-limited by a Gaussian of sigma = {sigma} s, contacts at {v} m/s): a coarser spacing shows a ripple at v / spacing = {:.1} Hz in the receivers' velocity and acceleration",
-                v / spacing
-            ),
-        ));
+/// Source-point spacing [m] taken when a track gives none and the rule below allows more.
+pub const DEFAULT_SOURCE_SPACING: f64 = 0.25;
+
+/// The source-point spacing of a run [m], and its rule (the module doc): a given `spacing`
+/// must be at most `2 sigma |v|`, with `sigma` [s] the ground's Gaussian band limit and
+/// `v_max` [m/s] the fastest speed of a contact in the run (no rule for a standing load, nor
+/// for a ground without a declared band limit). Without a given spacing the run takes the
+/// rule's limit, at most [`DEFAULT_SOURCE_SPACING`]: a default must never be refused, and
+/// the limit keeps the ripple at `v / spacing` at its documented level (`exp(-pi^2 / 2)`).
+/// `field` names the spacing, `gfield` the ground provider, in the error.
+pub fn source_spacing(ground: &dyn GreensFunction, spacing: Option<f64>, v_max: f64, field: &str, gfield: &str) -> Result<f64> {
+    let limit = ground.band_limit().filter(|_| v_max > 0.0).map(|sigma| (sigma, 2.0 * sigma * v_max));
+    let Some(spacing) = spacing else {
+        return Ok(limit.map_or(DEFAULT_SOURCE_SPACING, |(_, l)| l.min(DEFAULT_SOURCE_SPACING)));
+    };
+    if let Some((sigma, limit)) = limit {
+        if spacing > limit * (1.0 + 1e-9) {
+            return Err(CoreError::config(
+                field,
+                spacing,
+                format!(
+                    "must be at most 2 sigma |v| = {limit:.4e} m ({gfield} band-limited by a Gaussian of sigma = {sigma} s, contacts at up to {v_max} m/s): a coarser spacing shows a ripple at v / spacing = {:.1} Hz in the receivers' velocity and acceleration; leave it out to take the limit",
+                    v_max / spacing
+                ),
+            ));
+        }
     }
-    Ok(())
+    Ok(spacing)
 }
 
 /// Multiply-adds of one receiver step above which splitting the receivers across threads

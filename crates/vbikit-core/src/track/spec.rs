@@ -27,9 +27,6 @@ fn default_kernel_duration() -> f64 {
 fn default_distance_step() -> f64 {
     0.05
 }
-fn default_source_spacing() -> f64 {
-    0.25
-}
 fn default_ground_duration() -> f64 {
     1.0
 }
@@ -69,9 +66,11 @@ pub struct TrackSpec {
     /// Spacing of the distance grid on which the rail provider is sampled [m].
     #[serde(default = "default_distance_step")]
     pub distance_step: f64,
-    /// Spacing of the source points that carry the contact forces into the ground [m].
-    #[serde(default = "default_source_spacing")]
-    pub source_spacing: f64,
+    /// Spacing of the source points that carry the contact forces into the ground [m]; at most
+    /// `2 sigma |v|` for a band-limited ground. `None` (the default): that limit, at most
+    /// 0.25 m (`receivers::source_spacing`).
+    #[serde(default)]
+    pub source_spacing: Option<f64>,
     /// Length of the ground kernels [s] (longer than the Rayleigh arrival from the farthest
     /// source point that matters).
     #[serde(default = "default_ground_duration")]
@@ -114,7 +113,9 @@ impl TrackSpec {
         let f = |n: &str| format!("{field}.{n}");
         require_positive(&f("kernel_duration"), self.kernel_duration)?;
         require_positive(&f("distance_step"), self.distance_step)?;
-        require_positive(&f("source_spacing"), self.source_spacing)?;
+        if let Some(spacing) = self.source_spacing {
+            require_positive(&f("source_spacing"), spacing)?;
+        }
         require_positive(&f("ground_duration"), self.ground_duration)?;
         if self.receiver_every == 0 {
             return Err(CoreError::config(f("receiver_every"), 0, "must be >= 1"));
