@@ -639,6 +639,9 @@ pub(crate) fn reduce_histories(o: &mut SimulationResult) {
         o.daf_displacement = dynamic_amplification(&pe[0].peak_abs(), &pe[4].peak_abs());
         o.daf_bending_moment = dynamic_amplification(&pe[3].peak_abs(), &pe[5].peak_abs());
     }
+    if n_p > 0 && !o.twist.is_empty() && o.twist.len() == n_t * n_p {
+        push_extremes(&mut red, "twist", "position", "rad", &feed(&o.twist, n_p));
+    }
     for (i, v) in o.vehicles.iter().enumerate() {
         let n = v.dof_names.len();
         for (q, h) in [("displacement", &v.displacement), ("velocity", &v.velocity), ("acceleration", &v.acceleration)] {

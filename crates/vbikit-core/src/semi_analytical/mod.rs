@@ -29,12 +29,16 @@
 //! sampled at the step ends instead, so short wavelengths need a step well below
 //! wavelength / speed).
 //!
-//! Scope, refused with a `ConfigError` otherwise: a bridge in modal form
-//! (`bridge.form = modal`, its `n_modes` bending modes), one uniform span pinned at both ends
-//! (the closed-form modes), or no bridge; wheels with a tyre on a vehicle DOF or moving forces
-//! (no `contact_mass`); no energy output. The `scheme` of the spec is not used.
-//! Torsion: give `torsion` (GJ, I_b, n_T, damping); a wheel at lateral position y then loads
-//! the torsion modes through `y psi_l(x)` (deck point `(x, y)` moves by `w + y theta`).
+//! Scope, refused with a `ConfigError` otherwise: a bridge in modal form (`bridge.form =
+//! modal` or `bending_torsion_modal`), one uniform span pinned at both ends (the closed-form
+//! modes), or no bridge; wheels with a tyre on a vehicle DOF or moving forces (no
+//! `contact_mass`); no energy output. The `scheme` of the spec is not used.
+//! Torsion comes from the bridge, as the Newmark path reads it (`bridge.rs`): the beam's
+//! `torsional_stiffness` GJ and `polar_mass_per_length` I_b, its Rayleigh damping, and the
+//! modes of its form. A wheel at lateral position y then loads the torsion modes through
+//! `y psi_l(x)`, and a deck point `(x, y)` (`outputs.lateral_positions`) moves by
+//! `w + y theta`; the twist is recorded at the output positions. `solver.torsion` is a
+//! deprecated alias for a beam without torsion properties (refused beside them).
 //!
 //! When to choose which: see the README's section on the solvers (measured costs there).
 
@@ -53,7 +57,7 @@ use crate::coupling::kinematics::Kinematics;
 use crate::coupling::step::Contact;
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
-use crate::simulation::{SimulationResult, SimulationSpec, StructureForm};
+use crate::simulation::{SimulationResult, SimulationSpec};
 use crate::vehicle::Vehicle;
 use run::Progress;
 use run::RecordPlan;
@@ -91,26 +95,7 @@ impl SemiAnalyticalModel {
                 }
                 None
             }
-            Some(b) => {
-                let n_b = match b.form {
-                    StructureForm::Modal { n_modes } => n_modes,
-                    StructureForm::BendingTorsionModal { .. } => {
-                        return Err(CoreError::config(
-                            "bridge.form",
-                            "bending_torsion_modal",
-                            "the semi-analytical solver takes its torsion modes from solver.torsion (closed form): give form = modal with n_modes (or use solver = newmark)",
-                        ))
-                    }
-                    StructureForm::Fe => {
-                        return Err(CoreError::config(
-                            "bridge.form",
-                            "fe",
-                            "the semi-analytical solver works on the closed-form modes: give form = modal with n_modes (or use solver = newmark)",
-                        ))
-                    }
-                };
-                Some(ClosedFormBridge::new(&b.beam, n_b, rayleigh, sa.torsion.as_ref(), "bridge.beam", "solver.torsion")?)
-            }
+            Some(b) => Some(ClosedFormBridge::new(&b.beam, &b.form, rayleigh, sa.torsion.as_ref(), "bridge")?),
         };
         if spec.outputs.energy {
             return Err(CoreError::config("outputs.energy", true, "energy terms are recorded by the Newmark solver only"));
@@ -160,6 +145,8 @@ impl SemiAnalyticalModel {
             positions,
             node_x: spec.bridge.as_ref().map_or(vec![], |b| b.beam.node_x.clone()),
             all_nodes: spec.outputs.all_nodes && spec.bridge.is_some(),
+            lateral: spec.outputs.lateral_positions.clone().unwrap_or_default(),
+            twist: spec.bridge.as_ref().is_some_and(|b| b.beam.has_torsion()) || sa.torsion.is_some(),
             every: spec.outputs.every.max(1),
             vehicle_names: vehicles.iter().zip(&offsets).map(|(v, &o)| (v.name.clone(), v.dof_names.clone(), o)).collect(),
             wheel_vehicle: contacts.iter().map(|c| c.vehicle).collect(),

@@ -17,6 +17,10 @@ pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
 #[derive(Debug, Clone)]
 pub struct RecordPlan {
     pub positions: Vec<f64>,
+    /// Lateral coordinate y [m] of each output position (empty: the centre line).
+    pub lateral: Vec<f64>,
+    /// Record the twist at the output positions (the beam has torsion).
+    pub twist: bool,
     pub node_x: Vec<f64>,
     pub all_nodes: bool,
     pub every: usize,
@@ -175,20 +179,22 @@ pub fn run(
     Ok((rec.finish(plan, n_steps), counts))
 }
 
-/// Mass-normalised bending shape of the closed-form bridge at x (value and second
-/// derivative), one entry per bending mode.
-fn bending_rows(sys: &CoupledSystem, x: f64) -> (Vec<f64>, Vec<f64>) {
+/// Mass-normalised shape of the closed-form bridge at the deck point `(x, y)` (value and
+/// second x-derivative), one entry per mode (bending, then torsion).
+fn shape_rows(sys: &CoupledSystem, x: f64, y: f64) -> (Vec<f64>, Vec<f64>) {
     let Some(b) = &sys.bridge else { return (vec![], vec![]) };
     let nm = b.n_modes();
     let (mut n, mut dn, mut ddn) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
-    b.shape_at(x, 0.0, &mut n, &mut dn, &mut ddn);
+    b.shape_at(x, y, &mut n, &mut dn, &mut ddn);
     (n, ddn)
 }
 
 struct Recording {
     out: SimulationResult,
+    /// Rows at the output points `(x, y)`: displacement, bending moment (centre line), twist.
     disp: Vec<Vec<f64>>,
     moment: Vec<Vec<f64>>,
+    twist: Vec<Vec<f64>>,
     nodes: Vec<Vec<f64>>,
     deck_peak_abs: f64,
 }
@@ -210,10 +216,17 @@ impl Recording {
         out.deck_peak_time = f64::NAN;
         out.time.reserve(n_steps + 1);
         let ei = sys.bridge.as_ref().map_or(0.0, |b| b.flexural_rigidity);
-        let disp = plan.positions.iter().map(|&x| bending_rows(sys, x).0).collect();
-        let moment = plan.positions.iter().map(|&x| bending_rows(sys, x).1.iter().map(|v| ei * v).collect()).collect();
-        let nodes = if sys.bridge.is_some() { plan.node_x.iter().map(|&x| bending_rows(sys, x).0).collect() } else { vec![] };
-        Recording { out, disp, moment, nodes, deck_peak_abs: -1.0 }
+        let y_of = |p: usize| plan.lateral.get(p).copied().unwrap_or(0.0);
+        let disp = plan.positions.iter().enumerate().map(|(p, &x)| shape_rows(sys, x, y_of(p)).0).collect();
+        let moment = plan.positions.iter().map(|&x| shape_rows(sys, x, 0.0).1.iter().map(|v| ei * v).collect()).collect();
+        // theta = w(x, 1) - w(x, 0): the shape is linear in y.
+        let twist = if plan.twist && sys.bridge.is_some() {
+            plan.positions.iter().map(|&x| shape_rows(sys, x, 1.0).0.iter().zip(shape_rows(sys, x, 0.0).0).map(|(a, b)| a - b).collect()).collect()
+        } else {
+            vec![]
+        };
+        let nodes = if sys.bridge.is_some() { plan.node_x.iter().map(|&x| shape_rows(sys, x, 0.0).0).collect() } else { vec![] };
+        Recording { out, disp, moment, twist, nodes, deck_peak_abs: -1.0 }
     }
 
     fn record(&mut self, sys: &mut CoupledSystem, plan: &RecordPlan, profiles: &[Profile], t: f64, p: &DVector<f64>, step: usize) {
@@ -241,29 +254,32 @@ impl Recording {
             }
         }
         let Some(b) = &sys.bridge else { return };
-        let nb = b.n_bending;
-        let q = |row: &[f64], base: usize, src: &DVector<f64>| -> f64 { (0..nb).map(|k| row[k] * src[base + n_z + k]).sum() };
+        let nq = b.n_modes();
+        let q = |row: &[f64], base: usize, src: &DVector<f64>| -> f64 { (0..nq).map(|k| row[k] * src[base + n_z + k]).sum() };
         for (dr, mr) in self.disp.iter().zip(&self.moment) {
             o.displacement.push(q(dr, n, p));
             o.velocity.push(q(dr, 0, p));
             o.acceleration.push(q(dr, 0, &pdot));
             o.bending_moment.push(q(mr, n, p));
         }
+        for tr in &self.twist {
+            o.twist.push(q(tr, n, p));
+        }
         // Quasi-static: the static wheel loads on the deck, the same truncated modes,
-        // q_k = -sum_j W_j phi_k(x_j) / w_k^2.
-        let mut q_static = vec![0.0; nb];
+        // q_k = -sum_j W_j s_k(x_j, y_j) / w_k^2.
+        let mut q_static = vec![0.0; nq];
         for j in 0..sys.wheels.len() {
             let (x, _) = sys.wheel_x(j, t);
             if b.on_deck(x) {
-                let (row, _) = bending_rows(sys, x);
-                for k in 0..nb {
+                let (row, _) = shape_rows(sys, x, sys.wheels[j].y);
+                for k in 0..nq {
                     q_static[k] -= sys.wheels[j].static_load * row[k] / b.omega2[k];
                 }
             }
         }
         for (dr, mr) in self.disp.iter().zip(&self.moment) {
-            o.static_displacement.push((0..nb).map(|k| dr[k] * q_static[k]).sum());
-            o.static_bending_moment.push((0..nb).map(|k| mr[k] * q_static[k]).sum());
+            o.static_displacement.push((0..nq).map(|k| dr[k] * q_static[k]).sum());
+            o.static_bending_moment.push((0..nq).map(|k| mr[k] * q_static[k]).sum());
         }
         for (row, &x) in self.nodes.iter().zip(&plan.node_x) {
             let w = q(row, n, p);
