@@ -195,9 +195,28 @@ pub enum Solver {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SemiAnalyticalSpec {
-    /// Torsion of the bridge; default none (bending only).
+    /// Deprecated: give the torsion on the bridge (the beam's `torsional_stiffness` and
+    /// `polar_mass_per_length`, `form = bending_torsion_modal`). Still read for a beam without
+    /// torsion properties; refused beside them.
     #[serde(default)]
     pub torsion: Option<TorsionSpec>,
+    /// How the road's harmonic parts enter each step (see `semi_analytical::harmonic`).
+    #[serde(default)]
+    pub roughness_integrals: RoughnessIntegrals,
+}
+
+/// How the semi-analytical solver integrates a road profile's harmonic parts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RoughnessIntegrals {
+    /// A harmonic road (the exact harmonic synthesis) in closed form over each step: every
+    /// harmonic is `exp(i Omega t)` under a wheel at constant speed, integrated exactly against
+    /// each mode (the eccentric flexible vehicle paper's eqs 41-45); other profiles, and wheels
+    /// changing speed within a step, by the first-order hold.
+    #[default]
+    ClosedForm,
+    /// Every profile sampled at the step ends and taken linear between them.
+    FirstOrderHold,
 }
 
 /// Torsion of the bridge (uniform, simply supported without warping restraint).

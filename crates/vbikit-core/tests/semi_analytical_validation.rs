@@ -47,7 +47,7 @@ fn run_spec(
 }
 
 fn semi(torsion: Option<TorsionSpec>) -> Solver {
-    Solver::SemiAnalytical(SemiAnalyticalSpec { torsion })
+    Solver::SemiAnalytical(SemiAnalyticalSpec { torsion, ..Default::default() })
 }
 
 fn run(spec: &SimulationSpec) -> SimulationResult {

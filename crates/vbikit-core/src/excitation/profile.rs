@@ -208,6 +208,30 @@ impl Profile {
         }
     }
 
+    /// The harmonic sums the profile holds (itself, or parts of a sum): the exact harmonic
+    /// synthesis (`method = "harmonic_exact"`), whose every part is `amp cos(2 pi freq (x -
+    /// x_ref) + phase)`. Empty for every other profile (sampled, analytic shapes, wheels).
+    /// The semi-analytical solver integrates these parts in closed form.
+    pub fn harmonic_parts(&self) -> Vec<&Harmonics> {
+        match &self.kind {
+            Kind::Harmonic { h, .. } => vec![h],
+            Kind::Sum { parts, .. } => parts.iter().flat_map(Profile::harmonic_parts).collect(),
+            _ => vec![],
+        }
+    }
+
+    /// [`Profile::eval`] without the parts [`Profile::harmonic_parts`] lists.
+    pub fn eval_without_harmonics(&self, x: f64) -> [f64; 3] {
+        match &self.kind {
+            Kind::Harmonic { .. } => [0.0; 3],
+            Kind::Sum { parts, .. } => parts.iter().fold([0.0; 3], |acc, p| {
+                let r = p.eval_without_harmonics(x);
+                [acc[0] + r[0], acc[1] + r[1], acc[2] + r[2]]
+            }),
+            _ => self.eval(x),
+        }
+    }
+
     /// The samples of a sampled profile (knots, values), e.g. to plot or analyse a
     /// synthesised road; `None` for analytic profiles.
     pub fn samples(&self) -> Option<(Vec<f64>, Vec<f64>)> {

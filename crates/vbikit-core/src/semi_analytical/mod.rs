@@ -43,11 +43,12 @@
 //! When to choose which: see the README's section on the solvers (measured costs there).
 
 pub mod bridge;
+pub mod harmonic;
 pub mod propagate;
 pub mod run;
 pub mod system;
 
-pub use crate::simulation::{SemiAnalyticalSpec, TorsionSpec};
+pub use crate::simulation::{RoughnessIntegrals, SemiAnalyticalSpec, TorsionSpec};
 pub use bridge::ClosedFormBridge;
 pub use run::PropagationCounts;
 
@@ -70,6 +71,7 @@ pub struct SemiAnalyticalModel {
     /// Static stiffness on rigid ground of each vehicle (for the initial equilibrium), its
     /// DOF offset and its wheels (indices into the system's wheels).
     vehicles: Vec<(DMatrix<f64>, usize, Vec<usize>)>,
+    roughness: RoughnessIntegrals,
     dt: f64,
     n_steps: usize,
 }
@@ -152,7 +154,7 @@ impl SemiAnalyticalModel {
             wheel_vehicle: contacts.iter().map(|c| c.vehicle).collect(),
         };
         let vehicles = vehicles.iter().zip(offsets).zip(per_vehicle).map(|((v, o), w)| (v.stiffness_on_ground(), o, w)).collect();
-        Ok(SemiAnalyticalModel { system, plan, vehicles, dt: spec.time_step, n_steps })
+        Ok(SemiAnalyticalModel { system, plan, vehicles, roughness: sa.roughness_integrals, dt: spec.time_step, n_steps })
     }
 
     /// Run once on `profiles`; also returns how the intervals were propagated.
@@ -183,7 +185,7 @@ impl SemiAnalyticalModel {
                 p0[n + off + d] = z0[d];
             }
         }
-        run::run(&mut sys, &self.plan, profiles, p0, self.dt, self.n_steps, progress)
+        run::run(&mut sys, &self.plan, profiles, self.roughness, p0, self.dt, self.n_steps, progress)
     }
 
     pub fn run(&self, profiles: &[Profile], progress: Progress<'_>) -> Result<SimulationResult> {

@@ -24,6 +24,7 @@ use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
 use faer::{Mat, Par};
 use nalgebra::{Complex, DMatrix, DVector};
 
+use super::harmonic::HarmonicLoad;
 use crate::linear::discrete::expm;
 
 type C64 = Complex<f64>;
@@ -119,6 +120,47 @@ impl Decomposition {
             phi2.push(f2 * h);
         }
         StepFactors { h, e, phi1, phi2 }
+    }
+
+    /// `exp(-alpha_j h)` of every mode (the factors' first part).
+    pub fn decay(f: &StepFactors) -> &[C64] {
+        &f.e
+    }
+
+    /// [`Self::propagate`] plus the closed-form harmonic road loads of `loads`
+    /// (`harmonic.rs`): `p(h) = Re U (v_FOH + sum_w (sa_w . U^-1 b_a,w + sb_w . U^-1 b_b,w))`.
+    pub fn propagate_with(&self, f: &StepFactors, p0: &DVector<f64>, f0: &DVector<f64>, f1: &DVector<f64>, loads: &[HarmonicLoad]) -> DVector<f64> {
+        if loads.is_empty() {
+            return self.propagate(f, p0, f0, f1);
+        }
+        let n = p0.len();
+        let cols = 3 + 2 * loads.len();
+        let rhs = DMatrix::<C64>::from_fn(n, cols, |i, c| {
+            let v = match c {
+                0 => p0[i],
+                1 => f0[i],
+                2 => f1[i] - f0[i],
+                _ => {
+                    let l = &loads[(c - 3) / 2];
+                    if (c - 3) % 2 == 0 {
+                        l.b_a[i]
+                    } else {
+                        l.b_b[i]
+                    }
+                }
+            };
+            C64::new(v, 0.0)
+        });
+        let y = self.lu.solve(&rhs).expect("factor checked non-singular when decomposed");
+        let v = DVector::<C64>::from_fn(n, |j, _| {
+            let mut v = f.e[j] * y[(j, 0)] + f.phi1[j] * y[(j, 1)] + f.phi2[j] * y[(j, 2)];
+            for (w, l) in loads.iter().enumerate() {
+                v += l.sa[j] * y[(j, 3 + 2 * w)] + l.sb[j] * y[(j, 4 + 2 * w)];
+            }
+            v
+        });
+        let out = &self.u * v;
+        DVector::from_fn(n, |i, _| out[i].re)
     }
 
     /// One step: `p(h)` from `p0` with `P` linear from `p_0` to `p_1`.

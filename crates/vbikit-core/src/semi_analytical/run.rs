@@ -4,11 +4,16 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use nalgebra::Complex;
+
+use super::harmonic::{FlatHarmonics, HarmonicFactors, HarmonicLoad};
 use super::propagate::{propagate_expm, Decomposition, StepFactors};
 use super::system::CoupledSystem;
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
-use crate::simulation::{SimulationResult, VehicleHistory};
+use crate::simulation::{RoughnessIntegrals, SimulationResult, VehicleHistory};
+
+type C64 = Complex<f64>;
 
 /// Progress callback: `(steps done, steps in all)`; `false` interrupts (as `simulate`'s).
 pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
@@ -81,52 +86,145 @@ fn events(sys: &CoupledSystem, t0: f64, t1: f64) -> Vec<f64> {
     ev
 }
 
+/// The state of the road forcing between intervals: the harmonic parts of each profile, the
+/// last forcing evaluated (reused as the next interval's start when its mask is the same) and
+/// the harmonic factors of the time-invariant decomposition.
+struct Road<'r> {
+    profiles: &'r [Profile],
+    flat: Vec<Option<FlatHarmonics>>,
+    closed_form: bool,
+    last: Option<(f64, Vec<bool>, DVector<f64>)>,
+    invariant_factors: Vec<(usize, HarmonicFactors)>,
+    g: Vec<C64>,
+}
+
+impl<'r> Road<'r> {
+    fn new(profiles: &'r [Profile], mode: RoughnessIntegrals) -> Self {
+        let closed_form = mode == RoughnessIntegrals::ClosedForm;
+        let flat = profiles.iter().map(|p| if closed_form { FlatHarmonics::of(p) } else { None }).collect();
+        Road { profiles, flat, closed_form, last: None, invariant_factors: Vec::new(), g: Vec::new() }
+    }
+
+    /// The forcing at t without the harmonic parts `mask` marks (the last one when it is it).
+    fn forcing(&mut self, sys: &mut CoupledSystem, t: f64, mask: &[bool]) -> DVector<f64> {
+        if let Some((tl, ml, f)) = &self.last {
+            if *tl == t && ml == mask {
+                return f.clone();
+            }
+        }
+        sys.forcing_masked(t, self.profiles, mask)
+    }
+
+    /// Which wheels take their road's harmonics in closed form over `[ta, tb]`: a harmonic
+    /// road, a tyre, a constant speed.
+    fn mask(&self, sys: &CoupledSystem, ta: f64, tb: f64) -> Vec<bool> {
+        (0..sys.wheels.len())
+            .map(|j| {
+                let w = &sys.wheels[j];
+                self.closed_form
+                    && self.flat[w.profile].is_some()
+                    && w.dof.is_some()
+                    && (w.tyre_stiffness != 0.0 || w.tyre_damping != 0.0)
+                    && sys.constant_speed(j, ta, tb).is_some()
+            })
+            .collect()
+    }
+
+    /// The closed-form harmonic loads of the masked wheels over `[ta, tb]` for `dec`
+    /// (`invariant`: its factors are cached across steps).
+    #[allow(clippy::too_many_arguments)]
+    fn loads(&mut self, sys: &mut CoupledSystem, dec: &Decomposition, f: &StepFactors, invariant: bool, mask: &[bool], ta: f64, tb: f64) -> Vec<HarmonicLoad> {
+        let h = tb - ta;
+        let nm = dec.alpha.len();
+        let mut local: Vec<(usize, HarmonicFactors)> = Vec::new();
+        let mut loads = Vec::new();
+        for j in (0..sys.wheels.len()).filter(|&j| mask[j]) {
+            let v = sys.constant_speed(j, ta, tb).expect("masked wheels run at constant speed");
+            let (pi, kt, ct) = (sys.wheels[j].profile, sys.wheels[j].tyre_stiffness, sys.wheels[j].tyre_damping);
+            let flat = self.flat[pi].as_ref().expect("masked wheels ride a harmonic road");
+            flat.amplitudes(sys.wheel_x(j, ta).0, v, kt, ct, &mut self.g);
+            let store = if invariant { &mut self.invariant_factors } else { &mut local };
+            let found = store.iter().position(|(p, hf)| *p == pi && hf.speed == v && (hf.h - h).abs() <= 1e-12 * h);
+            let idx = match found {
+                Some(i) => i,
+                None => {
+                    store.push((pi, HarmonicFactors::new(&dec.alpha, Decomposition::decay(f), &flat.k, v, h)));
+                    store.len() - 1
+                }
+            };
+            let (mut sa, mut sb) = (vec![C64::new(0.0, 0.0); nm], vec![C64::new(0.0, 0.0); nm]);
+            store[idx].1.modal_sums(&self.g, &mut sa, &mut sb);
+            loads.push(HarmonicLoad { b_a: sys.road_direction(j, ta), b_b: sys.road_direction(j, tb), sa, sb });
+        }
+        loads
+    }
+}
+
 /// Propagate `p` from `ta` to `tb` (no event inside): time-invariant interval by the cached
 /// decomposition, otherwise the matrix frozen at the midpoint (exponential midpoint rule,
-/// second order) with the forcing linear between the ends (first-order hold, second order).
-#[allow(clippy::too_many_arguments)]
+/// second order) with the forcing linear between the ends (first-order hold, second order)
+/// and a harmonic road's parts in closed form (`harmonic.rs`).
 fn interval(
     sys: &mut CoupledSystem,
     cache: &mut InvariantCache,
     counts: &mut PropagationCounts,
-    profiles: &[Profile],
+    road: &mut Road<'_>,
     p: &DVector<f64>,
     ta: f64,
     tb: f64,
-    fa: &DVector<f64>,
-    fb: &DVector<f64>,
 ) -> DVector<f64> {
     let h = tb - ta;
     let tm = 0.5 * (ta + tb);
-    if !sys.any_on_deck(tm) {
+    let invariant = !sys.any_on_deck(tm);
+    let frozen = if invariant {
         counts.invariant += 1;
-        if let Some(dec) = &cache.dec {
-            let reuse = cache.factors.as_ref().is_some_and(|f| (f.h - h).abs() <= 1e-12 * h);
-            if reuse {
-                return dec.propagate(cache.factors.as_ref().expect("checked"), p, fa, fb);
-            }
-            let f = dec.factors(h);
-            let out = dec.propagate(&f, p, fa, fb);
-            if cache.factors.is_none() {
-                cache.factors = Some(f);
-            }
-            return out;
-        }
-        counts.expm_fallback += 1;
-        return propagate_expm(&cache.a, h, p, fa, fb);
-    }
-    counts.frozen += 1;
-    let (a, _) = sys.first_order(tm, profiles);
-    match Decomposition::new(&a) {
+        None
+    } else {
+        counts.frozen += 1;
+        let (a, _) = sys.first_order(tm, road.profiles);
+        let dec = Decomposition::new(&a);
+        counts.decompositions += dec.is_some() as usize;
+        Some((a, dec))
+    };
+    let dec = match &frozen {
+        None => cache.dec.as_ref(),
+        Some((_, d)) => d.as_ref(),
+    };
+    let mask = if dec.is_some() { road.mask(sys, ta, tb) } else { vec![false; sys.wheels.len()] };
+    let fa = road.forcing(sys, ta, &mask);
+    let fb = sys.forcing_masked(tb, road.profiles, &mask);
+    let out = match dec {
         Some(dec) => {
-            counts.decompositions += 1;
-            dec.propagate(&dec.factors(h), p, fa, fb)
+            let owned;
+            let f = if invariant {
+                let reuse = cache.factors.as_ref().is_some_and(|f| (f.h - h).abs() <= 1e-12 * h);
+                if reuse {
+                    cache.factors.as_ref().expect("checked")
+                } else {
+                    owned = dec.factors(h);
+                    if cache.factors.is_none() {
+                        cache.factors = Some(owned.clone());
+                    }
+                    &owned
+                }
+            } else {
+                owned = dec.factors(h);
+                &owned
+            };
+            let loads = road.loads(sys, dec, f, invariant, &mask, ta, tb);
+            dec.propagate_with(f, p, &fa, &fb, &loads)
         }
         None => {
             counts.expm_fallback += 1;
-            propagate_expm(&a, h, p, fa, fb)
+            let a = match &frozen {
+                None => &cache.a,
+                Some((a, _)) => a,
+            };
+            propagate_expm(a, h, p, &fa, &fb)
         }
-    }
+    };
+    road.last = Some((tb, mask, fb));
+    out
 }
 
 /// Run `n_steps` steps of `dt` from `p0` and record. Returns the result and the counts.
@@ -135,6 +233,7 @@ pub fn run(
     sys: &mut CoupledSystem,
     plan: &RecordPlan,
     profiles: &[Profile],
+    roughness: RoughnessIntegrals,
     p0: DVector<f64>,
     dt: f64,
     n_steps: usize,
@@ -157,16 +256,14 @@ pub fn run(
     let mut p = p0;
     rec.record(sys, plan, profiles, 0.0, &p, 0);
     let report_every = (n_steps / 200).max(1);
-    let mut f_start = sys.forcing(0.0, profiles);
+    let mut road = Road::new(profiles, roughness);
     for n in 1..=n_steps {
         let (t0, t1) = ((n - 1) as f64 * dt, n as f64 * dt);
         let mut bounds = vec![t0];
         bounds.extend(events(sys, t0, t1));
         bounds.push(t1);
         for w in bounds.windows(2) {
-            let f_end = sys.forcing(w[1], profiles);
-            p = interval(sys, &mut cache, &mut counts, profiles, &p, w[0], w[1], &f_start, &f_end);
-            f_start = f_end;
+            p = interval(sys, &mut cache, &mut counts, &mut road, &p, w[0], w[1]);
         }
         if !p.iter().all(|v| v.is_finite()) {
             return Err(CoreError::Solver { step: n, time: t1, message: "the state became non-finite".into() });

@@ -136,6 +136,18 @@ impl CoupledSystem {
 
     /// `F(t)` (len n), and with `matrices` also `C(t)`, `K(t)` into `c`, `k`.
     pub fn assemble(&mut self, t: f64, profiles: &[Profile], matrices: Option<(&mut DMatrix<f64>, &mut DMatrix<f64>)>) -> DVector<f64> {
+        self.assemble_masked(t, profiles, matrices, &[])
+    }
+
+    /// [`Self::assemble`] with the road's harmonic parts left out under every wheel `j` with
+    /// `without_harmonics[j]` (those are integrated in closed form, `harmonic.rs`).
+    pub fn assemble_masked(
+        &mut self,
+        t: f64,
+        profiles: &[Profile],
+        matrices: Option<(&mut DMatrix<f64>, &mut DMatrix<f64>)>,
+        without_harmonics: &[bool],
+    ) -> DVector<f64> {
         let (n, n_z) = (self.n, self.n_z);
         let mut f = DVector::zeros(n);
         let mut mats = matrices.map(|(c, k)| {
@@ -160,7 +172,8 @@ impl CoupledSystem {
             if let Some(d) = w.dof {
                 a[d] -= 1.0;
             }
-            let prof = profiles[w.profile].eval(x);
+            let prof =
+                if without_harmonics.get(j).copied().unwrap_or(false) { profiles[w.profile].eval_without_harmonics(x) } else { profiles[w.profile].eval(x) };
             let (kt, ct) = (w.tyre_stiffness, w.tyre_damping);
             let drive = kt * prof[0] + ct * prof[1] * dx;
             for i in 0..n {
@@ -202,6 +215,48 @@ impl CoupledSystem {
         let mut p = DVector::zeros(2 * n);
         p.rows_mut(0, n).copy_from(&(&self.m_inv * f));
         p
+    }
+
+    /// `P(t)` without the harmonic road parts under the wheels `without_harmonics` marks.
+    pub fn forcing_masked(&mut self, t: f64, profiles: &[Profile], without_harmonics: &[bool]) -> DVector<f64> {
+        let f = self.assemble_masked(t, profiles, None, without_harmonics);
+        self.forcing_first_order(&f)
+    }
+
+    /// The first-order load `b_j(t) = -[M^-1 a_j; 0]` of wheel j's road input: the road term
+    /// of `P(t)` is `b_j(t) (k_j r_j + c_j r_j')` (`a_j = s_j - g_j`, module doc).
+    pub fn road_direction(&mut self, j: usize, t: f64) -> DVector<f64> {
+        let (n, n_z) = (self.n, self.n_z);
+        let (x, _) = self.wheel_x(j, t);
+        let mut a = DVector::zeros(n);
+        if self.shape(j, x) {
+            for i in 0..self.n_buf.len() {
+                a[n_z + i] = self.n_buf[i];
+            }
+        }
+        if let Some(d) = self.wheels[j].dof {
+            a[d] -= 1.0;
+        }
+        let mut b = DVector::zeros(2 * n);
+        b.rows_mut(0, n).copy_from(&(-(&self.m_inv * a)));
+        b
+    }
+
+    /// The speed of wheel j if it is constant over `[t0, t1]` (the road's harmonics are then
+    /// `exp(i Omega t)` under it), else `None`: the speed inside the step (at its quarter
+    /// points, so a start from rest at `t0` counts as moving) with the positions on its line.
+    pub fn constant_speed(&self, j: usize, t0: f64, t1: f64) -> Option<f64> {
+        let kin = &self.kinematics[self.wheels[j].vehicle];
+        let h = t1 - t0;
+        let x0 = kin.motion(t0).x;
+        let inner = [kin.motion(t0 + 0.25 * h), kin.motion(t0 + 0.75 * h)];
+        let v = inner[0].dx;
+        let tol = 1e-12 * v.abs().max(1e-300);
+        let same = inner.iter().all(|m| (m.dx - v).abs() <= tol && m.ddx == 0.0);
+        let on_line = [(0.25, inner[0].x), (0.75, inner[1].x), (1.0, kin.motion(t1).x)]
+            .iter()
+            .all(|&(f, x)| (x - x0 - v * f * h).abs() <= 1e-12 * (1.0 + x0.abs().max(x.abs())));
+        (same && on_line).then_some(v)
     }
 
     /// `P(t)` alone (no matrices).
