@@ -14,6 +14,7 @@ counterpart in the core yet: it accepts a standing vehicle when the run has a du
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Optional, Tuple, Union
 
@@ -154,8 +155,11 @@ class Outputs(ck.Config):
 
 @dataclass(frozen=True, eq=False)
 class Torsion(ck.Config):
-    """Torsion of a simply supported bridge for the semi-analytical solver (closed-form modes
-    ``sin(l pi x / L)``, frequencies ``(l pi / L) sqrt(GJ / I_b)``).
+    """Deprecated: give the torsion on the bridge instead (``Beam.uniform(...,
+    torsional_stiffness=GJ, polar_mass_per_length=I_b)`` and ``Modal(n_b, torsion_modes=n_T)``),
+    which both solvers read. Still accepted by ``SemiAnalytical(torsion=...)`` for a beam
+    without torsion properties (refused beside them): closed-form modes ``sin(l pi x / L)``,
+    frequencies ``(l pi / L) sqrt(GJ / I_b)``.
 
     torsional_rigidity: GJ [N m^2]; polar_inertia: I_b [kg m^2/m]; n_modes: n_T (>= 1);
     damping_ratio: modal damping of every torsion mode [-].
@@ -173,21 +177,37 @@ class Torsion(ck.Config):
         self._set("damping_ratio", ck.finite("damping_ratio", self.damping_ratio))
 
 
+ROUGHNESS_INTEGRALS = ("closed_form", "first_order_hold")
+
+
 @dataclass(frozen=True, eq=False)
 class SemiAnalytical(ck.Config):
     """The semi-analytical solver: the coupled modal system in first-order form, decoupled by
     its complex eigen decomposition and integrated exactly over each step (second order in the
     step where wheels are on the deck, exact while none is). Needs a ``Modal`` bridge that is
-    one uniform simply supported span (or no bridge) and tyre contact (no moving masses).
+    one uniform simply supported span (or no bridge) and tyre contact (no moving masses). The
+    bridge's torsion (the beam's GJ and I_b, ``Modal(n_b, torsion_modes=n_T)``) is read as the
+    Newmark solver reads it.
 
-    torsion: ``Torsion(...)`` to include the bridge's torsion modes (wheels off the centre
-        line then twist the deck), or None.
+    roughness_integrals: ``"closed_form"`` (default): a harmonic road (``method =
+        "harmonic_exact"``) is integrated exactly over each step, whatever its wavelengths;
+        other profiles by the first-order hold. ``"first_order_hold"``: every profile sampled at
+        the step ends.
+    torsion: deprecated (a ``DeprecationWarning``): ``Torsion(...)`` for a beam without
+        torsion properties; give the torsion on the bridge instead.
     """
     torsion: Optional[Torsion] = None
+    roughness_integrals: str = "closed_form"
 
     def __post_init__(self):
-        if self.torsion is not None and not isinstance(self.torsion, Torsion):
-            raise ConfigError("torsion", self.torsion, "must be a vbikit.Torsion or None")
+        if self.torsion is not None:
+            if not isinstance(self.torsion, Torsion):
+                raise ConfigError("torsion", self.torsion, "must be a vbikit.Torsion or None")
+            warnings.warn("SemiAnalytical(torsion=...) is deprecated: give the torsion on the bridge "
+                          "(Beam.uniform(..., torsional_stiffness=, polar_mass_per_length=), Modal(n, torsion_modes=))",
+                          DeprecationWarning, stacklevel=3)
+        if self.roughness_integrals not in ROUGHNESS_INTEGRALS:
+            raise ConfigError("roughness_integrals", self.roughness_integrals, "must be 'closed_form' or 'first_order_hold'")
 
 
 SOLVERS = ("newmark", "semi_analytical")

@@ -155,7 +155,8 @@ def to_spec(obj: Any) -> Any:
 def _solver_spec(solver: Any) -> Dict[str, Any]:
     if isinstance(solver, SemiAnalytical):
         return {"type": "semi_analytical",
-                "torsion": None if solver.torsion is None else _fields(solver.torsion)}
+                "torsion": None if solver.torsion is None else _fields(solver.torsion),
+                "roughness_integrals": solver.roughness_integrals}
     return {"type": "newmark"}
 
 

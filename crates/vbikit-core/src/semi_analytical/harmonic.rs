@@ -162,3 +162,39 @@ pub struct HarmonicLoad {
     pub sa: Vec<C64>,
     pub sb: Vec<C64>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `int_0^h exp(-alpha (h - tau)) exp(i w tau) (1 - tau/h, tau/h) dtau` by Simpson's rule.
+    fn quadrature(alpha: C64, w: f64, h: f64) -> (C64, C64) {
+        let n = 20000;
+        let (mut a, mut b) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+        for i in 0..=n {
+            let tau = h * i as f64 / n as f64;
+            let wt = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            let f = (-alpha * (h - tau)).exp() * C64::new(0.0, w * tau).exp() * (wt * h / (3.0 * n as f64));
+            a += f * (1.0 - tau / h);
+            b += f * (tau / h);
+        }
+        (a, b)
+    }
+
+    #[test]
+    fn factors_are_the_integrals_also_at_resonance() {
+        let h = 0.01;
+        // Damped, fast, and exactly resonant (alpha = -i w: beta = 0, the series' limit) or
+        // just around the series threshold |beta h| = 0.1 on both sides.
+        for (alpha, w) in [(C64::new(3.0, 40.0), 250.0), (C64::new(0.0, -50.0), 50.0), (C64::new(0.0, -50.0), 50.0 + 9.99), (C64::new(0.0, -50.0), 50.0 + 10.01)] {
+            let f = HarmonicFactors::new(&[alpha], &[(-alpha * h).exp()], &[w], 1.0, h);
+            let (a, b) = quadrature(alpha, w, h);
+            let scale = a.norm().max(b.norm());
+            assert!((f.fa[0] - a).norm() < 1e-12 * scale && (f.fb[0] - b).norm() < 1e-12 * scale, "alpha {alpha}, w {w}: {} {} vs {a} {b}", f.fa[0], f.fb[0]);
+        }
+        // At resonance the forcing is exactly in phase with the mode: the factors are h/2 e^{i w h}.
+        let f = HarmonicFactors::new(&[C64::new(0.0, -50.0)], &[C64::new(0.0, 50.0 * h).exp()], &[50.0], 1.0, h);
+        let half = C64::new(0.0, 50.0 * h).exp() * (0.5 * h);
+        assert!((f.fa[0] - half).norm() < 1e-16 && (f.fb[0] - half).norm() < 1e-16);
+    }
+}

@@ -23,11 +23,14 @@
 //!
 //! The paper writes the particular solution of each modal equation as closed-form integrals
 //! of its harmonic roughness (eqs 41–45, the appendix) with matrices constant over the whole
-//! crossing. Here the same modal integrals are evaluated step by step for any profile (the
-//! first-order hold), which is what lets the wheel-dependent matrices change; the closed-form
-//! harmonic integrals per roughness sample are **not** implemented (a profile's harmonics are
-//! sampled at the step ends instead, so short wavelengths need a step well below
-//! wavelength / speed).
+//! crossing. Here the same integrals are taken step by step (`harmonic.rs`): when a wheel's
+//! road is a finite sum of harmonics (the exact harmonic synthesis, `method =
+//! "harmonic_exact"`, alone or in a `sum`) and the wheel runs at constant speed over the
+//! step, each harmonic is `exp(i Omega t)` under it and is integrated exactly against every
+//! mode of the frozen system, so short wavelengths no longer need a step well below
+//! wavelength / speed (while no wheel is on the deck the roughness response is then exact).
+//! Every other profile part (sampled roads, bumps, the parabolic mean) takes the first-order
+//! hold; `solver.roughness_integrals = "first_order_hold"` takes it for all.
 //!
 //! Scope, refused with a `ConfigError` otherwise: a bridge in modal form (`bridge.form =
 //! modal` or `bending_torsion_modal`), one uniform span pinned at both ends (the closed-form
