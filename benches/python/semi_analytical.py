@@ -1,14 +1,24 @@
 """The semi-analytical solver against Newmark on the same case: time and error of each.
 
-Case: the TATA 3516C flexible truck (5 elastic body modes) at 60 km/h over the eccentric flexible
-vehicle paper's 20 m bridge (4 bending modes; with ``--torsion`` also 3 torsion modes and the
-truck 1 m off the centre line), a 10 mm cosine bump on the deck, and the validation case of its
-section 4.1 (two-axle vehicle, 16.764 m bridge, EI as printed). Each solver runs at several time
-steps; the error is the largest midspan-displacement difference from the converged answer (the
-semi-analytical run at a 16x finer step), relative to the peak. Times are medians of repeats of
-``Model.run`` on a prepared model (preparation excluded, one core).
+Cases:
+1. The issue's case: the TATA 3516C flexible truck (5 elastic body modes) at 60 km/h, 1 m off
+   the centre line of the eccentric flexible vehicle paper's 20 m bending-torsion bridge (4
+   bending + 3 torsion modes, the torsion on the bridge, read by both solvers) on the "poor"
+   deck (S(Omega0) = 16e-6 m^3, 1000 harmonics, 0.01-3 cycle/m). The deck is the exact
+   harmonic sum (``method = "harmonic_exact"``): the semi-analytical solver integrates it in
+   closed form (``roughness_integrals = "closed_form"``) or samples it at the step ends
+   (``"first_order_hold"``); Newmark samples it at every step.
+2. The TATA truck centred on the 20 m bridge (bending only) over a 10 mm cosine bump.
+3. The validation case of the paper's section 4.1 (two-axle vehicle, 16.764 m bridge, EI as
+   printed), smooth deck.
 
-Run: ``python benches/python/semi_analytical.py [--torsion]``.
+The error is the largest difference of the output displacement (midspan at the wheel path's
+lateral position in case 1) from the converged answer (Newmark at 1/1000 of the largest
+step in case 1, the semi-analytical run at a 16x finer step otherwise), relative to its peak.
+Times are medians of repeats of ``Model.run`` on a prepared model (preparation excluded, one
+core).
+
+Run: ``python benches/python/semi_analytical.py [--issue]`` (``--issue``: case 1 only).
 """
 
 import statistics
@@ -19,27 +29,43 @@ import numpy as np
 
 import vbikit as vb
 
+KMH60 = 60.0 / 3.6
 
-def tata_case(solver, dt, torsion=False):
+
+def issue_case(solver, dt):
+    # "sampled:" + solver: the same deck realisation splined on a grid (the default
+    # ``method = "harmonic"``, 16 points per shortest wavelength) instead of the exact sum.
+    method = "harmonic_exact"
+    if isinstance(solver, str) and solver.startswith("sampled:"):
+        method, solver = "harmonic", solver[len("sampled:"):]
+    L, m_b = 20.0, 11150.0
+    # 80 elements: Newmark's modal form (FE modes, linear torsion elements) is then within
+    # 3e-5 of the closed-form modes (with 20 elements the converged answers differ by 3e-4).
+    beam = vb.Beam.uniform([L], 80, 3.7e10, m_b, damping=vb.Rayleigh((1, 2), (0.02, 0.02)),
+                           torsional_stiffness=1.695e10, polar_mass_per_length=m_b * 8.6 ** 2 / 12.0)
+    truck = vb.FlexibleTruck.builtin("tata_3516c")
+    deck = vb.DeckRoughness(length=L + 40.0, x_start=-20.0, s_omega0=16e-6, seed=1, method=method)
+    return vb.Simulation(vb.Bridge(beam, vb.Modal(4, torsion_modes=3)),
+                         [vb.VehicleRun(truck, speed=KMH60, lateral_position=1.0, approach_length=12.0)],
+                         profiles=[deck], time_step=dt, duration=2.6, solver=solver,
+                         outputs=vb.Outputs(positions=[L / 2], lateral_positions=[1.0]))
+
+
+def bump_case(solver, dt):
     beam = vb.Beam.uniform([20.0], 20, 3.7e10, 11150.0, damping=vb.Rayleigh((1, 2), (0.02, 0.02)))
     truck = vb.FlexibleTruck.builtin("tata_3516c")
-    if solver != "newmark" and torsion:
-        # GJ as printed (section 4.2); I_b is not printed: m b^2/12 with the 8.6 m deck.
-        solver = vb.SemiAnalytical(vb.Torsion(1.695e10, 11150.0 * 8.6 ** 2 / 12.0, 3, 0.02))
-    e = 1.0 if torsion else 0.0
-    return vb.Simulation(vb.Bridge(beam, vb.Modal(4)),
-                         [vb.VehicleRun(truck, speed=60 / 3.6, approach_length=1.0, lateral_position=e)],
+    return vb.Simulation(vb.Bridge(beam, vb.Modal(4)), [vb.VehicleRun(truck, speed=KMH60, approach_length=1.0)],
                          profiles=[vb.Bump(5.0, 2.0, 0.01)], time_step=dt, duration=2.4, solver=solver)
 
 
-def validation_case(solver, dt, torsion=False):
+def validation_case(solver, dt):
     beam = vb.Beam.uniform([16.764], 40, 2.48e12, 1.08e4, damping=vb.Rayleigh((1, 2), (0.02, 0.02)))
     truck = vb.FlexibleTruck.builtin("validation_two_axle")
     return vb.Simulation(vb.Bridge(beam, vb.Modal(6)), [vb.VehicleRun(truck, speed=15.0, approach_length=1.0)],
                          time_step=dt, duration=1.5, solver=solver)
 
 
-def timed(model, repeats=5):
+def timed(model, repeats):
     ts = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -48,24 +74,39 @@ def timed(model, repeats=5):
     return statistics.median(ts), res
 
 
+SOLVERS = {
+    "newmark": "newmark",
+    "semi, closed form": vb.SemiAnalytical(),
+    "semi, first-order hold": vb.SemiAnalytical(roughness_integrals="first_order_hold"),
+    "newmark, sampled deck": "sampled:newmark",
+}
+
+
+def table(name, case, dts, solvers, ref_solver, ref_dt, repeats):
+    t0 = time.perf_counter()
+    ref = vb.prepare(case(ref_solver, ref_dt)).run()
+    peak = np.abs(ref.displacement[:, 0]).max()
+    print(f"\n{name}: peak {peak:.4e} m (reference {ref_solver} at dt = {ref_dt:.2e} s, {time.perf_counter() - t0:.1f} s)")
+    print(f"{'solver':>24} {'dt [s]':>9} {'steps':>6} {'time [ms]':>10} {'us/step':>8} {'error [% of peak]':>18}")
+    for label in solvers:
+        for dt in dts:
+            model = vb.prepare(case(SOLVERS[label], dt))
+            t, res = timed(model, repeats)
+            stride = round(dt / ref_dt)
+            err = np.abs(res.displacement[:, 0] - ref.displacement[::stride, 0]).max() / peak
+            n = res.time.size - 1
+            print(f"{label:>24} {dt:9.5f} {n:6d} {1e3 * t:10.2f} {1e6 * t / n:8.1f} {100 * err:18.4f}")
+
+
 def main():
-    torsion = "--torsion" in sys.argv
-    for name, case in (("TATA 3516C, 20 m bridge, bump", tata_case), ("validation case (section 4.1)", validation_case)):
-        if torsion and case is validation_case:
-            continue
-        dts = [0.005, 0.0025, 0.00125]
-        ref = vb.prepare(case("semi_analytical", dts[-1] / 16, torsion)).run()
-        peak = np.abs(ref.midspan_displacement).max()
-        print(f"\n{name}{' (torsion, 1 m eccentric: semi-analytical only, Newmark has no torsion here)' if torsion else ''}: peak midspan {peak:.4e} m")
-        print(f"{'solver':>16} {'dt [s]':>9} {'steps':>6} {'time [ms]':>10} {'us/step':>8} {'error [% of peak]':>18}")
-        for solver in ("semi_analytical",) if torsion else ("newmark", "semi_analytical"):
-            for dt in dts:
-                model = vb.prepare(case(solver, dt, torsion))
-                t, res = timed(model)
-                stride = round(dt / (dts[-1] / 16))
-                err = np.abs(res.midspan_displacement - ref.midspan_displacement[::stride]).max() / peak
-                n = res.time.size - 1
-                print(f"{solver:>16} {dt:9.5f} {n:6d} {1e3 * t:10.2f} {1e6 * t / n:8.1f} {100 * err:18.4f}")
+    quick = "--issue" in sys.argv
+    dts = [0.01, 0.005, 0.0025, 0.00125]
+    table("The issue's case: TATA 3516C 1 m off the centre line, 20 m bending-torsion bridge, 'poor' deck, 60 km/h",
+          issue_case, dts, list(SOLVERS), "newmark", dts[0] / 1000, 3)
+    if quick:
+        return
+    for name, case in (("TATA 3516C, 20 m bridge, bump", bump_case), ("validation case (section 4.1)", validation_case)):
+        table(name, case, [0.005, 0.0025, 0.00125], ["newmark", "semi, closed form"], vb.SemiAnalytical(), 0.00125 / 16, 5)
 
 
 if __name__ == "__main__":
