@@ -173,7 +173,13 @@ mod tests {
         let (mut a, mut b) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
         for i in 0..=n {
             let tau = h * i as f64 / n as f64;
-            let wt = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            let wt = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             let f = (-alpha * (h - tau)).exp() * C64::new(0.0, w * tau).exp() * (wt * h / (3.0 * n as f64));
             a += f * (1.0 - tau / h);
             b += f * (tau / h);
@@ -186,7 +192,9 @@ mod tests {
         let h = 0.01;
         // Damped, fast, and exactly resonant (alpha = -i w: beta = 0, the series' limit) or
         // just around the series threshold |beta h| = 0.1 on both sides.
-        for (alpha, w) in [(C64::new(3.0, 40.0), 250.0), (C64::new(0.0, -50.0), 50.0), (C64::new(0.0, -50.0), 50.0 + 9.99), (C64::new(0.0, -50.0), 50.0 + 10.01)] {
+        for (alpha, w) in
+            [(C64::new(3.0, 40.0), 250.0), (C64::new(0.0, -50.0), 50.0), (C64::new(0.0, -50.0), 50.0 + 9.99), (C64::new(0.0, -50.0), 50.0 + 10.01)]
+        {
             let f = HarmonicFactors::new(&[alpha], &[(-alpha * h).exp()], &[w], 1.0, h);
             let (a, b) = quadrature(alpha, w, h);
             let scale = a.norm().max(b.norm());
