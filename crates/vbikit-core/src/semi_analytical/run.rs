@@ -98,6 +98,10 @@ struct Road<'r> {
     g: Vec<C64>,
 }
 
+/// Most harmonic factor sets kept for the time-invariant decomposition (each holds
+/// 2 x harmonics x modes complex numbers).
+const MAX_CACHED: usize = 8;
+
 impl<'r> Road<'r> {
     fn new(profiles: &'r [Profile], mode: RoughnessIntegrals) -> Self {
         let closed_form = mode == RoughnessIntegrals::ClosedForm;
@@ -143,17 +147,25 @@ impl<'r> Road<'r> {
             let (pi, kt, ct) = (sys.wheels[j].profile, sys.wheels[j].tyre_stiffness, sys.wheels[j].tyre_damping);
             let flat = self.flat[pi].as_ref().expect("masked wheels ride a harmonic road");
             flat.amplitudes(sys.wheel_x(j, ta).0, v, kt, ct, &mut self.g);
-            let store = if invariant { &mut self.invariant_factors } else { &mut local };
-            let found = store.iter().position(|(p, hf)| *p == pi && hf.speed == v && (hf.h - h).abs() <= 1e-12 * h);
-            let idx = match found {
-                Some(i) => i,
+            // The time-invariant factors are kept for the run (a few step lengths: the step and
+            // the pieces of the steps split at events, at most MAX_CACHED sets).
+            let same = |(p, hf): &(usize, HarmonicFactors)| *p == pi && hf.speed == v && (hf.h - h).abs() <= 1e-12 * h;
+            let cached = if invariant { self.invariant_factors.iter().position(same) } else { None };
+            let factors = match cached {
+                Some(i) => &self.invariant_factors[i].1,
                 None => {
-                    store.push((pi, HarmonicFactors::new(&dec.alpha, Decomposition::decay(f), &flat.k, v, h)));
-                    store.len() - 1
+                    let store = if invariant && self.invariant_factors.len() < MAX_CACHED { &mut self.invariant_factors } else { &mut local };
+                    match store.iter().position(same) {
+                        Some(i) => &store[i].1,
+                        None => {
+                            store.push((pi, HarmonicFactors::new(&dec.alpha, Decomposition::decay(f), &flat.k, v, h)));
+                            &store[store.len() - 1].1
+                        }
+                    }
                 }
             };
             let (mut sa, mut sb) = (vec![C64::new(0.0, 0.0); nm], vec![C64::new(0.0, 0.0); nm]);
-            store[idx].1.modal_sums(&self.g, &mut sa, &mut sb);
+            factors.modal_sums(&self.g, &mut sa, &mut sb);
             loads.push(HarmonicLoad { b_a: sys.road_direction(j, ta), b_b: sys.road_direction(j, tb), sa, sb });
         }
         loads
