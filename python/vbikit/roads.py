@@ -272,7 +272,8 @@ class DeckRoughness(_Random):
     xi = x - x_start, L = ``length``) over the deck.
 
     s_omega0: S(omega0) [m^3] (0: no random part); omega0: reference frequency [cycle/m]
-        (1 / (2 pi)); h0: rise of the mean at mid-deck [m] (needs a sampled method).
+        (1 / (2 pi)); h0: rise of the mean at mid-deck [m] (with ``method = "harmonic_exact"``
+        kept beside the exact harmonic sum).
     Band default 0.01-3 cycle/m; synthesis fields as ``Iso8608``.
     """
     length: float

@@ -208,3 +208,24 @@ fn a_single_harmonic_under_a_quarter_car_has_its_textbook_amplitude() {
         }
     }
 }
+
+#[test]
+fn the_exact_deck_roughness_keeps_its_parabolic_mean_and_its_harmonics() {
+    // The paper's non-homogeneous deck (eq 12 random part + eq A.2 mean, h0 = 5 mm over 20 m)
+    // with the exact harmonic sum: the mean is added beside the harmonics, which stay exact.
+    let deck = |h0: f64| {
+        let spec: ProfileSpec = serde_json::from_value(json!({"type": "deck_roughness", "s_omega0": 16e-6, "h0": h0, "length": 20.0,
+                                                             "x_start": 0.0, "n_harmonics": 50, "method": "harmonic_exact", "seed": 2}))
+        .unwrap();
+        Profile::from_spec(&spec, "profiles[0]").unwrap()
+    };
+    let (with, without) = (deck(0.005), deck(0.0));
+    assert_eq!(with.harmonic_parts().len(), 1);
+    assert_eq!(with.harmonic_parts()[0], without.harmonic_parts()[0]);
+    for x in [0.0, 3.7, 10.0, 19.2, 20.0] {
+        let (a, b, m) = (with.eval(x), without.eval(x), with.eval_without_harmonics(x));
+        let mean = 4.0 * 0.005 / 400.0 * x * (20.0 - x);
+        assert!((a[0] - b[0] - mean).abs() < 1e-15 && (m[0] - mean).abs() < 1e-15, "x = {x}");
+        assert!((a[1] - b[1] - 4.0 * 0.005 / 400.0 * (20.0 - 2.0 * x)).abs() < 1e-15);
+    }
+}

@@ -89,11 +89,35 @@ pub struct Profile {
 enum Kind {
     Smooth,
     Sampled(CubicSpline),
-    Ramp { start: f64, length: f64, height: f64 },
-    Step { position: f64, height: f64 },
-    Bump { start: f64, length: f64, height: f64 },
-    Sum { parts: Vec<Profile>, domain: (f64, f64) },
-    Harmonic { h: Box<Harmonics>, domain: (f64, f64) },
+    Ramp {
+        start: f64,
+        length: f64,
+        height: f64,
+    },
+    Step {
+        position: f64,
+        height: f64,
+    },
+    Bump {
+        start: f64,
+        length: f64,
+        height: f64,
+    },
+    Sum {
+        parts: Vec<Profile>,
+        domain: (f64, f64),
+    },
+    Harmonic {
+        h: Box<Harmonics>,
+        domain: (f64, f64),
+    },
+    /// A deck's parabolic mean `4 rise / L^2 xi (L - xi)`, `xi = x - start` on [0, L], zero
+    /// outside (the deck roughness' eq A.2 beside its exact harmonic sum).
+    Parabola {
+        start: f64,
+        length: f64,
+        rise: f64,
+    },
     Wheel(Wheel),
     DippedJoint(DippedJointSpec),
 }
@@ -104,7 +128,11 @@ fn built(b: Built, prefix: &str) -> Result<Kind> {
             let xs = (0..r.len()).map(|i| x_start + i as f64 * dx).collect();
             Kind::Sampled(CubicSpline::with_fields(xs, &r, &format!("{prefix}.x"), &format!("{prefix}.elevation"))?)
         }
-        Built::Harmonic { h, domain } => Kind::Harmonic { h: Box::new(h), domain },
+        Built::Harmonic { h, domain, parabolic_mean: None } => Kind::Harmonic { h: Box::new(h), domain },
+        Built::Harmonic { h, domain, parabolic_mean: Some([start, length, rise]) } => Kind::Sum {
+            parts: vec![Profile { kind: Kind::Harmonic { h: Box::new(h), domain } }, Profile { kind: Kind::Parabola { start, length, rise } }],
+            domain,
+        },
     })
 }
 
@@ -203,6 +231,15 @@ impl Profile {
                 [acc[0] + r[0], acc[1] + r[1], acc[2] + r[2]]
             }),
             Kind::Harmonic { h, .. } => h.eval(x),
+            Kind::Parabola { start, length, rise } => {
+                let xi = x - start;
+                if (0.0..=*length).contains(&xi) {
+                    let c = 4.0 * rise / (length * length);
+                    [c * xi * (length - xi), c * (length - 2.0 * xi), -2.0 * c]
+                } else {
+                    [0.0; 3]
+                }
+            }
             Kind::Wheel(w) => w.eval(x),
             Kind::DippedJoint(j) => j.eval(x),
         }

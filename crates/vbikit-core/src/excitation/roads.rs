@@ -221,8 +221,17 @@ pub const HARMONIC_BYTES: f64 = 56.0;
 
 /// What a random spec builds into.
 pub enum Built {
-    Sampled { x_start: f64, dx: f64, r: Vec<f64> },
-    Harmonic { h: Harmonics, domain: (f64, f64) },
+    Sampled {
+        x_start: f64,
+        dx: f64,
+        r: Vec<f64>,
+    },
+    /// `parabolic_mean`: `[x_start, length, h0]` of a deck's parabolic mean added to the sum.
+    Harmonic {
+        h: Harmonics,
+        domain: (f64, f64),
+        parabolic_mean: Option<[f64; 3]>,
+    },
 }
 
 /// Validate a coherence spec (`f` prefixes field names for errors).
@@ -308,7 +317,7 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
             crate::interrupt::check()?;
             let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
             if s.method == Method::HarmonicExact {
-                return Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) });
+                return Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length), parabolic_mean: None });
             }
             let (dx, n) = match grid {
                 Some(g) => g,
@@ -417,13 +426,9 @@ impl DeckRoughnessSpec {
                         *v += 4.0 * h0 / (l * l) * xi * (l - xi);
                     }
                 }
-                Built::Harmonic { .. } => {
-                    return Err(CoreError::config(
-                        format!("{prefix}.method"),
-                        "harmonic_exact",
-                        "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")",
-                    ))
-                }
+                // The exact sum keeps the mean beside it (a sum of the two: its harmonics
+                // stay exact, for the semi-analytical solver's closed-form integrals).
+                Built::Harmonic { parabolic_mean, .. } => *parabolic_mean = Some([x0, l, h0]),
             }
         }
         Ok(built)
