@@ -82,10 +82,15 @@ def test_core_refuses_a_spacing_with_the_exact_sum_too():
         _core.evaluate_profile(json.dumps(spec), np.zeros(1))
 
 
-def test_deck_roughness_with_a_parabolic_mean_needs_no_spacing_any_more():
+def test_deck_roughness_with_a_parabolic_mean_needs_no_spacing_any_more_and_takes_the_exact_sum():
     deck = vb.DeckRoughness(s_omega0=16e-6, h0=0.01, length=20.0, seed=2)
     r = vb.evaluate_profile(deck, np.array([10.0]))[0]
     assert np.isfinite(r).all()
-    with pytest.raises(vb.ConfigError, match="method"):
-        vb.evaluate_profile(vb.DeckRoughness(s_omega0=16e-6, h0=0.01, length=20.0, method="harmonic_exact"),
-                            np.array([10.0]))
+    # The exact harmonic sum keeps the mean beside it (the semi-analytical solver integrates
+    # its harmonics in closed form): the same deck as the sampled one, to the spline's error.
+    x = np.linspace(0.5, 19.5, 39)
+    exact = vb.evaluate_profile(vb.DeckRoughness(s_omega0=16e-6, h0=0.01, length=20.0, seed=2, method="harmonic_exact"), x)
+    sampled = vb.evaluate_profile(deck, x)
+    plain = vb.evaluate_profile(vb.DeckRoughness(s_omega0=16e-6, length=20.0, seed=2, method="harmonic_exact"), x)
+    assert np.abs(exact[0] - plain[0] - 4 * 0.01 / 400 * x * (20 - x)).max() < 1e-15
+    assert np.abs(exact[0] - sampled[0]).max() < 1e-4 * np.abs(exact[0]).max()
