@@ -225,8 +225,17 @@ pub const HARMONIC_BYTES: f64 = 56.0;
 
 /// What a random spec builds into.
 pub enum Built {
-    Sampled { x_start: f64, dx: f64, r: Vec<f64> },
-    Harmonic { h: Harmonics, domain: (f64, f64) },
+    Sampled {
+        x_start: f64,
+        dx: f64,
+        r: Vec<f64>,
+    },
+    /// `parabolic_mean`: `[x_start, length, h0]` of a deck's parabolic mean added to the sum.
+    Harmonic {
+        h: Harmonics,
+        domain: (f64, f64),
+        parabolic_mean: Option<[f64; 3]>,
+    },
 }
 
 /// Validate a coherence spec (`f` prefixes field names for errors).
@@ -378,7 +387,7 @@ pub fn synthesize(spectrum: &Spectrum, s: &Synthesis, default_band: (f64, f64), 
             crate::interrupt::check()?;
             let h = random::harmonic_components(spectrum, n_min, n_max, s.n_harmonics, s.seed, s.sample, s.x_start, right);
             match grid {
-                Grid::Exact => Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length) }),
+                Grid::Exact => Ok(Built::Harmonic { h, domain: (s.x_start, s.x_start + s.length), parabolic_mean: None }),
                 Grid::Sampled { dx, n } => {
                     let r = h.sample(s.x_start, dx, n);
                     // `sample` stops early when an interrupt was requested: its output is then unused.
@@ -464,37 +473,26 @@ impl DeckRoughnessSpec {
         Ok(Spectrum::DeckRoughness { s0: self.s_omega0, omega0: self.omega0, omega_l })
     }
 
-    /// The mean's rule: a parabolic mean (h0 != 0) is added to samples, so it needs a
-    /// sampled method.
-    fn mean_rule(&self, prefix: &str) -> Result<()> {
-        if self.h0 != 0.0 && self.synthesis.method == Method::HarmonicExact {
-            return Err(CoreError::config(
-                format!("{prefix}.method"),
-                "harmonic_exact",
-                "a deck with a parabolic mean (h0 != 0) needs a sampled profile (method \"harmonic\" or \"fft\")",
-            ));
-        }
-        Ok(())
-    }
-
     /// Every rule, without synthesising.
     pub fn check(&self, prefix: &str) -> Result<()> {
         let spectrum = self.spectrum(prefix)?;
-        self.mean_rule(prefix)?;
         plan(&spectrum, &self.synthesis, DECK_BAND, prefix).map(|_| ())
     }
 
     pub fn build(&self, prefix: &str) -> Result<Built> {
-        let spectrum = self.spectrum(prefix)?;
-        self.mean_rule(prefix)?;
-        let mut built = synthesize(&spectrum, &self.synthesis, DECK_BAND, prefix)?;
-        if let Built::Sampled { x_start, dx, r } = &mut built {
-            if self.h0 != 0.0 {
-                let (x0, l, h0) = (self.synthesis.x_start, self.synthesis.length, self.h0);
-                for (j, v) in r.iter_mut().enumerate() {
-                    let xi = *x_start + j as f64 * *dx - x0;
-                    *v += 4.0 * h0 / (l * l) * xi * (l - xi);
+        let mut built = synthesize(&self.spectrum(prefix)?, &self.synthesis, DECK_BAND, prefix)?;
+        if self.h0 != 0.0 {
+            let (x0, l, h0) = (self.synthesis.x_start, self.synthesis.length, self.h0);
+            match &mut built {
+                Built::Sampled { x_start, dx, r } => {
+                    for (j, v) in r.iter_mut().enumerate() {
+                        let xi = *x_start + j as f64 * *dx - x0;
+                        *v += 4.0 * h0 / (l * l) * xi * (l - xi);
+                    }
                 }
+                // The exact sum keeps the mean beside it (a sum of the two: its harmonics
+                // stay exact, for the semi-analytical solver's closed-form integrals).
+                Built::Harmonic { parabolic_mean, .. } => *parabolic_mean = Some([x0, l, h0]),
             }
         }
         Ok(built)

@@ -23,27 +23,35 @@
 //!
 //! The paper writes the particular solution of each modal equation as closed-form integrals
 //! of its harmonic roughness (eqs 41–45, the appendix) with matrices constant over the whole
-//! crossing. Here the same modal integrals are evaluated step by step for any profile (the
-//! first-order hold), which is what lets the wheel-dependent matrices change; the closed-form
-//! harmonic integrals per roughness sample are **not** implemented (a profile's harmonics are
-//! sampled at the step ends instead, so short wavelengths need a step well below
-//! wavelength / speed).
+//! crossing. Here the same integrals are taken step by step (`harmonic.rs`): when a wheel's
+//! road is a finite sum of harmonics (the exact harmonic synthesis, `method =
+//! "harmonic_exact"`, alone or in a `sum`) and the wheel runs at constant speed over the
+//! step, each harmonic is `exp(i Omega t)` under it and is integrated exactly against every
+//! mode of the frozen system, so short wavelengths no longer need a step well below
+//! wavelength / speed (while no wheel is on the deck the roughness response is then exact).
+//! Every other profile part (sampled roads, bumps, the parabolic mean) takes the first-order
+//! hold; `solver.roughness_integrals = "first_order_hold"` takes it for all.
 //!
-//! Scope, refused with a `ConfigError` otherwise: a bridge in modal form
-//! (`bridge.form = modal`, its `n_modes` bending modes), one uniform span pinned at both ends
-//! (the closed-form modes), or no bridge; wheels with a tyre on a vehicle DOF or moving forces
-//! (no `contact_mass`); no energy output. The `scheme` of the spec is not used.
-//! Torsion: give `torsion` (GJ, I_b, n_T, damping); a wheel at lateral position y then loads
-//! the torsion modes through `y psi_l(x)` (deck point `(x, y)` moves by `w + y theta`).
+//! Scope, refused with a `ConfigError` otherwise: a bridge in modal form (`bridge.form =
+//! modal` or `bending_torsion_modal`), one uniform span pinned at both ends (the closed-form
+//! modes), or no bridge; wheels with a tyre on a vehicle DOF or moving forces (no
+//! `contact_mass`); no energy output. The `scheme` of the spec is not used.
+//! Torsion comes from the bridge, as the Newmark path reads it (`bridge.rs`): the beam's
+//! `torsional_stiffness` GJ and `polar_mass_per_length` I_b, its Rayleigh damping, and the
+//! modes of its form. A wheel at lateral position y then loads the torsion modes through
+//! `y psi_l(x)`, and a deck point `(x, y)` (`outputs.lateral_positions`) moves by
+//! `w + y theta`; the twist is recorded at the output positions. `solver.torsion` is a
+//! deprecated alias for a beam without torsion properties (refused beside them).
 //!
 //! When to choose which: see the README's section on the solvers (measured costs there).
 
 pub mod bridge;
+pub mod harmonic;
 pub mod propagate;
 pub mod run;
 pub mod system;
 
-pub use crate::simulation::{SemiAnalyticalSpec, TorsionSpec};
+pub use crate::simulation::{RoughnessIntegrals, SemiAnalyticalSpec, TorsionSpec};
 pub use bridge::ClosedFormBridge;
 pub use run::PropagationCounts;
 
@@ -53,7 +61,7 @@ use crate::coupling::kinematics::Kinematics;
 use crate::coupling::step::Contact;
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
-use crate::simulation::{SimulationResult, SimulationSpec, StructureForm};
+use crate::simulation::{SimulationResult, SimulationSpec};
 use crate::vehicle::Vehicle;
 use run::Progress;
 use run::RecordPlan;
@@ -66,6 +74,7 @@ pub struct SemiAnalyticalModel {
     /// Static stiffness on rigid ground of each vehicle (for the initial equilibrium), its
     /// DOF offset and its wheels (indices into the system's wheels).
     vehicles: Vec<(DMatrix<f64>, usize, Vec<usize>)>,
+    roughness: RoughnessIntegrals,
     dt: f64,
     n_steps: usize,
 }
@@ -91,26 +100,7 @@ impl SemiAnalyticalModel {
                 }
                 None
             }
-            Some(b) => {
-                let n_b = match b.form {
-                    StructureForm::Modal { n_modes } => n_modes,
-                    StructureForm::BendingTorsionModal { .. } => {
-                        return Err(CoreError::config(
-                            "bridge.form",
-                            "bending_torsion_modal",
-                            "the semi-analytical solver takes its torsion modes from solver.torsion (closed form): give form = modal with n_modes (or use solver = newmark)",
-                        ))
-                    }
-                    StructureForm::Fe => {
-                        return Err(CoreError::config(
-                            "bridge.form",
-                            "fe",
-                            "the semi-analytical solver works on the closed-form modes: give form = modal with n_modes (or use solver = newmark)",
-                        ))
-                    }
-                };
-                Some(ClosedFormBridge::new(&b.beam, n_b, rayleigh, sa.torsion.as_ref(), "bridge.beam", "solver.torsion")?)
-            }
+            Some(b) => Some(ClosedFormBridge::new(&b.beam, &b.form, rayleigh, sa.torsion.as_ref(), "bridge")?),
         };
         if spec.outputs.energy {
             return Err(CoreError::config("outputs.energy", true, "energy terms are recorded by the Newmark solver only"));
@@ -160,12 +150,14 @@ impl SemiAnalyticalModel {
             positions,
             node_x: spec.bridge.as_ref().map_or(vec![], |b| b.beam.node_x.clone()),
             all_nodes: spec.outputs.all_nodes && spec.bridge.is_some(),
+            lateral: spec.outputs.lateral_positions.clone().unwrap_or_default(),
+            twist: spec.bridge.as_ref().is_some_and(|b| b.beam.has_torsion()) || sa.torsion.is_some(),
             every: spec.outputs.every.max(1),
             vehicle_names: vehicles.iter().zip(&offsets).map(|(v, &o)| (v.name.clone(), v.dof_names.clone(), o)).collect(),
             wheel_vehicle: contacts.iter().map(|c| c.vehicle).collect(),
         };
         let vehicles = vehicles.iter().zip(offsets).zip(per_vehicle).map(|((v, o), w)| (v.stiffness_on_ground(), o, w)).collect();
-        Ok(SemiAnalyticalModel { system, plan, vehicles, dt: spec.time_step, n_steps })
+        Ok(SemiAnalyticalModel { system, plan, vehicles, roughness: sa.roughness_integrals, dt: spec.time_step, n_steps })
     }
 
     /// Run once on `profiles`; also returns how the intervals were propagated.
@@ -196,7 +188,7 @@ impl SemiAnalyticalModel {
                 p0[n + off + d] = z0[d];
             }
         }
-        run::run(&mut sys, &self.plan, profiles, p0, self.dt, self.n_steps, progress)
+        run::run(&mut sys, &self.plan, profiles, self.roughness, p0, self.dt, self.n_steps, progress)
     }
 
     pub fn run(&self, profiles: &[Profile], progress: Progress<'_>) -> Result<SimulationResult> {

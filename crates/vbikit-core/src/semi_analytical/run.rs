@@ -4,11 +4,16 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use nalgebra::Complex;
+
+use super::harmonic::{FlatHarmonics, HarmonicFactors, HarmonicLoad};
 use super::propagate::{propagate_expm, Decomposition, StepFactors};
 use super::system::CoupledSystem;
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
-use crate::simulation::{SimulationResult, VehicleHistory};
+use crate::simulation::{RoughnessIntegrals, SimulationResult, VehicleHistory};
+
+type C64 = Complex<f64>;
 
 /// Progress callback: `(steps done, steps in all)`; `false` interrupts (as `simulate`'s).
 pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
@@ -17,6 +22,10 @@ pub type Progress<'p> = &'p mut dyn FnMut(usize, usize) -> bool;
 #[derive(Debug, Clone)]
 pub struct RecordPlan {
     pub positions: Vec<f64>,
+    /// Lateral coordinate y [m] of each output position (empty: the centre line).
+    pub lateral: Vec<f64>,
+    /// Record the twist at the output positions (the beam has torsion).
+    pub twist: bool,
     pub node_x: Vec<f64>,
     pub all_nodes: bool,
     pub every: usize,
@@ -77,52 +86,157 @@ fn events(sys: &CoupledSystem, t0: f64, t1: f64) -> Vec<f64> {
     ev
 }
 
+/// The state of the road forcing between intervals: the harmonic parts of each profile, the
+/// last forcing evaluated (reused as the next interval's start when its mask is the same) and
+/// the harmonic factors of the time-invariant decomposition.
+struct Road<'r> {
+    profiles: &'r [Profile],
+    flat: Vec<Option<FlatHarmonics>>,
+    closed_form: bool,
+    last: Option<(f64, Vec<bool>, DVector<f64>)>,
+    invariant_factors: Vec<(usize, HarmonicFactors)>,
+    g: Vec<C64>,
+}
+
+/// Most harmonic factor sets kept for the time-invariant decomposition (each holds
+/// 2 x harmonics x modes complex numbers).
+const MAX_CACHED: usize = 8;
+
+impl<'r> Road<'r> {
+    fn new(profiles: &'r [Profile], mode: RoughnessIntegrals) -> Self {
+        let closed_form = mode == RoughnessIntegrals::ClosedForm;
+        let flat = profiles.iter().map(|p| if closed_form { FlatHarmonics::of(p) } else { None }).collect();
+        Road { profiles, flat, closed_form, last: None, invariant_factors: Vec::new(), g: Vec::new() }
+    }
+
+    /// The forcing at t without the harmonic parts `mask` marks (the last one when it is it).
+    fn forcing(&mut self, sys: &mut CoupledSystem, t: f64, mask: &[bool]) -> DVector<f64> {
+        if let Some((tl, ml, f)) = &self.last {
+            if *tl == t && ml == mask {
+                return f.clone();
+            }
+        }
+        sys.forcing_masked(t, self.profiles, mask)
+    }
+
+    /// Which wheels take their road's harmonics in closed form over `[ta, tb]`: a harmonic
+    /// road, a tyre, a constant speed.
+    fn mask(&self, sys: &CoupledSystem, ta: f64, tb: f64) -> Vec<bool> {
+        (0..sys.wheels.len())
+            .map(|j| {
+                let w = &sys.wheels[j];
+                self.closed_form
+                    && self.flat[w.profile].is_some()
+                    && w.dof.is_some()
+                    && (w.tyre_stiffness != 0.0 || w.tyre_damping != 0.0)
+                    && sys.constant_speed(j, ta, tb).is_some()
+            })
+            .collect()
+    }
+
+    /// The closed-form harmonic loads of the masked wheels over `[ta, tb]` for `dec`
+    /// (`invariant`: its factors are cached across steps).
+    #[allow(clippy::too_many_arguments)]
+    fn loads(&mut self, sys: &mut CoupledSystem, dec: &Decomposition, f: &StepFactors, invariant: bool, mask: &[bool], ta: f64, tb: f64) -> Vec<HarmonicLoad> {
+        let h = tb - ta;
+        let nm = dec.alpha.len();
+        let mut local: Vec<(usize, HarmonicFactors)> = Vec::new();
+        let mut loads = Vec::new();
+        for j in (0..sys.wheels.len()).filter(|&j| mask[j]) {
+            let v = sys.constant_speed(j, ta, tb).expect("masked wheels run at constant speed");
+            let (pi, kt, ct) = (sys.wheels[j].profile, sys.wheels[j].tyre_stiffness, sys.wheels[j].tyre_damping);
+            let flat = self.flat[pi].as_ref().expect("masked wheels ride a harmonic road");
+            flat.amplitudes(sys.wheel_x(j, ta).0, v, kt, ct, &mut self.g);
+            // The time-invariant factors are kept for the run (a few step lengths: the step and
+            // the pieces of the steps split at events, at most MAX_CACHED sets).
+            let same = |(p, hf): &(usize, HarmonicFactors)| *p == pi && hf.speed == v && (hf.h - h).abs() <= 1e-12 * h;
+            let cached = if invariant { self.invariant_factors.iter().position(same) } else { None };
+            let factors = match cached {
+                Some(i) => &self.invariant_factors[i].1,
+                None => {
+                    let store = if invariant && self.invariant_factors.len() < MAX_CACHED { &mut self.invariant_factors } else { &mut local };
+                    match store.iter().position(same) {
+                        Some(i) => &store[i].1,
+                        None => {
+                            store.push((pi, HarmonicFactors::new(&dec.alpha, Decomposition::decay(f), &flat.k, v, h)));
+                            &store[store.len() - 1].1
+                        }
+                    }
+                }
+            };
+            let (mut sa, mut sb) = (vec![C64::new(0.0, 0.0); nm], vec![C64::new(0.0, 0.0); nm]);
+            factors.modal_sums(&self.g, &mut sa, &mut sb);
+            loads.push(HarmonicLoad { b_a: sys.road_direction(j, ta), b_b: sys.road_direction(j, tb), sa, sb });
+        }
+        loads
+    }
+}
+
 /// Propagate `p` from `ta` to `tb` (no event inside): time-invariant interval by the cached
 /// decomposition, otherwise the matrix frozen at the midpoint (exponential midpoint rule,
-/// second order) with the forcing linear between the ends (first-order hold, second order).
-#[allow(clippy::too_many_arguments)]
+/// second order) with the forcing linear between the ends (first-order hold, second order)
+/// and a harmonic road's parts in closed form (`harmonic.rs`).
 fn interval(
     sys: &mut CoupledSystem,
     cache: &mut InvariantCache,
     counts: &mut PropagationCounts,
-    profiles: &[Profile],
+    road: &mut Road<'_>,
     p: &DVector<f64>,
     ta: f64,
     tb: f64,
-    fa: &DVector<f64>,
-    fb: &DVector<f64>,
 ) -> DVector<f64> {
     let h = tb - ta;
     let tm = 0.5 * (ta + tb);
-    if !sys.any_on_deck(tm) {
+    let invariant = !sys.any_on_deck(tm);
+    let frozen = if invariant {
         counts.invariant += 1;
-        if let Some(dec) = &cache.dec {
-            let reuse = cache.factors.as_ref().is_some_and(|f| (f.h - h).abs() <= 1e-12 * h);
-            if reuse {
-                return dec.propagate(cache.factors.as_ref().expect("checked"), p, fa, fb);
-            }
-            let f = dec.factors(h);
-            let out = dec.propagate(&f, p, fa, fb);
-            if cache.factors.is_none() {
-                cache.factors = Some(f);
-            }
-            return out;
-        }
-        counts.expm_fallback += 1;
-        return propagate_expm(&cache.a, h, p, fa, fb);
-    }
-    counts.frozen += 1;
-    let (a, _) = sys.first_order(tm, profiles);
-    match Decomposition::new(&a) {
+        None
+    } else {
+        counts.frozen += 1;
+        let (a, _) = sys.first_order(tm, road.profiles);
+        let dec = Decomposition::new(&a);
+        counts.decompositions += dec.is_some() as usize;
+        Some((a, dec))
+    };
+    let dec = match &frozen {
+        None => cache.dec.as_ref(),
+        Some((_, d)) => d.as_ref(),
+    };
+    let mask = if dec.is_some() { road.mask(sys, ta, tb) } else { vec![false; sys.wheels.len()] };
+    let fa = road.forcing(sys, ta, &mask);
+    let fb = sys.forcing_masked(tb, road.profiles, &mask);
+    let out = match dec {
         Some(dec) => {
-            counts.decompositions += 1;
-            dec.propagate(&dec.factors(h), p, fa, fb)
+            let owned;
+            let f = if invariant {
+                let reuse = cache.factors.as_ref().is_some_and(|f| (f.h - h).abs() <= 1e-12 * h);
+                if reuse {
+                    cache.factors.as_ref().expect("checked")
+                } else {
+                    owned = dec.factors(h);
+                    if cache.factors.is_none() {
+                        cache.factors = Some(owned.clone());
+                    }
+                    &owned
+                }
+            } else {
+                owned = dec.factors(h);
+                &owned
+            };
+            let loads = road.loads(sys, dec, f, invariant, &mask, ta, tb);
+            dec.propagate_with(f, p, &fa, &fb, &loads)
         }
         None => {
             counts.expm_fallback += 1;
-            propagate_expm(&a, h, p, fa, fb)
+            let a = match &frozen {
+                None => &cache.a,
+                Some((a, _)) => a,
+            };
+            propagate_expm(a, h, p, &fa, &fb)
         }
-    }
+    };
+    road.last = Some((tb, mask, fb));
+    out
 }
 
 /// Run `n_steps` steps of `dt` from `p0` and record. Returns the result and the counts.
@@ -131,6 +245,7 @@ pub fn run(
     sys: &mut CoupledSystem,
     plan: &RecordPlan,
     profiles: &[Profile],
+    roughness: RoughnessIntegrals,
     p0: DVector<f64>,
     dt: f64,
     n_steps: usize,
@@ -153,16 +268,14 @@ pub fn run(
     let mut p = p0;
     rec.record(sys, plan, profiles, 0.0, &p, 0);
     let report_every = (n_steps / 200).max(1);
-    let mut f_start = sys.forcing(0.0, profiles);
+    let mut road = Road::new(profiles, roughness);
     for n in 1..=n_steps {
         let (t0, t1) = ((n - 1) as f64 * dt, n as f64 * dt);
         let mut bounds = vec![t0];
         bounds.extend(events(sys, t0, t1));
         bounds.push(t1);
         for w in bounds.windows(2) {
-            let f_end = sys.forcing(w[1], profiles);
-            p = interval(sys, &mut cache, &mut counts, profiles, &p, w[0], w[1], &f_start, &f_end);
-            f_start = f_end;
+            p = interval(sys, &mut cache, &mut counts, &mut road, &p, w[0], w[1]);
         }
         if !p.iter().all(|v| v.is_finite()) {
             return Err(CoreError::Solver { step: n, time: t1, message: "the state became non-finite".into() });
@@ -175,20 +288,22 @@ pub fn run(
     Ok((rec.finish(plan, n_steps), counts))
 }
 
-/// Mass-normalised bending shape of the closed-form bridge at x (value and second
-/// derivative), one entry per bending mode.
-fn bending_rows(sys: &CoupledSystem, x: f64) -> (Vec<f64>, Vec<f64>) {
+/// Mass-normalised shape of the closed-form bridge at the deck point `(x, y)` (value and
+/// second x-derivative), one entry per mode (bending, then torsion).
+fn shape_rows(sys: &CoupledSystem, x: f64, y: f64) -> (Vec<f64>, Vec<f64>) {
     let Some(b) = &sys.bridge else { return (vec![], vec![]) };
     let nm = b.n_modes();
     let (mut n, mut dn, mut ddn) = (vec![0.0; nm], vec![0.0; nm], vec![0.0; nm]);
-    b.shape_at(x, 0.0, &mut n, &mut dn, &mut ddn);
+    b.shape_at(x, y, &mut n, &mut dn, &mut ddn);
     (n, ddn)
 }
 
 struct Recording {
     out: SimulationResult,
+    /// Rows at the output points `(x, y)`: displacement, bending moment (centre line), twist.
     disp: Vec<Vec<f64>>,
     moment: Vec<Vec<f64>>,
+    twist: Vec<Vec<f64>>,
     nodes: Vec<Vec<f64>>,
     deck_peak_abs: f64,
 }
@@ -210,10 +325,17 @@ impl Recording {
         out.deck_peak_time = f64::NAN;
         out.time.reserve(n_steps + 1);
         let ei = sys.bridge.as_ref().map_or(0.0, |b| b.flexural_rigidity);
-        let disp = plan.positions.iter().map(|&x| bending_rows(sys, x).0).collect();
-        let moment = plan.positions.iter().map(|&x| bending_rows(sys, x).1.iter().map(|v| ei * v).collect()).collect();
-        let nodes = if sys.bridge.is_some() { plan.node_x.iter().map(|&x| bending_rows(sys, x).0).collect() } else { vec![] };
-        Recording { out, disp, moment, nodes, deck_peak_abs: -1.0 }
+        let y_of = |p: usize| plan.lateral.get(p).copied().unwrap_or(0.0);
+        let disp = plan.positions.iter().enumerate().map(|(p, &x)| shape_rows(sys, x, y_of(p)).0).collect();
+        let moment = plan.positions.iter().map(|&x| shape_rows(sys, x, 0.0).1.iter().map(|v| ei * v).collect()).collect();
+        // theta = w(x, 1) - w(x, 0): the shape is linear in y.
+        let twist = if plan.twist && sys.bridge.is_some() {
+            plan.positions.iter().map(|&x| shape_rows(sys, x, 1.0).0.iter().zip(shape_rows(sys, x, 0.0).0).map(|(a, b)| a - b).collect()).collect()
+        } else {
+            vec![]
+        };
+        let nodes = if sys.bridge.is_some() { plan.node_x.iter().map(|&x| shape_rows(sys, x, 0.0).0).collect() } else { vec![] };
+        Recording { out, disp, moment, twist, nodes, deck_peak_abs: -1.0 }
     }
 
     fn record(&mut self, sys: &mut CoupledSystem, plan: &RecordPlan, profiles: &[Profile], t: f64, p: &DVector<f64>, step: usize) {
@@ -241,29 +363,32 @@ impl Recording {
             }
         }
         let Some(b) = &sys.bridge else { return };
-        let nb = b.n_bending;
-        let q = |row: &[f64], base: usize, src: &DVector<f64>| -> f64 { (0..nb).map(|k| row[k] * src[base + n_z + k]).sum() };
+        let nq = b.n_modes();
+        let q = |row: &[f64], base: usize, src: &DVector<f64>| -> f64 { (0..nq).map(|k| row[k] * src[base + n_z + k]).sum() };
         for (dr, mr) in self.disp.iter().zip(&self.moment) {
             o.displacement.push(q(dr, n, p));
             o.velocity.push(q(dr, 0, p));
             o.acceleration.push(q(dr, 0, &pdot));
             o.bending_moment.push(q(mr, n, p));
         }
+        for tr in &self.twist {
+            o.twist.push(q(tr, n, p));
+        }
         // Quasi-static: the static wheel loads on the deck, the same truncated modes,
-        // q_k = -sum_j W_j phi_k(x_j) / w_k^2.
-        let mut q_static = vec![0.0; nb];
+        // q_k = -sum_j W_j s_k(x_j, y_j) / w_k^2.
+        let mut q_static = vec![0.0; nq];
         for j in 0..sys.wheels.len() {
             let (x, _) = sys.wheel_x(j, t);
             if b.on_deck(x) {
-                let (row, _) = bending_rows(sys, x);
-                for k in 0..nb {
+                let (row, _) = shape_rows(sys, x, sys.wheels[j].y);
+                for k in 0..nq {
                     q_static[k] -= sys.wheels[j].static_load * row[k] / b.omega2[k];
                 }
             }
         }
         for (dr, mr) in self.disp.iter().zip(&self.moment) {
-            o.static_displacement.push((0..nb).map(|k| dr[k] * q_static[k]).sum());
-            o.static_bending_moment.push((0..nb).map(|k| mr[k] * q_static[k]).sum());
+            o.static_displacement.push((0..nq).map(|k| dr[k] * q_static[k]).sum());
+            o.static_bending_moment.push((0..nq).map(|k| mr[k] * q_static[k]).sum());
         }
         for (row, &x) in self.nodes.iter().zip(&plan.node_x) {
             let w = q(row, n, p);
