@@ -165,7 +165,8 @@ def crash_test(work: str, n_random: int = 8, seed: int = 20261216, workers: int 
             stats["kills"] += 1
             if kind != "time":
                 stats["points"][kind] = stats["points"].get(kind, 0) + 1
-            log(f"killed at {kind} {arg}: {len(os.listdir(os.path.join(out, 'runs')))} entries in runs/")
+            runs = os.path.join(out, "runs")  # a kill may come before the batch made it
+            log(f"killed at {kind} {arg}: {len(os.listdir(runs)) if os.path.isdir(runs) else 0} entries in runs/")
             check_nothing_half_written(out, ref, want)
         else:
             err = proc.stderr.read()
