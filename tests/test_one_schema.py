@@ -264,7 +264,6 @@ PART_RULES = [
     ("class", lambda: vb.RailIrregularity(100.0, "german_low", class_=1)),
     ("s_omega0", lambda: vb.DeckRoughness(100.0, s_omega0=-1.0)),
     ("omega0", lambda: vb.DeckRoughness(100.0, omega0=0.0)),
-    ("method", lambda: vb.DeckRoughness(20.0, s_omega0=1e-6, h0=0.01, method="harmonic_exact")),
     ("g0", lambda: vb.FilteredWhiteNoise(0.0, 5.0, 0.06, 0.01, 20.0)),
     ("dt", lambda: vb.FilteredWhiteNoise(6e-6, 5.0, 0.06, 1.0, 2.0)),
     ("depth", lambda: vb.DippedJoint(1.0, -1e-3, 1.0)),

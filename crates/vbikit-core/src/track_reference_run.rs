@@ -86,6 +86,14 @@ fn entry_speed(speed: &Speed) -> f64 {
     }
 }
 
+/// The largest speed [m/s] of a speed law (its largest node for a piecewise-linear history).
+fn max_speed(speed: &Speed) -> f64 {
+    match speed {
+        Speed::Constant { value } => value.abs(),
+        Speed::History { speed, .. } => speed.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+    }
+}
+
 /// Position of a vehicle's reference point at `t` [s] on a track: its kinematics from its entry,
 /// before it the approach at its entry speed (module doc).
 fn reference_point(kin: &Kinematics, entry_time: f64, v0: f64, t: f64) -> f64 {
@@ -173,13 +181,10 @@ pub fn prepare(
             }
             let dt_g = dt * spec.receiver_every as f64;
             let n_g = lags(spec.ground_duration, dt_g);
-            // The spacing rule with the fastest speed a contact reaches in the run.
-            let mut v_max = 0.0f64;
-            for j in 0..contacts.len() {
-                for m in 0..n_steps as i64 {
-                    v_max = v_max.max((track.position(j, m + 1) - track.position(j, m)).abs() / dt);
-                }
-            }
+            // The spacing rule with the fastest speed of the run (a speed history is piecewise
+            // linear: its largest node), from the spec, so that a constant-speed run takes the
+            // same spacing as the fast path, bit for bit.
+            let v_max = run.vehicles.iter().map(|v| max_speed(&v.speed)).fold(0.0f64, f64::max);
             let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v_max, "track.source_spacing", "track.ground")?;
             crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
             Some(PreparedReceivers::new(

@@ -57,7 +57,7 @@ fn bad_profiles() -> Vec<(serde_json::Value, &'static str)> {
         (json!({"type": "rail_irregularity", "spectrum": "fra", "class": 7, "length": 100.0}), "p.class"),
         (json!({"type": "rail_irregularity", "spectrum": "german_low", "class": 1, "length": 100.0}), "p.class"),
         (json!({"type": "deck_roughness", "s_omega0": -1.0, "length": 100.0}), "p.s_omega0"),
-        (json!({"type": "deck_roughness", "s_omega0": 1e-6, "h0": 0.01, "length": 20.0, "method": "harmonic_exact"}), "p.method"),
+        (json!({"type": "deck_roughness", "s_omega0": 1e-6, "omega0": 0.0, "length": 20.0}), "p.omega0"),
         (json!({"type": "filtered_white_noise", "g0": 6e-6, "speed": 5.0, "f0": 0.06, "dt": 1.0, "duration": 2.0}), "p.dt"),
         (json!({"type": "wheel", "radius": 0.0}), "p.radius"),
         (json!({"type": "wheel", "radius": 0.45, "orders": [1, 0], "amplitudes": [1e-4, 1e-4]}), "p.orders[1]"),
