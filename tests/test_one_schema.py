@@ -336,7 +336,7 @@ def test_the_profile_track_speed_train_and_vibration_modules_keep_no_range_rule(
                    "a sum needs at least one profile", "needs one value per sample"),
         roads: ("must be < n_max", "cannot resolve the band", "must be in [0, 1]", "applies to the right track only",
                 "unknown FRA class", "the German spectra have no class", "fewer than 4 samples", "the fft method needs",
-                "exact harmonic sum", "must be < the circumference", "needs one amplitude per order",
+                "must be < the circumference", "needs one amplitude per order",
                 "needs one phase per order", "must be <= length / 4", "give an ISO 8608 class"),
         track: ("receivers need a ground",),
         simulation: ("never moves",),
