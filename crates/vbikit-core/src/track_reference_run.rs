@@ -116,17 +116,7 @@ pub fn prepare(
     dt: f64,
     n_steps: usize,
 ) -> Result<PreparedReference> {
-    spec.validate("track")?;
-    if run.bridge.is_some() {
-        return Err(CoreError::config("track", "a track and a bridge", "a run has either a bridge or a track, not both"));
-    }
-    if run.outputs.energy {
-        return Err(CoreError::config(
-            "outputs.energy",
-            true,
-            "energy terms are not available on a track (the Green's functions carry no energy of the track)",
-        ));
-    }
+    crate::track_run::run_rules(run, spec)?;
     let central = match run.scheme {
         Scheme::CentralDifference => true,
         Scheme::Newmark { gamma, beta } => gamma == 0.5 && beta == 0.0,
@@ -426,20 +416,7 @@ pub fn run(
     }
     let _ = z0;
     let mut out = rec.finish(n_steps);
-    if let Some((r, mut state, mut dec)) = receivers {
-        while let Some(m) = dec.finish() {
-            r.record(&mut state, m, &lines_of, &dec.xs, &dec.fs);
-        }
-        let n_r = r.n_receivers();
-        let (u, v, a) = state.finish(n_r, dt_g);
-        out.receiver_time = (0..u.len() / n_r.max(1)).map(|m| m as f64 * dt_g).collect();
-        out.receiver_x = r.receivers.iter().map(|p| p.x).collect();
-        out.receiver_y = r.receivers.iter().map(|p| p.y).collect();
-        out.receiver_names = prep.receiver_names.clone();
-        out.receiver_displacement = u;
-        out.receiver_velocity = v;
-        out.receiver_acceleration = a;
-    }
+    crate::track_run::finish_receivers(&mut out, receivers, &lines_of, &prep.receiver_names, dt_g);
     Ok(out)
 }
 

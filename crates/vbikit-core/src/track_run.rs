@@ -49,17 +49,9 @@ fn lags(duration: f64, dt: f64) -> usize {
     ((duration / dt).ceil() as usize + 1).max(2)
 }
 
-/// Check the run's rules for a track and tabulate its providers.
-#[allow(clippy::too_many_arguments)]
-pub fn prepare(
-    run: &SimulationSpec,
-    spec: &TrackSpec,
-    providers: &TrackProviders,
-    contacts: &[Contact],
-    kinematics: &[Kinematics],
-    dt: f64,
-    n_steps: usize,
-) -> Result<PreparedTrackRun> {
+/// The rules of every track run, either recurrence: the track's own, no bridge beside it, no
+/// energy output.
+pub(crate) fn run_rules(run: &SimulationSpec, spec: &TrackSpec) -> Result<()> {
     spec.validate("track")?;
     if run.bridge.is_some() {
         return Err(CoreError::config("track", "a track and a bridge", "a run has either a bridge or a track, not both"));
@@ -71,6 +63,21 @@ pub fn prepare(
             "energy terms are not available on a track (the Green's functions carry no energy of the track)",
         ));
     }
+    Ok(())
+}
+
+/// Check the run's rules for a track and tabulate its providers.
+#[allow(clippy::too_many_arguments)]
+pub fn prepare(
+    run: &SimulationSpec,
+    spec: &TrackSpec,
+    providers: &TrackProviders,
+    contacts: &[Contact],
+    kinematics: &[Kinematics],
+    dt: f64,
+    n_steps: usize,
+) -> Result<PreparedTrackRun> {
+    run_rules(run, spec)?;
     // One constant speed for every vehicle from t = 0 (module doc).
     let mut speed: Option<f64> = None;
     for (i, (v, kin)) in run.vehicles.iter().zip(kinematics).enumerate() {
@@ -218,21 +225,32 @@ pub fn step_and_record(
         }
     }
     let mut out = recorder.finish(n_steps);
+    finish_receivers(&mut out, receivers, &prepared.line_of, &prepared.receiver_names, dt_g);
+    Ok(out)
+}
+
+/// The receivers' last decimated rows and their histories into the result (either recurrence).
+pub(crate) fn finish_receivers(
+    out: &mut SimulationResult,
+    receivers: Option<(&PreparedReceivers, ReceiverState, Decimator)>,
+    line_of: &[usize],
+    names: &[String],
+    dt_g: f64,
+) {
     if let Some((r, mut state, mut dec)) = receivers {
         while let Some(m) = dec.finish() {
-            r.record(&mut state, m, &prepared.line_of, &dec.xs, &dec.fs);
+            r.record(&mut state, m, line_of, &dec.xs, &dec.fs);
         }
         let n_r = r.n_receivers();
         let (u, v, a) = state.finish(n_r, dt_g);
         out.receiver_time = (0..u.len() / n_r.max(1)).map(|m| m as f64 * dt_g).collect();
         out.receiver_x = r.receivers.iter().map(|p| p.x).collect();
         out.receiver_y = r.receivers.iter().map(|p| p.y).collect();
-        out.receiver_names = prepared.receiver_names.clone();
+        out.receiver_names = names.to_vec();
         out.receiver_displacement = u;
         out.receiver_velocity = v;
         out.receiver_acceleration = a;
     }
-    Ok(out)
 }
 
 /// Add step `n`'s contact forces to the receivers and record them.
