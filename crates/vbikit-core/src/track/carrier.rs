@@ -42,7 +42,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::convolution::{DirectHistory, FastHistory, History, Kernels};
-use super::greens::GreensFunction;
+use super::greens::{GreensFunction, SourcePeriod};
 use super::kernel::{DistanceTable, Quadrature};
 use super::periodic::{self, PeriodicLine, PhaseState};
 use crate::contact::{Carrier, ContactPoint};
@@ -99,21 +99,25 @@ pub struct PreparedTrack {
     pub engine: Engine,
 }
 
+/// The rail's rule for either recurrence: translation-invariant (`None`) or periodic in the
+/// load position (its period); any other provider is refused. `field` names the rail.
+pub(crate) fn rail_period(rail: &dyn GreensFunction, field: &str) -> Result<Option<SourcePeriod>> {
+    match (rail.translation_invariant(), rail.source_period()) {
+        (true, _) => Ok(None),
+        (false, Some(sp)) if sp.phases >= 1 && sp.period > 0.0 && sp.period.is_finite() => Ok(Some(sp)),
+        (false, _) => Err(CoreError::config(
+            field,
+            "a response that depends on the load position",
+            "the recurrence needs a translation-invariant rail or one periodic in the load position (GreensFunction::source_period)",
+        )),
+    }
+}
+
 impl PreparedTrack {
     /// Tabulate `rail` for `contacts` (all at one constant speed; checked by the caller) and
     /// build the pair kernels. `field` names the rail provider in errors (e.g. `track.rail`).
     pub fn new(rail: &dyn GreensFunction, contacts: &[TrackContact], tab: Tabulation, engine: Engine, field: &str) -> Result<Self> {
-        let period = match (rail.translation_invariant(), rail.source_period()) {
-            (true, _) => None,
-            (false, Some(sp)) if sp.phases >= 1 && sp.period > 0.0 && sp.period.is_finite() => Some(sp),
-            (false, _) => {
-                return Err(CoreError::config(
-                    field,
-                    "a response that depends on the load position",
-                    "the recurrence needs a translation-invariant rail or one periodic in the load position (GreensFunction::source_period)",
-                ))
-            }
-        };
+        let period = rail_period(rail, field)?;
         let mut lines: Vec<RailLine> = Vec::new();
         for (j, c) in contacts.iter().enumerate() {
             match lines.iter_mut().find(|l| (l.y - c.y).abs() <= 1e-9 * (1.0 + c.y.abs())) {

@@ -269,26 +269,9 @@ impl PreparedReceivers {
     /// Add force `f` [N] at `x` on rail line `line`, applied at ring step `s`.
     #[inline]
     fn scatter(&self, st: &mut ReceiverState, s: usize, line: usize, x: f64, f: f64) {
-        let u = x / self.spacing;
-        let p = u.floor();
-        let eta = u - p;
-        let node = (p as i64 - self.p_lo) as usize;
-        let nl = self.lines.len();
+        let mask = st.mask;
         for (r, ring) in st.ring.iter_mut().enumerate() {
-            for (dn, share) in [(0, 1.0 - eta), (1, eta)] {
-                if node + dn >= self.n_nodes {
-                    continue;
-                }
-                let k = &self.kernels[(r * nl + line) * self.n_nodes + node + dn];
-                let c = share * f;
-                if c == 0.0 {
-                    continue;
-                }
-                let base = s + k.start;
-                for (q, w) in k.w.iter().enumerate() {
-                    ring[(base + q) & st.mask] += c * w;
-                }
-            }
+            self.scatter_one(r, ring, mask, s, line, x, f);
         }
     }
 

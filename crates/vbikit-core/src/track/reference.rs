@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 use super::greens::{GreensFunction, SourcePeriod};
 use super::kernel::{DistanceTable, Quadrature};
 use super::periodic::{phase_weights, Shifted};
-use crate::error::{CoreError, Result};
+use crate::error::Result;
 
 /// Which recurrence a track run uses (`track.method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -133,17 +133,7 @@ impl ReferenceTrack {
         field: &str,
     ) -> Result<Self> {
         let n_c = ys.len();
-        let period = match (rail.translation_invariant(), rail.source_period()) {
-            (true, _) => None,
-            (false, Some(sp)) if sp.phases >= 1 && sp.period > 0.0 && sp.period.is_finite() => Some(sp),
-            (false, _) => {
-                return Err(CoreError::config(
-                    field,
-                    "a response that depends on the load position",
-                    "the recurrence needs a translation-invariant rail or one periodic in the load position (GreensFunction::source_period)",
-                ))
-            }
-        };
+        let period = super::carrier::rail_period(rail, field)?;
         let rows = n_steps + 2 + n_lags;
         crate::validate::claim("duration", n_steps as f64 * dt, "the reference track's positions and force history", 16.0 * rows as f64 * n_c as f64)?;
         let mut pos = vec![0.0; rows * n_c];
