@@ -41,7 +41,7 @@ use crate::vehicle::{Vehicle, VehicleSpec};
 const TAU: f64 = 2.0 * std::f64::consts::PI;
 pub const CORNERS: [&str; 4] = ["fl", "fr", "rl", "rr"];
 
-fn seed004_car() -> FullCar {
+fn energy_harvesting_car() -> FullCar {
     match energy_harvesting_full_car() {
         VehicleSpec::FullCar(c) => c,
         _ => unreachable!(),
@@ -88,7 +88,7 @@ fn yes() -> bool {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RideSpec {
-    #[serde(default = "seed004_car")]
+    #[serde(default = "energy_harvesting_car")]
     pub vehicle: FullCar,
     /// Speed v [m/s], default 20 km/h.
     #[serde(default = "d_speed")]
@@ -122,7 +122,7 @@ pub struct RideSpec {
 impl Default for RideSpec {
     fn default() -> Self {
         RideSpec {
-            vehicle: seed004_car(),
+            vehicle: energy_harvesting_car(),
             speed: d_speed(),
             road_roughness: d_g0(),
             cutoff_frequency: d_f0(),
@@ -177,7 +177,7 @@ impl RideSpec {
             return Err(CoreError::config(
                 "vehicle.front_tyre_damping",
                 self.vehicle.front_tyre_damping,
-                "the ride study follows seed 004: tyres without damping",
+                "the ride study follows the energy-harvesting suspension paper's model: tyres without damping",
             ));
         }
         Ok(())
