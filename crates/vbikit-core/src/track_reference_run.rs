@@ -144,14 +144,7 @@ pub fn prepare(
     };
     let ys: Vec<f64> = contacts.iter().map(|c| c.y).collect();
     let track = ReferenceTrack::new(providers.rail.as_ref(), &ys, &position, n_steps, dt, n_lags, spec.distance_step, spec.quadrature, "track.rail")?;
-    let (worst, j) = track.settling();
-    if worst > 1e-3 {
-        return Err(CoreError::config(
-            "track.kernel_duration",
-            spec.kernel_duration,
-            format!("too short: the response under wheel {j} still changes by {:.2e} of its value over the kernel's last tenth; give a longer kernel (it must settle within it)", worst),
-        ));
-    }
+    crate::track_run::require_settled(track.settling(), spec.kernel_duration)?;
     let sources: Vec<SourceContact> = contacts
         .iter()
         .enumerate()

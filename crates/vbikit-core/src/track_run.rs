@@ -66,6 +66,20 @@ pub(crate) fn run_rules(run: &SimulationSpec, spec: &TrackSpec) -> Result<()> {
     Ok(())
 }
 
+/// The kernel-length rule of either recurrence: the response under every wheel must settle
+/// within the kernel (`settling` = the largest relative change over the kernel's last tenth
+/// and its wheel).
+pub(crate) fn require_settled((worst, j): (f64, usize), kernel_duration: f64) -> Result<()> {
+    if worst > 1e-3 {
+        return Err(CoreError::config(
+            "track.kernel_duration",
+            kernel_duration,
+            format!("too short: the response under wheel {j} still changes by {:.2e} of its value over the kernel's last tenth; give a longer kernel (it must settle within it)", worst),
+        ));
+    }
+    Ok(())
+}
+
 /// Check the run's rules for a track and tabulate its providers.
 #[allow(clippy::too_many_arguments)]
 pub fn prepare(
@@ -128,14 +142,7 @@ pub fn prepare(
     // per source (a periodic track has one source per load position in the bay).
     let history_rows = (n_steps + 1).min(2 * n_lags + 1) as f64;
     crate::validate::claim("duration", n_steps as f64 * dt, "the track's force history", 8.0 * history_rows * sources as f64)?;
-    let (worst, j) = track.settling();
-    if worst > 1e-3 {
-        return Err(CoreError::config(
-            "track.kernel_duration",
-            spec.kernel_duration,
-            format!("too short: the response under wheel {j} still changes by {:.2e} of its value over the kernel's last tenth; give a longer kernel (it must settle within it)", worst),
-        ));
-    }
+    require_settled(track.settling(), spec.kernel_duration)?;
     let mut line_of = vec![0; contacts.len()];
     for (l, line) in track.lines.iter().enumerate() {
         for &j in &line.contacts {
