@@ -47,6 +47,7 @@
 use nalgebra::{Complex, Matrix4};
 
 use super::greens::{GreensFunction, SurfacePoint};
+use super::quartic_roots::RootTracker;
 
 type C64 = Complex<f64>;
 
@@ -142,8 +143,9 @@ impl WavenumberRail {
     }
 
     /// The poles (upper half plane and real axis) and residues of the rail receptance of
-    /// wavenumber `xi`.
-    fn poles(&self, xi: f64, out: &mut Vec<Pole>) {
+    /// wavenumber `xi`; a two-layer support's roots followed from the previous wavenumber of
+    /// `tracker` where they can be (`quartic_roots.rs`; the eigenvalue path otherwise).
+    fn poles_tracked(&self, xi: f64, tracker: &mut RootTracker, out: &mut Vec<Pole>) {
         out.clear();
         let kr = self.ei * xi.powi(4);
         match self.support {
@@ -176,6 +178,15 @@ impl WavenumberRail {
                     a[1] * b[2] + a[2] * b[1],
                     a[2] * b[2],
                 ];
+                let poly = |s: C64| (((s * d[4] + d[3]) * s + d[2]) * s + d[1]) * s + d[0];
+                let dpoly = |s: C64| ((s * (4.0 * d[4]) + 3.0 * d[3]) * s + 2.0 * d[2]) * s + d[1];
+                let num = |s: C64| (s * b[2] + b[1]) * s + b[0];
+                if let Some(found) = tracker.follow(&d) {
+                    for s in found {
+                        out.push(Pole { p: s, res: num(s) / dpoly(s), fold: 2.0 });
+                    }
+                    return;
+                }
                 // Companion matrix of the polynomial in s / w_ref (scaled so its
                 // coefficients are of one size: the eigenvalues are then accurate).
                 let w_ref = (d[0] / d[4]).powf(0.25);
@@ -187,9 +198,6 @@ impl WavenumberRail {
                     0.0, 1.0, 0.0, -e[2],
                     0.0, 0.0, 1.0, -e[3],
                 );
-                let poly = |s: C64| (((s * d[4] + d[3]) * s + d[2]) * s + d[1]) * s + d[0];
-                let dpoly = |s: C64| ((s * (4.0 * d[4]) + 3.0 * d[3]) * s + 2.0 * d[2]) * s + d[1];
-                let num = |s: C64| (s * b[2] + b[1]) * s + b[0];
                 let roots = comp.complex_eigenvalues();
                 for r in roots.iter() {
                     let mut s = *r * w_ref;
@@ -208,6 +216,8 @@ impl WavenumberRail {
                         out.push(Pole { p: s, res: C64::new((num(s) / dpoly(s)).re, 0.0), fold: 1.0 });
                     }
                 }
+                let upper: Vec<C64> = out.iter().map(|p| if p.fold == 2.0 { p.p } else { C64::new(0.0, 0.0) }).collect();
+                tracker.seed(&upper);
             }
         }
     }
@@ -249,12 +259,13 @@ impl WavenumberRail {
     /// The slowest decay rate `min(-Re p)` [1/s] over the wavenumbers up to `xi_max`.
     fn slowest_decay(&self, xi_max: f64) -> f64 {
         let mut poles = Vec::new();
+        let mut tracker = RootTracker::new();
         let mut sigma = f64::INFINITY;
         let n = 400;
         for i in 0..=n {
             // Denser at small wavenumbers, where the slow (foundation) poles are.
             let xi = xi_max * (i as f64 / n as f64).powi(2);
-            self.poles(xi, &mut poles);
+            self.poles_tracked(xi, &mut tracker, &mut poles);
             for p in &poles {
                 sigma = sigma.min(-p.p.re);
             }
@@ -266,8 +277,9 @@ impl WavenumberRail {
     /// (sampled at 400 points).
     fn other_branch_slope(&self, lo: f64, hi: f64) -> f64 {
         let mut poles = Vec::new();
-        let freq = |xi: f64, poles: &mut Vec<Pole>| {
-            self.poles(xi, poles);
+        let mut tracker = RootTracker::new();
+        let mut freq = |xi: f64, poles: &mut Vec<Pole>| {
+            self.poles_tracked(xi, &mut tracker, poles);
             let top = poles.iter().map(|p| p.p.im).fold(f64::NEG_INFINITY, f64::max);
             poles.iter().filter(|p| p.p.im < top).map(|p| p.p.im).fold(0.0, f64::max)
         };
@@ -314,13 +326,14 @@ impl WavenumberRail {
     fn terms_of(&self, x: f64, t_end: f64, extra_rate: f64, lo: f64, hi: f64, window: impl Fn(f64) -> f64, branch: Branch) -> Vec<(C64, C64, C64)> {
         let (xs, ws) = self.nodes_with(x, t_end, extra_rate, lo, hi);
         let mut poles = Vec::new();
+        let mut tracker = RootTracker::new();
         let mut terms = Vec::with_capacity(xs.len() * 2);
         for (&xi, &w) in xs.iter().zip(&ws) {
             let g = w * window(xi) * (xi * x).cos() / std::f64::consts::PI;
             if g == 0.0 {
                 continue;
             }
-            self.poles(xi, &mut poles);
+            self.poles_tracked(xi, &mut tracker, &mut poles);
             let top = poles.iter().map(|p| p.p.im).fold(f64::NEG_INFINITY, f64::max);
             for p in &poles {
                 let is_rail = p.p.im == top && top > 0.0;

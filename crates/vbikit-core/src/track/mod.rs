@@ -15,6 +15,7 @@ pub mod half_space;
 pub mod kelvin_rail;
 pub mod kernel;
 pub mod periodic;
+mod quartic_roots;
 pub mod receivers;
 pub mod reference;
 pub mod sampled;
