@@ -47,6 +47,7 @@
 use nalgebra::{Complex, Matrix4};
 
 use super::greens::{GreensFunction, SurfacePoint};
+use super::pole_recurrence::Recurrence;
 use super::quartic_roots::RootTracker;
 
 type C64 = Complex<f64>;
@@ -461,83 +462,6 @@ const HIGH_BAND_PHASE: f64 = 80.0;
 fn smooth_step(u: f64) -> f64 {
     let u = u.clamp(0.0, 1.0);
     u * u * u * u * (35.0 + u * (-84.0 + u * (70.0 - 20.0 * u)))
-}
-
-/// Terms `c e^{p t_k}` advanced one step at a time by one complex multiplication (structure
-/// of arrays, so the loop vectorises).
-struct Recurrence {
-    ur: Vec<f64>,
-    ui: Vec<f64>,
-    vr: Vec<f64>,
-    vi: Vec<f64>,
-    er: Vec<f64>,
-    ei: Vec<f64>,
-}
-
-impl Recurrence {
-    /// Start at `t_1 = dt`.
-    fn new(terms: &[(C64, C64, C64)], dt: f64) -> Self {
-        let len = terms.len();
-        let mut r = Recurrence {
-            ur: Vec::with_capacity(len),
-            ui: Vec::with_capacity(len),
-            vr: Vec::with_capacity(len),
-            vi: Vec::with_capacity(len),
-            er: Vec::with_capacity(len),
-            ei: Vec::with_capacity(len),
-        };
-        for &(cs, cr, p) in terms {
-            let e = (p * dt).exp();
-            let (u, v) = (cs * e, cr * e);
-            r.ur.push(u.re);
-            r.ui.push(u.im);
-            r.vr.push(v.re);
-            r.vi.push(v.im);
-            r.er.push(e.re);
-            r.ei.push(e.im);
-        }
-        r
-    }
-
-    /// The sums of the real parts at the current time, then one step on. Eight partial sums
-    /// (lanes), so the loop vectorises (a single running sum would fix the order).
-    fn advance(&mut self) -> (f64, f64) {
-        const L: usize = 8;
-        let (mut ds, mut dr) = ([0.0; L], [0.0; L]);
-        let n = self.ur.len();
-        let m = n - n % L;
-        for (((((ur, ui), vr), vi), er), ei) in self.ur[..m]
-            .chunks_exact_mut(L)
-            .zip(self.ui[..m].chunks_exact_mut(L))
-            .zip(self.vr[..m].chunks_exact_mut(L))
-            .zip(self.vi[..m].chunks_exact_mut(L))
-            .zip(self.er[..m].chunks_exact(L))
-            .zip(self.ei[..m].chunks_exact(L))
-        {
-            for l in 0..L {
-                ds[l] += ur[l];
-                dr[l] += vr[l];
-                let (a, b) = (ur[l] * er[l] - ui[l] * ei[l], ur[l] * ei[l] + ui[l] * er[l]);
-                ur[l] = a;
-                ui[l] = b;
-                let (c, d) = (vr[l] * er[l] - vi[l] * ei[l], vr[l] * ei[l] + vi[l] * er[l]);
-                vr[l] = c;
-                vi[l] = d;
-            }
-        }
-        let (mut s, mut r) = (ds.iter().sum::<f64>(), dr.iter().sum::<f64>());
-        for j in m..n {
-            s += self.ur[j];
-            r += self.vr[j];
-            let (a, b) = (self.ur[j] * self.er[j] - self.ui[j] * self.ei[j], self.ur[j] * self.ei[j] + self.ui[j] * self.er[j]);
-            self.ur[j] = a;
-            self.ui[j] = b;
-            let (c, d) = (self.vr[j] * self.er[j] - self.vi[j] * self.ei[j], self.vr[j] * self.ei[j] + self.vi[j] * self.er[j]);
-            self.vr[j] = c;
-            self.vi[j] = d;
-        }
-        (s, r)
-    }
 }
 
 impl GreensFunction for WavenumberRail {

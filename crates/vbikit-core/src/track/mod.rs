@@ -15,6 +15,7 @@ pub mod half_space;
 pub mod kelvin_rail;
 pub mod kernel;
 pub mod periodic;
+mod pole_recurrence;
 mod quartic_roots;
 pub mod receivers;
 pub mod reference;

@@ -45,7 +45,7 @@ fn eval(d: &[f64; 5], s: C64) -> (C64, C64) {
 fn newton(d: &[f64; 5], mut s: C64) -> Option<C64> {
     for _ in 0..MAX_ITER {
         let (p, dp) = eval(d, s);
-        if dp.norm() == 0.0 {
+        if dp.norm_sqr() == 0.0 {
             return None;
         }
         let step = p / dp;
@@ -53,9 +53,10 @@ fn newton(d: &[f64; 5], mut s: C64) -> Option<C64> {
         if !(s.re.is_finite() && s.im.is_finite()) {
             return None;
         }
-        if step.norm() <= 1e-14 * s.norm() {
+        // (Squared norms: `norm` is a `hypot` call, a quarter of the time here.)
+        if step.norm_sqr() <= 1e-28 * s.norm_sqr() {
             let (p, dp) = eval(d, s);
-            if dp.norm() > 0.0 {
+            if dp.norm_sqr() > 0.0 {
                 s -= p / dp;
             }
             return Some(s);
@@ -93,9 +94,9 @@ impl RootTracker {
         let [g1, g2] = self.prev?;
         let found = (|| {
             let (s1, s2) = (newton(d, g1)?, newton(d, g2)?);
-            let scale = s1.norm().max(s2.norm());
-            let upper = |s: C64| s.im > 1e-9 * s.norm();
-            (upper(s1) && upper(s2) && (s1 - s2).norm() > 1e-6 * scale && vieta_matches(d, s1, s2)).then_some([s1, s2])
+            let scale2 = s1.norm_sqr().max(s2.norm_sqr());
+            let upper = |s: C64| s.im > 0.0 && s.im * s.im > 1e-18 * s.norm_sqr();
+            (upper(s1) && upper(s2) && (s1 - s2).norm_sqr() > 1e-12 * scale2 && vieta_matches(d, s1, s2)).then_some([s1, s2])
         })();
         self.prev = found;
         found
