@@ -97,7 +97,8 @@ class Track(ck.Config):
     quadrature: "product_integration" (exact for piecewise-linear forces) or "rectangle"
         (the original recurrence's rule, for comparison).
     engine: "fast" (partitioned FFT convolution) or "direct" (the sum as written); the
-        Toeplitz path's history engine.
+        Toeplitz path's history engine. None (default): "fast" there; the reference path sums
+        directly and refuses "fast" with a ConfigError naming ``track.engine``.
     method: "toeplitz" (the fast path: every vehicle at one constant speed from t = 0) or
         "reference" (the original recurrence as written: central differences, the direct sum
         over the actual moving distances; takes speed histories, entry times and several
@@ -114,7 +115,7 @@ class Track(ck.Config):
     ground_duration: float = 1.0
     receiver_every: int = 1
     quadrature: str = "product_integration"
-    engine: str = "fast"
+    engine: Optional[str] = None
     method: str = "toeplitz"
     parallel_receivers: Optional[bool] = None
 
@@ -140,7 +141,8 @@ class Track(ck.Config):
             if name != "source_spacing" or self.source_spacing is not None:
                 self._set(name, ck.finite(name, getattr(self, name)))
         ck.text("quadrature", self.quadrature, QUADRATURES)
-        ck.text("engine", self.engine, ENGINES)
+        if self.engine is not None:
+            ck.text("engine", self.engine, ENGINES)
         ck.text("method", self.method, METHODS)
         if self.parallel_receivers is not None and not isinstance(self.parallel_receivers, bool):
             raise ConfigError("parallel_receivers", self.parallel_receivers, "must be True, False or None")

@@ -309,7 +309,7 @@ impl PreparedModel {
         let fp = fingerprint(&self.spec, sample);
         let n_steps = self.n_steps;
         if self.reference.is_some() {
-            return Err(CoreError::config("track.method", "reference", "the reference track path runs whole (run()), it is not streamed or checkpointed"));
+            return Err(CoreError::config("track.method", "reference", "the reference track path records every step in memory and runs whole (run()): it is not streamed or checkpointed (a streamed run of a track takes track.method = \"toeplitz\")"));
         }
         if self.semi.is_some() && resume.is_some() {
             return Err(checkpoint::resume_error("checkpoint bytes", "the semi-analytical solver does not checkpoint (resume a newmark run)"));

@@ -45,7 +45,21 @@
 //! - **Speed histories** move the contacts by their kinematics (exact positions); the
 //!   profile's time derivatives follow eq 16 (`r' = r_x v`, `r'' = r_xx v^2 + r_x a`).
 //! - Every step is recorded, then reduced (`record::reduce_histories`) and decimated as
-//!   `outputs.history_every` / `outputs.histories` ask. Not streamed or checkpointed.
+//!   `outputs.history_every` / `outputs.histories` ask. Not streamed or checkpointed (refused
+//!   by the streamed and checkpointed runs, naming `track.method`).
+//! - **Memory grows with the run's length**: per step `8 (1 + 4 n_c + 3 n_z)` bytes of
+//!   histories ([`recording_bytes_per_step`]: time; force, position, profile and deflection
+//!   of each of the `n_c` contacts; displacement, velocity and acceleration of each of the
+//!   `n_z` vehicle DOFs), `16 n_c` of the track's positions and forces (`track/reference.rs`),
+//!   and `32` a receiver (its histories). A tram (8 contacts, 17 DOFs) without receivers:
+//!   672 + 128 = 800 bytes a step, 80 MB for 10^5 steps. All three are claimed at validation (`validate::claim`): a run too
+//!   long for the memory limit is refused naming `duration` (or `time_step`, or
+//!   `track.receivers`).
+//! - **Linear contacts only.** The scheme is linear in the contact forces (eq 44 is one
+//!   linear solve a step); a nonlinear Hertz wheel is refused naming its contact (the fast
+//!   path solves it by Newton's method with the track's current compliance).
+//! - `track.engine` is the fast path's history engine: the direct sum here takes `direct` or
+//!   nothing, and `fast` is refused (no Toeplitz kernels to convolve by FFT).
 //! - Each step solves small dense systems (contacts, vehicle DOFs on the track) with
 //!   nalgebra's LU; the cost is the history sum (`O(K)` per pair and step).
 
@@ -56,11 +70,12 @@ use crate::coupling::step::Contact;
 use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
 use crate::simulation::{Scheme, SimulationResult, SimulationSpec, Speed, VehicleHistory};
+use crate::track::carrier::Engine;
 use crate::track::greens::SurfacePoint;
 use crate::track::receivers::{Decimator, PreparedReceivers, SourceContact};
 use crate::track::reference::{ForceHistory, ReferenceTrack};
 use crate::track::spec::{TrackProviders, TrackSpec};
-use crate::vehicle::{NewmarkVehicle, Vehicle};
+use crate::vehicle::{NewmarkVehicle, Vehicle, VehicleSpec};
 
 /// A reference track run's tables, prepared once.
 pub struct PreparedReference {
@@ -128,9 +143,24 @@ pub fn prepare(
             "track.method = \"reference\" integrates the vehicles by central differences, as the original scheme: use scheme = central_difference",
         ));
     }
+    if spec.engine == Some(Engine::Fast) {
+        return Err(CoreError::config(
+            "track.engine",
+            "fast",
+            "track.method = \"reference\" sums the history directly over the actual moving distances (its kernels are not Toeplitz, so there is no FFT convolution to take): leave track.engine out or give \"direct\"",
+        ));
+    }
     for (i, v) in vehicles.iter().enumerate() {
-        if v.wheels.iter().any(|w| !w.contact.is_linear()) {
-            return Err(CoreError::config(format!("vehicles[{i}].vehicle"), "nonlinear Hertz contact", "the reference track path takes linear contacts only"));
+        if let Some(j) = v.wheels.iter().position(|w| !w.contact.is_linear()) {
+            let field = match run.vehicles[i].vehicle {
+                VehicleSpec::RailWagon(_) => format!("vehicles[{i}].vehicle.contact"),
+                _ => format!("vehicles[{i}].vehicle.wheels[{j}].contact"),
+            };
+            return Err(CoreError::config(
+                field,
+                "nonlinear Hertz",
+                "track.method = \"reference\" is the scheme as written, linear in the contact forces (eq 44 gives them by one linear solve a step, with no loss of contact): a nonlinear Hertz contact runs on the fast path (track.method = \"toeplitz\"), which solves it by Newton's method with the track's current compliance",
+            ));
         }
     }
     let entry: Vec<(f64, f64)> = run.vehicles.iter().map(|v| (v.entry_time, entry_speed(&v.speed))).collect();
@@ -143,6 +173,16 @@ pub fn prepare(
         reference_point(kin, t0, v0, m as f64 * dt) + kin.direction() * c.x_offset
     };
     let ys: Vec<f64> = contacts.iter().map(|c| c.y).collect();
+    // Every step is recorded before the reductions (module doc): claimed like the other runs'
+    // histories, named by the run's length.
+    let n_dof: usize = vehicles.iter().map(|v| v.n_dof()).sum();
+    let (run_field, run_value) = if run.duration.is_some() { ("duration", n_steps as f64 * dt) } else { ("time_step", dt) };
+    crate::validate::claim(
+        run_field,
+        run_value,
+        "the reference path's every-step histories",
+        recording_bytes_per_step(contacts.len(), n_dof) * (n_steps as f64 + 1.0),
+    )?;
     let track = ReferenceTrack::new(providers.rail.as_ref(), &ys, &position, n_steps, dt, n_lags, spec.distance_step, spec.quadrature, "track.rail")?;
     crate::track_run::require_settled(track.settling(), spec.kernel_duration)?;
     let sources: Vec<SourceContact> = contacts
@@ -188,6 +228,12 @@ pub fn prepare(
     };
     let receiver_names = spec.receivers.iter().enumerate().map(|(i, r)| r.name.clone().unwrap_or_else(|| format!("r{i}"))).collect();
     Ok(PreparedReference { track, receivers, sources, receiver_names, receiver_every: spec.receiver_every, entry_step })
+}
+
+/// Bytes a step of the every-step histories (module doc): the time, four values a contact
+/// (force, position, profile, deflection) and three a vehicle DOF.
+pub(crate) fn recording_bytes_per_step(n_contacts: usize, n_dof: usize) -> f64 {
+    8.0 * (1 + 4 * n_contacts + 3 * n_dof) as f64
 }
 
 /// One vehicle's partitioned matrices (module doc).

@@ -132,7 +132,7 @@ pub fn prepare(
         .collect();
     let n_lags = lags(spec.kernel_duration, dt);
     let tab = Tabulation { dt, n_lags, distance_step: spec.distance_step, quadrature: spec.quadrature };
-    let track = PreparedTrack::new(providers.rail.as_ref(), &tcs, tab, spec.engine, "track.rail")?;
+    let track = PreparedTrack::new(providers.rail.as_ref(), &tcs, tab, spec.engine.unwrap_or_default(), "track.rail")?;
     // Kernels and force histories per source: a contact on a periodic track is one source per
     // load position of the family (`track/periodic.rs`).
     let pairs: usize = track.lines.iter().map(|l| l.kernels.h.len()).sum();

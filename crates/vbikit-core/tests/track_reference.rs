@@ -82,7 +82,7 @@ fn dynamic_amplitude(r: &SimulationResult) -> f64 {
 #[test]
 fn tram_on_a_kelvin_rail_same_numbers_as_the_fast_path() {
     let (dt, duration) = (2e-4, 0.8);
-    let reference = run(spec(tram(), constant(15.0), 0.0, central(), dt, duration, "reference", "fast")).unwrap();
+    let reference = run(spec(tram(), constant(15.0), 0.0, central(), dt, duration, "reference", "direct")).unwrap();
     let w = reference.static_wheel_load[0];
     let amp = dynamic_amplitude(&reference);
     assert!(amp > 1e-2 * w, "the bump excites the tram: {amp:e} N");
@@ -157,7 +157,7 @@ fn against_newmark_the_difference_converges_at_second_order() {
     let mut diffs = vec![];
     for dt in [2e-4, 1e-4, 5e-5] {
         let a = run(spec(tram(), constant(15.0), 0.0, newmark.clone(), dt, 0.6, "toeplitz", "fast")).unwrap();
-        let b = run(spec(tram(), constant(15.0), 0.0, central(), dt, 0.6, "reference", "fast")).unwrap();
+        let b = run(spec(tram(), constant(15.0), 0.0, central(), dt, 0.6, "reference", "direct")).unwrap();
         let d = max_diff(&a.contact_force, &b.contact_force);
         println!("dt = {dt:e}: max |P_newmark - P_reference| = {d:.4e} N (dynamic amplitude {:.3e} N)", dynamic_amplitude(&b));
         diffs.push(d);
@@ -170,8 +170,8 @@ fn against_newmark_the_difference_converges_at_second_order() {
 #[test]
 fn a_constant_speed_history_is_the_constant_speed_run() {
     let history = json!({"type": "history", "time": [0.0, 0.3, 1.0], "speed": [15.0, 15.0, 15.0]});
-    let a = run(spec(tram(), constant(15.0), 0.0, central(), 2e-4, 0.6, "reference", "fast")).unwrap();
-    let b = run(spec(tram(), history.clone(), 0.0, central(), 2e-4, 0.6, "reference", "fast")).unwrap();
+    let a = run(spec(tram(), constant(15.0), 0.0, central(), 2e-4, 0.6, "reference", "direct")).unwrap();
+    let b = run(spec(tram(), history.clone(), 0.0, central(), 2e-4, 0.6, "reference", "direct")).unwrap();
     let w = a.static_wheel_load[0];
     let err = max_diff(&a.contact_force, &b.contact_force);
     println!("constant history vs constant speed: {err:.2e} N");
@@ -191,8 +191,8 @@ fn a_wagon_entering_later_is_the_same_run_shifted() {
     let (dt, t0): (f64, f64) = (2e-4, 0.02);
     let shift = (t0 / dt).round() as usize;
     let accelerating = json!({"type": "history", "time": [0.0, 0.5], "speed": [10.0, 20.0]});
-    let a = run(spec(tram(), accelerating.clone(), 0.0, central(), dt, 0.6, "reference", "fast")).unwrap();
-    let b = run(spec(tram(), accelerating.clone(), t0, central(), dt, 0.6 + t0, "reference", "fast")).unwrap();
+    let a = run(spec(tram(), accelerating.clone(), 0.0, central(), dt, 0.6, "reference", "direct")).unwrap();
+    let b = run(spec(tram(), accelerating.clone(), t0, central(), dt, 0.6 + t0, "reference", "direct")).unwrap();
     let n_w = a.static_wheel_load.len();
     let w = a.static_wheel_load[0];
     assert!(dynamic_amplitude(&a) > 1e-2 * w);
@@ -271,7 +271,7 @@ fn an_accelerating_load_follows_the_quasi_static_moving_load_deflection() {
 #[test]
 fn the_reference_path_needs_central_differences() {
     let newmark = json!({"type": "newmark", "gamma": 0.5, "beta": 0.25});
-    match run(spec(tram(), constant(15.0), 0.0, newmark, 2e-4, 0.1, "reference", "fast")).unwrap_err() {
+    match run(spec(tram(), constant(15.0), 0.0, newmark, 2e-4, 0.1, "reference", "direct")).unwrap_err() {
         CoreError::Config { field, rule, .. } => {
             assert_eq!(field, "scheme");
             assert!(rule.contains("central_difference"), "{rule}");

@@ -83,8 +83,10 @@ pub struct TrackSpec {
     pub receiver_every: usize,
     #[serde(default)]
     pub quadrature: Quadrature,
+    /// The fast path's history engine (`None`: `fast`); the reference path sums directly and
+    /// refuses `fast`.
     #[serde(default)]
-    pub engine: Engine,
+    pub engine: Option<Engine>,
     /// Which recurrence: the Toeplitz fast path (default; one constant speed from `t = 0`)
     /// or the scheme as written (`reference`: speed histories, entry times, several speeds;
     /// `O(N K)`, central differences only; `track/reference.rs`). `engine` is the fast path's.
