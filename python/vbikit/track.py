@@ -7,7 +7,12 @@ providers in the core's form: a dict tagged by ``"type"`` (``kelvin_rail``,
 ``two_layer_rail``, ``half_space``, ``sampled``, ``discrete_track``; field names as the core's
 ``GreensSpec``), or any object with a ``to_spec()`` method returning that dict. Arrays in a
 dict (a sampled step response) may be numpy arrays; a 2-D ``step`` is flattened
-distance-major. Every rule is checked by the core when the Track is made (``vbikit.ConfigError``
+distance-major. A sampled ground may declare the band limit of its samples,
+``smoothing_time`` (the standard deviation [s] of the Gaussian they were smoothed by): the
+receivers' ``source_spacing`` is then checked against ``2 smoothing_time |v|`` as for the
+half-space; without it no band limit is known, the spacing is not checked (default 0.25 m)
+and a ripple at ``v / source_spacing`` in the receivers' velocity and acceleration is the
+user's to rule out. Every rule is checked by the core when the Track is made (``vbikit.ConfigError``
 naming the dotted field, ``rail.foundation_stiffness``; ``track.rail.foundation_stiffness`` in a
 whole run).
 

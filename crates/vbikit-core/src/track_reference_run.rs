@@ -71,7 +71,6 @@ use crate::error::{CoreError, Result};
 use crate::excitation::Profile;
 use crate::simulation::{Scheme, SimulationResult, SimulationSpec, Speed, VehicleHistory};
 use crate::track::carrier::Engine;
-use crate::track::greens::SurfacePoint;
 use crate::track::receivers::{Decimator, PreparedReceivers, SourceContact};
 use crate::track::reference::{ForceHistory, ReferenceTrack};
 use crate::track::spec::{TrackProviders, TrackSpec};
@@ -86,11 +85,6 @@ pub struct PreparedReference {
     receiver_every: usize,
     /// First step of each vehicle (its entry).
     entry_step: Vec<usize>,
-}
-
-/// Number of lags of a kernel `duration` [s] long at step `dt` (as `track_run`).
-fn lags(duration: f64, dt: f64) -> usize {
-    ((duration / dt).ceil() as usize + 1).max(2)
 }
 
 /// A vehicle's speed at its entry [m/s] (the speed law's value at 0).
@@ -165,7 +159,7 @@ pub fn prepare(
     }
     let entry: Vec<(f64, f64)> = run.vehicles.iter().map(|v| (v.entry_time, entry_speed(&v.speed))).collect();
     let entry_step: Vec<usize> = entry.iter().map(|&(t0, _)| ((t0 / dt) - 1e-9).ceil().max(0.0) as usize).collect();
-    let n_lags = lags(spec.kernel_duration, dt);
+    let n_lags = crate::track_run::lags(spec.kernel_duration, dt);
     let position = |j: usize, m: i64| {
         let c = &contacts[j];
         let kin = &kinematics[c.vehicle];
@@ -190,41 +184,21 @@ pub fn prepare(
         .enumerate()
         .map(|(j, c)| SourceContact { line: track.line_of[j], x0: track.position(j, 0), speed: kinematics[c.vehicle].direction() * entry[c.vehicle].1 })
         .collect();
-    let receivers = match (&providers.ground, spec.receivers.is_empty()) {
-        (Some(g), false) => {
-            let points: Vec<SurfacePoint> = spec.receivers.iter().map(|r| SurfacePoint { x: r.x, y: r.y }).collect();
-            let lines: Vec<f64> = track.lines.iter().map(|l| l.y).collect();
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for j in 0..contacts.len() {
-                for m in [0, n_steps as i64] {
-                    let x = track.position(j, m);
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
+    let receivers = {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for j in 0..contacts.len() {
+            for m in [0, n_steps as i64] {
+                let x = track.position(j, m);
+                lo = lo.min(x);
+                hi = hi.max(x);
             }
-            let dt_g = dt * spec.receiver_every as f64;
-            let n_g = lags(spec.ground_duration, dt_g);
-            // The spacing rule with the fastest speed of the run (a speed history is piecewise
-            // linear: its largest node), from the spec, so that a constant-speed run takes the
-            // same spacing as the fast path, bit for bit.
-            let v_max = run.vehicles.iter().map(|v| max_speed(&v.speed)).fold(0.0f64, f64::max);
-            let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v_max, "track.source_spacing", "track.ground")?;
-            crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
-            Some(PreparedReceivers::new(
-                g.as_ref(),
-                &points,
-                &lines,
-                &sources,
-                (lo, hi),
-                spacing,
-                dt_g,
-                n_g,
-                spec.quadrature,
-                "track.ground",
-                "track.receivers",
-            )?)
         }
-        _ => None,
+        let lines: Vec<f64> = track.lines.iter().map(|l| l.y).collect();
+        // The spacing rule with the fastest speed of the run (a speed history is piecewise
+        // linear: its largest node), from the spec, so that a constant-speed run takes the
+        // same spacing as the fast path, bit for bit.
+        let v_max = run.vehicles.iter().map(|v| max_speed(&v.speed)).fold(0.0f64, f64::max);
+        crate::track_run::prepare_receivers(spec, providers, &lines, &sources, (lo, hi), v_max, dt, n_steps)?
     };
     let receiver_names = spec.receivers.iter().enumerate().map(|(i, r)| r.name.clone().unwrap_or_else(|| format!("r{i}"))).collect();
     Ok(PreparedReference { track, receivers, sources, receiver_names, receiver_every: spec.receiver_every, entry_step })

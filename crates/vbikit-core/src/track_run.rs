@@ -44,8 +44,8 @@ pub struct PreparedTrackRun {
     pub(crate) parallel_receivers: Option<bool>,
 }
 
-/// Number of lags of a kernel `duration` [s] long at step `dt` (at least 2).
-fn lags(duration: f64, dt: f64) -> usize {
+/// Number of lags of a kernel `duration` [s] long at step `dt` (at least 2; either recurrence).
+pub(crate) fn lags(duration: f64, dt: f64) -> usize {
     ((duration / dt).ceil() as usize + 1).max(2)
 }
 
@@ -150,20 +150,12 @@ pub fn prepare(
         }
     }
     let sources: Vec<SourceContact> = tcs.iter().zip(&line_of).map(|(c, &l)| SourceContact { line: l, x0: c.x0, speed: v }).collect();
-    let receivers = match (&providers.ground, spec.receivers.is_empty()) {
-        (Some(g), false) => {
-            let points: Vec<SurfacePoint> = spec.receivers.iter().map(|r| SurfacePoint { x: r.x, y: r.y }).collect();
-            let lines: Vec<f64> = track.lines.iter().map(|l| l.y).collect();
-            let t_end = n_steps as f64 * dt;
-            let xs: Vec<f64> = tcs.iter().flat_map(|c| [c.x0, c.x0 + v * t_end]).collect();
-            let x_end = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
-            let dt_g = dt * spec.receiver_every as f64;
-            let n_g = lags(spec.ground_duration, dt_g);
-            let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v.abs(), "track.source_spacing", "track.ground")?;
-            crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
-            Some(PreparedReceivers::new(g.as_ref(), &points, &lines, &sources, x_end, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?)
-        }
-        _ => None,
+    let receivers = {
+        let t_end = n_steps as f64 * dt;
+        let xs: Vec<f64> = tcs.iter().flat_map(|c| [c.x0, c.x0 + v * t_end]).collect();
+        let x_range = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        let lines: Vec<f64> = track.lines.iter().map(|l| l.y).collect();
+        prepare_receivers(spec, providers, &lines, &sources, x_range, v.abs(), dt, n_steps)?
     };
     let receiver_names = spec.receivers.iter().enumerate().map(|(i, r)| r.name.clone().unwrap_or_else(|| format!("r{i}"))).collect();
     Ok(PreparedTrackRun {
@@ -175,6 +167,32 @@ pub fn prepare(
         receiver_every: spec.receiver_every,
         parallel_receivers: spec.parallel_receivers,
     })
+}
+
+/// The receivers of either recurrence (`None` without a ground or without receivers): the
+/// source spacing against the ground's band limit at the fastest speed `v_max` [m/s], the
+/// receivers' histories claimed, the ground tabulated for source points over `x_range` [m]
+/// on the rail lines at `lines` [m], every `spec.receiver_every` steps of `dt` [s].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn prepare_receivers(
+    spec: &TrackSpec,
+    providers: &TrackProviders,
+    lines: &[f64],
+    sources: &[SourceContact],
+    x_range: (f64, f64),
+    v_max: f64,
+    dt: f64,
+    n_steps: usize,
+) -> Result<Option<PreparedReceivers>> {
+    let (Some(g), false) = (&providers.ground, spec.receivers.is_empty()) else {
+        return Ok(None);
+    };
+    let points: Vec<SurfacePoint> = spec.receivers.iter().map(|r| SurfacePoint { x: r.x, y: r.y }).collect();
+    let dt_g = dt * spec.receiver_every as f64;
+    let n_g = lags(spec.ground_duration, dt_g);
+    let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v_max, "track.source_spacing", "track.ground")?;
+    crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
+    Ok(Some(PreparedReceivers::new(g.as_ref(), &points, lines, sources, x_range, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?))
 }
 
 /// The time loop of a track run: the coupled step with the track as carrier, the vehicles'

@@ -143,7 +143,7 @@ fn sampled_validation_interpolation_and_exact_ramp() {
             step.push(f(r, k as f64 * dt));
         }
     }
-    let spec = GreensSpec::Sampled { distances: distances.clone(), dt, step: step.clone() };
+    let spec = GreensSpec::Sampled { distances: distances.clone(), dt, step: step.clone(), smoothing_time: None };
     let g = spec.build().unwrap();
     assert!(g.translation_invariant());
     // At the tabulated distance and dt: the samples themselves; ramp = trapezoids.
@@ -193,11 +193,11 @@ fn config_field(e: CoreError) -> String {
 fn sampled_refusals_name_the_field() {
     let ok = || (vec![0.0, 1.0], 1e-3, vec![0.0, 1.0, 2.0, 0.0, 0.5, 1.0]);
     let check = |d: Vec<f64>, dt: f64, s: Vec<f64>, field: &str| {
-        let e = GreensSpec::Sampled { distances: d, dt, step: s }.validate("track.greens").unwrap_err();
+        let e = GreensSpec::Sampled { distances: d, dt, step: s, smoothing_time: None }.validate("track.greens").unwrap_err();
         assert_eq!(config_field(e), field);
     };
     let (d, dt, s) = ok();
-    assert!(GreensSpec::Sampled { distances: d.clone(), dt, step: s.clone() }.validate("g").is_ok());
+    assert!(GreensSpec::Sampled { distances: d.clone(), dt, step: s.clone(), smoothing_time: None }.validate("g").is_ok());
     check(vec![0.0, 0.0], dt, s.clone(), "track.greens.distances[1]");
     check(vec![-1.0, 1.0], dt, s.clone(), "track.greens.distances[0]");
     check(d.clone(), 0.0, s.clone(), "track.greens.dt");

@@ -89,6 +89,16 @@ pub enum GreensSpec {
         dt: f64,
         /// Step responses [m/N], distance-major (`distances.len()` rows of `n_t` samples).
         step: Vec<f64>,
+        /// The band limit the samples carry, declared by the user: the standard deviation
+        /// [s] of the Gaussian they were smoothed by (as the half-space's `smoothing_time`;
+        /// not applied here, the samples are used as given), > 0. When declared, the
+        /// receivers' source spacing is checked against it (at most `2 sigma |v|`, else a
+        /// ripple at `v / spacing` shows in the receivers' velocity and acceleration) and
+        /// its limit is the default spacing. When not, no band limit is known: the rule is
+        /// not checked and the default spacing is 0.25 m, so a response with content above
+        /// about `|v| / (2 spacing)` Hz may show that ripple unchecked.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        smoothing_time: Option<f64>,
     },
     /// A rail (Euler-Bernoulli beam elements) on discrete pads, sleeper masses and ballast
     /// springs at a constant spacing, solved by the crate's own beam elements and Newmark
@@ -172,7 +182,12 @@ impl GreensSpec {
                     return Err(CoreError::config(f("poisson_ratio"), poisson_ratio, "must be in [0, 0.49] (the closed form needs a compressible solid)"));
                 }
             }
-            GreensSpec::Sampled { distances, dt, step } => validate_sampled(field, distances, *dt, step)?,
+            GreensSpec::Sampled { distances, dt, step, smoothing_time } => {
+                validate_sampled(field, distances, *dt, step)?;
+                if let Some(sigma) = smoothing_time {
+                    require_positive(&f("smoothing_time"), *sigma)?;
+                }
+            }
             GreensSpec::DiscreteTrack { .. } => {
                 let p = self.discrete_track_params().unwrap_or_else(|| unreachable!("matched DiscreteTrack"));
                 let (n_sleepers, elements_per_bay, positions_per_bay) = (&p.n_sleepers, &p.elements_per_bay, &p.positions_per_bay);
@@ -223,7 +238,9 @@ impl GreensSpec {
             GreensSpec::HalfSpace { shear_modulus, poisson_ratio, density, smoothing_time } => {
                 Box::new(HalfSpace::new(*shear_modulus, *poisson_ratio, *density, *smoothing_time))
             }
-            GreensSpec::Sampled { distances, dt, step } => Box::new(Sampled::new(distances.clone(), *dt, step.clone())),
+            GreensSpec::Sampled { distances, dt, step, smoothing_time } => {
+                Box::new(Sampled::new(distances.clone(), *dt, step.clone()).with_band_limit(*smoothing_time))
+            }
             GreensSpec::DiscreteTrack { .. } => {
                 Box::new(DiscreteTrack::new(self.discrete_track_params().unwrap_or_else(|| unreachable!("matched DiscreteTrack")))?)
             }

@@ -37,7 +37,8 @@
 //!   refused before computing ([`source_spacing`], a `ConfigError` on
 //!   `track.source_spacing` naming the limit), and a track that gives no spacing takes the
 //!   limit (at most 0.25 m), so that a default is never refused. A ground provider without a declared Gaussian
-//!   band limit (`GreensFunction::band_limit`, e.g. user-sampled responses) is not checked. A
+//!   band limit (`GreensFunction::band_limit`: user-sampled responses declare theirs with
+//!   `smoothing_time`, optional) is not checked. A
 //!   moving-source integration inside the provider would remove the rule (not built).
 
 use rayon::prelude::*;

@@ -12,6 +12,9 @@
 //!   its last value after the last sample (the static limit); the ramp is the exact integral
 //!   of that interpolant (piecewise quadratic), so it needs no quadrature and is consistent
 //!   with the step at any requested `dt`.
+//! - A band limit is what the user declares (`smoothing_time`, the Gaussian's standard
+//!   deviation their samples were smoothed by; [`GreensFunction::band_limit`]): the samples
+//!   themselves are not analysed. Undeclared, the receivers' ripple rule is not checked.
 
 use super::greens::{GreensFunction, SurfacePoint};
 
@@ -22,6 +25,8 @@ pub struct Sampled {
     dt: f64,
     n_t: usize,
     step: Vec<f64>,
+    /// The declared band limit [s] (see the module doc).
+    band_limit: Option<f64>,
 }
 
 impl Sampled {
@@ -29,7 +34,14 @@ impl Sampled {
     /// [`super::greens_spec::validate_sampled`].
     pub fn new(distances: Vec<f64>, dt: f64, step: Vec<f64>) -> Self {
         let n_t = step.len() / distances.len().max(1);
-        Sampled { distances, dt, n_t, step }
+        Sampled { distances, dt, n_t, step, band_limit: None }
+    }
+
+    /// The same samples declared band-limited by a Gaussian of standard deviation `sigma` [s]
+    /// (> 0, validated by the spec), or not (`None`).
+    pub fn with_band_limit(mut self, sigma: Option<f64>) -> Self {
+        self.band_limit = sigma;
+        self
     }
 
     /// Smallest and largest tabulated distance [m].
@@ -87,5 +99,8 @@ impl GreensFunction for Sampled {
     }
     fn translation_invariant(&self) -> bool {
         true
+    }
+    fn band_limit(&self) -> Option<f64> {
+        self.band_limit
     }
 }
