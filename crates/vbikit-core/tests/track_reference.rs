@@ -104,7 +104,8 @@ fn tram_on_a_kelvin_rail_same_numbers_as_the_fast_path() {
 fn tram_on_a_half_space_same_receivers_as_the_fast_path() {
     let (dt, duration) = (2e-4, 0.6);
     let with_ground = |method: &str| {
-        let mut s = spec(tram(), constant(11.1), 0.0, central(), dt, duration, method, "fast");
+        let engine = if method == "reference" { "direct" } else { "fast" };
+        let mut s = spec(tram(), constant(11.1), 0.0, central(), dt, duration, method, engine);
         s["track"]["ground"] = json!({"type": "half_space", "shear_modulus": 4.5e7, "poisson_ratio": 0.25, "density": 2000.0, "smoothing_time": 0.004});
         s["track"]["receivers"] = json!([{"x": 2.0, "y": 8.0, "name": "near"}, {"x": 2.0, "y": -24.0, "name": "far"}]);
         s["track"]["receiver_every"] = json!(5);
