@@ -39,7 +39,8 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::{Vehicle, Wheel};
+use super::axles::{attach_corners, require_positive_axle_loads, require_two_axles, truck_with_axle_lists, Body};
+use super::Vehicle;
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 use crate::GRAVITY;
 
@@ -103,40 +104,33 @@ impl FreeFreeMode {
     }
 }
 
-/// A truck whose body is a free–free Euler–Bernoulli beam (see the module doc).
-///
-/// Requires at least two axles, ordered front to rear (strictly increasing `axle_positions`
-/// from the front end, within the body), with the CG (mid-length) strictly between the first
-/// and the last, and every static axle load positive.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FlexibleTruck {
-    /// Body length l [m].
-    pub length: f64,
-    /// Body mass per length m [kg/m] (uniform).
-    pub mass_per_length: f64,
-    /// Body flexural rigidity EI [N m^2]; needed when `n_modes > 0`.
-    #[serde(default)]
-    pub flexural_rigidity: Option<f64>,
-    /// Number of elastic body modes n_v (0: a rigid body with bounce and pitch).
-    pub n_modes: usize,
-    /// Modal damping ratio of the elastic body modes [-]; default 0.
-    #[serde(default)]
-    pub body_damping_ratio: f64,
-    /// Suspension attachment points: distance of each axle from the body's front end [m],
-    /// front to rear.
-    pub axle_positions: Vec<f64>,
-    /// Unsprung (wheel and axle) mass of each axle [kg].
-    pub unsprung_masses: Vec<f64>,
-    /// Suspension stiffness of each axle [N/m].
-    pub suspension_stiffness: Vec<f64>,
-    /// Suspension damping of each axle [N s/m].
-    pub suspension_damping: Vec<f64>,
-    /// Tyre stiffness of each axle [N/m].
-    pub tyre_stiffness: Vec<f64>,
-    /// Tyre damping of each axle [N s/m]; default (empty list) 0 on every axle.
-    #[serde(default)]
-    pub tyre_damping: Vec<f64>,
+truck_with_axle_lists! {
+    /// A truck whose body is a free–free Euler–Bernoulli beam (see the module doc); the
+    /// per-axle lists (unsprung masses, suspension and tyre) are those of every truck
+    /// (`vehicle::axles`).
+    ///
+    /// Requires at least two axles, ordered front to rear (strictly increasing `axle_positions`
+    /// from the front end, within the body), with the CG (mid-length) strictly between the first
+    /// and the last, and every static axle load positive.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct FlexibleTruck {
+        /// Body length l [m].
+        pub length: f64,
+        /// Body mass per length m [kg/m] (uniform).
+        pub mass_per_length: f64,
+        /// Body flexural rigidity EI [N m^2]; needed when `n_modes > 0`.
+        #[serde(default)]
+        pub flexural_rigidity: Option<f64>,
+        /// Number of elastic body modes n_v (0: a rigid body with bounce and pitch).
+        pub n_modes: usize,
+        /// Modal damping ratio of the elastic body modes [-]; default 0.
+        #[serde(default)]
+        pub body_damping_ratio: f64,
+        /// Suspension attachment points: distance of each axle from the body's front end [m],
+        /// front to rear.
+        pub axle_positions: Vec<f64>,
+    }
 }
 
 impl FlexibleTruck {
@@ -187,9 +181,7 @@ impl FlexibleTruck {
             return Err(CoreError::config(p("body_damping_ratio"), self.body_damping_ratio, "damping ratio must be < 1"));
         }
         let n_ax = self.axle_positions.len();
-        if n_ax < 2 {
-            return Err(CoreError::config(p("axle_positions"), format!("{n_ax} axles"), "a truck needs at least 2 axles (pitch must be restrained)"));
-        }
+        require_two_axles(p("axle_positions"), n_ax, "a truck")?;
         for (i, &s) in self.axle_positions.iter().enumerate() {
             require_finite(&format!("{prefix}.axle_positions[{i}]"), s)?;
             if !(0.0..=self.length).contains(&s) {
@@ -214,77 +206,28 @@ impl FlexibleTruck {
                 format!("the CG (mid-length, {mid} m from the front end) must lie strictly between the first and the last axle"),
             ));
         }
-        let zeros = vec![0.0; n_ax];
-        let tyre_damping = if self.tyre_damping.is_empty() { &zeros } else { &self.tyre_damping };
-        let lists = [
-            ("unsprung_masses", &self.unsprung_masses),
-            ("suspension_stiffness", &self.suspension_stiffness),
-            ("suspension_damping", &self.suspension_damping),
-            ("tyre_stiffness", &self.tyre_stiffness),
-            ("tyre_damping", tyre_damping),
-        ];
-        for (f, l) in lists {
-            if l.len() != n_ax {
-                return Err(CoreError::config(p(f), format!("{} values", l.len()), format!("needs one value per axle ({n_ax} axle_positions)")));
-            }
-        }
-        for i in 0..n_ax {
-            require_positive(&format!("{prefix}.unsprung_masses[{i}]"), self.unsprung_masses[i])?;
-            require_positive(&format!("{prefix}.suspension_stiffness[{i}]"), self.suspension_stiffness[i])?;
-            require_non_negative(&format!("{prefix}.suspension_damping[{i}]"), self.suspension_damping[i])?;
-            require_positive(&format!("{prefix}.tyre_stiffness[{i}]"), self.tyre_stiffness[i])?;
-            require_non_negative(&format!("{prefix}.tyre_damping[{i}]"), tyre_damping[i])?;
-        }
+        // Each axle's corner is the body point `x = l/2 - s` forward of the CG.
+        let points: Vec<(f64, f64)> = self.axle_positions.iter().map(|&s| (mid - s, 0.0)).collect();
+        let corners = self.axle_lists().corners(prefix, "axle_positions", &points)?;
 
         let nb = 2 + self.n_modes;
         let n = nb + n_ax;
-        let mut mass = DMatrix::identity(n, n);
-        let mut damping = DMatrix::zeros(n, n);
-        let mut stiffness = DMatrix::zeros(n, n);
+        let mut body = Body { mass: DMatrix::identity(n, n), damping: DMatrix::zeros(n, n), stiffness: DMatrix::zeros(n, n), gravity_load: DVector::zeros(n) };
         for (j, w) in self.body_circular_frequencies().iter().enumerate() {
-            stiffness[(2 + j, 2 + j)] = w * w;
-            damping[(2 + j, 2 + j)] = 2.0 * self.body_damping_ratio * w;
+            body.stiffness[(2 + j, 2 + j)] = w * w;
+            body.damping[(2 + j, 2 + j)] = 2.0 * self.body_damping_ratio * w;
         }
-        let mut gravity_load = DVector::zeros(n);
-        gravity_load[0] = -GRAVITY * self.body_mass().sqrt();
+        body.gravity_load[0] = -GRAVITY * self.body_mass().sqrt();
         let mut dof_names: Vec<String> = vec!["bounce_mode".into(), "pitch_mode".into()];
         dof_names.extend((1..=self.n_modes).map(|j| format!("elastic_mode_{j}")));
-        let mut wheels = Vec::with_capacity(n_ax);
-        for i in 0..n_ax {
-            let u = nb + i;
-            dof_names.push(format!("axle_{i}_unsprung"));
-            mass[(u, u)] = self.unsprung_masses[i];
-            gravity_load[u] = -self.unsprung_masses[i] * GRAVITY;
-            let mut a = DVector::zeros(n);
+        dof_names.extend((0..n_ax).map(|i| format!("axle_{i}_unsprung")));
+        // A suspension's lever arms are the mass-normalised body modes at its attachment point.
+        let v = attach_corners("flexible_truck", dof_names, body, nb, &corners, |i, a| {
             for (k, phi) in self.body_modes_at(self.axle_positions[i]).into_iter().enumerate() {
                 a[k] = phi;
             }
-            a[u] = -1.0;
-            let aat = &a * a.transpose();
-            stiffness += self.suspension_stiffness[i] * &aat;
-            damping += self.suspension_damping[i] * &aat;
-            wheels.push(Wheel {
-                x_offset: mid - self.axle_positions[i],
-                y_offset: 0.0,
-                dof: Some(u),
-                tyre_stiffness: self.tyre_stiffness[i],
-                tyre_damping: tyre_damping[i],
-                contact_mass: 0.0,
-                applied_load: 0.0,
-                contact: Default::default(),
-            });
-        }
-        let v = Vehicle { name: "flexible_truck".into(), dof_names, mass, damping, stiffness, gravity_load, wheels };
-        // With more than two axles the axle loads depend on the stiffnesses (and, with elastic
-        // modes, on the body's bending): refuse a layout in which some axle would lift off.
-        let loads = v.static_wheel_loads()?;
-        if let Some((i, w)) = loads.iter().enumerate().find(|(_, w)| !(**w > 0.0)) {
-            return Err(CoreError::config(
-                p("axle_positions"),
-                format!("{:?}", self.axle_positions),
-                format!("axle {i} would carry a static load of {w} N; every axle must carry a positive load"),
-            ));
-        }
+        });
+        require_positive_axle_loads(&v, p("axle_positions"), &self.axle_positions)?;
         Ok(v)
     }
 }

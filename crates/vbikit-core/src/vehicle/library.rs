@@ -20,6 +20,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use super::axles::{attach_corners, bare_wheel, require_positive_axle_loads, require_two_axles, truck_with_axle_lists, Body, Corner};
 use super::{Vehicle, VehicleSpec, Wheel};
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 use crate::GRAVITY;
@@ -35,10 +36,6 @@ pub fn moving_force(prefix: &str, load: f64) -> Result<Vehicle> {
 pub fn moving_mass(prefix: &str, mass: f64) -> Result<Vehicle> {
     require_positive(&format!("{prefix}.mass"), mass)?;
     Ok(contact_only("moving_mass", Wheel { contact_mass: mass, ..bare_wheel(0.0, 0.0) }))
-}
-
-fn bare_wheel(x_offset: f64, y_offset: f64) -> Wheel {
-    Wheel { x_offset, y_offset, dof: None, tyre_stiffness: 0.0, tyre_damping: 0.0, contact_mass: 0.0, applied_load: 0.0, contact: Default::default() }
 }
 
 fn contact_only(name: &str, wheel: Wheel) -> Vehicle {
@@ -360,31 +357,23 @@ pub fn energy_harvesting_full_car() -> VehicleSpec {
     })
 }
 
-/// A rigid-body truck: DOFs `[bounce, pitch, axle_0_unsprung, axle_1_unsprung, ...]`, one
-/// unsprung mass per axle on the centre line (axles front to rear).
-///
-/// Requires at least two axles at strictly decreasing offsets with the CG strictly between the
-/// first and the last, so that pitch is restrained and every static axle load is positive.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RigidTruck {
-    /// Body mass [kg].
-    pub body_mass: f64,
-    /// Pitch moment of inertia of the body about its CG [kg m^2].
-    pub pitch_inertia: f64,
-    /// Longitudinal axle positions from the CG [m], forward positive, front to rear.
-    pub axle_offsets: Vec<f64>,
-    /// Unsprung mass of each axle [kg].
-    pub unsprung_masses: Vec<f64>,
-    /// Suspension stiffness of each axle [N/m].
-    pub suspension_stiffness: Vec<f64>,
-    /// Suspension damping of each axle [N s/m].
-    pub suspension_damping: Vec<f64>,
-    /// Tyre stiffness of each axle [N/m].
-    pub tyre_stiffness: Vec<f64>,
-    /// Tyre damping of each axle [N s/m]; default (empty list) 0 on every axle.
-    #[serde(default)]
-    pub tyre_damping: Vec<f64>,
+truck_with_axle_lists! {
+    /// A rigid-body truck: DOFs `[bounce, pitch, axle_0_unsprung, axle_1_unsprung, ...]`, one
+    /// unsprung mass per axle on the centre line (axles front to rear); the per-axle lists
+    /// (unsprung masses, suspension and tyre) are those of every truck (`vehicle::axles`).
+    ///
+    /// Requires at least two axles at strictly decreasing offsets with the CG strictly between the
+    /// first and the last, so that pitch is restrained and every static axle load is positive.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct RigidTruck {
+        /// Body mass [kg].
+        pub body_mass: f64,
+        /// Pitch moment of inertia of the body about its CG [kg m^2].
+        pub pitch_inertia: f64,
+        /// Longitudinal axle positions from the CG [m], forward positive, front to rear.
+        pub axle_offsets: Vec<f64>,
+    }
 }
 
 impl RigidTruck {
@@ -393,9 +382,7 @@ impl RigidTruck {
         require_positive(&p("body_mass"), self.body_mass)?;
         require_positive(&p("pitch_inertia"), self.pitch_inertia)?;
         let n = self.axle_offsets.len();
-        if n < 2 {
-            return Err(CoreError::config(p("axle_offsets"), format!("{n} axles"), "a rigid truck needs at least 2 axles (pitch must be restrained)"));
-        }
+        require_two_axles(p("axle_offsets"), n, "a rigid truck")?;
         for (i, &x) in self.axle_offsets.iter().enumerate() {
             require_finite(&format!("{prefix}.axle_offsets[{i}]"), x)?;
             if i > 0 && x >= self.axle_offsets[i - 1] {
@@ -413,83 +400,21 @@ impl RigidTruck {
                 "the CG (offset 0) must lie strictly between the first and the last axle",
             ));
         }
-        let zeros = vec![0.0; n];
-        let damping_t = if self.tyre_damping.is_empty() { &zeros } else { &self.tyre_damping };
-        let lists = [
-            ("unsprung_masses", &self.unsprung_masses),
-            ("suspension_stiffness", &self.suspension_stiffness),
-            ("suspension_damping", &self.suspension_damping),
-            ("tyre_stiffness", &self.tyre_stiffness),
-            ("tyre_damping", damping_t),
-        ];
-        for (f, l) in lists {
-            if l.len() != n {
-                return Err(CoreError::config(p(f), format!("{} values", l.len()), format!("needs one value per axle ({n} axle_offsets)")));
-            }
-        }
-        let mut corners = Vec::with_capacity(n);
-        for i in 0..n {
-            let c = Corner {
-                x: self.axle_offsets[i],
-                y: 0.0,
-                unsprung_mass: self.unsprung_masses[i],
-                suspension_stiffness: self.suspension_stiffness[i],
-                suspension_damping: self.suspension_damping[i],
-                tyre_stiffness: self.tyre_stiffness[i],
-                tyre_damping: damping_t[i],
-            };
-            let f = lists.map(|(f, _)| format!("{f}[{i}]"));
-            c.validate(prefix, [&f[0], &f[1], &f[2], &f[3], &f[4]].map(|s| s.as_str()))?;
-            corners.push(c);
-        }
+        let points: Vec<(f64, f64)> = self.axle_offsets.iter().map(|&x| (x, 0.0)).collect();
+        let corners = self.axle_lists().corners(prefix, "axle_offsets", &points)?;
         let names: Vec<String> = (0..n).map(|i| format!("axle_{i}_unsprung")).collect();
         let v = sprung_body("rigid_truck", self.body_mass, None, Some(self.pitch_inertia), &corners, &names);
-        // With more than two axles the axle loads are statically indeterminate (they depend on
-        // the stiffnesses); refuse a layout in which some axle would lift off at rest.
-        let loads = v.static_wheel_loads()?;
-        if let Some((i, w)) = loads.iter().enumerate().find(|(_, w)| !(**w > 0.0)) {
-            return Err(CoreError::config(
-                p("axle_offsets"),
-                format!("{:?}", self.axle_offsets),
-                format!("axle {i} would carry a static load of {w} N; every axle must carry a positive load"),
-            ));
-        }
+        require_positive_axle_loads(&v, p("axle_offsets"), &self.axle_offsets)?;
         Ok(v)
     }
 }
 
-/// One suspension corner of a rigid body: its attachment point (x forward, y left, from the CG)
-/// and its unsprung mass, suspension and tyre.
-struct Corner {
-    x: f64,
-    y: f64,
-    unsprung_mass: f64,
-    suspension_stiffness: f64,
-    suspension_damping: f64,
-    tyre_stiffness: f64,
-    tyre_damping: f64,
-}
-
-impl Corner {
-    /// Validate, naming the fields `prefix.names[k]` in the order (unsprung mass, suspension
-    /// stiffness, suspension damping, tyre stiffness, tyre damping).
-    fn validate(&self, prefix: &str, names: [&str; 5]) -> Result<()> {
-        require_positive(&format!("{prefix}.{}", names[0]), self.unsprung_mass)?;
-        require_positive(&format!("{prefix}.{}", names[1]), self.suspension_stiffness)?;
-        require_non_negative(&format!("{prefix}.{}", names[2]), self.suspension_damping)?;
-        require_positive(&format!("{prefix}.{}", names[3]), self.tyre_stiffness)?;
-        require_non_negative(&format!("{prefix}.{}", names[4]), self.tyre_damping)
-    }
-}
-
 /// Assemble a rigid body (bounce, optional roll, optional pitch) on suspension corners, each
-/// with its own unsprung DOF and tyre. DOF order: bounce, roll, pitch (those present), then the
-/// unsprung masses in corner order (which must be front to rear).
+/// with its own unsprung DOF and tyre ([`attach_corners`]). DOF order: bounce, roll, pitch
+/// (those present), then the unsprung masses in corner order (which must be front to rear).
 ///
-/// Suspension i acts on the relative displacement `a_i . z` with `a_i = +1` on bounce, `+y_i`
-/// on roll, `+x_i` on pitch and `-1` on its unsprung DOF, so it contributes `k_i a_i a_i^T`
-/// to K and `c_i a_i a_i^T` to C: symmetric by construction (Maxwell–Betti), and the moments
-/// follow from the same lever arms as the kinematics.
+/// The body's lever arms of corner i are `+1` on bounce, `+y_i` on roll and `+x_i` on pitch,
+/// so the moments follow from the same lever arms as the kinematics.
 fn sprung_body(name: &str, body_mass: f64, roll_inertia: Option<f64>, pitch_inertia: Option<f64>, corners: &[Corner], unsprung_names: &[String]) -> Vehicle {
     let mut dof_names = vec!["bounce".to_string()];
     let mut body_inertia = vec![body_mass];
@@ -506,34 +431,20 @@ fn sprung_body(name: &str, body_mass: f64, roll_inertia: Option<f64>, pitch_iner
     let nb = body_inertia.len();
     let n = nb + corners.len();
     dof_names.extend(unsprung_names.iter().cloned());
-    let mut mass = DMatrix::zeros(n, n);
-    let mut damping = DMatrix::zeros(n, n);
-    let mut stiffness = DMatrix::zeros(n, n);
-    let mut gravity_load = DVector::zeros(n);
+    let mut body = Body { mass: DMatrix::zeros(n, n), damping: DMatrix::zeros(n, n), stiffness: DMatrix::zeros(n, n), gravity_load: DVector::zeros(n) };
     for (i, m) in body_inertia.iter().enumerate() {
-        mass[(i, i)] = *m;
+        body.mass[(i, i)] = *m;
     }
-    gravity_load[0] = -body_mass * GRAVITY;
-    let mut wheels = Vec::with_capacity(corners.len());
-    for (j, c) in corners.iter().enumerate() {
-        let u = nb + j;
-        mass[(u, u)] = c.unsprung_mass;
-        gravity_load[u] = -c.unsprung_mass * GRAVITY;
-        let mut a = DVector::zeros(n);
+    body.gravity_load[0] = -body_mass * GRAVITY;
+    attach_corners(name, dof_names, body, nb, corners, |j, a| {
         a[0] = 1.0;
         if let Some(r) = roll {
-            a[r] = c.y;
+            a[r] = corners[j].y;
         }
         if let Some(p) = pitch {
-            a[p] = c.x;
+            a[p] = corners[j].x;
         }
-        a[u] = -1.0;
-        let aat = &a * a.transpose();
-        stiffness += c.suspension_stiffness * &aat;
-        damping += c.suspension_damping * &aat;
-        wheels.push(Wheel { dof: Some(u), tyre_stiffness: c.tyre_stiffness, tyre_damping: c.tyre_damping, ..bare_wheel(c.x, c.y) });
-    }
-    Vehicle { name: name.into(), dof_names, mass, damping, stiffness, gravity_load, wheels }
+    })
 }
 
 /// The former name of [`lecture_half_car`].

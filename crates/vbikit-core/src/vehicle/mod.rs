@@ -7,6 +7,7 @@
 //! on DOF `d_j`. The static wheel loads `W_j` follow from gravity by solving the vehicle standing
 //! on a rigid flat road; the solver then works with DOFs measured from that equilibrium.
 
+mod axles;
 pub mod contact_law;
 pub mod flexible_body;
 pub mod library;
