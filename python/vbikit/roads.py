@@ -58,14 +58,18 @@ from .roadstats import (ISO_CLASSES, fit_iso8608_class, iso_class_bounds, iso_cl
 class _Synthesized(Profile):
     """A profile synthesised by the core on a grid: ``samples()``, ``plot()``."""
 
-    def positions(self) -> np.ndarray:  # pragma: no cover - overridden
-        raise NotImplementedError
+    def positions(self) -> np.ndarray:
+        """x [m] of the synthesis grid (``samples()[0]``)."""
+        return self.samples()[0]
 
     def samples(self) -> Tuple[np.ndarray, np.ndarray]:
-        """(x [m], r [m]) on the synthesis grid, from the core."""
-        from .solve import evaluate_profile
-        x = self.positions()
-        return x, evaluate_profile(self, x)[0]
+        """(x [m], r [m]) on the synthesis grid, from the core: the knots and values of the
+        spline a run interpolates (the exact harmonic sum, which has no grid: its values on
+        the default grid of ``method="harmonic"``)."""
+        from .solve import _core
+        from .spec import to_json
+        x, r = _core().profile_samples(to_json(self))
+        return np.asarray(x, dtype=float), np.asarray(r, dtype=float)
 
     def target_psd(self, n: np.ndarray) -> np.ndarray:
         """The one-sided PSD G(n) [m^3] the profile is synthesised from, at spatial
@@ -105,12 +109,6 @@ class _Random(_Synthesized):
     method: ``"harmonic"`` (default), ``"harmonic_exact"`` or ``"fft"`` (see the module doc).
     track: ``{"side": "right", "coherence": {...}}`` for the second wheel path or rail.
     """
-
-    def positions(self) -> np.ndarray:
-        if self.spacing is None:
-            return self.x_start + np.linspace(0.0, self.length, 4001)
-        n = int(math.floor(self.length / self.spacing + 1e-9)) + 1
-        return self.x_start + self.spacing * np.arange(n)
 
 
 COHERENCE_TYPES = ("identical", "independent", "constant", "exponential")
@@ -291,11 +289,6 @@ class FilteredWhiteNoise(_Synthesized):
         _finite(self, "g0", "speed", "f0", "dt", "duration", "x_start")
         _seeds(self)
         ck.core_check("profile", self)
-
-    def positions(self) -> np.ndarray:
-        """x = x_start + v dt k, k = 0 .. floor(duration / dt) (the core's grid)."""
-        n = int(math.floor(self.duration / self.dt + 1e-9)) + 1
-        return self.x_start + (self.speed * self.dt) * np.arange(n)
 
 
 @dataclass(frozen=True, eq=False)

@@ -2,11 +2,12 @@
 
 A ``Train`` becomes one ``VehicleRun`` per wagon (``Train.runs()``; ``Simulation`` accepts a
 Train among its vehicles and expands it): the wagons share the speed, entry time, direction
-and lateral position, and wagon i's approach length is the train's plus its offset, the
-distance [m] of its front wheel behind the train's front wheel. Why runs and not one
-vehicle: the wagons exchange no coupler forces in this model, and the coupled step already
-solves every vehicle with a wheel on the structure in one contact system (see
-``crates/vbikit-core/src/train.rs``).
+and lateral position, and wagon i runs at its offset, the distance [m] of its front wheel
+behind the train's front wheel. The expansion is the core's (``TrainSpec::runs`` in
+``crates/vbikit-core/src/train.rs``, reached through ``_core.train_runs``); Python only
+coerces the fields. Why runs and not one vehicle: the wagons exchange no coupler forces in
+this model, and the coupled step already solves every vehicle with a wheel on the structure
+in one contact system.
 """
 
 from __future__ import annotations
@@ -47,7 +48,12 @@ class Train(ck.Config):
         self._set("wagons", tuple(pairs))
         # At least one wagon, offsets >= 0, the approach length: the core's rules (TrainSpec).
         ck.core_check("train", self, spec=self._core_spec())
-        self.runs()  # the run fields are checked as VehicleRun checks them
+        if pairs:
+            # The run fields are coerced (and the speed checked) as a VehicleRun's: the
+            # train's own run, its front wagon at the train's front.
+            VehicleRun(pairs[0][0], self.speed, entry_time=self.entry_time, direction=self.direction,
+                       approach_length=self.approach_length, wheel_profiles=self.wheel_profiles,
+                       lateral_position=self.lateral_position)
 
     def _core_spec(self) -> dict:
         """The core's JSON dict of the train (``TrainSpec``)."""
@@ -62,12 +68,21 @@ class Train(ck.Config):
                 "wheel_profiles": None if self.wheel_profiles is None else list(self.wheel_profiles)}
 
     def runs(self) -> Tuple[VehicleRun, ...]:
-        """One VehicleRun per wagon, in train order."""
+        """One VehicleRun per wagon, in train order: the core's expansion of the train
+        (``TrainSpec::runs``), each run's fields as the core gives them."""
+        import json
+        from .solve import _core
+        try:
+            runs = json.loads(_core().train_runs(json.dumps(self._core_spec(), allow_nan=False)))
+        except ConfigError as err:
+            field = err.field[len("train"):].lstrip(".") if err.field.startswith("train") else err.field
+            raise ConfigError(field, err.value, err.rule) from None
         return tuple(
-            VehicleRun(w, self.speed, entry_time=self.entry_time, direction=self.direction,
-                       approach_length=self.approach_length + off, wheel_profiles=self.wheel_profiles,
-                       lateral_position=self.lateral_position)
-            for w, off in self.wagons)
+            VehicleRun(w, self.speed, entry_time=r["entry_time"], direction=r["direction"],
+                       approach_length=r["approach_length"],
+                       wheel_profiles=None if r["wheel_profiles"] is None else tuple(r["wheel_profiles"]),
+                       lateral_position=r["lateral_position"])
+            for (w, _), r in zip(self.wagons, runs))
 
     @property
     def n_wheels(self) -> int:

@@ -25,6 +25,7 @@ pub mod linear;
 pub mod lumped;
 pub mod observe;
 mod record;
+mod run_fields;
 pub mod semi_analytical;
 pub mod simulate;
 pub mod simulation;

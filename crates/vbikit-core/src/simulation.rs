@@ -96,31 +96,15 @@ impl Speed {
     }
 }
 
-/// One vehicle in the run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct VehicleRunSpec {
-    pub vehicle: VehicleSpec,
-    pub speed: Speed,
-    /// Time [s] at which the vehicle starts moving; before it, it stands still.
-    #[serde(default)]
-    pub entry_time: f64,
-    /// +1: travels toward +x, entering at x = 0; -1: toward -x, entering at x = L.
-    #[serde(default = "default_direction")]
-    pub direction: i32,
-    /// Distance [m] from the front wheel to the deck entry at the start of the run.
-    #[serde(default)]
-    pub approach_length: f64,
-    /// Lateral position [m] of the vehicle's centre line on the deck, positive to the left of
-    /// +x (the eccentricity of its path); wheels add their own lateral offsets.
-    #[serde(default)]
-    pub lateral_position: f64,
-    /// Profile index (into `SimulationSpec::profiles`) under each wheel; default all 0.
-    #[serde(default)]
-    pub wheel_profiles: Option<Vec<usize>>,
-}
-
-fn default_direction() -> i32 {
-    1
+crate::run_fields::with_run_fields! {
+    /// One vehicle in the run: the vehicle, then the run fields (`crate::run_fields`).
+    /// Unknown fields are refused (a misspelt `directon` is not silently defaulted), as in a
+    /// train.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct VehicleRunSpec {
+        pub vehicle: VehicleSpec,
+    }
 }
 
 /// Time integration scheme.

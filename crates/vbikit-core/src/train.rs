@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{require_finite, require_non_negative, CoreError, Result};
-use crate::simulation::{Speed, VehicleRunSpec};
+use crate::simulation::VehicleRunSpec;
 use crate::vehicle::rail::RailWagon;
 use crate::vehicle::VehicleSpec;
 
@@ -22,29 +22,15 @@ pub struct TrainWagon {
     pub offset: f64,
 }
 
-/// A train as configured.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainSpec {
-    pub wagons: Vec<TrainWagon>,
-    pub speed: Speed,
-    #[serde(default)]
-    pub entry_time: f64,
-    #[serde(default = "default_direction")]
-    pub direction: i32,
-    /// Distance [m] from the train's front wheel to the deck entry at the start of the run.
-    #[serde(default)]
-    pub approach_length: f64,
-    #[serde(default)]
-    pub lateral_position: f64,
-    /// Profile index under each of a wagon's eight wheels (the same for every wagon; see
-    /// `vehicle::rail` for the wheel order); default all 0.
-    #[serde(default)]
-    pub wheel_profiles: Option<Vec<usize>>,
-}
-
-fn default_direction() -> i32 {
-    1
+crate::run_fields::with_run_fields! {
+    /// A train as configured: its wagons, then the run fields (`crate::run_fields`) of the
+    /// train as a whole (its approach length is its first wheel's; `wheel_profiles` holds one
+    /// index per wheel of a wagon, eight, see `vehicle::rail` for the order).
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct TrainSpec {
+        pub wagons: Vec<TrainWagon>,
+    }
 }
 
 impl TrainSpec {

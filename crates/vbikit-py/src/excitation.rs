@@ -35,6 +35,22 @@ pub fn evaluate_profile<'py>(
     Ok((out.0.into_pyarray(py), out.1.into_pyarray(py), out.2.into_pyarray(py)))
 }
 
+/// `profile_samples(profile_json) -> (x, r)` [m]: the grid and elevations of a synthesised
+/// profile, the grid a run interpolates (`excitation::samples`).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn profile_samples<'py>(py: Python<'py>, profile_json: &str) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let (x, r) = py
+        .detach(|| {
+            guarded(|| {
+                let spec: ProfileSpec = parse_json("profile", profile_json)?;
+                vbikit_core::excitation::samples::synthesis_samples(&spec, "profile")
+            })
+        })
+        .map_err(|e| to_py_err(py, e))?;
+    Ok((x.into_pyarray(py), r.into_pyarray(py)))
+}
+
 /// `iso_class_gd(class) -> Gd(n0)` [m^3] of an ISO 8608 class letter (A-H): the core's table
 /// (`excitation::psd`); an unknown class is a ConfigError on `class`.
 #[pyfunction]

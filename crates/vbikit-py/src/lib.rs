@@ -11,6 +11,7 @@ mod rail;
 mod simulation;
 mod stream;
 mod structure;
+mod train;
 mod validate;
 mod vehicle;
 mod vibration;
@@ -20,7 +21,7 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
-    use super::excitation::{evaluate_profile, iso_class_bounds, iso_class_gd, iso_class_of};
+    use super::excitation::{evaluate_profile, iso_class_bounds, iso_class_gd, iso_class_of, profile_samples};
     #[pymodule_export]
     use super::integrate::newmark_beta;
     #[pymodule_export]
@@ -34,6 +35,8 @@ mod _core {
     use super::simulation::{prepare, simulate, PreparedModel};
     #[pymodule_export]
     use super::structure::{deck_shape, modal_analysis, static_deflection};
+    #[pymodule_export]
+    use super::train::train_runs;
     #[pymodule_export]
     use super::validate::{check_beam_size, check_part, default_memory_limit, target_psd, validate, validate_ride};
     #[pymodule_export]

@@ -14,6 +14,7 @@ pub mod profile;
 pub mod psd;
 pub mod random;
 pub mod roads;
+pub mod samples;
 pub mod spline;
 pub mod wheel;
 
