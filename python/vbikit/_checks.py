@@ -13,7 +13,7 @@ import dataclasses
 import math
 import numbers
 import re
-from typing import Any, Iterator, Optional
+from typing import Any, Iterator, Optional, Tuple
 
 import numpy as np
 
@@ -203,6 +203,14 @@ def core_check(kind: str, obj: Any, spec: Any = None, rename: Optional[dict] = N
         if rename and field in rename:
             field = rename[field]
         raise ConfigError(field, _users_value(obj, field, err.value), err.rule) from None
+
+
+def core_wheel_offsets(vehicle: Any) -> Tuple[float, ...]:
+    """The wheels' longitudinal offsets [m] of ``vehicle`` (a vbikit vehicle) as the core
+    builds its model, front to rear: every model's wheel geometry lives there once."""
+    from . import _core
+    from .spec import to_json
+    return tuple(float(w["x_offset"]) for w in _core.vehicle_model(to_json(vehicle))["wheels"])
 
 
 def _users_value(obj: Any, field: str, text: Any) -> Any:

@@ -105,9 +105,8 @@ class Wagon(ck.Config):
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:
         """Longitudinal offsets of the wheels from the body's centre of gravity [m], front to
-        rear (two per axle)."""
-        c, w = self.bogie_semi_spacing, self.axle_semi_spacing
-        return tuple(x for x in (c + w, c - w, -c + w, -c - w) for _ in range(2))
+        rear (two per axle): the wagon's wheel geometry as the core builds it."""
+        return ck.core_wheel_offsets(self)
 
     @property
     def wheelbase(self) -> float:

@@ -44,8 +44,9 @@ class _Builtin(ck.Config):
 
     @property
     def wheel_offsets(self) -> Tuple[float, ...]:
-        """Longitudinal offsets of the wheels [m], front to rear."""
-        return (0.0,)
+        """Longitudinal offsets of the wheels [m], front to rear: the model's wheel geometry
+        as the core builds it."""
+        return ck.core_wheel_offsets(self)
 
     @property
     def wheelbase(self) -> float:
@@ -241,10 +242,6 @@ class HalfCar(_Builtin):
         _check_fields(self, [f.name for f in fields(self)], optional=("pitch_inertia",))
         ck.core_check("vehicle", self)
 
-    @property
-    def wheel_offsets(self) -> Tuple[float, ...]:
-        return (self.front_distance, -self.rear_distance)
-
 
 @dataclass(frozen=True, eq=False)
 class FullCar(_Builtin):
@@ -279,10 +276,18 @@ class FullCar(_Builtin):
         _check_fields(self, [f.name for f in fields(self)])
         ck.core_check("vehicle", self)
 
-    @property
-    def wheel_offsets(self) -> Tuple[float, ...]:
-        a, b = self.front_distance, self.rear_distance
-        return (a, a, -b, -b)
+
+def _axle_lists(truck, positions: str) -> None:
+    """Coerce a truck's axle positions (``positions``: a 1-D array of finite numbers) and its
+    per-axle lists (the core's ``vehicle::axles``), each a 1-D array of finite numbers or a
+    scalar used for every axle; an empty ``tyre_damping`` is the core's default, 0 on every
+    axle. Counts and ranges are the core's rules."""
+    pos = ck.array(positions, getattr(truck, positions), 1, "finite")
+    truck._set(positions, pos)
+    if not ck._is_number(truck.tyre_damping) and len(truck.tyre_damping) == 0:
+        truck._set("tyre_damping", 0.0)
+    for name in ("unsprung_masses", "suspension_stiffness", "suspension_damping", "tyre_stiffness", "tyre_damping"):
+        truck._set(name, ck.broadcast(name, getattr(truck, name), pos.shape[0]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -305,17 +310,10 @@ class RigidTruck(_Builtin):
 
     def __post_init__(self):
         _check_fields(self, ("body_mass", "pitch_inertia"))
-        off = ck.array("axle_offsets", self.axle_offsets, 1, "finite")
-        self._set("axle_offsets", off)
-        for name in ("unsprung_masses", "suspension_stiffness", "suspension_damping", "tyre_stiffness", "tyre_damping"):
-            self._set(name, ck.broadcast(name, getattr(self, name), off.shape[0]))
+        _axle_lists(self, "axle_offsets")
         # At least two axles front to rear around the CG, one value per axle, the ranges, an
         # axle that would carry no static load: the core's rules.
         ck.core_check("vehicle", self)
-
-    @property
-    def wheel_offsets(self) -> Tuple[float, ...]:
-        return tuple(float(x) for x in self.axle_offsets)
 
 
 @dataclass(frozen=True, eq=False)
@@ -353,12 +351,7 @@ class FlexibleTruck(_Builtin):
         _check_fields(self, ("length", "mass_per_length", "flexural_rigidity", "body_damping_ratio"),
                       optional=("flexural_rigidity",))
         self._set("n_modes", ck.integer("n_modes", self.n_modes, 0))
-        pos = ck.array("axle_positions", self.axle_positions, 1, "finite")
-        self._set("axle_positions", pos)
-        if not ck._is_number(self.tyre_damping) and len(self.tyre_damping) == 0:
-            self._set("tyre_damping", 0.0)  # the core's default: an empty list is 0 on every axle
-        for name in ("unsprung_masses", "suspension_stiffness", "suspension_damping", "tyre_stiffness", "tyre_damping"):
-            self._set(name, ck.broadcast(name, getattr(self, name), pos.shape[0]))
+        _axle_lists(self, "axle_positions")
         # Axle count and order, one value per axle, the ranges, EI, static loads: the core's.
         ck.core_check("vehicle", self)
 
@@ -370,10 +363,6 @@ class FlexibleTruck(_Builtin):
         d = json.loads(_core.builtin_vehicle(str(name)))
         d.pop("type")
         return cls(**d)
-
-    @property
-    def wheel_offsets(self) -> Tuple[float, ...]:
-        return tuple(0.5 * self.length - float(s) for s in self.axle_positions)
 
 
 # Rail wagons live in their own module (rail.py imports nothing of this one).
