@@ -96,6 +96,62 @@ macro_rules! truck_with_axle_lists {
 }
 pub(crate) use truck_with_axle_lists;
 
+/// Declares a two-axle car's parameter struct: the fields given, then the front and rear
+/// axles' parameters every such car shares (unsprung mass, suspension, tyre; for a full car
+/// those of each wheel of the axle), with `axle_corner` to read them and `AXLE_FIELDS` naming
+/// them (front, then rear) in [`Corner::validate`]'s order. A macro for the reason given at
+/// [`truck_with_axle_lists`].
+macro_rules! car_with_front_rear_axles {
+    ($(#[$attr:meta])* pub struct $name:ident { $($(#[$fattr:meta])* pub $field:ident: $ty:ty,)* }) => {
+        $(#[$attr])*
+        pub struct $name {
+            $($(#[$fattr])* pub $field: $ty,)*
+            /// Front unsprung (wheel and axle) mass [kg].
+            pub front_unsprung_mass: f64,
+            /// Rear unsprung mass [kg].
+            pub rear_unsprung_mass: f64,
+            /// Front suspension stiffness [N/m].
+            pub front_suspension_stiffness: f64,
+            /// Rear suspension stiffness [N/m].
+            pub rear_suspension_stiffness: f64,
+            /// Front suspension damping [N s/m].
+            pub front_suspension_damping: f64,
+            /// Rear suspension damping [N s/m].
+            pub rear_suspension_damping: f64,
+            /// Front tyre stiffness [N/m].
+            pub front_tyre_stiffness: f64,
+            /// Rear tyre stiffness [N/m].
+            pub rear_tyre_stiffness: f64,
+            /// Front tyre damping [N s/m]; default 0 (neither source paper has any).
+            #[serde(default)]
+            pub front_tyre_damping: f64,
+            /// Rear tyre damping [N s/m]; default 0.
+            #[serde(default)]
+            pub rear_tyre_damping: f64,
+        }
+
+        impl $name {
+            /// The front (`front`) or rear axle's corner at `(x, y)` [m] from the CG.
+            fn axle_corner(&self, front: bool, x: f64, y: f64) -> $crate::vehicle::axles::Corner {
+                let (unsprung_mass, suspension_stiffness, suspension_damping, tyre_stiffness, tyre_damping) = if front {
+                    (self.front_unsprung_mass, self.front_suspension_stiffness, self.front_suspension_damping, self.front_tyre_stiffness, self.front_tyre_damping)
+                } else {
+                    (self.rear_unsprung_mass, self.rear_suspension_stiffness, self.rear_suspension_damping, self.rear_tyre_stiffness, self.rear_tyre_damping)
+                };
+                $crate::vehicle::axles::Corner { x, y, unsprung_mass, suspension_stiffness, suspension_damping, tyre_stiffness, tyre_damping }
+            }
+        }
+    };
+}
+pub(crate) use car_with_front_rear_axles;
+
+/// Field names of a two-axle car's axle parameters, front then rear, in the order of
+/// [`Corner::validate`] (for error messages).
+pub(crate) const AXLE_FIELDS: [[&str; 5]; 2] = [
+    ["front_unsprung_mass", "front_suspension_stiffness", "front_suspension_damping", "front_tyre_stiffness", "front_tyre_damping"],
+    ["rear_unsprung_mass", "rear_suspension_stiffness", "rear_suspension_damping", "rear_tyre_stiffness", "rear_tyre_damping"],
+];
+
 /// A truck's per-axle lists as configured (one value per axle; `tyre_damping` empty means 0
 /// on every axle), in the order of [`Corner::validate`]'s names.
 pub(crate) struct AxleLists<'a> {

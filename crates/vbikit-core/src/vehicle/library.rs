@@ -20,7 +20,9 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::axles::{attach_corners, bare_wheel, require_positive_axle_loads, require_two_axles, truck_with_axle_lists, Body, Corner};
+use super::axles::{
+    attach_corners, bare_wheel, car_with_front_rear_axles, require_positive_axle_loads, require_two_axles, truck_with_axle_lists, Body, Corner, AXLE_FIELDS,
+};
 use super::{Vehicle, VehicleSpec, Wheel};
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 use crate::GRAVITY;
@@ -123,49 +125,30 @@ impl QuarterCar2 {
     }
 }
 
-/// The VBI lecture, sample 3: half car, 4 DOF `[bounce, pitch, front_unsprung, rear_unsprung]`.
-///
-/// The VBI lecture writes the body in the displacements `s1`, `s2` of the body above the front and
-/// rear axles; here the DOFs are the bounce of the CG and the pitch (nose up positive), so
-/// `s1 = bounce + front_distance * pitch` and `s2 = bounce - rear_distance * pitch`. The two
-/// forms give the same motion (the test checks the transformation).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HalfCar {
-    /// Sprung (body) mass m_s [kg].
-    pub sprung_mass: f64,
-    /// Pitch moment of inertia of the body about its CG [kg m^2]. Default
-    /// `sprung_mass * front_distance * rear_distance`: the VBI lecture's body, two point masses
-    /// `m_s d2/(d1+d2)` above the front axle and `m_s d1/(d1+d2)` above the rear one, whose
-    /// inertia about the CG is exactly `m_s d1 d2`.
-    #[serde(default)]
-    pub pitch_inertia: Option<f64>,
-    /// Distance d1 [m] from the CG forward to the front axle.
-    pub front_distance: f64,
-    /// Distance d2 [m] from the CG back to the rear axle.
-    pub rear_distance: f64,
-    /// Front unsprung mass m_u1 [kg].
-    pub front_unsprung_mass: f64,
-    /// Rear unsprung mass m_u2 [kg].
-    pub rear_unsprung_mass: f64,
-    /// Front suspension stiffness k_s1 [N/m].
-    pub front_suspension_stiffness: f64,
-    /// Rear suspension stiffness k_s2 [N/m].
-    pub rear_suspension_stiffness: f64,
-    /// Front suspension damping c_s1 [N s/m].
-    pub front_suspension_damping: f64,
-    /// Rear suspension damping c_s2 [N s/m].
-    pub rear_suspension_damping: f64,
-    /// Front tyre stiffness k_u1 [N/m].
-    pub front_tyre_stiffness: f64,
-    /// Rear tyre stiffness k_u2 [N/m].
-    pub rear_tyre_stiffness: f64,
-    /// Front tyre damping [N s/m]; default 0 (the VBI lecture has none).
-    #[serde(default)]
-    pub front_tyre_damping: f64,
-    /// Rear tyre damping [N s/m]; default 0.
-    #[serde(default)]
-    pub rear_tyre_damping: f64,
+car_with_front_rear_axles! {
+    /// The VBI lecture, sample 3: half car, 4 DOF `[bounce, pitch, front_unsprung, rear_unsprung]`.
+    ///
+    /// The VBI lecture writes the body in the displacements `s1`, `s2` of the body above the front and
+    /// rear axles; here the DOFs are the bounce of the CG and the pitch (nose up positive), so
+    /// `s1 = bounce + front_distance * pitch` and `s2 = bounce - rear_distance * pitch`. The two
+    /// forms give the same motion (the test checks the transformation). The axles' parameters
+    /// (`vehicle::axles`) are the lecture's m_u1, m_u2, k_s1, k_s2, c_s1, c_s2, k_u1, k_u2.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct HalfCar {
+        /// Sprung (body) mass m_s [kg].
+        pub sprung_mass: f64,
+        /// Pitch moment of inertia of the body about its CG [kg m^2]. Default
+        /// `sprung_mass * front_distance * rear_distance`: the VBI lecture's body, two point masses
+        /// `m_s d2/(d1+d2)` above the front axle and `m_s d1/(d1+d2)` above the rear one, whose
+        /// inertia about the CG is exactly `m_s d1 d2`.
+        #[serde(default)]
+        pub pitch_inertia: Option<f64>,
+        /// Distance d1 [m] from the CG forward to the front axle.
+        pub front_distance: f64,
+        /// Distance d2 [m] from the CG back to the rear axle.
+        pub rear_distance: f64,
+    }
 }
 
 impl HalfCar {
@@ -181,35 +164,13 @@ impl HalfCar {
             }
             None => self.sprung_mass * self.front_distance * self.rear_distance,
         };
-        let front = Corner {
-            x: self.front_distance,
-            y: 0.0,
-            unsprung_mass: self.front_unsprung_mass,
-            suspension_stiffness: self.front_suspension_stiffness,
-            suspension_damping: self.front_suspension_damping,
-            tyre_stiffness: self.front_tyre_stiffness,
-            tyre_damping: self.front_tyre_damping,
-        };
-        let rear = Corner {
-            x: -self.rear_distance,
-            y: 0.0,
-            unsprung_mass: self.rear_unsprung_mass,
-            suspension_stiffness: self.rear_suspension_stiffness,
-            suspension_damping: self.rear_suspension_damping,
-            tyre_stiffness: self.rear_tyre_stiffness,
-            tyre_damping: self.rear_tyre_damping,
-        };
+        let front = self.axle_corner(true, self.front_distance, 0.0);
+        let rear = self.axle_corner(false, -self.rear_distance, 0.0);
         front.validate(prefix, AXLE_FIELDS[0])?;
         rear.validate(prefix, AXLE_FIELDS[1])?;
         Ok(sprung_body("half_car", self.sprung_mass, None, Some(inertia), &[front, rear], &["front_unsprung".into(), "rear_unsprung".into()]))
     }
 }
-
-/// Field names of the per-axle parameters, front then rear (for error messages).
-const AXLE_FIELDS: [[&str; 5]; 2] = [
-    ["front_unsprung_mass", "front_suspension_stiffness", "front_suspension_damping", "front_tyre_stiffness", "front_tyre_damping"],
-    ["rear_unsprung_mass", "rear_suspension_stiffness", "rear_suspension_damping", "rear_tyre_stiffness", "rear_tyre_damping"],
-];
 
 /// The VBI lecture's half car (ms 9000 kg, mu 500 kg, cs 2000 N s/m, ks 4500 N/m, ku 60000 N/m,
 /// d1 = d2 = 1.75 m; pitch inertia by the two-point-mass default).
@@ -232,57 +193,39 @@ pub fn lecture_half_car() -> VehicleSpec {
     })
 }
 
-/// The energy-harvesting suspension paper: full car, 7 DOF `[bounce, roll, pitch, front_left_unsprung, front_right_unsprung,
-/// rear_left_unsprung, rear_right_unsprung]`; wheels in the same order (front left, front right,
-/// rear left, rear right).
-///
-/// The energy-harvesting suspension paper allows the CG off the centre line: its `c` is the lateral distance from the CG to
-/// the right wheels and its `d` the distance to the left wheels (front and rear share them),
-/// hence `right_distance` and `left_distance`. Its body point displacements are
-/// `x_b1 = x_b - a theta + d phi` (front left), `x_b2 = x_b - a theta - c phi` (front right),
-/// `x_b3 = x_b + b theta - c phi` (rear right), `x_b4 = x_b + b theta + d phi` (rear left):
-/// `phi` matches our roll (left up), `theta` is nose **down**, so our `pitch = -theta`, and
-/// the paper's wheels 3 and 4 are our rear right and rear left. Its printed state-space
-/// matrices carry misprints; the model is built from its equations of motion.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FullCar {
-    /// Sprung (body) mass m_b [kg].
-    pub body_mass: f64,
-    /// Roll moment of inertia of the body about its CG, I_x [kg m^2].
-    pub roll_inertia: f64,
-    /// Pitch moment of inertia of the body about its CG, I_y [kg m^2].
-    pub pitch_inertia: f64,
-    /// Unsprung mass of each front wheel m_f [kg].
-    pub front_unsprung_mass: f64,
-    /// Unsprung mass of each rear wheel m_r [kg].
-    pub rear_unsprung_mass: f64,
-    /// Suspension stiffness of each front corner k_f [N/m].
-    pub front_suspension_stiffness: f64,
-    /// Suspension stiffness of each rear corner k_r [N/m].
-    pub rear_suspension_stiffness: f64,
-    /// Suspension damping of each front corner c_f [N s/m].
-    pub front_suspension_damping: f64,
-    /// Suspension damping of each rear corner c_r [N s/m].
-    pub rear_suspension_damping: f64,
-    /// Tyre stiffness of each front wheel k_tf [N/m].
-    pub front_tyre_stiffness: f64,
-    /// Tyre stiffness of each rear wheel k_tr [N/m].
-    pub rear_tyre_stiffness: f64,
-    /// Tyre damping of each front wheel [N s/m]; default 0 (the energy-harvesting suspension paper has none).
-    #[serde(default)]
-    pub front_tyre_damping: f64,
-    /// Tyre damping of each rear wheel [N s/m]; default 0.
-    #[serde(default)]
-    pub rear_tyre_damping: f64,
-    /// Distance a [m] from the CG forward to the front axle.
-    pub front_distance: f64,
-    /// Distance b [m] from the CG back to the rear axle.
-    pub rear_distance: f64,
-    /// Lateral distance d [m] from the CG to the left wheels.
-    pub left_distance: f64,
-    /// Lateral distance c [m] from the CG to the right wheels.
-    pub right_distance: f64,
+car_with_front_rear_axles! {
+    /// The energy-harvesting suspension paper: full car, 7 DOF `[bounce, roll, pitch, front_left_unsprung, front_right_unsprung,
+    /// rear_left_unsprung, rear_right_unsprung]`; wheels in the same order (front left, front right,
+    /// rear left, rear right).
+    ///
+    /// The energy-harvesting suspension paper allows the CG off the centre line: its `c` is the lateral distance from the CG to
+    /// the right wheels and its `d` the distance to the left wheels (front and rear share them),
+    /// hence `right_distance` and `left_distance`. Its body point displacements are
+    /// `x_b1 = x_b - a theta + d phi` (front left), `x_b2 = x_b - a theta - c phi` (front right),
+    /// `x_b3 = x_b + b theta - c phi` (rear right), `x_b4 = x_b + b theta + d phi` (rear left):
+    /// `phi` matches our roll (left up), `theta` is nose **down**, so our `pitch = -theta`, and
+    /// the paper's wheels 3 and 4 are our rear right and rear left. Its printed state-space
+    /// matrices carry misprints; the model is built from its equations of motion. The axles'
+    /// parameters (`vehicle::axles`) are those of each wheel of the axle, the paper's m_f, m_r,
+    /// k_f, k_r, c_f, c_r, k_tf, k_tr.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct FullCar {
+        /// Sprung (body) mass m_b [kg].
+        pub body_mass: f64,
+        /// Roll moment of inertia of the body about its CG, I_x [kg m^2].
+        pub roll_inertia: f64,
+        /// Pitch moment of inertia of the body about its CG, I_y [kg m^2].
+        pub pitch_inertia: f64,
+        /// Distance a [m] from the CG forward to the front axle.
+        pub front_distance: f64,
+        /// Distance b [m] from the CG back to the rear axle.
+        pub rear_distance: f64,
+        /// Lateral distance d [m] from the CG to the left wheels.
+        pub left_distance: f64,
+        /// Lateral distance c [m] from the CG to the right wheels.
+        pub right_distance: f64,
+    }
 }
 
 impl FullCar {
@@ -299,29 +242,7 @@ impl FullCar {
         ] {
             require_positive(&p(f), v)?;
         }
-        let axle = |front: bool, y: f64| {
-            if front {
-                Corner {
-                    x: self.front_distance,
-                    y,
-                    unsprung_mass: self.front_unsprung_mass,
-                    suspension_stiffness: self.front_suspension_stiffness,
-                    suspension_damping: self.front_suspension_damping,
-                    tyre_stiffness: self.front_tyre_stiffness,
-                    tyre_damping: self.front_tyre_damping,
-                }
-            } else {
-                Corner {
-                    x: -self.rear_distance,
-                    y,
-                    unsprung_mass: self.rear_unsprung_mass,
-                    suspension_stiffness: self.rear_suspension_stiffness,
-                    suspension_damping: self.rear_suspension_damping,
-                    tyre_stiffness: self.rear_tyre_stiffness,
-                    tyre_damping: self.rear_tyre_damping,
-                }
-            }
-        };
+        let axle = |front: bool, y: f64| self.axle_corner(front, if front { self.front_distance } else { -self.rear_distance }, y);
         let (l, r) = (self.left_distance, -self.right_distance);
         let corners = [axle(true, l), axle(true, r), axle(false, l), axle(false, r)];
         corners[0].validate(prefix, AXLE_FIELDS[0])?;
