@@ -22,7 +22,6 @@ from __future__ import annotations
 import csv
 import glob
 import os
-import re
 import sys
 import time as _time
 from dataclasses import dataclass
@@ -69,9 +68,6 @@ class BatchResult(dict):
         self.failed: Dict[str, CaseFailure] = {}
 
 
-_TMP = re.compile(r"\.npz\.tmp-(\d+)$")
-
-
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -82,18 +78,24 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def clean_stale_temporaries(out_dir: str) -> List[str]:
-    """Remove ``*.npz.tmp-<pid>`` files in ``out_dir`` whose process is gone; returns them."""
+def _remove_dead_temporaries(paths: List[str]) -> List[str]:
+    """Remove each ``<file>.tmp-<pid>`` of ``paths`` whose process is gone (never this
+    process's own); returns those removed. The one rule for every batch's temporaries."""
     removed = []
-    for path in glob.glob(os.path.join(os.fspath(out_dir), "*.npz.tmp-*")):
-        m = _TMP.search(path)
-        if m and int(m.group(1)) != os.getpid() and not _alive(int(m.group(1))):
+    for path in paths:
+        pid = path.rsplit(".tmp-", 1)[-1]
+        if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
             try:
                 os.remove(path)
                 removed.append(path)
             except OSError:
                 pass
     return removed
+
+
+def clean_stale_temporaries(out_dir: str) -> List[str]:
+    """Remove ``*.npz.tmp-<pid>`` files in ``out_dir`` whose process is gone; returns them."""
+    return _remove_dead_temporaries(glob.glob(os.path.join(os.fspath(out_dir), "*.npz.tmp-*")))
 
 Case = Union[str, "os.PathLike[str]", Simulation]
 

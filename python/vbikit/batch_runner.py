@@ -140,17 +140,8 @@ def _lock(out: str):
 
 def clean_stale(out: str) -> List[str]:
     """Remove the ``*.tmp-<pid>`` files of killed batches (their process is gone)."""
-    from .batch import _alive
-    removed = []
-    for path in glob.glob(os.path.join(out, "*.tmp-*")) + glob.glob(os.path.join(out, FAILED_DIR, "*.tmp-*")):
-        pid = path.rsplit(".tmp-", 1)[1]
-        if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
-            try:
-                os.remove(path)
-                removed.append(path)
-            except OSError:
-                pass
-    return removed
+    from .batch import _remove_dead_temporaries
+    return _remove_dead_temporaries(glob.glob(os.path.join(out, "*.tmp-*")) + glob.glob(os.path.join(out, FAILED_DIR, "*.tmp-*")))
 
 
 # --- one progress display ----------------------------------------------------------------------
