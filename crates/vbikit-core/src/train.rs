@@ -5,6 +5,10 @@
 //! approach length is the train's plus its `offset`, the distance [m] of its front wheel
 //! behind the train's front wheel (the first wagon usually at 0). All wagons move together:
 //! the same speed history from the same entry time keeps the offsets fixed.
+//!
+//! The train's run fields are those of a vehicle run, declared once for both
+//! (`crate::run_fields`, where the macro's reason is given); [`TrainSpec::runs`] is the one
+//! expansion, which Python asks for (`_core.train_runs`) instead of repeating it.
 
 use serde::{Deserialize, Serialize};
 
