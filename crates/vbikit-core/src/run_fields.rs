@@ -12,14 +12,16 @@
 //! the field access (`run.speed`) every solver uses.
 
 /// Declares a struct with the fields given, then the run fields (in this order: `speed`,
-/// `entry_time`, `direction`, `approach_length`, `lateral_position`, `wheel_profiles`).
+/// `entry_time`, `direction`, `approach_length`, `lateral_position`, `wheel_profiles`). The
+/// speed's type is the caller's `Speed` (`simulation::Speed` in scope), so that this layer
+/// names no module above it.
 macro_rules! with_run_fields {
     ($(#[$attr:meta])* pub struct $name:ident { $($(#[$fattr:meta])* pub $field:ident: $ty:ty,)* }) => {
         $(#[$attr])*
         pub struct $name {
             $($(#[$fattr])* pub $field: $ty,)*
             /// Speed [m/s] along the direction of travel.
-            pub speed: $crate::simulation::Speed,
+            pub speed: Speed,
             /// Time [s] at which the vehicle starts moving; before it, it stands still.
             #[serde(default)]
             pub entry_time: f64,

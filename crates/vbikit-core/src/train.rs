@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{require_finite, require_non_negative, CoreError, Result};
-use crate::simulation::VehicleRunSpec;
+use crate::simulation::{Speed, VehicleRunSpec};
 use crate::vehicle::rail::RailWagon;
 use crate::vehicle::VehicleSpec;
 
