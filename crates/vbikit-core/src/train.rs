@@ -5,6 +5,10 @@
 //! approach length is the train's plus its `offset`, the distance [m] of its front wheel
 //! behind the train's front wheel (the first wagon usually at 0). All wagons move together:
 //! the same speed history from the same entry time keeps the offsets fixed.
+//!
+//! The train's run fields are those of a vehicle run, declared once for both
+//! (`crate::run_fields`, where the macro's reason is given); [`TrainSpec::runs`] is the one
+//! expansion, which Python asks for (`_core.train_runs`) instead of repeating it.
 
 use serde::{Deserialize, Serialize};
 
@@ -22,29 +26,15 @@ pub struct TrainWagon {
     pub offset: f64,
 }
 
-/// A train as configured.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainSpec {
-    pub wagons: Vec<TrainWagon>,
-    pub speed: Speed,
-    #[serde(default)]
-    pub entry_time: f64,
-    #[serde(default = "default_direction")]
-    pub direction: i32,
-    /// Distance [m] from the train's front wheel to the deck entry at the start of the run.
-    #[serde(default)]
-    pub approach_length: f64,
-    #[serde(default)]
-    pub lateral_position: f64,
-    /// Profile index under each of a wagon's eight wheels (the same for every wagon; see
-    /// `vehicle::rail` for the wheel order); default all 0.
-    #[serde(default)]
-    pub wheel_profiles: Option<Vec<usize>>,
-}
-
-fn default_direction() -> i32 {
-    1
+crate::run_fields::with_run_fields! {
+    /// A train as configured: its wagons, then the run fields (`crate::run_fields`) of the
+    /// train as a whole (its approach length is its first wheel's; `wheel_profiles` holds one
+    /// index per wheel of a wagon, eight, see `vehicle::rail` for the order).
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct TrainSpec {
+        pub wagons: Vec<TrainWagon>,
+    }
 }
 
 impl TrainSpec {

@@ -20,6 +20,9 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use super::axles::{
+    attach_corners, bare_wheel, car_with_front_rear_axles, require_positive_axle_loads, require_two_axles, truck_with_axle_lists, Body, Corner, AXLE_FIELDS,
+};
 use super::{Vehicle, VehicleSpec, Wheel};
 use crate::error::{require_finite, require_non_negative, require_positive, CoreError, Result};
 use crate::GRAVITY;
@@ -35,10 +38,6 @@ pub fn moving_force(prefix: &str, load: f64) -> Result<Vehicle> {
 pub fn moving_mass(prefix: &str, mass: f64) -> Result<Vehicle> {
     require_positive(&format!("{prefix}.mass"), mass)?;
     Ok(contact_only("moving_mass", Wheel { contact_mass: mass, ..bare_wheel(0.0, 0.0) }))
-}
-
-fn bare_wheel(x_offset: f64, y_offset: f64) -> Wheel {
-    Wheel { x_offset, y_offset, dof: None, tyre_stiffness: 0.0, tyre_damping: 0.0, contact_mass: 0.0, applied_load: 0.0, contact: Default::default() }
 }
 
 fn contact_only(name: &str, wheel: Wheel) -> Vehicle {
@@ -126,49 +125,30 @@ impl QuarterCar2 {
     }
 }
 
-/// The VBI lecture, sample 3: half car, 4 DOF `[bounce, pitch, front_unsprung, rear_unsprung]`.
-///
-/// The VBI lecture writes the body in the displacements `s1`, `s2` of the body above the front and
-/// rear axles; here the DOFs are the bounce of the CG and the pitch (nose up positive), so
-/// `s1 = bounce + front_distance * pitch` and `s2 = bounce - rear_distance * pitch`. The two
-/// forms give the same motion (the test checks the transformation).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HalfCar {
-    /// Sprung (body) mass m_s [kg].
-    pub sprung_mass: f64,
-    /// Pitch moment of inertia of the body about its CG [kg m^2]. Default
-    /// `sprung_mass * front_distance * rear_distance`: the VBI lecture's body, two point masses
-    /// `m_s d2/(d1+d2)` above the front axle and `m_s d1/(d1+d2)` above the rear one, whose
-    /// inertia about the CG is exactly `m_s d1 d2`.
-    #[serde(default)]
-    pub pitch_inertia: Option<f64>,
-    /// Distance d1 [m] from the CG forward to the front axle.
-    pub front_distance: f64,
-    /// Distance d2 [m] from the CG back to the rear axle.
-    pub rear_distance: f64,
-    /// Front unsprung mass m_u1 [kg].
-    pub front_unsprung_mass: f64,
-    /// Rear unsprung mass m_u2 [kg].
-    pub rear_unsprung_mass: f64,
-    /// Front suspension stiffness k_s1 [N/m].
-    pub front_suspension_stiffness: f64,
-    /// Rear suspension stiffness k_s2 [N/m].
-    pub rear_suspension_stiffness: f64,
-    /// Front suspension damping c_s1 [N s/m].
-    pub front_suspension_damping: f64,
-    /// Rear suspension damping c_s2 [N s/m].
-    pub rear_suspension_damping: f64,
-    /// Front tyre stiffness k_u1 [N/m].
-    pub front_tyre_stiffness: f64,
-    /// Rear tyre stiffness k_u2 [N/m].
-    pub rear_tyre_stiffness: f64,
-    /// Front tyre damping [N s/m]; default 0 (the VBI lecture has none).
-    #[serde(default)]
-    pub front_tyre_damping: f64,
-    /// Rear tyre damping [N s/m]; default 0.
-    #[serde(default)]
-    pub rear_tyre_damping: f64,
+car_with_front_rear_axles! {
+    /// The VBI lecture, sample 3: half car, 4 DOF `[bounce, pitch, front_unsprung, rear_unsprung]`.
+    ///
+    /// The VBI lecture writes the body in the displacements `s1`, `s2` of the body above the front and
+    /// rear axles; here the DOFs are the bounce of the CG and the pitch (nose up positive), so
+    /// `s1 = bounce + front_distance * pitch` and `s2 = bounce - rear_distance * pitch`. The two
+    /// forms give the same motion (the test checks the transformation). The axles' parameters
+    /// (`vehicle::axles`) are the lecture's m_u1, m_u2, k_s1, k_s2, c_s1, c_s2, k_u1, k_u2.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct HalfCar {
+        /// Sprung (body) mass m_s [kg].
+        pub sprung_mass: f64,
+        /// Pitch moment of inertia of the body about its CG [kg m^2]. Default
+        /// `sprung_mass * front_distance * rear_distance`: the VBI lecture's body, two point masses
+        /// `m_s d2/(d1+d2)` above the front axle and `m_s d1/(d1+d2)` above the rear one, whose
+        /// inertia about the CG is exactly `m_s d1 d2`.
+        #[serde(default)]
+        pub pitch_inertia: Option<f64>,
+        /// Distance d1 [m] from the CG forward to the front axle.
+        pub front_distance: f64,
+        /// Distance d2 [m] from the CG back to the rear axle.
+        pub rear_distance: f64,
+    }
 }
 
 impl HalfCar {
@@ -184,35 +164,13 @@ impl HalfCar {
             }
             None => self.sprung_mass * self.front_distance * self.rear_distance,
         };
-        let front = Corner {
-            x: self.front_distance,
-            y: 0.0,
-            unsprung_mass: self.front_unsprung_mass,
-            suspension_stiffness: self.front_suspension_stiffness,
-            suspension_damping: self.front_suspension_damping,
-            tyre_stiffness: self.front_tyre_stiffness,
-            tyre_damping: self.front_tyre_damping,
-        };
-        let rear = Corner {
-            x: -self.rear_distance,
-            y: 0.0,
-            unsprung_mass: self.rear_unsprung_mass,
-            suspension_stiffness: self.rear_suspension_stiffness,
-            suspension_damping: self.rear_suspension_damping,
-            tyre_stiffness: self.rear_tyre_stiffness,
-            tyre_damping: self.rear_tyre_damping,
-        };
+        let front = self.axle_corner(true, self.front_distance, 0.0);
+        let rear = self.axle_corner(false, -self.rear_distance, 0.0);
         front.validate(prefix, AXLE_FIELDS[0])?;
         rear.validate(prefix, AXLE_FIELDS[1])?;
         Ok(sprung_body("half_car", self.sprung_mass, None, Some(inertia), &[front, rear], &["front_unsprung".into(), "rear_unsprung".into()]))
     }
 }
-
-/// Field names of the per-axle parameters, front then rear (for error messages).
-const AXLE_FIELDS: [[&str; 5]; 2] = [
-    ["front_unsprung_mass", "front_suspension_stiffness", "front_suspension_damping", "front_tyre_stiffness", "front_tyre_damping"],
-    ["rear_unsprung_mass", "rear_suspension_stiffness", "rear_suspension_damping", "rear_tyre_stiffness", "rear_tyre_damping"],
-];
 
 /// The VBI lecture's half car (ms 9000 kg, mu 500 kg, cs 2000 N s/m, ks 4500 N/m, ku 60000 N/m,
 /// d1 = d2 = 1.75 m; pitch inertia by the two-point-mass default).
@@ -235,57 +193,39 @@ pub fn lecture_half_car() -> VehicleSpec {
     })
 }
 
-/// The energy-harvesting suspension paper: full car, 7 DOF `[bounce, roll, pitch, front_left_unsprung, front_right_unsprung,
-/// rear_left_unsprung, rear_right_unsprung]`; wheels in the same order (front left, front right,
-/// rear left, rear right).
-///
-/// The energy-harvesting suspension paper allows the CG off the centre line: its `c` is the lateral distance from the CG to
-/// the right wheels and its `d` the distance to the left wheels (front and rear share them),
-/// hence `right_distance` and `left_distance`. Its body point displacements are
-/// `x_b1 = x_b - a theta + d phi` (front left), `x_b2 = x_b - a theta - c phi` (front right),
-/// `x_b3 = x_b + b theta - c phi` (rear right), `x_b4 = x_b + b theta + d phi` (rear left):
-/// `phi` matches our roll (left up), `theta` is nose **down**, so our `pitch = -theta`, and
-/// the paper's wheels 3 and 4 are our rear right and rear left. Its printed state-space
-/// matrices carry misprints; the model is built from its equations of motion.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FullCar {
-    /// Sprung (body) mass m_b [kg].
-    pub body_mass: f64,
-    /// Roll moment of inertia of the body about its CG, I_x [kg m^2].
-    pub roll_inertia: f64,
-    /// Pitch moment of inertia of the body about its CG, I_y [kg m^2].
-    pub pitch_inertia: f64,
-    /// Unsprung mass of each front wheel m_f [kg].
-    pub front_unsprung_mass: f64,
-    /// Unsprung mass of each rear wheel m_r [kg].
-    pub rear_unsprung_mass: f64,
-    /// Suspension stiffness of each front corner k_f [N/m].
-    pub front_suspension_stiffness: f64,
-    /// Suspension stiffness of each rear corner k_r [N/m].
-    pub rear_suspension_stiffness: f64,
-    /// Suspension damping of each front corner c_f [N s/m].
-    pub front_suspension_damping: f64,
-    /// Suspension damping of each rear corner c_r [N s/m].
-    pub rear_suspension_damping: f64,
-    /// Tyre stiffness of each front wheel k_tf [N/m].
-    pub front_tyre_stiffness: f64,
-    /// Tyre stiffness of each rear wheel k_tr [N/m].
-    pub rear_tyre_stiffness: f64,
-    /// Tyre damping of each front wheel [N s/m]; default 0 (the energy-harvesting suspension paper has none).
-    #[serde(default)]
-    pub front_tyre_damping: f64,
-    /// Tyre damping of each rear wheel [N s/m]; default 0.
-    #[serde(default)]
-    pub rear_tyre_damping: f64,
-    /// Distance a [m] from the CG forward to the front axle.
-    pub front_distance: f64,
-    /// Distance b [m] from the CG back to the rear axle.
-    pub rear_distance: f64,
-    /// Lateral distance d [m] from the CG to the left wheels.
-    pub left_distance: f64,
-    /// Lateral distance c [m] from the CG to the right wheels.
-    pub right_distance: f64,
+car_with_front_rear_axles! {
+    /// The energy-harvesting suspension paper: full car, 7 DOF `[bounce, roll, pitch, front_left_unsprung, front_right_unsprung,
+    /// rear_left_unsprung, rear_right_unsprung]`; wheels in the same order (front left, front right,
+    /// rear left, rear right).
+    ///
+    /// The energy-harvesting suspension paper allows the CG off the centre line: its `c` is the lateral distance from the CG to
+    /// the right wheels and its `d` the distance to the left wheels (front and rear share them),
+    /// hence `right_distance` and `left_distance`. Its body point displacements are
+    /// `x_b1 = x_b - a theta + d phi` (front left), `x_b2 = x_b - a theta - c phi` (front right),
+    /// `x_b3 = x_b + b theta - c phi` (rear right), `x_b4 = x_b + b theta + d phi` (rear left):
+    /// `phi` matches our roll (left up), `theta` is nose **down**, so our `pitch = -theta`, and
+    /// the paper's wheels 3 and 4 are our rear right and rear left. Its printed state-space
+    /// matrices carry misprints; the model is built from its equations of motion. The axles'
+    /// parameters (`vehicle::axles`) are those of each wheel of the axle, the paper's m_f, m_r,
+    /// k_f, k_r, c_f, c_r, k_tf, k_tr.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct FullCar {
+        /// Sprung (body) mass m_b [kg].
+        pub body_mass: f64,
+        /// Roll moment of inertia of the body about its CG, I_x [kg m^2].
+        pub roll_inertia: f64,
+        /// Pitch moment of inertia of the body about its CG, I_y [kg m^2].
+        pub pitch_inertia: f64,
+        /// Distance a [m] from the CG forward to the front axle.
+        pub front_distance: f64,
+        /// Distance b [m] from the CG back to the rear axle.
+        pub rear_distance: f64,
+        /// Lateral distance d [m] from the CG to the left wheels.
+        pub left_distance: f64,
+        /// Lateral distance c [m] from the CG to the right wheels.
+        pub right_distance: f64,
+    }
 }
 
 impl FullCar {
@@ -302,29 +242,7 @@ impl FullCar {
         ] {
             require_positive(&p(f), v)?;
         }
-        let axle = |front: bool, y: f64| {
-            if front {
-                Corner {
-                    x: self.front_distance,
-                    y,
-                    unsprung_mass: self.front_unsprung_mass,
-                    suspension_stiffness: self.front_suspension_stiffness,
-                    suspension_damping: self.front_suspension_damping,
-                    tyre_stiffness: self.front_tyre_stiffness,
-                    tyre_damping: self.front_tyre_damping,
-                }
-            } else {
-                Corner {
-                    x: -self.rear_distance,
-                    y,
-                    unsprung_mass: self.rear_unsprung_mass,
-                    suspension_stiffness: self.rear_suspension_stiffness,
-                    suspension_damping: self.rear_suspension_damping,
-                    tyre_stiffness: self.rear_tyre_stiffness,
-                    tyre_damping: self.rear_tyre_damping,
-                }
-            }
-        };
+        let axle = |front: bool, y: f64| self.axle_corner(front, if front { self.front_distance } else { -self.rear_distance }, y);
         let (l, r) = (self.left_distance, -self.right_distance);
         let corners = [axle(true, l), axle(true, r), axle(false, l), axle(false, r)];
         corners[0].validate(prefix, AXLE_FIELDS[0])?;
@@ -360,31 +278,23 @@ pub fn energy_harvesting_full_car() -> VehicleSpec {
     })
 }
 
-/// A rigid-body truck: DOFs `[bounce, pitch, axle_0_unsprung, axle_1_unsprung, ...]`, one
-/// unsprung mass per axle on the centre line (axles front to rear).
-///
-/// Requires at least two axles at strictly decreasing offsets with the CG strictly between the
-/// first and the last, so that pitch is restrained and every static axle load is positive.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RigidTruck {
-    /// Body mass [kg].
-    pub body_mass: f64,
-    /// Pitch moment of inertia of the body about its CG [kg m^2].
-    pub pitch_inertia: f64,
-    /// Longitudinal axle positions from the CG [m], forward positive, front to rear.
-    pub axle_offsets: Vec<f64>,
-    /// Unsprung mass of each axle [kg].
-    pub unsprung_masses: Vec<f64>,
-    /// Suspension stiffness of each axle [N/m].
-    pub suspension_stiffness: Vec<f64>,
-    /// Suspension damping of each axle [N s/m].
-    pub suspension_damping: Vec<f64>,
-    /// Tyre stiffness of each axle [N/m].
-    pub tyre_stiffness: Vec<f64>,
-    /// Tyre damping of each axle [N s/m]; default (empty list) 0 on every axle.
-    #[serde(default)]
-    pub tyre_damping: Vec<f64>,
+truck_with_axle_lists! {
+    /// A rigid-body truck: DOFs `[bounce, pitch, axle_0_unsprung, axle_1_unsprung, ...]`, one
+    /// unsprung mass per axle on the centre line (axles front to rear); the per-axle lists
+    /// (unsprung masses, suspension and tyre) are those of every truck (`vehicle::axles`).
+    ///
+    /// Requires at least two axles at strictly decreasing offsets with the CG strictly between the
+    /// first and the last, so that pitch is restrained and every static axle load is positive.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct RigidTruck {
+        /// Body mass [kg].
+        pub body_mass: f64,
+        /// Pitch moment of inertia of the body about its CG [kg m^2].
+        pub pitch_inertia: f64,
+        /// Longitudinal axle positions from the CG [m], forward positive, front to rear.
+        pub axle_offsets: Vec<f64>,
+    }
 }
 
 impl RigidTruck {
@@ -393,9 +303,7 @@ impl RigidTruck {
         require_positive(&p("body_mass"), self.body_mass)?;
         require_positive(&p("pitch_inertia"), self.pitch_inertia)?;
         let n = self.axle_offsets.len();
-        if n < 2 {
-            return Err(CoreError::config(p("axle_offsets"), format!("{n} axles"), "a rigid truck needs at least 2 axles (pitch must be restrained)"));
-        }
+        require_two_axles(p("axle_offsets"), n, "a rigid truck")?;
         for (i, &x) in self.axle_offsets.iter().enumerate() {
             require_finite(&format!("{prefix}.axle_offsets[{i}]"), x)?;
             if i > 0 && x >= self.axle_offsets[i - 1] {
@@ -413,83 +321,21 @@ impl RigidTruck {
                 "the CG (offset 0) must lie strictly between the first and the last axle",
             ));
         }
-        let zeros = vec![0.0; n];
-        let damping_t = if self.tyre_damping.is_empty() { &zeros } else { &self.tyre_damping };
-        let lists = [
-            ("unsprung_masses", &self.unsprung_masses),
-            ("suspension_stiffness", &self.suspension_stiffness),
-            ("suspension_damping", &self.suspension_damping),
-            ("tyre_stiffness", &self.tyre_stiffness),
-            ("tyre_damping", damping_t),
-        ];
-        for (f, l) in lists {
-            if l.len() != n {
-                return Err(CoreError::config(p(f), format!("{} values", l.len()), format!("needs one value per axle ({n} axle_offsets)")));
-            }
-        }
-        let mut corners = Vec::with_capacity(n);
-        for i in 0..n {
-            let c = Corner {
-                x: self.axle_offsets[i],
-                y: 0.0,
-                unsprung_mass: self.unsprung_masses[i],
-                suspension_stiffness: self.suspension_stiffness[i],
-                suspension_damping: self.suspension_damping[i],
-                tyre_stiffness: self.tyre_stiffness[i],
-                tyre_damping: damping_t[i],
-            };
-            let f = lists.map(|(f, _)| format!("{f}[{i}]"));
-            c.validate(prefix, [&f[0], &f[1], &f[2], &f[3], &f[4]].map(|s| s.as_str()))?;
-            corners.push(c);
-        }
+        let points: Vec<(f64, f64)> = self.axle_offsets.iter().map(|&x| (x, 0.0)).collect();
+        let corners = self.axle_lists().corners(prefix, "axle_offsets", &points)?;
         let names: Vec<String> = (0..n).map(|i| format!("axle_{i}_unsprung")).collect();
         let v = sprung_body("rigid_truck", self.body_mass, None, Some(self.pitch_inertia), &corners, &names);
-        // With more than two axles the axle loads are statically indeterminate (they depend on
-        // the stiffnesses); refuse a layout in which some axle would lift off at rest.
-        let loads = v.static_wheel_loads()?;
-        if let Some((i, w)) = loads.iter().enumerate().find(|(_, w)| !(**w > 0.0)) {
-            return Err(CoreError::config(
-                p("axle_offsets"),
-                format!("{:?}", self.axle_offsets),
-                format!("axle {i} would carry a static load of {w} N; every axle must carry a positive load"),
-            ));
-        }
+        require_positive_axle_loads(&v, p("axle_offsets"), &self.axle_offsets)?;
         Ok(v)
     }
 }
 
-/// One suspension corner of a rigid body: its attachment point (x forward, y left, from the CG)
-/// and its unsprung mass, suspension and tyre.
-struct Corner {
-    x: f64,
-    y: f64,
-    unsprung_mass: f64,
-    suspension_stiffness: f64,
-    suspension_damping: f64,
-    tyre_stiffness: f64,
-    tyre_damping: f64,
-}
-
-impl Corner {
-    /// Validate, naming the fields `prefix.names[k]` in the order (unsprung mass, suspension
-    /// stiffness, suspension damping, tyre stiffness, tyre damping).
-    fn validate(&self, prefix: &str, names: [&str; 5]) -> Result<()> {
-        require_positive(&format!("{prefix}.{}", names[0]), self.unsprung_mass)?;
-        require_positive(&format!("{prefix}.{}", names[1]), self.suspension_stiffness)?;
-        require_non_negative(&format!("{prefix}.{}", names[2]), self.suspension_damping)?;
-        require_positive(&format!("{prefix}.{}", names[3]), self.tyre_stiffness)?;
-        require_non_negative(&format!("{prefix}.{}", names[4]), self.tyre_damping)
-    }
-}
-
 /// Assemble a rigid body (bounce, optional roll, optional pitch) on suspension corners, each
-/// with its own unsprung DOF and tyre. DOF order: bounce, roll, pitch (those present), then the
-/// unsprung masses in corner order (which must be front to rear).
+/// with its own unsprung DOF and tyre ([`attach_corners`]). DOF order: bounce, roll, pitch
+/// (those present), then the unsprung masses in corner order (which must be front to rear).
 ///
-/// Suspension i acts on the relative displacement `a_i . z` with `a_i = +1` on bounce, `+y_i`
-/// on roll, `+x_i` on pitch and `-1` on its unsprung DOF, so it contributes `k_i a_i a_i^T`
-/// to K and `c_i a_i a_i^T` to C: symmetric by construction (Maxwell–Betti), and the moments
-/// follow from the same lever arms as the kinematics.
+/// The body's lever arms of corner i are `+1` on bounce, `+y_i` on roll and `+x_i` on pitch,
+/// so the moments follow from the same lever arms as the kinematics.
 fn sprung_body(name: &str, body_mass: f64, roll_inertia: Option<f64>, pitch_inertia: Option<f64>, corners: &[Corner], unsprung_names: &[String]) -> Vehicle {
     let mut dof_names = vec!["bounce".to_string()];
     let mut body_inertia = vec![body_mass];
@@ -506,34 +352,20 @@ fn sprung_body(name: &str, body_mass: f64, roll_inertia: Option<f64>, pitch_iner
     let nb = body_inertia.len();
     let n = nb + corners.len();
     dof_names.extend(unsprung_names.iter().cloned());
-    let mut mass = DMatrix::zeros(n, n);
-    let mut damping = DMatrix::zeros(n, n);
-    let mut stiffness = DMatrix::zeros(n, n);
-    let mut gravity_load = DVector::zeros(n);
+    let mut body = Body { mass: DMatrix::zeros(n, n), damping: DMatrix::zeros(n, n), stiffness: DMatrix::zeros(n, n), gravity_load: DVector::zeros(n) };
     for (i, m) in body_inertia.iter().enumerate() {
-        mass[(i, i)] = *m;
+        body.mass[(i, i)] = *m;
     }
-    gravity_load[0] = -body_mass * GRAVITY;
-    let mut wheels = Vec::with_capacity(corners.len());
-    for (j, c) in corners.iter().enumerate() {
-        let u = nb + j;
-        mass[(u, u)] = c.unsprung_mass;
-        gravity_load[u] = -c.unsprung_mass * GRAVITY;
-        let mut a = DVector::zeros(n);
+    body.gravity_load[0] = -body_mass * GRAVITY;
+    attach_corners(name, dof_names, body, nb, corners, |j, a| {
         a[0] = 1.0;
         if let Some(r) = roll {
-            a[r] = c.y;
+            a[r] = corners[j].y;
         }
         if let Some(p) = pitch {
-            a[p] = c.x;
+            a[p] = corners[j].x;
         }
-        a[u] = -1.0;
-        let aat = &a * a.transpose();
-        stiffness += c.suspension_stiffness * &aat;
-        damping += c.suspension_damping * &aat;
-        wheels.push(Wheel { dof: Some(u), tyre_stiffness: c.tyre_stiffness, tyre_damping: c.tyre_damping, ..bare_wheel(c.x, c.y) });
-    }
-    Vehicle { name: name.into(), dof_names, mass, damping, stiffness, gravity_load, wheels }
+    })
 }
 
 /// The former name of [`lecture_half_car`].
