@@ -14,6 +14,8 @@ pub mod greens_spec;
 pub mod half_space;
 pub mod kelvin_rail;
 pub mod kernel;
+pub mod layer_matrices;
+pub mod layered_soil;
 pub mod periodic;
 pub mod receivers;
 pub mod reference;
