@@ -50,7 +50,9 @@ fn kausel_like(m: Material, h: [f64; 3]) -> LayeredSoilParams {
 #[test]
 fn identical_layers_reproduce_the_closed_form_half_space() {
     let m = soil(150.0, 0.25, 0.0);
-    let p = kausel_like(m, [2.0, 3.0, 1.0]);
+    let mut p = kausel_like(m, [2.0, 3.0, 1.0]);
+    if let Ok(v) = std::env::var("TS") { p.time_step = Some(v.parse().unwrap()); }
+    if let Ok(v) = std::env::var("DR") { p.distance_step = Some(v.parse().unwrap()); }
     let t = std::time::Instant::now();
     let soil = LayeredSoil::new(&p, "ground").unwrap();
     println!("plan {:?} in {:.2} s", soil.plan_used(), t.elapsed().as_secs_f64());
@@ -66,6 +68,27 @@ fn identical_layers_reproduce_the_closed_form_half_space() {
         let err = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
         let rpk = br.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let rerr = ar.iter().zip(&br).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        let kx = a.iter().zip(&b).enumerate().fold((0, 0.0f64), |m, (k, (x, y))| if (x - y).abs() > m.1 { (k, (x - y).abs()) } else { m }).0;
+        println!("  at k {kx}: {:.6e} {:.6e}; k=0: {:.3e} {:.3e}; end {:.6e} {:.6e}", a[kx], b[kx], a[0], b[0], a[n-1], b[n-1]);
         println!("r {r}: step err {:.2e} of peak {peak:.3e}; ramp err {:.2e}; static {:.4e} vs {:.4e}", err / peak, rerr / rpk, a[n - 1], hs.static_at(r));
+    }
+}
+
+#[test]
+fn probe_half_space_self_consistency() {
+    let hs = HalfSpace::new(2000.0 * 150.0 * 150.0, 0.25, 2000.0, 0.005);
+    for &r in &[3.0, 8.0, 17.0, 24.0, 29.0] {
+        let mut worst: f64 = 0.0;
+        let mut peak: f64 = 0.0;
+        for k in 0..400 {
+            let t = k as f64 * 1e-3;
+            let h = 2e-5;
+            let (s, _) = hs.smoothed(r, t);
+            let (_, rp) = hs.smoothed(r, t + h);
+            let (_, rm) = hs.smoothed(r, t - h);
+            worst = worst.max((s - (rp - rm) / (2.0 * h)).abs());
+            peak = peak.max(s.abs());
+        }
+        println!("hs r {r}: step vs d(ramp)/dt {:.2e}", worst / peak);
     }
 }

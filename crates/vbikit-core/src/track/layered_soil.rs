@@ -326,8 +326,12 @@ impl LayeredSoil {
                 buf[0].im = 0.0;
                 let mut g = vec![0.0; n_fft];
                 inv.process(&mut buf, &mut g).expect("FFT sizes match");
+                // Undo the window over the first half of the period only: the response has
+                // decayed there (the duration and the lead fit in it), and after it the
+                // window's amplification (up to e^WINDOW at the end) would bring the
+                // round-off of the whole spectrum into the integrals' mean.
                 for (k, v) in g.iter_mut().enumerate() {
-                    *v *= (eta * k as f64 * dt).exp() / (n_fft as f64 * dt);
+                    *v = if k < n_fft / 2 { *v * (eta * k as f64 * dt).exp() / (n_fft as f64 * dt) } else { 0.0 };
                 }
                 // The integrals of the band-limited periodic g (see the module doc).
                 fwd.process(&mut g, &mut buf).expect("FFT sizes match");
