@@ -17,6 +17,7 @@ use super::discrete_track::{DiscreteTrack, DiscreteTrackParams};
 use super::greens::GreensFunction;
 use super::half_space::HalfSpace;
 use super::kelvin_rail::WavenumberRail;
+use super::layered_soil_spec::{LayeredSoilSpec, SoilBaseSpec, SoilLayerSpec};
 use super::sampled::Sampled;
 use crate::error::{require_non_negative, require_positive, CoreError, Result};
 
@@ -121,6 +122,31 @@ pub enum GreensSpec {
         #[serde(default = "default_positions_per_bay")]
         positions_per_bay: usize,
     },
+    /// Horizontally layered soil over a homogeneous half-space or a rigid base, vertical
+    /// point load on the surface, vertical surface displacement, band-limited by a Gaussian
+    /// of standard deviation `smoothing_time` as the half-space (stiffness-matrix method with
+    /// a wavenumber integral and the exponential window, tabulated once on a (distance, time)
+    /// grid: `track/layered_soil.rs`). Translation-invariant (a function of the distance).
+    LayeredSoil {
+        /// The layers from the surface down (at least one).
+        layers: Vec<SoilLayerSpec>,
+        /// What lies below the last layer.
+        base: SoilBaseSpec,
+        /// Standard deviation of the Gaussian that band-limits the step response [s].
+        smoothing_time: f64,
+        /// Length of the tabulated response [s] (at least the ground kernels' length).
+        #[serde(default = "super::layered_soil_spec::default_duration")]
+        duration: f64,
+        /// Largest tabulated source-receiver distance [m].
+        #[serde(default = "super::layered_soil_spec::default_max_distance")]
+        max_distance: f64,
+        /// Distance step of the table [m]; default `c_s,min smoothing_time / 8`.
+        #[serde(default)]
+        distance_step: Option<f64>,
+        /// Time step of the table [s]; default `smoothing_time / 8`.
+        #[serde(default)]
+        time_step: Option<f64>,
+    },
 }
 
 /// The rail's bending stiffness EI [N m^2] and mass per length [kg/m]: both > 0.
@@ -148,6 +174,7 @@ impl GreensSpec {
             GreensSpec::HalfSpace { .. } => "half_space",
             GreensSpec::Sampled { .. } => "sampled",
             GreensSpec::DiscreteTrack { .. } => "discrete_track",
+            GreensSpec::LayeredSoil { .. } => "layered_soil",
         }
     }
 
@@ -173,6 +200,7 @@ impl GreensSpec {
                 }
             }
             GreensSpec::Sampled { distances, dt, step } => validate_sampled(field, distances, *dt, step)?,
+            GreensSpec::LayeredSoil { .. } => self.layered_soil_spec().unwrap_or_else(|| unreachable!("matched LayeredSoil")).validate(field)?,
             GreensSpec::DiscreteTrack { .. } => {
                 let p = self.discrete_track_params().unwrap_or_else(|| unreachable!("matched DiscreteTrack"));
                 let (n_sleepers, elements_per_bay, positions_per_bay) = (&p.n_sleepers, &p.elements_per_bay, &p.positions_per_bay);
@@ -224,10 +252,27 @@ impl GreensSpec {
                 Box::new(HalfSpace::new(*shear_modulus, *poisson_ratio, *density, *smoothing_time))
             }
             GreensSpec::Sampled { distances, dt, step } => Box::new(Sampled::new(distances.clone(), *dt, step.clone())),
+            GreensSpec::LayeredSoil { .. } => self.layered_soil_spec().unwrap_or_else(|| unreachable!("matched LayeredSoil")).build(field)?,
             GreensSpec::DiscreteTrack { .. } => {
                 Box::new(DiscreteTrack::new(self.discrete_track_params().unwrap_or_else(|| unreachable!("matched DiscreteTrack")))?)
             }
         })
+    }
+
+    /// A layered soil's fields (`None` for the other variants).
+    pub fn layered_soil_spec(&self) -> Option<LayeredSoilSpec> {
+        match self {
+            GreensSpec::LayeredSoil { layers, base, smoothing_time, duration, max_distance, distance_step, time_step } => Some(LayeredSoilSpec {
+                layers: layers.clone(),
+                base: base.clone(),
+                smoothing_time: *smoothing_time,
+                duration: *duration,
+                max_distance: *max_distance,
+                distance_step: *distance_step,
+                time_step: *time_step,
+            }),
+            _ => None,
+        }
     }
 
     /// A discretely supported track's parameters (`None` for the other variants).

@@ -16,6 +16,7 @@ pub mod kelvin_rail;
 pub mod kernel;
 pub mod layer_matrices;
 pub mod layered_soil;
+pub mod layered_soil_spec;
 pub mod periodic;
 pub mod receivers;
 pub mod reference;
