@@ -176,6 +176,24 @@ fn panels(a: f64, b: f64, w: f64, nodes: &mut Vec<(f64, f64)>) {
     }
 }
 
+/// The smallest even `2^a 3^b 5^c >= n` (a fast FFT length; a power of two could double the
+/// frequencies to compute).
+fn smooth_length(n: usize) -> usize {
+    let mut m = n.max(2);
+    loop {
+        let mut q = m;
+        for f in [2, 3, 5] {
+            while q % f == 0 {
+                q /= f;
+            }
+        }
+        if q == 1 && m % 2 == 0 {
+            return m;
+        }
+        m += 1;
+    }
+}
+
 /// Weights of the 4-point Lagrange interpolation at `u` on nodes `0, 1, 2, 3`.
 #[inline]
 fn lagrange4(u: f64) -> [f64; 4] {
@@ -198,7 +216,7 @@ impl LayeredSoil {
         let sigma = p.smoothing_time;
         let n0 = (LEAD * sigma / dt).ceil() as usize;
         let n_t = (p.duration / dt).ceil() as usize + 4;
-        let n_fft = (2 * (n0 + n_t)).next_power_of_two().max(64);
+        let n_fft = smooth_length(2 * (n0 + n_t)).max(64);
         let period = n_fft as f64 * dt;
         let d_omega = 2.0 * PI / period;
         let n_freq = ((SIGMA_OMEGA_MAX / sigma / d_omega).floor() as usize + 1).min(n_fft / 2);

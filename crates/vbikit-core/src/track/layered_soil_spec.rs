@@ -134,14 +134,22 @@ impl LayeredSoilSpec {
         if let Some(dt) = self.time_step {
             require_positive(&f("time_step"), dt)?;
             if dt > sigma / 3.0 {
-                return Err(CoreError::config(f("time_step"), dt, format!("must be at most smoothing_time / 3 = {:.4e} s (the table must resolve the band the Gaussian leaves)", sigma / 3.0)));
+                return Err(CoreError::config(
+                    f("time_step"),
+                    dt,
+                    format!("must be at most smoothing_time / 3 = {:.4e} s (the table must resolve the band the Gaussian leaves)", sigma / 3.0),
+                ));
             }
         }
         if let Some(dr) = self.distance_step {
             require_positive(&f("distance_step"), dr)?;
             let limit = c_s_min * sigma / 2.0;
             if dr > limit {
-                return Err(CoreError::config(f("distance_step"), dr, format!("must be at most c_s,min smoothing_time / 2 = {limit:.4e} m (the table must resolve the shortest wavelength of the band)")));
+                return Err(CoreError::config(
+                    f("distance_step"),
+                    dr,
+                    format!("must be at most c_s,min smoothing_time / 2 = {limit:.4e} m (the table must resolve the shortest wavelength of the band)"),
+                ));
             }
         }
         let (dr, _) = p.grid();
