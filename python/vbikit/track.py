@@ -4,8 +4,8 @@ with the ground and free-field receivers beside it.
 ``Track(rail=..., ground=..., receivers=[Receiver(x, y), ...])`` goes into
 ``Simulation(bridge=None, track=Track(...), ...)``. The rail and ground are Green's-function
 providers in the core's form: a dict tagged by ``"type"`` (``kelvin_rail``,
-``two_layer_rail``, ``half_space``, ``sampled``, ``discrete_track``; field names as the core's
-``GreensSpec``), or any object with a ``to_spec()`` method returning that dict. Arrays in a
+``two_layer_rail``, ``half_space``, ``sampled``, ``discrete_track``, ``layered_soil``; field names
+as the core's ``GreensSpec``), or any object with a ``to_spec()`` method returning that dict. Arrays in a
 dict (a sampled step response) may be numpy arrays; a 2-D ``step`` is flattened
 distance-major. Every rule is checked by the core when the Track is made (``vbikit.ConfigError``
 naming the dotted field, ``rail.foundation_stiffness``; ``track.rail.foundation_stiffness`` in a
@@ -20,6 +20,15 @@ one constant speed and direction from t = 0; no energy output. The rail may be c
 supported (translation-invariant) or discretely supported (``discrete_track``: periodic in the
 load position over a sleeper bay, one source per load position; checked against the direct
 coupled FE run of the same track within 0.5% of the static load).
+
+A layered ground: ``{"type": "layered_soil", "smoothing_time": 0.005, "duration": 0.6,
+"max_distance": 55.0, "layers": [{"thickness": 2.0, "shear_wave_speed": 200.0,
+"poisson_ratio": 0.25, "density": 2000.0, "damping_ratio": 0.0}, ...], "base": {"type":
+"half_space", "shear_wave_speed": ..., "poisson_ratio": ..., "density": ...}}`` (or
+``"base": {"type": "rigid"}``): computed once before the run (stiffness-matrix method), then
+sampled like the half-space. Its ``duration`` should cover ``ground_duration`` (after it the
+step response is held at its last value), and its ``max_distance`` must cover every
+source-receiver distance of the run (a run that needs more is refused, naming the distance).
 """
 
 from __future__ import annotations
@@ -46,15 +55,30 @@ def _provider(field: str, p: Any) -> Dict[str, Any]:
         p = p.to_spec()
     if not isinstance(p, dict) or "type" not in p:
         raise ConfigError(field, p, "must be a Green's-function provider: a dict with a 'type' "
-                                    "(kelvin_rail, two_layer_rail, half_space, sampled, discrete_track)")
+                                    "(kelvin_rail, two_layer_rail, half_space, sampled, discrete_track, "
+                                    "layered_soil)")
     out = {}
     for k, v in p.items():
         if isinstance(v, np.ndarray):
             v = v.reshape(-1).tolist() if k == "step" else v.tolist()
-        elif isinstance(v, (np.floating, np.integer)):
-            v = v.item()
+        else:
+            v = _plain(v)
         out[str(k)] = v
     return out
+
+
+def _plain(v: Any) -> Any:
+    """numpy scalars and arrays inside nested tables and lists (a layered soil's ``layers``
+    and ``base``) as plain Python values."""
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, dict):
+        return {str(k): _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    return v
 
 
 @dataclass(frozen=True, eq=False)

@@ -48,6 +48,10 @@
 //!   continues linearly (the response is taken as settled, as the sampled provider does).
 //!   Beyond `max_distance`, and at `r = 0`, the samples are NaN, which the kernels refuse
 //!   naming the distance. Below `dr` the distance interpolation extrapolates.
+//! - **Causality.** Before the fastest P arrival `t_P = r / c_p,max` the samples are tapered
+//!   to 0 between `t_P - 7 sigma` and `t_P - 4 sigma` (the true band-limited lead is below
+//!   `e^-8` of the weak P arrival there; the computed one is the method's noise floor, ~1e-6
+//!   of the peak).
 //! - Hysteretic damping per layer (`layer_matrices::Material`); an undamped profile is
 //!   computed exactly as well (the window moves its poles off the real axis).
 
@@ -324,6 +328,7 @@ impl LayeredSoil {
         // Time: per distance, the delayed band-limited impulse response, then its integrals.
         let n0 = (LEAD * sigma / dt).ceil() as usize;
         let t0 = n0 as f64 * dt;
+        let c_p_max = p.c_p_max();
         let mut planner = RealFftPlanner::<f64>::new();
         let (fwd, inv) = (planner.plan_fft_forward(n_fft), planner.plan_fft_inverse(n_fft));
         let filt: Vec<Complex<f64>> = (0..n_freq)
@@ -376,6 +381,19 @@ impl LayeredSoil {
                     let tp = m as f64 * dt;
                     s[k] = r * (mean * tp + p1[m] - p1[0]);
                     q[k] = r * (0.5 * mean * tp * tp + p2[m] - p2[0] - tp * p1[0]);
+                }
+                // Causality: nothing arrives before the fastest P wave, t_P = r / c_p,max;
+                // the band-limited response leads it by the Gaussian's tail only, below
+                // e^-8 (3e-4) of the weak P arrival 4 sigma ahead of it. The samples there
+                // carry the method's noise floor (~1e-6 of the peak, the wavenumber
+                // truncation's), which a causality check at t = 0 would refuse: they are
+                // tapered to 0 between t_P - 7 sigma and t_P - 4 sigma.
+                let t_p = r / c_p_max;
+                for k in 0..n_t {
+                    let x = ((k as f64 * dt - (t_p - 7.0 * sigma)) / (3.0 * sigma)).clamp(0.0, 1.0);
+                    let w = x * x * (3.0 - 2.0 * x);
+                    s[k] *= w;
+                    q[k] *= w;
                 }
                 (s, q)
             })
