@@ -51,7 +51,8 @@
 //! - **Causality.** Before the fastest P arrival `t_P = r / c_p,max` the samples are tapered
 //!   to 0 between `t_P - 7 sigma` and `t_P - 4 sigma` (the true band-limited lead is below
 //!   `e^-8` of the weak P arrival there; the computed one is the method's noise floor, ~1e-6
-//!   of the peak).
+//!   of the peak); where `t_P < 4 sigma` a value at `t = 0` below 1e-5 of the row's peak is
+//!   removed as a constant offset of the step (and its integral from the ramp).
 //! - Hysteretic damping per layer (`layer_matrices::Material`); an undamped profile is
 //!   computed exactly as well (the window moves its poles off the real axis).
 
@@ -77,6 +78,9 @@ const K_LAYER: f64 = 25.0;
 /// Beyond `K_DEEP / h_1` the layers below the top one do not contribute (`exp(-2 k h_1)`
 /// below 1e-30) and the top material's closed-form half-space compliance is used.
 const K_DEEP: f64 = 35.0;
+/// The method's noise floor relative to a row's peak (the wavenumber truncation's, measured
+/// ~1e-6): a step response at t = 0 below it is taken as noise (see the causality taper).
+const NOISE: f64 = 1e-5;
 /// Frequencies per block of the wavenumber-integral matrix products.
 const BLOCK: usize = 16;
 
@@ -394,6 +398,19 @@ impl LayeredSoil {
                     let w = x * x * (3.0 - 2.0 * x);
                     s[k] *= w;
                     q[k] *= w;
+                }
+                // Closer than 4 sigma c_p,max the taper does not reach t = 0: there a value
+                // at t = 0 below NOISE of the row's peak is the noise floor as well (the true
+                // lead is far below it unless the P arrival is within ~2 sigma), and it is
+                // removed as a constant offset of the step (and its integral from the ramp):
+                // a change below the noise floor at every sample.
+                let peak = s.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let (s0, q0) = (s[0], q[0]);
+                if s0.abs() <= NOISE * peak {
+                    for k in 0..n_t {
+                        s[k] -= s0;
+                        q[k] -= q0 + s0 * k as f64 * dt;
+                    }
                 }
                 (s, q)
             })
