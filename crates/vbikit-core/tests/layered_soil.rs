@@ -110,7 +110,6 @@ fn finer_grids_converge_to_the_closed_form() {
     let e_coarse = errors(&LayeredSoil::new(&coarse, "g").unwrap(), &hs, &DISTANCES);
     let e_fine = errors(&LayeredSoil::new(&fine, "g").unwrap(), &hs, &DISTANCES);
     println!("steps (dr, dt) = ({dr}, {dt}): {:.2e} {:.2e}; halved: {:.2e} {:.2e}", e_coarse.0, e_coarse.1, e_fine.0, e_fine.1);
-    let _ = ("");
     assert!(e_fine.0 < 0.5 * e_coarse.0, "{e_fine:?} vs {e_coarse:?}");
 }
 
@@ -246,4 +245,15 @@ fn the_spec_refuses_invalid_profiles_naming_the_field() {
     let mut v = good;
     v["layers"][0]["thicknes"] = serde_json::json!(1.0);
     assert!(serde_json::from_value::<GreensSpec>(v).is_err());
+}
+
+#[test]
+#[ignore = "cost measurement (README_BENCH.md): cargo test --release --test layered_soil -- --ignored --nocapture"]
+fn preparation_cost_of_the_tram_example() {
+    // examples/rail/tram_40kmh_layered.toml's ground: Kausel's profile, 0.6 s, 55 m.
+    let (a, b) = (soil(200.0, 0.25, 0.0), soil(141.0, 0.25, 0.0));
+    let p = profile(&[(2.0, a), (3.0, b)], Base::HalfSpace(a), 0.6, 55.0);
+    let t = std::time::Instant::now();
+    let l = LayeredSoil::new(&p, "g").unwrap();
+    println!("{:?}: {:.2} s", l.plan_used(), t.elapsed().as_secs_f64());
 }

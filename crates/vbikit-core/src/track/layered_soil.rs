@@ -191,11 +191,11 @@ fn smooth_length(n: usize) -> usize {
     loop {
         let mut q = m;
         for f in [2, 3, 5] {
-            while q % f == 0 {
+            while q.is_multiple_of(f) {
                 q /= f;
             }
         }
-        if q == 1 && m % 2 == 0 {
+        if q == 1 && m.is_multiple_of(2) {
             return m;
         }
         m += 1;
