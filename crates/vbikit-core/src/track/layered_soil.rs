@@ -32,7 +32,7 @@
 //!   `8 / max_distance` (the oscillation of `J_0`) after; truncated at
 //!   `K_FACTOR |k_s,min(omega)|` (at least `K_LAYER / h_1`), where the remainder's tail is
 //!   below ~1e-7 of the static response.
-//! - **Time.** Window `eta T = 10` over the FFT period `T >= 2 (duration + 8 sigma)`: the
+//! - **Time.** Window `eta T = 10` over the FFT period `T >= 3 (duration + 8 sigma)`: the
 //!   wrap-around is damped by `e^-10` and the errors are amplified by at most `e^5` over the
 //!   tabulated span. The impulse response is computed delayed by `t_0 = 8 sigma` (the
 //!   Gaussian's lead stays inside the period), and the step and ramp responses are its
@@ -224,7 +224,7 @@ impl LayeredSoil {
         let sigma = p.smoothing_time;
         let n0 = (LEAD * sigma / dt).ceil() as usize;
         let n_t = (p.duration / dt).ceil() as usize + 4;
-        let n_fft = smooth_length(2 * (n0 + n_t)).max(64);
+        let n_fft = smooth_length(3 * (n0 + n_t)).max(64);
         let period = n_fft as f64 * dt;
         let d_omega = 2.0 * PI / period;
         let n_freq = ((SIGMA_OMEGA_MAX / sigma / d_omega).floor() as usize + 1).min(n_fft / 2);
