@@ -18,6 +18,9 @@
 //!   with a receiver off the rail line.
 //! - Sign: **downward displacement per unit downward force** [m/N]: a compliance, positive in
 //!   the static limit.
+//! - Horizontal components: a provider that has them (the half-space) also gives the
+//!   **radial** surface displacement under its vertical force, positive away from the source
+//!   (`horizontal`, `sample_radial`); the receivers resolve it along and across the track.
 
 /// A point on the surface: `x` along the track [m], `y` lateral [m] (positive to the left of
 /// the direction of travel; 0 on the rail line the provider describes).
@@ -70,5 +73,22 @@ pub trait GreensFunction: Send + Sync {
     /// are then sampled once. `false` (the default) otherwise.
     fn isotropic(&self) -> bool {
         false
+    }
+    /// Whether the provider gives the **horizontal** surface response to its vertical force
+    /// ([`Self::sample_radial`]): the elastic half-space does; the rail providers (the rail's
+    /// own vertical response) and user-sampled responses do not (`false`, the default), and a
+    /// horizontal receiver output asked of them is refused (`ConfigError`).
+    fn horizontal(&self) -> bool {
+        false
+    }
+    /// Only for a provider with [`Self::horizontal`]: the **radial** displacement [m/N] at
+    /// `receiver`, positive away from `source` (horizontally), after a unit downward force
+    /// step at `source` (`step`), and after a unit ramp force (`ramp`), as [`Self::sample`]
+    /// (same lengths, causal). The receiver's `x` and `y` components are this times the
+    /// direction cosines of `receiver - source`. The default (no horizontal response) fills
+    /// NaN, which the sample checks refuse.
+    fn sample_radial(&self, _source: SurfacePoint, _receiver: SurfacePoint, _dt: f64, step: &mut [f64], ramp: &mut [f64]) {
+        step.fill(f64::NAN);
+        ramp.fill(f64::NAN);
     }
 }

@@ -32,10 +32,13 @@
 //!   samples are exactly 0 at `t = 0` only for `r > 8 sigma c_p` ([`HalfSpace::min_distance`]);
 //!   the carrier should refuse closer receivers. At `r = 0` (singular) the samples are NaN.
 //! - The response depends on the horizontal distance `r = |receiver - source|` only.
+//! - The radial (horizontal) component, outward positive, is in `half_space_radial.rs`
+//!   (`GreensFunction::sample_radial`), band-limited by the same Gaussian.
 
 use nalgebra::{Complex, Matrix3};
 
 use super::greens::{GreensFunction, SurfacePoint};
+use super::half_space_radial::RadialLamb;
 
 type C64 = Complex<f64>;
 
@@ -101,6 +104,12 @@ impl LambRoots {
         LambRoots { tau_p: e2.sqrt(), tau_r: x3.re.sqrt(), x, a, f: (1.0 - nu) / (2.0 * PI) }
     }
 
+    /// The roots `x_1, x_2, x_3` of the cubic (the first two real or a complex pair, `x_3`
+    /// real: `(c_s/c_R)^2`).
+    pub fn cubic_roots(&self) -> [C64; 3] {
+        self.x
+    }
+
     /// `c_R / c_s`.
     pub fn rayleigh_ratio(&self) -> f64 {
         1.0 / self.tau_r
@@ -161,7 +170,7 @@ pub fn pekeris_step(tau: f64) -> f64 {
     }
 }
 
-const GL16: [(f64, f64); 8] = [
+pub(crate) const GL16: [(f64, f64); 8] = [
     (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
     (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),
     (0.458_016_777_657_227_4, 0.169_156_519_395_002_5),
@@ -194,6 +203,17 @@ fn gauss<F: FnMut(f64) -> (f64, f64)>(a: f64, b: f64, h: f64, mut g: F) -> (f64,
     (s0, s1)
 }
 
+/// The radial response's table, built on first use (a vertical-only run never builds it);
+/// equal whenever the Poisson's ratios are (it is a function of nu alone).
+#[derive(Debug, Clone, Default)]
+struct LazyRadial(std::sync::OnceLock<RadialLamb>);
+
+impl PartialEq for LazyRadial {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// Elastic half-space, surface point load (see the module doc).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HalfSpace {
@@ -202,6 +222,8 @@ pub struct HalfSpace {
     sigma: f64,
     roots: LambRoots,
     c_s: f64,
+    poisson_ratio: f64,
+    radial: LazyRadial,
 }
 
 impl HalfSpace {
@@ -209,7 +231,34 @@ impl HalfSpace {
     /// [`super::greens_spec::GreensSpec::validate`]).
     pub fn new(shear_modulus: f64, poisson_ratio: f64, density: f64, smoothing_time: f64) -> Self {
         let c_s = (shear_modulus / density).sqrt();
-        HalfSpace { shear_modulus, density, sigma: smoothing_time, roots: LambRoots::new(poisson_ratio), c_s }
+        HalfSpace { shear_modulus, density, sigma: smoothing_time, roots: LambRoots::new(poisson_ratio), c_s, poisson_ratio, radial: LazyRadial::default() }
+    }
+
+    /// The radial (horizontal) response's closed form and ramp table
+    /// (`half_space_radial.rs`), built on first use.
+    pub fn radial(&self) -> &RadialLamb {
+        self.radial.0.get_or_init(|| RadialLamb::new(self.poisson_ratio))
+    }
+    /// Boussinesq's static radial displacement [m/N] at distance `r` [m], outward positive:
+    /// `-(1 - 2 nu)/(4 pi G r)` (toward the load).
+    pub fn radial_static_at(&self, r: f64) -> f64 {
+        self.radial().static_value() / (self.shear_modulus * r)
+    }
+    /// The unsmoothed radial step response [m/N] (outward positive) at `r` [m], `t` [s].
+    pub fn radial_step_unsmoothed(&self, r: f64, t: f64) -> f64 {
+        self.radial().step(self.c_s * t / r) / (self.shear_modulus * r)
+    }
+    /// The unsmoothed radial ramp response [m s/N]: `int_0^t` of the radial step.
+    pub fn radial_ramp_unsmoothed(&self, r: f64, t: f64) -> f64 {
+        self.radial().ramp(self.c_s * t / r) / (self.shear_modulus * self.c_s)
+    }
+    /// Smoothed radial step and ramp at distance `r` [m], time `t` [s] (the vertical's
+    /// Gaussian; quadrature in [`super::half_space_radial::smooth_radial`]).
+    pub fn smoothed_radial(&self, r: f64, t: f64) -> (f64, f64) {
+        let lamb = self.radial();
+        let (g, cs) = (self.shear_modulus, self.c_s);
+        let ramp = |s: f64| lamb.ramp(cs * s / r) / (g * cs);
+        super::half_space_radial::smooth_radial(&ramp, self.arrivals(r), self.sigma, t)
     }
 
     /// Shear and compression wave speeds [m/s].
@@ -322,5 +371,20 @@ impl GreensFunction for HalfSpace {
     }
     fn isotropic(&self) -> bool {
         true
+    }
+    fn horizontal(&self) -> bool {
+        true
+    }
+    fn sample_radial(&self, source: SurfacePoint, receiver: SurfacePoint, dt: f64, step: &mut [f64], ramp: &mut [f64]) {
+        assert!(step.len() == ramp.len(), "sample_radial: step and ramp lengths differ");
+        let r = (receiver.x - source.x).hypot(receiver.y - source.y);
+        if r <= 0.0 {
+            step.fill(f64::NAN);
+            ramp.fill(f64::NAN);
+            return;
+        }
+        for (k, (s, q)) in step.iter_mut().zip(ramp.iter_mut()).enumerate() {
+            (*s, *q) = self.smoothed_radial(r, k as f64 * dt);
+        }
     }
 }

@@ -12,6 +12,7 @@ pub mod discrete_track;
 pub mod greens;
 pub mod greens_spec;
 pub mod half_space;
+pub mod half_space_radial;
 pub mod kelvin_rail;
 pub mod kernel;
 pub mod periodic;
