@@ -346,6 +346,16 @@ pub struct SimulationResult {
     pub receiver_displacement: Vec<f64>,
     pub receiver_velocity: Vec<f64>,
     pub receiver_acceleration: Vec<f64>,
+    /// The horizontal free field at the receivers, when asked
+    /// (`track.receiver_components = ["x", "y", "z"]`; empty otherwise): `n_rt x n_R`
+    /// displacement [m], velocity [m/s] and acceleration [m/s^2] along the track (`_x`, the
+    /// run's x) and across it (`_y`, positive to the left of +x).
+    pub receiver_displacement_x: Vec<f64>,
+    pub receiver_displacement_y: Vec<f64>,
+    pub receiver_velocity_x: Vec<f64>,
+    pub receiver_velocity_y: Vec<f64>,
+    pub receiver_acceleration_x: Vec<f64>,
+    pub receiver_acceleration_y: Vec<f64>,
 }
 
 /// Names of the columns of [`SimulationResult::energy`].
@@ -420,6 +430,18 @@ impl SimulationResult {
             ("receiver_acceleration", "m/s^2", self.receiver_acceleration),
         ] {
             t.push(NamedArray::f64(name, &["receiver_time", "receiver"], unit, h, &[n_rt, n_r]));
+        }
+        // The horizontal components: no rows when not asked.
+        for (name, unit, h) in [
+            ("receiver_displacement_x", "m", self.receiver_displacement_x),
+            ("receiver_displacement_y", "m", self.receiver_displacement_y),
+            ("receiver_velocity_x", "m/s", self.receiver_velocity_x),
+            ("receiver_velocity_y", "m/s", self.receiver_velocity_y),
+            ("receiver_acceleration_x", "m/s^2", self.receiver_acceleration_x),
+            ("receiver_acceleration_y", "m/s^2", self.receiver_acceleration_y),
+        ] {
+            let rows = h.len().checked_div(n_r).unwrap_or(0);
+            t.push(NamedArray::f64(name, &["receiver_time", "receiver"], unit, h, &[rows, n_r]));
         }
         t.push(NamedArray::f64("node_x", &["node"], "m", self.node_x, &[n_nodes]));
         t.push(NamedArray::f64("nodal_time", &["nodal_time"], "s", self.nodal_time, &[n_nt]));

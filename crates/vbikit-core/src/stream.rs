@@ -325,6 +325,14 @@ impl PreparedModel {
         }
         let (sides, energy, initial_forces) = self.run_parts(profiles)?;
         let out = if let Some(t) = &self.track {
+            if t.receivers.as_ref().is_some_and(|r| r.has_horizontal()) {
+                // Not streamed yet: the streamed rows carry the vertical field only.
+                return Err(CoreError::config(
+                    "track.receiver_components",
+                    "[\"x\", \"y\", \"z\"]",
+                    "the horizontal components are not available in a streamed run yet; run it whole (or ask for [\"z\"])",
+                ));
+            }
             let carrier = t.track.carrier(&initial_forces, n_steps);
             let stepper = CoupledStep::new(Some(carrier), profiles, self.kinematics.clone(), sides, self.contacts.clone(), &initial_forces, self.params.dt)?
                 .with_contact_laws(&self.contact_laws)?;

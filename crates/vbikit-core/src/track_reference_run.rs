@@ -182,7 +182,8 @@ pub fn prepare(
                 spec.quadrature,
                 "track.ground",
                 "track.receivers",
-            )?)
+            )
+            .and_then(|p| crate::track_run::with_components(p, spec, g.as_ref(), dt_g, n_g))?)
         }
         _ => None,
     };

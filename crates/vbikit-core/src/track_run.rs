@@ -161,7 +161,8 @@ pub fn prepare(
             let n_g = lags(spec.ground_duration, dt_g);
             let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v.abs(), "track.source_spacing", "track.ground")?;
             crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
-            Some(PreparedReceivers::new(g.as_ref(), &points, &lines, &sources, x_end, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?)
+            let prepared = PreparedReceivers::new(g.as_ref(), &points, &lines, &sources, x_end, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?;
+            Some(with_components(prepared, spec, g.as_ref(), dt_g, n_g)?)
         }
         _ => None,
     };
@@ -236,6 +237,16 @@ pub fn step_and_record(
     Ok(out)
 }
 
+/// The receivers' horizontal kernels when the run asks for them (`track.receiver_components`),
+/// for either recurrence.
+pub(crate) fn with_components(prepared: PreparedReceivers, spec: &TrackSpec, ground: &dyn crate::track::greens::GreensFunction, dt_g: f64, n_g: usize) -> Result<PreparedReceivers> {
+    if spec.horizontal_components("track")? {
+        prepared.with_horizontal(ground, dt_g, n_g, spec.quadrature, "track.ground", "track.receiver_components")
+    } else {
+        Ok(prepared)
+    }
+}
+
 /// The receivers' last decimated rows and their histories into the result (either recurrence).
 pub(crate) fn finish_receivers(
     out: &mut SimulationResult,
@@ -249,6 +260,10 @@ pub(crate) fn finish_receivers(
             r.record(&mut state, m, line_of, &dec.xs, &dec.fs);
         }
         let n_r = r.n_receivers();
+        if let Some([(ux, vx, ax), (uy, vy, ay)]) = state.horizontal_histories(n_r, dt_g) {
+            (out.receiver_displacement_x, out.receiver_velocity_x, out.receiver_acceleration_x) = (ux, vx, ax);
+            (out.receiver_displacement_y, out.receiver_velocity_y, out.receiver_acceleration_y) = (uy, vy, ay);
+        }
         let (u, v, a) = state.finish(n_r, dt_g);
         out.receiver_time = (0..u.len() / n_r.max(1)).map(|m| m as f64 * dt_g).collect();
         out.receiver_x = r.receivers.iter().map(|p| p.x).collect();

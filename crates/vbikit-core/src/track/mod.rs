@@ -17,6 +17,7 @@ pub mod kelvin_rail;
 pub mod kernel;
 pub mod periodic;
 pub mod receivers;
+pub mod receivers_horizontal;
 pub mod reference;
 pub mod sampled;
 pub mod spec;

@@ -12,9 +12,11 @@
 //! same quadrature as the track), added step by step into a ring of future displacements.
 //!
 //! Decisions:
-//! - **Vertical only.** The provider interface gives the vertical surface response to a
-//!   vertical force; horizontal components are not available (a provider with them would add
-//!   a second kernel per pair here).
+//! - **Vertical always, horizontal when asked.** The vertical field is always recorded; the
+//!   horizontal one (`x` along, `y` across the track) when the run asks for it and the ground
+//!   provider gives a radial response ([`PreparedReceivers::with_horizontal`],
+//!   `receivers_horizontal.rs`: a second kernel per pair, resolved with the pair's fixed
+//!   direction cosines). Without it nothing here changes (same work, same numbers).
 //! - **Point loads on the ground.** The ground is loaded by the contact forces at the contact
 //!   points; the spreading of the load by rail, sleepers or slab is not modelled for the free
 //!   field (it matters at short distances only).
@@ -44,6 +46,7 @@ use rayon::prelude::*;
 
 use super::greens::{GreensFunction, SurfacePoint};
 use super::kernel::{check_samples, pair_weights, samples_needed, Quadrature};
+use super::receivers_horizontal::{differences, split_xy, HorizontalKernels, PairLayout};
 use crate::error::{CoreError, Result};
 
 /// Source-point spacing [m] taken when a track gives none and the rule below allows more.
@@ -97,7 +100,7 @@ const SAME_DISTANCE: f64 = 1e-13;
 /// whose samples it takes: every pair its own unless the provider depends on the distance
 /// only (`GreensFunction::isotropic`), when pairs at one distance (to `SAME_DISTANCE`) share
 /// the first one's.
-fn distinct_pairs(ground: &dyn GreensFunction, n_pairs: usize, pair: &dyn Fn(usize) -> (SurfacePoint, SurfacePoint)) -> (Vec<usize>, Vec<usize>) {
+pub(crate) fn distinct_pairs(ground: &dyn GreensFunction, n_pairs: usize, pair: &dyn Fn(usize) -> (SurfacePoint, SurfacePoint)) -> (Vec<usize>, Vec<usize>) {
     if !ground.isotropic() {
         return ((0..n_pairs).collect(), (0..n_pairs).collect());
     }
@@ -124,9 +127,9 @@ fn distinct_pairs(ground: &dyn GreensFunction, n_pairs: usize, pair: &dyn Fn(usi
 
 /// One source point's weights to one receiver: `w[q]` for lag `start + q`.
 #[derive(Debug, Clone, Default)]
-struct Trimmed {
-    start: usize,
-    w: Vec<f64>,
+pub(crate) struct Trimmed {
+    pub(crate) start: usize,
+    pub(crate) w: Vec<f64>,
 }
 
 /// The source-point kernels of a run's receivers, prepared once.
@@ -141,6 +144,8 @@ pub struct PreparedReceivers {
     kernels: Vec<Trimmed>,
     /// Lags of the longest kernel (the prehistory length and the ring's reach).
     reach: usize,
+    /// The horizontal kernels, when asked ([`Self::with_horizontal`]).
+    horizontal: Option<HorizontalKernels>,
 }
 
 /// A contact as the receivers see it: its rail line (index into the lines), initial position
@@ -234,7 +239,24 @@ impl PreparedReceivers {
         let sampled = kernels.into_iter().collect::<Result<Vec<Trimmed>>>()?;
         let kernels: Vec<Trimmed> = job_of.iter().map(|&j| sampled[j].clone()).collect();
         let reach = kernels.iter().map(|k| k.start + k.w.len()).max().unwrap_or(0);
-        Ok(PreparedReceivers { receivers: receivers.to_vec(), lines: lines.to_vec(), spacing, p_lo, n_nodes, kernels, reach })
+        Ok(PreparedReceivers { receivers: receivers.to_vec(), lines: lines.to_vec(), spacing, p_lo, n_nodes, kernels, reach, horizontal: None })
+    }
+
+    /// The same receivers with their horizontal field as well (`x` along, `y` across the
+    /// track): the ground's radial kernels for every pair (`receivers_horizontal.rs`), with
+    /// the step `dt` and `n_lags` of [`Self::new`]. A provider without a horizontal response
+    /// is refused, naming `cfield` (the components option).
+    pub fn with_horizontal(mut self, ground: &dyn GreensFunction, dt: f64, n_lags: usize, quadrature: Quadrature, field: &str, cfield: &str) -> Result<Self> {
+        let layout = PairLayout { receivers: &self.receivers, lines: &self.lines, p_lo: self.p_lo, n_nodes: self.n_nodes, spacing: self.spacing };
+        let h = HorizontalKernels::new(ground, &layout, dt, n_lags, quadrature, field, cfield)?;
+        self.reach = self.reach.max(h.reach);
+        self.horizontal = Some(h);
+        Ok(self)
+    }
+
+    /// Whether the horizontal field is recorded.
+    pub fn has_horizontal(&self) -> bool {
+        self.horizontal.is_some()
     }
 
     pub fn n_receivers(&self) -> usize {
@@ -246,12 +268,15 @@ impl PreparedReceivers {
     pub fn start(&self, contacts: &[SourceContact], initial_forces: &[f64], dt: f64, n_steps: usize) -> ReceiverState {
         let len = (self.reach + 1).next_power_of_two();
         let n_r = self.receivers.len();
+        let h = self.horizontal.is_some();
         let mut st = ReceiverState {
             ring: vec![vec![0.0; len]; n_r],
             mask: len - 1,
             offset: self.reach,
             displacement: Vec::with_capacity((n_steps + 1) * n_r),
             parallel: false,
+            ring_h: if h { vec![vec![0.0; 2 * len]; n_r] } else { Vec::new() },
+            horizontal: if h { Vec::with_capacity((n_steps + 1) * n_r * 2) } else { Vec::new() },
         };
         // Prehistory: steps -reach .. -1 at the initial forces, extrapolated positions.
         for m in 0..self.reach {
@@ -261,6 +286,10 @@ impl PreparedReceivers {
             }
             for ring in &mut st.ring {
                 ring[m & st.mask] = 0.0;
+            }
+            for ring in &mut st.ring_h {
+                ring[2 * (m & st.mask)] = 0.0;
+                ring[2 * (m & st.mask) + 1] = 0.0;
             }
         }
         st
@@ -273,6 +302,12 @@ impl PreparedReceivers {
         for (r, ring) in st.ring.iter_mut().enumerate() {
             self.scatter_one(r, ring, mask, s, line, x, f);
         }
+        if let Some(h) = &self.horizontal {
+            let layout = (self.p_lo, self.n_nodes, self.lines.len(), self.spacing);
+            for (r, ring) in st.ring_h.iter_mut().enumerate() {
+                h.scatter_one(layout, r, ring, mask, s, line, x, f);
+            }
+        }
     }
 
     /// Multiply-adds of one [`Self::record`] with `n_contacts` contacts (each shared between
@@ -280,7 +315,8 @@ impl PreparedReceivers {
     /// split across threads ([`parallel_by_size`]).
     pub fn work_per_record(&self, n_contacts: usize) -> f64 {
         let mean = self.kernels.iter().map(|k| k.w.len()).sum::<usize>() as f64 / self.kernels.len().max(1) as f64 * self.lines.len() as f64;
-        2.0 * n_contacts as f64 * mean * self.receivers.len() as f64 / self.lines.len().max(1) as f64
+        let horizontal = self.horizontal.as_ref().map_or(0.0, |h| h.mean_work() * n_contacts as f64 * self.receivers.len() as f64);
+        2.0 * n_contacts as f64 * mean * self.receivers.len() as f64 / self.lines.len().max(1) as f64 + horizontal
     }
 
     /// Add force `f` at `x` on `line` to receiver `r`'s ring only (the parallel path: every
@@ -321,6 +357,14 @@ impl PreparedReceivers {
                     self.scatter_one(r, ring, mask, s, line, x, f);
                 }
             });
+            if let Some(h) = &self.horizontal {
+                let layout = (self.p_lo, self.n_nodes, self.lines.len(), self.spacing);
+                st.ring_h.par_iter_mut().enumerate().for_each(|(r, ring)| {
+                    for ((&line, &x), &f) in lines.iter().zip(positions).zip(forces) {
+                        h.scatter_one(layout, r, ring, mask, s, line, x, f);
+                    }
+                });
+            }
         } else {
             for ((&line, &x), &f) in lines.iter().zip(positions).zip(forces) {
                 self.scatter(st, s, line, x, f);
@@ -332,8 +376,18 @@ impl PreparedReceivers {
             st.displacement.push(-ring[idx]);
             ring[idx] = 0.0;
         }
+        // Horizontal: radial outward per downward force, resolved; no change of sign.
+        for ring in &mut st.ring_h {
+            let idx = 2 * (s & st.mask);
+            st.horizontal.extend_from_slice(&ring[idx..idx + 2]);
+            ring[idx] = 0.0;
+            ring[idx + 1] = 0.0;
+        }
     }
 }
+
+/// Displacement, velocity and acceleration histories of one component (`n_t x n_R` each).
+pub type Histories = (Vec<f64>, Vec<f64>, Vec<f64>);
 
 /// A run's receiver state (see [`PreparedReceivers::start`]).
 #[derive(Debug, Clone)]
@@ -345,9 +399,26 @@ pub struct ReceiverState {
     pub displacement: Vec<f64>,
     /// Split each step's receivers across the threads (set after `start`; default serial).
     pub parallel: bool,
+    /// Interleaved `(x, y)` rings of the horizontal field (empty without it).
+    ring_h: Vec<Vec<f64>>,
+    /// `n_t x n_R x 2` (`x`, `y` per receiver) [m]; empty without the horizontal field.
+    pub horizontal: Vec<f64>,
 }
 
 impl ReceiverState {
+    /// The horizontal histories `[x, y]`, each `(displacement, velocity, acceleration)`
+    /// (`n_t x n_R`, row-major, by the central differences of [`Self::finish`]); `None`
+    /// without the horizontal field.
+    pub fn horizontal_histories(&self, n_r: usize, dt: f64) -> Option<[Histories; 2]> {
+        if self.ring_h.is_empty() {
+            return None;
+        }
+        let (ux, uy) = split_xy(&self.horizontal);
+        let (vx, ax) = differences(&ux, n_r, dt);
+        let (vy, ay) = differences(&uy, n_r, dt);
+        Some([(ux, vx, ax), (uy, vy, ay)])
+    }
+
     /// Displacement, velocity and acceleration histories (`n_t x n_R`, row-major), the
     /// derivatives by central differences (one-sided at the ends).
     pub fn finish(self, n_r: usize, dt: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -484,6 +555,14 @@ impl crate::checkpoint::RunState for ReceiverState {
             w.f64s(ring);
         }
         w.f64s(&self.displacement);
+        // The horizontal field only where the run has it (the vertical-only layout unchanged).
+        if !self.ring_h.is_empty() {
+            w.tag(b"RCVH");
+            for ring in &self.ring_h {
+                w.f64s(ring);
+            }
+            w.f64s(&self.horizontal);
+        }
     }
     fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
         r.tag(b"RCVS")?;
@@ -492,7 +571,16 @@ impl crate::checkpoint::RunState for ReceiverState {
             r.f64s_into("receiver ring", ring)?;
         }
         self.displacement.clear();
-        r.f64s_extend(&mut self.displacement)
+        r.f64s_extend(&mut self.displacement)?;
+        if !self.ring_h.is_empty() {
+            r.tag(b"RCVH")?;
+            for ring in &mut self.ring_h {
+                r.f64s_into("receiver horizontal ring", ring)?;
+            }
+            self.horizontal.clear();
+            r.f64s_extend(&mut self.horizontal)?;
+        }
+        Ok(())
     }
 }
 

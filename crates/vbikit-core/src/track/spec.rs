@@ -33,6 +33,9 @@ fn default_ground_duration() -> f64 {
 fn default_receiver_every() -> usize {
     1
 }
+fn default_receiver_components() -> Vec<String> {
+    vec!["z".to_string()]
+}
 
 /// A point beside the track where the free field is recorded.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,6 +84,12 @@ pub struct TrackSpec {
     /// the receivers' cost falls with the square of it.
     #[serde(default = "default_receiver_every")]
     pub receiver_every: usize,
+    /// Which components of the free field the receivers record: `["z"]` (vertical, the
+    /// default) or `["x", "y", "z"]` (also along the track, `x`, and across it, `y`; needs a
+    /// ground provider with a horizontal response, the half-space; costs a second, longer
+    /// kernel per source point, `receivers_horizontal.rs`).
+    #[serde(default = "default_receiver_components")]
+    pub receiver_components: Vec<String>,
     #[serde(default)]
     pub quadrature: Quadrature,
     #[serde(default)]
@@ -120,6 +129,7 @@ impl TrackSpec {
         if self.receiver_every == 0 {
             return Err(CoreError::config(f("receiver_every"), 0, "must be >= 1"));
         }
+        self.horizontal_components(field)?;
         if !self.receivers.is_empty() && self.ground.is_none() {
             return Err(CoreError::config(f("receivers"), format!("{} receivers", self.receivers.len()), "receivers need a ground provider (track.ground)"));
         }
@@ -128,6 +138,24 @@ impl TrackSpec {
             require_finite(&format!("{field}.receivers[{i}].y"), r.y)?;
         }
         Ok(())
+    }
+}
+
+impl TrackSpec {
+    /// Whether the receivers record the horizontal components (`receiver_components` is
+    /// `["x", "y", "z"]`, in any order) or not (`["z"]`); any other value is refused.
+    pub fn horizontal_components(&self, field: &str) -> Result<bool> {
+        let mut c: Vec<&str> = self.receiver_components.iter().map(|s| s.as_str()).collect();
+        c.sort_unstable();
+        match c.as_slice() {
+            ["z"] => Ok(false),
+            ["x", "y", "z"] => Ok(true),
+            _ => Err(CoreError::config(
+                format!("{field}.receiver_components"),
+                format!("{:?}", self.receiver_components),
+                "must be [\"z\"] (vertical) or [\"x\", \"y\", \"z\"] (also along and across the track): the vertical is always recorded, x and y come together (one radial kernel)",
+            )),
+        }
     }
 }
 
