@@ -3,7 +3,8 @@ example case examples/rail/tram_40kmh.toml (8 wheels, 2 receivers, dt = 1e-4 s) 
 10 s (10^5 steps). Prints the preparation (kernel tabulation) and run times, median of
 `--repeat` runs.
 
-Run: python benches/python/tram_track.py [--repeat 3] [--duration 10]
+Run: python benches/python/tram_track.py [--repeat 3] [--duration 10] [--horizontal]
+(``--horizontal``: the receivers record x, y and z, ``Track(receiver_components=("x", "y", "z"))``.)
 """
 
 import argparse
@@ -22,8 +23,11 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--duration", type=float, default=10.0)
+    p.add_argument("--horizontal", action="store_true", help="record the horizontal components too")
     a = p.parse_args()
     sim = dataclasses.replace(vb.load_case(CASE), duration=a.duration)
+    if a.horizontal:
+        sim = dataclasses.replace(sim, track=dataclasses.replace(sim.track, receiver_components=("x", "y", "z")))
     prep, run, total = [], [], []
     for _ in range(a.repeat):
         t0 = time.perf_counter()
@@ -34,7 +38,8 @@ def main():
         prep.append(t1 - t0)
         run.append(t2 - t1)
         total.append(t2 - t0)
-    print(f"tram crossing: {res.n_steps} steps, {res.n_wheels} wheels, {res.receiver_x.size} receivers")
+    comps = "x, y, z" if a.horizontal else "z"
+    print(f"tram crossing: {res.n_steps} steps, {res.n_wheels} wheels, {res.receiver_x.size} receivers ({comps})")
     print(f"median of {a.repeat}: prepare {statistics.median(prep):.2f} s, run {statistics.median(run):.2f} s, "
           f"total {statistics.median(total):.2f} s")
 

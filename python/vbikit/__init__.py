@@ -30,6 +30,7 @@ from .ensemble import Statistics
 from .solve import Model, evaluate_profile, modal_analysis, newmark_beta, prepare, simulate, static_deflection, vehicle_model
 from .spec import from_spec, to_json, to_spec
 from .track import Receiver, Track, plot_receivers
+from .receiver_field import plot_particle_velocity, receiver_vibration
 from .validation import default_memory_limit, validate, validate_ride
 from .structure import (FE, Beam, Bridge, Fixed, Modal, Pinned, Rayleigh, RayleighCoefficients,
                         RotationalSpring, VerticalSpring)
@@ -76,7 +77,7 @@ __all__ = [
     # animation and drive-by monitoring
     "animate", "Animation", "drive_by", "DriveBy",
     # tracks (Green's-function carrier, free-field receivers)
-    "Track", "Receiver", "plot_receivers",
+    "Track", "Receiver", "plot_receivers", "plot_particle_velocity", "receiver_vibration",
     # parameter studies
     "sweep",
 ]

@@ -137,6 +137,10 @@ def _run_one(sim, name: str, out: str, plot: bool, progress: Optional[bool], ani
             png = os.path.join(out, f"{name}_receivers.png")
             result.plot_receivers(png)
             print(f"wrote {png}")
+            if np.asarray(getattr(result, "receiver_velocity_x", [])).size:
+                png = os.path.join(out, f"{name}_particle_velocity.png")
+                result.plot_particle_velocity(png)
+                print(f"wrote {png}")
     if animate is not None:
         path = result.animate(animate["path"], fps=animate["fps"], exaggeration=animate["exaggeration"],
                               time_window=animate["time_window"])

@@ -168,7 +168,10 @@ class Result:
     - Receivers beside a track (``vbikit.Track``): ``receiver_names``, ``receiver_x``,
       ``receiver_y`` [m], ``receiver_time`` [s], and ``n_rt x n_receivers`` vertical free-field
       ``receiver_displacement`` [m], ``receiver_velocity`` [m/s], ``receiver_acceleration``
-      [m/s^2] (upward positive); ``plot_receivers()``.
+      [m/s^2] (upward positive); ``plot_receivers()``. With
+      ``Track(receiver_components=("x", "y", "z"))`` also ``receiver_displacement_x`` /
+      ``_y``, ``receiver_velocity_x`` / ``_y``, ``receiver_acceleration_x`` / ``_y`` (along
+      the track, across it: :mod:`vbikit.receiver_field`), ``plot_particle_velocity()``.
     - ``reductions``: online reductions over every step, kept with or without histories, by
       name ``quantity.reducer``: ``contact_force.max`` / ``.min`` / ``.peak`` (signed value of
       largest magnitude) / ``.peak_time`` [s] / ``.rms`` per wheel, the same for the per-position
@@ -444,11 +447,25 @@ class Result:
         return (f"<vbikit.Result: {self.time.shape[0]} steps, {self.n_wheels} wheel(s), "
                 f"{self.output_positions.size} output position(s), {len(self.vehicles)} vehicle(s)>")
 
-    def plot_receivers(self, path: Optional[PathLike] = None, receivers: Optional[Sequence[int]] = None):
+    def plot_receivers(self, path: Optional[PathLike] = None, receivers: Optional[Sequence[int]] = None,
+                       component: str = "z"):
         """The free field at the receivers beside a track against time (displacement,
-        velocity, acceleration); see :func:`vbikit.plot_receivers`."""
+        velocity, acceleration; ``component`` "z", or "x" / "y" when recorded); see
+        :func:`vbikit.plot_receivers`."""
         from .track import plot_receivers
-        return plot_receivers(self, path, receivers=receivers)
+        return plot_receivers(self, path, receivers=receivers, component=component)
+
+    def plot_particle_velocity(self, path: Optional[PathLike] = None, receivers: Optional[Sequence[int]] = None):
+        """Particle-velocity trajectories at the receivers (v_x-v_z and v_y-v_z planes); see
+        :func:`vbikit.receiver_field.plot_particle_velocity`."""
+        from .receiver_field import plot_particle_velocity
+        return plot_particle_velocity(self, path, receivers=receivers)
+
+    def receiver_vibration(self, receiver: int = 0, components: Optional[Sequence[str]] = None):
+        """Spectra, one-third-octave levels and running RMS of one receiver's velocity per
+        component; see :func:`vbikit.receiver_field.receiver_vibration`."""
+        from .receiver_field import receiver_vibration
+        return receiver_vibration(self, receiver, components)
 
     def plot(self, path: Optional[PathLike] = None, positions: Optional[Sequence[float]] = None):
         """Against time: the profile under the wheels (omitted on a smooth road), the vehicle

@@ -104,6 +104,10 @@ class Track(ck.Config):
         speeds; cost O(N K); needs ``scheme = central_difference``).
     parallel_receivers: split each step's receiver sums across threads (True / False); None
         (default) decides by the size of the work. Bit-identical results either way.
+    receiver_components: the free-field components recorded: ("z",) (vertical, the default)
+        or ("x", "y", "z") (also along the track, x, and across it, y: needs a half-space
+        ground; the arrays ``receiver_velocity_x`` etc.; a second, longer kernel per source
+        point, see README_BENCH.md for its cost). See :mod:`vbikit.receiver_field`.
     """
     rail: Any
     ground: Any = None
@@ -117,6 +121,7 @@ class Track(ck.Config):
     engine: str = "fast"
     method: str = "toeplitz"
     parallel_receivers: Optional[bool] = None
+    receiver_components: Tuple[str, ...] = ("z",)
 
     def __post_init__(self):
         self._set("rail", _provider("rail", self.rail))
@@ -144,6 +149,11 @@ class Track(ck.Config):
         ck.text("method", self.method, METHODS)
         if self.parallel_receivers is not None and not isinstance(self.parallel_receivers, bool):
             raise ConfigError("parallel_receivers", self.parallel_receivers, "must be True, False or None")
+        comps = (self.receiver_components,) if isinstance(self.receiver_components, str) else self.receiver_components
+        comps = ck.sequence("receiver_components", comps, "component names ('x', 'y', 'z')")
+        if not all(isinstance(c, str) for c in comps):
+            raise ConfigError("receiver_components", self.receiver_components, "must be strings ('x', 'y', 'z')")
+        self._set("receiver_components", tuple(comps))  # the allowed sets: the core's rule
         ck.core_check("track", self, spec=self.to_spec(), defer_non_finite=True)
 
     def to_spec(self) -> Dict[str, Any]:
@@ -153,7 +163,8 @@ class Track(ck.Config):
                 "kernel_duration": self.kernel_duration, "distance_step": self.distance_step,
                 "source_spacing": self.source_spacing, "ground_duration": self.ground_duration,
                 "receiver_every": self.receiver_every, "quadrature": self.quadrature, "engine": self.engine,
-                "method": self.method, "parallel_receivers": self.parallel_receivers}
+                "method": self.method, "parallel_receivers": self.parallel_receivers,
+                "receiver_components": list(self.receiver_components)}
 
     @classmethod
     def from_spec(cls, d: Any, path: str = "track") -> "Track":
@@ -161,7 +172,8 @@ class Track(ck.Config):
         if not isinstance(d, dict):
             raise ConfigError(path, d, "must be a table (rail, ground, receivers, ...)")
         known = {"rail", "ground", "receivers", "kernel_duration", "distance_step", "source_spacing",
-                 "ground_duration", "receiver_every", "quadrature", "engine", "method", "parallel_receivers"}
+                 "ground_duration", "receiver_every", "quadrature", "engine", "method", "parallel_receivers",
+                 "receiver_components"}
         for k in d:
             if k not in known:
                 raise ConfigError(f"{path}.{k}", d[k], f"unknown field of a track (known: {', '.join(sorted(known))})")
@@ -181,10 +193,11 @@ class Track(ck.Config):
             return cls(receivers=tuple(receivers), **kw)
 
 
-def plot_receivers(result, path=None, receivers: Optional[Sequence[int]] = None):
+def plot_receivers(result, path=None, receivers: Optional[Sequence[int]] = None, component: str = "z"):
     """The free field at the receivers against time: vertical displacement [mm], velocity
     [mm/s] and acceleration [m/s^2], one line per receiver (``receivers``: indices, default
-    all). Saved to ``path`` (Agg backend) when given; returns the Figure."""
+    all); ``component`` "x" (along the track) or "y" (across) for a run that recorded the
+    horizontals. Saved to ``path`` (Agg backend) when given; returns the Figure."""
     import matplotlib
     if path is not None:
         matplotlib.use("Agg", force=False)
@@ -195,16 +208,19 @@ def plot_receivers(result, path=None, receivers: Optional[Sequence[int]] = None)
         raise ValueError("the result has no receivers (Track(receivers=...))")
     idx = list(range(len(names))) if receivers is None else list(receivers)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
-    for ax, (key, scale, label) in zip(axes, (("receiver_displacement", 1e3, "displacement [mm]"),
-                                              ("receiver_velocity", 1e3, "velocity [mm/s]"),
-                                              ("receiver_acceleration", 1.0, "acceleration [m/s$^2$]"))):
-        data = getattr(result, key)
+    from .receiver_field import receiver_history
+    for ax, (key, scale, label) in zip(axes, (("displacement", 1e3, "displacement [mm]"),
+                                              ("velocity", 1e3, "velocity [mm/s]"),
+                                              ("acceleration", 1.0, "acceleration [m/s$^2$]"))):
+        data = receiver_history(result, key, component)
         for i in idx:
             x, y = result.receiver_x[i], result.receiver_y[i]
             ax.plot(result.receiver_time, scale * data[:, i], lw=0.8, label=f"{names[i]} (x = {x:g} m, y = {y:g} m)")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-    axes[0].set_title("free field beside the track (vertical, upward positive)")
+    axes[0].set_title({"z": "free field beside the track (vertical, upward positive)",
+                       "x": "free field beside the track (along the track, +x)",
+                       "y": "free field beside the track (across the track, +y to the left)"}[component])
     axes[0].legend(fontsize=8, loc="best")
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()

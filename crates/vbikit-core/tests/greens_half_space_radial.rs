@@ -254,3 +254,30 @@ fn smoothed_radial_samples_settle_to_boussinesq_and_are_causal() {
     assert!(((u2 - u) / (u1 - u)).abs() > 3.0, "second order in sigma: {u} {u2} {u1}");
     assert!(lamb.tau_r > 1.0);
 }
+
+#[test]
+fn the_smoothing_quadrature_agrees_with_a_finer_one() {
+    use vbikit_core::track::half_space_radial::{smooth_radial, smooth_radial_panels};
+    // The provider's quadrature (panels of 2 sigma near the arrivals, Gauss-Hermite after
+    // t_R + 16 sigma) against panels of sigma / 2 everywhere.
+    let (g, sigma) = (4.5e7, 5e-3);
+    for &nu in &[0.25, 1.0 / 3.0] {
+        let hs = HalfSpace::new(g, nu, 2000.0, sigma);
+        for &r in &[8.0, 24.0] {
+            let arr = hs.arrivals(r);
+            let ramp = |s: f64| hs.radial_ramp_unsmoothed(r, s);
+            let scale = hs.radial_static_at(r).abs();
+            let mut worst: f64 = 0.0;
+            for k in 0..400 {
+                let t = arr.0 - 8.0 * sigma + k as f64 * 1e-3;
+                let (a, b) = (smooth_radial(&ramp, arr, sigma, t), smooth_radial_panels(&ramp, arr, sigma, t, 0.5 * sigma));
+                worst = worst.max((a.0 - b.0).abs() / scale).max((a.1 - b.1).abs() / (scale * sigma));
+            }
+            eprintln!("nu = {nu}, r = {r}: provider quadrature vs sigma/2 panels {worst:.2e} (of the static value)");
+            // The ramp's (tau - 1)^2 ln|tau - 1| at the S arrival (a panel end) limits panel
+            // quadratures to ~1e-9 (panels of sigma: 9e-10 at r = 8 m); the convolution
+            // scheme's own error is orders of magnitude above.
+            assert!(worst < 1e-8, "nu = {nu}, r = {r}: {worst}");
+        }
+    }
+}

@@ -194,6 +194,7 @@ impl Panel {
 #[derive(Debug, Clone, PartialEq)]
 struct Table {
     panels: Vec<Panel>,
+    total: f64,
 }
 
 impl Table {
@@ -205,14 +206,14 @@ impl Table {
             offset = p.end_value();
             panels.push(p);
         }
-        Table { panels }
+        Table { panels, total: offset }
     }
     fn eval(&self, s: f64) -> f64 {
         let i = self.panels.partition_point(|p| p.b < s).min(self.panels.len() - 1);
         self.panels[i].eval(s)
     }
     fn total(&self) -> f64 {
-        self.panels.last().map_or(0.0, |p| p.end_value())
+        self.total
     }
 }
 
@@ -288,8 +289,8 @@ impl RadialLamb {
             terms,
             pole,
             e_inf,
-            near: Table { panels: vec![] },
-            far: Table { panels: vec![] },
+            near: Table { panels: vec![], total: 0.0 },
+            far: Table { panels: vec![], total: 0.0 },
         };
         // Graded toward both ends: at tau_P, Pi(n_j k^2, k^2) of a large n_j (a root x_j
         // near a^2: n_j = 6358 at nu = 0.1) varies on a scale 1/n_j in k^2.
@@ -399,13 +400,44 @@ fn gauss<F: FnMut(f64) -> (f64, f64)>(a: f64, b: f64, h: f64, mut g: F) -> (f64,
     (s0, s1)
 }
 
+/// Gauss-Hermite nodes and weights (8 points, `int e^{-x^2} f`), positive half.
+const GH8: [(f64, f64); 4] = [
+    (0.381_186_990_207_322_1, 0.661_147_012_558_241_3),
+    (1.157_193_712_446_780_2, 0.207_802_325_814_891_9),
+    (1.981_656_756_695_842_9, 0.017_077_983_007_413_47),
+    (2.930_637_420_257_244, 0.000_199_604_072_211_367_6),
+];
+
+/// Panel width of the quadrature near the arrivals, in standard deviations.
+pub const PANEL_SIGMAS: f64 = 2.0;
+
 /// The smoothed radial step and ramp `(U * phi, R * phi)` at time `t` [s] of an unsmoothed
 /// ramp `ramp(s)` [m s/N] with arrivals `(t_P, t_S, t_R)` [s], by a centred Gaussian `phi`
-/// of standard deviation `sigma` [s] cut at 8 sigma. Quadrature: 16-point Gauss-Legendre on
-/// panels no wider than `sigma`, split at the arrivals; the piece after `t_R` (square-root
-/// cusp) in `u = sqrt(s - t_R)`; a window entirely after `t_R + 8 sigma` (the ramp analytic
-/// farther than a panel from it) on two panels.
-pub fn smooth_radial(ramp: &dyn Fn(f64) -> f64, (tp, ts, tr): (f64, f64, f64), sigma: f64, t: f64) -> (f64, f64) {
+/// of standard deviation `sigma` [s] cut at 8 sigma. Quadrature: near the arrivals,
+/// 16-point Gauss-Legendre on panels no wider than `PANEL_SIGMAS sigma`, split at the
+/// arrivals, the piece after `t_R` (square-root cusp) in `u = sqrt(s - t_R)`; for
+/// `t >= t_R + 16 sigma`, where the ramp is analytic within 16 sigma of `t`, 8-point
+/// Gauss-Hermite on the whole Gaussian (its error there is below 1e-15 of the value, against
+/// a cut Gaussian's 1e-15: `tests/greens_half_space_radial.rs` compares both ways).
+pub fn smooth_radial(ramp: &dyn Fn(f64) -> f64, arrivals: (f64, f64, f64), sigma: f64, t: f64) -> (f64, f64) {
+    if t >= arrivals.2 + 2.0 * CUT * sigma {
+        let (mut rmp, mut stp) = (0.0, 0.0);
+        let k = std::f64::consts::SQRT_2 * sigma;
+        for &(x, w) in &GH8 {
+            let (a, b) = (ramp(t - k * x), ramp(t + k * x));
+            rmp += w * (a + b);
+            // R * phi' = int R(s) (t - s)/sigma^2 phi(t - s) ds; t - s = +-k x.
+            stp += w * (a - b) * k * x / (sigma * sigma);
+        }
+        let norm = 1.0 / PI.sqrt();
+        return (-stp * norm, rmp * norm);
+    }
+    smooth_radial_panels(ramp, arrivals, sigma, t, PANEL_SIGMAS * sigma)
+}
+
+/// [`smooth_radial`] by panels only, of width at most `h` [s] (also the reference of the
+/// Gauss-Hermite path in the tests).
+pub fn smooth_radial_panels(ramp: &dyn Fn(f64) -> f64, (tp, ts, tr): (f64, f64, f64), sigma: f64, t: f64, h: f64) -> (f64, f64) {
     let sg = sigma;
     let (lo, hi) = (t - CUT * sg, t + CUT * sg);
     if hi <= tp {
@@ -423,12 +455,8 @@ pub fn smooth_radial(ramp: &dyn Fn(f64) -> f64, (tp, ts, tr): (f64, f64, f64), s
         rmp += a;
         stp += b;
     };
-    if lo >= tr + CUT * sg {
-        add(gauss(lo, hi, CUT * sg, both));
-        return (-stp, rmp);
-    }
-    add(gauss(tp.max(lo), ts.min(hi), sg, both));
-    add(gauss(ts.max(lo), tr.min(hi), sg, both));
+    add(gauss(tp.max(lo), ts.min(hi), h, both));
+    add(gauss(ts.max(lo), tr.min(hi), h, both));
     // [t_R, t_R + sigma] in u = sqrt(s - t_R) (ds = 2u du: smooth), the rest on panels.
     let (a, b) = (tr.max(lo), (tr + sg).min(hi));
     if b > a {
@@ -438,6 +466,7 @@ pub fn smooth_radial(ramp: &dyn Fn(f64) -> f64, (tp, ts, tr): (f64, f64, f64), s
             (2.0 * u * x, 2.0 * u * y)
         }));
     }
-    add(gauss((tr + sg).max(lo), hi, sg, both));
+    add(gauss((tr + sg).max(lo), hi, h, both));
+    // (d/dt phi(t - s) = -(t - s)/sigma^2 phi: the step is R * phi' with that sign.)
     (-stp, rmp)
 }
