@@ -48,16 +48,20 @@ def test_slow_load_gives_the_boussinesq_field_in_x_y_z_and_the_symmetric_case():
     # A 100 kN load at 5 m/s passing receivers 8 m to either side of the track at x = 1 m:
     # quasi-static, so u_r = -(1 - 2 nu) P / (4 pi G d) toward the load, u_z down.
     track = vb.Track(rail=KELVIN, ground=HALF_SPACE, receivers=[vb.Receiver(1.0, 8.0, "left"), vb.Receiver(1.0, -8.0, "right")],
-                     kernel_duration=0.03, ground_duration=0.6, source_spacing=0.02, receiver_components=XYZ)
+                     kernel_duration=0.03, ground_duration=2.0, source_spacing=0.02, receiver_every=10,
+                     receiver_components=XYZ)
     res = vb.simulate(moving_force_run(track))
-    x = res.wheel_position[:, 0]
+    x = res.wheel_position[::10, 0]
     dx, dy = 1.0 - x, 8.0
     d = np.hypot(dx, dy)
     radial = -1e5 * (1 - 2 * NU) / (4 * np.pi * G * d)
     scale = 1e5 * (1 - 2 * NU) / (4 * np.pi * G * 8.0)
-    # Kernels of 0.6 s: the radial response is within ~(x3/2)(d/(c_s T))^2 < 2e-3 of static.
-    assert np.max(np.abs(res.receiver_displacement_x[:, 0] - radial * dx / d)) < 5e-3 * scale
-    assert np.max(np.abs(res.receiver_displacement_y[:, 0] - radial * dy / d)) < 5e-3 * scale
+    # Kernels of T = 2 s: the radial step response is (x3/2)(d/(c_s T))^2 = 4e-4 short of
+    # static at their end (0.5 % with 0.6 s), and the moving load's field differs from the
+    # static one by O((v/c_R)^2) (1.3e-3 at 5 m/s): 1.4e-3 and 1.2e-3 measured.
+    ex = np.max(np.abs(res.receiver_displacement_x[:, 0] - radial * dx / d)) / scale
+    ey = np.max(np.abs(res.receiver_displacement_y[:, 0] - radial * dy / d)) / scale
+    assert ex < 2e-3 and ey < 2e-3, (ex, ey)
     # Symmetric about the track axis: equal vertical and along, opposite across.
     assert np.array_equal(res.receiver_velocity[:, 0], res.receiver_velocity[:, 1])
     assert np.array_equal(res.receiver_velocity_x[:, 0], res.receiver_velocity_x[:, 1])
