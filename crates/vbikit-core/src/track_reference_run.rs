@@ -170,7 +170,7 @@ pub fn prepare(
             let v_max = run.vehicles.iter().map(|v| max_speed(&v.speed)).fold(0.0f64, f64::max);
             let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v_max, "track.source_spacing", "track.ground")?;
             crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
-            Some(PreparedReceivers::new(
+            let prepared = PreparedReceivers::new(
                 g.as_ref(),
                 &points,
                 &lines,
@@ -182,8 +182,8 @@ pub fn prepare(
                 spec.quadrature,
                 "track.ground",
                 "track.receivers",
-            )
-            .and_then(|p| crate::track_run::with_components(p, spec, g.as_ref(), dt_g, n_g))?)
+            )?;
+            Some(crate::track_run::with_components(prepared, spec, g.as_ref(), dt_g, n_g)?)
         }
         _ => None,
     };

@@ -161,7 +161,8 @@ pub fn prepare(
             let n_g = lags(spec.ground_duration, dt_g);
             let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v.abs(), "track.source_spacing", "track.ground")?;
             crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
-            let prepared = PreparedReceivers::new(g.as_ref(), &points, &lines, &sources, x_end, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?;
+            let prepared =
+                PreparedReceivers::new(g.as_ref(), &points, &lines, &sources, x_end, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?;
             Some(with_components(prepared, spec, g.as_ref(), dt_g, n_g)?)
         }
         _ => None,
@@ -239,7 +240,13 @@ pub fn step_and_record(
 
 /// The receivers' horizontal kernels when the run asks for them (`track.receiver_components`),
 /// for either recurrence.
-pub(crate) fn with_components(prepared: PreparedReceivers, spec: &TrackSpec, ground: &dyn crate::track::greens::GreensFunction, dt_g: f64, n_g: usize) -> Result<PreparedReceivers> {
+pub(crate) fn with_components(
+    prepared: PreparedReceivers,
+    spec: &TrackSpec,
+    ground: &dyn crate::track::greens::GreensFunction,
+    dt_g: f64,
+    n_g: usize,
+) -> Result<PreparedReceivers> {
     if spec.horizontal_components("track")? {
         prepared.with_horizontal(ground, dt_g, n_g, spec.quadrature, "track.ground", "track.receiver_components")
     } else {
