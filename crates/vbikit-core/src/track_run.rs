@@ -191,8 +191,12 @@ pub(crate) fn prepare_receivers(
     let dt_g = dt * spec.receiver_every as f64;
     let n_g = lags(spec.ground_duration, dt_g);
     let spacing = crate::track::receivers::source_spacing(g.as_ref(), spec.source_spacing, v_max, "track.source_spacing", "track.ground")?;
-    crate::validate::claim("track.receivers", points.len(), "the receiver histories", 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64)?;
-    Ok(Some(PreparedReceivers::new(g.as_ref(), &points, lines, sources, x_range, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?))
+    // Four arrays of every step a component (the ring and u, v, a); x and y add two components.
+    let components = if spec.horizontal_components("track")? { 3.0 } else { 1.0 };
+    let bytes = components * 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64;
+    crate::validate::claim("track.receivers", points.len(), "the receiver histories", bytes)?;
+    let prepared = PreparedReceivers::new(g.as_ref(), &points, lines, sources, x_range, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?;
+    Ok(Some(with_components(prepared, spec, g.as_ref(), dt_g, n_g)?))
 }
 
 /// The time loop of a track run: the coupled step with the track as carrier, the vehicles'
@@ -254,6 +258,22 @@ pub fn step_and_record(
     Ok(out)
 }
 
+/// The receivers' horizontal kernels when the run asks for them (`track.receiver_components`),
+/// for either recurrence.
+pub(crate) fn with_components(
+    prepared: PreparedReceivers,
+    spec: &TrackSpec,
+    ground: &dyn crate::track::greens::GreensFunction,
+    dt_g: f64,
+    n_g: usize,
+) -> Result<PreparedReceivers> {
+    if spec.horizontal_components("track")? {
+        prepared.with_horizontal(ground, dt_g, n_g, spec.quadrature, "track.ground", "track.receiver_components")
+    } else {
+        Ok(prepared)
+    }
+}
+
 /// The receivers' last decimated rows and their histories into the result (either recurrence).
 pub(crate) fn finish_receivers(
     out: &mut SimulationResult,
@@ -267,6 +287,10 @@ pub(crate) fn finish_receivers(
             r.record(&mut state, m, line_of, &dec.xs, &dec.fs);
         }
         let n_r = r.n_receivers();
+        if let Some([(ux, vx, ax), (uy, vy, ay)]) = state.horizontal_histories(n_r, dt_g) {
+            (out.receiver_displacement_x, out.receiver_velocity_x, out.receiver_acceleration_x) = (ux, vx, ax);
+            (out.receiver_displacement_y, out.receiver_velocity_y, out.receiver_acceleration_y) = (uy, vy, ay);
+        }
         let (u, v, a) = state.finish(n_r, dt_g);
         out.receiver_time = (0..u.len() / n_r.max(1)).map(|m| m as f64 * dt_g).collect();
         out.receiver_x = r.receivers.iter().map(|p| p.x).collect();
