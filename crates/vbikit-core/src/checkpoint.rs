@@ -31,7 +31,7 @@ pub const MAGIC: [u8; 8] = *b"VBICKPT\0";
 /// Version of the header and of the encoding of values.
 pub const FORMAT_VERSION: u32 = 1;
 /// Version of what the run states write (bump whenever a [`RunState`] impl changes).
-pub const STATE_LAYOUT: u32 = 1;
+pub const STATE_LAYOUT: u32 = 2;
 /// Header length [bytes].
 pub const HEADER_LEN: usize = 8 + 4 + 4 + 8 * 5;
 

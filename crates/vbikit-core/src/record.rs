@@ -32,6 +32,9 @@ pub(crate) use streamed::advance;
 mod reduce;
 use reduce::push_extremes;
 pub(crate) use reduce::reduce_histories;
+// What `outputs.vehicles` and `outputs.reductions` ask for, and their rules.
+pub mod select;
+use select::Requested;
 
 /// What the recorder reads of a carrier beyond the seam: the structure's coordinates and the
 /// shape vectors under the contacts. A carrier without structure coordinates (a
@@ -130,8 +133,12 @@ fn history_rows(o: &OutputSpec, n_steps: usize) -> usize {
 /// every `outputs.history_every`-th step, the nodal ones every `outputs.every`-th): claimed
 /// during validation, so that a two-day recording is refused naming the field instead of
 /// aborting.
-pub fn estimated_bytes(spec: &SimulationSpec, n_steps: usize, n_wheels: usize, n_vehicle_dofs: usize, n_nodes: usize) -> f64 {
+/// Only the vehicles of `outputs.vehicles` count (`vehicles`: the run's built vehicles).
+pub fn estimated_bytes(spec: &SimulationSpec, n_steps: usize, vehicles: &[Vehicle], n_nodes: usize) -> Result<f64> {
     let o = &spec.outputs;
+    let req = select::resolve(o, vehicles.len())?;
+    let n_wheels: usize = req.vehicles.iter().map(|&i| vehicles[i].wheels.len()).sum();
+    let n_vehicle_dofs: usize = req.vehicles.iter().map(|&i| vehicles[i].n_dof()).sum();
     let n_t = history_rows(o, n_steps) as f64;
     let has_bridge = spec.bridge.is_some();
     let n_p = if has_bridge { o.positions.as_ref().map_or_else(|| default_positions(spec).len(), |p| p.len()) } else { 0 } as f64;
@@ -140,7 +147,7 @@ pub fn estimated_bytes(spec: &SimulationSpec, n_steps: usize, n_wheels: usize, n
     let per_position = if spec.bridge.as_ref().is_some_and(|b| b.beam.has_torsion()) { 7.0 } else { 6.0 };
     let per_step = 1.0 + 4.0 * n_wheels as f64 + 3.0 * n_vehicle_dofs as f64 + per_position * n_p + if o.energy { ENERGY_TERMS.len() as f64 } else { 0.0 };
     let nodal = if o.all_nodes && has_bridge { (n_steps / o.every.max(1)) as f64 + 1.0 } else { 0.0 } * (1.0 + 4.0 * n_nodes as f64);
-    8.0 * (n_t * per_step + nodal)
+    Ok(8.0 * (n_t * per_step + nodal))
 }
 
 /// The output positions without `outputs.positions`: the middle of every span between
@@ -181,12 +188,24 @@ pub struct Recorder<'a> {
     history_every: usize,
     /// Time of the previous step (the contact work's trapezoidal rule).
     prev_time: f64,
+    /// What `outputs.vehicles` and `outputs.reductions` ask for (`record/select.rs`).
+    req: Requested,
+    /// The contact ranges of the recorded vehicles (consecutive ones merged): the wheel
+    /// columns, in order.
+    wheel_ranges: Vec<(usize, usize)>,
     wheel_extremes: Extremes,
-    /// The six quantities of [`POSITION_QUANTITIES`] at every output position, one reducer
-    /// over `6 n_p` channels (quantity `q` at position `p` is channel `q n_p + p`), so that a
-    /// step updates them in one pass.
+    /// The quantities of [`POSITION_QUANTITIES`] reduced at every output position (those
+    /// asked for, and those the DAF needs), in that order: one reducer over `n_q n_p`
+    /// channels (the `k`-th of them at position `p` is channel `k n_p + p`), so that a step
+    /// updates them in one pass.
     position_extremes: Extremes,
-    /// Per vehicle: displacement, velocity, acceleration of its DOFs.
+    position_reduced: Vec<usize>,
+    /// Per quantity: computed on every step (reduced), not only on the kept ones.
+    position_needed: [bool; 6],
+    /// Scratch: the reduced quantities' values when they are not all six.
+    position_gather: Vec<f64>,
+    /// Per recorded vehicle: displacement, velocity, acceleration of its DOFs (no channels
+    /// for a quantity not asked for).
     vehicle_extremes: Vec<[Extremes; 3]>,
     /// The twist at the output positions (no channels without torsion).
     twist_extremes: Extremes,
@@ -349,19 +368,30 @@ impl<'a> Recorder<'a> {
             (terms.iter().map(|t| t.0).collect(), terms.iter().map(|t| t.1 .0).collect(), terms.iter().map(|t| t.1 .1).collect())
         });
         let n_t = history_rows(o, n_steps);
-        let n_wheels: usize = vehicles.iter().map(|v| v.wheels.len()).sum();
+        let req = select::resolve(o, vehicles.len())?;
         let mut out = SimulationResult::default();
+        let mut wheel_ranges: Vec<(usize, usize)> = Vec::new();
+        let mut start = 0;
+        let static_loads: Vec<f64> = vehicles.iter().map(|v| v.static_wheel_loads()).collect::<Result<Vec<_>>>()?.concat();
         for (i, v) in vehicles.iter().enumerate() {
-            let n = v.n_dof();
+            let (n, n_w) = (v.n_dof(), v.wheels.len());
+            let recorded = req.vehicles.binary_search(&i).is_ok();
             let mut h = VehicleHistory { name: v.name.clone(), dof_names: v.dof_names.clone(), ..Default::default() };
-            for a in [&mut h.displacement, &mut h.velocity, &mut h.acceleration] {
-                reserve(a, n_t.saturating_mul(n))?;
+            if recorded {
+                for a in [&mut h.displacement, &mut h.velocity, &mut h.acceleration] {
+                    reserve(a, n_t.saturating_mul(n))?;
+                }
+                out.wheel_vehicle.extend(std::iter::repeat_n(i, n_w));
+                out.static_wheel_load.extend_from_slice(&static_loads[start..start + n_w]);
+                match wheel_ranges.last_mut() {
+                    Some(r) if r.1 == start => r.1 = start + n_w,
+                    _ => wheel_ranges.push((start, start + n_w)),
+                }
             }
             out.vehicles.push(h);
-            out.wheel_vehicle.extend(std::iter::repeat_n(i, v.wheels.len()));
+            start += n_w;
         }
-        let static_loads: Vec<f64> = vehicles.iter().map(|v| v.static_wheel_loads()).collect::<Result<Vec<_>>>()?.concat();
-        out.static_wheel_load = static_loads.clone();
+        let n_wheels = out.wheel_vehicle.len();
         let n_p = positions.len();
         out.output_positions = positions.clone();
         reserve(&mut out.time, n_t)?;
@@ -394,17 +424,28 @@ impl<'a> Recorder<'a> {
             return Err(CoreError::config("outputs.history_every", 0, "must be >= 1"));
         }
         let n_b = structure.map_or(0, |s| s.n_dof());
+        // The DAF needs the peaks of the displacement, the moment and their static parts.
+        let position_needed: [bool; 6] = std::array::from_fn(|q| req.position(q) || (req.daf() && q != 1 && q != 2));
+        let position_reduced: Vec<usize> = (0..6).filter(|&q| position_needed[q]).collect();
         Ok(Recorder {
             structure,
             every: o.every,
             histories: o.histories,
             history_every: o.history_every,
             prev_time: 0.0,
-            wheel_extremes: Extremes::new(n_wheels),
-            position_extremes: Extremes::new(6 * n_p),
-            vehicle_extremes: vehicles.iter().map(|v| std::array::from_fn(|_| Extremes::new(v.n_dof()))).collect(),
+            wheel_extremes: Extremes::new(if req.contact_force() { n_wheels } else { 0 }),
+            position_extremes: Extremes::new(position_reduced.len() * n_p),
+            position_gather: vec![0.0; position_reduced.len() * n_p],
+            position_reduced,
+            position_needed,
+            vehicle_extremes: req
+                .vehicles
+                .iter()
+                .map(|&i| std::array::from_fn(|q| Extremes::new(if req.vehicle(q) { vehicles[i].n_dof() } else { 0 })))
+                .collect(),
+            wheel_ranges,
             position_values: vec![0.0; 6 * n_p],
-            twist_extremes: Extremes::new(twist_fn.len()),
+            twist_extremes: Extremes::new(if req.twist() { twist_fn.len() } else { 0 }),
             all_nodes,
             energy_on: o.energy,
             ev,
@@ -426,6 +467,7 @@ impl<'a> Recorder<'a> {
             work_power_prev: 0.0,
             work: 0.0,
             out,
+            req,
         })
     }
 
@@ -444,23 +486,34 @@ impl<'a> Recorder<'a> {
         if keep {
             o.time.push(t);
         }
-        for ((j, w), f) in st.wheels.iter().enumerate().zip(self.wheel_values.iter_mut()) {
-            *f = w.contact_force;
-            if keep {
-                o.contact_force.push(w.contact_force);
-                o.wheel_position.push(w.x);
-                o.road_input.push(w.r);
-                o.deflection_under_wheel.push(w.w);
-            }
-            if (w.contact_force < 0.0 || w.separated) && !o.contact_lost[j] {
-                o.contact_lost[j] = true;
-                o.first_loss_time[j] = t;
+        // The wheel columns: the recorded vehicles' wheels, in order (`record/select.rs`).
+        let mut col = 0;
+        for &(a, b) in &self.wheel_ranges {
+            for (w, f) in st.wheels[a..b].iter().zip(self.wheel_values[col..col + (b - a)].iter_mut()) {
+                *f = w.contact_force;
+                if keep {
+                    o.contact_force.push(w.contact_force);
+                    o.wheel_position.push(w.x);
+                    o.road_input.push(w.r);
+                    o.deflection_under_wheel.push(w.w);
+                }
+                if (w.contact_force < 0.0 || w.separated) && !o.contact_lost[col] {
+                    o.contact_lost[col] = true;
+                    o.first_loss_time[col] = t;
+                }
+                col += 1;
             }
         }
-        self.wheel_extremes.update_row(t, &self.wheel_values);
-        for ((vh, v), ext) in o.vehicles.iter_mut().zip(st.vehicles()).zip(self.vehicle_extremes.iter_mut()) {
+        if self.req.contact_force() {
+            self.wheel_extremes.update_row(t, &self.wheel_values);
+        }
+        let vehicles = st.vehicles();
+        for (&i, ext) in self.req.vehicles.iter().zip(self.vehicle_extremes.iter_mut()) {
+            let (vh, v) = (&mut o.vehicles[i], &vehicles[i]);
             for (e, values) in ext.iter_mut().zip([v.displacement(), v.velocity(), v.acceleration()]) {
-                e.update_row(t, values);
+                if e.n_channels() > 0 {
+                    e.update_row(t, values);
+                }
             }
             if keep {
                 // `extend` over copied elements, not `extend_from_slice`: a few values each,
@@ -475,30 +528,56 @@ impl<'a> Recorder<'a> {
             None => (&[][..], &[][..], &[][..]),
         };
         let n_p = self.positions.len();
-        if n_p > 0 {
+        let need = self.position_needed;
+        let any_reduced = !self.position_reduced.is_empty();
+        if n_p > 0 && (keep || any_reduced) {
             let pv = &mut self.position_values;
-            for p in 0..n_p {
-                [pv[p], pv[n_p + p], pv[2 * n_p + p]] = self.disp_fn[p].apply3(y, yd, ydd);
-                pv[3 * n_p + p] = self.moment_fn[p].apply(y);
+            if keep || need[1] || need[2] {
+                for p in 0..n_p {
+                    [pv[p], pv[n_p + p], pv[2 * n_p + p]] = self.disp_fn[p].apply3(y, yd, ydd);
+                }
+            } else if need[0] {
+                // `apply3`'s first sum alone: the same value.
+                for p in 0..n_p {
+                    pv[p] = self.disp_fn[p].apply(y);
+                }
             }
-            // Quasi-static response: the wheels' shape vectors are the stepper's own (same x).
-            if let Some(c) = st.carrier() {
+            if keep || need[3] {
+                for p in 0..n_p {
+                    pv[3 * n_p + p] = self.moment_fn[p].apply(y);
+                }
+            }
+            // Quasi-static response: the wheels' shape vectors are the stepper's own (same x);
+            // only the vehicles on the carrier have wheels with a shape (the others add no
+            // term), visited in contact order as over every wheel (every vehicle at t = 0,
+            // before the step has said which are on).
+            if let Some(c) = st.carrier().filter(|_| keep || need[4] || need[5]) {
                 for p in 0..n_p {
                     let (mut sd, mut sm) = (0.0, 0.0);
-                    for j in 0..st.wheels.len() {
-                        let sh = c.shape_under(j);
-                        if sh.len == 0 {
-                            continue;
+                    let first = st.step_index == 0;
+                    for (i, _) in st.vehicle_on_carrier().iter().enumerate().filter(|v| first || *v.1) {
+                        for j in st.vehicle_contacts(i) {
+                            let sh = c.shape_under(j);
+                            if sh.len == 0 {
+                                continue;
+                            }
+                            let load = -self.static_loads[j];
+                            sd += load * sh.dot(&self.psi_disp[p]);
+                            sm += load * sh.dot(&self.psi_moment[p]);
                         }
-                        let load = -self.static_loads[j];
-                        sd += load * sh.dot(&self.psi_disp[p]);
-                        sm += load * sh.dot(&self.psi_moment[p]);
                     }
                     pv[4 * n_p + p] = sd;
                     pv[5 * n_p + p] = sm;
                 }
             }
-            self.position_extremes.update_row(t, pv);
+            if self.position_reduced.len() == 6 {
+                self.position_extremes.update_row(t, pv);
+            } else if any_reduced {
+                for (k, &q) in self.position_reduced.iter().enumerate() {
+                    self.position_gather[k * n_p..(k + 1) * n_p].copy_from_slice(&pv[q * n_p..(q + 1) * n_p]);
+                }
+                self.position_extremes.update_row(t, &self.position_gather);
+            }
             if keep {
                 for (q, h) in
                     [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
@@ -509,17 +588,24 @@ impl<'a> Recorder<'a> {
                 }
             }
         }
-        if !self.twist_fn.is_empty() {
+        if !self.twist_fn.is_empty() && (keep || self.req.twist()) {
+            let reduce = self.twist_extremes.n_channels() > 0;
             for (p, f) in self.twist_fn.iter().enumerate() {
                 let phi = f.apply(y);
-                self.twist_extremes.update(p, t, phi);
+                if reduce {
+                    self.twist_extremes.update(p, t, phi);
+                }
                 if keep {
                     o.twist.push(phi);
                 }
             }
-            self.twist_extremes.end_step();
+            if reduce {
+                self.twist_extremes.end_step();
+            }
         }
-        self.scan_deck_peak(y, t);
+        if self.req.deck_peak() {
+            self.scan_deck_peak(y, t);
+        }
         let o = &mut self.out;
         if self.all_nodes && st.step_index.is_multiple_of(self.every) {
             o.nodal_time.push(t);
@@ -631,25 +717,43 @@ impl<'a> Recorder<'a> {
     /// history), the reductions, the step count.
     pub fn finish(mut self, n_steps: usize) -> SimulationResult {
         let n_p = self.positions.len();
-        let pe: Vec<Extremes> = (0..6).map(|q| self.position_extremes.channels(q * n_p..(q + 1) * n_p)).collect();
+        // Quantity q's reducer (None when it was not reduced).
+        let mut pe: [Option<Extremes>; 6] = Default::default();
+        for (k, &q) in self.position_reduced.iter().enumerate() {
+            pe[q] = Some(self.position_extremes.channels(k * n_p..(k + 1) * n_p));
+        }
         let o = &mut self.out;
-        o.daf_displacement = dynamic_amplification(&pe[0].peak_abs(), &pe[4].peak_abs());
-        o.daf_bending_moment = dynamic_amplification(&pe[3].peak_abs(), &pe[5].peak_abs());
+        let daf = |a: &Option<Extremes>, b: &Option<Extremes>| match (a, b) {
+            (Some(a), Some(b)) => dynamic_amplification(&a.peak_abs(), &b.peak_abs()),
+            _ => vec![f64::NAN; n_p],
+        };
+        o.daf_displacement = daf(&pe[0], &pe[4]);
+        o.daf_bending_moment = daf(&pe[3], &pe[5]);
+        if !self.req.daf() {
+            o.daf_displacement.fill(f64::NAN);
+            o.daf_bending_moment.fill(f64::NAN);
+        }
         o.n_steps = n_steps;
         let mut red = Vec::new();
-        push_extremes(&mut red, "contact_force", "wheel", "N", &self.wheel_extremes);
+        if self.req.contact_force() {
+            push_extremes(&mut red, "contact_force", "wheel", "N", &self.wheel_extremes);
+        }
         if !self.positions.is_empty() {
-            for ((name, unit), e) in POSITION_QUANTITIES.iter().zip(pe.iter()) {
-                push_extremes(&mut red, name, "position", unit, e);
+            for (q, ((name, unit), e)) in POSITION_QUANTITIES.iter().zip(pe.iter()).enumerate() {
+                if let Some(e) = e.as_ref().filter(|_| self.req.position(q)) {
+                    push_extremes(&mut red, name, "position", unit, e);
+                }
             }
         }
         if self.twist_extremes.n_channels() > 0 {
             push_extremes(&mut red, "twist", "position", "rad", &self.twist_extremes);
         }
-        for (i, ext) in self.vehicle_extremes.iter().enumerate() {
-            for (q, e) in ["displacement", "velocity", "acceleration"].iter().zip(ext) {
-                // Units per DOF differ (m or rad): the vehicle's DOF names tell; "" here.
-                push_extremes(&mut red, &format!("vehicles[{i}].{q}"), "dof", "", e);
+        for (&i, ext) in self.req.vehicles.iter().zip(&self.vehicle_extremes) {
+            for (q, (name, e)) in ["displacement", "velocity", "acceleration"].iter().zip(ext).enumerate() {
+                if self.req.vehicle(q) {
+                    // Units per DOF differ (m or rad): the vehicle's DOF names tell; "" here.
+                    push_extremes(&mut red, &format!("vehicles[{i}].{name}"), "dof", "", e);
+                }
             }
         }
         o.reductions = red;

@@ -251,8 +251,7 @@ impl PreparedModel {
             }
         }
 
-        let n_vehicle_dofs = vehicles.iter().map(|v| v.n_dof()).sum();
-        let record_bytes = crate::record::estimated_bytes(spec, n_steps, contacts.len(), n_vehicle_dofs, node_x.len());
+        let record_bytes = crate::record::estimated_bytes(spec, n_steps, &vehicles, node_x.len())?;
         let run_field = if spec.duration.is_some() { "duration" } else { "time_step" };
         let run_value = if spec.duration.is_some() { duration } else { dt };
         if !streamed {
@@ -298,6 +297,11 @@ impl PreparedModel {
                 "semi_analytical",
                 "the semi-analytical solver is for linear contacts (a vehicle has a nonlinear Hertz wheel)",
             ));
+        }
+        let req = crate::record::select::resolve(&spec.outputs, vehicles.len())?;
+        if (semi.is_some() || reference.is_some()) && !(req.all_vehicles && req.reductions.iter().all(|&r| r)) {
+            let field = if req.all_vehicles { "outputs.reductions" } else { "outputs.vehicles" };
+            return Err(CoreError::config(field, "a selection", "choosing vehicles or reductions is for the Newmark time loop (not the semi-analytical solver or the track's reference method): leave it \"all\""));
         }
         if (track.is_some() || reference.is_some()) && semi.is_some() {
             return Err(CoreError::config("solver", "semi_analytical", "the semi-analytical solver runs bridges, not tracks: use solver = newmark"));
@@ -498,7 +502,8 @@ impl PreparedModel {
         let structure = self.bridge.as_ref().map(|b| b.structure());
         let carrier = self.bridge_carrier();
         let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), initial_forces, self.params.dt)?
-            .with_contact_laws(&self.contact_laws)?;
+            .with_contact_laws(&self.contact_laws)?
+            .with_asked(&crate::record::select::asked_vehicles(&self.spec.outputs, self.vehicles.len())?)?;
         let points = stepper.points().to_vec();
         if let Some(c) = stepper.carrier_mut() {
             c.locate(&points);

@@ -169,6 +169,29 @@ pub struct OutputSpec {
     /// see every step).
     #[serde(default = "default_every")]
     pub history_every: usize,
+    /// Whose wheels and DOFs are recorded (histories and reductions): `"all"` (default) or
+    /// a list of vehicle indices. A vehicle left out is not recorded, and once it has left
+    /// the deck it is no longer integrated (its response would not be seen); with
+    /// `energy`, every vehicle is still integrated to the end. Rules: `record/select.rs`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicles: Option<Selection<usize>>,
+    /// Which reductions are computed: `"all"` (default) or a list of names from
+    /// `contact_force`, `displacement`, `velocity`, `acceleration`, `bending_moment`,
+    /// `static_displacement`, `static_bending_moment`, `twist`, `vehicles.displacement`,
+    /// `vehicles.velocity`, `vehicles.acceleration`, `daf`, `deck_peak`. A quantity left out
+    /// is not computed on a step whose histories are not kept; `daf` and `deck_peak` left
+    /// out are NaN in the result.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reductions: Option<Selection<String>>,
+}
+
+/// `"all"` or a list (of vehicle indices, of reduction names): an [`OutputSpec`] choice.
+/// The word is kept as written and checked with the rest of the outputs (`record/select.rs`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Selection<T> {
+    Word(String),
+    List(Vec<T>),
 }
 
 fn default_every() -> usize {
@@ -177,7 +200,17 @@ fn default_every() -> usize {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        OutputSpec { positions: None, lateral_positions: None, all_nodes: false, every: 1, energy: false, histories: true, history_every: 1 }
+        OutputSpec {
+            positions: None,
+            lateral_positions: None,
+            all_nodes: false,
+            every: 1,
+            energy: false,
+            histories: true,
+            history_every: 1,
+            vehicles: None,
+            reductions: None,
+        }
     }
 }
 

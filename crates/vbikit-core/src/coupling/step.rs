@@ -19,9 +19,22 @@
 //!   (usually one vehicle: two to a few wheels) and every other vehicle its own small one; a
 //!   step costs what the wheels on the deck cost, plus a few dozen operations per vehicle
 //!   elsewhere, however many vehicles the run holds.
-//! - A vehicle standing still before its entry time, off the carrier, and never moved, is
-//!   parked: it is at rest in its static equilibrium (the equations give it zero
-//!   acceleration), so it is not stepped and its contact forces stay at their initial values.
+//! - A vehicle off the carrier that has never been stepped is **parked** while the exact
+//!   solution is its initial state: standing still before its entry time, or driving over a
+//!   stretch of road that is flat where its wheels are (every wheel's profile elevation equal
+//!   to its value at t = 0, slope and curvature zero; e.g. a smooth approach). It is then at
+//!   rest in its static equilibrium (the equations give it zero acceleration, so stepping it
+//!   would only add round-off to zero), so it is not stepped and its contact forces stay at
+//!   their initial values; its wheels are located every step once it moves (their positions
+//!   are recorded, and they tell when it reaches the carrier or a rough stretch). It costs
+//!   its motion and one profile evaluation a wheel a step, none once it stands still.
+//! - A vehicle whose response nobody asked for ([`CoupledStep::with_asked`]: the recorder
+//!   asks for the vehicles of `outputs.vehicles`, and for all of them with the energy terms)
+//!   is **retired** once it has left the carrier: every one of its wheels has been on the
+//!   carrier and none is now (the motion is monotone, so it does not come back; a vehicle
+//!   longer than the deck is not retired between its axle groups). A retired vehicle is no
+//!   longer located or stepped: its wheels keep their last state, which is not recorded.
+//!   Without `with_asked` every vehicle is asked (integrated to the run's end).
 //! - Two-wheel systems are solved by Cramer's rule when well conditioned (one division on the
 //!   step's critical path instead of three in a chain); larger ones by Gaussian elimination
 //!   with partial pivoting (`linalg::dense`).
@@ -89,7 +102,20 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     pub time: f64,
     pub step_index: usize,
     pub wheels: Vec<WheelState>,
+    /// At rest in the initial equilibrium, not stepped (module doc).
     parked: Vec<bool>,
+    /// A parked vehicle that moves is on flat road this step (every wheel's `r` equals its
+    /// `rest_r`, `r' = r'' = 0`): still at rest.
+    flat: Vec<bool>,
+    /// Each contact's profile elevation at t = 0 [m].
+    rest_r: Vec<f64>,
+    /// Whether each vehicle's response is asked for (never retired), and which are retired.
+    asked: Vec<bool>,
+    retired: Vec<bool>,
+    /// Per contact: has been on the carrier (retirement test of vehicles not asked for).
+    was_carried: Vec<bool>,
+    /// Per vehicle: some wheel on the carrier this step.
+    vehicle_on: Vec<bool>,
     /// Each vehicle's motion at the current step.
     motions: Vec<Motion>,
     // Work buffers.
@@ -147,6 +173,12 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             profiles,
             kinematics,
             parked: vec![true; ranges.len()],
+            flat: vec![false; ranges.len()],
+            rest_r: vec![0.0; n_c],
+            asked: vec![true; ranges.len()],
+            retired: vec![false; ranges.len()],
+            was_carried: vec![false; n_c],
+            vehicle_on: vec![false; ranges.len()],
             motions: vec![Motion { x: 0.0, dx: 0.0, ddx: 0.0 }; ranges.len()],
             vehicles,
             contacts,
@@ -174,8 +206,38 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         st.locate(0.0);
         for (j, w) in st.wheels.iter_mut().enumerate() {
             w.contact_force = initial_forces[j];
+            st.rest_r[j] = w.r;
         }
         Ok(st)
+    }
+
+    /// Say whose response is asked for (`asked[i]` for vehicle i; without this call, every
+    /// vehicle's): a vehicle not asked for is retired once it has left the carrier (module
+    /// doc).
+    pub fn with_asked(mut self, asked: &[bool]) -> Result<Self> {
+        if asked.len() != self.ranges.len() {
+            return Err(CoreError::config("outputs.vehicles", format!("{} flags", asked.len()), format!("needs one per vehicle ({})", self.ranges.len())));
+        }
+        self.asked.copy_from_slice(asked);
+        Ok(self)
+    }
+
+    /// Which vehicles are parked (at rest in their initial equilibrium, not stepped) and
+    /// which are retired (left the carrier, not asked for), at the current step.
+    pub fn parked(&self) -> &[bool] {
+        &self.parked
+    }
+    pub fn retired(&self) -> &[bool] {
+        &self.retired
+    }
+    /// Per vehicle: some wheel on the carrier at the current step (all false before the
+    /// first step: the carrier locates the points of t = 0 outside the step).
+    pub fn vehicle_on_carrier(&self) -> &[bool] {
+        &self.vehicle_on
+    }
+    /// The contacts of vehicle `i` (consecutive).
+    pub fn vehicle_contacts(&self, i: usize) -> std::ops::Range<usize> {
+        self.ranges[i].0..self.ranges[i].1
     }
 
     /// Give each contact its law (`laws[j]` for contact j; without this call every contact
@@ -238,6 +300,9 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// Contact points, profile terms and wheel kinematics at time `t`.
     fn locate(&mut self, t: f64) {
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            if self.retired[i] {
+                continue;
+            }
             let kin = &self.kinematics[i];
             let m = kin.motion(t);
             self.motions[i] = m;
@@ -247,15 +312,18 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 continue;
             }
             let dir = kin.direction();
+            let mut flat = self.parked[i];
             for j in a..b {
                 let c = &self.contacts[j];
                 let x = m.x + dir * c.x_offset;
                 let [r, r1, r2] = self.profiles[c.profile].eval(x);
+                flat &= r == self.rest_r[j] && r1 == 0.0 && r2 == 0.0;
                 let (rt, rtt) = (r1 * m.dx, r2 * m.dx * m.dx + r1 * m.ddx);
                 self.points[j] = ContactPoint { x, y: c.y, dx: m.dx, ddx: m.ddx, stiffness: c.tyre_stiffness, damping: c.tyre_damping, mass: c.contact_mass };
                 self.base[j] = c.static_load + c.tyre_stiffness * r + c.tyre_damping * rt + c.contact_mass * rtt;
                 self.wheels[j] = WheelState { x, dx: m.dx, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: 0.0, separated: false };
             }
+            self.flat[i] = flat;
             if self.any_hertz && self.hertz_vehicle[i] {
                 // A Hertz contact's row is in displacements: unit weights, and `base` the
                 // profile alone (the law holds the static load through d0).
@@ -287,13 +355,22 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             None => self.on_carrier.fill(false),
         }
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            let on = self.on_carrier[a..b].iter().any(|&on| on);
+            self.vehicle_on[i] = on;
+            if self.retired[i] {
+                continue;
+            }
             if self.parked[i] {
                 let m = self.motions[i];
                 let still = m.dx == 0.0 && m.x == self.kinematics[i].x_start();
-                if still && !self.on_carrier[a..b].iter().any(|&on| on) {
+                if !on && (still || self.flat[i]) {
                     continue;
                 }
                 self.parked[i] = false;
+            }
+            if !self.asked[i] && left_carrier(&mut self.was_carried[a..b], &self.on_carrier[a..b], on) {
+                self.retired[i] = true;
+                continue;
             }
             self.vehicles[i].predict();
         }
@@ -302,7 +379,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             c.advance(&self.forces);
         }
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
-            if !self.parked[i] {
+            if !self.parked[i] && !self.retired[i] {
                 self.vehicles[i].advance(&self.forces[a..b]);
             }
         }
@@ -329,7 +406,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         self.active.clear();
         let mut hertz_active = false;
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
-            if !self.parked[i] && self.on_carrier[a..b].iter().any(|&on| on) {
+            if !self.parked[i] && self.vehicle_on[i] {
                 self.active.extend(a..b);
                 hertz_active |= self.any_hertz && self.hertz_vehicle[i];
             }
@@ -352,7 +429,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             }
             let mut p0 = 0;
             for (i, &(a, b)) in self.ranges.iter().enumerate() {
-                if self.parked[i] || !self.on_carrier[a..b].iter().any(|&on| on) {
+                if self.parked[i] || !self.vehicle_on[i] {
                     continue;
                 }
                 let (gc, vc, n_w) = (self.vehicles[i].weighted_compliance(), self.vehicles[i].weighted_free(), b - a);
@@ -386,7 +463,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         }
         // Every other moving vehicle alone.
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
-            if self.parked[i] || self.on_carrier[a..b].iter().any(|&on| on) {
+            if self.parked[i] || self.retired[i] || self.vehicle_on[i] {
                 continue;
             }
             let (gc, vc, n_w) = (self.vehicles[i].weighted_compliance(), self.vehicles[i].weighted_free(), b - a);
@@ -418,7 +495,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// A diverging or NaN state is an error naming the step, never a silent result.
     fn check_finite(&self) -> Result<()> {
         let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite())
-            && self.vehicles.iter().zip(&self.parked).all(|(v, &p)| p || v.is_finite())
+            && self.vehicles.iter().zip(self.parked.iter().zip(&self.retired)).all(|(v, (&p, &r))| p || r || v.is_finite())
             && self.forces.iter().all(|f| f * f <= 1e24);
         if ok {
             Ok(())
@@ -430,6 +507,16 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             })
         }
     }
+}
+
+/// A vehicle (some wheel on the carrier this step: `on`; its wheels' `on_carrier` flags) has
+/// left the carrier for good: each of its wheels has been on it and none is now. Updates
+/// the wheels' `was_carried` flags.
+fn left_carrier(was_carried: &mut [bool], on_carrier: &[bool], on: bool) -> bool {
+    for (w, &c) in was_carried.iter_mut().zip(on_carrier) {
+        *w |= c;
+    }
+    !on && was_carried.iter().all(|&w| w)
 }
 
 impl<C, V> crate::checkpoint::RunState for CoupledStep<'_, C, V>
@@ -452,6 +539,10 @@ where
             w.bool(s.separated);
         }
         w.bools(&self.parked);
+        w.bools(&self.flat);
+        w.bools(&self.retired);
+        w.bools(&self.was_carried);
+        w.bools(&self.vehicle_on);
         w.usize(self.motions.len());
         for m in &self.motions {
             for v in [m.x, m.dx, m.ddx] {
@@ -490,6 +581,10 @@ where
             s.separated = r.bool()?;
         }
         r.bools_into("parked vehicles", &mut self.parked)?;
+        r.bools_into("vehicles on flat road", &mut self.flat)?;
+        r.bools_into("retired vehicles", &mut self.retired)?;
+        r.bools_into("contacts that have been on the carrier", &mut self.was_carried)?;
+        r.bools_into("vehicles on the carrier", &mut self.vehicle_on)?;
         r.len_of("vehicle motions", self.motions.len())?;
         for m in &mut self.motions {
             for v in [&mut m.x, &mut m.dx, &mut m.ddx] {

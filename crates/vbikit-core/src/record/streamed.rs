@@ -107,10 +107,10 @@ impl RunState for Recorder<'_> {
         w.tag(b"RCRD");
         w.f64(self.prev_time);
         self.wheel_extremes.save_state(w);
-        // One reducer per quantity, as before the quantities shared one reducer.
+        // One reducer per reduced quantity, as before the quantities shared one reducer.
         let n_p = self.positions.len();
-        for q in 0..6 {
-            self.position_extremes.channels(q * n_p..(q + 1) * n_p).save_state(w);
+        for k in 0..self.position_reduced.len() {
+            self.position_extremes.channels(k * n_p..(k + 1) * n_p).save_state(w);
         }
         w.usize(self.vehicle_extremes.len());
         for ext in &self.vehicle_extremes {
@@ -135,10 +135,10 @@ impl RunState for Recorder<'_> {
         self.prev_time = r.f64()?;
         self.wheel_extremes.restore_state(r)?;
         let n_p = self.positions.len();
-        for q in 0..6 {
+        for k in 0..self.position_reduced.len() {
             let mut e = crate::observe::Extremes::new(n_p);
             e.restore_state(r)?;
-            self.position_extremes.set_channels(q * n_p, &e);
+            self.position_extremes.set_channels(k * n_p, &e);
         }
         r.len_of("vehicles", self.vehicle_extremes.len())?;
         for ext in &mut self.vehicle_extremes {
