@@ -126,6 +126,17 @@ class Outputs(ck.Config):
         a girder line, the kerb; default the centre line): displacement, velocity and
         acceleration are those of the deck point (x, y), w + y phi on a beam with torsion,
         whose twist phi [rad] at the positions is recorded too (``Result.twist``).
+    vehicles: whose wheels and DOFs are recorded, ``"all"`` (default) or a list of vehicle
+        indices: the wheel columns are then the listed vehicles' wheels (``wheel_vehicle``
+        names each column's vehicle), the other vehicles have no histories or reductions,
+        and a vehicle not listed is no longer integrated once it has left the deck (unless
+        ``energy``). The deck's outputs see every vehicle on it.
+    reductions: which reductions are computed, ``"all"`` (default) or a list of names:
+        ``contact_force``, ``displacement``, ``velocity``, ``acceleration``,
+        ``bending_moment``, ``static_displacement``, ``static_bending_moment``, ``twist``,
+        ``vehicles.displacement``, ``vehicles.velocity``, ``vehicles.acceleration``, ``daf``,
+        ``deck_peak`` (left-out ``daf`` and ``deck_peak`` are NaN). With ``histories=False``
+        the run then does only the work asked for.
     """
     positions: Optional[np.ndarray] = None
     all_nodes: bool = False
@@ -134,6 +145,8 @@ class Outputs(ck.Config):
     histories: bool = True
     history_every: int = 1
     lateral_positions: Optional[np.ndarray] = None
+    vehicles: Union[str, Tuple[int, ...]] = "all"
+    reductions: Union[str, Tuple[str, ...]] = "all"
 
     def __post_init__(self):
         if self.positions is not None:
@@ -148,6 +161,13 @@ class Outputs(ck.Config):
         if self.lateral_positions is not None:
             y = self.lateral_positions
             self._set("lateral_positions", ck.array("lateral_positions", [y] if ck._is_number(y) else y, 1, "finite", min_len=1))
+        # "all" or a list: the word and the indices' and names' rules are the core's.
+        if not isinstance(self.vehicles, str):
+            v = ck.sequence("vehicles", self.vehicles, "vehicle indices")
+            self._set("vehicles", tuple(ck.integer(f"vehicles[{k}]", i, 0) for k, i in enumerate(v)))
+        if not isinstance(self.reductions, str):
+            r = ck.sequence("reductions", self.reductions, "reduction names")
+            self._set("reductions", tuple(ck.text(f"reductions[{k}]", n) for k, n in enumerate(r)))
 
 
 @dataclass(frozen=True, eq=False)

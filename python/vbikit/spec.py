@@ -135,6 +135,9 @@ def to_spec(obj: Any) -> Any:
         d = _fields(obj, skip_none=False)
         if d["lateral_positions"] is None:  # absent keeps the JSON as before
             del d["lateral_positions"]
+        for k in ("vehicles", "reductions"):
+            if d[k] == "all":  # the default: absent keeps the JSON as before
+                del d[k]
         return d
     if t is Simulation:
         return {

@@ -312,12 +312,15 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 continue;
             }
             let dir = kin.direction();
-            let mut flat = self.parked[i];
+            let parked = self.parked[i];
+            let mut flat = parked;
             for j in a..b {
                 let c = &self.contacts[j];
                 let x = m.x + dir * c.x_offset;
                 let [r, r1, r2] = self.profiles[c.profile].eval(x);
-                flat &= r == self.rest_r[j] && r1 == 0.0 && r2 == 0.0;
+                if parked {
+                    flat &= r == self.rest_r[j] && r1 == 0.0 && r2 == 0.0;
+                }
                 let (rt, rtt) = (r1 * m.dx, r2 * m.dx * m.dx + r1 * m.ddx);
                 self.points[j] = ContactPoint { x, y: c.y, dx: m.dx, ddx: m.ddx, stiffness: c.tyre_stiffness, damping: c.tyre_damping, mass: c.contact_mass };
                 self.base[j] = c.static_load + c.tyre_stiffness * r + c.tyre_damping * rt + c.contact_mass * rtt;
@@ -614,3 +617,7 @@ where
         Ok(())
     }
 }
+
+#[cfg(test)]
+#[path = "step_parking_tests.rs"]
+mod parking_tests;
