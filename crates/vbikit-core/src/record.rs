@@ -508,12 +508,9 @@ impl<'a> Recorder<'a> {
             self.wheel_extremes.update_row(t, &self.wheel_values);
         }
         let vehicles = st.vehicles();
-        for (&i, ext) in self.req.vehicles.iter().zip(self.vehicle_extremes.iter_mut()) {
-            let (vh, v) = (&mut o.vehicles[i], &vehicles[i]);
+        let record_vehicle = |vh: &mut VehicleHistory, v: &NewmarkVehicle, ext: &mut [Extremes; 3]| {
             for (e, values) in ext.iter_mut().zip([v.displacement(), v.velocity(), v.acceleration()]) {
-                if e.n_channels() > 0 {
-                    e.update_row(t, values);
-                }
+                e.update_row(t, values);
             }
             if keep {
                 // `extend` over copied elements, not `extend_from_slice`: a few values each,
@@ -521,6 +518,15 @@ impl<'a> Recorder<'a> {
                 vh.displacement.extend(v.displacement().iter().copied());
                 vh.velocity.extend(v.velocity().iter().copied());
                 vh.acceleration.extend(v.acceleration().iter().copied());
+            }
+        };
+        if self.req.all_vehicles {
+            for ((vh, v), ext) in o.vehicles.iter_mut().zip(vehicles).zip(self.vehicle_extremes.iter_mut()) {
+                record_vehicle(vh, v, ext);
+            }
+        } else {
+            for (&i, ext) in self.req.vehicles.iter().zip(self.vehicle_extremes.iter_mut()) {
+                record_vehicle(&mut o.vehicles[i], &vehicles[i], ext);
             }
         }
         let (y, yd, ydd) = match st.carrier() {

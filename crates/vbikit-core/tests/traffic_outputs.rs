@@ -273,4 +273,3 @@ fn memory_of_a_run_asking_for_some_reductions_of_one_car_is_flat_in_run_length()
     eprintln!("peak heap of one run, three cars, some reductions of one: {short} B at 1e4 steps, {long} B at 1e6 steps");
     assert!(long <= short + 1024, "{short} B at 1e4 steps, {long} B at 1e6 steps");
 }
-

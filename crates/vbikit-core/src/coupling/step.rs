@@ -114,8 +114,10 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     retired: Vec<bool>,
     /// Per contact: has been on the carrier (retirement test of vehicles not asked for).
     was_carried: Vec<bool>,
-    /// Per vehicle: some wheel on the carrier this step.
+    /// Per vehicle: some wheel on the carrier this step; how many are, and the last of them.
     vehicle_on: Vec<bool>,
+    n_on: usize,
+    last_on: usize,
     /// Each vehicle's motion at the current step.
     motions: Vec<Motion>,
     // Work buffers.
@@ -179,6 +181,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             retired: vec![false; ranges.len()],
             was_carried: vec![false; n_c],
             vehicle_on: vec![false; ranges.len()],
+            n_on: 0,
+            last_on: 0,
             motions: vec![Motion { x: 0.0, dx: 0.0, ddx: 0.0 }; ranges.len()],
             vehicles,
             contacts,
@@ -357,9 +361,14 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             }
             None => self.on_carrier.fill(false),
         }
+        self.n_on = 0;
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
             let on = self.on_carrier[a..b].iter().any(|&on| on);
             self.vehicle_on[i] = on;
+            if on {
+                self.n_on += 1;
+                self.last_on = i;
+            }
             if self.retired[i] {
                 continue;
             }
@@ -405,6 +414,32 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     fn solve_contacts(&mut self, t: f64) -> Result<()> {
         let n_c = self.contacts.len();
         let fail = |step: usize, message: String| CoreError::Solver { step, time: t, message };
+        if self.n_on == 1 && !(self.any_hertz && self.hertz_vehicle[self.last_on]) {
+            // The common case, one linear vehicle on the carrier: its block assembled in one
+            // pass (the same additions in the same order as the general assembly below).
+            let (a, b) = self.ranges[self.last_on];
+            let n_w = b - a;
+            let carrier = self.carrier.as_ref().unwrap_or_else(|| unreachable!("contacts on a carrier need a carrier"));
+            let (hc, fc) = (carrier.weighted_compliance(), carrier.weighted_free());
+            let v = &self.vehicles[self.last_on];
+            let (gc, vc) = (&v.weighted_compliance()[..n_w * n_w], &v.weighted_free()[..n_w]);
+            let (sys, rhs) = (&mut self.system[..n_w * n_w], &mut self.rhs[..n_w]);
+            let on = &self.on_carrier[a..b];
+            for p in 0..n_w {
+                let j = a + p;
+                for q in 0..n_w {
+                    let mut e = if on[p] && on[q] { -hc[j * n_c + a + q] } else { 0.0 };
+                    if p == q {
+                        e += 1.0;
+                    }
+                    sys[p * n_w + q] = e + gc[p * n_w + q];
+                }
+                rhs[p] = self.base[j] + fc[j] - vc[p];
+            }
+            solve_dense_in_place(sys, rhs, n_w).map_err(|m| fail(self.step_index + 1, m))?;
+            self.forces[a..b].copy_from_slice(rhs);
+            return self.solve_off_carrier(t);
+        }
         // Vehicles with a wheel on the carrier.
         self.active.clear();
         let mut hertz_active = false;
@@ -464,7 +499,12 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 }
             }
         }
-        // Every other moving vehicle alone.
+        self.solve_off_carrier(t)
+    }
+
+    /// The contact forces of every moving vehicle off the carrier, each alone.
+    fn solve_off_carrier(&mut self, t: f64) -> Result<()> {
+        let fail = |step: usize, message: String| CoreError::Solver { step, time: t, message };
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
             if self.parked[i] || self.retired[i] || self.vehicle_on[i] {
                 continue;
