@@ -18,9 +18,8 @@ use nalgebra::{DMatrix, DVector};
 use crate::contact::Carrier;
 use crate::coupling::step::CoupledStep;
 use crate::error::{CoreError, Result};
-use crate::observe::{max_abs_product, Extremes};
+use crate::observe::Extremes;
 use crate::simulation::{OutputSpec, SimulationResult, SimulationSpec, VehicleHistory, ENERGY_TERMS};
-use crate::stats::daf::dynamic_amplification;
 use crate::structure::beam::SupportKind;
 use crate::structure::{NewmarkCarrier, ShapeVec, Structure};
 use crate::vehicle::{NewmarkVehicle, Vehicle};
@@ -633,141 +632,7 @@ impl<'a> Recorder<'a> {
         }
         self.prev_time = t;
     }
-
-    /// The deck's overall peak |w| over the nodes, with where and when (nodal resolution):
-    /// the first node, in node order, whose |w| exceeds the peak so far.
-    #[inline]
-    fn scan_deck_peak(&mut self, y: &[f64], t: f64) {
-        if let Some((node, idx, coef)) = &self.node_single {
-            if self.deck_peak_abs >= 0.0 {
-                // One product a node; the restrained nodes (|w| = 0) cannot raise a peak
-                // that is already >= 0. A raised peak is > 0, so the node's w is the
-                // product itself, bit for bit (a one-term sum).
-                let m = max_abs_product(idx, coef, y);
-                if m > self.deck_peak_abs {
-                    let k = idx.iter().zip(coef).position(|(&i, &c)| (c * y[i]).abs() == m).expect("the maximum is attained");
-                    self.deck_peak_abs = m;
-                    let o = &mut self.out;
-                    o.deck_peak_displacement = coef[k] * y[idx[k]];
-                    o.deck_peak_x = self.node_x[node[k]];
-                    o.deck_peak_time = t;
-                }
-                return;
-            }
-        }
-        for (f, &x) in self.node_fn.iter().zip(&self.node_x) {
-            let w = f.apply(y);
-            if w.abs() > self.deck_peak_abs {
-                self.deck_peak_abs = w.abs();
-                let o = &mut self.out;
-                o.deck_peak_displacement = w;
-                o.deck_peak_x = x;
-                o.deck_peak_time = t;
-            }
-        }
-    }
-
-    fn record_energy<C: RecordedCarrier>(&mut self, st: &CoupledStep<'_, C, NewmarkVehicle>, keep: bool) {
-        let mut e = [0.0; 7];
-        if let (Some(s), Some(c)) = (self.structure, st.carrier()) {
-            let (y, yd) = (c.displacement(), c.velocity());
-            s.mul_mass(yd, &mut self.buf);
-            e[0] = 0.5 * dot(yd, &self.buf);
-            s.mul_stiffness(y, &mut self.buf);
-            e[1] = 0.5 * dot(y, &self.buf);
-        }
-        let mut z_abs = Vec::with_capacity(st.vehicles().len());
-        for (ev, v) in self.ev.iter().zip(st.vehicles()) {
-            let za = &ev.z_static + DVector::from_column_slice(v.displacement());
-            let zd = DVector::from_column_slice(v.velocity());
-            e[2] += 0.5 * zd.dot(&(&ev.mass * &zd));
-            e[3] += 0.5 * za.dot(&(&ev.stiffness * &za));
-            e[5] -= ev.gravity.dot(&za);
-            z_abs.push(za);
-        }
-        let mut power = 0.0;
-        for (j, (w, c)) in st.wheels.iter().zip(st.contacts()).enumerate() {
-            let u = w.r + w.w;
-            match c.dof {
-                Some(d) => {
-                    let delta = u - z_abs[c.vehicle][d];
-                    e[4] += 0.5 * c.tyre_stiffness * delta * delta;
-                }
-                None => {
-                    e[5] += self.static_loads[j] * u;
-                    if c.contact_mass > 0.0 {
-                        let mut ud = w.r_slope * w.dx;
-                        if let Some(carrier) = st.carrier() {
-                            if carrier.carries(j) {
-                                let sh = carrier.shape_under(j);
-                                ud += sh.dot(carrier.velocity()) + w.dx * sh.dot_d1(carrier.displacement());
-                            }
-                        }
-                        e[2] += 0.5 * c.contact_mass * ud * ud;
-                    }
-                }
-            }
-            power += w.contact_force * w.dx * (w.w_slope + w.r_slope);
-        }
-        if st.step_index > 0 {
-            self.work += 0.5 * (self.work_power_prev + power) * (st.time - self.prev_time);
-        }
-        self.work_power_prev = power;
-        e[6] = self.work;
-        if keep {
-            self.out.energy.extend_from_slice(&e);
-        }
-    }
-
-    /// Close the recording: dynamic amplification (from the online peaks, so it needs no
-    /// history), the reductions, the step count.
-    pub fn finish(mut self, n_steps: usize) -> SimulationResult {
-        let n_p = self.positions.len();
-        // Quantity q's reducer (None when it was not reduced).
-        let mut pe: [Option<Extremes>; 6] = Default::default();
-        for (k, &q) in self.position_reduced.iter().enumerate() {
-            pe[q] = Some(self.position_extremes.channels(k * n_p..(k + 1) * n_p));
-        }
-        let o = &mut self.out;
-        let daf = |a: &Option<Extremes>, b: &Option<Extremes>| match (a, b) {
-            (Some(a), Some(b)) => dynamic_amplification(&a.peak_abs(), &b.peak_abs()),
-            _ => vec![f64::NAN; n_p],
-        };
-        o.daf_displacement = daf(&pe[0], &pe[4]);
-        o.daf_bending_moment = daf(&pe[3], &pe[5]);
-        if !self.req.daf() {
-            o.daf_displacement.fill(f64::NAN);
-            o.daf_bending_moment.fill(f64::NAN);
-        }
-        o.n_steps = n_steps;
-        let mut red = Vec::new();
-        if self.req.contact_force() {
-            push_extremes(&mut red, "contact_force", "wheel", "N", &self.wheel_extremes);
-        }
-        if !self.positions.is_empty() {
-            for (q, ((name, unit), e)) in POSITION_QUANTITIES.iter().zip(pe.iter()).enumerate() {
-                if let Some(e) = e.as_ref().filter(|_| self.req.position(q)) {
-                    push_extremes(&mut red, name, "position", unit, e);
-                }
-            }
-        }
-        if self.twist_extremes.n_channels() > 0 {
-            push_extremes(&mut red, "twist", "position", "rad", &self.twist_extremes);
-        }
-        for (&i, ext) in self.req.vehicles.iter().zip(&self.vehicle_extremes) {
-            for (q, (name, e)) in ["displacement", "velocity", "acceleration"].iter().zip(ext).enumerate() {
-                if self.req.vehicle(q) {
-                    // Units per DOF differ (m or rad): the vehicle's DOF names tell; "" here.
-                    push_extremes(&mut red, &format!("vehicles[{i}].{name}"), "dof", "", e);
-                }
-            }
-        }
-        o.reductions = red;
-        let _ = self.n_wheels;
-        self.out
-    }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
+// The deck-peak scan, the energy terms and the end of a run.
+mod finish;
