@@ -19,9 +19,22 @@
 //!   (usually one vehicle: two to a few wheels) and every other vehicle its own small one; a
 //!   step costs what the wheels on the deck cost, plus a few dozen operations per vehicle
 //!   elsewhere, however many vehicles the run holds.
-//! - A vehicle standing still before its entry time, off the carrier, and never moved, is
-//!   parked: it is at rest in its static equilibrium (the equations give it zero
-//!   acceleration), so it is not stepped and its contact forces stay at their initial values.
+//! - A vehicle off the carrier that has never been stepped is **parked** while the exact
+//!   solution is its initial state: standing still before its entry time, or driving over a
+//!   stretch of road that is flat where its wheels are (every wheel's profile elevation equal
+//!   to its value at t = 0, slope and curvature zero; e.g. a smooth approach). It is then at
+//!   rest in its static equilibrium (the equations give it zero acceleration, so stepping it
+//!   would only add round-off to zero), so it is not stepped and its contact forces stay at
+//!   their initial values; its wheels are located every step once it moves (their positions
+//!   are recorded, and they tell when it reaches the carrier or a rough stretch). It costs
+//!   its motion and one profile evaluation a wheel a step, none once it stands still.
+//! - A vehicle whose response nobody asked for ([`CoupledStep::with_asked`]: the recorder
+//!   asks for the vehicles of `outputs.vehicles`, and for all of them with the energy terms)
+//!   is **retired** once it has left the carrier: every one of its wheels has been on the
+//!   carrier and none is now (the motion is monotone, so it does not come back; a vehicle
+//!   longer than the deck is not retired between its axle groups). A retired vehicle is no
+//!   longer located or stepped: its wheels keep their last state, which is not recorded.
+//!   Without `with_asked` every vehicle is asked (integrated to the run's end).
 //! - Two-wheel systems are solved by Cramer's rule when well conditioned (one division on the
 //!   step's critical path instead of three in a chain); larger ones by Gaussian elimination
 //!   with partial pivoting (`linalg::dense`).
@@ -89,7 +102,22 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     pub time: f64,
     pub step_index: usize,
     pub wheels: Vec<WheelState>,
+    /// At rest in the initial equilibrium, not stepped (module doc).
     parked: Vec<bool>,
+    /// A parked vehicle that moves is on flat road this step (every wheel's `r` equals its
+    /// `rest_r`, `r' = r'' = 0`): still at rest.
+    flat: Vec<bool>,
+    /// Each contact's profile elevation at t = 0 [m].
+    rest_r: Vec<f64>,
+    /// Whether each vehicle's response is asked for (never retired), and which are retired.
+    asked: Vec<bool>,
+    retired: Vec<bool>,
+    /// Per contact: has been on the carrier (retirement test of vehicles not asked for).
+    was_carried: Vec<bool>,
+    /// Per vehicle: some wheel on the carrier this step; how many are, and the last of them.
+    vehicle_on: Vec<bool>,
+    n_on: usize,
+    last_on: usize,
     /// Each vehicle's motion at the current step.
     motions: Vec<Motion>,
     // Work buffers.
@@ -147,6 +175,14 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             profiles,
             kinematics,
             parked: vec![true; ranges.len()],
+            flat: vec![false; ranges.len()],
+            rest_r: vec![0.0; n_c],
+            asked: vec![true; ranges.len()],
+            retired: vec![false; ranges.len()],
+            was_carried: vec![false; n_c],
+            vehicle_on: vec![false; ranges.len()],
+            n_on: 0,
+            last_on: 0,
             motions: vec![Motion { x: 0.0, dx: 0.0, ddx: 0.0 }; ranges.len()],
             vehicles,
             contacts,
@@ -174,8 +210,38 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         st.locate(0.0);
         for (j, w) in st.wheels.iter_mut().enumerate() {
             w.contact_force = initial_forces[j];
+            st.rest_r[j] = w.r;
         }
         Ok(st)
+    }
+
+    /// Say whose response is asked for (`asked[i]` for vehicle i; without this call, every
+    /// vehicle's): a vehicle not asked for is retired once it has left the carrier (module
+    /// doc).
+    pub fn with_asked(mut self, asked: &[bool]) -> Result<Self> {
+        if asked.len() != self.ranges.len() {
+            return Err(CoreError::config("outputs.vehicles", format!("{} flags", asked.len()), format!("needs one per vehicle ({})", self.ranges.len())));
+        }
+        self.asked.copy_from_slice(asked);
+        Ok(self)
+    }
+
+    /// Which vehicles are parked (at rest in their initial equilibrium, not stepped) and
+    /// which are retired (left the carrier, not asked for), at the current step.
+    pub fn parked(&self) -> &[bool] {
+        &self.parked
+    }
+    pub fn retired(&self) -> &[bool] {
+        &self.retired
+    }
+    /// Per vehicle: some wheel on the carrier at the current step (all false before the
+    /// first step: the carrier locates the points of t = 0 outside the step).
+    pub fn vehicle_on_carrier(&self) -> &[bool] {
+        &self.vehicle_on
+    }
+    /// The contacts of vehicle `i` (consecutive).
+    pub fn vehicle_contacts(&self, i: usize) -> std::ops::Range<usize> {
+        self.ranges[i].0..self.ranges[i].1
     }
 
     /// Give each contact its law (`laws[j]` for contact j; without this call every contact
@@ -238,6 +304,9 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// Contact points, profile terms and wheel kinematics at time `t`.
     fn locate(&mut self, t: f64) {
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            if self.retired[i] {
+                continue;
+            }
             let kin = &self.kinematics[i];
             let m = kin.motion(t);
             self.motions[i] = m;
@@ -247,15 +316,21 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 continue;
             }
             let dir = kin.direction();
+            let parked = self.parked[i];
+            let mut flat = parked;
             for j in a..b {
                 let c = &self.contacts[j];
                 let x = m.x + dir * c.x_offset;
                 let [r, r1, r2] = self.profiles[c.profile].eval(x);
+                if parked {
+                    flat &= r == self.rest_r[j] && r1 == 0.0 && r2 == 0.0;
+                }
                 let (rt, rtt) = (r1 * m.dx, r2 * m.dx * m.dx + r1 * m.ddx);
                 self.points[j] = ContactPoint { x, y: c.y, dx: m.dx, ddx: m.ddx, stiffness: c.tyre_stiffness, damping: c.tyre_damping, mass: c.contact_mass };
                 self.base[j] = c.static_load + c.tyre_stiffness * r + c.tyre_damping * rt + c.contact_mass * rtt;
                 self.wheels[j] = WheelState { x, dx: m.dx, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: 0.0, separated: false };
             }
+            self.flat[i] = flat;
             if self.any_hertz && self.hertz_vehicle[i] {
                 // A Hertz contact's row is in displacements: unit weights, and `base` the
                 // profile alone (the law holds the static load through d0).
@@ -286,14 +361,28 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             }
             None => self.on_carrier.fill(false),
         }
+        self.n_on = 0;
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            let on = self.on_carrier[a..b].iter().any(|&on| on);
+            self.vehicle_on[i] = on;
+            if on {
+                self.n_on += 1;
+                self.last_on = i;
+            }
+            if self.retired[i] {
+                continue;
+            }
             if self.parked[i] {
                 let m = self.motions[i];
                 let still = m.dx == 0.0 && m.x == self.kinematics[i].x_start();
-                if still && !self.on_carrier[a..b].iter().any(|&on| on) {
+                if !on && (still || self.flat[i]) {
                     continue;
                 }
                 self.parked[i] = false;
+            }
+            if !self.asked[i] && left_carrier(&mut self.was_carried[a..b], &self.on_carrier[a..b], on) {
+                self.retired[i] = true;
+                continue;
             }
             self.vehicles[i].predict();
         }
@@ -302,7 +391,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             c.advance(&self.forces);
         }
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
-            if !self.parked[i] {
+            if !self.parked[i] && !self.retired[i] {
                 self.vehicles[i].advance(&self.forces[a..b]);
             }
         }
@@ -325,11 +414,37 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     fn solve_contacts(&mut self, t: f64) -> Result<()> {
         let n_c = self.contacts.len();
         let fail = |step: usize, message: String| CoreError::Solver { step, time: t, message };
+        if self.n_on == 1 && !(self.any_hertz && self.hertz_vehicle[self.last_on]) {
+            // The common case, one linear vehicle on the carrier: its block assembled in one
+            // pass (the same additions in the same order as the general assembly below).
+            let (a, b) = self.ranges[self.last_on];
+            let n_w = b - a;
+            let carrier = self.carrier.as_ref().unwrap_or_else(|| unreachable!("contacts on a carrier need a carrier"));
+            let (hc, fc) = (carrier.weighted_compliance(), carrier.weighted_free());
+            let v = &self.vehicles[self.last_on];
+            let (gc, vc) = (&v.weighted_compliance()[..n_w * n_w], &v.weighted_free()[..n_w]);
+            let (sys, rhs) = (&mut self.system[..n_w * n_w], &mut self.rhs[..n_w]);
+            let on = &self.on_carrier[a..b];
+            for p in 0..n_w {
+                let j = a + p;
+                for q in 0..n_w {
+                    let mut e = if on[p] && on[q] { -hc[j * n_c + a + q] } else { 0.0 };
+                    if p == q {
+                        e += 1.0;
+                    }
+                    sys[p * n_w + q] = e + gc[p * n_w + q];
+                }
+                rhs[p] = self.base[j] + fc[j] - vc[p];
+            }
+            solve_dense_in_place(sys, rhs, n_w).map_err(|m| fail(self.step_index + 1, m))?;
+            self.forces[a..b].copy_from_slice(rhs);
+            return self.solve_off_carrier(t);
+        }
         // Vehicles with a wheel on the carrier.
         self.active.clear();
         let mut hertz_active = false;
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
-            if !self.parked[i] && self.on_carrier[a..b].iter().any(|&on| on) {
+            if !self.parked[i] && self.vehicle_on[i] {
                 self.active.extend(a..b);
                 hertz_active |= self.any_hertz && self.hertz_vehicle[i];
             }
@@ -352,7 +467,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             }
             let mut p0 = 0;
             for (i, &(a, b)) in self.ranges.iter().enumerate() {
-                if self.parked[i] || !self.on_carrier[a..b].iter().any(|&on| on) {
+                if self.parked[i] || !self.vehicle_on[i] {
                     continue;
                 }
                 let (gc, vc, n_w) = (self.vehicles[i].weighted_compliance(), self.vehicles[i].weighted_free(), b - a);
@@ -384,9 +499,14 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 }
             }
         }
-        // Every other moving vehicle alone.
+        self.solve_off_carrier(t)
+    }
+
+    /// The contact forces of every moving vehicle off the carrier, each alone.
+    fn solve_off_carrier(&mut self, t: f64) -> Result<()> {
+        let fail = |step: usize, message: String| CoreError::Solver { step, time: t, message };
         for (i, &(a, b)) in self.ranges.iter().enumerate() {
-            if self.parked[i] || self.on_carrier[a..b].iter().any(|&on| on) {
+            if self.parked[i] || self.retired[i] || self.vehicle_on[i] {
                 continue;
             }
             let (gc, vc, n_w) = (self.vehicles[i].weighted_compliance(), self.vehicles[i].weighted_free(), b - a);
@@ -418,7 +538,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// A diverging or NaN state is an error naming the step, never a silent result.
     fn check_finite(&self) -> Result<()> {
         let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite())
-            && self.vehicles.iter().zip(&self.parked).all(|(v, &p)| p || v.is_finite())
+            && self.vehicles.iter().zip(self.parked.iter().zip(&self.retired)).all(|(v, (&p, &r))| p || r || v.is_finite())
             && self.forces.iter().all(|f| f * f <= 1e24);
         if ok {
             Ok(())
@@ -432,90 +552,20 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     }
 }
 
-impl<C, V> crate::checkpoint::RunState for CoupledStep<'_, C, V>
-where
-    C: Carrier + crate::checkpoint::RunState,
-    V: VehicleSide + crate::checkpoint::RunState,
-{
-    /// The step's time and index, the wheels, which vehicles are parked, the contact points
-    /// and profile terms (a parked vehicle keeps those of t = 0), the forces (Newton's start),
-    /// the open contacts, then the carrier and every vehicle.
-    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
-        w.tag(b"STEP");
-        w.f64(self.time);
-        w.usize(self.step_index);
-        w.usize(self.wheels.len());
-        for s in &self.wheels {
-            for v in [s.x, s.dx, s.r, s.r_slope, s.w, s.w_slope, s.contact_force] {
-                w.f64(v);
-            }
-            w.bool(s.separated);
-        }
-        w.bools(&self.parked);
-        w.usize(self.motions.len());
-        for m in &self.motions {
-            for v in [m.x, m.dx, m.ddx] {
-                w.f64(v);
-            }
-        }
-        w.usize(self.points.len());
-        for p in &self.points {
-            for v in [p.x, p.y, p.dx, p.ddx, p.stiffness, p.damping, p.mass] {
-                w.f64(v);
-            }
-        }
-        w.f64s(&self.base);
-        w.f64s(&self.forces);
-        w.bools(&self.on_carrier);
-        w.bools(&self.open);
-        w.bool(self.carrier.is_some());
-        if let Some(c) = &self.carrier {
-            c.save_state(w);
-        }
-        w.usize(self.vehicles.len());
-        for v in &self.vehicles {
-            v.save_state(w);
-        }
+/// A vehicle (some wheel on the carrier this step: `on`; its wheels' `on_carrier` flags) has
+/// left the carrier for good: each of its wheels has been on it and none is now. Updates
+/// the wheels' `was_carried` flags.
+fn left_carrier(was_carried: &mut [bool], on_carrier: &[bool], on: bool) -> bool {
+    for (w, &c) in was_carried.iter_mut().zip(on_carrier) {
+        *w |= c;
     }
-
-    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
-        r.tag(b"STEP")?;
-        self.time = r.f64()?;
-        self.step_index = r.usize()?;
-        r.len_of("wheels", self.wheels.len())?;
-        for s in &mut self.wheels {
-            for v in [&mut s.x, &mut s.dx, &mut s.r, &mut s.r_slope, &mut s.w, &mut s.w_slope, &mut s.contact_force] {
-                *v = r.f64()?;
-            }
-            s.separated = r.bool()?;
-        }
-        r.bools_into("parked vehicles", &mut self.parked)?;
-        r.len_of("vehicle motions", self.motions.len())?;
-        for m in &mut self.motions {
-            for v in [&mut m.x, &mut m.dx, &mut m.ddx] {
-                *v = r.f64()?;
-            }
-        }
-        r.len_of("contact points", self.points.len())?;
-        for p in &mut self.points {
-            for v in [&mut p.x, &mut p.y, &mut p.dx, &mut p.ddx, &mut p.stiffness, &mut p.damping, &mut p.mass] {
-                *v = r.f64()?;
-            }
-        }
-        r.f64s_into("profile terms", &mut self.base)?;
-        r.f64s_into("contact forces", &mut self.forces)?;
-        r.bools_into("contacts on the carrier", &mut self.on_carrier)?;
-        r.bools_into("open contacts", &mut self.open)?;
-        let has = r.bool()?;
-        match (&mut self.carrier, has) {
-            (Some(c), true) => c.restore_state(r)?,
-            (None, false) => {}
-            _ => return Err(crate::checkpoint::resume_error(has, "checkpoint layout mismatch: carrier present in one run only")),
-        }
-        r.len_of("vehicles", self.vehicles.len())?;
-        for v in &mut self.vehicles {
-            v.restore_state(r)?;
-        }
-        Ok(())
-    }
+    !on && was_carried.iter().all(|&w| w)
 }
+
+// The step's checkpoint state (`checkpoint.rs`).
+#[path = "step_state.rs"]
+mod state;
+
+#[cfg(test)]
+#[path = "step_parking_tests.rs"]
+mod parking_tests;
