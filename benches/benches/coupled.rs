@@ -55,7 +55,7 @@ fn beam(n_el: usize) -> BeamSpec {
 
 fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: beam(n_el), form: StructureForm::Fe, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam: beam(n_el), form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![ProfileSpec::Smooth],
         vehicles: vec![VehicleRunSpec {
             vehicle: half_car(),

@@ -30,6 +30,8 @@ mod streamed;
 pub(crate) use streamed::advance;
 // The reductions of a result from its full histories, and the table rows of a reducer.
 mod reduce;
+// The recorder's functionals in modal form, for a carrier in modal coordinates.
+mod modal_readout;
 use reduce::push_extremes;
 pub(crate) use reduce::reduce_histories;
 
@@ -41,6 +43,12 @@ pub trait RecordedCarrier: Carrier {
     fn velocity(&self) -> &[f64];
     fn acceleration(&self) -> &[f64];
     fn shape_under(&self, j: usize) -> &ShapeVec;
+    /// The deck's modes when the coordinates above are all of them, modal (the spectral
+    /// structure step): the recorder then reads its functionals as modal rows
+    /// (`record/modal_readout.rs`). `None`: the structure's own coordinates.
+    fn modes(&self) -> Option<&crate::structure::SpectralModes> {
+        None
+    }
 }
 
 impl RecordedCarrier for NewmarkCarrier<'_> {
@@ -223,6 +231,9 @@ pub struct Recorder<'a> {
     work_power_prev: f64,
     work: f64,
     out: SimulationResult,
+    /// The functionals as modal rows when the carrier's coordinates are modal (built at the
+    /// first record).
+    modal: Option<modal_readout::ModalReadout>,
 }
 
 impl<'a> Recorder<'a> {
@@ -426,6 +437,7 @@ impl<'a> Recorder<'a> {
             work_power_prev: 0.0,
             work: 0.0,
             out,
+            modal: None,
         })
     }
 
@@ -474,12 +486,24 @@ impl<'a> Recorder<'a> {
             Some(c) => (c.displacement(), c.velocity(), c.acceleration()),
             None => (&[][..], &[][..], &[][..]),
         };
+        if self.modal.is_none() {
+            if let Some(m) = st.carrier().and_then(|c| c.modes()) {
+                fn terms(fs: &[Functional]) -> Vec<&[(usize, f64)]> {
+                    fs.iter().map(|f| &f.terms[..]).collect()
+                }
+                self.modal = Some(modal_readout::ModalReadout::new(m, &terms(&self.disp_fn), &terms(&self.moment_fn), &terms(&self.node_fn)));
+            }
+        }
         let n_p = self.positions.len();
         if n_p > 0 {
             let pv = &mut self.position_values;
-            for p in 0..n_p {
-                [pv[p], pv[n_p + p], pv[2 * n_p + p]] = self.disp_fn[p].apply3(y, yd, ydd);
-                pv[3 * n_p + p] = self.moment_fn[p].apply(y);
+            if let Some(m) = &self.modal {
+                m.positions(y, yd, ydd, pv, n_p);
+            } else {
+                for p in 0..n_p {
+                    [pv[p], pv[n_p + p], pv[2 * n_p + p]] = self.disp_fn[p].apply3(y, yd, ydd);
+                    pv[3 * n_p + p] = self.moment_fn[p].apply(y);
+                }
             }
             // Quasi-static response: the wheels' shape vectors are the stepper's own (same x).
             if let Some(c) = st.carrier() {
@@ -519,7 +543,14 @@ impl<'a> Recorder<'a> {
             }
             self.twist_extremes.end_step();
         }
-        self.scan_deck_peak(y, t);
+        if let Some(m) = self.modal.as_mut() {
+            if let Some((node, w)) = m.scan(y, self.deck_peak_abs) {
+                self.deck_peak_abs = w.abs();
+                (self.out.deck_peak_displacement, self.out.deck_peak_x, self.out.deck_peak_time) = (w, self.node_x[node], t);
+            }
+        } else {
+            self.scan_deck_peak(y, t);
+        }
         let o = &mut self.out;
         if self.all_nodes && st.step_index.is_multiple_of(self.every) {
             o.nodal_time.push(t);

@@ -34,7 +34,7 @@ use crate::record::{Recorder, VehicleEnergyData};
 use crate::simulation::{Scheme, SimulationResult, SimulationSpec, StructureForm};
 use crate::structure::fe::FeBeam;
 use crate::structure::modal::ModalBeam;
-use crate::structure::{NewmarkCarrier, Structure};
+use crate::structure::{NewmarkCarrier, SpectralCarrier, Structure};
 use crate::vehicle::{NewmarkVehicle, Vehicle};
 
 /// The structure in the form the run uses.
@@ -116,6 +116,9 @@ pub struct PreparedModel {
     /// The reference path's tables when `spec.track.method` is `reference`
     /// (`track_reference_run.rs`; then `track` is `None`).
     pub(crate) reference: Option<crate::track_reference_run::PreparedReference>,
+    /// All modes of an FE deck when its runs take the spectral structure step
+    /// (`structure::spectral_carrier::use_spectral`; streamed runs keep the banded one).
+    pub(crate) spectral: Option<std::sync::Arc<crate::structure::SpectralModes>>,
 }
 
 impl PreparedModel {
@@ -289,6 +292,21 @@ impl PreparedModel {
             }
         };
         let contact_laws: Vec<crate::vehicle::ContactLaw> = vehicles.iter().flat_map(|v| v.wheels.iter().map(|w| w.contact)).collect();
+        let spectral = match (&bridge, &spec.bridge) {
+            (Some(BridgeModel::Fe(fe)), Some(b)) if semi.is_none() && track.is_none() && reference.is_none() => {
+                let o = &spec.outputs;
+                let on = crate::structure::spectral_carrier::use_spectral(b.structure_step, fe, streamed, o.energy, o.all_nodes)?;
+                if on {
+                    Some(std::sync::Arc::new(crate::structure::SpectralModes::new(fe, &params)?))
+                } else {
+                    None
+                }
+            }
+            (_, Some(b)) if b.structure_step == crate::structure::StructureStep::Spectral => {
+                return Err(CoreError::config("bridge.structure_step", "spectral", "the spectral structure step is for FE bridges (form = fe) run by Newmark"));
+            }
+            _ => None,
+        };
         if spec.outputs.energy && contact_laws.iter().any(|l| !l.is_linear()) {
             return Err(CoreError::config("outputs.energy", true, "the energy terms are for linear contacts (a vehicle has a nonlinear Hertz wheel)"));
         }
@@ -318,6 +336,7 @@ impl PreparedModel {
             semi,
             track,
             reference,
+            spectral,
         };
         prepared.check_stability()?;
         // Everything a run builds from the spec is checked once here (vehicle equilibrium,
@@ -495,13 +514,30 @@ impl PreparedModel {
                 progress,
             );
         }
+        if let Some(c) = self.spectral_carrier() {
+            return self.run_bridge(Some(c), SpectralCarrier::locate, profiles, sides, energy, initial_forces, progress);
+        }
+        self.run_bridge(self.bridge_carrier(), NewmarkCarrier::locate, profiles, sides, energy, initial_forces, progress)
+    }
+
+    /// The time loop of a bridge run (or a run on rigid ground) with `carrier`; `locate`
+    /// places its contacts at t = 0.
+    fn run_bridge<C: crate::record::RecordedCarrier>(
+        &self,
+        carrier: Option<C>,
+        locate: fn(&mut C, &[crate::contact::ContactPoint]),
+        profiles: &[Profile],
+        sides: Vec<NewmarkVehicle>,
+        energy: Vec<VehicleEnergyData>,
+        initial_forces: &[f64],
+        progress: Progress<'_>,
+    ) -> Result<SimulationResult> {
         let structure = self.bridge.as_ref().map(|b| b.structure());
-        let carrier = self.bridge_carrier();
         let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), initial_forces, self.params.dt)?
             .with_contact_laws(&self.contact_laws)?;
         let points = stepper.points().to_vec();
         if let Some(c) = stepper.carrier_mut() {
-            c.locate(&points);
+            locate(c, &points);
         }
         let mut recorder = Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy)?;
         recorder.record(&stepper);
@@ -527,6 +563,19 @@ impl PreparedModel {
         let mut c = NewmarkCarrier::new(s, f.box_clone(), self.params, self.contacts.len());
         c.set_convective_terms(self.spec.bridge.as_ref().is_none_or(|b| b.convective_terms));
         Some(c)
+    }
+
+    /// A fresh spectral carrier for one run, when the model takes the spectral structure step.
+    pub(crate) fn spectral_carrier(&self) -> Option<SpectralCarrier<'_>> {
+        let (Some(BridgeModel::Fe(fe)), Some(modes)) = (self.bridge.as_ref(), self.spectral.as_ref()) else { return None };
+        let mut c = SpectralCarrier::new(fe, modes.clone(), self.params, self.contacts.len());
+        c.set_convective_terms(self.spec.bridge.as_ref().is_none_or(|b| b.convective_terms));
+        Some(c)
+    }
+
+    /// Whether this model's bridge runs take the spectral structure step.
+    pub fn uses_spectral_step(&self) -> bool {
+        self.spectral.is_some()
     }
 
     /// Profile elevation under contact `c` at time `t` [m].

@@ -21,6 +21,11 @@ pub struct BridgeSpec {
     /// the contact mass's acceleration (on by default; off only to measure their effect).
     #[serde(default = "default_true", skip_serializing_if = "is_true")]
     pub convective_terms: bool,
+    /// Which Newmark step runs an FE deck: `auto` (default) the spectral one (all modal
+    /// coordinates, the same step to round-off) on small bending decks, else the banded one;
+    /// `banded` / `spectral` force either (`structure::spectral_carrier::use_spectral`).
+    #[serde(default, skip_serializing_if = "crate::structure::StructureStep::is_auto")]
+    pub structure_step: crate::structure::StructureStep,
 }
 
 fn default_true() -> bool {

@@ -22,7 +22,7 @@ fn force_run(load: f64, speed: f64, direction: i32, entry_time: f64) -> VehicleR
 
 fn spec(vehicles: Vec<VehicleRunSpec>, dt: f64, duration: f64, form: StructureForm, scheme: Scheme) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], 20, EI, RHO_A), form, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], 20, EI, RHO_A), form, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![],
         vehicles,
         scheme,

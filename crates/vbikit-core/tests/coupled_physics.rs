@@ -31,7 +31,7 @@ fn run_spec(vehicle: VehicleSpec, speed: f64) -> VehicleRunSpec {
 
 fn lecture_case(vehicles: Vec<VehicleRunSpec>, form: StructureForm, duration: Option<f64>) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], 20, EI, RHO_A), form, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], 20, EI, RHO_A), form, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![],
         vehicles,
         scheme: Scheme::default(),

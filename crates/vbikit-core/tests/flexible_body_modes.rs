@@ -224,7 +224,7 @@ fn run_on_bridge(vehicle: VehicleSpec, speed: f64, dt: f64) -> vbikit_core::simu
     let mut beam = BeamSpec::uniform_spans(&[20.0], 16, 3.7e10, 11150.0);
     beam.damping = Damping::Rayleigh { modes: [1, 2], ratios: [0.02, 0.02] };
     let spec = SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![serde_json::from_value(serde_json::json!({"type": "bump", "start": 6.0, "length": 1.0, "height": 0.01})).unwrap()],
         vehicles: vec![VehicleRunSpec {
             vehicle,

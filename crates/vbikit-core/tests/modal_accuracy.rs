@@ -188,7 +188,7 @@ fn failed_accuracy_check_names_the_mode() {
 fn crossing(n_el: usize, form: StructureForm) -> Vec<f64> {
     let t_exit = L / SPEED;
     let spec = SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], n_el, EI, RHOA), form, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], n_el, EI, RHOA), form, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![],
         vehicles: vec![VehicleRunSpec {
             vehicle: VehicleSpec::MovingForce { load: FORCE },

@@ -95,7 +95,7 @@ fn the_law_holds_every_step_and_the_wheel_settles_at_the_hertz_compression() {
     // A 1 mm ramp down, then level rail: the damped wheel settles where F = W again.
     let ramp = ProfileSpec::Ramp { start: 3.0, length: 0.5, height: -1e-3 };
     let beam = BeamSpec::uniform_spans(&[20.0], 20, 2e10, 8000.0);
-    for bridge in [None, Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: true })] {
+    for bridge in [None, Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() })] {
         let on_bridge = bridge.is_some();
         let r = run(&spec(bridge, ramp.clone(), vehicle(mu, ms), 10.0, 1e-4, 4.0));
         let d = compression(&r, d0);

@@ -61,7 +61,7 @@ fn tata_on(solver: Solver, dt: f64, extra: serde_json::Value) -> SimulationSpec 
     }
     let road: ProfileSpec = serde_json::from_value(road).unwrap();
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Modal { n_modes: 4 }, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam, form: StructureForm::Modal { n_modes: 4 }, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![road],
         vehicles: vec![VehicleRunSpec {
             vehicle: VehicleSpec::FlexibleTruck(tata_3516c()),

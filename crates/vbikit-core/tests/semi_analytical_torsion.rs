@@ -54,7 +54,7 @@ fn parametric_torsion_beam(n_el: usize) -> BeamSpec {
 fn case(vehicle: VehicleSpec, beam: BeamSpec, form: StructureForm, speed: f64, lateral: f64, dt: f64, solver: Solver) -> SimulationSpec {
     let l = beam.length();
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam, form, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![],
         vehicles: vec![VehicleRunSpec {
             vehicle,

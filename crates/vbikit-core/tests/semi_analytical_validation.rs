@@ -25,7 +25,7 @@ fn run_spec(
     solver: Solver,
 ) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Modal { n_modes }, convective_terms: true }),
+        bridge: Some(BridgeSpec { beam, form: StructureForm::Modal { n_modes }, convective_terms: true, structure_step: Default::default() }),
         profiles,
         vehicles: vec![VehicleRunSpec {
             vehicle,

@@ -14,7 +14,7 @@ const MB: f64 = 1.08e4;
 
 fn case(beam: BeamSpec, vehicle: VehicleSpec, speed: f64, lateral: f64, convective: bool, dt: f64) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: convective }),
+        bridge: Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: convective, structure_step: Default::default() }),
         profiles: vec![],
         vehicles: vec![VehicleRunSpec {
             vehicle,

@@ -24,6 +24,7 @@ pub mod fe;
 pub mod modal;
 pub mod newmark_carrier;
 pub mod shape;
+pub mod spectral_carrier;
 pub mod statics;
 pub mod strain_form;
 pub mod torsion;
@@ -33,6 +34,7 @@ pub use fe::FeBeam;
 pub use modal::{modal_analysis, ModalAnalysis, ModalBeam};
 pub use newmark_carrier::NewmarkCarrier;
 pub use shape::ShapeVec;
+pub use spectral_carrier::{SpectralCarrier, SpectralModes, StructureStep};
 pub use statics::static_response;
 
 use crate::Result;
