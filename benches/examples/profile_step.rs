@@ -14,11 +14,13 @@
 //! other (serially, so that callgrind counts are per sample), timing the profile synthesis of
 //! each sample apart from the whole run; `nohist` keeps only the reductions.
 //!
+//! `banded` or `spectral` among the arguments forces that structure step (default: auto).
+//!
 //! Build: `cargo build --release -p vbikit-benches --example profile_step`.
 
 use vbikit_core::excitation::ProfileSpec;
 use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
-use vbikit_core::structure::BeamSpec;
+use vbikit_core::structure::{BeamSpec, StructureStep};
 
 fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
     let car = vbikit_core::vehicle::library::lecture_half_car();
@@ -85,6 +87,13 @@ fn main() {
             spec(n_el, Some(n_steps as f64 * 1e-3))
         }
     };
+    let mut s = s;
+    // `banded` / `spectral` anywhere in the arguments force the structure step (default auto).
+    for (word, step) in [("banded", StructureStep::Banded), ("spectral", StructureStep::Spectral)] {
+        if args.iter().any(|a| a == word) {
+            s.bridge.as_mut().expect("a bridge").structure_step = step;
+        }
+    }
     let r = vbikit_core::simulate(&s, &mut |_, _| true).expect("run");
     let peak = r.displacement.iter().cloned().fold(0.0f64, f64::min);
     let (n_steps, table) = (r.n_steps, r.into_table());

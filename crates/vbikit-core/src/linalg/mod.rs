@@ -14,6 +14,7 @@ mod band_blocked_b4;
 pub mod band_matrix;
 pub mod banded;
 pub mod dense;
+pub mod lanes;
 pub mod sparse_cholesky;
 
 pub use band_matrix::SymBand;

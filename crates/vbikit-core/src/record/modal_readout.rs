@@ -37,20 +37,7 @@ pub(super) struct ModalReadout {
     partial: Vec<f64>,
 }
 
-fn dot(r: &[f64], y: &[f64]) -> f64 {
-    let n = y.len();
-    let r = &r[..n];
-    let mut acc = [0.0f64; 2];
-    let m = n - n % 2;
-    for k in (0..m).step_by(2) {
-        acc[0] += r[k] * y[k];
-        acc[1] += r[k + 1] * y[k + 1];
-    }
-    if m < n {
-        acc[0] += r[m] * y[m];
-    }
-    acc[0] + acc[1]
-}
+use crate::linalg::lanes::{dot, dot3};
 
 impl ModalReadout {
     /// From the term lists of the recorder's position (displacement, moment) and node
@@ -82,21 +69,7 @@ impl ModalReadout {
         let n = self.n;
         let (y, yd, ydd) = (&y[..n], &yd[..n], &ydd[..n]);
         for p in 0..n_p {
-            let r = &self.disp[p * n..(p + 1) * n];
-            let mut acc = [[0.0f64; 2]; 3];
-            let m = n - n % 2;
-            for k in (0..m).step_by(2) {
-                for (a, v) in acc.iter_mut().zip([y, yd, ydd]) {
-                    a[0] += r[k] * v[k];
-                    a[1] += r[k + 1] * v[k + 1];
-                }
-            }
-            if m < n {
-                for (a, v) in acc.iter_mut().zip([y, yd, ydd]) {
-                    a[0] += r[m] * v[m];
-                }
-            }
-            [pv[p], pv[n_p + p], pv[2 * n_p + p]] = acc.map(|a| a[0] + a[1]);
+            [pv[p], pv[n_p + p], pv[2 * n_p + p]] = dot3(&self.disp[p * n..(p + 1) * n], y, yd, ydd);
             pv[3 * n_p + p] = dot(&self.moment[p * n..(p + 1) * n], y);
         }
     }

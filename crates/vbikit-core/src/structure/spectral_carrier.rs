@@ -50,7 +50,7 @@ use super::{ShapeVec, Structure};
 
 /// Largest free-DOF count for which `structure_step = "auto"` takes the spectral step
 /// (measured, README_BENCH.md 2026-12-17 "spectral structure step").
-pub const SPECTRAL_MAX_DOF: usize = 120;
+pub const SPECTRAL_MAX_DOF: usize = 40;
 
 /// Rows of a wheel's element (a bending FE shape has at most 4 entries).
 const R: usize = 4;
@@ -165,26 +165,7 @@ impl SpectralModes {
     }
 }
 
-/// `[row_r . x]` for the four rows, in two lanes each (short add chains; the lanes pack).
-#[inline(always)]
-fn dots4(rows: [&[f64]; R], x: &[f64]) -> [f64; R] {
-    let n = x.len();
-    let rows = rows.map(|r| &r[..n]);
-    let mut acc = [[0.0f64; 2]; R];
-    let m = n - n % 2;
-    for k in (0..m).step_by(2) {
-        for r in 0..R {
-            acc[r][0] += rows[r][k] * x[k];
-            acc[r][1] += rows[r][k + 1] * x[k + 1];
-        }
-    }
-    if m < n {
-        for r in 0..R {
-            acc[r][0] += rows[r][m] * x[m];
-        }
-    }
-    acc.map(|a| a[0] + a[1])
-}
+use crate::linalg::lanes::{add_combination4, dots4};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
@@ -441,11 +422,7 @@ impl Carrier for SpectralCarrier<'_> {
             if w.shape.len == 0 {
                 continue;
             }
-            let c = w.n.map(|x| x * f);
-            let [r0, r1, r2, r3] = w.key.map(|i| modes.row(i));
-            for k in 0..n {
-                fb[k] += c[0] * r0[k] + c[1] * r1[k] + c[2] * r2[k] + c[3] * r3[k];
-            }
+            add_combination4(fb, w.n.map(|x| x * f), w.key.map(|i| modes.row(i)));
         }
         let (qp, vp, x0, di) = (&self.q_pred[..n], &self.v_pred[..n], &self.x0[..n], &modes.d_inv[..n]);
         let (q, qd, qdd) = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
