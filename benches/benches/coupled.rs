@@ -203,5 +203,23 @@ fn traffic(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, main_job, per_step_simulate, per_step_stepper, shape_length, traffic);
+/// The structure step on small decks: banded against spectral, prepared once (the run only),
+/// on the main job's deck (40 free DOFs, the auto threshold) and a 10-element one (20 DOFs).
+fn structure_step(c: &mut Criterion) {
+    use vbikit_core::structure::StructureStep;
+    let mut g = c.benchmark_group("structure_step");
+    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
+    for n_el in [10, 20] {
+        for (name, step) in [("banded", StructureStep::Banded), ("spectral", StructureStep::Spectral)] {
+            let mut s = spec(n_el, None);
+            s.bridge.as_mut().unwrap().structure_step = step;
+            let model = vbikit_core::prepare(&s).expect("prepare");
+            g.throughput(Throughput::Elements(model.run(None, &mut |_, _| true).unwrap().n_steps as u64));
+            g.bench_function(format!("{name}_{n_el}el"), |b| b.iter(|| model.run(None, &mut |_, _| true).unwrap()));
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, main_job, per_step_simulate, per_step_stepper, shape_length, traffic, structure_step);
 criterion_main!(benches);

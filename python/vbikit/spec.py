@@ -122,6 +122,8 @@ def to_spec(obj: Any) -> Any:
         d = {"beam": to_spec(obj.beam), "form": to_spec(obj.form)}
         if not obj.convective_terms:  # the core's default is on: absent keeps the JSON as before
             d["convective_terms"] = False
+        if obj.structure_step != "auto":  # likewise the default
+            d["structure_step"] = obj.structure_step
         return d
     if t is SpeedHistory:
         return {"type": "history", "time": obj.time.tolist(), "speed": obj.speed.tolist()}

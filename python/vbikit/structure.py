@@ -238,13 +238,20 @@ class Bridge(ck.Config):
     """The structure a vehicle crosses: ``beam`` and its ``form`` (FE() or Modal(n_modes)).
 
     ``convective_terms`` (default True): the contact follows the wheel over the deformed deck
-    (the D/Dt terms ``V w'`` and ``V^2 w''``); False only to measure their effect."""
+    (the D/Dt terms ``V w'`` and ``V^2 w''``); False only to measure their effect.
+
+    ``structure_step`` (default ``"auto"``): how Newmark steps an FE deck, ``"banded"`` (the
+    FE DOFs with the banded factor) or ``"spectral"`` (all modal coordinates: the same step to
+    round-off, cheaper on small bending decks); ``"auto"`` picks by the deck (the core's rule)."""
     beam: Beam
     form: Union[FE, Modal] = field(default_factory=FE)
     convective_terms: bool = True
+    structure_step: str = "auto"
 
     def __post_init__(self):
         self._set("convective_terms", ck.boolean("convective_terms", self.convective_terms))
+        # Which values are allowed, and where, is the core's rule (``bridge.structure_step``).
+        self._set("structure_step", ck.text("structure_step", self.structure_step))
         if not isinstance(self.beam, Beam):
             raise ConfigError("beam", self.beam, "must be a vbikit.Beam")
         if not isinstance(self.form, (FE, Modal)):

@@ -117,7 +117,7 @@ pub struct PreparedModel {
     /// (`track_reference_run.rs`; then `track` is `None`).
     pub(crate) reference: Option<crate::track_reference_run::PreparedReference>,
     /// All modes of an FE deck when its runs take the spectral structure step
-    /// (`structure::spectral_carrier::use_spectral`; streamed runs keep the banded one).
+    /// (`structure::spectral_carrier::use_spectral`), for in-memory and streamed runs alike.
     pub(crate) spectral: Option<std::sync::Arc<crate::structure::SpectralModes>>,
 }
 
@@ -295,7 +295,7 @@ impl PreparedModel {
         let spectral = match (&bridge, &spec.bridge) {
             (Some(BridgeModel::Fe(fe)), Some(b)) if semi.is_none() && track.is_none() && reference.is_none() => {
                 let o = &spec.outputs;
-                let on = crate::structure::spectral_carrier::use_spectral(b.structure_step, fe, streamed, o.energy, o.all_nodes)?;
+                let on = crate::structure::spectral_carrier::use_spectral(b.structure_step, fe, o.energy, o.all_nodes)?;
                 if on {
                     Some(std::sync::Arc::new(crate::structure::SpectralModes::new(fe, &params)?))
                 } else {

@@ -377,30 +377,49 @@ impl PreparedModel {
                 out.receiver_names = t.receiver_names.clone();
             }
             out
+        } else if let Some(c) = self.spectral_carrier() {
+            let parts = (sides, energy, &initial_forces[..]);
+            self.bridge_streamed(Some(c), crate::structure::SpectralCarrier::locate, profiles, parts, chunk, resume, fp, sink)?
         } else {
-            let structure = self.bridge.as_ref().map(|b| b.structure());
-            let carrier = self.bridge_carrier();
-            let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), &initial_forces, self.params.dt)?
-                .with_contact_laws(&self.contact_laws)?;
-            let points = stepper.points().to_vec();
-            if let Some(c) = stepper.carrier_mut() {
-                c.locate(&points);
-            }
-            let recorder = Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, chunk, energy)?;
-            let mut s = Streamed { stepper, recorder, receivers: None };
-            let start = match resume {
-                Some((step, payload)) => {
-                    s.restore(payload, step)?;
-                    Some(step)
-                }
-                None => {
-                    s.recorder.record(&s.stepper);
-                    None
-                }
-            };
-            s.drive(start, n_steps, chunk, fp, sink)?
+            let parts = (sides, energy, &initial_forces[..]);
+            self.bridge_streamed(self.bridge_carrier(), crate::structure::NewmarkCarrier::locate, profiles, parts, chunk, resume, fp, sink)?
         };
         Ok(final_table(out))
+    }
+
+    /// A streamed bridge run (or one on rigid ground) with `carrier` (banded or spectral
+    /// structure step, as `run()` takes it); `locate` places its contacts at t = 0.
+    fn bridge_streamed<C: RecordedCarrier + RunState>(
+        &self,
+        carrier: Option<C>,
+        locate: fn(&mut C, &[crate::contact::ContactPoint]),
+        profiles: &[Profile],
+        (sides, energy, initial_forces): (Vec<NewmarkVehicle>, Vec<crate::record::VehicleEnergyData>, &[f64]),
+        chunk: usize,
+        resume: Option<(usize, &[u8])>,
+        fp: u64,
+        sink: &mut dyn StreamSink,
+    ) -> Result<SimulationResult> {
+        let structure = self.bridge.as_ref().map(|b| b.structure());
+        let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), initial_forces, self.params.dt)?
+            .with_contact_laws(&self.contact_laws)?;
+        let points = stepper.points().to_vec();
+        if let Some(c) = stepper.carrier_mut() {
+            locate(c, &points);
+        }
+        let recorder = Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, chunk, energy)?;
+        let mut s = Streamed { stepper, recorder, receivers: None };
+        let start = match resume {
+            Some((step, payload)) => {
+                s.restore(payload, step)?;
+                Some(step)
+            }
+            None => {
+                s.recorder.record(&s.stepper);
+                None
+            }
+        };
+        s.drive(start, self.n_steps, chunk, fp, sink)
     }
 }
 

@@ -26,17 +26,18 @@
 //!
 //! Decisions:
 //! - **When** (one rule, [`use_spectral`]): FE bending decks (4-entry shapes) with at most
-//!   [`SPECTRAL_MAX_DOF`] free DOFs, run in memory by Newmark; `bridge.structure_step` forces
+//!   [`SPECTRAL_MAX_DOF`] free DOFs, run by Newmark (in memory or streamed and checkpointed
+//!   alike: [`RunState`] below); `bridge.structure_step` forces
 //!   either path (`banded`, `spectral`; forcing `spectral` where it does not apply is refused
 //!   naming the reason). The banded carrier keeps: decks with torsion (6-entry shapes),
 //!   larger decks (dense `Phi` costs `n^2` memory and the per-wheel rows `O(n)` against the
-//!   banded step's `O(b n)`), streamed/checkpointed runs, energy outputs and every-node
+//!   banded step's `O(b n)`), energy outputs and every-node
 //!   histories (the recorder reads them from physical coordinates).
 //! - The recorder reads the modal state through [`SpectralModes`] (`RecordedCarrier::modes`):
 //!   its output functionals become dense modal rows once, and the deck-peak scan is bounded
 //!   mode by mode before any node is evaluated (`record/modal_readout.rs`).
-//! - The modes are those of the assembled M and K that the banded step uses (dense solve,
-//!   reduced with K's factor), computed once at preparation and shared by every run.
+//! - The modes come from the dense modal analysis (`eigen::lowest_modes`, every mode checked
+//!   to round-off), once at preparation, shared by every run.
 //! - Nothing here allocates after construction.
 
 use std::sync::Arc;
@@ -75,11 +76,9 @@ impl StructureStep {
 }
 
 /// Why the spectral step does not apply to a run (`None`: it applies).
-fn not_applicable(fe: &FeBeam, streamed: bool, energy: bool, all_nodes: bool) -> Option<&'static str> {
+fn not_applicable(fe: &FeBeam, energy: bool, all_nodes: bool) -> Option<&'static str> {
     if fe.layout().torsion || fe.max_nnz() > R {
         Some("is for beams in bending alone (this beam has torsion properties)")
-    } else if streamed {
-        Some("runs in memory (a streamed or checkpointed run takes the banded step)")
     } else if energy {
         Some("does not record the energy terms (outputs.energy)")
     } else if all_nodes {
@@ -92,8 +91,8 @@ fn not_applicable(fe: &FeBeam, streamed: bool, energy: bool, all_nodes: bool) ->
 /// The one rule choosing the structure step of an FE bridge run: `Ok(true)` for the spectral
 /// step. `Auto` takes it where it applies and the deck has at most [`SPECTRAL_MAX_DOF`] free
 /// DOFs; `Spectral` where it applies (else a `ConfigError` on `bridge.structure_step`).
-pub fn use_spectral(choice: StructureStep, fe: &FeBeam, streamed: bool, energy: bool, all_nodes: bool) -> Result<bool> {
-    let why = not_applicable(fe, streamed, energy, all_nodes);
+pub fn use_spectral(choice: StructureStep, fe: &FeBeam, energy: bool, all_nodes: bool) -> Result<bool> {
+    let why = not_applicable(fe, energy, all_nodes);
     match choice {
         StructureStep::Banded => Ok(false),
         StructureStep::Auto => Ok(why.is_none() && fe.n_free() <= SPECTRAL_MAX_DOF),
