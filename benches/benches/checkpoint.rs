@@ -28,7 +28,12 @@ const CHUNK: usize = 4096;
 
 fn spec() -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0), form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
+        bridge: Some(BridgeSpec {
+            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
+            form: StructureForm::Fe,
+            convective_terms: true,
+            structure_step: Default::default(),
+        }),
         profiles: vec![],
         vehicles: vec![VehicleRunSpec {
             vehicle: vbikit_core::vehicle::library::lecture_half_car(),

@@ -39,7 +39,12 @@ impl StreamSink for Sink {
 fn main() {
     let repeats: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(15);
     let spec = SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0), form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
+        bridge: Some(BridgeSpec {
+            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
+            form: StructureForm::Fe,
+            convective_terms: true,
+            structure_step: Default::default(),
+        }),
         profiles: vec![],
         vehicles: vec![VehicleRunSpec {
             vehicle: vbikit_core::vehicle::library::lecture_half_car(),

@@ -25,7 +25,12 @@ use vbikit_core::structure::{BeamSpec, StructureStep};
 fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
     let car = vbikit_core::vehicle::library::lecture_half_car();
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], n_el, 156e9, 3000.0), form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
+        bridge: Some(BridgeSpec {
+            beam: BeamSpec::uniform_spans(&[100.0], n_el, 156e9, 3000.0),
+            form: StructureForm::Fe,
+            convective_terms: true,
+            structure_step: Default::default(),
+        }),
         profiles: vec![ProfileSpec::Smooth],
         vehicles: vec![VehicleRunSpec {
             vehicle: car,

@@ -75,7 +75,12 @@ fn lecture_case(duration: Option<f64>, outputs: OutputSpec) -> SimulationSpec {
         },
     };
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0), form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
+        bridge: Some(BridgeSpec {
+            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
+            form: StructureForm::Fe,
+            convective_terms: true,
+            structure_step: Default::default(),
+        }),
         profiles: if duration.is_some() { vec![] } else { vec![ProfileSpec::Iso8608(iso)] },
         vehicles: vec![VehicleRunSpec {
             vehicle: lecture_half_car(),

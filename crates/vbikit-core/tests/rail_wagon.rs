@@ -146,7 +146,12 @@ fn rolls(r: &SimulationResult) -> (f64, f64) {
 fn symmetric_case_keeps_roll_zero_and_swapped_rails_mirror_it() {
     let w = wagon("manchester_benchmark");
     // The same bump under both rails: no roll, on the rigid rail and on the FE bridge.
-    let bridge = BridgeSpec { beam: BeamSpec::uniform_spans(&[30.0], 30, 5e10, 12_000.0), form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() };
+    let bridge = BridgeSpec {
+        beam: BeamSpec::uniform_spans(&[30.0], 30, 5e10, 12_000.0),
+        form: StructureForm::Fe,
+        convective_terms: true,
+        structure_step: Default::default(),
+    };
     for b in [None, Some(bridge)] {
         let r = simulate(&case(b.clone(), vec![bump(5.0, 0.01)], vec![run_spec(&w, 20.0, None)], Some(2.0)), &mut |_, _| true).unwrap();
         let vh = &r.vehicles[0];
@@ -197,11 +202,16 @@ fn wagon_crosses_the_fe_and_modal_bridge_with_the_static_deflection_of_its_weigh
     let beam = BeamSpec::uniform_spans(&[l], 30, ei, 12_000.0);
     let mut peaks = vec![];
     for form in [StructureForm::Fe, StructureForm::Modal { n_modes: 10 }] {
-        let r =
-            simulate(&case(Some(BridgeSpec { beam: beam.clone(), form, convective_terms: true, structure_step: Default::default() }), vec![], vec![run_spec(&w, 5.0, None)], None), &mut |_, _| {
-                true
-            })
-            .unwrap();
+        let r = simulate(
+            &case(
+                Some(BridgeSpec { beam: beam.clone(), form, convective_terms: true, structure_step: Default::default() }),
+                vec![],
+                vec![run_spec(&w, 5.0, None)],
+                None,
+            ),
+            &mut |_, _| true,
+        )
+        .unwrap();
         peaks.push(peak(r.displacement.iter().copied()));
         let quasi = peak(r.static_displacement.iter().copied());
         // Closed form: max over positions of the midspan deflection of the eight loads.

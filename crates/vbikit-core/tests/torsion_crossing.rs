@@ -18,7 +18,12 @@ const MB: f64 = 1.08e4;
 const IB: f64 = 1.87e5;
 
 fn bridge(form: StructureForm) -> BridgeSpec {
-    BridgeSpec { beam: BeamSpec::uniform_spans(&[L], 20, EI, MB).with_uniform_torsion(GJ, IB), form, convective_terms: true, structure_step: Default::default() }
+    BridgeSpec {
+        beam: BeamSpec::uniform_spans(&[L], 20, EI, MB).with_uniform_torsion(GJ, IB),
+        form,
+        convective_terms: true,
+        structure_step: Default::default(),
+    }
 }
 
 fn run_spec(vehicle: VehicleSpec, speed: f64, lateral: f64) -> VehicleRunSpec {

@@ -28,7 +28,7 @@ fn lanes(v: __m128d) -> [f64; 2] {
 #[inline]
 pub fn dots4(rows: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
     let n = x.len();
-    let rows = rows.map(|r| &r[..n]);
+    let rows = [&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]];
     let m = n - n % 2;
     #[allow(unused_assignments)]
     let mut acc = [[0.0f64; 2]; 4];
@@ -133,7 +133,7 @@ pub fn dot3(r: &[f64], y: &[f64], yd: &[f64], ydd: &[f64]) -> [f64; 3] {
 #[inline]
 pub fn add_combination4(out: &mut [f64], c: [f64; 4], rows: [&[f64]; 4]) {
     let n = out.len();
-    let rows = rows.map(|r| &r[..n]);
+    let rows = [&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]];
     let m = n - n % 2;
     #[cfg(target_arch = "x86_64")]
     // SAFETY: as in `dots4`; the store writes the two entries just loaded.
@@ -151,6 +151,38 @@ pub fn add_combination4(out: &mut [f64], c: [f64; 4], rows: [&[f64]; 4]) {
     }
     for k in m..n {
         out[k] += c[0] * rows[0][k] + c[1] * rows[1][k] + c[2] * rows[2][k] + c[3] * rows[3][k];
+    }
+}
+
+/// Newmark predictors and the free accelerations of a diagonal system, entry by entry:
+/// `qp = q + dt qd + cq qdd`, `vp = qd + cv qdd`, `x0 = alpha qp + beta vp` (the same
+/// operations in the same order as `Newmark::predict` with `cq = dt^2 (1/2 - beta)`,
+/// `cv = dt (1 - gamma)`).
+#[inline]
+pub fn newmark_predict(q: (&[f64], &[f64], &[f64]), (dt, cq, cv): (f64, f64, f64), (alpha, beta): (&[f64], &[f64]), out: (&mut [f64], &mut [f64], &mut [f64])) {
+    let n = q.0.len();
+    let (y, v, a) = (q.0, &q.1[..n], &q.2[..n]);
+    let (al, be) = (&alpha[..n], &beta[..n]);
+    let (qp, vp, x0) = (&mut out.0[..n], &mut out.1[..n], &mut out.2[..n]);
+    let m = n - n % 2;
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of x86_64; loads and stores stay below `m <= n`.
+    unsafe {
+        let (dtv, cqv, cvv) = (_mm_set1_pd(dt), _mm_set1_pd(cq), _mm_set1_pd(cv));
+        for k in (0..m).step_by(2) {
+            let (yk, vk, ak) = (load(y, k), load(v, k), load(a, k));
+            let p = _mm_add_pd(_mm_add_pd(yk, _mm_mul_pd(dtv, vk)), _mm_mul_pd(cqv, ak));
+            let w = _mm_add_pd(vk, _mm_mul_pd(cvv, ak));
+            _mm_storeu_pd(qp.as_mut_ptr().add(k), p);
+            _mm_storeu_pd(vp.as_mut_ptr().add(k), w);
+            _mm_storeu_pd(x0.as_mut_ptr().add(k), _mm_add_pd(_mm_mul_pd(load(al, k), p), _mm_mul_pd(load(be, k), w)));
+        }
+    }
+    let from = if cfg!(target_arch = "x86_64") { m } else { 0 };
+    for k in from..n {
+        qp[k] = y[k] + dt * v[k] + cq * a[k];
+        vp[k] = v[k] + cv * a[k];
+        x0[k] = al[k] * qp[k] + be[k] * vp[k];
     }
 }
 
@@ -180,6 +212,13 @@ mod tests {
             add_combination4(&mut out, [0.2, -1.5, 3.0, 0.7], r);
             let want: Vec<f64> = (0..n).map(|k| z[k] + (0.2 * r[0][k] + -1.5 * r[1][k] + 3.0 * r[2][k] + 0.7 * r[3][k])).collect();
             assert_eq!(out, want);
+            let (mut qp, mut vp, mut x0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            newmark_predict((&x, &y, &z), (1e-3, 2.5e-7, 5e-4), (&rows[0], &rows[1]), (&mut qp, &mut vp, &mut x0));
+            let nm = crate::integrate::Newmark::new(0.5, 0.25, 1e-3, "scheme").unwrap();
+            for k in 0..n {
+                let (p, w) = nm.predict(x[k], y[k], z[k]);
+                assert_eq!((qp[k], vp[k], x0[k]), (p, w, rows[0][k] * p + rows[1][k] * w));
+            }
         }
     }
 }
