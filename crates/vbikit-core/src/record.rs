@@ -66,6 +66,25 @@ impl RecordedCarrier for NewmarkCarrier<'_> {
     }
 }
 
+/// The spectral structure step: modal coordinates, read through its modes.
+impl RecordedCarrier for crate::structure::SpectralCarrier<'_> {
+    fn displacement(&self) -> &[f64] {
+        crate::structure::SpectralCarrier::displacement(self)
+    }
+    fn velocity(&self) -> &[f64] {
+        crate::structure::SpectralCarrier::velocity(self)
+    }
+    fn acceleration(&self) -> &[f64] {
+        crate::structure::SpectralCarrier::acceleration(self)
+    }
+    fn shape_under(&self, j: usize) -> &ShapeVec {
+        crate::structure::SpectralCarrier::shape_under(self, j)
+    }
+    fn modes(&self) -> Option<&crate::structure::SpectralModes> {
+        Some(crate::structure::SpectralCarrier::modes(self))
+    }
+}
+
 static NO_SHAPE: std::sync::LazyLock<ShapeVec> = std::sync::LazyLock::new(|| ShapeVec::with_capacity(0));
 
 impl RecordedCarrier for crate::track::carrier::GreensCarrier {

@@ -5,7 +5,9 @@
 //! (Left to the compiler, these reductions stayed scalar: the order of a float sum is fixed.)
 
 #[cfg(target_arch = "x86_64")]
-use std::arch::x86_64::{__m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd};
+use std::arch::x86_64::{
+    __m128d, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd,
+};
 
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -88,6 +90,37 @@ pub fn dot(r: &[f64], x: &[f64]) -> f64 {
     }
     if m < n {
         acc[0] += r[m] * x[m];
+    }
+    acc[0] + acc[1]
+}
+
+/// `sum_k c[k] |x[k]|` (`c` at least `x.len()` long).
+#[inline]
+pub fn abs_weighted_sum(c: &[f64], x: &[f64]) -> f64 {
+    let n = x.len();
+    let c = &c[..n];
+    let m = n - n % 2;
+    #[allow(unused_assignments)]
+    let mut acc = [0.0f64; 2];
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: as in `dots4`; the mask clears the sign bits (|x|, exactly).
+        unsafe {
+            let mask = _mm_castsi128_pd(_mm_set1_epi64x(i64::MAX));
+            let mut a = _mm_setzero_pd();
+            for k in (0..m).step_by(2) {
+                a = _mm_add_pd(a, _mm_mul_pd(load(c, k), _mm_and_pd(load(x, k), mask)));
+            }
+            acc = lanes(a);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    for k in (0..m).step_by(2) {
+        acc[0] += c[k] * x[k].abs();
+        acc[1] += c[k + 1] * x[k + 1].abs();
+    }
+    if m < n {
+        acc[0] += c[m] * x[m].abs();
     }
     acc[0] + acc[1]
 }
@@ -207,6 +240,8 @@ mod tests {
             let r = [&rows[0][..], &rows[1][..], &rows[2][..], &rows[3][..]];
             assert_eq!(dots4(r, &x), r.map(|r| lane_dot(r, &x)));
             assert_eq!(dot(&rows[0], &x), lane_dot(&rows[0], &x));
+            let xa: Vec<f64> = x.iter().map(|v| v.abs()).collect();
+            assert_eq!(abs_weighted_sum(&rows[2], &x), lane_dot(&rows[2], &xa));
             assert_eq!(dot3(&rows[1], &x, &y, &z), [lane_dot(&rows[1], &x), lane_dot(&rows[1], &y), lane_dot(&rows[1], &z)]);
             let mut out = z.clone();
             add_combination4(&mut out, [0.2, -1.5, 3.0, 0.7], r);
@@ -214,9 +249,9 @@ mod tests {
             assert_eq!(out, want);
             let (mut qp, mut vp, mut x0) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             newmark_predict((&x, &y, &z), (1e-3, 2.5e-7, 5e-4), (&rows[0], &rows[1]), (&mut qp, &mut vp, &mut x0));
-            let nm = crate::integrate::Newmark::new(0.5, 0.25, 1e-3, "scheme").unwrap();
             for k in 0..n {
-                let (p, w) = nm.predict(x[k], y[k], z[k]);
+                // `Newmark::predict` at gamma = 1/2, beta = 1/4, dt = 1e-3.
+                let (p, w) = (x[k] + 1e-3 * y[k] + 2.5e-7 * z[k], y[k] + 5e-4 * z[k]);
                 assert_eq!((qp[k], vp[k], x0[k]), (p, w, rows[0][k] * p + rows[1][k] * w));
             }
         }

@@ -37,7 +37,7 @@ pub(super) struct ModalReadout {
     partial: Vec<f64>,
 }
 
-use crate::linalg::lanes::{dot, dot3};
+use crate::linalg::lanes::{abs_weighted_sum, dot, dot3};
 
 impl ModalReadout {
     /// From the term lists of the recorder's position (displacement, moment) and node
@@ -92,15 +92,8 @@ impl ModalReadout {
             return best;
         }
         let lead_n = LEAD.min(n);
-        let (mut head, mut tail) = (0.0, 0.0);
-        for k in 0..n {
-            let b = self.cmax[k] * y[k].abs();
-            if k < lead_n {
-                head += b;
-            } else {
-                tail += b;
-            }
-        }
+        let head = abs_weighted_sum(&self.cmax[..lead_n], &y[..lead_n]);
+        let tail = abs_weighted_sum(&self.cmax[lead_n..], &y[lead_n..]);
         let total = head + tail;
         let margin = 4.0 * n as f64 * f64::EPSILON * total;
         if total + margin <= peak {

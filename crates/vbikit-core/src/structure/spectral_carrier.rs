@@ -495,22 +495,3 @@ impl RunState for SpectralCarrier<'_> {
         Ok(())
     }
 }
-
-impl crate::record::RecordedCarrier for SpectralCarrier<'_> {
-    /// Modal coordinates (the recorder reads them through [`Self::modes`]).
-    fn displacement(&self) -> &[f64] {
-        &self.q
-    }
-    fn velocity(&self) -> &[f64] {
-        &self.qd
-    }
-    fn acceleration(&self) -> &[f64] {
-        &self.qdd
-    }
-    fn shape_under(&self, j: usize) -> &ShapeVec {
-        &self.wheels[j].shape
-    }
-    fn modes(&self) -> Option<&SpectralModes> {
-        Some(&self.modes)
-    }
-}
