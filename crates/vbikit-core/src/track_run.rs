@@ -195,7 +195,8 @@ pub(crate) fn prepare_receivers(
     let components = if spec.horizontal_components("track")? { 3.0 } else { 1.0 };
     let bytes = components * 8.0 * 4.0 * (n_steps as f64 + 1.0) * points.len() as f64;
     crate::validate::claim("track.receivers", points.len(), "the receiver histories", bytes)?;
-    let prepared = PreparedReceivers::new(g.as_ref(), &points, lines, sources, x_range, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?;
+    let prepared =
+        PreparedReceivers::new(g.as_ref(), &points, lines, sources, x_range, spacing, dt_g, n_g, spec.quadrature, "track.ground", "track.receivers")?;
     Ok(Some(with_components(prepared, spec, g.as_ref(), dt_g, n_g)?))
 }
 

@@ -65,7 +65,12 @@ fn vehicle(approach_length: f64, entry_time: f64, profile: usize) -> VehicleRunS
 /// 10.4 s and drives on.
 fn traffic(traffic_profile: usize, outputs: OutputSpec, duration: f64) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0), form: StructureForm::Fe, convective_terms: true }),
+        bridge: Some(BridgeSpec {
+            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
+            form: StructureForm::Fe,
+            convective_terms: true,
+            structure_step: Default::default(),
+        }),
         profiles: vec![
             ProfileSpec::Bump { start: 30.0, length: 2.0, height: 0.01 },
             ProfileSpec::Smooth,
