@@ -39,6 +39,39 @@ use crate::linalg::{sum_of_squares, FactoredMatrix};
 use super::contact_columns::{ContactColumns, WheelCoupling};
 use super::{ShapeVec, Structure};
 
+/// One contact's tyre weights and motion in the formulas of the module doc: the one home of
+/// `p_j` and `h_j` for every Newmark carrier (this one and `spectral_carrier.rs`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ContactWeights {
+    k: f64,
+    c: f64,
+    m: f64,
+    xd: f64,
+    xdd: f64,
+}
+
+impl ContactWeights {
+    /// The contact's stiffness, damping and mass, and its `x'`, `x''` (zero with the
+    /// convective terms off).
+    #[inline]
+    pub(crate) fn new(pt: &ContactPoint, convective: bool) -> Self {
+        let (xd, xdd) = if convective { (pt.dx, pt.ddx) } else { (0.0, 0.0) };
+        ContactWeights { k: pt.stiffness, c: pt.damping, m: pt.mass, xd, xdd }
+    }
+    /// `p_j` from `[N.y~, N'.y~, N''.y~, N.v~, N'.v~]`.
+    #[inline]
+    pub(crate) fn free(&self, [u, u1, u2, uv, uv1]: [f64; 5]) -> f64 {
+        let ContactWeights { k, c, m, xd, xdd } = *self;
+        k * u + c * (uv + xd * u1) + m * (2.0 * xd * uv1 + xd * xd * u2 + xdd * u1)
+    }
+    /// The entry of `h_j` for a shape entry `(n, n', n'')`, with `g = gamma dt`, `b = beta dt^2`.
+    #[inline]
+    pub(crate) fn h_entry(&self, g: f64, b: f64, n: f64, n1: f64, n2: f64) -> f64 {
+        let ContactWeights { k, c, m, xd, xdd } = *self;
+        k * b * n + c * (g * n + xd * b * n1) + m * (n + 2.0 * xd * g * n1 + (xd * xd * n2 + xdd * n1) * b)
+    }
+}
+
 /// The fixed-length contact columns for the structure's shape length.
 #[derive(Debug, Clone)]
 enum Columns {
@@ -192,13 +225,10 @@ impl Carrier for NewmarkCarrier<'_> {
         for ((w, pt), fc) in self.wheels.iter_mut().zip(points).zip(self.fc.iter_mut()) {
             self.structure.shape_at(pt.x, pt.y, &mut w.shape);
             let sh = &w.shape;
-            let [u, u1, u2, uv, uv1] = sh.dots_yv(&self.y_pred, &self.v_pred);
-            let (k, c, m) = (pt.stiffness, pt.damping, pt.mass);
-            let (xd, xdd) = if self.convective { (pt.dx, pt.ddx) } else { (0.0, 0.0) };
-            *fc = k * u + c * (uv + xd * u1) + m * (2.0 * xd * uv1 + xd * xd * u2 + xdd * u1);
+            let cw = ContactWeights::new(pt, self.convective);
+            *fc = cw.free(sh.dots_yv(&self.y_pred, &self.v_pred));
             for q in 0..sh.len {
-                let (n, n1, n2) = (sh.n[q], sh.dn[q], sh.ddn[q]);
-                w.h[q] = k * b * n + c * (g * n + xd * b * n1) + m * (n + 2.0 * xd * g * n1 + (xd * xd * n2 + xdd * n1) * b);
+                w.h[q] = cw.h_entry(g, b, sh.n[q], sh.dn[q], sh.ddn[q]);
             }
         }
         let (structure, factored, wheels) = (self.structure, self.factored.as_mut(), &self.wheels);

@@ -47,6 +47,7 @@ use crate::error::{CoreError, Result};
 use crate::integrate::Newmark;
 
 use super::fe::FeBeam;
+use super::newmark_carrier::ContactWeights;
 use super::{ShapeVec, Structure};
 
 /// Largest free-DOF count for which `structure_step = "auto"` takes the spectral step
@@ -314,12 +315,11 @@ impl Carrier for SpectralCarrier<'_> {
                 (w.yp[r], w.vp[r]) = p.predict(w.y[r], w.v[r], w.a[r]);
             }
             w.x0 = dots4([modes.row(w.key[0]), modes.row(w.key[1]), modes.row(w.key[2]), modes.row(w.key[3])], &self.x0);
-            let (k, c, m) = (pt.stiffness, pt.damping, pt.mass);
-            let (xd, xdd) = if self.convective { (pt.dx, pt.ddx) } else { (0.0, 0.0) };
+            let cw = ContactWeights::new(pt, self.convective);
             for r in 0..R {
                 let (nr, n1, n2) = if r < sh.len { (sh.n[r], sh.dn[r], sh.ddn[r]) } else { (0.0, 0.0, 0.0) };
                 w.n[r] = nr;
-                w.h[r] = k * b * nr + c * (g * nr + xd * b * n1) + m * (nr + 2.0 * xd * g * n1 + (xd * xd * n2 + xdd * n1) * b);
+                w.h[r] = cw.h_entry(g, b, nr, n1, n2);
             }
         }
         // Contact columns at the wheels' DOFs (entries of A^-1), the free response and `Hc`.
@@ -331,8 +331,7 @@ impl Carrier for SpectralCarrier<'_> {
                 continue;
             }
             let sh = &wj.shape;
-            let (k, c, m) = (points[j].stiffness, points[j].damping, points[j].mass);
-            let (xd, xdd) = if self.convective { (points[j].dx, points[j].ddx) } else { (0.0, 0.0) };
+            let cw = ContactWeights::new(&points[j], self.convective);
             let [mut u, mut u1, mut u2, mut uv, mut uv1, mut load] = [0.0; 6];
             for r in 0..sh.len {
                 u += sh.n[r] * wj.yp[r];
@@ -344,7 +343,7 @@ impl Carrier for SpectralCarrier<'_> {
             for r in 0..R {
                 load += wj.h[r] * wj.x0[r];
             }
-            self.fc[j] = k * u + c * (uv + xd * u1) + m * (2.0 * xd * uv1 + xd * xd * u2 + xdd * u1) + load;
+            self.fc[j] = cw.free([u, u1, u2, uv, uv1]) + load;
             // The rows of A^-1 at wheel j's DOFs, and wheel i's entries of them.
             let arow = |r: usize| &modes.a_inv[wj.key[r] * n..(wj.key[r] + 1) * n];
             let rows = [arow(0), arow(1), arow(2), arow(3)];

@@ -44,7 +44,7 @@ type C64 = Complex<f64>;
 
 const PI: f64 = std::f64::consts::PI;
 /// The Gaussian is cut at this many standard deviations.
-const CUT: f64 = 8.0;
+pub(crate) const CUT: f64 = 8.0;
 
 /// The arrival times and coefficients of Kausel's closed form for one Poisson's ratio.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -183,7 +183,7 @@ pub(crate) const GL16: [(f64, f64); 8] = [
 
 /// `int_a^b g(s) ds` of a pair of integrands, 16-point Gauss-Legendre on
 /// `ceil((b - a)/h)` panels.
-fn gauss<F: FnMut(f64) -> (f64, f64)>(a: f64, b: f64, h: f64, mut g: F) -> (f64, f64) {
+pub(crate) fn gauss<F: FnMut(f64) -> (f64, f64)>(a: f64, b: f64, h: f64, mut g: F) -> (f64, f64) {
     if b <= a {
         return (0.0, 0.0);
     }
@@ -346,18 +346,24 @@ impl HalfSpace {
     }
 }
 
+/// `(step, ramp)` samples at `t = k dt` of a response that depends on the distance only
+/// (NaN at `r = 0`, where it is singular): the vertical and the radial alike.
+fn fill_samples(source: SurfacePoint, receiver: SurfacePoint, dt: f64, step: &mut [f64], ramp: &mut [f64], at: impl Fn(f64, f64) -> (f64, f64)) {
+    assert!(step.len() == ramp.len(), "sample: step and ramp lengths differ");
+    let r = (receiver.x - source.x).hypot(receiver.y - source.y);
+    if r <= 0.0 {
+        step.fill(f64::NAN);
+        ramp.fill(f64::NAN);
+        return;
+    }
+    for (k, (s, q)) in step.iter_mut().zip(ramp.iter_mut()).enumerate() {
+        (*s, *q) = at(r, k as f64 * dt);
+    }
+}
+
 impl GreensFunction for HalfSpace {
     fn sample(&self, source: SurfacePoint, receiver: SurfacePoint, dt: f64, step: &mut [f64], ramp: &mut [f64]) {
-        assert!(step.len() == ramp.len(), "sample: step and ramp lengths differ");
-        let r = (receiver.x - source.x).hypot(receiver.y - source.y);
-        if r <= 0.0 {
-            step.fill(f64::NAN);
-            ramp.fill(f64::NAN);
-            return;
-        }
-        for (k, (s, q)) in step.iter_mut().zip(ramp.iter_mut()).enumerate() {
-            (*s, *q) = self.smoothed(r, k as f64 * dt);
-        }
+        fill_samples(source, receiver, dt, step, ramp, |r, t| self.smoothed(r, t));
     }
     fn static_response(&self, source: SurfacePoint, receiver: SurfacePoint) -> Option<f64> {
         let r = (receiver.x - source.x).hypot(receiver.y - source.y);
@@ -376,15 +382,6 @@ impl GreensFunction for HalfSpace {
         true
     }
     fn sample_radial(&self, source: SurfacePoint, receiver: SurfacePoint, dt: f64, step: &mut [f64], ramp: &mut [f64]) {
-        assert!(step.len() == ramp.len(), "sample_radial: step and ramp lengths differ");
-        let r = (receiver.x - source.x).hypot(receiver.y - source.y);
-        if r <= 0.0 {
-            step.fill(f64::NAN);
-            ramp.fill(f64::NAN);
-            return;
-        }
-        for (k, (s, q)) in step.iter_mut().zip(ramp.iter_mut()).enumerate() {
-            (*s, *q) = self.smoothed_radial(r, k as f64 * dt);
-        }
+        fill_samples(source, receiver, dt, step, ramp, |r, t| self.smoothed_radial(r, t));
     }
 }

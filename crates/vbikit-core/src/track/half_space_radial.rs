@@ -46,7 +46,7 @@ use std::f64::consts::PI;
 
 use nalgebra::Complex;
 
-use super::half_space::LambRoots;
+use super::half_space::{gauss, LambRoots, CUT};
 
 type C64 = Complex<f64>;
 
@@ -375,29 +375,6 @@ impl RadialLamb {
         let pole = if tau > self.tau_r { self.pole * (tau * tau - self.x3).sqrt() } else { 0.0 };
         -(pe + pole)
     }
-}
-
-const GL16: [(f64, f64); 8] = super::half_space::GL16;
-const CUT: f64 = 8.0;
-
-fn gauss<F: FnMut(f64) -> (f64, f64)>(a: f64, b: f64, h: f64, mut g: F) -> (f64, f64) {
-    if b <= a {
-        return (0.0, 0.0);
-    }
-    let n = ((b - a) / h).ceil().max(1.0) as usize;
-    let w = (b - a) / n as f64;
-    let (mut s0, mut s1) = (0.0, 0.0);
-    for i in 0..n {
-        let cm = a + (i as f64 + 0.5) * w;
-        let hw = 0.5 * w;
-        for &(x, wt) in &GL16 {
-            let (p0, p1) = g(cm - hw * x);
-            let (q0, q1) = g(cm + hw * x);
-            s0 += wt * hw * (p0 + q0);
-            s1 += wt * hw * (p1 + q1);
-        }
-    }
-    (s0, s1)
 }
 
 /// Gauss-Hermite nodes and weights (8 points, `int e^{-x^2} f`), positive half.

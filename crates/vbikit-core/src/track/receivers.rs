@@ -424,26 +424,7 @@ impl ReceiverState {
     /// derivatives by central differences (one-sided at the ends).
     pub fn finish(self, n_r: usize, dt: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let u = self.displacement;
-        let n_t = u.len().checked_div(n_r).unwrap_or(0);
-        let mut v = vec![0.0; u.len()];
-        let mut a = vec![0.0; u.len()];
-        if n_t >= 3 {
-            for r in 0..n_r {
-                let at = |n: usize| u[n * n_r + r];
-                for n in 0..n_t {
-                    let (p, q) = if n == 0 {
-                        (0, 1)
-                    } else if n == n_t - 1 {
-                        (n_t - 2, n_t - 1)
-                    } else {
-                        (n - 1, n + 1)
-                    };
-                    v[n * n_r + r] = (at(q) - at(p)) / ((q - p) as f64 * dt);
-                    let c = n.clamp(1, n_t - 2);
-                    a[n * n_r + r] = (at(c + 1) - 2.0 * at(c) + at(c - 1)) / (dt * dt);
-                }
-            }
-        }
+        let (v, a) = super::receivers_horizontal::differences(&u, n_r, dt);
         (u, v, a)
     }
 }

@@ -185,7 +185,8 @@ fn check_radial(step: &[f64], ramp: &[f64], dt: f64, d: f64, field: &str) -> Res
 }
 
 /// Velocity and acceleration of `n_c` interleaved columns of `u` (`n_t x n_c`, row-major)
-/// by central differences (one-sided at the ends), as `ReceiverState::finish`.
+/// by central differences (one-sided at the ends): the one home of the receivers' derivatives
+/// (every component, `ReceiverState::finish` too).
 pub(crate) fn differences(u: &[f64], n_c: usize, dt: f64) -> (Vec<f64>, Vec<f64>) {
     let n_t = u.len().checked_div(n_c).unwrap_or(0);
     let mut v = vec![0.0; u.len()];
