@@ -5,7 +5,8 @@
    run from scratch) and through ``vb.prepare(sim).run_many(N)`` (built once, run on every
    core); prints both times and the ratio, and checks the results are identical.
 2. Traffic: the same crossing alone and with 9 or 39 more cars off the deck (half waiting to
-   enter, half driving on a smooth approach 500 m away); prints the time per step of each.
+   enter, half driving on a smooth approach 500 m away); prints the time per step of each,
+   with every vehicle recorded and with only the first asked for (``Outputs(vehicles=[0])``).
 
 Run: ``python benches/python/ensemble.py [N]`` (default N = 200).
 """
@@ -24,7 +25,7 @@ def road(sample):
     return vb.Iso8608(length=130.0, class_="C", x_start=-10.0, spacing=0.05, method="fft", seed=1, sample=sample)
 
 
-def crossing(sample=0, extra=0):
+def crossing(sample=0, extra=0, outputs=None):
     car = cases.half_car_10t()
     runs = [vb.VehicleRun(car, speed=10.0)]
     for k in range(1, extra + 1):
@@ -33,6 +34,8 @@ def crossing(sample=0, extra=0):
         else:
             runs.append(vb.VehicleRun(car, speed=10.0, approach_length=5.0, entry_time=100.0 + k, wheel_profiles=(1, 1)))
     kw = dict(duration=10.35) if extra else {}
+    if outputs is not None:
+        kw["outputs"] = outputs
     # The cars off the deck drive on a smooth road (profile 1).
     return vb.Simulation(cases.bridge_100m(), runs, profiles=[road(sample), vb.Smooth()], time_step=1e-3, **kw)
 
@@ -56,15 +59,19 @@ def main():
     print(f"  vb.simulate one by one : {t_serial:8.3f} s ({1e3 * t_serial / n:.2f} ms a run)")
     print(f"  prepare().run_many(n)  : {t_many:8.3f} s ({1e3 * t_many / n:.2f} ms a run), median of 3")
     print(f"  ratio {t_serial / t_many:.2f}x, results identical: {same}")
-    print("Traffic (time per step, median of 5):")
-    base = None
-    for extra in (0, 9, 39):
-        sim = crossing(0, extra)
-        m = vb.prepare(sim)
-        t, _ = timed(lambda: m.run(), repeats=5)
-        per_step = t / m.n_steps
-        base = base or per_step
-        print(f"  {extra + 1:3d} vehicles: {1e6 * per_step:7.3f} us a step ({per_step / base:.2f}x one vehicle)")
+    model_reduced = vb.prepare(crossing(0, outputs=vb.Outputs(histories=False)))
+    t_red, _ = timed(lambda: model_reduced.run_many(n), repeats=3)
+    print(f"  run_many(n), reductions only (Outputs(histories=False)): {t_red:8.3f} s, median of 3")
+    for label, outputs in (("every vehicle recorded", None), ("outputs.vehicles = [0]", vb.Outputs(vehicles=[0]))):
+        print(f"Traffic, {label} (time per step, median of 5):")
+        base = None
+        for extra in (0, 9, 39):
+            sim = crossing(0, extra, outputs)
+            m = vb.prepare(sim)
+            t, _ = timed(lambda: m.run(), repeats=5)
+            per_step = t / m.n_steps
+            base = base or per_step
+            print(f"  {extra + 1:3d} vehicles: {1e6 * per_step:7.3f} us a step ({per_step / base:.2f}x one vehicle)")
 
 
 if __name__ == "__main__":
