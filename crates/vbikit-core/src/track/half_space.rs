@@ -170,6 +170,8 @@ pub fn pekeris_step(tau: f64) -> f64 {
     }
 }
 
+/// 16-point Gauss-Legendre nodes on [-1, 1] (positive half) and weights: the track's one copy
+/// (the half-space's panels, the rails' and the layered soil's wavenumber integrals).
 pub(crate) const GL16: [(f64, f64); 8] = [
     (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
     (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),

@@ -47,6 +47,7 @@
 use nalgebra::{Complex, Matrix4};
 
 use super::greens::{GreensFunction, SurfacePoint};
+use super::half_space::GL16;
 use super::pole_recurrence::Recurrence;
 use super::quartic_roots::RootTracker;
 
@@ -85,17 +86,6 @@ struct Pole {
     res: C64,
     fold: f64,
 }
-
-const GL16: [(f64, f64); 8] = [
-    (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
-    (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),
-    (0.458_016_777_657_227_4, 0.169_156_519_395_002_5),
-    (0.617_876_244_402_643_7, 0.149_595_988_816_576_7),
-    (0.755_404_408_355_003, 0.124_628_971_255_533_9),
-    (0.865_631_202_387_831_8, 0.095_158_511_682_492_79),
-    (0.944_575_023_073_232_6, 0.062_253_523_938_647_89),
-    (0.989_400_934_991_649_9, 0.027_152_459_411_754_09),
-];
 
 /// Gauss-Legendre nodes and weights (16 points) of `[a, b]`, appended.
 fn push_panel(a: f64, b: f64, xs: &mut Vec<f64>, ws: &mut Vec<f64>) {

@@ -62,6 +62,7 @@ use realfft::num_complex::Complex;
 use realfft::RealFftPlanner;
 
 use super::greens::{GreensFunction, SurfacePoint};
+use super::half_space::GL16;
 use super::layer_matrices::{half_space_compliance, surface_compliance, Asymptote, Base, Layer, Material, C64};
 use crate::error::{CoreError, Result};
 
@@ -83,18 +84,6 @@ const K_DEEP: f64 = 35.0;
 const NOISE: f64 = 1e-5;
 /// Frequencies per block of the wavenumber-integral matrix products.
 const BLOCK: usize = 16;
-
-/// 16-point Gauss-Legendre nodes on [-1, 1] (positive half) and weights.
-const GL16: [(f64, f64); 8] = [
-    (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
-    (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),
-    (0.458_016_777_657_227_4, 0.169_156_519_395_002_5),
-    (0.617_876_244_402_643_7, 0.149_595_988_816_576_7),
-    (0.755_404_408_355_003, 0.124_628_971_255_533_9),
-    (0.865_631_202_387_831_8, 0.095_158_511_682_492_79),
-    (0.944_575_023_073_232_6, 0.062_253_523_938_647_89),
-    (0.989_400_934_991_649_9, 0.027_152_459_411_754_09),
-];
 
 /// A layered soil as the provider takes it (validated by `GreensSpec::validate`).
 #[derive(Debug, Clone, PartialEq)]

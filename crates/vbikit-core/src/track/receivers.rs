@@ -133,6 +133,18 @@ pub(crate) struct Trimmed {
     pub(crate) w: Vec<f64>,
 }
 
+impl Trimmed {
+    /// A pair's weights trimmed to their span above 1e-13 of their largest (a half-space is
+    /// silent before the P arrival and static after the Rayleigh one).
+    pub(crate) fn of(w: &[f64]) -> Trimmed {
+        let max = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let tol = 1e-13 * max;
+        let start = w.iter().position(|v| v.abs() > tol).unwrap_or(0);
+        let end = w.iter().rposition(|v| v.abs() > tol).map_or(start, |e| e + 1);
+        Trimmed { start, w: w[start..end].to_vec() }
+    }
+}
+
 /// The source-point kernels of a run's receivers, prepared once.
 #[derive(Debug, Clone)]
 pub struct PreparedReceivers {
@@ -228,11 +240,7 @@ impl PreparedReceivers {
                     ground.sample(src, rcv, dt, step, ramp);
                     check_samples(step, ramp, dt, ((rcv.x - src.x).powi(2) + (rcv.y - y).powi(2)).sqrt(), field)?;
                     pair_weights(step, ramp, dt, quadrature, w);
-                    let max = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                    let tol = 1e-13 * max;
-                    let start = w.iter().position(|v| v.abs() > tol).unwrap_or(0);
-                    let end = w.iter().rposition(|v| v.abs() > tol).map_or(start, |e| e + 1);
-                    Ok(Trimmed { start, w: w[start..end].to_vec() })
+                    Ok(Trimmed::of(w))
                 },
             )
             .collect();

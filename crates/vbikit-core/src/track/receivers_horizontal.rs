@@ -107,11 +107,7 @@ impl HorizontalKernels {
                     ground.sample_radial(src, rcv, dt, step, ramp);
                     check_radial(step, ramp, dt, (rcv.x - src.x).hypot(rcv.y - src.y), field)?;
                     pair_weights(step, ramp, dt, quadrature, w);
-                    let max = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                    let tol = 1e-13 * max;
-                    let start = w.iter().position(|v| v.abs() > tol).unwrap_or(0);
-                    let end = w.iter().rposition(|v| v.abs() > tol).map_or(start, |e| e + 1);
-                    Ok(Trimmed { start, w: w[start..end].to_vec() })
+                    Ok(Trimmed::of(w))
                 },
             )
             .collect();
