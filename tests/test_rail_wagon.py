@@ -165,3 +165,11 @@ def test_train_from_toml():
     with pytest.raises(vb.ConfigError) as e:
         from_spec({"time_step": 1e-3, "trains": [{"speed": 10.0, "wagons": [{"offset": 1.0, "wagon": {"preset": "x"}}]}]})
     assert e.value.field == "trains[0].wagons[0].wagon.preset"
+
+
+def test_total_mass_lives_in_the_core():
+    # A wagon's total mass is its parts' (body, two bogies, four wheelsets), as the core's
+    # built model says; a half car's is what its wheels carry: 9000 kg sprung + 2 x 500 kg.
+    w = vb.Wagon.preset("stem_freight_loaded")
+    assert vb.vehicle_model(w)["total_mass"] == w.total_mass == w.body_mass + 2 * w.bogie_mass + 4 * w.wheelset_mass
+    assert vb.vehicle_model(vb.cases.half_car_10t())["total_mass"] == pytest.approx(10000.0, rel=1e-14)

@@ -213,6 +213,13 @@ def core_wheel_offsets(vehicle: Any) -> Tuple[float, ...]:
     return tuple(float(w["x_offset"]) for w in _core.vehicle_model(to_json(vehicle))["wheels"])
 
 
+def core_total_mass(vehicle: Any) -> float:
+    """The total mass [kg] of ``vehicle`` (a vbikit vehicle) as the core builds its model."""
+    from . import _core
+    from .spec import to_json
+    return float(_core.vehicle_model(to_json(vehicle))["total_mass"])
+
+
 def _users_value(obj: Any, field: str, text: Any) -> Any:
     """The core hands values over as text (``'-9000'``); where the field's path leads to a
     number of ``obj`` equal to it, that number, so the message shows the value as the user

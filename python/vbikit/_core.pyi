@@ -80,7 +80,7 @@ def newmark_beta(m: _F, c: _F, k: _F, f: _F, dt: float,
 
 def vehicle_model(vehicle_json: str) -> Dict[str, object]:
     """{name, dof_names, mass, damping, stiffness, gravity_load, wheels (list of dicts),
-    static_wheel_loads} of the generic model built from a VehicleSpec."""
+    static_wheel_loads, total_mass} of the generic model built from a VehicleSpec."""
     ...
 
 def builtin_vehicle(name: str) -> str:

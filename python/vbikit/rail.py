@@ -115,7 +115,8 @@ class Wagon(ck.Config):
 
     @property
     def total_mass(self) -> float:
-        return self.body_mass + 2.0 * self.bogie_mass + 4.0 * self.wheelset_mass
+        """Total mass [kg]: body, two bogies and four wheelsets (the core's built model)."""
+        return ck.core_total_mass(self)
 
     @staticmethod
     def rail_profiles(left: int, right: int) -> Tuple[int, ...]:

@@ -287,7 +287,7 @@ def newmark_beta(m, c, k, f, dt: float, x0=None, gamma: float = 0.5, beta: float
 
 def vehicle_model(vehicle) -> dict:
     """The generic model the core builds from ``vehicle``: name, dof_names, mass, damping,
-    stiffness [n x n], gravity_load [n], wheels (dicts), static_wheel_loads [N]."""
+    stiffness [n x n], gravity_load [n], wheels (dicts), static_wheel_loads [N], total_mass [kg]."""
     if not isinstance(vehicle, VEHICLE_TYPES):
         raise ConfigError("vehicle", vehicle, "must be a vbikit vehicle")
     d = dict(_core().vehicle_model(to_json(vehicle)))

@@ -10,11 +10,12 @@ use crate::simulation::matrix;
 
 #[pyfunction]
 pub fn vehicle_model<'py>(py: Python<'py>, vehicle_json: &str) -> PyResult<Bound<'py, PyDict>> {
-    let (v, loads) = guarded(|| {
+    let (v, loads, total_mass) = guarded(|| {
         let spec: VehicleSpec = parse_json("vehicle", vehicle_json)?;
         let v = spec.build("vehicle")?;
         let loads = v.static_wheel_loads()?;
-        Ok((v, loads))
+        let total_mass = spec.total_mass(&v);
+        Ok((v, loads, total_mass))
     })
     .map_err(|e| to_py_err(py, e))?;
     let n = v.n_dof();
@@ -40,6 +41,7 @@ pub fn vehicle_model<'py>(py: Python<'py>, vehicle_json: &str) -> PyResult<Bound
     }
     d.set_item("wheels", wheels)?;
     d.set_item("static_wheel_loads", loads)?;
+    d.set_item("total_mass", total_mass)?;
     Ok(d)
 }
 

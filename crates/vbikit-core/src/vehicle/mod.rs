@@ -116,7 +116,7 @@ impl Vehicle {
             .collect())
     }
 
-    /// Total weight carried by the wheels [N] (equals the sum of static wheel loads).
+    /// Total mass [kg]: what the wheels carry (the static wheel loads sum to its weight).
     pub fn total_mass(&self) -> f64 {
         self.wheels.iter().map(|w| w.contact_mass).sum::<f64>() - self.gravity_load.iter().sum::<f64>() / GRAVITY
     }
@@ -251,6 +251,15 @@ pub enum VehicleSpec {
 }
 
 impl VehicleSpec {
+    /// Total mass [kg] of the model `built` from this spec: a rail wagon's from its parts
+    /// (exact), any other from what its wheels carry ([`Vehicle::total_mass`]).
+    pub fn total_mass(&self, built: &Vehicle) -> f64 {
+        match self {
+            VehicleSpec::RailWagon(w) => w.total_mass(),
+            _ => built.total_mass(),
+        }
+    }
+
     /// Build and validate the generic model. `prefix` is the field path (e.g. `vehicles[0]`).
     pub fn build(&self, prefix: &str) -> Result<Vehicle> {
         let v = match self {
