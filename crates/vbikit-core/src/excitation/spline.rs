@@ -6,7 +6,10 @@
 //!   the second-last knot, written in the tridiagonal form scipy uses). The end rows are not
 //!   diagonally dominant, so the solve is Gaussian elimination with partial pivoting on the
 //!   band (LAPACK `dgtsv`), not the plain Thomas algorithm.
-//! - Evaluated in O(log n) by binary search over the knots, without allocating.
+//! - Evaluated without allocating. The interval is found in O(1) on (nearly) uniform knots,
+//!   the synthesised road profiles' case (a guess from the mean spacing, corrected by a step
+//!   or two to the same interval the binary search gives), in O(log n) by binary search
+//!   otherwise: the binary search was a third of a rough-road crossing's profile work.
 //! - As MATLAB: 2 samples give the straight line, 3 samples the parabola through them (the
 //!   not-a-knot conditions cannot be imposed on fewer than 4 knots).
 //! - Outside `[x_0, x_{n-1}]` the spline is *not* extrapolated: [`CubicSpline::eval_clamped`]
@@ -22,6 +25,10 @@ pub struct CubicSpline {
     x: Vec<f64>,
     /// Per interval `[a, b, c, d]` (one fewer than the knots).
     coef: Vec<[f64; 4]>,
+    /// `1 / mean spacing` [1/m] when every knot lies within half a mean spacing of the
+    /// uniform grid `x_0 + i mean` (an interval guess is then at most two steps off); 0:
+    /// binary search.
+    inv_spacing: f64,
 }
 
 impl CubicSpline {
@@ -73,7 +80,29 @@ impl CubicSpline {
                 [y[i], s0, (3.0 * m[i] - 2.0 * s0 - s1) / hi, (s0 + s1 - 2.0 * m[i]) / (hi * hi)]
             })
             .collect();
-        Ok(CubicSpline { x, coef })
+        let mean = (x[n - 1] - x[0]) / (n - 1) as f64;
+        let uniform = x.iter().enumerate().all(|(i, &xi)| (xi - (x[0] + i as f64 * mean)).abs() <= 0.5 * mean);
+        Ok(CubicSpline { x, coef, inv_spacing: if uniform { 1.0 / mean } else { 0.0 } })
+    }
+
+    /// The interval `i` in `0..n-1` whose cubic holds at `x`: the last knot `<= x`, clamped
+    /// to the intervals (0 below the first knot and for NaN, the last interval at and past
+    /// the last knot): what `partition_point(|k| k <= x)` minus one, clamped, gives.
+    #[inline]
+    fn interval(&self, x: f64) -> usize {
+        let last = self.coef.len() - 1;
+        if self.inv_spacing == 0.0 {
+            return self.x.partition_point(|&k| k <= x).clamp(1, self.coef.len()) - 1;
+        }
+        // `as usize` saturates: negative and NaN give 0, beyond the knots `usize::MAX`.
+        let mut i = (((x - self.x[0]) * self.inv_spacing) as usize).min(last);
+        while i < last && self.x[i + 1] <= x {
+            i += 1;
+        }
+        while i > 0 && self.x[i] > x {
+            i -= 1;
+        }
+        i
     }
 
     /// Knots and the values at them.
@@ -91,8 +120,7 @@ impl CubicSpline {
     /// `[y, y', y'']` at `x` inside the domain; outside it, the cubic of the end interval is
     /// extrapolated (see [`CubicSpline::eval_clamped`] for the hold used by profiles).
     pub fn eval(&self, x: f64) -> [f64; 3] {
-        // partition_point is a binary search: the first knot > x, minus one, is the interval.
-        let i = self.x.partition_point(|&k| k <= x).clamp(1, self.coef.len()) - 1;
+        let i = self.interval(x);
         let [a, b, c, d] = self.coef[i];
         let t = x - self.x[i];
         [a + t * (b + t * (c + t * d)), b + t * (2.0 * c + 3.0 * t * d), 2.0 * c + 6.0 * t * d]
@@ -185,4 +213,37 @@ pub fn solve_tridiagonal(sub: &mut [f64], diag: &mut [f64], sup: &mut [f64], rhs
         rhs[i] = (rhs[i] - sup[i] * rhs[i + 1] - sub[i] * rhs[i + 2]) / diag[i];
     }
     Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CubicSpline;
+
+    /// The interval rule of the binary search, the reference for the uniform-knot guess.
+    fn by_binary_search(s: &CubicSpline, x: f64) -> usize {
+        s.x.partition_point(|&k| k <= x).clamp(1, s.coef.len()) - 1
+    }
+
+    #[test]
+    fn the_interval_guess_finds_the_binary_searchs_interval() {
+        // Uniform knots with the round-off of a synthesised grid (x_i = x0 + i h), knots
+        // within half a spacing of a uniform grid, and irregular knots (binary search).
+        let uniform: Vec<f64> = (0..2601).map(|i| -10.0 + i as f64 * 0.05).collect();
+        let jittered: Vec<f64> = (0..400).map(|i| i as f64 + 0.4 * ((i * 7919 % 13) as f64 / 13.0 - 0.5)).collect();
+        let irregular: Vec<f64> = (0..50).map(|i| (i * i) as f64 * 0.1).collect();
+        for (knots, guessed) in [(uniform, true), (jittered, true), (irregular, false)] {
+            let y: Vec<f64> = knots.iter().map(|x| (0.3 * x).sin()).collect();
+            let s = CubicSpline::new(knots.clone(), &y).unwrap();
+            assert_eq!(s.inv_spacing != 0.0, guessed);
+            let (x0, x1) = s.domain();
+            let mut xs: Vec<f64> = knots.clone();
+            xs.extend(knots.iter().map(|k| k + 1e-12 * (1.0 + k.abs())));
+            xs.extend(knots.iter().map(|k| k - 1e-12 * (1.0 + k.abs())));
+            xs.extend((0..10_000).map(|i| x0 - 5.0 + (x1 - x0 + 10.0) * (i as f64 * 0.618_033_988_749_895).fract()));
+            xs.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1e300, 1e300]);
+            for x in xs {
+                assert_eq!(s.interval(x), by_binary_search(&s, x), "x = {x}");
+            }
+        }
+    }
 }
