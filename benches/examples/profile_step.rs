@@ -134,7 +134,7 @@ fn ensemble(args: &[String]) {
     let mut s: SimulationSpec = serde_json::from_str(&text).expect("spec");
     let n: u64 = args.get(1).map_or(10, |a| a.parse().expect("N"));
     if args.get(2).map(String::as_str) == Some("nohist") {
-        s.outputs.histories = false;
+        s.outputs.histories = false.into();
     }
     let model = vbikit_core::prepare(&s).expect("prepare");
     let (mut t_profiles, mut t_runs) = (0.0, 0.0);

@@ -16,13 +16,12 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::contact::Carrier;
-use crate::coupling::step::CoupledStep;
 use crate::error::{CoreError, Result};
 use crate::observe::Extremes;
 use crate::simulation::{OutputSpec, SimulationResult, SimulationSpec, VehicleHistory, ENERGY_TERMS};
 use crate::structure::beam::SupportKind;
 use crate::structure::{NewmarkCarrier, ShapeVec, Structure};
-use crate::vehicle::{NewmarkVehicle, Vehicle};
+use crate::vehicle::Vehicle;
 
 // The shared time loop, draining rows and the checkpoint state (streamed runs, `stream.rs`).
 mod streamed;
@@ -148,7 +147,7 @@ impl Functional {
 
 /// Number of recorded rows of the per-step histories of a run of `n_steps` steps.
 fn history_rows(o: &OutputSpec, n_steps: usize) -> usize {
-    if o.histories {
+    if o.histories.any() {
         n_steps / o.history_every.max(1) + 1
     } else {
         0
@@ -170,8 +169,12 @@ pub fn estimated_bytes(spec: &SimulationSpec, n_steps: usize, vehicles: &[Vehicl
     let n_p = if has_bridge { o.positions.as_ref().map_or_else(|| default_positions(spec).len(), |p| p.len()) } else { 0 } as f64;
     // time; 4 per wheel; 3 per vehicle DOF; 6 per position (7 with the twist); 7 energy
     // terms; 4 per node (w, its rate and acceleration, and the rotation dw/dx).
-    let per_position = if spec.bridge.as_ref().is_some_and(|b| b.beam.has_torsion()) { 7.0 } else { 6.0 };
-    let per_step = 1.0 + 4.0 * n_wheels as f64 + 3.0 * n_vehicle_dofs as f64 + per_position * n_p + if o.energy { ENERGY_TERMS.len() as f64 } else { 0.0 };
+    // Only the histories `outputs.histories` asks for (`record/select.rs`).
+    let count = |r: std::ops::Range<usize>| req.histories[r].iter().filter(|&&h| h).count() as f64;
+    let twist = if spec.bridge.as_ref().is_some_and(|b| b.beam.has_torsion()) { count(10..11) } else { 0.0 };
+    let per_position = count(4..10) + twist;
+    let energy = if req.energy_history() { ENERGY_TERMS.len() as f64 } else { 0.0 };
+    let per_step = 1.0 + count(0..4) * n_wheels as f64 + count(11..14) * n_vehicle_dofs as f64 + per_position * n_p + energy;
     let nodal = if o.all_nodes && has_bridge { (n_steps / o.every.max(1)) as f64 + 1.0 } else { 0.0 } * (1.0 + 4.0 * n_nodes as f64);
     Ok(8.0 * (n_t * per_step + nodal))
 }
@@ -210,7 +213,8 @@ const POSITION_QUANTITIES: [(&str, &str); 6] = [
 pub struct Recorder<'a> {
     structure: Option<&'a dyn Structure>,
     every: usize,
-    histories: bool,
+    /// Some history is kept (`outputs.histories`; which ones: `req.histories`).
+    any_history: bool,
     history_every: usize,
     /// Time of the previous step (the contact work's trapezoidal rule).
     prev_time: f64,
@@ -261,9 +265,10 @@ pub struct Recorder<'a> {
     node_single: Option<(Vec<usize>, Vec<usize>, Vec<f64>)>,
     /// Scratch: one step's contact forces (the wheels' reducers take a row).
     wheel_values: Vec<f64>,
-    /// Influence vectors K^-1 N_p and K^-1 m_p, each n_b long.
-    psi_disp: Vec<Vec<f64>>,
-    psi_moment: Vec<Vec<f64>>,
+    /// Influence vectors K^-1 N_p and K^-1 m_p of each output position, interleaved by DOF:
+    /// `psi[p n_b + i] = [(K^-1 N_p)_i, (K^-1 m_p)_i]` (both quasi-static terms of a wheel in
+    /// one pass over its shape vector).
+    psi: Vec<[f64; 2]>,
     buf: Vec<f64>,
     work_power_prev: f64,
     work: f64,
@@ -320,8 +325,7 @@ impl<'a> Recorder<'a> {
         let mut disp_fn = Vec::new();
         let mut moment_fn = Vec::new();
         let mut twist_fn = Vec::new();
-        let mut psi_disp = Vec::new();
-        let mut psi_moment = Vec::new();
+        let mut psi = Vec::new();
         if let Some(s) = structure {
             let n_b = s.n_dof();
             let len = s.length();
@@ -363,8 +367,7 @@ impl<'a> Recorder<'a> {
                 }
                 s.factor(0.0, 0.0, 1.0)?.solve_in_place(&mut cols, 2 * n_p);
                 for p in 0..n_p {
-                    psi_disp.push(cols[p * n_b..(p + 1) * n_b].to_vec());
-                    psi_moment.push(cols[(n_p + p) * n_b..(n_p + p + 1) * n_b].to_vec());
+                    psi.extend((0..n_b).map(|i| [cols[p * n_b + i], cols[(n_p + p) * n_b + i]]));
                 }
             }
         }
@@ -407,8 +410,10 @@ impl<'a> Recorder<'a> {
             let recorded = req.vehicles.binary_search(&i).is_ok();
             let mut h = VehicleHistory { name: v.name.clone(), dof_names: v.dof_names.clone(), ..Default::default() };
             if recorded {
-                for a in [&mut h.displacement, &mut h.velocity, &mut h.acceleration] {
-                    reserve(a, n_t.saturating_mul(n))?;
+                for (q, a) in [&mut h.displacement, &mut h.velocity, &mut h.acceleration].into_iter().enumerate() {
+                    if req.vehicle_history(q) {
+                        reserve(a, n_t.saturating_mul(n))?;
+                    }
                 }
                 out.wheel_vehicle.extend(std::iter::repeat_n(i, n_w));
                 out.static_wheel_load.extend_from_slice(&static_loads[start..start + n_w]);
@@ -424,20 +429,27 @@ impl<'a> Recorder<'a> {
         let n_p = positions.len();
         out.output_positions = positions.clone();
         reserve(&mut out.time, n_t)?;
-        for v in [&mut out.contact_force, &mut out.wheel_position, &mut out.road_input, &mut out.deflection_under_wheel] {
-            reserve(v, n_t.saturating_mul(n_wheels))?;
+        for (k, v) in [&mut out.contact_force, &mut out.wheel_position, &mut out.road_input, &mut out.deflection_under_wheel].into_iter().enumerate() {
+            if req.wheel_history(k) {
+                reserve(v, n_t.saturating_mul(n_wheels))?;
+            }
         }
-        for v in [
+        for (q, v) in [
             &mut out.displacement,
             &mut out.velocity,
             &mut out.acceleration,
             &mut out.bending_moment,
             &mut out.static_displacement,
             &mut out.static_bending_moment,
-        ] {
-            reserve(v, n_t.saturating_mul(n_p))?;
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if req.position_history(q) {
+                reserve(v, n_t.saturating_mul(n_p))?;
+            }
         }
-        if has_torsion {
+        if has_torsion && req.twist_history() {
             reserve(&mut out.twist, n_t.saturating_mul(n_p))?;
         }
         out.contact_lost = vec![false; n_wheels];
@@ -446,7 +458,7 @@ impl<'a> Recorder<'a> {
         out.deck_peak_displacement = f64::NAN;
         out.deck_peak_x = f64::NAN;
         out.deck_peak_time = f64::NAN;
-        if o.energy {
+        if req.energy_history() {
             reserve(&mut out.energy, n_t.saturating_mul(ENERGY_TERMS.len()))?;
         }
         if o.history_every == 0 {
@@ -459,7 +471,7 @@ impl<'a> Recorder<'a> {
         Ok(Recorder {
             structure,
             every: o.every,
-            histories: o.histories,
+            any_history: req.any_history(),
             history_every: o.history_every,
             prev_time: 0.0,
             wheel_extremes: Extremes::new(if req.contact_force() { n_wheels } else { 0 }),
@@ -476,7 +488,8 @@ impl<'a> Recorder<'a> {
             position_values: vec![0.0; 6 * n_p],
             twist_extremes: Extremes::new(if req.twist() { twist_fn.len() } else { 0 }),
             all_nodes,
-            energy_on: o.energy,
+            // The energy terms are a history only: not computed when it is not kept.
+            energy_on: req.energy_history(),
             ev,
             n_wheels,
             static_loads,
@@ -490,8 +503,7 @@ impl<'a> Recorder<'a> {
             deck_peak_abs: -1.0,
             node_single,
             wheel_values: vec![0.0; n_wheels],
-            psi_disp,
-            psi_moment,
+            psi,
             buf: vec![0.0; n_b],
             work_power_prev: 0.0,
             work: 0.0,
@@ -500,190 +512,9 @@ impl<'a> Recorder<'a> {
             modal: None,
         })
     }
-
-    /// Take the stepper's current state: reductions every step, histories on the kept steps.
-    ///
-    /// The reducers take each group's row at once (`Extremes::update_row`), the output
-    /// positions' displacement, velocity and acceleration come from one pass over their
-    /// functional, and the deck-peak scan of an FE deck is a branch-free maximum over the
-    /// free nodes, with the node found again only on a step that raises the peak: the same
-    /// numbers as channel-by-channel updates (tested bit for bit against them), with a
-    /// quarter fewer instructions on the main job (README_BENCH.md, 2026-12-17).
-    pub fn record<C: RecordedCarrier>(&mut self, st: &CoupledStep<'_, C, NewmarkVehicle>) {
-        let t = st.time;
-        let keep = self.histories && st.step_index.is_multiple_of(self.history_every);
-        let o = &mut self.out;
-        if keep {
-            o.time.push(t);
-        }
-        // The wheel columns: the recorded vehicles' wheels, in order (`record/select.rs`).
-        let mut col = 0;
-        for &(a, b) in &self.wheel_ranges {
-            for (w, f) in st.wheels[a..b].iter().zip(self.wheel_values[col..col + (b - a)].iter_mut()) {
-                *f = w.contact_force;
-                if keep {
-                    o.contact_force.push(w.contact_force);
-                    o.wheel_position.push(w.x);
-                    o.road_input.push(w.r);
-                    o.deflection_under_wheel.push(w.w);
-                }
-                if (w.contact_force < 0.0 || w.separated) && !o.contact_lost[col] {
-                    o.contact_lost[col] = true;
-                    o.first_loss_time[col] = t;
-                }
-                col += 1;
-            }
-        }
-        if self.req.contact_force() {
-            self.wheel_extremes.update_row(t, &self.wheel_values);
-        }
-        let vehicles = st.vehicles();
-        let record_vehicle = |vh: &mut VehicleHistory, v: &NewmarkVehicle, ext: &mut [Extremes; 3]| {
-            for (e, values) in ext.iter_mut().zip([v.displacement(), v.velocity(), v.acceleration()]) {
-                e.update_row(t, values);
-            }
-            if keep {
-                // `extend` over copied elements, not `extend_from_slice`: a few values each,
-                // and the latter is a `memmove` call.
-                vh.displacement.extend(v.displacement().iter().copied());
-                vh.velocity.extend(v.velocity().iter().copied());
-                vh.acceleration.extend(v.acceleration().iter().copied());
-            }
-        };
-        if self.req.all_vehicles {
-            for ((vh, v), ext) in o.vehicles.iter_mut().zip(vehicles).zip(self.vehicle_extremes.iter_mut()) {
-                record_vehicle(vh, v, ext);
-            }
-        } else {
-            for (&i, ext) in self.req.vehicles.iter().zip(self.vehicle_extremes.iter_mut()) {
-                record_vehicle(&mut o.vehicles[i], &vehicles[i], ext);
-            }
-        }
-        let (y, yd, ydd) = match st.carrier() {
-            Some(c) => (c.displacement(), c.velocity(), c.acceleration()),
-            None => (&[][..], &[][..], &[][..]),
-        };
-        if self.modal.is_none() {
-            if let Some(m) = st.carrier().and_then(|c| c.modes()) {
-                fn terms(fs: &[Functional]) -> Vec<&[(usize, f64)]> {
-                    fs.iter().map(|f| &f.terms[..]).collect()
-                }
-                self.modal = Some(modal_readout::ModalReadout::new(m, &terms(&self.disp_fn), &terms(&self.moment_fn), &terms(&self.node_fn)));
-            }
-        }
-        let n_p = self.positions.len();
-        let need = self.position_needed;
-        let any_reduced = !self.position_reduced.is_empty();
-        if n_p > 0 && (keep || any_reduced) {
-            let pv = &mut self.position_values;
-            if let Some(m) = &self.modal {
-                // A carrier in modal coordinates: every quantity from the modal rows at once.
-                m.positions(y, yd, ydd, pv, n_p);
-            } else {
-                if keep || need[1] || need[2] {
-                    for p in 0..n_p {
-                        [pv[p], pv[n_p + p], pv[2 * n_p + p]] = self.disp_fn[p].apply3(y, yd, ydd);
-                    }
-                } else if need[0] {
-                    // `apply3`'s first sum alone: the same value.
-                    for p in 0..n_p {
-                        pv[p] = self.disp_fn[p].apply(y);
-                    }
-                }
-                if keep || need[3] {
-                    for p in 0..n_p {
-                        pv[3 * n_p + p] = self.moment_fn[p].apply(y);
-                    }
-                }
-            }
-            // Quasi-static response: the wheels' shape vectors are the stepper's own (same x);
-            // only the vehicles on the carrier have wheels with a shape (the others add no
-            // term), visited in contact order as over every wheel (every vehicle at t = 0,
-            // before the step has said which are on).
-            if let Some(c) = st.carrier().filter(|_| keep || need[4] || need[5]) {
-                for p in 0..n_p {
-                    let (mut sd, mut sm) = (0.0, 0.0);
-                    let first = st.step_index == 0;
-                    for (i, _) in st.vehicle_on_carrier().iter().enumerate().filter(|v| first || *v.1) {
-                        for j in st.vehicle_contacts(i) {
-                            let sh = c.shape_under(j);
-                            if sh.len == 0 {
-                                continue;
-                            }
-                            let load = -self.static_loads[j];
-                            sd += load * sh.dot(&self.psi_disp[p]);
-                            sm += load * sh.dot(&self.psi_moment[p]);
-                        }
-                    }
-                    pv[4 * n_p + p] = sd;
-                    pv[5 * n_p + p] = sm;
-                }
-            }
-            if self.position_reduced.len() == 6 {
-                self.position_extremes.update_row(t, pv);
-            } else if any_reduced {
-                for (k, &q) in self.position_reduced.iter().enumerate() {
-                    self.position_gather[k * n_p..(k + 1) * n_p].copy_from_slice(&pv[q * n_p..(q + 1) * n_p]);
-                }
-                self.position_extremes.update_row(t, &self.position_gather);
-            }
-            if keep {
-                for (q, h) in
-                    [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
-                        .into_iter()
-                        .enumerate()
-                {
-                    h.extend(pv[q * n_p..(q + 1) * n_p].iter().copied());
-                }
-            }
-        }
-        if !self.twist_fn.is_empty() && (keep || self.req.twist()) {
-            let reduce = self.twist_extremes.n_channels() > 0;
-            for (p, f) in self.twist_fn.iter().enumerate() {
-                let phi = f.apply(y);
-                if reduce {
-                    self.twist_extremes.update(p, t, phi);
-                }
-                if keep {
-                    o.twist.push(phi);
-                }
-            }
-            if reduce {
-                self.twist_extremes.end_step();
-            }
-        }
-        if self.req.deck_peak() {
-            if let Some(m) = self.modal.as_mut() {
-                if let Some((node, w)) = m.scan(y, self.deck_peak_abs) {
-                    self.deck_peak_abs = w.abs();
-                    (self.out.deck_peak_displacement, self.out.deck_peak_x, self.out.deck_peak_time) = (w, self.node_x[node], t);
-                }
-            } else {
-                self.scan_deck_peak(y, t);
-            }
-        }
-        let o = &mut self.out;
-        if self.all_nodes && st.step_index.is_multiple_of(self.every) {
-            o.nodal_time.push(t);
-            for f in &self.node_fn {
-                o.nodal_displacement.push(f.apply(y));
-            }
-            for f in &self.node_fn {
-                o.nodal_velocity.push(f.apply(yd));
-            }
-            for f in &self.node_fn {
-                o.nodal_acceleration.push(f.apply(ydd));
-            }
-            for f in &self.node_slope_fn {
-                o.nodal_rotation.push(f.apply(y));
-            }
-        }
-        if self.energy_on {
-            self.record_energy(st, keep);
-        }
-        self.prev_time = t;
-    }
 }
 
+// One step's recording (`Recorder::record`).
+mod per_step;
 // The deck-peak scan, the energy terms and the end of a run.
 mod finish;

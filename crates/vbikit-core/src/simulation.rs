@@ -149,11 +149,13 @@ pub struct OutputSpec {
     /// Record the energy terms and the work of the moving contacts each step.
     #[serde(default)]
     pub energy: bool,
-    /// Keep the per-step histories (time, wheels, output positions, vehicle DOFs, energy).
-    /// `false`: only the reductions (extremes with their times, RMS, dynamic amplification),
-    /// so memory stays flat in run length.
-    #[serde(default = "default_true")]
-    pub histories: bool,
+    /// Which per-step histories are kept (time, wheels, output positions, vehicle DOFs,
+    /// energy): `true` (default) every one, `false` none (only the reductions: extremes with
+    /// their times, RMS, dynamic amplification, so memory stays flat in run length), or a list
+    /// of history names (`record/select.rs`, [`crate::record::select::HISTORY_NAMES`]): only
+    /// those, the others empty (no rows), and the recorder does no work for them.
+    #[serde(default)]
+    pub histories: Histories,
     /// Keep every `history_every`-th step in the histories (decimation; the reductions still
     /// see every step).
     #[serde(default = "default_every")]
@@ -183,6 +185,37 @@ pub enum Selection<T> {
     List(Vec<T>),
 }
 
+/// `outputs.histories`: `true`, `false` or a list of history names (checked with the rest of
+/// the outputs, `record/select.rs`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Histories {
+    All(bool),
+    Only(Vec<String>),
+}
+
+impl Default for Histories {
+    fn default() -> Self {
+        Histories::All(true)
+    }
+}
+
+impl From<bool> for Histories {
+    fn from(keep: bool) -> Self {
+        Histories::All(keep)
+    }
+}
+
+impl Histories {
+    /// Some history is kept (`true`, or a list that is not empty).
+    pub fn any(&self) -> bool {
+        match self {
+            Histories::All(keep) => *keep,
+            Histories::Only(names) => !names.is_empty(),
+        }
+    }
+}
+
 fn default_every() -> usize {
     1
 }
@@ -195,7 +228,7 @@ impl Default for OutputSpec {
             all_nodes: false,
             every: 1,
             energy: false,
-            histories: true,
+            histories: Histories::All(true),
             history_every: 1,
             vehicles: None,
             reductions: None,
@@ -423,7 +456,9 @@ impl SimulationResult {
             ("road_input", "m", self.road_input),
             ("deflection_under_wheel", "m", self.deflection_under_wheel),
         ] {
-            t.push(NamedArray::f64(name, &["time", "wheel"], unit, h, &[n_t, n_w]));
+            // A history not asked for (`outputs.histories`) has no rows, its columns kept.
+            let rows = h.len().checked_div(n_w).unwrap_or(n_t);
+            t.push(NamedArray::f64(name, &["time", "wheel"], unit, h, &[rows, n_w]));
         }
         t.push(NamedArray::new("contact_lost", &["wheel"], "", Values::Bool(self.contact_lost), &[n_w]));
         t.push(NamedArray::f64("first_loss_time", &["wheel"], "s", self.first_loss_time, &[n_w]));
@@ -436,7 +471,8 @@ impl SimulationResult {
             ("static_displacement", "m", self.static_displacement),
             ("static_bending_moment", "N m", self.static_bending_moment),
         ] {
-            t.push(NamedArray::f64(name, &["time", "position"], unit, h, &[n_t, n_p]));
+            let rows = h.len().checked_div(n_p).unwrap_or(n_t);
+            t.push(NamedArray::f64(name, &["time", "position"], unit, h, &[rows, n_p]));
         }
         let n_twist = if self.twist.is_empty() { 0 } else { n_p };
         t.push(NamedArray::f64("twist", &["time", "position"], "rad", self.twist, &[n_t, n_twist]));

@@ -470,7 +470,8 @@ impl Recording {
             deflection: vec![0.0; n_c],
             zd: vec![0.0; offset],
             zdd: vec![0.0; offset],
-            histories: spec.outputs.histories,
+            // A list of history names keeps this path's histories (all of them) for now.
+            histories: spec.outputs.histories.any(),
             history_every: spec.outputs.history_every.max(1),
         }
     }

@@ -140,7 +140,7 @@ fn reductions_equal_the_histories_and_need_none() {
     assert_eq!(full.daf_displacement[0], peak(&full.displacement) / peak(&full.static_displacement));
 
     // Reductions only: no history at all, the same reductions and DAF bit for bit.
-    let lean = run(&lecture_case(None, OutputSpec { histories: false, ..OutputSpec::default() }));
+    let lean = run(&lecture_case(None, OutputSpec { histories: false.into(), ..OutputSpec::default() }));
     assert!(lean.time.is_empty() && lean.contact_force.is_empty() && lean.displacement.is_empty());
     assert!(lean.vehicles[0].acceleration.is_empty());
     assert_eq!(lean.reductions, full.reductions);
@@ -181,7 +181,7 @@ fn peak_bytes(spec: &SimulationSpec) -> usize {
 #[test]
 fn memory_of_a_reductions_only_run_is_flat_in_run_length() {
     let _serial = serial();
-    let lean = OutputSpec { histories: false, ..OutputSpec::default() };
+    let lean = OutputSpec { histories: false.into(), ..OutputSpec::default() };
     // 1e4 and 1e6 steps (the vehicle runs on past the deck on the smooth road).
     let short = peak_bytes(&lecture_case(Some(10.0), lean.clone()));
     let long = peak_bytes(&lecture_case(Some(1000.0), lean));

@@ -46,7 +46,7 @@ fn the_fast_engine_is_refused_direct_or_none_is_the_same_run() {
     assert!(rule.contains("directly") && rule.contains("\"direct\""), "{rule}");
     let run = |extra: Value| {
         let mut s = spec(tram("linearised_hertz"), 0.05, extra);
-        s.outputs.histories = true;
+        s.outputs.histories = true.into();
         PreparedModel::new(&s).unwrap().run(None, &mut |_, _| true).unwrap()
     };
     let (a, b) = (run(json!({})), run(json!({"engine": "direct"})));

@@ -214,7 +214,7 @@ fn a_vehicle_not_asked_for_is_retired_and_the_rest_is_unchanged_bit_for_bit() {
 
 #[test]
 fn only_the_reductions_asked_for_are_computed_and_they_equal_the_full_ones() {
-    let lean = OutputSpec { histories: false, ..OutputSpec::default() };
+    let lean = OutputSpec { histories: false.into(), ..OutputSpec::default() };
     let full = run(&traffic(1, lean.clone(), 12.0));
     let asked = OutputSpec { reductions: Some(Selection::List(vec!["displacement".into(), "daf".into()])), ..lean };
     let some = run(&traffic(1, asked, 12.0));
@@ -227,7 +227,7 @@ fn only_the_reductions_asked_for_are_computed_and_they_equal_the_full_ones() {
     assert_eq!((&some.daf_displacement, &some.daf_bending_moment), (&full.daf_displacement, &full.daf_bending_moment));
     assert!(full.deck_peak_displacement.is_finite() && some.deck_peak_displacement.is_nan());
     // Neither DAF nor deck peak asked for: NaN.
-    let none = OutputSpec { histories: false, reductions: Some(Selection::List(vec![])), ..OutputSpec::default() };
+    let none = OutputSpec { histories: false.into(), reductions: Some(Selection::List(vec![])), ..OutputSpec::default() };
     let none = run(&traffic(1, none, 12.0));
     assert!(none.reductions.is_empty());
     assert!(none.daf_displacement.iter().all(|d| d.is_nan()) && !none.daf_displacement.is_empty());
@@ -261,7 +261,7 @@ fn peak_bytes(spec: &SimulationSpec) -> usize {
 #[test]
 fn memory_of_a_run_asking_for_some_reductions_of_one_car_is_flat_in_run_length() {
     let lean = OutputSpec {
-        histories: false,
+        histories: false.into(),
         vehicles: Some(Selection::List(vec![0])),
         reductions: Some(Selection::List(vec!["displacement".into(), "contact_force".into(), "vehicles.acceleration".into()])),
         ..OutputSpec::default()

@@ -43,25 +43,49 @@ impl Extremes {
 
     /// Take one step's values of every channel (`xs[ch]` for channel `ch`, `xs.len()` channels
     /// at most) at time `t` [s] and end the step: the same comparisons and sums as
-    /// [`Extremes::update`] per channel then [`Extremes::end_step`], in one pass over the
-    /// channels without an index check per array (the recorder's reducers, every step).
-    #[inline]
+    /// [`Extremes::update`] per channel then [`Extremes::end_step`] (the recorder's reducers,
+    /// every step).
+    ///
+    /// Decision: a value inside `[min, max]` changes nothing but the sum of squares, because
+    /// `|peak| = max(|max|, |min|)` (the peak is the seen value of largest magnitude, which is
+    /// the maximum or the minimum). So two channels at a time are tested against their bounds
+    /// (`!(max >= x) | !(min <= x)`, two-lane SSE2, true for a NaN too) and only a pair with
+    /// a value outside takes the channel-by-channel rule of [`Extremes::update`]: the same
+    /// numbers bit for bit (tested against it), about 8 instructions a channel on a step that
+    /// moves no bound instead of 20. Inlined into its callers (the recorder's five groups):
+    /// the call and its five length checks cost as much as a few channels.
+    #[inline(always)]
     pub fn update_row(&mut self, t: f64, xs: &[f64]) {
         let n = xs.len().min(self.max.len());
+        let xs = &xs[..n];
         let (max, min) = (&mut self.max[..n], &mut self.min[..n]);
         let (peak, peak_time, sum_sq) = (&mut self.peak[..n], &mut self.peak_time[..n], &mut self.sum_sq[..n]);
-        for ch in 0..n {
+        #[cfg(not(target_arch = "x86_64"))]
+        let from = 0;
+        #[cfg(target_arch = "x86_64")]
+        let from = {
+            use std::arch::x86_64::{_mm_add_pd, _mm_cmpnge_pd, _mm_cmpnle_pd, _mm_loadu_pd, _mm_movemask_pd, _mm_mul_pd, _mm_or_pd, _mm_storeu_pd};
+            let m = n - n % 2;
+            for ch in (0..m).step_by(2) {
+                // SAFETY: SSE2 is part of x86_64; `ch + 2 <= m <= n`, the length of every slice.
+                let outside = unsafe {
+                    let x = _mm_loadu_pd(xs.as_ptr().add(ch));
+                    let s = _mm_add_pd(_mm_loadu_pd(sum_sq.as_ptr().add(ch)), _mm_mul_pd(x, x));
+                    _mm_storeu_pd(sum_sq.as_mut_ptr().add(ch), s);
+                    let out = _mm_or_pd(_mm_cmpnge_pd(_mm_loadu_pd(max.as_ptr().add(ch)), x), _mm_cmpnle_pd(_mm_loadu_pd(min.as_ptr().add(ch)), x));
+                    _mm_movemask_pd(out)
+                };
+                if outside != 0 {
+                    for c in ch..ch + 2 {
+                        bounds(&mut max[c], &mut min[c], &mut peak[c], &mut peak_time[c], t, xs[c]);
+                    }
+                }
+            }
+            m
+        };
+        for ch in from..n {
             let x = xs[ch];
-            if !(max[ch] >= x) {
-                max[ch] = x;
-            }
-            if !(min[ch] <= x) {
-                min[ch] = x;
-            }
-            if !(peak[ch].abs() >= x.abs()) {
-                peak[ch] = x;
-                peak_time[ch] = t;
-            }
+            bounds(&mut max[ch], &mut min[ch], &mut peak[ch], &mut peak_time[ch], t, x);
             sum_sq[ch] += x * x;
         }
         self.count += 1;
@@ -108,6 +132,22 @@ impl Extremes {
     }
 }
 
+/// [`Extremes::update`]'s rule for the maximum, the minimum and the peak of one channel.
+#[inline(always)]
+fn bounds(max: &mut f64, min: &mut f64, peak: &mut f64, peak_time: &mut f64, t: f64, x: f64) {
+    // `!(a >= b)` also replaces the initial NaN.
+    if !(*max >= x) {
+        *max = x;
+    }
+    if !(*min <= x) {
+        *min = x;
+    }
+    if !(peak.abs() >= x.abs()) {
+        *peak = x;
+        *peak_time = t;
+    }
+}
+
 impl crate::checkpoint::RunState for Extremes {
     fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
         for v in [&self.max, &self.min, &self.peak, &self.peak_time, &self.sum_sq] {
@@ -146,7 +186,9 @@ mod tests {
     #[test]
     fn a_row_update_equals_the_channel_updates() {
         // Reference: `update` per channel then `end_step`; NaN first values and ties included.
-        let rows = [[f64::NAN, 1.0, -2.0], [0.5, -1.0, 2.0], [-0.5, 3.0, -2.0], [0.5, f64::NAN, 1.0]];
+        let mut rows = vec![[f64::NAN, 1.0, -2.0], [0.5, -1.0, 2.0], [-0.5, 3.0, -2.0], [0.5, f64::NAN, 1.0], [0.0, -0.0, 0.0], [-0.0, 0.0, -0.0]];
+        // Pairs of channels inside and outside their bounds, in every combination.
+        rows.extend((0..40).map(|k| [(k as f64 * 0.7).sin() * (1.0 + k as f64 * 0.05), (k as f64 * 1.3).cos(), -0.0]));
         let (mut a, mut b) = (Extremes::new(3), Extremes::new(3));
         for (k, row) in rows.iter().enumerate() {
             let t = 0.1 * k as f64;

@@ -4,19 +4,28 @@
 //!
 //! Decisions:
 //! - Every functional `sum_t c_t y[i_t]` of the physical DOFs becomes the row
-//!   `sum_t c_t Phi[i_t, :]` once per run; a position's w, w', w'' are one pass over its row.
+//!   `sum_t c_t Phi[i_t, :]` once per run; a position's w, w', w'' and its bending moment are
+//!   one pass over the modes ([`ModalReadout::positions`]: the position's two rows and the
+//!   three state vectors loaded once, four two-lane sums), with the same sums in the same
+//!   order as the two-lane `dot3` and `dot` of `linalg/lanes.rs` (tested bit for bit).
 //! - The deck-peak scan needs `|w|` at every node only on a step that can raise the peak.
-//!   With `S = sum_k c_k |q_k|` (`c_k`: the largest `|Phi|` of mode `k` over the nodes) no node
-//!   exceeds `S`, so a step with `S` (plus a round-off margin) at or below the peak reads no
-//!   node. Otherwise the first [`LEAD`] modes are summed at every node and the rest bounded by
-//!   their part of `S`; only nodes whose bound passes the peak are evaluated in full. The
-//!   margin covers the round-off of the full sums (`4 n eps S`), so the peak, its node and its
-//!   time are exactly those of evaluating every node every step (the first node in node order
-//!   that raises it).
+//!   With `c_k` the largest `|Phi|` of mode `k` over the nodes, `S = sum_k c_k |q_k|` bounds
+//!   every node, so a step with `S` (plus a round-off margin) at or below the peak reads no
+//!   node. Otherwise the nodes are walked in decreasing `|Phi_i0|` (mode 0, the first bending
+//!   mode, carries the deflection): node `i` is bounded by `|Phi_i0| |q_0| + sum_{k>=1} c_k
+//!   |q_k|`, so the walk stops at the first node whose bound is at or below the peak (every
+//!   later one has a smaller bound). A walked node has its first [`LEAD`] modes summed and the
+//!   rest bounded by their part of `S`; only a node whose bound passes the peak is summed in
+//!   full. The margin covers the round-off of the full sums and of the bounds (`4 n eps S`),
+//!   so the peak, its node and its time are exactly those of evaluating every node every step
+//!   in node order (of the nodes above the old peak, the largest `|w|`, the first in node order
+//!   among equal ones; tested against that scan). While the peak rises (half of a crossing)
+//!   this reads the few nodes near the deflection's crest instead of every node's leading
+//!   modes.
 
 use crate::structure::SpectralModes;
 
-/// Modes summed exactly at every node before the bound (the low modes carry the deflection).
+/// Modes summed exactly at a walked node before the bound (the low modes carry the deflection).
 const LEAD: usize = 4;
 
 /// The recorder's functionals in modal form (see the module doc).
@@ -28,16 +37,17 @@ pub(super) struct ModalReadout {
     moment: Vec<f64>,
     /// Every node's w row (zero for a restrained node).
     nodes: Vec<f64>,
-    /// Nodes that read a coordinate, in node order.
-    free: Vec<usize>,
-    /// `lead[k * free.len() + i]`: mode `k < LEAD` of free node `i`.
+    /// The nodes that read a coordinate, in decreasing `|Phi_i0|` (node order among equal
+    /// ones), with `|Phi_i0|` and the node's first [`LEAD`] modes (`lead[LEAD r + k]` for the
+    /// `r`-th node of the walk).
+    walk: Vec<usize>,
+    walk_a0: Vec<f64>,
     lead: Vec<f64>,
     /// Per mode, the largest `|Phi|` over the nodes.
     cmax: Vec<f64>,
-    partial: Vec<f64>,
 }
 
-use crate::linalg::lanes::{abs_weighted_sum, dot, dot3};
+use crate::linalg::lanes::{abs_weighted_sum, dot};
 
 impl ModalReadout {
     /// From the term lists of the recorder's position (displacement, moment) and node
@@ -46,75 +56,225 @@ impl ModalReadout {
         let n = modes.n();
         let rows = |fs: &[&[(usize, f64)]]| fs.iter().flat_map(|t| modes.modal_row(t)).collect::<Vec<f64>>();
         let node_rows = rows(nodes);
-        let free: Vec<usize> = (0..nodes.len()).filter(|&i| !nodes[i].is_empty()).collect();
-        let lead_n = LEAD.min(n);
-        let mut lead = vec![0.0; lead_n * free.len()];
+        let mut walk: Vec<usize> = (0..nodes.len()).filter(|&i| !nodes[i].is_empty()).collect();
         let mut cmax = vec![0.0f64; n];
-        for (f, &i) in free.iter().enumerate() {
-            let row = &node_rows[i * n..(i + 1) * n];
-            for k in 0..n {
-                cmax[k] = cmax[k].max(row[k].abs());
-            }
-            for k in 0..lead_n {
-                lead[k * free.len() + f] = row[k];
+        for &i in &walk {
+            for (c, p) in cmax.iter_mut().zip(&node_rows[i * n..(i + 1) * n]) {
+                *c = c.max(p.abs());
             }
         }
-        ModalReadout { n, disp: rows(disp), moment: rows(moment), nodes: node_rows, partial: vec![0.0; free.len()], free, lead, cmax }
+        let a0 = |i: usize| if n > 0 { node_rows[i * n].abs() } else { 0.0 };
+        // Stable: node order among equal `|Phi_i0|`.
+        walk.sort_by(|&a, &b| a0(b).total_cmp(&a0(a)));
+        let walk_a0 = walk.iter().map(|&i| a0(i)).collect();
+        let lead_n = LEAD.min(n);
+        let mut lead = vec![0.0; LEAD * walk.len()];
+        for (r, &i) in walk.iter().enumerate() {
+            lead[LEAD * r..LEAD * r + lead_n].copy_from_slice(&node_rows[i * n..i * n + lead_n]);
+        }
+        ModalReadout { n, disp: rows(disp), moment: rows(moment), nodes: node_rows, walk, walk_a0, lead, cmax }
     }
 
-    /// The displacement, velocity and acceleration (one pass over each row) and the bending
-    /// moment at the `n_p` output positions into `pv[0..4 n_p]` (quantity-major, as the
-    /// recorder's row).
+    /// The displacement, velocity and acceleration and the bending moment at the `n_p` output
+    /// positions into `pv[0..4 n_p]` (quantity-major, as the recorder's row).
     pub(super) fn positions(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) {
         let n = self.n;
         let (y, yd, ydd) = (&y[..n], &yd[..n], &ydd[..n]);
+        let pv = &mut pv[..4 * n_p];
         for p in 0..n_p {
-            [pv[p], pv[n_p + p], pv[2 * n_p + p]] = dot3(&self.disp[p * n..(p + 1) * n], y, yd, ydd);
-            pv[3 * n_p + p] = dot(&self.moment[p * n..(p + 1) * n], y);
+            [pv[p], pv[n_p + p], pv[2 * n_p + p], pv[3 * n_p + p]] = dot3_and_dot(&self.disp[p * n..(p + 1) * n], &self.moment[p * n..(p + 1) * n], y, yd, ydd);
+        }
+    }
+
+    /// The displacement alone at the `n_p` output positions into `pv[0..n_p]` (the same values
+    /// as [`ModalReadout::positions`]).
+    pub(super) fn displacements(&self, y: &[f64], pv: &mut [f64], n_p: usize) {
+        let n = self.n;
+        let y = &y[..n];
+        for (p, v) in pv[..n_p].iter_mut().enumerate() {
+            *v = dot(&self.disp[p * n..(p + 1) * n], y);
         }
     }
 
     /// The deck-peak scan of one step: `Some((node, w))` of the node that raises the peak
     /// `peak_abs` (-1 before the first step: every node is read), `None` if none does.
-    pub(super) fn scan(&mut self, y: &[f64], peak_abs: f64) -> Option<(usize, f64)> {
+    pub(super) fn scan(&self, y: &[f64], peak_abs: f64) -> Option<(usize, f64)> {
         let n = self.n;
         let y = &y[..n];
-        let mut best: Option<(usize, f64)> = None;
-        let mut peak = peak_abs;
-        if peak_abs < 0.0 {
-            for i in 0..self.nodes.len() / n.max(1) {
-                let w = dot(&self.nodes[i * n..(i + 1) * n], y);
-                if w.abs() > peak {
-                    peak = w.abs();
-                    best = Some((i, w));
-                }
-            }
-            return best;
+        if peak_abs < 0.0 || n == 0 {
+            return self.scan_all(y, peak_abs);
         }
         let lead_n = LEAD.min(n);
-        let head = abs_weighted_sum(&self.cmax[..lead_n], &y[..lead_n]);
+        // S = c_0 |q_0| + (modes 1..LEAD) + tail (modes LEAD..): sums of non-negative terms.
         let tail = abs_weighted_sum(&self.cmax[lead_n..], &y[lead_n..]);
-        let total = head + tail;
+        let mut mid = 0.0;
+        for k in 1..lead_n {
+            mid += self.cmax[k] * y[k].abs();
+        }
+        let after0 = mid + tail;
+        let y0 = y[0].abs();
+        let total = self.cmax[0] * y0 + after0;
         let margin = 4.0 * n as f64 * f64::EPSILON * total;
-        if total + margin <= peak {
+        if total + margin <= peak_abs {
             return None;
         }
-        let nf = self.free.len();
-        let part = &mut self.partial[..nf];
-        part.fill(0.0);
-        for k in 0..lead_n {
-            let (col, yk) = (&self.lead[k * nf..(k + 1) * nf], y[k]);
-            part.iter_mut().zip(col).for_each(|(p, c)| *p += c * yk);
-        }
-        for (f, &i) in self.free.iter().enumerate() {
-            if part[f].abs() + tail + margin > peak {
+        let mut best: Option<(usize, f64)> = None;
+        let mut best_abs = peak_abs;
+        for (r, (&i, &a0)) in self.walk.iter().zip(&self.walk_a0).enumerate() {
+            if a0 * y0 + after0 + margin <= peak_abs {
+                break;
+            }
+            let lead = &self.lead[LEAD * r..LEAD * r + lead_n];
+            let mut part = 0.0;
+            for (c, q) in lead.iter().zip(y) {
+                part += c * q;
+            }
+            if part.abs() + tail + margin > peak_abs {
                 let w = dot(&self.nodes[i * n..(i + 1) * n], y);
-                if w.abs() > peak {
-                    peak = w.abs();
+                // The largest |w| above the old peak, the first node among equal ones.
+                if w.abs() > best_abs || (w.abs() == best_abs && best.is_some_and(|(b, _)| i < b)) {
+                    best_abs = w.abs();
                     best = Some((i, w));
                 }
             }
         }
         best
+    }
+
+    /// Every node read, in node order (the first step, and the reference of the tests).
+    fn scan_all(&self, y: &[f64], peak_abs: f64) -> Option<(usize, f64)> {
+        let n = self.n;
+        let mut best: Option<(usize, f64)> = None;
+        let mut peak = peak_abs;
+        for i in 0..self.nodes.len() / n.max(1) {
+            let w = dot(&self.nodes[i * n..(i + 1) * n], y);
+            if w.abs() > peak {
+                peak = w.abs();
+                best = Some((i, w));
+            }
+        }
+        best
+    }
+}
+
+/// `[d . y, d . yd, d . ydd, m . y]` in one pass over the modes: per sum the two-lane
+/// accumulation of `linalg/lanes.rs` (even and odd entries apart, an odd last entry into the
+/// first lane, the lanes added at the end), so each equals `dot3` / `dot` bit for bit.
+#[inline]
+fn dot3_and_dot(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64]) -> [f64; 4] {
+    let n = y.len();
+    let (d, mo, yd, ydd) = (&d[..n], &m[..n], &yd[..n], &ydd[..n]);
+    let m2 = n - n % 2;
+    #[allow(unused_assignments)]
+    let mut acc = [[0.0f64; 2]; 4];
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_setzero_pd, _mm_storeu_pd};
+        // SAFETY: SSE2 is part of x86_64; every load reads two entries below `m2 <= n`, the
+        // length of every slice; the stores write two f64 into each `acc` row.
+        unsafe {
+            let (mut a0, mut a1, mut a2, mut a3) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
+            for k in (0..m2).step_by(2) {
+                let (dv, yv) = (_mm_loadu_pd(d.as_ptr().add(k)), _mm_loadu_pd(y.as_ptr().add(k)));
+                a0 = _mm_add_pd(a0, _mm_mul_pd(dv, yv));
+                a1 = _mm_add_pd(a1, _mm_mul_pd(dv, _mm_loadu_pd(yd.as_ptr().add(k))));
+                a2 = _mm_add_pd(a2, _mm_mul_pd(dv, _mm_loadu_pd(ydd.as_ptr().add(k))));
+                a3 = _mm_add_pd(a3, _mm_mul_pd(_mm_loadu_pd(mo.as_ptr().add(k)), yv));
+            }
+            for (a, v) in acc.iter_mut().zip([a0, a1, a2, a3]) {
+                _mm_storeu_pd(a.as_mut_ptr(), v);
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    for k in (0..m2).step_by(2) {
+        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
+            a[0] += r[k] * v[k];
+            a[1] += r[k + 1] * v[k + 1];
+        }
+    }
+    if m2 < n {
+        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
+            a[0] += r[m2] * v[m2];
+        }
+    }
+    acc.map(|a| a[0] + a[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::lanes::dot3;
+
+    #[test]
+    fn the_fused_position_pass_equals_dot3_and_dot() {
+        for n in 0..11usize {
+            let v = |s: f64| (0..n).map(|k| ((k as f64 + 1.0) * s).sin() * 10f64.powi(-(k as i32))).collect::<Vec<f64>>();
+            let (d, m, y, yd, ydd) = (v(0.3), v(1.1), v(2.3), v(-0.7), v(5.9));
+            let [a, b, c, e] = dot3_and_dot(&d, &m, &y, &yd, &ydd);
+            let [ra, rb, rc] = dot3(&d, &y, &yd, &ydd);
+            assert_eq!([a, b, c, e].map(f64::to_bits), [ra, rb, rc, dot(&m, &y)].map(f64::to_bits), "n = {n}");
+        }
+    }
+
+    /// A readout over made-up node rows (a decaying sine basis on 13 nodes, two of them
+    /// restrained), without modes.
+    fn readout(n: usize) -> ModalReadout {
+        let n_nodes = 13;
+        let mut nodes = vec![0.0; n_nodes * n];
+        for i in 1..n_nodes - 1 {
+            for k in 0..n {
+                nodes[i * n + k] = ((k + 1) as f64 * std::f64::consts::PI * i as f64 / (n_nodes - 1) as f64).sin() / (1 + k * k) as f64;
+            }
+        }
+        // Mirrored nodes (i, 12 - i) have equal |w| in the symmetric modes (ties).
+        let mut walk: Vec<usize> = (1..n_nodes - 1).collect();
+        let mut cmax = vec![0.0f64; n];
+        for &i in &walk {
+            for k in 0..n {
+                cmax[k] = cmax[k].max(nodes[i * n + k].abs());
+            }
+        }
+        walk.sort_by(|&a, &b| nodes[b * n].abs().total_cmp(&nodes[a * n].abs()));
+        let walk_a0 = walk.iter().map(|&i| nodes[i * n].abs()).collect();
+        let lead_n = LEAD.min(n);
+        let mut lead = vec![0.0; LEAD * walk.len()];
+        for (r, &i) in walk.iter().enumerate() {
+            lead[LEAD * r..LEAD * r + lead_n].copy_from_slice(&nodes[i * n..i * n + lead_n]);
+        }
+        ModalReadout { n, disp: vec![], moment: vec![], nodes, walk, walk_a0, lead, cmax }
+    }
+
+    #[test]
+    fn the_bounded_scan_equals_the_scan_of_every_node() {
+        for n in [1usize, 3, 4, 6, 9] {
+            let r = readout(n);
+            let (mut peak_a, mut peak_b) = (-1.0f64, -1.0f64);
+            let (mut at_a, mut at_b) = (None, None);
+            for step in 0..400 {
+                let t = step as f64 * 0.01;
+                // A growing, travelling deflection with high-mode content; exact symmetry on
+                // some steps (only the symmetric modes), so that mirrored nodes tie.
+                let y: Vec<f64> = (0..n)
+                    .map(|k| {
+                        let sym = step % 7 == 0 && k % 2 == 1;
+                        if sym {
+                            0.0
+                        } else {
+                            (1.0 + t) * ((k as f64 + 1.0) * t + k as f64).cos() * 0.5f64.powi(k as i32)
+                        }
+                    })
+                    .collect();
+                if let Some((i, w)) = r.scan(&y, peak_a) {
+                    peak_a = w.abs();
+                    at_a = Some((i, w.to_bits(), step));
+                }
+                if let Some((i, w)) = r.scan_all(&y, peak_b) {
+                    peak_b = w.abs();
+                    at_b = Some((i, w.to_bits(), step));
+                }
+                assert_eq!(at_a, at_b, "n = {n}, step {step}");
+            }
+        }
     }
 }

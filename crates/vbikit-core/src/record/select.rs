@@ -18,9 +18,18 @@
 //!   moment, computed for it whether listed or not) and `deck_peak` (the scan of every node).
 //!   A name the run has no channels for (positions without a bridge, twist without torsion)
 //!   gives no entries. Left-out `daf` and `deck_peak` are NaN.
+//! - `outputs.histories` is `true` (every history), `false` (none) or a list of names from
+//!   [`HISTORY_NAMES`]: the result's history arrays (`contact_force`, ..., `twist`, `energy`),
+//!   with `vehicles.q` for every selected vehicle's `vehicles[i].q`. The time axis is kept
+//!   whenever one history is; an array not listed has no rows (shape `0 x n`, its columns
+//!   kept), and the recorder neither computes nor stores it on a kept step (what a step
+//!   computes is what the listed histories and the asked reductions need). `energy` is the
+//!   history of `outputs.energy`, listed only with it (refused otherwise: it would record
+//!   nothing). An empty list is `false`. The reductions are asked for separately
+//!   (`outputs.reductions`) and see every step either way.
 
 use crate::error::{CoreError, Result};
-use crate::simulation::{OutputSpec, Selection};
+use crate::simulation::{Histories, OutputSpec, Selection};
 
 /// Every name `outputs.reductions` accepts, in the order of the result's reductions.
 pub const REDUCTION_NAMES: [&str; 13] = [
@@ -39,6 +48,25 @@ pub const REDUCTION_NAMES: [&str; 13] = [
     "deck_peak",
 ];
 
+/// Every name `outputs.histories` accepts, in the order of the result's arrays.
+pub const HISTORY_NAMES: [&str; 15] = [
+    "contact_force",
+    "wheel_position",
+    "road_input",
+    "deflection_under_wheel",
+    "displacement",
+    "velocity",
+    "acceleration",
+    "bending_moment",
+    "static_displacement",
+    "static_bending_moment",
+    "twist",
+    "vehicles.displacement",
+    "vehicles.velocity",
+    "vehicles.acceleration",
+    "energy",
+];
+
 /// The resolved choice (see the module doc).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Requested {
@@ -48,6 +76,8 @@ pub struct Requested {
     pub all_vehicles: bool,
     /// Per entry of [`REDUCTION_NAMES`]: listed (or all by default).
     pub reductions: [bool; 13],
+    /// Per entry of [`HISTORY_NAMES`]: kept (all with `histories = true`, none with `false`).
+    pub histories: [bool; 15],
 }
 
 impl Requested {
@@ -70,6 +100,29 @@ impl Requested {
     }
     pub fn deck_peak(&self) -> bool {
         self.reductions[12]
+    }
+    /// Some history is kept (then so is the time axis).
+    pub fn any_history(&self) -> bool {
+        self.histories.iter().any(|&h| h)
+    }
+    /// The history of wheel quantity `k` (contact force, wheel position, road input,
+    /// deflection under the wheel).
+    pub fn wheel_history(&self, k: usize) -> bool {
+        self.histories[k]
+    }
+    /// The history of position quantity `q` (the order of `POSITION_QUANTITIES`).
+    pub fn position_history(&self, q: usize) -> bool {
+        self.histories[4 + q]
+    }
+    pub fn twist_history(&self) -> bool {
+        self.histories[10]
+    }
+    /// The history of vehicle quantity `q` (displacement, velocity, acceleration).
+    pub fn vehicle_history(&self, q: usize) -> bool {
+        self.histories[11 + q]
+    }
+    pub fn energy_history(&self) -> bool {
+        self.histories[14]
     }
 }
 
@@ -127,7 +180,33 @@ pub fn resolve(o: &OutputSpec, n_vehicles: usize) -> Result<Requested> {
             r
         }
     };
-    Ok(Requested { vehicles, all_vehicles, reductions })
+    let histories = match &o.histories {
+        Histories::All(keep) => [*keep; 15],
+        Histories::Only(list) => {
+            let mut h = [false; 15];
+            for (k, name) in list.iter().enumerate() {
+                let field = format!("outputs.histories[{k}]");
+                let Some(q) = HISTORY_NAMES.iter().position(|n| n == name) else {
+                    return Err(CoreError::config(field, format!("{name:?}"), format!("must be one of {}", HISTORY_NAMES.join(", "))));
+                };
+                if h[q] {
+                    return Err(CoreError::config(field, format!("{name:?}"), "is listed twice"));
+                }
+                if q == 14 && !o.energy {
+                    return Err(CoreError::config(field, format!("{name:?}"), "needs outputs.energy = true (the energy terms are recorded only then)"));
+                }
+                h[q] = true;
+            }
+            h
+        }
+    };
+    // Without `outputs.energy` there is no energy history to keep.
+    let histories = {
+        let mut h = histories;
+        h[14] &= o.energy;
+        h
+    };
+    Ok(Requested { vehicles, all_vehicles, reductions, histories })
 }
 
 /// Per vehicle: is its response asked for (never retired by the coupled step)?
@@ -164,6 +243,26 @@ mod tests {
         assert_eq!(asked_vehicles(&outputs(Some(Selection::List(vec![1])), None), 3).unwrap(), vec![false, true, false]);
         let energy = OutputSpec { energy: true, vehicles: Some(Selection::List(vec![])), ..OutputSpec::default() };
         assert_eq!(asked_vehicles(&energy, 2).unwrap(), vec![true, true]);
+    }
+
+    #[test]
+    fn histories_by_name() {
+        let only = |names: &[&str], energy: bool| OutputSpec { histories: Histories::Only(names.iter().map(|s| s.to_string()).collect()), energy, ..OutputSpec::default() };
+        let r = resolve(&OutputSpec::default(), 1).unwrap();
+        assert!(r.histories[..14].iter().all(|&h| h) && !r.energy_history() && r.any_history());
+        let r = resolve(&OutputSpec { histories: false.into(), energy: true, ..OutputSpec::default() }, 1).unwrap();
+        assert_eq!(r.histories, [false; 15]);
+        let r = resolve(&only(&["displacement", "contact_force", "vehicles.acceleration"], false), 1).unwrap();
+        assert!(r.wheel_history(0) && !r.wheel_history(1) && r.position_history(0) && !r.position_history(1));
+        assert!(r.vehicle_history(2) && !r.vehicle_history(0) && !r.twist_history() && r.any_history());
+        assert!(!resolve(&only(&[], false), 1).unwrap().any_history());
+        assert!(resolve(&only(&["energy"], true), 1).unwrap().energy_history());
+        let e = resolve(&only(&["displacement", "peak"], false), 1).unwrap_err().to_string();
+        assert!(e.contains("outputs.histories[1]") && e.contains("\"peak\"") && e.contains("deflection_under_wheel"), "{e}");
+        let e = resolve(&only(&["velocity", "velocity"], false), 1).unwrap_err().to_string();
+        assert!(e.contains("outputs.histories[1]") && e.contains("twice"), "{e}");
+        let e = resolve(&only(&["energy"], false), 1).unwrap_err().to_string();
+        assert!(e.contains("outputs.histories[0]") && e.contains("outputs.energy"), "{e}");
     }
 
     #[test]

@@ -88,7 +88,7 @@ impl Recorder<'_> {
 
     /// Columns of the `twist` history of the whole run (0 without torsion or histories).
     pub(crate) fn twist_columns(&self) -> usize {
-        if self.histories {
+        if self.any_history && self.req.twist_history() {
             self.twist_fn.len()
         } else {
             0
