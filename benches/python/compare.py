@@ -13,6 +13,11 @@
    beta = 1/4) step, so they must agree to round-off (<= 1e-6 is required; a larger
    difference means one of the two is wrong, and the script then runs the quasi-static
    check on both to say which).
+   vbikit runs it twice over, interleaved: with the default outputs (every history and
+   reduction, the deck-peak scan) and with outputs written only for what the numpy baseline
+   computes (``Outputs(histories=["displacement", "contact_force"], reductions=[])``: the
+   midspan displacement and contact-force histories), and the script prints both ratios;
+   the second run's arrays must equal the first's bit for bit.
 2. A bridge-size sweep (20 .. 2000 elements, same 100 m beam) timing vbikit per step over the
    full crossing, minus its fixed set-up cost (a 1-step run), to show the linear growth; and
    the dense baseline per step on short runs, to show its cubic growth.
@@ -42,8 +47,13 @@ MS, D1, D2, MU, CS, KS, KU = 9000.0, 1.75, 1.75, 500.0, 2000.0, 4500.0, 60000.0
 L, EI, RHOA, V, DT = 100.0, 156e9, 3000.0, 10.0, 1e-3
 
 
-def vbikit_runner(n_el: int = 20, speed: float = V, dt: float = DT, duration=None):
-    """A zero-argument function running the case in vbikit; returns (time, midspan, contact_force, n_steps)."""
+#: What the numpy baseline computes: the midspan displacement and contact-force histories.
+ASKED = {"histories": ["displacement", "contact_force"], "reductions": []}
+
+
+def vbikit_runner(n_el: int = 20, speed: float = V, dt: float = DT, duration=None, outputs=None):
+    """A zero-argument function running the case in vbikit; returns (time, midspan, contact_force, n_steps).
+    ``outputs``: keyword arguments of ``vb.Outputs`` (default: the default outputs)."""
     import vbikit as vb
     if hasattr(vb, "simulate") and hasattr(vb, "HalfCar"):
         car = vb.HalfCar(sprung_mass=MS, front_distance=D1, rear_distance=D2,
@@ -54,7 +64,8 @@ def vbikit_runner(n_el: int = 20, speed: float = V, dt: float = DT, duration=Non
                          front_tyre_damping=0.0, rear_tyre_damping=0.0,
                          pitch_inertia=MS * D1 * D2)
         bridge = vb.Bridge(vb.Beam.uniform(L, n_el, flexural_rigidity=EI, mass_per_length=RHOA))
-        sim = vb.Simulation(bridge, [vb.VehicleRun(car, speed=speed)], time_step=dt, duration=duration)
+        extra = {"outputs": vb.Outputs(**outputs)} if outputs else {}
+        sim = vb.Simulation(bridge, [vb.VehicleRun(car, speed=speed)], time_step=dt, duration=duration, **extra)
 
         def run():
             r = vb.simulate(sim, progress=False)
@@ -80,6 +91,8 @@ def vbikit_runner(n_el: int = 20, speed: float = V, dt: float = DT, duration=Non
         "time_step": dt,
         "duration": duration,
     }
+    if outputs:
+        spec["outputs"] = dict(outputs)
     js = json.dumps(spec)
 
     def run():
@@ -104,18 +117,25 @@ def timed(fn, repeats: int):
 def timed_interleaved(fast, fast_repeats: int, slow, slow_repeats: int):
     """Median wall times of `fast` and `slow`, their runs interleaved (a share of the fast
     runs before each slow run): on a shared machine the load changes from second to second,
-    and timing one code after the other would put the two under different loads."""
-    fast_times, slow_times, fast_out, slow_out = [], [], None, None
+    and timing one code after the other would put the two under different loads. `fast` may
+    be a list of functions, run one after the other in each turn (then the medians, the
+    times and the outputs of `fast` are lists too)."""
+    fasts = fast if isinstance(fast, list) else [fast]
+    fast_times, slow_times, fast_out, slow_out = [[] for _ in fasts], [], [None] * len(fasts), None
     per_slow = -(-fast_repeats // slow_repeats)  # ceil
     for _ in range(slow_repeats):
         for _ in range(per_slow):
-            t0 = time.perf_counter()
-            fast_out = fast()
-            fast_times.append(time.perf_counter() - t0)
+            for k, f in enumerate(fasts):
+                t0 = time.perf_counter()
+                fast_out[k] = f()
+                fast_times[k].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         slow_out = slow()
         slow_times.append(time.perf_counter() - t0)
-    return (statistics.median(fast_times), fast_times, statistics.median(slow_times), slow_times, fast_out, slow_out)
+    medians = [statistics.median(t) for t in fast_times]
+    if not isinstance(fast, list):
+        medians, fast_times, fast_out = medians[0], fast_times[0], fast_out[0]
+    return (medians, fast_times, statistics.median(slow_times), slow_times, fast_out, slow_out)
 
 
 def banner(msg: str):
@@ -147,15 +167,23 @@ def quasi_static_check():
 
 def main_job(repeats: int, baseline_repeats: int) -> dict:
     print("=== main job: half car at 10 m/s over the 100 m, 20-element beam, dt = 1e-3 s ===")
-    run_vb = vbikit_runner()
-    run_vb()  # warm-up (import, first allocation)
-    t_vb, all_vb, t_np, all_np, (tv, mid_vb, P_vb, n_steps), r = timed_interleaved(run_vb, repeats, bn.simulate_dense, baseline_repeats)
+    run_vb, run_asked = vbikit_runner(), vbikit_runner(outputs=ASKED)
+    run_vb(), run_asked()  # warm-up (import, first allocation)
+    ((t_vb, t_asked), (all_vb, all_asked), t_np, all_np, ((tv, mid_vb, P_vb, n_steps), asked), r) = timed_interleaved(
+        [run_vb, run_asked], repeats, bn.simulate_dense, baseline_repeats)
     print(f"steps: vbikit {n_steps}, numpy {r['n_steps']}  (runs interleaved, so both see the same machine load)")
     print(f"vbikit   median {t_vb * 1e3:9.2f} ms over {repeats} runs  ({t_vb / n_steps * 1e6:8.2f} us/step)  "
           f"[{', '.join(f'{x * 1e3:.1f}' for x in all_vb)}]")
+    print(f"  asked  median {t_asked * 1e3:9.2f} ms over {repeats} runs  ({t_asked / n_steps * 1e6:8.2f} us/step)  "
+          f"[{', '.join(f'{x * 1e3:.1f}' for x in all_asked)}]  (outputs: {ASKED})")
     print(f"numpy    median {t_np * 1e3:9.2f} ms over {baseline_repeats} runs  ({t_np / r['n_steps'] * 1e6:8.2f} us/step)  "
           f"[{', '.join(f'{x * 1e3:.0f}' for x in all_np)}]")
-    print(f"speed ratio numpy / vbikit = {t_np / t_vb:.1f}x")
+    print(f"speed ratio numpy / vbikit = {t_np / t_vb:.1f}x (default outputs), "
+          f"{t_np / t_asked:.1f}x (only what the baseline computes)")
+    same = all(np.array_equal(a, b) for a, b in zip((tv, mid_vb, P_vb), asked[:3]))
+    print(f"asked-for arrays equal to the default run's bit for bit: {same}")
+    if not same:
+        banner("THE ASKED-FOR RUN DIFFERS FROM THE DEFAULT RUN")
 
     ok = True
     if tv.shape != r["time"].shape or np.abs(tv - r["time"]).max() > 1e-9:

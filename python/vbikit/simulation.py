@@ -117,9 +117,17 @@ class Outputs(ck.Config):
     all_nodes: also record w, w', w'' of every node.
     every: record nodal histories every ``every``-th step.
     energy: record the energy terms [J] and the work of the moving contacts each step.
-    histories: keep the per-step histories (time, wheels, positions, vehicle DOFs, energy);
-        ``False`` keeps only the reductions (``Result.reductions``: extremes with their times
-        and RMS of every channel, and the DAF), so memory stays flat in run length.
+    histories: which per-step histories are kept (time, wheels, positions, vehicle DOFs,
+        energy): ``True`` (default) every one; ``False`` none, only the reductions
+        (``Result.reductions``: extremes with their times and RMS of every channel, and the
+        DAF), so memory stays flat in run length; or a list of history names,
+        ``contact_force``, ``wheel_position``, ``road_input``, ``deflection_under_wheel``,
+        ``displacement``, ``velocity``, ``acceleration``, ``bending_moment``,
+        ``static_displacement``, ``static_bending_moment``, ``twist``,
+        ``vehicles.displacement``, ``vehicles.velocity``, ``vehicles.acceleration``, ``energy``
+        (with ``energy=True``): only those, with the time axis; the others have no rows
+        (``n_t x 0`` in the Result) and cost the run nothing. The reductions are asked for
+        apart (``reductions``) and see every step either way.
     history_every: keep every ``history_every``-th step in the histories (decimation; the
         reductions still see every step).
     lateral_positions: lateral coordinate y [m] of each position (positive to the left of +x:
@@ -142,7 +150,7 @@ class Outputs(ck.Config):
     all_nodes: bool = False
     every: int = 1
     energy: bool = False
-    histories: bool = True
+    histories: Union[bool, Tuple[str, ...]] = True
     history_every: int = 1
     lateral_positions: Optional[np.ndarray] = None
     vehicles: Union[str, Tuple[int, ...]] = "all"
@@ -156,7 +164,12 @@ class Outputs(ck.Config):
         # The range rules (>= 1) of every and history_every are the core's: coerce only.
         self._set("every", ck.integer("every", self.every, 0))
         self._set("energy", ck.boolean("energy", self.energy))
-        self._set("histories", ck.boolean("histories", self.histories))
+        # True, False or a list: the names' rules are the core's.
+        if isinstance(self.histories, (bool, np.bool_)):
+            self._set("histories", bool(self.histories))
+        else:
+            h = ck.sequence("histories", self.histories, "history names (or true / false)")
+            self._set("histories", tuple(ck.text(f"histories[{k}]", n) for k, n in enumerate(h)))
         self._set("history_every", ck.integer("history_every", self.history_every))
         if self.lateral_positions is not None:
             y = self.lateral_positions
