@@ -72,3 +72,48 @@ def test_the_default_keeps_the_json_and_a_selection_round_trips():
     back = vb.spec.from_spec(json.loads(vb.spec.to_json(sim)))
     assert (back.outputs.vehicles, back.outputs.reductions) == ((1,), ("daf",))
     assert dataclasses.replace(sim.outputs).vehicles == (1,)
+
+
+# --- histories by name (outputs.histories = true | false | [names]) ---------------------------
+
+def test_only_the_histories_asked_for(full):
+    asked = vb.simulate(two_cars(histories=["displacement", "contact_force", "vehicles.velocity"]))
+    np.testing.assert_array_equal(asked.time, full.time)
+    np.testing.assert_array_equal(asked.displacement, full.displacement)
+    np.testing.assert_array_equal(asked.contact_force, full.contact_force)
+    np.testing.assert_array_equal(asked.vehicles[1].velocity, full.vehicles[1].velocity)
+    # Not asked for: no columns on the time axis (n_t x 0), as a run without those outputs.
+    for name in ("velocity", "acceleration", "bending_moment", "static_displacement", "wheel_position", "road_input"):
+        assert getattr(asked, name).shape == (full.time.size, 0), name
+    assert asked.vehicles[1].displacement.shape == (full.time.size, 0)
+    # The reductions, the DAF and the deck peak see every step as before.
+    for k, v in asked.reductions.items():
+        np.testing.assert_array_equal(v, full.reductions[k])
+    np.testing.assert_array_equal(asked.daf_displacement, full.daf_displacement)
+    assert asked.fields["deck_peak.displacement"] == full.fields["deck_peak.displacement"]
+
+
+@pytest.mark.parametrize("histories, field, rule", [
+    (["displacement", "moment"], "outputs.histories[1]", "must be one of"),
+    (["twist", "twist"], "outputs.histories[1]", "twice"),
+    (["energy"], "outputs.histories[0]", "outputs.energy"),
+])
+def test_bad_history_names_are_the_cores_refusals(histories, field, rule):
+    with pytest.raises(vb.ConfigError) as e:
+        vb.validate(two_cars(histories=histories))
+    assert e.value.field == field and rule in e.value.rule
+
+
+def test_histories_coerce_and_round_trip():
+    assert vb.Outputs(histories=np.array(["displacement"])).histories == ("displacement",)
+    assert vb.Outputs(histories=np.bool_(False)).histories is False
+    with pytest.raises(vb.ConfigError) as e:
+        vb.Outputs(histories="displacement")
+    assert e.value.field.endswith("histories")
+    with pytest.raises(vb.ConfigError) as e:
+        vb.Outputs(histories=["displacement", 3])
+    assert e.value.field.endswith("histories[1]")
+    assert json.loads(vb.spec.to_json(two_cars()))["outputs"]["histories"] is True
+    sim = two_cars(histories=["contact_force"])
+    back = vb.spec.from_spec(json.loads(vb.spec.to_json(sim)))
+    assert back.outputs.histories == ("contact_force",)
