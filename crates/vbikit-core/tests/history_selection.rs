@@ -95,11 +95,10 @@ fn check(full: &[NamedArray], asked: &[NamedArray], names: &[&str], reductions_a
     let full_time = full.iter().find(|a| a.name == "time").unwrap();
     for a in full {
         let b = asked.iter().find(|b| b.name == a.name);
-        if a.name.contains(".max") || a.name.contains(".min") || a.name.contains(".peak") || a.name.contains(".rms") {
-            if !a.name.starts_with("deck_peak") && !reductions_asked {
-                assert!(b.is_none(), "reduction {} not asked for", a.name);
-                continue;
-            }
+        let reduction = a.name.contains(".max") || a.name.contains(".min") || a.name.contains(".peak") || a.name.contains(".rms");
+        if reduction && !a.name.starts_with("deck_peak") && !reductions_asked {
+            assert!(b.is_none(), "reduction {} not asked for", a.name);
+            continue;
         }
         let b = b.unwrap_or_else(|| panic!("{} missing", a.name));
         match history_name(a) {
@@ -110,10 +109,9 @@ fn check(full: &[NamedArray], asked: &[NamedArray], names: &[&str], reductions_a
                 assert!(b.values.is_empty(), "{}", a.name);
             }
             _ => {
-                if a.name == "daf_displacement" || a.name == "daf_bending_moment" || a.name.starts_with("deck_peak") {
-                    if !reductions_asked {
-                        continue; // NaN when not asked (the reductions' own rule)
-                    }
+                let nan_unless_asked = a.name == "daf_displacement" || a.name == "daf_bending_moment" || a.name.starts_with("deck_peak");
+                if nan_unless_asked && !reductions_asked {
+                    continue; // NaN when not asked (the reductions' own rule)
                 }
                 assert_eq!(a.shape, b.shape, "{}", a.name);
                 assert_eq!(bits(a), bits(b), "{} bit for bit", a.name);
@@ -157,7 +155,9 @@ fn the_energy_history_alone_equals_the_full_runs() {
 
 #[test]
 fn a_bad_history_name_is_refused_naming_the_field() {
-    for (names, energy, rule) in [(&["displacement", "moment"][..], false, "must be one of"), (&["energy"][..], false, "outputs.energy"), (&["twist", "twist"][..], false, "twice")] {
+    for (names, energy, rule) in
+        [(&["displacement", "moment"][..], false, "must be one of"), (&["energy"][..], false, "outputs.energy"), (&["twist", "twist"][..], false, "twice")]
+    {
         let spec = case(StructureStep::Banded, OutputSpec { histories: only(names), energy, ..OutputSpec::default() });
         match simulate(&spec, &mut |_, _| true) {
             Err(e @ CoreError::Config { .. }) => {

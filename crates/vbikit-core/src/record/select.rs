@@ -247,7 +247,11 @@ mod tests {
 
     #[test]
     fn histories_by_name() {
-        let only = |names: &[&str], energy: bool| OutputSpec { histories: Histories::Only(names.iter().map(|s| s.to_string()).collect()), energy, ..OutputSpec::default() };
+        let only = |names: &[&str], energy: bool| OutputSpec {
+            histories: Histories::Only(names.iter().map(|s| s.to_string()).collect()),
+            energy,
+            ..OutputSpec::default()
+        };
         let r = resolve(&OutputSpec::default(), 1).unwrap();
         assert!(r.histories[..14].iter().all(|&h| h) && !r.energy_history() && r.any_history());
         let r = resolve(&OutputSpec { histories: false.into(), energy: true, ..OutputSpec::default() }, 1).unwrap();
