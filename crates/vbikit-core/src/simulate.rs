@@ -321,6 +321,13 @@ impl PreparedModel {
             let field = if req.all_vehicles { "outputs.reductions" } else { "outputs.vehicles" };
             return Err(CoreError::config(field, "a selection", "choosing vehicles or reductions is for the Newmark time loop (not the semi-analytical solver or the track's reference method): leave it \"all\""));
         }
+        if (semi.is_some() || reference.is_some()) && matches!(spec.outputs.histories, crate::simulation::Histories::Only(_)) {
+            return Err(CoreError::config(
+                "outputs.histories",
+                "a list",
+                "choosing histories by name is for the Newmark time loop (not the semi-analytical solver or the track's reference method): use true or false",
+            ));
+        }
         if (track.is_some() || reference.is_some()) && semi.is_some() {
             return Err(CoreError::config("solver", "semi_analytical", "the semi-analytical solver runs bridges, not tracks: use solver = newmark"));
         }

@@ -470,7 +470,7 @@ impl Recording {
             deflection: vec![0.0; n_c],
             zd: vec![0.0; offset],
             zdd: vec![0.0; offset],
-            // A list of history names keeps this path's histories (all of them) for now.
+            // (A list of history names is refused for this path, `simulate.rs`.)
             histories: spec.outputs.histories.any(),
             history_every: spec.outputs.history_every.max(1),
         }
