@@ -237,6 +237,9 @@ pub struct Recorder<'a> {
     /// Per recorded vehicle: displacement, velocity, acceleration of its DOFs (no channels
     /// for a quantity not asked for).
     vehicle_extremes: Vec<[Extremes; 3]>,
+    /// Some vehicle reducer has channels (else the per-step pass over the vehicles is skipped
+    /// when no vehicle history is kept either).
+    vehicle_reduced: bool,
     /// The twist at the output positions (no channels without torsion).
     twist_extremes: Extremes,
     /// Scratch for one step's values at the output positions (6 quantities x n_p).
@@ -468,7 +471,9 @@ impl<'a> Recorder<'a> {
         // The DAF needs the peaks of the displacement, the moment and their static parts.
         let position_needed: [bool; 6] = std::array::from_fn(|q| req.position(q) || (req.daf() && q != 1 && q != 2));
         let position_reduced: Vec<usize> = (0..6).filter(|&q| position_needed[q]).collect();
+        let vehicle_reduced = req.vehicles.iter().any(|&i| vehicles[i].n_dof() > 0) && (0..3).any(|q| req.vehicle(q));
         Ok(Recorder {
+            vehicle_reduced,
             structure,
             every: o.every,
             any_history: req.any_history(),

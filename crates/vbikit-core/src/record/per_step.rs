@@ -1,8 +1,9 @@
 //! One step's recording ([`Recorder::record`]): the reducers on every step, the histories on
 //! the kept steps, and on each only what the histories and reductions asked for need.
 //!
-//! Decisions (the main job's recorder went from 2.80 k to about 1 k instructions a step with
-//! the default outputs, README_BENCH.md, 2026-12-17 `record9`; every result bit for bit):
+//! Decisions (the main job's recorder went from 2.80 k to 2.56 k instructions a step with the
+//! default outputs, 0.51 k with only the midspan displacement and contact-force histories;
+//! README_BENCH.md, 2026-12-17 `record9`, says what limits it; every result bit for bit):
 //! - A quantity is computed on a step only when its history is kept on that step or it is
 //!   reduced (`outputs.histories`, `outputs.reductions`, `record/select.rs`); an output
 //!   position's four modal sums are one pass over the modes (`record/modal_readout.rs`).
@@ -118,7 +119,11 @@ impl Recorder<'_> {
                 }
             }
         };
-        if self.req.all_vehicles {
+        // Nothing asked of the vehicles (no reduction, no history kept): no pass over them.
+        let any_vehicle = kept_vehicle.contains(&true) || self.vehicle_reduced;
+        if !any_vehicle {
+            // (nothing to record)
+        } else if self.req.all_vehicles {
             for ((vh, v), ext) in o.vehicles.iter_mut().zip(vehicles).zip(self.vehicle_extremes.iter_mut()) {
                 record_vehicle(vh, v, ext);
             }
