@@ -1,6 +1,8 @@
 """The semi-analytical solver through the public API: the same case both ways (the paper's
 validation bridge and vehicle at dt = 0.005 s), torsion, the schema, refusals."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -103,3 +105,11 @@ def test_solver_in_the_schema_and_refusals():
                          [vb.VehicleRun(vb.MovingMass(1e4), speed=15.0)], time_step=0.005, solver="semi_analytical")
     with pytest.raises(vb.ConfigError, match=r"contact_mass"):
         vb.simulate(mass)
+
+
+def test_histories_by_name_are_for_the_newmark_loop():
+    sim = validation_case(vb.SemiAnalytical())
+    sim = dataclasses.replace(sim, outputs=vb.Outputs(histories=["displacement"]))
+    with pytest.raises(vb.ConfigError) as e:
+        vb.validate(sim)
+    assert e.value.field == "outputs.histories" and "Newmark" in e.value.rule
