@@ -138,6 +138,8 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     block_laws: Vec<Option<HertzContact>>,
     block_r: Vec<f64>,
     block_open: Vec<bool>,
+    /// The wheel count of the fixed-size path (`step_fixed.rs`), 0 for the general path.
+    fixed: usize,
 }
 
 impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
@@ -206,7 +208,9 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             block_laws: Vec::new(),
             block_r: Vec::new(),
             block_open: Vec::new(),
+            fixed: 0,
         };
+        st.fixed = st.fixed_wheels();
         st.locate(0.0);
         for (j, w) in st.wheels.iter_mut().enumerate() {
             w.contact_force = initial_forces[j];
@@ -270,6 +274,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         }
         self.hertz_vehicle = self.ranges.iter().map(|&(a, b)| self.hertz[a..b].iter().any(|h| h.is_some())).collect();
         self.any_hertz = self.hertz_vehicle.iter().any(|&h| h);
+        self.fixed = self.fixed_wheels();
         if self.any_hertz {
             self.hertz_work = HertzWork::new(n_c);
             self.block_laws = vec![None; n_c];
@@ -350,6 +355,15 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     // runs): measured fewer instructions than an out-of-line step.
     #[inline(always)]
     pub fn step(&mut self) -> Result<()> {
+        // One moving vehicle with a few linear wheels: the fixed-size path (`step_fixed.rs`).
+        if self.fixed != 0 && !self.parked[0] && !self.retired[0] {
+            match self.fixed {
+                2 => return self.step_fixed::<2>(),
+                3 => return self.step_fixed::<3>(),
+                4 => return self.step_fixed::<4>(),
+                _ => {}
+            }
+        }
         let t = (self.step_index + 1) as f64 * self.dt;
         self.locate(t);
         match self.carrier.as_mut() {
@@ -561,6 +575,11 @@ fn left_carrier(was_carried: &mut [bool], on_carrier: &[bool], on: bool) -> bool
     }
     !on && was_carried.iter().all(|&w| w)
 }
+
+// The fixed-size path of one vehicle with a few wheels.
+#[path = "step_fixed.rs"]
+mod fixed;
+pub use fixed::{general_path_only, FIXED_MAX_WHEELS};
 
 // The step's checkpoint state (`checkpoint.rs`).
 #[path = "step_state.rs"]

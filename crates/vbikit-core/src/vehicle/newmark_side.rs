@@ -165,13 +165,9 @@ impl NewmarkVehicle {
     }
 }
 
-impl VehicleSide for NewmarkVehicle {
-    fn n_wheels(&self) -> usize {
-        self.wheels.len()
-    }
-
-    #[inline]
-    fn predict(&mut self) {
+impl NewmarkVehicle {
+    /// The predictor for any number of DOFs (more than [`FIXED_MAX_DOF`]).
+    fn predict_general(&mut self) {
         let n = self.n;
         if n == 0 {
             return;
@@ -202,16 +198,8 @@ impl VehicleSide for NewmarkVehicle {
         }
     }
 
-    fn weighted_free(&self) -> &[f64] {
-        &self.vc
-    }
-
-    fn weighted_compliance(&self) -> &[f64] {
-        &self.gc
-    }
-
-    #[inline]
-    fn advance(&mut self, forces: &[f64]) {
+    /// The corrector for any number of DOFs (more than [`FIXED_MAX_DOF`]).
+    fn advance_general(&mut self, forces: &[f64]) {
         let n = self.n;
         if n == 0 {
             return;
@@ -228,6 +216,127 @@ impl VehicleSide for NewmarkVehicle {
         for i in 0..n {
             (z[i], zd[i]) = p.correct(zp[i], zvp[i], zdd[i]);
         }
+    }
+
+}
+
+/// Largest number of DOFs whose predictor and corrector run on fixed-size arrays (a quarter
+/// car has 2, a half car 4, a full car 7, the library's trucks up to 12).
+pub const FIXED_MAX_DOF: usize = 12;
+
+/// `$fixed` with the DOF count as a const generic when it is at most [`FIXED_MAX_DOF`],
+/// else `$general`: one match a call, so the loops below unroll with no index checks.
+macro_rules! fixed_or_general {
+    ($n:expr, $s:ident.$fixed:ident($($arg:expr),*), $general:expr) => {
+        match $n {
+            1 => $s.$fixed::<1>($($arg),*),
+            2 => $s.$fixed::<2>($($arg),*),
+            3 => $s.$fixed::<3>($($arg),*),
+            4 => $s.$fixed::<4>($($arg),*),
+            5 => $s.$fixed::<5>($($arg),*),
+            6 => $s.$fixed::<6>($($arg),*),
+            7 => $s.$fixed::<7>($($arg),*),
+            8 => $s.$fixed::<8>($($arg),*),
+            9 => $s.$fixed::<9>($($arg),*),
+            10 => $s.$fixed::<10>($($arg),*),
+            11 => $s.$fixed::<11>($($arg),*),
+            12 => $s.$fixed::<12>($($arg),*),
+            _ => $general,
+        }
+    };
+}
+
+/// The first `N` entries of `v` as an array (`v` holds `n = N` of them).
+#[inline(always)]
+fn first<const N: usize>(v: &[f64]) -> &[f64; N] {
+    v.first_chunk().unwrap_or_else(|| unreachable!("a vehicle vector holds one entry per DOF"))
+}
+#[inline(always)]
+fn first_mut<const N: usize>(v: &mut [f64]) -> &mut [f64; N] {
+    v.first_chunk_mut().unwrap_or_else(|| unreachable!("a vehicle vector holds one entry per DOF"))
+}
+
+impl NewmarkVehicle {
+    /// [`Self::predict_general`] with `n = N` known at compile time: the same operations in
+    /// the same order (the same bits), unrolled.
+    #[inline(always)]
+    fn predict_fixed<const N: usize>(&mut self) {
+        let p = self.newmark;
+        let (z, zd, zdd) = (first::<N>(&self.z), first::<N>(&self.zd), first::<N>(&self.zdd));
+        let (mut zp, mut zv) = ([0.0; N], [0.0; N]);
+        for i in 0..N {
+            (zp[i], zv[i]) = p.predict(z[i], zd[i], zdd[i]);
+        }
+        // Rows of `[A_v^-1 C | A_v^-1 K]`: row i is chunks 2i (C) and 2i + 1 (K).
+        let rows = &self.a_inv_ck_rows.as_chunks::<N>().0[..2 * N];
+        let ew = first::<N>(&self.a_inv_ew);
+        let mut u = [0.0; N];
+        for i in 0..N {
+            let (rc, rk) = (&rows[2 * i], &rows[2 * i + 1]);
+            let mut acc = 0.0;
+            for k in 0..N {
+                acc += rc[k] * zv[k] + rk[k] * zp[k];
+            }
+            u[i] = -acc - ew[i];
+        }
+        *first_mut::<N>(&mut self.z_pred) = zp;
+        *first_mut::<N>(&mut self.zv_pred) = zv;
+        *first_mut::<N>(&mut self.u) = u;
+        for ((vc, w), s) in self.vc.iter_mut().zip(&self.wheels).zip(&self.s) {
+            *vc = match w.dof {
+                Some(d) => w.stiffness * zp[d] + w.damping * zv[d] + s * u[d],
+                None => 0.0,
+            };
+        }
+    }
+
+    /// [`Self::advance_general`] with `n = N` known at compile time (the same bits).
+    #[inline(always)]
+    fn advance_fixed<const N: usize>(&mut self, forces: &[f64]) {
+        let mut a = *first::<N>(&self.u);
+        // `A_v^-1` column-major: column d is chunk d.
+        let cols = &self.a_inv.as_chunks::<N>().0[..N];
+        for (w, &r) in self.wheels.iter().zip(forces) {
+            if let Some(d) = w.dof {
+                let g = &cols[d];
+                for i in 0..N {
+                    a[i] += g[i] * r;
+                }
+            }
+        }
+        let p = self.newmark;
+        let (zp, zvp) = (first::<N>(&self.z_pred), first::<N>(&self.zv_pred));
+        let (mut z, mut zd) = ([0.0; N], [0.0; N]);
+        for i in 0..N {
+            (z[i], zd[i]) = p.correct(zp[i], zvp[i], a[i]);
+        }
+        *first_mut::<N>(&mut self.zdd) = a;
+        *first_mut::<N>(&mut self.z) = z;
+        *first_mut::<N>(&mut self.zd) = zd;
+    }
+}
+
+impl VehicleSide for NewmarkVehicle {
+    fn n_wheels(&self) -> usize {
+        self.wheels.len()
+    }
+
+    #[inline]
+    fn predict(&mut self) {
+        fixed_or_general!(self.n, self.predict_fixed(), self.predict_general())
+    }
+
+    fn weighted_free(&self) -> &[f64] {
+        &self.vc
+    }
+
+    fn weighted_compliance(&self) -> &[f64] {
+        &self.gc
+    }
+
+    #[inline]
+    fn advance(&mut self, forces: &[f64]) {
+        fixed_or_general!(self.n, self.advance_fixed(forces), self.advance_general(forces))
     }
 
     fn is_finite(&self) -> bool {
