@@ -70,6 +70,7 @@ impl Kinematics {
     }
 
     /// Distance travelled, speed and acceleration at time tau since entry (tau >= 0).
+    #[inline]
     fn travelled(&self, tau: f64) -> (f64, f64, f64) {
         match &self.law {
             SpeedLaw::Constant(v) => (v * tau, *v, 0.0),
@@ -88,6 +89,7 @@ impl Kinematics {
     }
 
     /// Motion of the reference point at time t [s].
+    #[inline]
     pub fn motion(&self, t: f64) -> Motion {
         if t <= self.entry_time {
             return Motion { x: self.x_start, dx: 0.0, ddx: 0.0 };

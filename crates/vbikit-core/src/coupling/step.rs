@@ -557,11 +557,17 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         if ok {
             Ok(())
         } else {
-            Err(CoreError::Solver {
-                step: self.step_index,
-                time: self.time,
-                message: "the response diverged (non-finite or larger than 1e12); reduce the time step or check the model".into(),
-            })
+            Err(self.diverged())
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn diverged(&self) -> CoreError {
+        CoreError::Solver {
+            step: self.step_index,
+            time: self.time,
+            message: "the response diverged (non-finite or larger than 1e12); reduce the time step or check the model".into(),
         }
     }
 }

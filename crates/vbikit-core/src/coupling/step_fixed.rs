@@ -130,7 +130,13 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
         }
         self.step_index += 1;
         self.time = t;
-        self.check_finite()
+        // `check_finite` for the one vehicle (not checked once retired).
+        let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite()) && (!live || self.vehicles[0].is_finite()) && first::<f64, NW>(&self.forces).iter().all(|f| f * f <= 1e24);
+        if ok {
+            Ok(())
+        } else {
+            Err(self.diverged())
+        }
     }
 
     /// The contact forces of the one vehicle: with the carrier's block when a wheel is on it

@@ -234,7 +234,18 @@ impl Profile {
     }
 
     /// `[r, dr/dx, d2r/dx2]` at `x` [m, -, 1/m].
+    // Inline for the smooth road (a wheel on the approach or on a smooth deck: no call);
+    // every other shape out of line.
+    #[inline]
     pub fn eval(&self, x: f64) -> [f64; 3] {
+        match &self.kind {
+            Kind::Smooth => [0.0; 3],
+            _ => self.eval_shaped(x),
+        }
+    }
+
+    #[inline(never)]
+    fn eval_shaped(&self, x: f64) -> [f64; 3] {
         match &self.kind {
             Kind::Smooth => [0.0; 3],
             Kind::Sampled(s) => s.eval_clamped(x),
