@@ -84,6 +84,12 @@ pub trait Carrier: Send {
     fn response_under(&self, j: usize) -> (f64, f64);
     /// `false` when the carrier's state diverged (non-finite, or accelerations beyond 1e12).
     fn is_finite(&self) -> bool;
+    /// The x-range `[lo, hi]` [m] outside which no contact point is carried (the coupled
+    /// step lets a parked vehicle that cannot reach it for a while sleep, `coupling/step.rs`).
+    /// Default: anywhere.
+    fn carried_span(&self) -> (f64, f64) {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    }
 }
 
 /// What rides on the carrier, one vehicle at a time, in contact space (see the module doc).

@@ -140,7 +140,20 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     block_open: Vec<bool>,
     /// The wheel count of the fixed-size path (`step_fixed.rs`), 0 for the general path.
     fixed: usize,
+    /// Per vehicle: a parked vehicle nobody asked for sleeps (is not located, stepped or
+    /// visited) at the steps with `t < wake` (module doc); `-inf`: never sleeps.
+    wake: Vec<f64>,
+    /// The vehicles a step visits, ascending: neither retired nor asleep. Rebuilt when one
+    /// wakes (the earliest wake time to come: `next_wake`) or retires (`awake_stale`).
+    awake: Vec<usize>,
+    next_wake: f64,
+    awake_stale: bool,
 }
+
+/// A sleeping vehicle wakes this far [m] before its first wheel could reach the carrier or
+/// road that is not flat: from then on it is located every step as a parked vehicle, so
+/// the round-off of the wake time (`Kinematics::time_to_travel`) cannot change a result.
+const WAKE_MARGIN: f64 = 1.0;
 
 impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// Set up the coupled system at t = 0: the carrier (if any) at rest, each vehicle at rest
@@ -172,6 +185,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 "every contact must belong to a vehicle with kinematics and an initial force",
             ));
         }
+        let n_v = ranges.len();
         let mut st = CoupledStep {
             carrier,
             profiles,
@@ -209,6 +223,10 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             block_r: Vec::new(),
             block_open: Vec::new(),
             fixed: 0,
+            wake: vec![f64::NEG_INFINITY; n_v],
+            awake: (0..n_v).collect(),
+            next_wake: f64::INFINITY,
+            awake_stale: false,
         };
         st.fixed = st.fixed_wheels();
         st.locate(0.0);
@@ -227,7 +245,54 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             return Err(CoreError::config("outputs.vehicles", format!("{} flags", asked.len()), format!("needs one per vehicle ({})", self.ranges.len())));
         }
         self.asked.copy_from_slice(asked);
+        let span = self.carrier.as_ref().map(|c| c.carried_span());
+        let never = fixed::NO_SLEEPING.with(|g| g.get());
+        for i in 0..self.ranges.len() {
+            self.wake[i] = if self.asked[i] || never { f64::NEG_INFINITY } else { self.sleeps_until(i, span) };
+        }
+        self.awake_stale = true;
         Ok(self)
+    }
+
+    /// The time [s] before which vehicle `i`, parked at t = 0, can sleep: every wheel stays
+    /// off the carrier's span and on flat road until then (`WAKE_MARGIN` before either
+    /// ends); `-inf` if it cannot sleep, `inf` if it never has to wake.
+    fn sleeps_until(&self, i: usize, span: Option<(f64, f64)>) -> f64 {
+        let kin = &self.kinematics[i];
+        let dir = kin.direction();
+        let (a, b) = self.ranges[i];
+        let mut d = f64::INFINITY;
+        for j in a..b {
+            // The contact points of t = 0 (set up by `new`).
+            let x = self.points[j].x;
+            d = d.min(self.profiles[self.contacts[j].profile].flat_distance(x, dir));
+            if let Some((lo, hi)) = span {
+                d = d.min(crate::excitation::profile::distance_to(x, dir, lo, hi));
+            }
+        }
+        let d = d - WAKE_MARGIN;
+        if d > 0.0 {
+            kin.time_to_travel(d).unwrap_or(f64::INFINITY)
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
+    /// The vehicles a step at `t` visits: those neither retired nor asleep.
+    fn refresh_awake(&mut self, t: f64) {
+        self.awake.clear();
+        self.next_wake = f64::INFINITY;
+        for i in 0..self.ranges.len() {
+            if self.retired[i] {
+                continue;
+            }
+            if t < self.wake[i] {
+                self.next_wake = self.next_wake.min(self.wake[i]);
+                continue;
+            }
+            self.awake.push(i);
+        }
+        self.awake_stale = false;
     }
 
     /// Which vehicles are parked (at rest in their initial equilibrium, not stepped) and
@@ -308,7 +373,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
 
     /// Contact points, profile terms and wheel kinematics at time `t`.
     fn locate(&mut self, t: f64) {
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             if self.retired[i] {
                 continue;
             }
@@ -365,18 +431,27 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             }
         }
         let t = (self.step_index + 1) as f64 * self.dt;
+        if self.awake_stale || t >= self.next_wake {
+            self.refresh_awake(t);
+        }
         self.locate(t);
+        // The contacts of vehicles asleep or retired are off the carrier (`on_carrier` false
+        // since they were last visited): only the awake ones are asked.
         match self.carrier.as_mut() {
             Some(c) => {
                 c.predict(&self.points);
-                for (j, on) in self.on_carrier.iter_mut().enumerate() {
-                    *on = c.carries(j);
+                for &i in &self.awake {
+                    let (a, b) = self.ranges[i];
+                    for j in a..b {
+                        self.on_carrier[j] = c.carries(j);
+                    }
                 }
             }
             None => self.on_carrier.fill(false),
         }
         self.n_on = 0;
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             let on = self.on_carrier[a..b].iter().any(|&on| on);
             self.vehicle_on[i] = on;
             if on {
@@ -396,6 +471,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             }
             if !self.asked[i] && left_carrier(&mut self.was_carried[a..b], &self.on_carrier[a..b], on) {
                 self.retired[i] = true;
+                self.awake_stale = true;
                 continue;
             }
             self.vehicles[i].predict();
@@ -404,17 +480,23 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         if let Some(c) = self.carrier.as_mut() {
             c.advance(&self.forces);
         }
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             if !self.parked[i] && !self.retired[i] {
                 self.vehicles[i].advance(&self.forces[a..b]);
             }
         }
-        for (j, w) in self.wheels.iter_mut().enumerate() {
-            w.contact_force = self.forces[j];
-            w.separated = self.open[j];
-            if self.on_carrier[j] {
-                if let Some(c) = self.carrier.as_ref() {
-                    (w.w, w.w_slope) = c.response_under(j);
+        // The wheels of vehicles asleep or retired keep their state (forces unchanged).
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
+            for j in a..b {
+                let w = &mut self.wheels[j];
+                w.contact_force = self.forces[j];
+                w.separated = self.open[j];
+                if self.on_carrier[j] {
+                    if let Some(c) = self.carrier.as_ref() {
+                        (w.w, w.w_slope) = c.response_under(j);
+                    }
                 }
             }
         }
@@ -457,7 +539,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         // Vehicles with a wheel on the carrier.
         self.active.clear();
         let mut hertz_active = false;
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             if !self.parked[i] && self.vehicle_on[i] {
                 self.active.extend(a..b);
                 hertz_active |= self.any_hertz && self.hertz_vehicle[i];
@@ -480,7 +563,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 self.rhs[p] = self.base[j] + fc[j];
             }
             let mut p0 = 0;
-            for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            for &i in &self.awake {
+                let (a, b) = self.ranges[i];
                 if self.parked[i] || !self.vehicle_on[i] {
                     continue;
                 }
@@ -519,7 +603,9 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// The contact forces of every moving vehicle off the carrier, each alone.
     fn solve_off_carrier(&mut self, t: f64) -> Result<()> {
         let fail = |step: usize, message: String| CoreError::Solver { step, time: t, message };
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for k in 0..self.awake.len() {
+            let i = self.awake[k];
+            let (a, b) = self.ranges[i];
             if self.parked[i] || self.retired[i] || self.vehicle_on[i] {
                 continue;
             }
@@ -551,9 +637,16 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
 
     /// A diverging or NaN state is an error naming the step, never a silent result.
     fn check_finite(&self) -> Result<()> {
+        // Only the awake vehicles' states and forces changed this step (every force is
+        // checked once, at the first step).
+        let force_ok = |f: &f64| f * f <= 1e24;
         let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite())
-            && self.vehicles.iter().zip(self.parked.iter().zip(&self.retired)).all(|(v, (&p, &r))| p || r || v.is_finite())
-            && self.forces.iter().all(|f| f * f <= 1e24);
+            && self.awake.iter().all(|&i| self.parked[i] || self.retired[i] || self.vehicles[i].is_finite())
+            && if self.step_index == 1 {
+                self.forces.iter().all(force_ok)
+            } else {
+                self.awake.iter().all(|&i| self.forces[self.ranges[i].0..self.ranges[i].1].iter().all(force_ok))
+            };
         if ok {
             Ok(())
         } else {
@@ -585,7 +678,7 @@ fn left_carrier(was_carried: &mut [bool], on_carrier: &[bool], on: bool) -> bool
 // The fixed-size path of one vehicle with a few wheels.
 #[path = "step_fixed.rs"]
 mod fixed;
-pub use fixed::{general_path_only, FIXED_MAX_WHEELS};
+pub use fixed::{general_path_only, no_sleeping, FIXED_MAX_WHEELS};
 
 // The step's checkpoint state (`checkpoint.rs`).
 #[path = "step_state.rs"]

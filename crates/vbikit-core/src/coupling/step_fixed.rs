@@ -23,6 +23,8 @@ pub const FIXED_MAX_WHEELS: usize = 4;
 thread_local! {
     /// Steppers set up on this thread take the general path only ([`general_path_only`]).
     static GENERAL_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// Steppers set up on this thread let no vehicle sleep ([`no_sleeping`]).
+    pub(super) static NO_SLEEPING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
 /// Run `f` with every coupled step set up inside it on this thread taking the general path
@@ -32,6 +34,16 @@ pub fn general_path_only<R>(f: impl FnOnce() -> R) -> R {
     let before = GENERAL_ONLY.with(|g| g.replace(true));
     let r = f();
     GENERAL_ONLY.with(|g| g.set(before));
+    r
+}
+
+/// Run `f` with every coupled step set up inside it on this thread locating every parked
+/// vehicle every step (none sleeps; a test comparing the two through a whole run).
+#[doc(hidden)]
+pub fn no_sleeping<R>(f: impl FnOnce() -> R) -> R {
+    let before = NO_SLEEPING.with(|g| g.replace(true));
+    let r = f();
+    NO_SLEEPING.with(|g| g.set(before));
     r
 }
 
@@ -110,6 +122,7 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
             self.solve_fixed::<NW>(t, &on, on_any)?;
         } else {
             self.retired[0] = true;
+            self.awake_stale = true;
         }
         if let Some(c) = self.carrier.as_mut() {
             c.advance(&self.forces);

@@ -95,6 +95,8 @@ where
         for v in &mut self.vehicles {
             v.restore_state(r)?;
         }
+        // Which vehicles sleep follows from the time and the retired flags.
+        self.awake_stale = true;
         Ok(())
     }
 }

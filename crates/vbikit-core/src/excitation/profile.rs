@@ -122,6 +122,26 @@ enum Kind {
     DippedJoint(DippedJointSpec),
 }
 
+/// Distance [m] a point at `x` moving along `direction` travels before it enters `[lo, hi]`
+/// (0 inside it, infinite when it moves away from it).
+pub fn distance_to(x: f64, direction: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        if direction > 0.0 {
+            lo - x
+        } else {
+            f64::INFINITY
+        }
+    } else if x > hi {
+        if direction < 0.0 {
+            x - hi
+        } else {
+            f64::INFINITY
+        }
+    } else {
+        0.0
+    }
+}
+
 fn built(b: Built, prefix: &str) -> Result<Kind> {
     Ok(match b {
         Built::Sampled { x_start, dx, r } => {
@@ -298,6 +318,20 @@ impl Profile {
             Kind::Harmonic { h, .. } => vec![h],
             Kind::Sum { parts, .. } => parts.iter().flat_map(Profile::harmonic_parts).collect(),
             _ => vec![],
+        }
+    }
+
+    /// How far [m] a point at `x` can move along `direction` (+1 or -1) over road that is
+    /// flat: every elevation equal to the one at `x`, slope and curvature zero (the smooth
+    /// road: infinite; a ramp, step, bump or parabola: up to where it starts). A lower
+    /// bound: 0 for shapes that do not say (sampled, harmonic, wheel and joint profiles).
+    pub fn flat_distance(&self, x: f64, direction: f64) -> f64 {
+        match &self.kind {
+            Kind::Smooth => f64::INFINITY,
+            Kind::Ramp { start, length, .. } | Kind::Bump { start, length, .. } | Kind::Parabola { start, length, .. } => distance_to(x, direction, *start, start + length),
+            Kind::Step { position, .. } => distance_to(x, direction, *position, *position),
+            Kind::Sum { parts, .. } => parts.iter().map(|p| p.flat_distance(x, direction)).fold(f64::INFINITY, f64::min),
+            _ => 0.0,
         }
     }
 

@@ -281,6 +281,11 @@ impl Carrier for NewmarkCarrier<'_> {
         (sh.dot(&self.y), sh.dot_d1(&self.y))
     }
 
+    fn carried_span(&self) -> (f64, f64) {
+        // `Structure::length`: wheels at 0 <= x <= length are on the deck.
+        (0.0, self.structure.length())
+    }
+
     fn is_finite(&self) -> bool {
         sum_of_squares(&self.ydd) <= 1e24
     }

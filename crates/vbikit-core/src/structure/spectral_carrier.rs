@@ -440,6 +440,11 @@ impl Carrier for SpectralCarrier<'_> {
         (u, u1)
     }
 
+    fn carried_span(&self) -> (f64, f64) {
+        // `Structure::length`: wheels at 0 <= x <= length are on the deck.
+        (0.0, self.structure.length())
+    }
+
     fn is_finite(&self) -> bool {
         // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
         crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
