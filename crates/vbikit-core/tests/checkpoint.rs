@@ -226,6 +226,13 @@ fn several_vehicles_with_entry_times() {
 }
 
 #[test]
+fn traffic_with_sleeping_and_retired_cars() {
+    // Cars nobody asked for sleep on the approach, wake, cross and retire; one waits past
+    // the end; the first car takes the fixed-size path whenever it is the only one awake.
+    check_case("traffic_sleeping");
+}
+
+#[test]
 fn nonlinear_hertz_wheels_on_a_bridge() {
     check_case("hertz_on_bridge");
 }

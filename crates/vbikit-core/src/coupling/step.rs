@@ -138,8 +138,9 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     block_laws: Vec<Option<HertzContact>>,
     block_r: Vec<f64>,
     block_open: Vec<bool>,
-    /// The wheel count of the fixed-size path (`step_fixed.rs`), 0 for the general path.
-    fixed: usize,
+    /// Per vehicle: the wheel count of the fixed-size path (`step_fixed.rs`), 0 for the
+    /// general path.
+    fixed: Vec<usize>,
     /// Per vehicle: a parked vehicle nobody asked for sleeps (is not located, stepped or
     /// visited) at the steps with `t < wake` (module doc); `-inf`: never sleeps.
     wake: Vec<f64>,
@@ -222,7 +223,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             block_laws: Vec::new(),
             block_r: Vec::new(),
             block_open: Vec::new(),
-            fixed: 0,
+            fixed: Vec::new(),
             wake: vec![f64::NEG_INFINITY; n_v],
             awake: (0..n_v).collect(),
             next_wake: f64::INFINITY,
@@ -421,18 +422,20 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     // runs): measured fewer instructions than an out-of-line step.
     #[inline(always)]
     pub fn step(&mut self) -> Result<()> {
-        // One moving vehicle with a few linear wheels: the fixed-size path (`step_fixed.rs`).
-        if self.fixed != 0 && !self.parked[0] && !self.retired[0] {
-            match self.fixed {
-                2 => return self.step_fixed::<2>(),
-                3 => return self.step_fixed::<3>(),
-                4 => return self.step_fixed::<4>(),
-                _ => {}
-            }
-        }
         let t = (self.step_index + 1) as f64 * self.dt;
         if self.awake_stale || t >= self.next_wake {
             self.refresh_awake(t);
+        }
+        // One vehicle awake, moving, with a few linear wheels: the fixed-size path.
+        if let [v] = self.awake[..] {
+            if !self.parked[v] && !self.retired[v] {
+                match self.fixed[v] {
+                    2 => return self.step_fixed::<2>(v, t),
+                    3 => return self.step_fixed::<3>(v, t),
+                    4 => return self.step_fixed::<4>(v, t),
+                    _ => {}
+                }
+            }
         }
         self.locate(t);
         // The contacts of vehicles asleep or retired are off the carrier (`on_carrier` false

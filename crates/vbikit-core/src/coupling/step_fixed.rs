@@ -58,36 +58,36 @@ fn first_mut<T, const N: usize>(v: &mut [T]) -> &mut [T; N] {
 }
 
 impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
-    /// The rule choosing the path, set up once: the wheel count of the fixed-size path (one
-    /// vehicle, linear contacts, 2 to [`FIXED_MAX_WHEELS`] wheels), or 0 for the general one.
-    pub(super) fn fixed_wheels(&self) -> usize {
-        let n_w = self.contacts.len();
+    /// The rule choosing the path, set up once per vehicle: the wheel count of the
+    /// fixed-size path (linear contacts, 2 to [`FIXED_MAX_WHEELS`] wheels), or 0 for the
+    /// general one. A step takes it when this vehicle is the only one awake and it moves.
+    pub(super) fn fixed_wheels(&self) -> Vec<usize> {
         let general = GENERAL_ONLY.with(|g| g.get());
-        if general || self.ranges.len() != 1 || self.any_hertz || !(2..=FIXED_MAX_WHEELS).contains(&n_w) {
-            0
-        } else {
-            n_w
-        }
+        let hertz = |i: usize| self.any_hertz && self.hertz_vehicle[i];
+        let wheels = |(i, &(a, b)): (usize, &(usize, usize))| if general || hertz(i) || !(2..=FIXED_MAX_WHEELS).contains(&(b - a)) { 0 } else { b - a };
+        self.ranges.iter().enumerate().map(wheels).collect()
     }
 
-    /// The wheel count of the fixed-size path this run takes while its vehicle moves (0:
-    /// the general path throughout).
-    pub fn fixed_path_wheels(&self) -> usize {
-        self.fixed
+    /// Per vehicle: the wheel count of the fixed-size path it takes while it is the only
+    /// vehicle awake and moving (0: the general path throughout).
+    pub fn fixed_path_wheels(&self) -> &[usize] {
+        &self.fixed
     }
 
-    /// One step of the fixed-size path (module doc); the vehicle is not parked or retired.
+    /// One step to `t` of the fixed-size path (module doc) for vehicle `v`, the only one
+    /// awake, not parked or retired; the others are asleep or retired, which the general
+    /// path would not visit either.
     #[inline(always)]
-    pub(super) fn step_fixed<const NW: usize>(&mut self) -> Result<()> {
-        let t = (self.step_index + 1) as f64 * self.dt;
+    pub(super) fn step_fixed<const NW: usize>(&mut self, v: usize, t: f64) -> Result<()> {
+        let a = self.ranges[v].0;
         // `locate` for the one vehicle, moving: no parked or flat tests.
-        let kin = &self.kinematics[0];
+        let kin = &self.kinematics[v];
         let m = kin.motion(t);
-        self.motions[0] = m;
+        self.motions[v] = m;
         let dir = kin.direction();
         {
-            let contacts = first::<Contact, NW>(&self.contacts);
-            let (points, base, wheels) = (first_mut::<ContactPoint, NW>(&mut self.points), first_mut::<f64, NW>(&mut self.base), first_mut::<WheelState, NW>(&mut self.wheels));
+            let contacts = first::<Contact, NW>(&self.contacts[a..]);
+            let (points, base, wheels) = (first_mut::<ContactPoint, NW>(&mut self.points[a..]), first_mut::<f64, NW>(&mut self.base[a..]), first_mut::<WheelState, NW>(&mut self.wheels[a..]));
             for j in 0..NW {
                 let c = &contacts[j];
                 let x = m.x + dir * c.x_offset;
@@ -98,53 +98,56 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
                 wheels[j] = WheelState { x, dx: m.dx, r, r_slope: r1, w: 0.0, w_slope: 0.0, contact_force: 0.0, separated: false };
             }
         }
-        self.flat[0] = false;
-        let on = first_mut::<bool, NW>(&mut self.on_carrier);
+        self.flat[v] = false;
+        let on = first_mut::<bool, NW>(&mut self.on_carrier[a..]);
         match self.carrier.as_mut() {
             Some(c) => {
                 c.predict(&self.points);
                 for (j, on) in on.iter_mut().enumerate() {
-                    *on = c.carries(j);
+                    *on = c.carries(a + j);
                 }
             }
             None => on.fill(false),
         }
         let on = *on;
         let on_any = on.iter().any(|&on| on);
-        self.vehicle_on[0] = on_any;
+        self.vehicle_on[v] = on_any;
         self.n_on = on_any as usize;
         if on_any {
-            self.last_on = 0;
+            self.last_on = v;
         }
-        let live = self.asked[0] || !left_carrier(&mut self.was_carried[..NW], &on, on_any);
+        let live = self.asked[v] || !left_carrier(&mut self.was_carried[a..a + NW], &on, on_any);
         if live {
-            self.vehicles[0].predict();
-            self.solve_fixed::<NW>(t, &on, on_any)?;
+            self.vehicles[v].predict();
+            self.solve_fixed::<NW>(v, t, &on, on_any)?;
         } else {
-            self.retired[0] = true;
+            self.retired[v] = true;
             self.awake_stale = true;
         }
         if let Some(c) = self.carrier.as_mut() {
             c.advance(&self.forces);
         }
         if live {
-            self.vehicles[0].advance(&self.forces[..NW]);
+            self.vehicles[v].advance(&self.forces[a..a + NW]);
         }
-        let (wheels, forces, open) = (first_mut::<WheelState, NW>(&mut self.wheels), first::<f64, NW>(&self.forces), first::<bool, NW>(&self.open));
+        let (wheels, forces, open) = (first_mut::<WheelState, NW>(&mut self.wheels[a..]), first::<f64, NW>(&self.forces[a..]), first::<bool, NW>(&self.open[a..]));
         for j in 0..NW {
             let w = &mut wheels[j];
             w.contact_force = forces[j];
             w.separated = open[j];
             if on[j] {
                 if let Some(c) = self.carrier.as_ref() {
-                    (w.w, w.w_slope) = c.response_under(j);
+                    (w.w, w.w_slope) = c.response_under(a + j);
                 }
             }
         }
         self.step_index += 1;
         self.time = t;
-        // `check_finite` for the one vehicle (not checked once retired).
-        let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite()) && (!live || self.vehicles[0].is_finite()) && first::<f64, NW>(&self.forces).iter().all(|f| f * f <= 1e24);
+        // `check_finite` for the one vehicle (not checked once retired; every force at the
+        // first step, as there).
+        let force_ok = |f: &f64| f * f <= 1e24;
+        let forces_ok = if self.step_index == 1 { self.forces.iter().all(force_ok) } else { first::<f64, NW>(&self.forces[a..]).iter().all(force_ok) };
+        let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite()) && (!live || self.vehicles[v].is_finite()) && forces_ok;
         if ok {
             Ok(())
         } else {
@@ -155,22 +158,24 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
     /// The contact forces of the one vehicle: with the carrier's block when a wheel is on it
     /// (`solve_contacts`' one-vehicle branch), else alone (`solve_off_carrier`).
     #[inline(always)]
-    fn solve_fixed<const NW: usize>(&mut self, t: f64, on: &[bool; NW], on_any: bool) -> Result<()> {
-        let v = &self.vehicles[0];
-        let gc = &v.weighted_compliance().as_chunks::<NW>().0[..NW];
-        let vc = first::<f64, NW>(v.weighted_free());
-        let base = first::<f64, NW>(&self.base);
+    fn solve_fixed<const NW: usize>(&mut self, v: usize, t: f64, on: &[bool; NW], on_any: bool) -> Result<()> {
+        let a = self.ranges[v].0;
+        let n_c = self.contacts.len();
+        let vehicle = &self.vehicles[v];
+        let gc = &vehicle.weighted_compliance().as_chunks::<NW>().0[..NW];
+        let vc = first::<f64, NW>(vehicle.weighted_free());
+        let base = first::<f64, NW>(&self.base[a..]);
         let mut sys = [[0.0; NW]; NW];
         let mut rhs = [0.0; NW];
         if on_any {
             let carrier = self.carrier.as_ref().unwrap_or_else(|| unreachable!("contacts on a carrier need a carrier"));
             let (hc, fc) = (carrier.weighted_compliance(), carrier.weighted_free());
-            // One vehicle: the contacts are 0..NW and `Hc` is NW x NW.
-            let hc = &hc.as_chunks::<NW>().0[..NW];
-            let fc = first::<f64, NW>(fc);
+            // The vehicle's contacts a..a + NW: its block of `Hc`, row p from (a + p, a).
+            let fc = first::<f64, NW>(&fc[a..]);
             for p in 0..NW {
+                let hc = first::<f64, NW>(&hc[(a + p) * n_c + a..]);
                 for q in 0..NW {
-                    let mut e = if on[p] && on[q] { -hc[p][q] } else { 0.0 };
+                    let mut e = if on[p] && on[q] { -hc[q] } else { 0.0 };
                     if p == q {
                         e += 1.0;
                     }
@@ -186,7 +191,7 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
             }
         }
         solve_dense_fixed(&mut sys, &mut rhs).map_err(|message| CoreError::Solver { step: self.step_index + 1, time: t, message })?;
-        *first_mut::<f64, NW>(&mut self.forces) = rhs;
+        *first_mut::<f64, NW>(&mut self.forces[a..]) = rhs;
         Ok(())
     }
 }
