@@ -70,8 +70,17 @@ impl Kinematics {
     }
 
     /// Distance travelled, speed and acceleration at time tau since entry (tau >= 0).
+    // The constant speed inline (every vehicle, every step); a speed table out of line.
     #[inline]
     fn travelled(&self, tau: f64) -> (f64, f64, f64) {
+        match &self.law {
+            SpeedLaw::Constant(v) => (v * tau, *v, 0.0),
+            SpeedLaw::Table { .. } => self.travelled_on_table(tau),
+        }
+    }
+
+    #[inline(never)]
+    fn travelled_on_table(&self, tau: f64) -> (f64, f64, f64) {
         match &self.law {
             SpeedLaw::Constant(v) => (v * tau, *v, 0.0),
             SpeedLaw::Table { t, v, s } => {

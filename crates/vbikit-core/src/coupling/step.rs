@@ -429,10 +429,13 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         // One vehicle awake, moving, with a few linear wheels: the fixed-size path.
         if let [v] = self.awake[..] {
             if !self.parked[v] && !self.retired[v] {
-                match self.fixed[v] {
-                    2 => return self.step_fixed::<2>(v, t),
-                    3 => return self.step_fixed::<3>(v, t),
-                    4 => return self.step_fixed::<4>(v, t),
+                match (self.fixed[v], self.ranges.len() == 1) {
+                    (2, true) => return self.step_fixed::<2, true>(v, t),
+                    (3, true) => return self.step_fixed::<3, true>(v, t),
+                    (4, true) => return self.step_fixed::<4, true>(v, t),
+                    (2, false) => return self.step_fixed::<2, false>(v, t),
+                    (3, false) => return self.step_fixed::<3, false>(v, t),
+                    (4, false) => return self.step_fixed::<4, false>(v, t),
                     _ => {}
                 }
             }

@@ -76,10 +76,12 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
 
     /// One step to `t` of the fixed-size path (module doc) for vehicle `v`, the only one
     /// awake, not parked or retired; the others are asleep or retired, which the general
-    /// path would not visit either.
+    /// path would not visit either. `ALONE`: the run's only vehicle (its contacts `0..NW`,
+    /// known at compile time).
     #[inline(always)]
-    pub(super) fn step_fixed<const NW: usize>(&mut self, v: usize, t: f64) -> Result<()> {
-        let a = self.ranges[v].0;
+    pub(super) fn step_fixed<const NW: usize, const ALONE: bool>(&mut self, v: usize, t: f64) -> Result<()> {
+        let v = if ALONE { 0 } else { v };
+        let a = if ALONE { 0 } else { self.ranges[v].0 };
         // `locate` for the one vehicle, moving: no parked or flat tests.
         let kin = &self.kinematics[v];
         let m = kin.motion(t);
@@ -119,7 +121,7 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
         let live = self.asked[v] || !left_carrier(&mut self.was_carried[a..a + NW], &on, on_any);
         if live {
             self.vehicles[v].predict();
-            self.solve_fixed::<NW>(v, t, &on, on_any)?;
+            self.solve_fixed::<NW, ALONE>(v, t, &on, on_any)?;
         } else {
             self.retired[v] = true;
             self.awake_stale = true;
@@ -146,7 +148,7 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
         // `check_finite` for the one vehicle (not checked once retired; every force at the
         // first step, as there).
         let force_ok = |f: &f64| f * f <= 1e24;
-        let forces_ok = if self.step_index == 1 { self.forces.iter().all(force_ok) } else { first::<f64, NW>(&self.forces[a..]).iter().all(force_ok) };
+        let forces_ok = if !ALONE && self.step_index == 1 { self.forces.iter().all(force_ok) } else { first::<f64, NW>(&self.forces[a..]).iter().all(force_ok) };
         let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite()) && (!live || self.vehicles[v].is_finite()) && forces_ok;
         if ok {
             Ok(())
@@ -158,9 +160,9 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
     /// The contact forces of the one vehicle: with the carrier's block when a wheel is on it
     /// (`solve_contacts`' one-vehicle branch), else alone (`solve_off_carrier`).
     #[inline(always)]
-    fn solve_fixed<const NW: usize>(&mut self, v: usize, t: f64, on: &[bool; NW], on_any: bool) -> Result<()> {
-        let a = self.ranges[v].0;
-        let n_c = self.contacts.len();
+    fn solve_fixed<const NW: usize, const ALONE: bool>(&mut self, v: usize, t: f64, on: &[bool; NW], on_any: bool) -> Result<()> {
+        let a = if ALONE { 0 } else { self.ranges[v].0 };
+        let n_c = if ALONE { NW } else { self.contacts.len() };
         let vehicle = &self.vehicles[v];
         let gc = &vehicle.weighted_compliance().as_chunks::<NW>().0[..NW];
         let vc = first::<f64, NW>(vehicle.weighted_free());
