@@ -31,7 +31,12 @@ fn data(name: &str) -> SimulationSpec {
 /// supported beam of 20 elements, dt = 1 ms, the default duration (10 350 steps).
 fn main_job() -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0), form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
+        bridge: Some(BridgeSpec {
+            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
+            form: StructureForm::Fe,
+            convective_terms: true,
+            structure_step: Default::default(),
+        }),
         profiles: vec![ProfileSpec::Smooth],
         vehicles: vec![VehicleRunSpec {
             vehicle: lecture_half_car(),
@@ -135,7 +140,17 @@ fn the_rule_takes_the_fixed_path_for_a_few_linear_wheels_only() {
     for (i, &n) in counts.iter().enumerate() {
         let mut bases = vec![];
         for k in 0..n {
-            contacts.push(Contact { vehicle: i, dof: None, tyre_stiffness: 0.0, tyre_damping: 0.0, contact_mass: 0.0, static_load: 1e4, x_offset: -(k as f64), y: 0.0, profile: 0 });
+            contacts.push(Contact {
+                vehicle: i,
+                dof: None,
+                tyre_stiffness: 0.0,
+                tyre_damping: 0.0,
+                contact_mass: 0.0,
+                static_load: 1e4,
+                x_offset: -(k as f64),
+                y: 0.0,
+                profile: 0,
+            });
             bases.push(WheelBase { dof: None, stiffness: 0.0, damping: 0.0, static_load: 1e4 });
         }
         let z = nalgebra::DMatrix::zeros(0, 0);
@@ -150,7 +165,17 @@ fn the_rule_takes_the_fixed_path_for_a_few_linear_wheels_only() {
     // Without `general_path_only`'s override the same set-up on this thread again takes it.
     let refused = general_path_only(|| {
         let carrier = NewmarkCarrier::new(&fe, fe.factor(1.0, p.c_coef(), p.k_coef()).unwrap(), p, 2);
-        let c = |k: f64| Contact { vehicle: 0, dof: Some(0), tyre_stiffness: 1e6, tyre_damping: 0.0, contact_mass: 0.0, static_load: 1e4, x_offset: k, y: 0.0, profile: 0 };
+        let c = |k: f64| Contact {
+            vehicle: 0,
+            dof: Some(0),
+            tyre_stiffness: 1e6,
+            tyre_damping: 0.0,
+            contact_mass: 0.0,
+            static_load: 1e4,
+            x_offset: k,
+            y: 0.0,
+            profile: 0,
+        };
         let m = nalgebra::DMatrix::from_element(1, 1, 1e3);
         let (k0, c0) = (nalgebra::DMatrix::zeros(1, 1), nalgebra::DMatrix::zeros(1, 1));
         let b = WheelBase { dof: Some(0), stiffness: 1e6, damping: 0.0, static_load: 1e4 };
@@ -161,7 +186,17 @@ fn the_rule_takes_the_fixed_path_for_a_few_linear_wheels_only() {
     assert_eq!(refused, vec![0]);
     // A Hertz wheel: refused.
     let carrier = NewmarkCarrier::new(&fe, fe.factor(1.0, p.c_coef(), p.k_coef()).unwrap(), p, 2);
-    let c = |k: f64| Contact { vehicle: 0, dof: Some(0), tyre_stiffness: 1e6, tyre_damping: 0.0, contact_mass: 0.0, static_load: 1e4, x_offset: k, y: 0.0, profile: 0 };
+    let c = |k: f64| Contact {
+        vehicle: 0,
+        dof: Some(0),
+        tyre_stiffness: 1e6,
+        tyre_damping: 0.0,
+        contact_mass: 0.0,
+        static_load: 1e4,
+        x_offset: k,
+        y: 0.0,
+        profile: 0,
+    };
     let m = nalgebra::DMatrix::from_element(1, 1, 1e3);
     let z1 = nalgebra::DMatrix::zeros(1, 1);
     let b = WheelBase { dof: Some(0), stiffness: 1.0, damping: 0.0, static_load: 1e4 };

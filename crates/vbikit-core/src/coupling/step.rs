@@ -35,6 +35,21 @@
 //!   longer than the deck is not retired between its axle groups). A retired vehicle is no
 //!   longer located or stepped: its wheels keep their last state, which is not recorded.
 //!   Without `with_asked` every vehicle is asked (integrated to the run's end).
+//! - A parked vehicle nobody asked for **sleeps** until a wake time fixed at set-up: the time
+//!   its kinematics take it to `WAKE_MARGIN` (1 m) before its first wheel could reach the
+//!   carrier's span ([`Carrier::carried_span`]) or road that is not flat
+//!   ([`Profile::flat_distance`]). Asleep, it is not located or visited at all (its contact
+//!   points, profile terms and wheel states keep their last values, which nobody records);
+//!   awake, it is a parked vehicle located every step, so every recorded output is that of
+//!   the run where it is located throughout (`tests/fixed_path.rs`, bit for bit). Which
+//!   vehicles sleep follows from the time and the retired flags: nothing is checkpointed for
+//!   it. A vehicle asked for is never put to sleep (its wheel positions are recorded).
+//! - The step's loops run over the **awake** vehicles only (neither asleep nor retired; the
+//!   list is rebuilt when one wakes or retires), so a step costs what the awake vehicles cost,
+//!   however many wait or have gone.
+//! - One vehicle awake and moving, with 2 to 4 linear wheels (the common crossing), takes the
+//!   **fixed-size path** (`step_fixed.rs`): the same operations with the wheel count a const
+//!   generic. The rule is `fixed_wheels`, one function, evaluated per vehicle at set-up.
 //! - Two-wheel systems are solved by Cramer's rule when well conditioned (one division on the
 //!   step's critical path instead of three in a chain); larger ones by Gaussian elimination
 //!   with partial pivoting (`linalg::dense`).

@@ -89,7 +89,11 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
         let dir = kin.direction();
         {
             let contacts = first::<Contact, NW>(&self.contacts[a..]);
-            let (points, base, wheels) = (first_mut::<ContactPoint, NW>(&mut self.points[a..]), first_mut::<f64, NW>(&mut self.base[a..]), first_mut::<WheelState, NW>(&mut self.wheels[a..]));
+            let (points, base, wheels) = (
+                first_mut::<ContactPoint, NW>(&mut self.points[a..]),
+                first_mut::<f64, NW>(&mut self.base[a..]),
+                first_mut::<WheelState, NW>(&mut self.wheels[a..]),
+            );
             for j in 0..NW {
                 let c = &contacts[j];
                 let x = m.x + dir * c.x_offset;
@@ -132,7 +136,8 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
         if live {
             self.vehicles[v].advance(&self.forces[a..a + NW]);
         }
-        let (wheels, forces, open) = (first_mut::<WheelState, NW>(&mut self.wheels[a..]), first::<f64, NW>(&self.forces[a..]), first::<bool, NW>(&self.open[a..]));
+        let (wheels, forces, open) =
+            (first_mut::<WheelState, NW>(&mut self.wheels[a..]), first::<f64, NW>(&self.forces[a..]), first::<bool, NW>(&self.open[a..]));
         for j in 0..NW {
             let w = &mut wheels[j];
             w.contact_force = forces[j];
@@ -148,7 +153,8 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
         // `check_finite` for the one vehicle (not checked once retired; every force at the
         // first step, as there).
         let force_ok = |f: &f64| f * f <= 1e24;
-        let forces_ok = if !ALONE && self.step_index == 1 { self.forces.iter().all(force_ok) } else { first::<f64, NW>(&self.forces[a..]).iter().all(force_ok) };
+        let forces_ok =
+            if !ALONE && self.step_index == 1 { self.forces.iter().all(force_ok) } else { first::<f64, NW>(&self.forces[a..]).iter().all(force_ok) };
         let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite()) && (!live || self.vehicles[v].is_finite()) && forces_ok;
         if ok {
             Ok(())

@@ -328,7 +328,9 @@ impl Profile {
     pub fn flat_distance(&self, x: f64, direction: f64) -> f64 {
         match &self.kind {
             Kind::Smooth => f64::INFINITY,
-            Kind::Ramp { start, length, .. } | Kind::Bump { start, length, .. } | Kind::Parabola { start, length, .. } => distance_to(x, direction, *start, start + length),
+            Kind::Ramp { start, length, .. } | Kind::Bump { start, length, .. } | Kind::Parabola { start, length, .. } => {
+                distance_to(x, direction, *start, start + length)
+            }
             Kind::Step { position, .. } => distance_to(x, direction, *position, *position),
             Kind::Sum { parts, .. } => parts.iter().map(|p| p.flat_distance(x, direction)).fold(f64::INFINITY, f64::min),
             _ => 0.0,

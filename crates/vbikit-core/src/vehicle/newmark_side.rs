@@ -15,6 +15,10 @@
 //!   DOFs; a dense inverse is the cheapest exact form, and it is checked for singularity).
 //!   The free acceleration is `n` row dot products over contiguous storage (at `n = 4`
 //!   nalgebra's dynamic gemv costs more than the arithmetic).
+//! - Up to [`FIXED_MAX_DOF`] DOFs the predictor and corrector run with the DOF count a const
+//!   generic (one match a call): unrolled, no index checks, the same operations in the same
+//!   order as the general loops (the same bits); a half car's predictor measured 0.41 k
+//!   instructions a step before, 0.26 k after.
 //! - `Gc` is constant for the run and formed once.
 //! - Wheels without a DOF (moving force, moving mass) have `k = c = 0`: no vehicle response.
 
@@ -217,7 +221,6 @@ impl NewmarkVehicle {
             (z[i], zd[i]) = p.correct(zp[i], zvp[i], zdd[i]);
         }
     }
-
 }
 
 /// Largest number of DOFs whose predictor and corrector run on fixed-size arrays (a quarter
