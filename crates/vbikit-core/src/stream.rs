@@ -410,7 +410,9 @@ impl PreparedModel {
     ) -> Result<SimulationResult> {
         let structure = self.bridge.as_ref().map(|b| b.structure());
         let mut stepper = CoupledStep::new(carrier, profiles, self.kinematics.clone(), sides, self.contacts.clone(), initial_forces, self.params.dt)?
-            .with_contact_laws(&self.contact_laws)?;
+            .with_contact_laws(&self.contact_laws)?
+            // As in `run()`: vehicles nobody asked for retire, and sleep while parked.
+            .with_asked(&crate::record::select::asked_vehicles(&self.spec.outputs, self.vehicles.len())?)?;
         let points = stepper.points().to_vec();
         if let Some(c) = stepper.carrier_mut() {
             locate(c, &points);
