@@ -166,11 +166,6 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     awake_stale: bool,
 }
 
-/// A sleeping vehicle wakes this far [m] before its first wheel could reach the carrier or
-/// road that is not flat: from then on it is located every step as a parked vehicle, so
-/// the round-off of the wake time (`Kinematics::time_to_travel`) cannot change a result.
-const WAKE_MARGIN: f64 = 1.0;
-
 impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// Set up the coupled system at t = 0: the carrier (if any) at rest, each vehicle at rest
     /// in its static equilibrium on the profile, `initial_forces` the contact forces there.
@@ -251,64 +246,6 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             st.rest_r[j] = w.r;
         }
         Ok(st)
-    }
-
-    /// Say whose response is asked for (`asked[i]` for vehicle i; without this call, every
-    /// vehicle's): a vehicle not asked for is retired once it has left the carrier (module
-    /// doc).
-    pub fn with_asked(mut self, asked: &[bool]) -> Result<Self> {
-        if asked.len() != self.ranges.len() {
-            return Err(CoreError::config("outputs.vehicles", format!("{} flags", asked.len()), format!("needs one per vehicle ({})", self.ranges.len())));
-        }
-        self.asked.copy_from_slice(asked);
-        let span = self.carrier.as_ref().map(|c| c.carried_span());
-        let never = fixed::NO_SLEEPING.with(|g| g.get());
-        for i in 0..self.ranges.len() {
-            self.wake[i] = if self.asked[i] || never { f64::NEG_INFINITY } else { self.sleeps_until(i, span) };
-        }
-        self.awake_stale = true;
-        Ok(self)
-    }
-
-    /// The time [s] before which vehicle `i`, parked at t = 0, can sleep: every wheel stays
-    /// off the carrier's span and on flat road until then (`WAKE_MARGIN` before either
-    /// ends); `-inf` if it cannot sleep, `inf` if it never has to wake.
-    fn sleeps_until(&self, i: usize, span: Option<(f64, f64)>) -> f64 {
-        let kin = &self.kinematics[i];
-        let dir = kin.direction();
-        let (a, b) = self.ranges[i];
-        let mut d = f64::INFINITY;
-        for j in a..b {
-            // The contact points of t = 0 (set up by `new`).
-            let x = self.points[j].x;
-            d = d.min(self.profiles[self.contacts[j].profile].flat_distance(x, dir));
-            if let Some((lo, hi)) = span {
-                d = d.min(crate::excitation::profile::distance_to(x, dir, lo, hi));
-            }
-        }
-        let d = d - WAKE_MARGIN;
-        if d > 0.0 {
-            kin.time_to_travel(d).unwrap_or(f64::INFINITY)
-        } else {
-            f64::NEG_INFINITY
-        }
-    }
-
-    /// The vehicles a step at `t` visits: those neither retired nor asleep.
-    fn refresh_awake(&mut self, t: f64) {
-        self.awake.clear();
-        self.next_wake = f64::INFINITY;
-        for i in 0..self.ranges.len() {
-            if self.retired[i] {
-                continue;
-            }
-            if t < self.wake[i] {
-                self.next_wake = self.next_wake.min(self.wake[i]);
-                continue;
-            }
-            self.awake.push(i);
-        }
-        self.awake_stale = false;
     }
 
     /// Which vehicles are parked (at rest in their initial equilibrium, not stepped) and
@@ -695,6 +632,10 @@ fn left_carrier(was_carried: &mut [bool], on_carrier: &[bool], on: bool) -> bool
     }
     !on && was_carried.iter().all(|&w| w)
 }
+
+// Sleeping cars: whose response is asked for, the wake times, the awake list.
+#[path = "step_sleep.rs"]
+mod sleep;
 
 // The fixed-size path of one vehicle with a few wheels.
 #[path = "step_fixed.rs"]
