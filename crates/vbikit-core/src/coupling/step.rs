@@ -35,6 +35,21 @@
 //!   longer than the deck is not retired between its axle groups). A retired vehicle is no
 //!   longer located or stepped: its wheels keep their last state, which is not recorded.
 //!   Without `with_asked` every vehicle is asked (integrated to the run's end).
+//! - A parked vehicle nobody asked for **sleeps** until a wake time fixed at set-up: the time
+//!   its kinematics take it to `WAKE_MARGIN` (1 m) before its first wheel could reach the
+//!   carrier's span ([`Carrier::carried_span`]) or road that is not flat
+//!   ([`Profile::flat_distance`]). Asleep, it is not located or visited at all (its contact
+//!   points, profile terms and wheel states keep their last values, which nobody records);
+//!   awake, it is a parked vehicle located every step, so every recorded output is that of
+//!   the run where it is located throughout (`tests/fixed_path.rs`, bit for bit). Which
+//!   vehicles sleep follows from the time and the retired flags: nothing is checkpointed for
+//!   it. A vehicle asked for is never put to sleep (its wheel positions are recorded).
+//! - The step's loops run over the **awake** vehicles only (neither asleep nor retired; the
+//!   list is rebuilt when one wakes or retires), so a step costs what the awake vehicles cost,
+//!   however many wait or have gone.
+//! - One vehicle awake and moving, with 2 to 4 linear wheels (the common crossing), takes the
+//!   **fixed-size path** (`step_fixed.rs`): the same operations with the wheel count a const
+//!   generic. The rule is `fixed_wheels`, one function, evaluated per vehicle at set-up.
 //! - Two-wheel systems are solved by Cramer's rule when well conditioned (one division on the
 //!   step's critical path instead of three in a chain); larger ones by Gaussian elimination
 //!   with partial pivoting (`linalg::dense`).
@@ -138,6 +153,17 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     block_laws: Vec<Option<HertzContact>>,
     block_r: Vec<f64>,
     block_open: Vec<bool>,
+    /// Per vehicle: the wheel count of the fixed-size path (`step_fixed.rs`), 0 for the
+    /// general path.
+    fixed: Vec<usize>,
+    /// Per vehicle: a parked vehicle nobody asked for sleeps (is not located, stepped or
+    /// visited) at the steps with `t < wake` (module doc); `-inf`: never sleeps.
+    wake: Vec<f64>,
+    /// The vehicles a step visits, ascending: neither retired nor asleep. Rebuilt when one
+    /// wakes (the earliest wake time to come: `next_wake`) or retires (`awake_stale`).
+    awake: Vec<usize>,
+    next_wake: f64,
+    awake_stale: bool,
 }
 
 impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
@@ -170,6 +196,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 "every contact must belong to a vehicle with kinematics and an initial force",
             ));
         }
+        let n_v = ranges.len();
         let mut st = CoupledStep {
             carrier,
             profiles,
@@ -206,24 +233,19 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             block_laws: Vec::new(),
             block_r: Vec::new(),
             block_open: Vec::new(),
+            fixed: Vec::new(),
+            wake: vec![f64::NEG_INFINITY; n_v],
+            awake: (0..n_v).collect(),
+            next_wake: f64::INFINITY,
+            awake_stale: false,
         };
+        st.fixed = st.fixed_wheels();
         st.locate(0.0);
         for (j, w) in st.wheels.iter_mut().enumerate() {
             w.contact_force = initial_forces[j];
             st.rest_r[j] = w.r;
         }
         Ok(st)
-    }
-
-    /// Say whose response is asked for (`asked[i]` for vehicle i; without this call, every
-    /// vehicle's): a vehicle not asked for is retired once it has left the carrier (module
-    /// doc).
-    pub fn with_asked(mut self, asked: &[bool]) -> Result<Self> {
-        if asked.len() != self.ranges.len() {
-            return Err(CoreError::config("outputs.vehicles", format!("{} flags", asked.len()), format!("needs one per vehicle ({})", self.ranges.len())));
-        }
-        self.asked.copy_from_slice(asked);
-        Ok(self)
     }
 
     /// Which vehicles are parked (at rest in their initial equilibrium, not stepped) and
@@ -270,6 +292,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         }
         self.hertz_vehicle = self.ranges.iter().map(|&(a, b)| self.hertz[a..b].iter().any(|h| h.is_some())).collect();
         self.any_hertz = self.hertz_vehicle.iter().any(|&h| h);
+        self.fixed = self.fixed_wheels();
         if self.any_hertz {
             self.hertz_work = HertzWork::new(n_c);
             self.block_laws = vec![None; n_c];
@@ -303,7 +326,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
 
     /// Contact points, profile terms and wheel kinematics at time `t`.
     fn locate(&mut self, t: f64) {
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             if self.retired[i] {
                 continue;
             }
@@ -351,18 +375,41 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     #[inline(always)]
     pub fn step(&mut self) -> Result<()> {
         let t = (self.step_index + 1) as f64 * self.dt;
+        if self.awake_stale || t >= self.next_wake {
+            self.refresh_awake(t);
+        }
+        // One vehicle awake, moving, with a few linear wheels: the fixed-size path.
+        if let [v] = self.awake[..] {
+            if !self.parked[v] && !self.retired[v] {
+                match (self.fixed[v], self.ranges.len() == 1) {
+                    (2, true) => return self.step_fixed::<2, true>(v, t),
+                    (3, true) => return self.step_fixed::<3, true>(v, t),
+                    (4, true) => return self.step_fixed::<4, true>(v, t),
+                    (2, false) => return self.step_fixed::<2, false>(v, t),
+                    (3, false) => return self.step_fixed::<3, false>(v, t),
+                    (4, false) => return self.step_fixed::<4, false>(v, t),
+                    _ => {}
+                }
+            }
+        }
         self.locate(t);
+        // The contacts of vehicles asleep or retired are off the carrier (`on_carrier` false
+        // since they were last visited): only the awake ones are asked.
         match self.carrier.as_mut() {
             Some(c) => {
                 c.predict(&self.points);
-                for (j, on) in self.on_carrier.iter_mut().enumerate() {
-                    *on = c.carries(j);
+                for &i in &self.awake {
+                    let (a, b) = self.ranges[i];
+                    for j in a..b {
+                        self.on_carrier[j] = c.carries(j);
+                    }
                 }
             }
             None => self.on_carrier.fill(false),
         }
         self.n_on = 0;
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             let on = self.on_carrier[a..b].iter().any(|&on| on);
             self.vehicle_on[i] = on;
             if on {
@@ -382,6 +429,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             }
             if !self.asked[i] && left_carrier(&mut self.was_carried[a..b], &self.on_carrier[a..b], on) {
                 self.retired[i] = true;
+                self.awake_stale = true;
                 continue;
             }
             self.vehicles[i].predict();
@@ -390,17 +438,23 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         if let Some(c) = self.carrier.as_mut() {
             c.advance(&self.forces);
         }
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             if !self.parked[i] && !self.retired[i] {
                 self.vehicles[i].advance(&self.forces[a..b]);
             }
         }
-        for (j, w) in self.wheels.iter_mut().enumerate() {
-            w.contact_force = self.forces[j];
-            w.separated = self.open[j];
-            if self.on_carrier[j] {
-                if let Some(c) = self.carrier.as_ref() {
-                    (w.w, w.w_slope) = c.response_under(j);
+        // The wheels of vehicles asleep or retired keep their state (forces unchanged).
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
+            for j in a..b {
+                let w = &mut self.wheels[j];
+                w.contact_force = self.forces[j];
+                w.separated = self.open[j];
+                if self.on_carrier[j] {
+                    if let Some(c) = self.carrier.as_ref() {
+                        (w.w, w.w_slope) = c.response_under(j);
+                    }
                 }
             }
         }
@@ -443,7 +497,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
         // Vehicles with a wheel on the carrier.
         self.active.clear();
         let mut hertz_active = false;
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for &i in &self.awake {
+            let (a, b) = self.ranges[i];
             if !self.parked[i] && self.vehicle_on[i] {
                 self.active.extend(a..b);
                 hertz_active |= self.any_hertz && self.hertz_vehicle[i];
@@ -466,7 +521,8 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
                 self.rhs[p] = self.base[j] + fc[j];
             }
             let mut p0 = 0;
-            for (i, &(a, b)) in self.ranges.iter().enumerate() {
+            for &i in &self.awake {
+                let (a, b) = self.ranges[i];
                 if self.parked[i] || !self.vehicle_on[i] {
                     continue;
                 }
@@ -505,7 +561,9 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
     /// The contact forces of every moving vehicle off the carrier, each alone.
     fn solve_off_carrier(&mut self, t: f64) -> Result<()> {
         let fail = |step: usize, message: String| CoreError::Solver { step, time: t, message };
-        for (i, &(a, b)) in self.ranges.iter().enumerate() {
+        for k in 0..self.awake.len() {
+            let i = self.awake[k];
+            let (a, b) = self.ranges[i];
             if self.parked[i] || self.retired[i] || self.vehicle_on[i] {
                 continue;
             }
@@ -537,17 +595,30 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
 
     /// A diverging or NaN state is an error naming the step, never a silent result.
     fn check_finite(&self) -> Result<()> {
+        // Only the awake vehicles' states and forces changed this step (every force is
+        // checked once, at the first step).
+        let force_ok = |f: &f64| f * f <= 1e24;
         let ok = self.carrier.as_ref().is_none_or(|c| c.is_finite())
-            && self.vehicles.iter().zip(self.parked.iter().zip(&self.retired)).all(|(v, (&p, &r))| p || r || v.is_finite())
-            && self.forces.iter().all(|f| f * f <= 1e24);
+            && self.awake.iter().all(|&i| self.parked[i] || self.retired[i] || self.vehicles[i].is_finite())
+            && if self.step_index == 1 {
+                self.forces.iter().all(force_ok)
+            } else {
+                self.awake.iter().all(|&i| self.forces[self.ranges[i].0..self.ranges[i].1].iter().all(force_ok))
+            };
         if ok {
             Ok(())
         } else {
-            Err(CoreError::Solver {
-                step: self.step_index,
-                time: self.time,
-                message: "the response diverged (non-finite or larger than 1e12); reduce the time step or check the model".into(),
-            })
+            Err(self.diverged())
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn diverged(&self) -> CoreError {
+        CoreError::Solver {
+            step: self.step_index,
+            time: self.time,
+            message: "the response diverged (non-finite or larger than 1e12); reduce the time step or check the model".into(),
         }
     }
 }
@@ -561,6 +632,15 @@ fn left_carrier(was_carried: &mut [bool], on_carrier: &[bool], on: bool) -> bool
     }
     !on && was_carried.iter().all(|&w| w)
 }
+
+// Sleeping cars: whose response is asked for, the wake times, the awake list.
+#[path = "step_sleep.rs"]
+mod sleep;
+
+// The fixed-size path of one vehicle with a few wheels.
+#[path = "step_fixed.rs"]
+mod fixed;
+pub use fixed::{general_path_only, no_sleeping, FIXED_MAX_WHEELS};
 
 // The step's checkpoint state (`checkpoint.rs`).
 #[path = "step_state.rs"]
