@@ -6,7 +6,7 @@
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::{
-    __m128d, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd,
+    __m128d, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd, _mm_sub_pd,
 };
 
 #[cfg(target_arch = "x86_64")]
@@ -219,6 +219,194 @@ pub fn newmark_predict(q: (&[f64], &[f64], &[f64]), (dt, cq, cv): (f64, f64, f64
     }
 }
 
+/// The step constants of [`correct_predict`]: the correctors' `beta dt^2` (`kb`) and
+/// `gamma dt` (`kg`), and the predictors' `dt`, `dt^2 (1/2 - beta)` (`cq`), `dt (1 - gamma)`
+/// (`cv`).
+#[derive(Debug, Clone, Copy)]
+pub struct StepCoefficients {
+    pub kb: f64,
+    pub kg: f64,
+    pub dt: f64,
+    pub cq: f64,
+    pub cv: f64,
+}
+
+/// One pass over the modes of a diagonal system closing a step and opening the next, for `W`
+/// wheels on four rows each:
+///
+/// - the feedback `fb = sum_w sum_r c[w][r] rows[w][r]` (wheel by wheel, as
+///   [`add_combination4`] into a zeroed `fb`), `a = x0 - d_inv fb`, the correctors
+///   `q = qp + kb a`, `qd = vp + kg a`, `qdd = a`;
+/// - the next step's predictors and free accelerations into `qp, vp, x0`, as
+///   [`newmark_predict`] forms them from the new `q, qd, qdd`;
+/// - returned: `rows[w][r] . x0` with the new `x0`, as [`dots4`] sums them.
+///
+/// Every entry is the same operations in the same order as those separate passes (so the
+/// same bits); one pass reads each row once for both uses. Left to the compiler, the
+/// two-lane sums stayed scalar, hence SSE2 on x86_64 (the scalar lanes elsewhere).
+#[inline]
+pub fn correct_predict<const W: usize>(
+    rows: [[&[f64]; 4]; W],
+    c: [[f64; 4]; W],
+    k: StepCoefficients,
+    (d_inv, alpha, beta): (&[f64], &[f64], &[f64]),
+    state: (&mut [f64], &mut [f64], &mut [f64]),
+    pred: (&mut [f64], &mut [f64], &mut [f64]),
+) -> [[f64; 4]; W] {
+    let n = state.0.len();
+    let (q, qd, qdd) = (state.0, &mut state.1[..n], &mut state.2[..n]);
+    let (qp, vp, x0) = (&mut pred.0[..n], &mut pred.1[..n], &mut pred.2[..n]);
+    let (di, al, be) = (&d_inv[..n], &alpha[..n], &beta[..n]);
+    let rows = rows.map(|r| r.map(|s| &s[..n]));
+    let m = n - n % 2;
+    #[allow(unused_assignments)]
+    let mut acc = [[[0.0f64; 2]; 4]; W];
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: AVX is present (checked); the kernel's loads and stores stay below `m`.
+        acc = unsafe { correct_predict_avx(&rows, &c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m) };
+    } else {
+        // SAFETY: as below.
+        acc = unsafe { correct_predict_sse2(&rows, &c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), 0, m, [[_mm_setzero_pd(); 4]; W]) };
+    }
+    // The scalar lanes: entry `i` in lane `i % 2` (the odd last entry in lane 0, as the
+    // kernels above sum their tails).
+    let from = if cfg!(target_arch = "x86_64") { m } else { 0 };
+    for i in from..n {
+        let mut fb = 0.0;
+        for w in 0..W {
+            let (r, cw) = (&rows[w], &c[w]);
+            fb += cw[0] * r[0][i] + cw[1] * r[1][i] + cw[2] * r[2][i] + cw[3] * r[3][i];
+        }
+        let a = x0[i] - di[i] * fb;
+        (qdd[i], q[i], qd[i]) = (a, qp[i] + k.kb * a, vp[i] + k.kg * a);
+        qp[i] = q[i] + k.dt * qd[i] + k.cq * a;
+        vp[i] = qd[i] + k.cv * a;
+        x0[i] = al[i] * qp[i] + be[i] * vp[i];
+        for w in 0..W {
+            for r in 0..4 {
+                acc[w][r][i % 2] += rows[w][r][i] * x0[i];
+            }
+        }
+    }
+    acc.map(|w| w.map(|a| a[0] + a[1]))
+}
+
+/// The two-lane (SSE2) body of [`correct_predict`] over the pairs of entries `from..m`,
+/// continuing the lane sums `av`; every slice holds at least `m` entries.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+unsafe fn correct_predict_sse2<const W: usize>(
+    rows: &[[&[f64]; 4]; W],
+    c: &[[f64; 4]; W],
+    k: StepCoefficients,
+    (di, al, be): (&[f64], &[f64], &[f64]),
+    (q, qd, qdd): (&mut [f64], &mut [f64], &mut [f64]),
+    (qp, vp, x0): (&mut [f64], &mut [f64], &mut [f64]),
+    from: usize,
+    m: usize,
+    mut av: [[__m128d; 4]; W],
+) -> [[[f64; 2]; 4]; W] {
+    // SAFETY (whole body): the caller's bounds; SSE2 is part of x86_64.
+    unsafe {
+        let cv = c.map(|w| w.map(|x| _mm_set1_pd(x)));
+        let (kbv, kgv, dtv, cqv, cvv) = (_mm_set1_pd(k.kb), _mm_set1_pd(k.kg), _mm_set1_pd(k.dt), _mm_set1_pd(k.cq), _mm_set1_pd(k.cv));
+        for i in (from..m).step_by(2) {
+            let mut fb = _mm_setzero_pd();
+            for w in 0..W {
+                let (r, cw) = (&rows[w], &cv[w]);
+                let s01 = _mm_add_pd(_mm_mul_pd(cw[0], load(r[0], i)), _mm_mul_pd(cw[1], load(r[1], i)));
+                let s = _mm_add_pd(_mm_add_pd(s01, _mm_mul_pd(cw[2], load(r[2], i))), _mm_mul_pd(cw[3], load(r[3], i)));
+                fb = _mm_add_pd(fb, s);
+            }
+            let a = _mm_sub_pd(load(x0, i), _mm_mul_pd(load(di, i), fb));
+            let yn = _mm_add_pd(load(qp, i), _mm_mul_pd(kbv, a));
+            let vn = _mm_add_pd(load(vp, i), _mm_mul_pd(kgv, a));
+            _mm_storeu_pd(qdd.as_mut_ptr().add(i), a);
+            _mm_storeu_pd(q.as_mut_ptr().add(i), yn);
+            _mm_storeu_pd(qd.as_mut_ptr().add(i), vn);
+            let p = _mm_add_pd(_mm_add_pd(yn, _mm_mul_pd(dtv, vn)), _mm_mul_pd(cqv, a));
+            let wv = _mm_add_pd(vn, _mm_mul_pd(cvv, a));
+            let x = _mm_add_pd(_mm_mul_pd(load(al, i), p), _mm_mul_pd(load(be, i), wv));
+            _mm_storeu_pd(qp.as_mut_ptr().add(i), p);
+            _mm_storeu_pd(vp.as_mut_ptr().add(i), wv);
+            _mm_storeu_pd(x0.as_mut_ptr().add(i), x);
+            for w in 0..W {
+                for r in 0..4 {
+                    av[w][r] = _mm_add_pd(av[w][r], _mm_mul_pd(load(rows[w][r], i), x));
+                }
+            }
+        }
+        av.map(|w| w.map(lanes))
+    }
+}
+
+/// [`correct_predict_sse2`] with the element-wise work four entries at a time (AVX) and
+/// the lane sums kept two-lane: each four-entry product is added low pair first, then high
+/// pair, the additions of the two-lane kernel in its order (the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[allow(clippy::type_complexity)]
+unsafe fn correct_predict_avx<const W: usize>(
+    rows: &[[&[f64]; 4]; W],
+    c: &[[f64; 4]; W],
+    k: StepCoefficients,
+    coef: (&[f64], &[f64], &[f64]),
+    state: (&mut [f64], &mut [f64], &mut [f64]),
+    pred: (&mut [f64], &mut [f64], &mut [f64]),
+    m: usize,
+) -> [[[f64; 2]; 4]; W] {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd, _mm256_sub_pd,
+    };
+    let (di, al, be) = coef;
+    let (q, qd, qdd) = state;
+    let (qp, vp, x0) = pred;
+    let m4 = m - m % 4;
+    let ld = |s: &[f64], i: usize| -> __m256d {
+        debug_assert!(i + 4 <= s.len());
+        // SAFETY: `i + 4 <= m4 <= s.len()`.
+        unsafe { _mm256_loadu_pd(s.as_ptr().add(i)) }
+    };
+    let cv = c.map(|w| w.map(|x| _mm256_set1_pd(x)));
+    let (kbv, kgv, dtv, cqv, cvv) = (_mm256_set1_pd(k.kb), _mm256_set1_pd(k.kg), _mm256_set1_pd(k.dt), _mm256_set1_pd(k.cq), _mm256_set1_pd(k.cv));
+    let mut av = [[_mm_setzero_pd(); 4]; W];
+    for i in (0..m4).step_by(4) {
+        let mut fb = _mm256_setzero_pd();
+        for w in 0..W {
+            let (r, cw) = (&rows[w], &cv[w]);
+            let s01 = _mm256_add_pd(_mm256_mul_pd(cw[0], ld(r[0], i)), _mm256_mul_pd(cw[1], ld(r[1], i)));
+            let s = _mm256_add_pd(_mm256_add_pd(s01, _mm256_mul_pd(cw[2], ld(r[2], i))), _mm256_mul_pd(cw[3], ld(r[3], i)));
+            fb = _mm256_add_pd(fb, s);
+        }
+        let a = _mm256_sub_pd(ld(x0, i), _mm256_mul_pd(ld(di, i), fb));
+        let yn = _mm256_add_pd(ld(qp, i), _mm256_mul_pd(kbv, a));
+        let vn = _mm256_add_pd(ld(vp, i), _mm256_mul_pd(kgv, a));
+        let p = _mm256_add_pd(_mm256_add_pd(yn, _mm256_mul_pd(dtv, vn)), _mm256_mul_pd(cqv, a));
+        let wv = _mm256_add_pd(vn, _mm256_mul_pd(cvv, a));
+        let x = _mm256_add_pd(_mm256_mul_pd(ld(al, i), p), _mm256_mul_pd(ld(be, i), wv));
+        // SAFETY: `i + 4 <= m4 <= n` for every slice stored to.
+        unsafe {
+            _mm256_storeu_pd(qdd.as_mut_ptr().add(i), a);
+            _mm256_storeu_pd(q.as_mut_ptr().add(i), yn);
+            _mm256_storeu_pd(qd.as_mut_ptr().add(i), vn);
+            _mm256_storeu_pd(qp.as_mut_ptr().add(i), p);
+            _mm256_storeu_pd(vp.as_mut_ptr().add(i), wv);
+            _mm256_storeu_pd(x0.as_mut_ptr().add(i), x);
+        }
+        for w in 0..W {
+            for r in 0..4 {
+                let prod = _mm256_mul_pd(ld(rows[w][r], i), x);
+                av[w][r] = _mm_add_pd(_mm_add_pd(av[w][r], _mm256_castpd256_pd128(prod)), _mm256_extractf128_pd::<1>(prod));
+            }
+        }
+    }
+    // SAFETY: the remaining pair (if any) is below `m`.
+    unsafe { correct_predict_sse2(rows, c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m4, m, av) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,6 +442,26 @@ mod tests {
                 let (p, w) = (x[k] + 1e-3 * y[k] + 2.5e-7 * z[k], y[k] + 5e-4 * z[k]);
                 assert_eq!((qp[k], vp[k], x0[k]), (p, w, rows[0][k] * p + rows[1][k] * w));
             }
+            // The fused pass against the separate kernels it stands for.
+            let k = StepCoefficients { kb: 2.5e-7, kg: 5e-4, dt: 1e-3, cq: 2.5e-7, cv: 5e-4 };
+            let (c0, c1) = ([0.2, -1.5, 3.0, 0.7], [1.1, 0.0, -0.4, 2.2]);
+            let r2 = [&rows[3][..], &rows[1][..], &rows[0][..], &rows[2][..]];
+            let (d, al, be) = (v(0.9), v(1.9), v(0.4));
+            let mut fb = vec![0.0; n];
+            add_combination4(&mut fb, c0, r);
+            add_combination4(&mut fb, c1, r2);
+            let a: Vec<f64> = (0..n).map(|i| x[i] - d[i] * fb[i]).collect();
+            let q: Vec<f64> = (0..n).map(|i| y[i] + k.kb * a[i]).collect();
+            let qd: Vec<f64> = (0..n).map(|i| z[i] + k.kg * a[i]).collect();
+            let (mut qp2, mut vp2, mut x02) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            newmark_predict((&q, &qd, &a), (k.dt, k.cq, k.cv), (&al, &be), (&mut qp2, &mut vp2, &mut x02));
+            let want = [dots4(r, &x02), dots4(r2, &x02)];
+            let (mut sq, mut sqd, mut sqdd) = (vec![9.0; n], vec![9.0; n], vec![9.0; n]);
+            let (mut pq, mut pv, mut px) = (y.clone(), z.clone(), x.clone());
+            let got = correct_predict([r, r2], [c0, c1], k, (&d, &al, &be), (&mut sq, &mut sqd, &mut sqdd), (&mut pq, &mut pv, &mut px));
+            assert_eq!(got, want);
+            assert_eq!((sq, sqd, sqdd), (q, qd, a));
+            assert_eq!((pq, pv, px), (qp2, vp2, x02));
         }
     }
 }

@@ -334,6 +334,68 @@ impl FeBeam {
         Some(e)
     }
 
+    /// The bending shape at `x` (a beam without torsion, `out` holding at least 4 entries),
+    /// the element searched from `*element` (the element of the previous call; updated):
+    /// the same element and values as [`Structure::shape_at`], whose first guess comes from
+    /// the node spacing instead. A wheel moves by less than an element a step, so the search
+    /// is one comparison each way. `false` (and an empty `out`) off the deck.
+    #[inline]
+    pub fn bending_shape_from(&self, x: f64, element: &mut usize, out: &mut ShapeVec) -> bool {
+        debug_assert!(!self.layout.torsion && out.idx.len() >= 4);
+        let nx = &self.node_x;
+        let n_el = nx.len() - 1;
+        if !(x >= nx[0] && x <= nx[n_el]) {
+            out.len = 0;
+            return false; // also rejects NaN
+        }
+        // The correction loops of `element_at` from another start: the same last node <= x.
+        let mut e = (*element).min(n_el - 1);
+        while e + 1 < n_el && nx[e + 1] <= x {
+            e += 1;
+        }
+        while e > 0 && nx[e] > x {
+            e -= 1;
+        }
+        *element = e;
+        self.fill_bending_shape(e, x, out);
+        true
+    }
+
+    /// Element `e`'s Hermite functions at `x` written straight into `out` (bending only),
+    /// restrained DOFs dropped.
+    #[inline(always)]
+    fn fill_bending_shape(&self, e: usize, x: f64, out: &mut ShapeVec) {
+        let x0 = self.node_x[e];
+        let l = self.node_x[e + 1] - x0;
+        let (n, dn, ddn) = hermite_shape(l, (x - x0).clamp(0.0, l));
+        let free = &self.dofs.as_slice()[2 * e..2 * e + 4];
+        let (idx, on, odn, oddn) = (&mut out.idx[..4], &mut out.n[..4], &mut out.dn[..4], &mut out.ddn[..4]);
+        let mut k = 0;
+        for a in 0..4 {
+            if let Some(i) = free[a] {
+                (idx[k], on[k], odn[k], oddn[k]) = (i, n[a], dn[a], ddn[a]);
+                k += 1;
+            }
+        }
+        out.len = k;
+    }
+
+    /// Number of elements.
+    pub fn n_elements(&self) -> usize {
+        self.node_x.len() - 1
+    }
+
+    /// The free DOFs of element `e` of a beam in bending, in the order of its shape vectors
+    /// (restrained DOFs dropped), and their count.
+    pub fn bending_element_dofs(&self, e: usize) -> ([usize; 4], usize) {
+        let mut out = ([0; 4], 0);
+        for i in self.dofs.as_slice()[2 * e..2 * e + 4].iter().flatten() {
+            out.0[out.1] = *i;
+            out.1 += 1;
+        }
+        out
+    }
+
     /// Shape functions of element `e` at global `x` and lateral `y`, restrained DOFs dropped:
     /// `w(x, y) = w(x) + y phi(x)` (`torsion.rs`).
     #[inline]
@@ -502,23 +564,10 @@ impl Structure for FeBeam {
             // Bending only (every wheel, every step): the element's Hermite functions
             // written straight into `out`, the same values as `element_shape` without the
             // copy through a `LocalShape` (~100 instructions a wheel fewer).
-            let Some(e) = self.element_at(x) else {
-                out.len = 0;
-                return;
-            };
-            let x0 = self.node_x[e];
-            let l = self.node_x[e + 1] - x0;
-            let (n, dn, ddn) = hermite_shape(l, (x - x0).clamp(0.0, l));
-            let free = &self.dofs.as_slice()[2 * e..2 * e + 4];
-            let (idx, on, odn, oddn) = (&mut out.idx[..4], &mut out.n[..4], &mut out.dn[..4], &mut out.ddn[..4]);
-            let mut k = 0;
-            for a in 0..4 {
-                if let Some(i) = free[a] {
-                    (idx[k], on[k], odn[k], oddn[k]) = (i, n[a], dn[a], ddn[a]);
-                    k += 1;
-                }
+            match self.element_at(x) {
+                Some(e) => self.fill_bending_shape(e, x, out),
+                None => out.len = 0,
             }
-            out.len = k;
             return;
         }
         let s = self.local_shape_at(x, y);

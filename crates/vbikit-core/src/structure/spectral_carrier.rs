@@ -110,8 +110,6 @@ pub struct SpectralModes {
     n: usize,
     /// `Phi`, row-major by physical DOF: `phi[i * n + k] = Phi[i, k]` [1/sqrt(kg)].
     phi: Vec<f64>,
-    /// `A^-1 = Phi D^-1 Phi^T`, row-major `n x n` [1/kg].
-    a_inv: Vec<f64>,
     /// `x0_k = alpha_k q~_k + beta_k v~_k` [1/s^2], [1/s].
     alpha: Vec<f64>,
     beta: Vec<f64>,
@@ -119,6 +117,13 @@ pub struct SpectralModes {
     d_inv: Vec<f64>,
     /// `sum_ik Phi[i, k]^2`: bounds the physical `|a|^2` by `|a_modal|^2` times it.
     phi_frobenius2: f64,
+    /// Each element's DOFs as a wheel's rows (free DOFs in shape order, padded with the
+    /// first) and their count.
+    elem_keys: Vec<([usize; R], usize)>,
+    /// The `R x R` blocks of `A^-1` between two elements' rows: `blocks[ej * n_el + ei][q * R
+    /// + r] = A^-1[key_ej[r], key_ei[q]]` (by column, so a wheel pair's `A^-1 N_i` at wheel
+    /// `j`'s rows is four two-lane combinations of contiguous entries).
+    blocks: Vec<[f64; R * R]>,
 }
 
 impl SpectralModes {
@@ -137,6 +142,7 @@ impl SpectralModes {
             beta[i] = -c / d;
         }
         let rows: Vec<f64> = (0..n * n).map(|ik| phi[(ik / n, ik % n)]).collect();
+        // `A^-1 = Phi D^-1 Phi^T`, row-major `n x n` [1/kg]: kept as its element blocks.
         let mut a_inv = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
@@ -144,7 +150,27 @@ impl SpectralModes {
             }
         }
         let phi_frobenius2 = rows.iter().map(|x| x * x).sum();
-        Ok(SpectralModes { n, phi: rows, a_inv, alpha, beta, d_inv, phi_frobenius2 })
+        let n_el = fe.n_elements();
+        let elem_keys: Vec<([usize; R], usize)> = (0..n_el)
+            .map(|e| {
+                let (mut key, len) = fe.bending_element_dofs(e);
+                for r in len..R {
+                    key[r] = key[0];
+                }
+                (key, len)
+            })
+            .collect();
+        let mut blocks = vec![[0.0; R * R]; n_el * n_el];
+        for (ej, (kj, _)) in elem_keys.iter().enumerate() {
+            for (ei, (ki, _)) in elem_keys.iter().enumerate() {
+                for q in 0..R {
+                    for r in 0..R {
+                        blocks[ej * n_el + ei][q * R + r] = a_inv[kj[r] * n + ki[q]];
+                    }
+                }
+            }
+        }
+        Ok(SpectralModes { n, phi: rows, alpha, beta, d_inv, phi_frobenius2, elem_keys, blocks })
     }
 
     pub fn n(&self) -> usize {
@@ -165,17 +191,22 @@ impl SpectralModes {
     }
 }
 
-use crate::linalg::lanes::{add_combination4, dots4, newmark_predict};
+use crate::linalg::lanes::{add_combination4, correct_predict, dots4, newmark_predict, StepCoefficients};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
 struct Wheel {
     shape: ShapeVec,
-    /// The element's DOFs (padded with the first at zero weight) and whether `y, v, a` hold
-    /// their values (false off the deck, and until the first element is entered).
+    /// The element under the wheel (the search's start next step), its DOFs (padded with the
+    /// first at zero weight), and whether `y, v, a` hold their values (false off the deck,
+    /// and until the first element is entered).
+    element: usize,
     key: [usize; R],
     key_len: usize,
     tracked: bool,
+    /// `x0` holds this element's rows times the modal `x0` of the coming step (computed by
+    /// the previous step's closing pass).
+    x0_ready: bool,
     /// Shape values padded to `R` (zero beyond `shape.len`), and `h` (`newmark_carrier.rs`).
     n: [f64; R],
     h: [f64; R],
@@ -189,6 +220,10 @@ struct Wheel {
     x0: [f64; R],
 }
 
+/// Wheels on the deck with the one-pass kernel of their count (`lanes::correct_predict`);
+/// more go through the separate passes, with the same sums.
+const FUSED_MAX_WHEELS: usize = 4;
+
 /// The spectral Newmark step of an FE deck as a carrier of the contact seam (module doc).
 pub struct SpectralCarrier<'s> {
     structure: &'s FeBeam,
@@ -200,10 +235,17 @@ pub struct SpectralCarrier<'s> {
     q_pred: Vec<f64>,
     v_pred: Vec<f64>,
     x0: Vec<f64>,
-    /// `sum_i D^-1 Phi^T N_i R_i` accumulated in `advance`.
+    /// `q_pred, v_pred, x0` hold the predictors of the coming step (the previous `advance`
+    /// formed them; false at the start and after a restore).
+    predicted: bool,
+    /// `sum_i D^-1 Phi^T N_i R_i` (the separate passes, more than [`FUSED_MAX_WHEELS`]).
     feedback: Vec<f64>,
     wheels: Vec<Wheel>,
-    /// `(A^-1 N_i)` at wheel `j`'s DOFs: `g[(j * n_c + i) * R + r]`.
+    /// Per contact: on the deck this step; and the contacts on it, in contact order.
+    on: Vec<bool>,
+    live: Vec<usize>,
+    /// `(A^-1 N_i)` at wheel `j`'s DOFs for the `p`-th and `q`-th live contacts `j`, `i`:
+    /// `g[(p * n_live + q) * R + r]`.
     g: Vec<f64>,
     fc: Vec<f64>,
     hc: Vec<f64>,
@@ -216,10 +258,12 @@ impl<'s> SpectralCarrier<'s> {
     pub fn new(structure: &'s FeBeam, modes: Arc<SpectralModes>, newmark: Newmark, n_contacts: usize) -> Self {
         let n = modes.n();
         let wheel = Wheel {
-            shape: ShapeVec::with_capacity(structure.max_nnz()),
+            shape: ShapeVec::with_capacity(structure.max_nnz().max(R)),
+            element: 0,
             key: [0; R],
             key_len: 0,
             tracked: false,
+            x0_ready: false,
             n: [0.0; R],
             h: [0.0; R],
             y: [0.0; R],
@@ -239,8 +283,11 @@ impl<'s> SpectralCarrier<'s> {
             q_pred: vec![0.0; n],
             v_pred: vec![0.0; n],
             x0: vec![0.0; n],
+            predicted: false,
             feedback: vec![0.0; n],
             wheels: vec![wheel; n_contacts],
+            on: vec![false; n_contacts],
+            live: Vec::with_capacity(n_contacts),
             g: vec![0.0; n_contacts * n_contacts * R],
             fc: vec![0.0; n_contacts],
             hc: vec![0.0; n_contacts * n_contacts],
@@ -271,21 +318,35 @@ impl<'s> SpectralCarrier<'s> {
     }
     /// Locate the contacts at `points` without stepping (the state at t = 0).
     pub fn locate(&mut self, points: &[ContactPoint]) {
-        for (w, pt) in self.wheels.iter_mut().zip(points) {
-            self.structure.shape_at(pt.x, pt.y, &mut w.shape);
+        for ((w, on), pt) in self.wheels.iter_mut().zip(&mut self.on).zip(points) {
+            *on = self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0;
         }
     }
 
     /// Read `y, v, a` at wheel `w`'s (new) element DOFs from the modal state.
     fn track(modes: &SpectralModes, w: &mut Wheel, q: &[f64], qd: &[f64], qdd: &[f64]) {
-        let sh = &w.shape;
-        w.key_len = sh.len;
-        for r in 0..R {
-            w.key[r] = if r < sh.len { sh.idx[r] } else { sh.idx[0] };
-        }
-        let rows = [modes.row(w.key[0]), modes.row(w.key[1]), modes.row(w.key[2]), modes.row(w.key[3])];
+        (w.key, w.key_len) = modes.elem_keys[w.element];
+        let rows = modes.rows4(&w.key);
         (w.y, w.v, w.a) = (dots4(rows, q), dots4(rows, qd), dots4(rows, qdd));
         w.tracked = true;
+    }
+
+    /// The contact leaves the deck: nothing of it is carried (and nothing is computed for
+    /// it until it is back).
+    fn leave(&mut self, j: usize) {
+        let w = &mut self.wheels[j];
+        w.shape.len = 0;
+        (w.tracked, w.x0_ready) = (false, false);
+        self.on[j] = false;
+        self.fc[j] = 0.0;
+    }
+}
+
+impl SpectralModes {
+    /// The four rows of `Phi` at a wheel's DOFs.
+    #[inline]
+    fn rows4(&self, key: &[usize; R]) -> [&[f64]; R] {
+        key.map(|i| self.row(i))
     }
 }
 
@@ -294,27 +355,41 @@ impl Carrier for SpectralCarrier<'_> {
     #[inline(never)]
     fn predict(&mut self, points: &[ContactPoint]) {
         let p = self.newmark;
+        if !self.predicted {
+            // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
+            let (cq, cv) = (p.dt * p.dt * (0.5 - p.beta), p.dt * (1.0 - p.gamma));
+            let modes = &*self.modes;
+            newmark_predict((&self.q, &self.qd, &self.qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+            self.wheels.iter_mut().for_each(|w| w.x0_ready = false);
+            self.predicted = true;
+        }
+        // The contacts on the deck: one range test for each of the others.
+        self.live.clear();
+        for (j, pt) in points.iter().enumerate() {
+            let w = &mut self.wheels[j];
+            // (An element with every DOF restrained carries nothing.)
+            if self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0 {
+                self.on[j] = true;
+                self.live.push(j);
+            } else if self.on[j] {
+                self.leave(j);
+            }
+        }
         let modes = &*self.modes;
-        let n = modes.n;
-        // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
-        let (cq, cv) = (p.dt * p.dt * (0.5 - p.beta), p.dt * (1.0 - p.gamma));
-        newmark_predict((&self.q, &self.qd, &self.qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
         let (g, b) = (p.c_coef(), p.k_coef());
-        for (w, pt) in self.wheels.iter_mut().zip(points) {
-            self.structure.shape_at(pt.x, pt.y, &mut w.shape);
-            let len = w.shape.len;
-            if len == 0 {
-                w.tracked = false;
-                continue;
-            }
-            if !w.tracked || w.key_len != len || (0..len).any(|r| w.key[r] != w.shape.idx[r]) {
+        for &j in &self.live {
+            let (w, pt) = (&mut self.wheels[j], &points[j]);
+            if !w.tracked || w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len {
                 Self::track(modes, w, &self.q, &self.qd, &self.qdd);
+                w.x0_ready = false;
             }
-            let sh = &w.shape;
             for r in 0..R {
                 (w.yp[r], w.vp[r]) = p.predict(w.y[r], w.v[r], w.a[r]);
             }
-            w.x0 = dots4([modes.row(w.key[0]), modes.row(w.key[1]), modes.row(w.key[2]), modes.row(w.key[3])], &self.x0);
+            if !w.x0_ready {
+                w.x0 = dots4(modes.rows4(&w.key), &self.x0);
+            }
+            let sh = &w.shape;
             let cw = ContactWeights::new(pt, self.convective);
             for r in 0..R {
                 let (nr, n1, n2) = if r < sh.len { (sh.n[r], sh.dn[r], sh.ddn[r]) } else { (0.0, 0.0, 0.0) };
@@ -323,13 +398,9 @@ impl Carrier for SpectralCarrier<'_> {
             }
         }
         // Contact columns at the wheels' DOFs (entries of A^-1), the free response and `Hc`.
-        let n_c = self.wheels.len();
-        for j in 0..n_c {
+        let (n_c, n_live, n_el) = (self.wheels.len(), self.live.len(), self.structure.n_elements());
+        for (pj, &j) in self.live.iter().enumerate() {
             let wj = &self.wheels[j];
-            if wj.shape.len == 0 {
-                self.fc[j] = 0.0;
-                continue;
-            }
             let sh = &wj.shape;
             let cw = ContactWeights::new(&points[j], self.convective);
             let [mut u, mut u1, mut u2, mut uv, mut uv1, mut load] = [0.0; 6];
@@ -344,24 +415,15 @@ impl Carrier for SpectralCarrier<'_> {
                 load += wj.h[r] * wj.x0[r];
             }
             self.fc[j] = cw.free([u, u1, u2, uv, uv1]) + load;
-            // The rows of A^-1 at wheel j's DOFs, and wheel i's entries of them.
-            let arow = |r: usize| &modes.a_inv[wj.key[r] * n..(wj.key[r] + 1) * n];
-            let rows = [arow(0), arow(1), arow(2), arow(3)];
-            for i in 0..n_c {
+            // Wheel i's `A^-1 N_i` at wheel j's rows: the block of their elements times n_i.
+            let row = &modes.blocks[wj.element * n_el..(wj.element + 1) * n_el];
+            for (pi, &i) in self.live.iter().enumerate() {
                 let wi = &self.wheels[i];
-                let gji = &mut self.g[(j * n_c + i) * R..(j * n_c + i + 1) * R];
-                if wi.shape.len == 0 {
-                    gji.fill(0.0);
-                    self.hc[j * n_c + i] = 0.0;
-                    continue;
-                }
-                let (key, ni) = (wi.key, wi.n);
+                let gji = block_times(&row[wi.element], &wi.n);
+                self.g[(pj * n_live + pi) * R..(pj * n_live + pi + 1) * R].copy_from_slice(&gji);
                 let mut hg = 0.0;
                 for r in 0..R {
-                    let row = rows[r];
-                    let s = row[key[0]] * ni[0] + row[key[1]] * ni[1] + row[key[2]] * ni[2] + row[key[3]] * ni[3];
-                    gji[r] = s;
-                    hg += wj.h[r] * s;
+                    hg += wj.h[r] * gji[r];
                 }
                 self.hc[j * n_c + i] = -hg;
             }
@@ -370,7 +432,7 @@ impl Carrier for SpectralCarrier<'_> {
 
     #[inline]
     fn carries(&self, j: usize) -> bool {
-        self.wheels[j].shape.len > 0
+        self.on[j]
     }
 
     fn weighted_free(&self) -> &[f64] {
@@ -385,20 +447,13 @@ impl Carrier for SpectralCarrier<'_> {
     fn advance(&mut self, forces: &[f64]) {
         let p = self.newmark;
         let (kb, kg) = (p.k_coef(), p.c_coef());
-        let modes = &*self.modes;
-        let n = modes.n;
-        let n_c = self.wheels.len();
+        let n_live = self.live.len();
         // Tracked physical values at each wheel's DOFs: a = x0 - sum_i (A^-1 N_i) R_i.
-        for j in 0..n_c {
-            if self.wheels[j].shape.len == 0 {
-                continue;
-            }
+        for (pj, &j) in self.live.iter().enumerate() {
             let mut a = self.wheels[j].x0;
-            for (i, &f) in forces.iter().enumerate() {
-                if self.wheels[i].shape.len == 0 {
-                    continue;
-                }
-                let gji = &self.g[(j * n_c + i) * R..(j * n_c + i + 1) * R];
+            for (pi, &i) in self.live.iter().enumerate() {
+                let gji = &self.g[(pj * n_live + pi) * R..(pj * n_live + pi + 1) * R];
+                let f = forces[i];
                 for r in 0..R {
                     a[r] -= gji[r] * f;
                 }
@@ -409,24 +464,18 @@ impl Carrier for SpectralCarrier<'_> {
                 (w.y[r], w.v[r]) = (w.yp[r] + kb * a[r], w.vp[r] + kg * a[r]);
             }
         }
-        // Modal: a = x0 - D^-1 Phi^T sum_i N_i R_i, then the correctors.
-        let fb = &mut self.feedback[..n];
-        fb.fill(0.0);
-        for (w, &f) in self.wheels.iter().zip(forces) {
-            if w.shape.len == 0 {
-                continue;
-            }
-            let c = [w.n[0] * f, w.n[1] * f, w.n[2] * f, w.n[3] * f];
-            add_combination4(fb, c, [modes.row(w.key[0]), modes.row(w.key[1]), modes.row(w.key[2]), modes.row(w.key[3])]);
+        // Modal: a = x0 - D^-1 Phi^T sum_i N_i R_i, the correctors, and the next step's
+        // predictors with each wheel's rows of its x0, in one pass where the count allows.
+        let k = StepCoefficients { kb, kg, dt: p.dt, cq: p.dt * p.dt * (0.5 - p.beta), cv: p.dt * (1.0 - p.gamma) };
+        match n_live {
+            0 => self.close_step::<0>(forces, k),
+            1 => self.close_step::<1>(forces, k),
+            2 => self.close_step::<2>(forces, k),
+            3 => self.close_step::<3>(forces, k),
+            4 => self.close_step::<FUSED_MAX_WHEELS>(forces, k),
+            _ => self.close_step_passes(forces, k),
         }
-        let (qp, vp, x0, di) = (&self.q_pred[..n], &self.v_pred[..n], &self.x0[..n], &modes.d_inv[..n]);
-        let (q, qd, qdd) = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
-        for k in 0..n {
-            let a = x0[k] - di[k] * fb[k];
-            qdd[k] = a;
-            q[k] = qp[k] + kb * a;
-            qd[k] = vp[k] + kg * a;
-        }
+        self.predicted = true;
     }
 
     fn response_under(&self, j: usize) -> (f64, f64) {
@@ -443,6 +492,68 @@ impl Carrier for SpectralCarrier<'_> {
     fn is_finite(&self) -> bool {
         // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
         crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
+    }
+}
+
+/// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
+/// in `q` order as the row-by-row gather did.
+#[inline(always)]
+fn block_times(block: &[f64; R * R], n: &[f64; R]) -> [f64; R] {
+    let mut g = [0.0; R];
+    for r in 0..R {
+        g[r] = block[r] * n[0];
+    }
+    for q in 1..R {
+        for r in 0..R {
+            g[r] += block[q * R + r] * n[q];
+        }
+    }
+    g
+}
+
+impl SpectralCarrier<'_> {
+    /// The closing pass for `W` wheels on the deck (`lanes::correct_predict`); each wheel's
+    /// rows of the next `x0` kept for the next step (used if it stays in its element).
+    #[inline(always)]
+    fn close_step<const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
+        let modes = &*self.modes;
+        let n = modes.n;
+        let live: [usize; W] = std::array::from_fn(|p| self.live[p]);
+        let rows = live.map(|j| modes.rows4(&self.wheels[j].key));
+        let c = live.map(|j| self.wheels[j].n.map(|x| x * forces[j]));
+        let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
+        let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
+        let next = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
+        for (j, x0) in live.into_iter().zip(next) {
+            (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
+        }
+    }
+
+    /// [`Self::close_step`] as separate passes (more wheels than the fused kernels take): the
+    /// same sums in the same order.
+    fn close_step_passes(&mut self, forces: &[f64], k: StepCoefficients) {
+        let modes = &*self.modes;
+        let n = modes.n;
+        let fb = &mut self.feedback[..n];
+        fb.fill(0.0);
+        for &j in &self.live {
+            let w = &self.wheels[j];
+            let f = forces[j];
+            add_combination4(fb, [w.n[0] * f, w.n[1] * f, w.n[2] * f, w.n[3] * f], modes.rows4(&w.key));
+        }
+        let (qp, vp, x0, di) = (&self.q_pred[..n], &self.v_pred[..n], &self.x0[..n], &modes.d_inv[..n]);
+        let (q, qd, qdd) = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
+        for i in 0..n {
+            let a = x0[i] - di[i] * fb[i];
+            qdd[i] = a;
+            q[i] = qp[i] + k.kb * a;
+            qd[i] = vp[i] + k.kg * a;
+        }
+        newmark_predict((&self.q, &self.qd, &self.qdd), (k.dt, k.cq, k.cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+        for &j in &self.live {
+            let w = &mut self.wheels[j];
+            (w.x0, w.x0_ready) = (dots4(modes.rows4(&w.key), &self.x0), true);
+        }
     }
 }
 
@@ -480,8 +591,16 @@ impl RunState for SpectralCarrier<'_> {
         self.convective = r.bool()?;
         r.len_of("spectral wheels", self.wheels.len())?;
         let n = self.modes.n();
-        for wh in &mut self.wheels {
+        // The predictors are formed again from the state by the next `predict` (the same
+        // operations as the closing pass that formed them).
+        self.predicted = false;
+        self.fc.fill(0.0);
+        for (wh, on) in self.wheels.iter_mut().zip(&mut self.on) {
+            wh.x0_ready = false;
+            wh.shape.len = 0;
             wh.tracked = r.bool()?;
+            // A tracked wheel was on the deck: it leaves properly if it is no longer.
+            *on = wh.tracked;
             wh.key_len = r.usize()?;
             r.usizes_into("wheel element DOFs", &mut wh.key)?;
             if wh.key_len > R || wh.key.iter().any(|&i| i >= n.max(1)) {
