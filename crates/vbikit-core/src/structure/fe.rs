@@ -339,7 +339,7 @@ impl FeBeam {
     /// the same element and values as [`Structure::shape_at`], whose first guess comes from
     /// the node spacing instead. A wheel moves by less than an element a step, so the search
     /// is one comparison each way. `false` (and an empty `out`) off the deck.
-    #[inline]
+    #[inline(always)]
     pub fn bending_shape_from(&self, x: f64, element: &mut usize, out: &mut ShapeVec) -> bool {
         debug_assert!(!self.layout.torsion && out.idx.len() >= 4);
         let nx = &self.node_x;

@@ -207,8 +207,11 @@ struct Wheel {
     /// `x0` holds this element's rows times the modal `x0` of the coming step (computed by
     /// the previous step's closing pass).
     x0_ready: bool,
-    /// Shape values padded to `R` (zero beyond `shape.len`), and `h` (`newmark_carrier.rs`).
+    /// Shape values and their x-derivatives padded to `R` (zero beyond `shape.len`), and `h`
+    /// (`newmark_carrier.rs`).
     n: [f64; R],
+    dn: [f64; R],
+    ddn: [f64; R],
     h: [f64; R],
     /// Physical displacement, velocity, acceleration at `key` (tracked), their predictors, and
     /// `x0` there.
@@ -245,8 +248,8 @@ pub struct SpectralCarrier<'s> {
     on: Vec<bool>,
     live: Vec<usize>,
     /// `(A^-1 N_i)` at wheel `j`'s DOFs for the `p`-th and `q`-th live contacts `j`, `i`:
-    /// `g[(p * n_live + q) * R + r]`.
-    g: Vec<f64>,
+    /// `g[p * n_live + q][r]`.
+    g: Vec<[f64; R]>,
     fc: Vec<f64>,
     hc: Vec<f64>,
     convective: bool,
@@ -265,6 +268,8 @@ impl<'s> SpectralCarrier<'s> {
             tracked: false,
             x0_ready: false,
             n: [0.0; R],
+            dn: [0.0; R],
+            ddn: [0.0; R],
             h: [0.0; R],
             y: [0.0; R],
             v: [0.0; R],
@@ -288,7 +293,7 @@ impl<'s> SpectralCarrier<'s> {
             wheels: vec![wheel; n_contacts],
             on: vec![false; n_contacts],
             live: Vec::with_capacity(n_contacts),
-            g: vec![0.0; n_contacts * n_contacts * R],
+            g: vec![[0.0; R]; n_contacts * n_contacts],
             fc: vec![0.0; n_contacts],
             hc: vec![0.0; n_contacts * n_contacts],
             convective: true,
@@ -390,10 +395,11 @@ impl Carrier for SpectralCarrier<'_> {
                 w.x0 = dots4(modes.rows4(&w.key), &self.x0);
             }
             let sh = &w.shape;
+            let (len, sn, sdn, sddn) = (sh.len, &sh.n[..R], &sh.dn[..R], &sh.ddn[..R]);
             let cw = ContactWeights::new(pt, self.convective);
             for r in 0..R {
-                let (nr, n1, n2) = if r < sh.len { (sh.n[r], sh.dn[r], sh.ddn[r]) } else { (0.0, 0.0, 0.0) };
-                w.n[r] = nr;
+                let (nr, n1, n2) = if r < len { (sn[r], sdn[r], sddn[r]) } else { (0.0, 0.0, 0.0) };
+                (w.n[r], w.dn[r], w.ddn[r]) = (nr, n1, n2);
                 w.h[r] = cw.h_entry(g, b, nr, n1, n2);
             }
         }
@@ -401,15 +407,16 @@ impl Carrier for SpectralCarrier<'_> {
         let (n_c, n_live, n_el) = (self.wheels.len(), self.live.len(), self.structure.n_elements());
         for (pj, &j) in self.live.iter().enumerate() {
             let wj = &self.wheels[j];
-            let sh = &wj.shape;
             let cw = ContactWeights::new(&points[j], self.convective);
             let [mut u, mut u1, mut u2, mut uv, mut uv1, mut load] = [0.0; 6];
-            for r in 0..sh.len {
-                u += sh.n[r] * wj.yp[r];
-                u1 += sh.dn[r] * wj.yp[r];
-                u2 += sh.ddn[r] * wj.yp[r];
-                uv += sh.n[r] * wj.vp[r];
-                uv1 += sh.dn[r] * wj.vp[r];
+            // Over the padded entries: a zero entry adds a signed zero to a sum that starts at
+            // +0 and is never -0, so the sums are those over `shape.len` entries.
+            for r in 0..R {
+                u += wj.n[r] * wj.yp[r];
+                u1 += wj.dn[r] * wj.yp[r];
+                u2 += wj.ddn[r] * wj.yp[r];
+                uv += wj.n[r] * wj.vp[r];
+                uv1 += wj.dn[r] * wj.vp[r];
             }
             for r in 0..R {
                 load += wj.h[r] * wj.x0[r];
@@ -417,10 +424,11 @@ impl Carrier for SpectralCarrier<'_> {
             self.fc[j] = cw.free([u, u1, u2, uv, uv1]) + load;
             // Wheel i's `A^-1 N_i` at wheel j's rows: the block of their elements times n_i.
             let row = &modes.blocks[wj.element * n_el..(wj.element + 1) * n_el];
-            for (pi, &i) in self.live.iter().enumerate() {
+            let g_row = &mut self.g[pj * n_live..(pj + 1) * n_live];
+            for (&i, g_ji) in self.live.iter().zip(g_row) {
                 let wi = &self.wheels[i];
                 let gji = block_times(&row[wi.element], &wi.n);
-                self.g[(pj * n_live + pi) * R..(pj * n_live + pi + 1) * R].copy_from_slice(&gji);
+                *g_ji = gji;
                 let mut hg = 0.0;
                 for r in 0..R {
                     hg += wj.h[r] * gji[r];
@@ -451,8 +459,7 @@ impl Carrier for SpectralCarrier<'_> {
         // Tracked physical values at each wheel's DOFs: a = x0 - sum_i (A^-1 N_i) R_i.
         for (pj, &j) in self.live.iter().enumerate() {
             let mut a = self.wheels[j].x0;
-            for (pi, &i) in self.live.iter().enumerate() {
-                let gji = &self.g[(pj * n_live + pi) * R..(pj * n_live + pi + 1) * R];
+            for (&i, gji) in self.live.iter().zip(&self.g[pj * n_live..(pj + 1) * n_live]) {
                 let f = forces[i];
                 for r in 0..R {
                     a[r] -= gji[r] * f;
