@@ -335,16 +335,6 @@ impl<'s> SpectralCarrier<'s> {
         (w.y, w.v, w.a) = (dots4(rows, q), dots4(rows, qd), dots4(rows, qdd));
         w.tracked = true;
     }
-
-    /// The contact leaves the deck: nothing of it is carried (and nothing is computed for
-    /// it until it is back).
-    fn leave(&mut self, j: usize) {
-        let w = &mut self.wheels[j];
-        w.shape.len = 0;
-        (w.tracked, w.x0_ready) = (false, false);
-        self.on[j] = false;
-        self.fc[j] = 0.0;
-    }
 }
 
 impl SpectralModes {
@@ -368,16 +358,28 @@ impl Carrier for SpectralCarrier<'_> {
             self.wheels.iter_mut().for_each(|w| w.x0_ready = false);
             self.predicted = true;
         }
-        // The contacts on the deck: one range test for each of the others.
+        // The contacts on the deck (the span of its nodes, as `shape_at` tests it): one range
+        // test for each of the others, and nothing else unless it has just left.
         self.live.clear();
-        for (j, pt) in points.iter().enumerate() {
-            let w = &mut self.wheels[j];
-            // (An element with every DOF restrained carries nothing.)
-            if self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0 {
-                self.on[j] = true;
-                self.live.push(j);
-            } else if self.on[j] {
-                self.leave(j);
+        let nx = self.structure.node_x();
+        let (x_first, x_last) = (nx[0], nx[nx.len() - 1]);
+        for (j, (pt, on)) in points.iter().zip(&mut self.on).enumerate() {
+            if pt.x >= x_first && pt.x <= x_last {
+                let w = &mut self.wheels[j];
+                // (An element with every DOF restrained carries nothing.)
+                if self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0 {
+                    *on = true;
+                    self.live.push(j);
+                    continue;
+                }
+            }
+            if *on {
+                // The contact has left the deck: nothing of it is carried (nor computed until
+                // it is back).
+                let w = &mut self.wheels[j];
+                w.shape.len = 0;
+                (w.tracked, w.x0_ready, *on) = (false, false, false);
+                self.fc[j] = 0.0;
             }
         }
         let modes = &*self.modes;
