@@ -149,10 +149,10 @@ pub struct ContactColumns<const N: usize> {
     pad: Vec<Option<Pad<N>>>,
     basis: Vec<Basis<N>>,
     use_basis: bool,
-    /// `h_i . A^-1 N_j`, row-major `n_c x n_c`: valid in the rows of the wheels on the deck
-    /// (zero in their columns of wheels off it); the rows of wheels off the deck are stale.
+    /// `h_i . A^-1 N_j`, row-major `n_c x n_c`: valid where both wheels are on the deck (the
+    /// other entries are stale and never read).
     pub coupling: Vec<f64>,
-    /// `h_i . A^-1 r`.
+    /// `h_i . A^-1 r` (valid for the wheels on the deck).
     pub load_term: Vec<f64>,
 }
 
@@ -184,20 +184,26 @@ impl<const N: usize> ContactColumns<N> {
         &mut self.cols[..self.n_b]
     }
 
-    /// Decide each wheel's route, refreshing bases of wheels that entered a new element.
-    fn route_wheels(&mut self, factored: &mut dyn FactoredMatrix, wheels: &[WheelCoupling]) -> usize {
+    /// Wheel `j` has left the structure (its shape is empty from this step until it is back):
+    /// its route is off and its basis reset, once (what every step off it did before).
+    pub fn leave(&mut self, j: usize) {
+        if let Some(b) = self.basis.get_mut(j) {
+            b.valid = false;
+            b.run = 0;
+        }
+        self.route[j] = Route::Off;
+        self.pad[j] = None;
+    }
+
+    /// Decide the route of each wheel in `live` (those with a shape, in contact order),
+    /// refreshing bases of wheels that entered a new element. The others are off (see
+    /// [`Self::leave`]).
+    fn route_wheels(&mut self, factored: &mut dyn FactoredMatrix, wheels: &[WheelCoupling], live: &[usize]) -> usize {
         let n = self.n_b;
         let mut n_direct = 0;
-        for (j, w) in wheels.iter().enumerate() {
-            let sh = &w.shape;
-            if sh.len == 0 {
-                if let Some(b) = self.basis.get_mut(j) {
-                    b.valid = false;
-                    b.run = 0;
-                }
-                self.route[j] = Route::Off;
-                continue;
-            }
+        for &j in live {
+            let sh = &wheels[j].shape;
+            debug_assert!(sh.len > 0, "contact {j} is listed on the structure with an empty shape");
             if !self.use_basis {
                 self.route[j] = Route::Direct(n_direct);
                 n_direct += 1;
@@ -251,14 +257,16 @@ impl<const N: usize> ContactColumns<N> {
         }
     }
 
-    /// Compute [`Self::coupling`] and [`Self::load_term`] for the wheels in `wheels`
-    /// (those with an empty shape are off the deck).
-    pub fn couple(&mut self, factored: &mut dyn FactoredMatrix, wheels: &[WheelCoupling]) {
+    /// Compute [`Self::coupling`] and [`Self::load_term`] for the wheels in `live` (the
+    /// contacts on the structure, in contact order; the others have an empty shape): only
+    /// their entries are written, the others are never read.
+    pub fn couple(&mut self, factored: &mut dyn FactoredMatrix, wheels: &[WheelCoupling], live: &[usize]) {
         let (n, n_c) = (self.n_b, self.n_c);
-        let n_direct = self.route_wheels(factored, wheels);
+        let n_direct = self.route_wheels(factored, wheels, live);
         let used = &mut self.cols[..n * (1 + n_direct)];
         used[n..].fill(0.0);
-        for (j, w) in wheels.iter().enumerate() {
+        for &j in live {
+            let w = &wheels[j];
             if let Route::Direct(s) = self.route[j] {
                 let col = &mut used[(1 + s) * n..(2 + s) * n];
                 for q in 0..w.shape.len {
@@ -267,27 +275,21 @@ impl<const N: usize> ContactColumns<N> {
             }
         }
         factored.solve_in_place(used, 1 + n_direct);
-        for (p, w) in self.pad.iter_mut().zip(wheels) {
-            *p = Pad::of(w);
+        for &j in live {
+            self.pad[j] = Pad::of(&wheels[j]);
         }
-        // Only rows of wheels on the deck are written (and read: see `coupling`); a wheel off
-        // the deck has no load term.
-        self.load_term.fill(0.0);
         let (x0, ys) = self.cols.split_at(n);
-        for i in 0..n_c {
-            if self.route[i] == Route::Off {
-                continue;
-            }
+        for &i in live {
             let Some(pi) = self.pad[i] else {
                 let (sh, h) = (&wheels[i].shape, &wheels[i].h);
                 self.load_term[i] = (0..sh.len).map(|q| h[q] * x0[sh.idx[q]]).sum();
-                for j in 0..n_c {
+                for &j in live {
                     self.coupling[i * n_c + j] = self.coupling_term_generic(i, j, wheels);
                 }
                 continue;
             };
             self.load_term[i] = pi.h_dot(x0);
-            for j in 0..n_c {
+            for &j in live {
                 self.coupling[i * n_c + j] = match self.route[j] {
                     Route::Off => 0.0,
                     Route::Direct(s) => pi.h_dot(&ys[s * n..(s + 1) * n]),
@@ -313,7 +315,7 @@ impl<const N: usize> ContactColumns<N> {
     /// With at most two wheels on the deck, both on their bases (the common case), it is one
     /// pass over the rows (the basis updates and the correctors fused); otherwise a pass per
     /// wheel and one for the correctors. The sums are the same, in the same order, either way.
-    pub fn accelerations_and_correct(&mut self, forces: &[f64], p: &Newmark, pred: (&[f64], &[f64]), state: (&mut [f64], &mut [f64], &mut [f64])) {
+    pub fn accelerations_and_correct(&mut self, forces: &[f64], live: &[usize], p: &Newmark, pred: (&[f64], &[f64]), state: (&mut [f64], &mut [f64], &mut [f64])) {
         let n = self.n_b;
         let (kb, kg) = (p.k_coef(), p.c_coef());
         let (yp, vp) = (&pred.0[..n], &pred.1[..n]);
@@ -323,7 +325,8 @@ impl<const N: usize> ContactColumns<N> {
         let mut groups: [([f64; N], usize); 2] = [([0.0; N], 0); 2];
         let mut n_groups = 0;
         let mut fusable = true;
-        for (j, &f) in forces.iter().enumerate() {
+        for &j in live {
+            let f = forces[j];
             match self.route[j] {
                 Route::Off => {}
                 Route::Direct(_) => fusable = false,
@@ -395,7 +398,8 @@ impl<const N: usize> ContactColumns<N> {
         }
         a.copy_from_slice(x0);
         let ys = &self.cols[n..];
-        for (j, &f) in forces.iter().enumerate() {
+        for &j in live {
+            let f = forces[j];
             match self.route[j] {
                 Route::Off => {}
                 Route::Direct(s) => a.iter_mut().zip(&ys[s * n..(s + 1) * n]).for_each(|(am, yc)| *am -= yc * f),

@@ -577,6 +577,10 @@ impl Structure for FeBeam {
             (out.idx[k], out.n[k], out.dn[k], out.ddn[k]) = (s.idx[k], s.n[k], s.dn[k], s.ddn[k]);
         }
     }
+    /// The nodes' span: `element_at` refuses every point outside it.
+    fn contact_span(&self) -> (f64, f64) {
+        (self.node_x[0], self.node_x[self.node_x.len() - 1])
+    }
     fn flexural_rigidity_at(&self, x: f64) -> f64 {
         match self.element_at(x) {
             Some(e) => self.ei[e],

@@ -57,6 +57,12 @@ pub trait Structure: Send + Sync {
     /// bridge with torsion; a beam in bending alone ignores it). Leaves `out` empty
     /// (`len == 0`) when `x` is off the deck. Must not allocate.
     fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec);
+    /// The x-range `[first, last]` [m] outside which [`Structure::shape_at`] is empty, so a
+    /// carrier skips a contact outside it with one range test instead of asking (a wheel
+    /// waiting on the approach or gone). Default: no range known, every point is asked.
+    fn contact_span(&self) -> (f64, f64) {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    }
     /// Flexural rigidity EI [N m^2] at `x` (for bending moment `EI w''`). At a node shared by
     /// two elements, the element to the right (the left one at the deck end).
     fn flexural_rigidity_at(&self, x: f64) -> f64;

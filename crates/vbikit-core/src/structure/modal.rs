@@ -187,6 +187,10 @@ impl Structure for ModalBeam {
     fn max_nnz(&self) -> usize {
         self.n_modes()
     }
+    /// The FE beam's span (`shape_at` below is empty where its element search is).
+    fn contact_span(&self) -> (f64, f64) {
+        self.fe.contact_span()
+    }
     fn shape_at(&self, x: f64, y: f64, out: &mut ShapeVec) {
         let s = self.fe.local_shape_at(x, y);
         if s.len == 0 {

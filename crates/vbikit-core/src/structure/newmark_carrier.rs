@@ -137,6 +137,9 @@ pub struct NewmarkCarrier<'s> {
     columns: Columns,
     fc: Vec<f64>,
     hc: Vec<f64>,
+    /// Per contact: on the structure this step; and the contacts on it, in contact order.
+    on: Vec<bool>,
+    live: Vec<usize>,
     /// Include the contacts' convective terms (`x'`, `x''` above; on unless switched off).
     convective: bool,
 }
@@ -161,6 +164,8 @@ impl<'s> NewmarkCarrier<'s> {
             columns: Columns::new(n_b, n_contacts, nnz),
             fc: vec![0.0; n_contacts],
             hc: vec![0.0; n_contacts * n_contacts],
+            on: vec![false; n_contacts],
+            live: Vec::with_capacity(n_contacts),
             convective: true,
         }
     }
@@ -222,34 +227,49 @@ impl Carrier for NewmarkCarrier<'_> {
             }
         }
         let (g, b) = (p.c_coef(), p.k_coef());
-        for ((w, pt), fc) in self.wheels.iter_mut().zip(points).zip(self.fc.iter_mut()) {
-            self.structure.shape_at(pt.x, pt.y, &mut w.shape);
-            let sh = &w.shape;
-            let cw = ContactWeights::new(pt, self.convective);
-            *fc = cw.free(sh.dots_yv(&self.y_pred, &self.v_pred));
-            for q in 0..sh.len {
-                w.h[q] = cw.h_entry(g, b, sh.n[q], sh.dn[q], sh.ddn[q]);
+        // The contacts on the structure: one range test for each of the others (its contact
+        // span), and nothing else unless it has just left.
+        self.live.clear();
+        let (x_first, x_last) = self.structure.contact_span();
+        for (j, (pt, on)) in points.iter().zip(&mut self.on).enumerate() {
+            let w = &mut self.wheels[j];
+            if pt.x >= x_first && pt.x <= x_last {
+                self.structure.shape_at(pt.x, pt.y, &mut w.shape);
+                let sh = &w.shape;
+                if sh.len > 0 {
+                    let cw = ContactWeights::new(pt, self.convective);
+                    self.fc[j] = cw.free(sh.dots_yv(&self.y_pred, &self.v_pred));
+                    for q in 0..sh.len {
+                        w.h[q] = cw.h_entry(g, b, sh.n[q], sh.dn[q], sh.ddn[q]);
+                    }
+                    *on = true;
+                    self.live.push(j);
+                    continue;
+                }
+            }
+            w.shape.len = 0;
+            if *on {
+                // Just left: nothing of it is carried (the free response of an empty shape
+                // is +0, as it was when every contact was visited every step).
+                *on = false;
+                self.fc[j] = 0.0;
+                with_columns!(&mut self.columns, c => c.leave(j));
             }
         }
-        let (structure, factored, wheels) = (self.structure, self.factored.as_mut(), &self.wheels);
+        let (structure, factored, wheels, live) = (self.structure, self.factored.as_mut(), &self.wheels, &self.live);
         let (v_pred, y_pred, tmp) = (&self.v_pred, &self.y_pred, &mut self.tmp);
         let (fc, hc) = (&mut self.fc, &mut self.hc);
         with_columns!(&mut self.columns, cols => {
             let rhs = cols.rhs_mut();
             structure.mul_damping_stiffness(v_pred, y_pred, rhs, tmp);
             rhs.iter_mut().for_each(|v| *v = -*v);
-            cols.couple(factored, wheels);
-            for (f, l) in fc.iter_mut().zip(&cols.load_term) {
-                *f += l;
-            }
-            // Rows of contacts on the deck only (the others are never read: `Carrier`).
+            cols.couple(factored, wheels, live);
+            // Entries of contacts on the deck only (the others are never read: `Carrier`).
             let n_c = fc.len();
-            for (j, w) in wheels.iter().enumerate() {
-                if w.shape.len > 0 {
-                    let rows = j * n_c..(j + 1) * n_c;
-                    for (h, c) in hc[rows.clone()].iter_mut().zip(&cols.coupling[rows]) {
-                        *h = -c;
-                    }
+            for &j in live {
+                fc[j] += cols.load_term[j];
+                for &i in live {
+                    hc[j * n_c + i] = -cols.coupling[j * n_c + i];
                 }
             }
         })
@@ -257,7 +277,7 @@ impl Carrier for NewmarkCarrier<'_> {
 
     #[inline]
     fn carries(&self, j: usize) -> bool {
-        self.wheels[j].shape.len > 0
+        self.on[j]
     }
 
     fn weighted_free(&self) -> &[f64] {
@@ -273,7 +293,8 @@ impl Carrier for NewmarkCarrier<'_> {
         let p = self.newmark;
         let pred = (&self.y_pred[..], &self.v_pred[..]);
         let state = (&mut self.y[..], &mut self.yd[..], &mut self.ydd[..]);
-        with_columns!(&mut self.columns, c => c.accelerations_and_correct(forces, &p, pred, state))
+        let live = &self.live;
+        with_columns!(&mut self.columns, c => c.accelerations_and_correct(forces, live, &p, pred, state))
     }
 
     fn response_under(&self, j: usize) -> (f64, f64) {
@@ -311,6 +332,9 @@ impl RunState for NewmarkCarrier<'_> {
             r.f64s_into(name, v)?;
         }
         self.convective = r.bool()?;
+        // Every contact "leaves" at the next step unless it is on the structure: the influence
+        // bases of the contacts off it are reset there, as they were at every step.
+        self.on.fill(true);
         with_columns!(&mut self.columns, c => c.restore_state(r))
     }
 }
