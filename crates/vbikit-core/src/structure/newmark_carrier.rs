@@ -70,6 +70,12 @@ impl ContactWeights {
         let ContactWeights { k, c, m, xd, xdd } = *self;
         k * b * n + c * (g * n + xd * b * n1) + m * (n + 2.0 * xd * g * n1 + (xd * xd * n2 + xdd * n1) * b)
     }
+    /// [`Self::h_entry`] of four shape entries (entry by entry, the same operations: the
+    /// compiler computes two entries per instruction).
+    #[inline(always)]
+    pub(crate) fn h_entries4(&self, g: f64, b: f64, n: [f64; 4], n1: [f64; 4], n2: [f64; 4]) -> [f64; 4] {
+        std::array::from_fn(|r| self.h_entry(g, b, n[r], n1[r], n2[r]))
+    }
 }
 
 /// The fixed-length contact columns for the structure's shape length.

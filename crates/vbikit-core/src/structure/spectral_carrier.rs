@@ -399,11 +399,9 @@ impl Carrier for SpectralCarrier<'_> {
             let sh = &w.shape;
             let (len, sn, sdn, sddn) = (sh.len, &sh.n[..R], &sh.dn[..R], &sh.ddn[..R]);
             let cw = ContactWeights::new(pt, self.convective);
-            for r in 0..R {
-                let (nr, n1, n2) = if r < len { (sn[r], sdn[r], sddn[r]) } else { (0.0, 0.0, 0.0) };
-                (w.n[r], w.dn[r], w.ddn[r]) = (nr, n1, n2);
-                w.h[r] = cw.h_entry(g, b, nr, n1, n2);
-            }
+            let pad = |s: &[f64]| -> [f64; R] { std::array::from_fn(|r| if r < len { s[r] } else { 0.0 }) };
+            (w.n, w.dn, w.ddn) = (pad(sn), pad(sdn), pad(sddn));
+            w.h = cw.h_entries4(g, b, w.n, w.dn, w.ddn);
         }
         // Contact columns at the wheels' DOFs (entries of A^-1), the free response and `Hc`.
         let (n_c, n_live, n_el) = (self.wheels.len(), self.live.len(), self.structure.n_elements());
