@@ -315,7 +315,14 @@ impl<const N: usize> ContactColumns<N> {
     /// With at most two wheels on the deck, both on their bases (the common case), it is one
     /// pass over the rows (the basis updates and the correctors fused); otherwise a pass per
     /// wheel and one for the correctors. The sums are the same, in the same order, either way.
-    pub fn accelerations_and_correct(&mut self, forces: &[f64], live: &[usize], p: &Newmark, pred: (&[f64], &[f64]), state: (&mut [f64], &mut [f64], &mut [f64])) {
+    pub fn accelerations_and_correct(
+        &mut self,
+        forces: &[f64],
+        live: &[usize],
+        p: &Newmark,
+        pred: (&[f64], &[f64]),
+        state: (&mut [f64], &mut [f64], &mut [f64]),
+    ) {
         let n = self.n_b;
         let (kb, kg) = (p.k_coef(), p.c_coef());
         let (yp, vp) = (&pred.0[..n], &pred.1[..n]);
