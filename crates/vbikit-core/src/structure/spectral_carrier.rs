@@ -11,10 +11,23 @@
 //!
 //! - modal predictors and `x0`: O(n), no factor, no band product;
 //! - each wheel's element DOFs `p_1..p_4` read `x0` through four rows of `Phi` (4 n
-//!   multiply-adds a wheel); the contact columns `A^-1 N_i` at those DOFs are entries of the
-//!   dense `A^-1` (16 products a pair of wheels, no solve ever, not even on a new element);
+//!   multiply-adds a wheel); the contact columns `A^-1 N_i` at those DOFs are a 4 x 4 block
+//!   of the dense `A^-1` times `n_i` (16 products a pair of wheels, no solve ever, not even
+//!   on a new element);
 //! - the solved forces go back as `a = x0 - D^-1 Phi^T sum_i N_i R_i` (4 n a wheel) and the
 //!   modal correctors (O(n)).
+//!
+//! **One pass over the modes a step.** The step's predictors depend only on the state the
+//! previous step closed with, so `advance` closes the step and opens the next in one pass
+//! (`linalg::lanes::correct_predict`): feedback, correctors, the next predictors and `x0`,
+//! and each wheel's four rows times that `x0`, the rows read once for both uses. `predict`
+//! then uses those four values for a wheel still in the same element (almost every step;
+//! a wheel on a new element, or after a restore, reads them again). The pass is fixed-size
+//! in the number of wheels on the deck (1 to 4, const generic; more take the separate
+//! passes), SSE2 everywhere on x86_64 and AVX where present (four entries at a time, the
+//! two-lane sums added in their order), every variant the same operations in the same order:
+//! the same bits on every machine, and as before this layout (the main job's table hash is
+//! unchanged).
 //!
 //! The physical displacement, velocity and acceleration at each wheel's element DOFs (which the
 //! contact needs: `N.y~`, `N'.v~`, ...) are **tracked** rather than read through `Phi` every
@@ -38,6 +51,14 @@
 //!   mode by mode before any node is evaluated (`record/modal_readout.rs`).
 //! - The modes come from the dense modal analysis (`eigen::lowest_modes`, every mode checked
 //!   to round-off), once at preparation, shared by every run.
+//! - **Only the contacts on the deck cost**: a contact outside the span of the nodes costs one
+//!   range test a step (`predict` lists the others, in contact order, and every later loop
+//!   runs over that list); a contact that has just left is cleared once. A wheel's element is
+//!   searched from its last one (`FeBeam::bending_shape_from`: wheels move by less than an
+//!   element a step).
+//! - The 4 x 4 blocks of `A^-1` between two elements are laid out by element pair at
+//!   preparation (`SpectralModes`; at most ~25 elements for 40 DOFs, under 80 kB), so a pair
+//!   of wheels reads 16 contiguous values instead of gathering them row by row.
 //! - Nothing here allocates after construction.
 
 use std::sync::Arc;
@@ -104,92 +125,10 @@ pub fn use_spectral(choice: StructureStep, fe: &FeBeam, energy: bool, all_nodes:
     }
 }
 
-/// All modes of an FE deck with the Newmark constants of one time step (prepared once).
-#[derive(Debug, Clone)]
-pub struct SpectralModes {
-    n: usize,
-    /// `Phi`, row-major by physical DOF: `phi[i * n + k] = Phi[i, k]` [1/sqrt(kg)].
-    phi: Vec<f64>,
-    /// `x0_k = alpha_k q~_k + beta_k v~_k` [1/s^2], [1/s].
-    alpha: Vec<f64>,
-    beta: Vec<f64>,
-    /// `1 / D_k` [-].
-    d_inv: Vec<f64>,
-    /// `sum_ik Phi[i, k]^2`: bounds the physical `|a|^2` by `|a_modal|^2` times it.
-    phi_frobenius2: f64,
-    /// Each element's DOFs as a wheel's rows (free DOFs in shape order, padded with the
-    /// first) and their count.
-    elem_keys: Vec<([usize; R], usize)>,
-    /// The `R x R` blocks of `A^-1` between two elements' rows: `blocks[ej * n_el + ei][q * R
-    /// + r] = A^-1[key_ej[r], key_ei[q]]` (by column, so a wheel pair's `A^-1 N_i` at wheel
-    /// `j`'s rows is four two-lane combinations of contiguous entries).
-    blocks: Vec<[f64; R * R]>,
-}
-
-impl SpectralModes {
-    /// The modes of `fe`'s assembled M and K and the step constants of `newmark`.
-    pub fn new(fe: &FeBeam, newmark: &Newmark) -> Result<SpectralModes> {
-        let n = fe.n_free();
-        let (w2, phi) = super::eigen::lowest_modes(fe, n, true)?;
-        let (a0, a1) = fe.rayleigh_coefficients();
-        let (g, b) = (newmark.c_coef(), newmark.k_coef());
-        let (mut alpha, mut beta, mut d_inv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for i in 0..n {
-            let c = a0 + a1 * w2[i];
-            let d = 1.0 + g * c + b * w2[i];
-            d_inv[i] = 1.0 / d;
-            alpha[i] = -w2[i] / d;
-            beta[i] = -c / d;
-        }
-        let rows: Vec<f64> = (0..n * n).map(|ik| phi[(ik / n, ik % n)]).collect();
-        // `A^-1 = Phi D^-1 Phi^T`, row-major `n x n` [1/kg]: kept as its element blocks.
-        let mut a_inv = vec![0.0; n * n];
-        for i in 0..n {
-            for j in 0..n {
-                a_inv[i * n + j] = (0..n).map(|k| rows[i * n + k] * d_inv[k] * rows[j * n + k]).sum();
-            }
-        }
-        let phi_frobenius2 = rows.iter().map(|x| x * x).sum();
-        let n_el = fe.n_elements();
-        let elem_keys: Vec<([usize; R], usize)> = (0..n_el)
-            .map(|e| {
-                let (mut key, len) = fe.bending_element_dofs(e);
-                for r in len..R {
-                    key[r] = key[0];
-                }
-                (key, len)
-            })
-            .collect();
-        let mut blocks = vec![[0.0; R * R]; n_el * n_el];
-        for (ej, (kj, _)) in elem_keys.iter().enumerate() {
-            for (ei, (ki, _)) in elem_keys.iter().enumerate() {
-                for q in 0..R {
-                    for r in 0..R {
-                        blocks[ej * n_el + ei][q * R + r] = a_inv[kj[r] * n + ki[q]];
-                    }
-                }
-            }
-        }
-        Ok(SpectralModes { n, phi: rows, alpha, beta, d_inv, phi_frobenius2, elem_keys, blocks })
-    }
-
-    pub fn n(&self) -> usize {
-        self.n
-    }
-    /// Row `i` of `Phi` (physical DOF `i` in every mode).
-    #[inline]
-    pub fn row(&self, i: usize) -> &[f64] {
-        &self.phi[i * self.n..(i + 1) * self.n]
-    }
-    /// `sum_t c_t Phi[i_t, :]`: a linear functional of the physical DOFs as a modal row.
-    pub fn modal_row(&self, terms: &[(usize, f64)]) -> Vec<f64> {
-        let mut r = vec![0.0; self.n];
-        for &(i, c) in terms {
-            r.iter_mut().zip(self.row(i)).for_each(|(r, p)| *r += c * p);
-        }
-        r
-    }
-}
+// The modes and the step constants, prepared once and shared by every run.
+#[path = "spectral_modes.rs"]
+mod spectral_modes;
+pub use spectral_modes::SpectralModes;
 
 use crate::linalg::lanes::{add_combination4, correct_predict, dots4, newmark_predict, StepCoefficients};
 
@@ -334,14 +273,6 @@ impl<'s> SpectralCarrier<'s> {
         let rows = modes.rows4(&w.key);
         (w.y, w.v, w.a) = (dots4(rows, q), dots4(rows, qd), dots4(rows, qdd));
         w.tracked = true;
-    }
-}
-
-impl SpectralModes {
-    /// The four rows of `Phi` at a wheel's DOFs.
-    #[inline]
-    fn rows4(&self, key: &[usize; R]) -> [&[f64]; R] {
-        key.map(|i| self.row(i))
     }
 }
 

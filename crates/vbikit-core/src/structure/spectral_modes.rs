@@ -1,0 +1,103 @@
+//! All modes of an FE deck in bending with the Newmark constants of one time step, and the
+//! element blocks of `A^-1 = Phi D^-1 Phi^T`: what the spectral structure step
+//! (`spectral_carrier.rs`) and the recorder's modal readout read (module doc there).
+
+use super::R;
+use crate::error::Result;
+use crate::integrate::Newmark;
+use crate::structure::fe::FeBeam;
+
+/// All modes of an FE deck with the Newmark constants of one time step (prepared once).
+#[derive(Debug, Clone)]
+pub struct SpectralModes {
+    pub(super) n: usize,
+    /// `Phi`, row-major by physical DOF: `phi[i * n + k] = Phi[i, k]` [1/sqrt(kg)].
+    pub(super) phi: Vec<f64>,
+    /// `x0_k = alpha_k q~_k + beta_k v~_k` [1/s^2], [1/s].
+    pub(super) alpha: Vec<f64>,
+    pub(super) beta: Vec<f64>,
+    /// `1 / D_k` [-].
+    pub(super) d_inv: Vec<f64>,
+    /// `sum_ik Phi[i, k]^2`: bounds the physical `|a|^2` by `|a_modal|^2` times it.
+    pub(super) phi_frobenius2: f64,
+    /// Each element's DOFs as a wheel's rows (free DOFs in shape order, padded with the
+    /// first) and their count.
+    pub(super) elem_keys: Vec<([usize; R], usize)>,
+    /// The `R x R` blocks of `A^-1` between two elements' rows: `blocks[ej * n_el + ei][q * R
+    /// + r] = A^-1[key_ej[r], key_ei[q]]` (by column, so a wheel pair's `A^-1 N_i` at wheel
+    /// `j`'s rows is four two-lane combinations of contiguous entries).
+    pub(super) blocks: Vec<[f64; R * R]>,
+}
+
+impl SpectralModes {
+    /// The modes of `fe`'s assembled M and K and the step constants of `newmark`.
+    pub fn new(fe: &FeBeam, newmark: &Newmark) -> Result<SpectralModes> {
+        let n = fe.n_free();
+        let (w2, phi) = crate::structure::eigen::lowest_modes(fe, n, true)?;
+        let (a0, a1) = fe.rayleigh_coefficients();
+        let (g, b) = (newmark.c_coef(), newmark.k_coef());
+        let (mut alpha, mut beta, mut d_inv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for i in 0..n {
+            let c = a0 + a1 * w2[i];
+            let d = 1.0 + g * c + b * w2[i];
+            d_inv[i] = 1.0 / d;
+            alpha[i] = -w2[i] / d;
+            beta[i] = -c / d;
+        }
+        let rows: Vec<f64> = (0..n * n).map(|ik| phi[(ik / n, ik % n)]).collect();
+        // `A^-1 = Phi D^-1 Phi^T`, row-major `n x n` [1/kg]: kept as its element blocks.
+        let mut a_inv = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a_inv[i * n + j] = (0..n).map(|k| rows[i * n + k] * d_inv[k] * rows[j * n + k]).sum();
+            }
+        }
+        let phi_frobenius2 = rows.iter().map(|x| x * x).sum();
+        let n_el = fe.n_elements();
+        let elem_keys: Vec<([usize; R], usize)> = (0..n_el)
+            .map(|e| {
+                let (mut key, len) = fe.bending_element_dofs(e);
+                for r in len..R {
+                    key[r] = key[0];
+                }
+                (key, len)
+            })
+            .collect();
+        let mut blocks = vec![[0.0; R * R]; n_el * n_el];
+        for (ej, (kj, _)) in elem_keys.iter().enumerate() {
+            for (ei, (ki, _)) in elem_keys.iter().enumerate() {
+                for q in 0..R {
+                    for r in 0..R {
+                        blocks[ej * n_el + ei][q * R + r] = a_inv[kj[r] * n + ki[q]];
+                    }
+                }
+            }
+        }
+        Ok(SpectralModes { n, phi: rows, alpha, beta, d_inv, phi_frobenius2, elem_keys, blocks })
+    }
+
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// Row `i` of `Phi` (physical DOF `i` in every mode).
+    #[inline]
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.phi[i * self.n..(i + 1) * self.n]
+    }
+    /// `sum_t c_t Phi[i_t, :]`: a linear functional of the physical DOFs as a modal row.
+    pub fn modal_row(&self, terms: &[(usize, f64)]) -> Vec<f64> {
+        let mut r = vec![0.0; self.n];
+        for &(i, c) in terms {
+            r.iter_mut().zip(self.row(i)).for_each(|(r, p)| *r += c * p);
+        }
+        r
+    }
+}
+
+impl SpectralModes {
+    /// The four rows of `Phi` at a wheel's DOFs.
+    #[inline]
+    pub(super) fn rows4(&self, key: &[usize; R]) -> [&[f64]; R] {
+        key.map(|i| self.row(i))
+    }
+}
