@@ -214,8 +214,9 @@ impl<'s> NewmarkCarrier<'s> {
     }
     /// Locate the contacts at `points` without stepping (the state at t = 0).
     pub fn locate(&mut self, points: &[ContactPoint]) {
-        for (w, pt) in self.wheels.iter_mut().zip(points) {
+        for ((w, pt), on) in self.wheels.iter_mut().zip(points).zip(&mut self.on) {
             self.structure.shape_at(pt.x, pt.y, &mut w.shape);
+            *on = w.shape.len > 0;
         }
     }
 }
@@ -238,8 +239,8 @@ impl Carrier for NewmarkCarrier<'_> {
         self.live.clear();
         let (x_first, x_last) = self.structure.contact_span();
         for (j, (pt, on)) in points.iter().zip(&mut self.on).enumerate() {
-            let w = &mut self.wheels[j];
             if pt.x >= x_first && pt.x <= x_last {
+                let w = &mut self.wheels[j];
                 self.structure.shape_at(pt.x, pt.y, &mut w.shape);
                 let sh = &w.shape;
                 if sh.len > 0 {
@@ -253,10 +254,11 @@ impl Carrier for NewmarkCarrier<'_> {
                     continue;
                 }
             }
-            w.shape.len = 0;
             if *on {
                 // Just left: nothing of it is carried (the free response of an empty shape
-                // is +0, as it was when every contact was visited every step).
+                // is +0, as it was when every contact was visited every step). A contact
+                // not on the structure has an empty shape.
+                self.wheels[j].shape.len = 0;
                 *on = false;
                 self.fc[j] = 0.0;
                 with_columns!(&mut self.columns, c => c.leave(j));
