@@ -11,10 +11,23 @@
 //!
 //! - modal predictors and `x0`: O(n), no factor, no band product;
 //! - each wheel's element DOFs `p_1..p_4` read `x0` through four rows of `Phi` (4 n
-//!   multiply-adds a wheel); the contact columns `A^-1 N_i` at those DOFs are entries of the
-//!   dense `A^-1` (16 products a pair of wheels, no solve ever, not even on a new element);
+//!   multiply-adds a wheel); the contact columns `A^-1 N_i` at those DOFs are a 4 x 4 block
+//!   of the dense `A^-1` times `n_i` (16 products a pair of wheels, no solve ever, not even
+//!   on a new element);
 //! - the solved forces go back as `a = x0 - D^-1 Phi^T sum_i N_i R_i` (4 n a wheel) and the
 //!   modal correctors (O(n)).
+//!
+//! **One pass over the modes a step.** The step's predictors depend only on the state the
+//! previous step closed with, so `advance` closes the step and opens the next in one pass
+//! (`linalg::lanes::correct_predict`): feedback, correctors, the next predictors and `x0`,
+//! and each wheel's four rows times that `x0`, the rows read once for both uses. `predict`
+//! then uses those four values for a wheel still in the same element (almost every step;
+//! a wheel on a new element, or after a restore, reads them again). The pass is fixed-size
+//! in the number of wheels on the deck (1 to 4, const generic; more take the separate
+//! passes), SSE2 everywhere on x86_64 and AVX where present (four entries at a time, the
+//! two-lane sums added in their order), every variant the same operations in the same order:
+//! the same bits on every machine, and as before this layout (the main job's table hash is
+//! unchanged).
 //!
 //! The physical displacement, velocity and acceleration at each wheel's element DOFs (which the
 //! contact needs: `N.y~`, `N'.v~`, ...) are **tracked** rather than read through `Phi` every
@@ -38,6 +51,14 @@
 //!   mode by mode before any node is evaluated (`record/modal_readout.rs`).
 //! - The modes come from the dense modal analysis (`eigen::lowest_modes`, every mode checked
 //!   to round-off), once at preparation, shared by every run.
+//! - **Only the contacts on the deck cost**: a contact outside the span of the nodes costs one
+//!   range test a step (`predict` lists the others, in contact order, and every later loop
+//!   runs over that list); a contact that has just left is cleared once. A wheel's element is
+//!   searched from its last one (`FeBeam::bending_shape_from`: wheels move by less than an
+//!   element a step).
+//! - The 4 x 4 blocks of `A^-1` between two elements are laid out by element pair at
+//!   preparation (`SpectralModes`; at most ~25 elements for 40 DOFs, under 80 kB), so a pair
+//!   of wheels reads 16 contiguous values instead of gathering them row by row.
 //! - Nothing here allocates after construction.
 
 use std::sync::Arc;
@@ -104,80 +125,32 @@ pub fn use_spectral(choice: StructureStep, fe: &FeBeam, energy: bool, all_nodes:
     }
 }
 
-/// All modes of an FE deck with the Newmark constants of one time step (prepared once).
-#[derive(Debug, Clone)]
-pub struct SpectralModes {
-    n: usize,
-    /// `Phi`, row-major by physical DOF: `phi[i * n + k] = Phi[i, k]` [1/sqrt(kg)].
-    phi: Vec<f64>,
-    /// `A^-1 = Phi D^-1 Phi^T`, row-major `n x n` [1/kg].
-    a_inv: Vec<f64>,
-    /// `x0_k = alpha_k q~_k + beta_k v~_k` [1/s^2], [1/s].
-    alpha: Vec<f64>,
-    beta: Vec<f64>,
-    /// `1 / D_k` [-].
-    d_inv: Vec<f64>,
-    /// `sum_ik Phi[i, k]^2`: bounds the physical `|a|^2` by `|a_modal|^2` times it.
-    phi_frobenius2: f64,
-}
+// The modes and the step constants, prepared once and shared by every run.
+#[path = "spectral_modes.rs"]
+mod spectral_modes;
+pub use spectral_modes::SpectralModes;
 
-impl SpectralModes {
-    /// The modes of `fe`'s assembled M and K and the step constants of `newmark`.
-    pub fn new(fe: &FeBeam, newmark: &Newmark) -> Result<SpectralModes> {
-        let n = fe.n_free();
-        let (w2, phi) = super::eigen::lowest_modes(fe, n, true)?;
-        let (a0, a1) = fe.rayleigh_coefficients();
-        let (g, b) = (newmark.c_coef(), newmark.k_coef());
-        let (mut alpha, mut beta, mut d_inv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for i in 0..n {
-            let c = a0 + a1 * w2[i];
-            let d = 1.0 + g * c + b * w2[i];
-            d_inv[i] = 1.0 / d;
-            alpha[i] = -w2[i] / d;
-            beta[i] = -c / d;
-        }
-        let rows: Vec<f64> = (0..n * n).map(|ik| phi[(ik / n, ik % n)]).collect();
-        let mut a_inv = vec![0.0; n * n];
-        for i in 0..n {
-            for j in 0..n {
-                a_inv[i * n + j] = (0..n).map(|k| rows[i * n + k] * d_inv[k] * rows[j * n + k]).sum();
-            }
-        }
-        let phi_frobenius2 = rows.iter().map(|x| x * x).sum();
-        Ok(SpectralModes { n, phi: rows, a_inv, alpha, beta, d_inv, phi_frobenius2 })
-    }
-
-    pub fn n(&self) -> usize {
-        self.n
-    }
-    /// Row `i` of `Phi` (physical DOF `i` in every mode).
-    #[inline]
-    pub fn row(&self, i: usize) -> &[f64] {
-        &self.phi[i * self.n..(i + 1) * self.n]
-    }
-    /// `sum_t c_t Phi[i_t, :]`: a linear functional of the physical DOFs as a modal row.
-    pub fn modal_row(&self, terms: &[(usize, f64)]) -> Vec<f64> {
-        let mut r = vec![0.0; self.n];
-        for &(i, c) in terms {
-            r.iter_mut().zip(self.row(i)).for_each(|(r, p)| *r += c * p);
-        }
-        r
-    }
-}
-
-use crate::linalg::lanes::{add_combination4, dots4, newmark_predict};
+use crate::linalg::lanes::{add_combination4, correct_predict, dots4, newmark_predict, StepCoefficients};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
 struct Wheel {
     shape: ShapeVec,
-    /// The element's DOFs (padded with the first at zero weight) and whether `y, v, a` hold
-    /// their values (false off the deck, and until the first element is entered).
+    /// The element under the wheel (the search's start next step), its DOFs (padded with the
+    /// first at zero weight), and whether `y, v, a` hold their values (false off the deck,
+    /// and until the first element is entered).
+    element: usize,
     key: [usize; R],
     key_len: usize,
     tracked: bool,
-    /// Shape values padded to `R` (zero beyond `shape.len`), and `h` (`newmark_carrier.rs`).
+    /// `x0` holds this element's rows times the modal `x0` of the coming step (computed by
+    /// the previous step's closing pass).
+    x0_ready: bool,
+    /// Shape values and their x-derivatives padded to `R` (zero beyond `shape.len`), and `h`
+    /// (`newmark_carrier.rs`).
     n: [f64; R],
+    dn: [f64; R],
+    ddn: [f64; R],
     h: [f64; R],
     /// Physical displacement, velocity, acceleration at `key` (tracked), their predictors, and
     /// `x0` there.
@@ -188,6 +161,10 @@ struct Wheel {
     vp: [f64; R],
     x0: [f64; R],
 }
+
+/// Wheels on the deck with the one-pass kernel of their count (`lanes::correct_predict`);
+/// more go through the separate passes, with the same sums.
+const FUSED_MAX_WHEELS: usize = 4;
 
 /// The spectral Newmark step of an FE deck as a carrier of the contact seam (module doc).
 pub struct SpectralCarrier<'s> {
@@ -200,11 +177,18 @@ pub struct SpectralCarrier<'s> {
     q_pred: Vec<f64>,
     v_pred: Vec<f64>,
     x0: Vec<f64>,
-    /// `sum_i D^-1 Phi^T N_i R_i` accumulated in `advance`.
+    /// `q_pred, v_pred, x0` hold the predictors of the coming step (the previous `advance`
+    /// formed them; false at the start and after a restore).
+    predicted: bool,
+    /// `sum_i D^-1 Phi^T N_i R_i` (the separate passes, more than [`FUSED_MAX_WHEELS`]).
     feedback: Vec<f64>,
     wheels: Vec<Wheel>,
-    /// `(A^-1 N_i)` at wheel `j`'s DOFs: `g[(j * n_c + i) * R + r]`.
-    g: Vec<f64>,
+    /// Per contact: on the deck this step; and the contacts on it, in contact order.
+    on: Vec<bool>,
+    live: Vec<usize>,
+    /// `(A^-1 N_i)` at wheel `j`'s DOFs for the `p`-th and `q`-th live contacts `j`, `i`:
+    /// `g[p * n_live + q][r]`.
+    g: Vec<[f64; R]>,
     fc: Vec<f64>,
     hc: Vec<f64>,
     convective: bool,
@@ -216,11 +200,15 @@ impl<'s> SpectralCarrier<'s> {
     pub fn new(structure: &'s FeBeam, modes: Arc<SpectralModes>, newmark: Newmark, n_contacts: usize) -> Self {
         let n = modes.n();
         let wheel = Wheel {
-            shape: ShapeVec::with_capacity(structure.max_nnz()),
+            shape: ShapeVec::with_capacity(structure.max_nnz().max(R)),
+            element: 0,
             key: [0; R],
             key_len: 0,
             tracked: false,
+            x0_ready: false,
             n: [0.0; R],
+            dn: [0.0; R],
+            ddn: [0.0; R],
             h: [0.0; R],
             y: [0.0; R],
             v: [0.0; R],
@@ -239,9 +227,12 @@ impl<'s> SpectralCarrier<'s> {
             q_pred: vec![0.0; n],
             v_pred: vec![0.0; n],
             x0: vec![0.0; n],
+            predicted: false,
             feedback: vec![0.0; n],
             wheels: vec![wheel; n_contacts],
-            g: vec![0.0; n_contacts * n_contacts * R],
+            on: vec![false; n_contacts],
+            live: Vec::with_capacity(n_contacts),
+            g: vec![[0.0; R]; n_contacts * n_contacts],
             fc: vec![0.0; n_contacts],
             hc: vec![0.0; n_contacts * n_contacts],
             convective: true,
@@ -271,19 +262,15 @@ impl<'s> SpectralCarrier<'s> {
     }
     /// Locate the contacts at `points` without stepping (the state at t = 0).
     pub fn locate(&mut self, points: &[ContactPoint]) {
-        for (w, pt) in self.wheels.iter_mut().zip(points) {
-            self.structure.shape_at(pt.x, pt.y, &mut w.shape);
+        for ((w, on), pt) in self.wheels.iter_mut().zip(&mut self.on).zip(points) {
+            *on = self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0;
         }
     }
 
     /// Read `y, v, a` at wheel `w`'s (new) element DOFs from the modal state.
     fn track(modes: &SpectralModes, w: &mut Wheel, q: &[f64], qd: &[f64], qdd: &[f64]) {
-        let sh = &w.shape;
-        w.key_len = sh.len;
-        for r in 0..R {
-            w.key[r] = if r < sh.len { sh.idx[r] } else { sh.idx[0] };
-        }
-        let rows = [modes.row(w.key[0]), modes.row(w.key[1]), modes.row(w.key[2]), modes.row(w.key[3])];
+        (w.key, w.key_len) = modes.elem_keys[w.element];
+        let rows = modes.rows4(&w.key);
         (w.y, w.v, w.a) = (dots4(rows, q), dots4(rows, qd), dots4(rows, qdd));
         w.tracked = true;
     }
@@ -294,74 +281,88 @@ impl Carrier for SpectralCarrier<'_> {
     #[inline(never)]
     fn predict(&mut self, points: &[ContactPoint]) {
         let p = self.newmark;
+        if !self.predicted {
+            // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
+            let (cq, cv) = (p.dt * p.dt * (0.5 - p.beta), p.dt * (1.0 - p.gamma));
+            let modes = &*self.modes;
+            newmark_predict((&self.q, &self.qd, &self.qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+            self.wheels.iter_mut().for_each(|w| w.x0_ready = false);
+            self.predicted = true;
+        }
+        // The contacts on the deck (the span of its nodes, as `shape_at` tests it): one range
+        // test for each of the others, and nothing else unless it has just left.
+        self.live.clear();
+        let nx = self.structure.node_x();
+        let (x_first, x_last) = (nx[0], nx[nx.len() - 1]);
+        for (j, (pt, on)) in points.iter().zip(&mut self.on).enumerate() {
+            if pt.x >= x_first && pt.x <= x_last {
+                let w = &mut self.wheels[j];
+                // (An element with every DOF restrained carries nothing.)
+                if self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0 {
+                    *on = true;
+                    self.live.push(j);
+                    continue;
+                }
+            }
+            if *on {
+                // The contact has left the deck: nothing of it is carried (nor computed until
+                // it is back).
+                let w = &mut self.wheels[j];
+                w.shape.len = 0;
+                (w.tracked, w.x0_ready, *on) = (false, false, false);
+                self.fc[j] = 0.0;
+            }
+        }
         let modes = &*self.modes;
-        let n = modes.n;
-        // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
-        let (cq, cv) = (p.dt * p.dt * (0.5 - p.beta), p.dt * (1.0 - p.gamma));
-        newmark_predict((&self.q, &self.qd, &self.qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
         let (g, b) = (p.c_coef(), p.k_coef());
-        for (w, pt) in self.wheels.iter_mut().zip(points) {
-            self.structure.shape_at(pt.x, pt.y, &mut w.shape);
-            let len = w.shape.len;
-            if len == 0 {
-                w.tracked = false;
-                continue;
-            }
-            if !w.tracked || w.key_len != len || (0..len).any(|r| w.key[r] != w.shape.idx[r]) {
+        for &j in &self.live {
+            let (w, pt) = (&mut self.wheels[j], &points[j]);
+            if !w.tracked || w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len {
                 Self::track(modes, w, &self.q, &self.qd, &self.qdd);
+                w.x0_ready = false;
             }
-            let sh = &w.shape;
             for r in 0..R {
                 (w.yp[r], w.vp[r]) = p.predict(w.y[r], w.v[r], w.a[r]);
             }
-            w.x0 = dots4([modes.row(w.key[0]), modes.row(w.key[1]), modes.row(w.key[2]), modes.row(w.key[3])], &self.x0);
-            let cw = ContactWeights::new(pt, self.convective);
-            for r in 0..R {
-                let (nr, n1, n2) = if r < sh.len { (sh.n[r], sh.dn[r], sh.ddn[r]) } else { (0.0, 0.0, 0.0) };
-                w.n[r] = nr;
-                w.h[r] = cw.h_entry(g, b, nr, n1, n2);
+            if !w.x0_ready {
+                w.x0 = dots4(modes.rows4(&w.key), &self.x0);
             }
+            let sh = &w.shape;
+            let (len, sn, sdn, sddn) = (sh.len, &sh.n[..R], &sh.dn[..R], &sh.ddn[..R]);
+            let cw = ContactWeights::new(pt, self.convective);
+            let pad = |s: &[f64]| -> [f64; R] { std::array::from_fn(|r| if r < len { s[r] } else { 0.0 }) };
+            (w.n, w.dn, w.ddn) = (pad(sn), pad(sdn), pad(sddn));
+            w.h = cw.h_entries4(g, b, w.n, w.dn, w.ddn);
         }
         // Contact columns at the wheels' DOFs (entries of A^-1), the free response and `Hc`.
-        let n_c = self.wheels.len();
-        for j in 0..n_c {
+        let (n_c, n_live, n_el) = (self.wheels.len(), self.live.len(), self.structure.n_elements());
+        for (pj, &j) in self.live.iter().enumerate() {
             let wj = &self.wheels[j];
-            if wj.shape.len == 0 {
-                self.fc[j] = 0.0;
-                continue;
-            }
-            let sh = &wj.shape;
             let cw = ContactWeights::new(&points[j], self.convective);
             let [mut u, mut u1, mut u2, mut uv, mut uv1, mut load] = [0.0; 6];
-            for r in 0..sh.len {
-                u += sh.n[r] * wj.yp[r];
-                u1 += sh.dn[r] * wj.yp[r];
-                u2 += sh.ddn[r] * wj.yp[r];
-                uv += sh.n[r] * wj.vp[r];
-                uv1 += sh.dn[r] * wj.vp[r];
+            // Over the padded entries: a zero entry adds a signed zero to a sum that starts at
+            // +0 and is never -0, so the sums are those over `shape.len` entries.
+            for r in 0..R {
+                u += wj.n[r] * wj.yp[r];
+                u1 += wj.dn[r] * wj.yp[r];
+                u2 += wj.ddn[r] * wj.yp[r];
+                uv += wj.n[r] * wj.vp[r];
+                uv1 += wj.dn[r] * wj.vp[r];
             }
             for r in 0..R {
                 load += wj.h[r] * wj.x0[r];
             }
             self.fc[j] = cw.free([u, u1, u2, uv, uv1]) + load;
-            // The rows of A^-1 at wheel j's DOFs, and wheel i's entries of them.
-            let arow = |r: usize| &modes.a_inv[wj.key[r] * n..(wj.key[r] + 1) * n];
-            let rows = [arow(0), arow(1), arow(2), arow(3)];
-            for i in 0..n_c {
+            // Wheel i's `A^-1 N_i` at wheel j's rows: the block of their elements times n_i.
+            let row = &modes.blocks[wj.element * n_el..(wj.element + 1) * n_el];
+            let g_row = &mut self.g[pj * n_live..(pj + 1) * n_live];
+            for (&i, g_ji) in self.live.iter().zip(g_row) {
                 let wi = &self.wheels[i];
-                let gji = &mut self.g[(j * n_c + i) * R..(j * n_c + i + 1) * R];
-                if wi.shape.len == 0 {
-                    gji.fill(0.0);
-                    self.hc[j * n_c + i] = 0.0;
-                    continue;
-                }
-                let (key, ni) = (wi.key, wi.n);
+                let gji = block_times(&row[wi.element], &wi.n);
+                *g_ji = gji;
                 let mut hg = 0.0;
                 for r in 0..R {
-                    let row = rows[r];
-                    let s = row[key[0]] * ni[0] + row[key[1]] * ni[1] + row[key[2]] * ni[2] + row[key[3]] * ni[3];
-                    gji[r] = s;
-                    hg += wj.h[r] * s;
+                    hg += wj.h[r] * gji[r];
                 }
                 self.hc[j * n_c + i] = -hg;
             }
@@ -370,7 +371,7 @@ impl Carrier for SpectralCarrier<'_> {
 
     #[inline]
     fn carries(&self, j: usize) -> bool {
-        self.wheels[j].shape.len > 0
+        self.on[j]
     }
 
     fn weighted_free(&self) -> &[f64] {
@@ -385,20 +386,12 @@ impl Carrier for SpectralCarrier<'_> {
     fn advance(&mut self, forces: &[f64]) {
         let p = self.newmark;
         let (kb, kg) = (p.k_coef(), p.c_coef());
-        let modes = &*self.modes;
-        let n = modes.n;
-        let n_c = self.wheels.len();
+        let n_live = self.live.len();
         // Tracked physical values at each wheel's DOFs: a = x0 - sum_i (A^-1 N_i) R_i.
-        for j in 0..n_c {
-            if self.wheels[j].shape.len == 0 {
-                continue;
-            }
+        for (pj, &j) in self.live.iter().enumerate() {
             let mut a = self.wheels[j].x0;
-            for (i, &f) in forces.iter().enumerate() {
-                if self.wheels[i].shape.len == 0 {
-                    continue;
-                }
-                let gji = &self.g[(j * n_c + i) * R..(j * n_c + i + 1) * R];
+            for (&i, gji) in self.live.iter().zip(&self.g[pj * n_live..(pj + 1) * n_live]) {
+                let f = forces[i];
                 for r in 0..R {
                     a[r] -= gji[r] * f;
                 }
@@ -409,24 +402,18 @@ impl Carrier for SpectralCarrier<'_> {
                 (w.y[r], w.v[r]) = (w.yp[r] + kb * a[r], w.vp[r] + kg * a[r]);
             }
         }
-        // Modal: a = x0 - D^-1 Phi^T sum_i N_i R_i, then the correctors.
-        let fb = &mut self.feedback[..n];
-        fb.fill(0.0);
-        for (w, &f) in self.wheels.iter().zip(forces) {
-            if w.shape.len == 0 {
-                continue;
-            }
-            let c = [w.n[0] * f, w.n[1] * f, w.n[2] * f, w.n[3] * f];
-            add_combination4(fb, c, [modes.row(w.key[0]), modes.row(w.key[1]), modes.row(w.key[2]), modes.row(w.key[3])]);
+        // Modal: a = x0 - D^-1 Phi^T sum_i N_i R_i, the correctors, and the next step's
+        // predictors with each wheel's rows of its x0, in one pass where the count allows.
+        let k = StepCoefficients { kb, kg, dt: p.dt, cq: p.dt * p.dt * (0.5 - p.beta), cv: p.dt * (1.0 - p.gamma) };
+        match n_live {
+            0 => self.close_step::<0>(forces, k),
+            1 => self.close_step::<1>(forces, k),
+            2 => self.close_step::<2>(forces, k),
+            3 => self.close_step::<3>(forces, k),
+            4 => self.close_step::<FUSED_MAX_WHEELS>(forces, k),
+            _ => self.close_step_passes(forces, k),
         }
-        let (qp, vp, x0, di) = (&self.q_pred[..n], &self.v_pred[..n], &self.x0[..n], &modes.d_inv[..n]);
-        let (q, qd, qdd) = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
-        for k in 0..n {
-            let a = x0[k] - di[k] * fb[k];
-            qdd[k] = a;
-            q[k] = qp[k] + kb * a;
-            qd[k] = vp[k] + kg * a;
-        }
+        self.predicted = true;
     }
 
     fn response_under(&self, j: usize) -> (f64, f64) {
@@ -448,6 +435,68 @@ impl Carrier for SpectralCarrier<'_> {
     fn is_finite(&self) -> bool {
         // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
         crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
+    }
+}
+
+/// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
+/// in `q` order as the row-by-row gather did.
+#[inline(always)]
+fn block_times(block: &[f64; R * R], n: &[f64; R]) -> [f64; R] {
+    let mut g = [0.0; R];
+    for r in 0..R {
+        g[r] = block[r] * n[0];
+    }
+    for q in 1..R {
+        for r in 0..R {
+            g[r] += block[q * R + r] * n[q];
+        }
+    }
+    g
+}
+
+impl SpectralCarrier<'_> {
+    /// The closing pass for `W` wheels on the deck (`lanes::correct_predict`); each wheel's
+    /// rows of the next `x0` kept for the next step (used if it stays in its element).
+    #[inline(always)]
+    fn close_step<const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
+        let modes = &*self.modes;
+        let n = modes.n;
+        let live: [usize; W] = std::array::from_fn(|p| self.live[p]);
+        let rows = live.map(|j| modes.rows4(&self.wheels[j].key));
+        let c = live.map(|j| self.wheels[j].n.map(|x| x * forces[j]));
+        let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
+        let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
+        let next = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
+        for (j, x0) in live.into_iter().zip(next) {
+            (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
+        }
+    }
+
+    /// [`Self::close_step`] as separate passes (more wheels than the fused kernels take): the
+    /// same sums in the same order.
+    fn close_step_passes(&mut self, forces: &[f64], k: StepCoefficients) {
+        let modes = &*self.modes;
+        let n = modes.n;
+        let fb = &mut self.feedback[..n];
+        fb.fill(0.0);
+        for &j in &self.live {
+            let w = &self.wheels[j];
+            let f = forces[j];
+            add_combination4(fb, [w.n[0] * f, w.n[1] * f, w.n[2] * f, w.n[3] * f], modes.rows4(&w.key));
+        }
+        let (qp, vp, x0, di) = (&self.q_pred[..n], &self.v_pred[..n], &self.x0[..n], &modes.d_inv[..n]);
+        let (q, qd, qdd) = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
+        for i in 0..n {
+            let a = x0[i] - di[i] * fb[i];
+            qdd[i] = a;
+            q[i] = qp[i] + k.kb * a;
+            qd[i] = vp[i] + k.kg * a;
+        }
+        newmark_predict((&self.q, &self.qd, &self.qdd), (k.dt, k.cq, k.cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+        for &j in &self.live {
+            let w = &mut self.wheels[j];
+            (w.x0, w.x0_ready) = (dots4(modes.rows4(&w.key), &self.x0), true);
+        }
     }
 }
 
@@ -485,8 +534,16 @@ impl RunState for SpectralCarrier<'_> {
         self.convective = r.bool()?;
         r.len_of("spectral wheels", self.wheels.len())?;
         let n = self.modes.n();
-        for wh in &mut self.wheels {
+        // The predictors are formed again from the state by the next `predict` (the same
+        // operations as the closing pass that formed them).
+        self.predicted = false;
+        self.fc.fill(0.0);
+        for (wh, on) in self.wheels.iter_mut().zip(&mut self.on) {
+            wh.x0_ready = false;
+            wh.shape.len = 0;
             wh.tracked = r.bool()?;
+            // A tracked wheel was on the deck: it leaves properly if it is no longer.
+            *on = wh.tracked;
             wh.key_len = r.usize()?;
             r.usizes_into("wheel element DOFs", &mut wh.key)?;
             if wh.key_len > R || wh.key.iter().any(|&i| i >= n.max(1)) {
