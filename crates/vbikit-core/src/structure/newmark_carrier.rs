@@ -311,8 +311,8 @@ impl Carrier for NewmarkCarrier<'_> {
     }
 
     fn carried_span(&self) -> (f64, f64) {
-        // `Structure::length`: wheels at 0 <= x <= length are on the deck.
-        (0.0, self.structure.length())
+        // The structure's own range test, the one `predict` skips contacts with.
+        self.structure.contact_span()
     }
 
     fn is_finite(&self) -> bool {
