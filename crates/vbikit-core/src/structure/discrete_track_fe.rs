@@ -207,6 +207,10 @@ impl Structure for DiscreteTrackFe {
             (out.idx[q], out.n[q], out.dn[q], out.ddn[q]) = (idx[q], n[q], dn[q], ddn[q]);
         }
     }
+    /// `element_shape`'s range: the rail from 0 to its length.
+    fn contact_span(&self) -> (f64, f64) {
+        (0.0, self.rail_length())
+    }
     fn flexural_rigidity_at(&self, _x: f64) -> f64 {
         self.params.bending_stiffness
     }
