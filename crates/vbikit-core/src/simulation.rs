@@ -269,6 +269,52 @@ pub struct SimulationSpec {
     pub track: Option<crate::track::spec::TrackSpec>,
 }
 
+impl BridgeSpec {
+    /// The beam with every free FE DOF, the convective contact terms on and the structure
+    /// step chosen by `auto` (what a spec that names only `beam` deserialises to).
+    pub fn fe(beam: BeamSpec) -> Self {
+        BridgeSpec { beam, form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }
+    }
+}
+
+impl VehicleRunSpec {
+    /// `vehicle` at the constant `speed` [m/s] toward +x from t = 0, its front wheel at the
+    /// deck entry, on the centre line, every wheel on profile 0 (the serde defaults of the
+    /// run fields).
+    pub fn at_speed(vehicle: VehicleSpec, speed: f64) -> Self {
+        VehicleRunSpec {
+            vehicle,
+            speed: Speed::Constant { value: speed },
+            entry_time: 0.0,
+            direction: crate::run_fields::default_direction(),
+            approach_length: 0.0,
+            lateral_position: 0.0,
+            wheel_profiles: None,
+        }
+    }
+}
+
+impl SimulationSpec {
+    /// `vehicles` over `bridge` (`None`: a rigid road) with the time step `time_step` [s] and
+    /// every other field at its serde default: one smooth profile, Newmark average
+    /// acceleration, until the last wheel has left the deck, the default outputs and memory
+    /// limit, the Newmark solver, no track. Change a field with struct update syntax.
+    pub fn new(bridge: Option<BridgeSpec>, vehicles: Vec<VehicleRunSpec>, time_step: f64) -> Self {
+        SimulationSpec {
+            bridge,
+            profiles: Vec::new(),
+            vehicles,
+            scheme: Scheme::default(),
+            time_step,
+            duration: None,
+            outputs: OutputSpec::default(),
+            memory_limit: None,
+            solver: Solver::default(),
+            track: None,
+        }
+    }
+}
+
 /// Which solver runs a case (the same spec runs either way where both apply).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "type", rename_all = "snake_case")]

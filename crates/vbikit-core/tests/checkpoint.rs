@@ -14,41 +14,16 @@
 //! - the streamed run's peak heap is flat in run length (1e4 vs 1e6 steps, histories on;
 //!   counted by a global allocator, as in `observers.rs`).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use vbikit_core::checkpoint::HEADER_LEN;
 use vbikit_core::observe::{NamedArray, Values};
 use vbikit_core::simulation::{SimulationSpec, Solver};
 use vbikit_core::stream::{is_history, StreamSink};
 use vbikit_core::{CoreError, PreparedModel, Result};
 
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let _ = LIVE.try_with(|live| {
-                live.set(live.get() + l.size() as isize);
-                let _ = PEAK.try_with(|peak| peak.set(peak.get().max(live.get())));
-            });
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        let _ = LIVE.try_with(|live| live.set(live.get() - l.size() as isize));
-    }
-}
+mod support;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: support::heap::Counting = support::heap::Counting;
 
 fn spec(name: &str) -> SimulationSpec {
     let path = format!("{}/tests/data/checkpoint/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -289,12 +264,9 @@ impl StreamSink for Discard {
 
 fn streamed_peak_bytes(spec: &SimulationSpec) -> usize {
     let model = PreparedModel::new(spec).unwrap();
-    let base = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(base));
-    let r = model.run_streamed(None, 4096, None, &mut Discard).unwrap();
-    let peak = PEAK.with(Cell::get) - base;
+    let (r, peak) = support::heap::peak_above_start(|| model.run_streamed(None, 4096, None, &mut Discard).unwrap());
     drop(r);
-    peak as usize
+    peak
 }
 
 #[test]
@@ -322,10 +294,7 @@ fn streamed_memory_is_flat_in_run_length() {
     // The in-memory run of 1e5 steps holds them all: the check is not vacuous.
     spec.duration = Some(100.0);
     let model = PreparedModel::new(&spec).unwrap();
-    let base = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(base));
-    let r = model.run(None, &mut |_, _| true).unwrap();
-    let in_memory = (PEAK.with(Cell::get) - base) as usize;
+    let (r, in_memory) = support::heap::peak_above_start(|| model.run(None, &mut |_, _| true).unwrap());
     drop(r);
     assert!(in_memory > 5 * long, "in memory {in_memory} B at 1e5 steps vs streamed {long} B at 1e6");
 }

@@ -4,44 +4,20 @@
 //! vehicle's own block gives the same response alone or in traffic), a prepared model's
 //! samples against fresh runs, and an ensemble against serial runs.
 
-use vbikit_core::excitation::roads::{Iso8608Spec, Method, Synthesis};
-use vbikit_core::excitation::ProfileSpec;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
-use vbikit_core::structure::BeamSpec;
+use vbikit_core::simulation::{BridgeSpec, SimulationResult, SimulationSpec, StructureForm, VehicleRunSpec};
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::vehicle::VehicleSpec;
 use vbikit_core::{simulate, PreparedModel, GRAVITY};
 
-// The lecture's bridge: EI = 156 GN m^2, rho A = 3000 kg/m, L = 100 m, 20 elements.
-const EI: f64 = 156e9;
-const RHO_A: f64 = 3000.0;
-const L: f64 = 100.0;
+mod support;
 
-fn run_spec(vehicle: VehicleSpec, speed: f64) -> VehicleRunSpec {
-    VehicleRunSpec {
-        vehicle,
-        speed: Speed::Constant { value: speed },
-        entry_time: 0.0,
-        direction: 1,
-        approach_length: 0.0,
-        lateral_position: 0.0,
-        wheel_profiles: None,
-    }
-}
+// The lecture's bridge: EI = 156 GN m^2, rho A = 3000 kg/m, L = 100 m, 20 elements.
+const EI: f64 = support::LECTURE_EI;
+const L: f64 = support::LECTURE_SPAN;
 
 fn lecture_case(vehicles: Vec<VehicleRunSpec>, form: StructureForm, duration: Option<f64>) -> SimulationSpec {
-    SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], 20, EI, RHO_A), form, convective_terms: true, structure_step: Default::default() }),
-        profiles: vec![],
-        vehicles,
-        scheme: Scheme::default(),
-        time_step: 1e-3,
-        duration,
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
-    }
+    let bridge = BridgeSpec { form, ..support::lecture_bridge(20) };
+    SimulationSpec { duration, ..SimulationSpec::new(Some(bridge), vehicles, 1e-3) }
 }
 
 fn run(spec: &SimulationSpec) -> SimulationResult {
@@ -64,7 +40,7 @@ fn static_midspan(p: f64, a: f64) -> f64 {
 
 #[test]
 fn lecture_half_car_against_the_static_closed_form_and_the_modal_form() {
-    let r = run(&lecture_case(vec![run_spec(lecture_half_car(), 10.0)], StructureForm::Fe, None));
+    let r = run(&lecture_case(vec![VehicleRunSpec::at_speed(lecture_half_car(), 10.0)], StructureForm::Fe, None));
     // Static axle loads: half the body plus one unsprung mass each, times g.
     let w = (9000.0 / 2.0 + 500.0) * GRAVITY;
     for &l in &r.static_wheel_load {
@@ -80,7 +56,7 @@ fn lecture_half_car_against_the_static_closed_form_and_the_modal_form() {
     let dynamic = peak(&r.displacement);
     assert!(dynamic > closed && dynamic < 1.03 * closed, "dynamic {dynamic} vs static {closed}");
     // The same crossing on the first ten modes agrees within 1 % of the peak.
-    let m = run(&lecture_case(vec![run_spec(lecture_half_car(), 10.0)], StructureForm::Modal { n_modes: 10 }, None));
+    let m = run(&lecture_case(vec![VehicleRunSpec::at_speed(lecture_half_car(), 10.0)], StructureForm::Modal { n_modes: 10 }, None));
     let diff = r.displacement.iter().zip(&m.displacement).fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
     assert!(diff < 0.01 * dynamic, "FE vs modal: {diff} of {dynamic}");
     let df = r.contact_force.iter().zip(&m.contact_force).fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
@@ -93,7 +69,7 @@ fn undamped_crossing_conserves_energy_up_to_the_contact_work() {
     car.front_suspension_damping = 0.0;
     car.rear_suspension_damping = 0.0;
     let balance = |dt: f64| {
-        let mut spec = lecture_case(vec![run_spec(VehicleSpec::HalfCar(car.clone()), 10.0)], StructureForm::Fe, None);
+        let mut spec = lecture_case(vec![VehicleRunSpec::at_speed(VehicleSpec::HalfCar(car.clone()), 10.0)], StructureForm::Fe, None);
         spec.time_step = dt;
         spec.outputs.energy = true;
         let r = run(&spec);
@@ -112,16 +88,16 @@ fn undamped_crossing_conserves_energy_up_to_the_contact_work() {
 
 #[test]
 fn vehicles_off_the_deck_leave_the_deck_response_bit_for_bit() {
-    let crossing = run_spec(lecture_half_car(), 10.0);
+    let crossing = VehicleRunSpec::at_speed(lecture_half_car(), 10.0);
     let alone = run(&lecture_case(vec![crossing.clone()], StructureForm::Fe, Some(12.0)));
     // 30 cars waiting (they enter long after the run), and 9 driving toward the bridge on
     // the approach road, never reaching it within the run.
     let mut traffic = vec![crossing];
     for k in 0..30 {
-        traffic.push(VehicleRunSpec { entry_time: 100.0 + k as f64, approach_length: 20.0, ..run_spec(lecture_half_car(), 10.0) });
+        traffic.push(VehicleRunSpec { entry_time: 100.0 + k as f64, approach_length: 20.0, ..VehicleRunSpec::at_speed(lecture_half_car(), 10.0) });
     }
     for k in 0..9 {
-        traffic.push(VehicleRunSpec { approach_length: 200.0 + 10.0 * k as f64, ..run_spec(lecture_half_car(), 5.0) });
+        traffic.push(VehicleRunSpec { approach_length: 200.0 + 10.0 * k as f64, ..VehicleRunSpec::at_speed(lecture_half_car(), 5.0) });
     }
     let busy = run(&lecture_case(traffic, StructureForm::Fe, Some(12.0)));
     assert_eq!(alone.displacement, busy.displacement, "the deck must not see vehicles off it");
@@ -139,8 +115,8 @@ fn meeting_cars_mirror_each_other() {
     // Two half cars meeting mid-deck (the contact system then holds both, four wheels, with
     // two vehicle blocks): they are mirror images in space, so by the symmetry of the
     // simply supported beam their contact forces are equal at every step.
-    let a = run_spec(lecture_half_car(), 10.0);
-    let b = VehicleRunSpec { direction: -1, ..run_spec(lecture_half_car(), 10.0) };
+    let a = VehicleRunSpec::at_speed(lecture_half_car(), 10.0);
+    let b = VehicleRunSpec { direction: -1, ..VehicleRunSpec::at_speed(lecture_half_car(), 10.0) };
     let r = run(&lecture_case(vec![a, b], StructureForm::Fe, Some(10.35)));
     let both_on = r.wheel_position.chunks_exact(4).any(|x| x.iter().all(|&x| (0.0..=L).contains(&x)));
     assert!(both_on, "the cars must meet on the deck");
@@ -150,35 +126,14 @@ fn meeting_cars_mirror_each_other() {
     }
 }
 
-fn iso_road(sample: u64) -> ProfileSpec {
-    ProfileSpec::Iso8608(Iso8608Spec {
-        class: Some("C".into()),
-        gd_n0: None,
-        n0: 0.1,
-        waviness: 2.0,
-        synthesis: Synthesis {
-            n_min: None,
-            n_max: None,
-            n_harmonics: 400,
-            spacing: Some(0.05),
-            length: 130.0,
-            x_start: -10.0,
-            seed: 7,
-            sample,
-            method: Method::Fft,
-            track: None,
-        },
-    })
-}
-
 #[test]
 fn prepared_samples_equal_fresh_runs_and_an_ensemble_equals_serial_runs() {
-    let mut spec = lecture_case(vec![run_spec(lecture_half_car(), 10.0)], StructureForm::Fe, None);
-    spec.profiles = vec![iso_road(0)];
+    let mut spec = lecture_case(vec![VehicleRunSpec::at_speed(lecture_half_car(), 10.0)], StructureForm::Fe, None);
+    spec.profiles = vec![support::iso_class_c(0)];
     let model = PreparedModel::new(&spec).unwrap();
     for k in [0u64, 3] {
         let mut fresh = spec.clone();
-        fresh.profiles = vec![iso_road(k)];
+        fresh.profiles = vec![support::iso_class_c(k)];
         let a = run(&fresh);
         let b = model.run(Some(k), &mut |_, _| true).unwrap();
         assert_eq!(a.displacement, b.displacement, "sample {k}");

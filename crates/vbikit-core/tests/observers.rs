@@ -5,45 +5,15 @@
 //! statistics equal the two-pass mean and standard deviation of the runs and do not depend on
 //! the number of threads.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-use vbikit_core::excitation::roads::{Iso8608Spec, Method, Synthesis};
-use vbikit_core::excitation::ProfileSpec;
 use vbikit_core::observe::find;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
-use vbikit_core::structure::BeamSpec;
+use vbikit_core::simulation::{OutputSpec, SimulationResult, SimulationSpec, VehicleRunSpec};
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::{ensemble, simulate, PreparedModel};
 
-/// Counts the live heap bytes of the measuring thread and their high-water mark (other
-/// threads, e.g. a thread pool shutting down after another test, do not disturb it).
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let _ = LIVE.try_with(|live| {
-                live.set(live.get() + l.size() as isize);
-                let _ = PEAK.try_with(|peak| peak.set(peak.get().max(live.get())));
-            });
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        let _ = LIVE.try_with(|live| live.set(live.get() - l.size() as isize));
-    }
-}
+mod support;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: support::heap::Counting = support::heap::Counting;
 
 /// The tests of this file run one at a time (so the measurements do not compete for the cores).
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -56,48 +26,11 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 /// elements) over an ISO 8608 class C deck at 20 m/s (with an explicit `duration`: a smooth
 /// road, which covers any length).
 fn lecture_case(duration: Option<f64>, outputs: OutputSpec) -> SimulationSpec {
-    let iso = Iso8608Spec {
-        class: Some("C".into()),
-        gd_n0: None,
-        n0: 0.1,
-        waviness: 2.0,
-        synthesis: Synthesis {
-            n_min: None,
-            n_max: None,
-            n_harmonics: 400,
-            spacing: Some(0.05),
-            length: 130.0,
-            x_start: -10.0,
-            seed: 7,
-            sample: 0,
-            method: Method::Fft,
-            track: None,
-        },
-    };
     SimulationSpec {
-        bridge: Some(BridgeSpec {
-            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
-            form: StructureForm::Fe,
-            convective_terms: true,
-            structure_step: Default::default(),
-        }),
-        profiles: if duration.is_some() { vec![] } else { vec![ProfileSpec::Iso8608(iso)] },
-        vehicles: vec![VehicleRunSpec {
-            vehicle: lecture_half_car(),
-            speed: Speed::Constant { value: 20.0 },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: 1e-3,
+        profiles: if duration.is_some() { vec![] } else { vec![support::iso_class_c(0)] },
         duration,
         outputs,
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(Some(support::lecture_bridge(20)), vec![VehicleRunSpec::at_speed(lecture_half_car(), 20.0)], 1e-3)
     }
 }
 
@@ -170,12 +103,9 @@ fn decimated_histories_are_the_kept_rows() {
 /// Peak live heap bytes while running `spec`.
 fn peak_bytes(spec: &SimulationSpec) -> usize {
     let model = PreparedModel::new(spec).unwrap();
-    let base = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(base));
-    let r = model.run(None, &mut |_, _| true).unwrap();
-    let peak = PEAK.with(Cell::get) - base;
+    let (r, peak) = support::heap::peak_above_start(|| model.run(None, &mut |_, _| true).unwrap());
     drop(r);
-    peak as usize
+    peak
 }
 
 #[test]

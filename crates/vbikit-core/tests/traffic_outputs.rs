@@ -9,54 +9,21 @@
 //! - peak heap of a reductions-only run with a selection is flat in run length (counted by
 //!   a global allocator tracking the live bytes).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use vbikit_core::excitation::ProfileSpec;
 use vbikit_core::observe::{find, NamedArray};
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, Selection, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{OutputSpec, Selection, SimulationResult, SimulationSpec, VehicleRunSpec};
 use vbikit_core::structure::fe::FeBeam;
-use vbikit_core::structure::{BeamSpec, Structure};
+use vbikit_core::structure::Structure;
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::{simulate, PreparedModel};
 
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let _ = LIVE.try_with(|live| {
-                live.set(live.get() + l.size() as isize);
-                let _ = PEAK.try_with(|peak| peak.set(peak.get().max(live.get())));
-            });
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        let _ = LIVE.try_with(|live| live.set(live.get() - l.size() as isize));
-    }
-}
+mod support;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: support::heap::Counting = support::heap::Counting;
 
 fn vehicle(approach_length: f64, entry_time: f64, profile: usize) -> VehicleRunSpec {
-    VehicleRunSpec {
-        vehicle: lecture_half_car(),
-        speed: Speed::Constant { value: 10.0 },
-        entry_time,
-        direction: 1,
-        approach_length,
-        lateral_position: 0.0,
-        wheel_profiles: Some(vec![profile, profile]),
-    }
+    VehicleRunSpec { entry_time, approach_length, wheel_profiles: Some(vec![profile, profile]), ..VehicleRunSpec::at_speed(lecture_half_car(), 10.0) }
 }
 
 /// The lecture's half car on its 100 m bridge over a 10 mm bump at 30 m (profile 0); a second
@@ -64,27 +31,17 @@ fn vehicle(approach_length: f64, entry_time: f64, profile: usize) -> VehicleRunS
 /// a third waiting at 5 m until after the run. 20 s: the first car leaves the deck at about
 /// 10.4 s and drives on.
 fn traffic(traffic_profile: usize, outputs: OutputSpec, duration: f64) -> SimulationSpec {
+    let vehicles = vec![vehicle(0.0, 0.0, 0), vehicle(50.0, 0.0, traffic_profile), vehicle(5.0, 1000.0, traffic_profile)];
     SimulationSpec {
-        bridge: Some(BridgeSpec {
-            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
-            form: StructureForm::Fe,
-            convective_terms: true,
-            structure_step: Default::default(),
-        }),
         profiles: vec![
             ProfileSpec::Bump { start: 30.0, length: 2.0, height: 0.01 },
             ProfileSpec::Smooth,
             // Not flat to the step's test (slope 5e-204), flat to any arithmetic on it.
             ProfileSpec::Ramp { start: -1000.0, length: 2000.0, height: 1e-200 },
         ],
-        vehicles: vec![vehicle(0.0, 0.0, 0), vehicle(50.0, 0.0, traffic_profile), vehicle(5.0, 1000.0, traffic_profile)],
-        scheme: Scheme::default(),
-        time_step: 1e-3,
         duration: Some(duration),
         outputs,
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(Some(support::lecture_bridge(20)), vehicles, 1e-3)
     }
 }
 
@@ -138,8 +95,7 @@ fn a_car_at_rest_on_a_smooth_approach_is_parked_and_equals_the_stepped_run() {
     // which the round-off of the displacement shows as omega_max^2 times itself (the free
     // vibration after the cars have left). So its bound is omega_max^2 times the largest
     // displacement difference (a few times 1e-15 m: round-off of the 1.8e-2 m peak).
-    let beam = BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0);
-    let omega_max = FeBeam::new(&beam, "beam").unwrap().max_circular_frequency().unwrap();
+    let omega_max = FeBeam::new(&support::lecture_bridge(20).beam, "beam").unwrap().max_circular_frequency().unwrap();
     let du = parked.displacement.iter().zip(&stepped.displacement).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     assert!(du <= 1e-12 * max_abs(&stepped.displacement), "displacement differs by {du:e}");
     let da = parked.acceleration.iter().zip(&stepped.acceleration).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
@@ -250,12 +206,9 @@ fn a_selection_is_checked_before_computing() {
 
 fn peak_bytes(spec: &SimulationSpec) -> usize {
     let model = PreparedModel::new(spec).unwrap();
-    let base = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(base));
-    let r = model.run(None, &mut |_, _| true).unwrap();
-    let peak = PEAK.with(Cell::get) - base;
+    let (r, peak) = support::heap::peak_above_start(|| model.run(None, &mut |_, _| true).unwrap());
     drop(r);
-    peak as usize
+    peak
 }
 
 #[test]
