@@ -1,6 +1,6 @@
 //! The coupled solver through `vbikit_core::simulate`, against closed forms.
 
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, Scheme, SimulationSpec, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
 use vbikit_core::vehicle::VehicleSpec;
 
@@ -9,29 +9,14 @@ const RHO_A: f64 = 3000.0;
 const L: f64 = 100.0;
 
 fn force_run(load: f64, speed: f64, direction: i32, entry_time: f64) -> VehicleRunSpec {
-    VehicleRunSpec {
-        vehicle: VehicleSpec::MovingForce { load },
-        speed: Speed::Constant { value: speed },
-        entry_time,
-        direction,
-        approach_length: 0.0,
-        lateral_position: 0.0,
-        wheel_profiles: None,
-    }
+    VehicleRunSpec { entry_time, direction, ..VehicleRunSpec::at_speed(VehicleSpec::MovingForce { load }, speed) }
 }
 
 fn spec(vehicles: Vec<VehicleRunSpec>, dt: f64, duration: f64, form: StructureForm, scheme: Scheme) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], 20, EI, RHO_A), form, convective_terms: true, structure_step: Default::default() }),
-        profiles: vec![],
-        vehicles,
         scheme,
-        time_step: dt,
         duration: Some(duration),
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(Some(BridgeSpec { form, ..BridgeSpec::fe(BeamSpec::uniform_spans(&[L], 20, EI, RHO_A)) }), vehicles, dt)
     }
 }
 

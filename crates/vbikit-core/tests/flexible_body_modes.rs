@@ -3,7 +3,7 @@
 //! truck as its n_v = 0 limit (matrices after the change of coordinates, and a whole run).
 
 use nalgebra::{DMatrix, DVector};
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, SimulationSpec, VehicleRunSpec};
 use vbikit_core::structure::{BeamSpec, Damping};
 use vbikit_core::vehicle::flexible_body::{free_free_roots, tata_3516c, validation_two_axle, FlexibleTruck, FreeFreeMode};
 use vbikit_core::vehicle::library::RigidTruck;
@@ -224,24 +224,8 @@ fn run_on_bridge(vehicle: VehicleSpec, speed: f64, dt: f64) -> vbikit_core::simu
     let mut beam = BeamSpec::uniform_spans(&[20.0], 16, 3.7e10, 11150.0);
     beam.damping = Damping::Rayleigh { modes: [1, 2], ratios: [0.02, 0.02] };
     let spec = SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![serde_json::from_value(serde_json::json!({"type": "bump", "start": 6.0, "length": 1.0, "height": 0.01})).unwrap()],
-        vehicles: vec![VehicleRunSpec {
-            vehicle,
-            speed: Speed::Constant { value: speed },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 2.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: dt,
-        duration: None,
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(Some(BridgeSpec::fe(beam)), vec![VehicleRunSpec { approach_length: 2.0, ..VehicleRunSpec::at_speed(vehicle, speed) }], dt)
     };
     vbikit_core::simulate(&spec, &mut |_, _| true).unwrap()
 }

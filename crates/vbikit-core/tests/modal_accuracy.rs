@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, SimulationSpec, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::assembly::sparse_mul;
 use vbikit_core::structure::eigen::{dense_generalized_eigen, subspace_iteration, Accurate, SUBSPACE_TOL};
 use vbikit_core::structure::modal::{modal_analysis_with, EigenMethod};
@@ -188,24 +188,12 @@ fn failed_accuracy_check_names_the_mode() {
 fn crossing(n_el: usize, form: StructureForm) -> Vec<f64> {
     let t_exit = L / SPEED;
     let spec = SimulationSpec {
-        bridge: Some(BridgeSpec { beam: BeamSpec::uniform_spans(&[L], n_el, EI, RHOA), form, convective_terms: true, structure_step: Default::default() }),
-        profiles: vec![],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: VehicleSpec::MovingForce { load: FORCE },
-            speed: Speed::Constant { value: SPEED },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: t_exit / 1000.0,
         duration: Some(t_exit),
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(
+            Some(BridgeSpec { form, ..BridgeSpec::fe(BeamSpec::uniform_spans(&[L], n_el, EI, RHOA)) }),
+            vec![VehicleRunSpec::at_speed(VehicleSpec::MovingForce { load: FORCE }, SPEED)],
+            t_exit / 1000.0,
+        )
     };
     vbikit_core::simulate(&spec, &mut |_, _| true).expect("crossing").displacement
 }

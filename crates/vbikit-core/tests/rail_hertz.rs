@@ -6,7 +6,7 @@
 
 use vbikit_core::excitation::wheel::WheelSpec;
 use vbikit_core::excitation::ProfileSpec;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, SimulationResult, SimulationSpec, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
 use vbikit_core::vehicle::rail::{preset, RailContact};
 use vbikit_core::vehicle::{ContactLaw, VehicleSpec, Wheel};
@@ -56,24 +56,9 @@ fn vehicle(mu: f64, ms: f64) -> VehicleSpec {
 
 fn spec(bridge: Option<BridgeSpec>, profile: ProfileSpec, v: VehicleSpec, speed: f64, dt: f64, duration: f64) -> SimulationSpec {
     SimulationSpec {
-        bridge,
         profiles: vec![profile],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: v,
-            speed: Speed::Constant { value: speed },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 1.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: dt,
         duration: Some(duration),
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(bridge, vec![VehicleRunSpec { approach_length: 1.0, ..VehicleRunSpec::at_speed(v, speed) }], dt)
     }
 }
 
@@ -95,7 +80,7 @@ fn the_law_holds_every_step_and_the_wheel_settles_at_the_hertz_compression() {
     // A 1 mm ramp down, then level rail: the damped wheel settles where F = W again.
     let ramp = ProfileSpec::Ramp { start: 3.0, length: 0.5, height: -1e-3 };
     let beam = BeamSpec::uniform_spans(&[20.0], 20, 2e10, 8000.0);
-    for bridge in [None, Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: true, structure_step: Default::default() })] {
+    for bridge in [None, Some(BridgeSpec::fe(beam))] {
         let on_bridge = bridge.is_some();
         let r = run(&spec(bridge, ramp.clone(), vehicle(mu, ms), 10.0, 1e-4, 4.0));
         let d = compression(&r, d0);

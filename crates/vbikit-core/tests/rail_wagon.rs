@@ -6,7 +6,7 @@
 use nalgebra::DMatrix;
 use vbikit_core::excitation::wheel::WheelSpec;
 use vbikit_core::excitation::ProfileSpec;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
 use vbikit_core::vehicle::rail::{preset, RailWagon, PRESETS};
 use vbikit_core::vehicle::{Vehicle, VehicleSpec};
@@ -95,30 +95,11 @@ fn body_bounce_and_pitch_against_the_two_stage_estimates() {
 }
 
 fn run_spec(w: &RailWagon, speed: f64, wheel_profiles: Option<Vec<usize>>) -> VehicleRunSpec {
-    VehicleRunSpec {
-        vehicle: VehicleSpec::RailWagon(w.clone()),
-        speed: Speed::Constant { value: speed },
-        entry_time: 0.0,
-        direction: 1,
-        approach_length: 2.0,
-        lateral_position: 0.0,
-        wheel_profiles,
-    }
+    VehicleRunSpec { approach_length: 2.0, wheel_profiles, ..VehicleRunSpec::at_speed(VehicleSpec::RailWagon(w.clone()), speed) }
 }
 
 fn case(bridge: Option<BridgeSpec>, profiles: Vec<ProfileSpec>, vehicles: Vec<VehicleRunSpec>, duration: Option<f64>) -> SimulationSpec {
-    SimulationSpec {
-        bridge,
-        profiles,
-        vehicles,
-        scheme: Scheme::default(),
-        time_step: 1e-3,
-        duration,
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
-    }
+    SimulationSpec { profiles, duration, ..SimulationSpec::new(bridge, vehicles, 1e-3) }
 }
 
 fn peak(v: impl Iterator<Item = f64>) -> f64 {
@@ -146,12 +127,7 @@ fn rolls(r: &SimulationResult) -> (f64, f64) {
 fn symmetric_case_keeps_roll_zero_and_swapped_rails_mirror_it() {
     let w = wagon("manchester_benchmark");
     // The same bump under both rails: no roll, on the rigid rail and on the FE bridge.
-    let bridge = BridgeSpec {
-        beam: BeamSpec::uniform_spans(&[30.0], 30, 5e10, 12_000.0),
-        form: StructureForm::Fe,
-        convective_terms: true,
-        structure_step: Default::default(),
-    };
+    let bridge = BridgeSpec::fe(BeamSpec::uniform_spans(&[30.0], 30, 5e10, 12_000.0));
     for b in [None, Some(bridge)] {
         let r = simulate(&case(b.clone(), vec![bump(5.0, 0.01)], vec![run_spec(&w, 20.0, None)], Some(2.0)), &mut |_, _| true).unwrap();
         let vh = &r.vehicles[0];
@@ -202,16 +178,8 @@ fn wagon_crosses_the_fe_and_modal_bridge_with_the_static_deflection_of_its_weigh
     let beam = BeamSpec::uniform_spans(&[l], 30, ei, 12_000.0);
     let mut peaks = vec![];
     for form in [StructureForm::Fe, StructureForm::Modal { n_modes: 10 }] {
-        let r = simulate(
-            &case(
-                Some(BridgeSpec { beam: beam.clone(), form, convective_terms: true, structure_step: Default::default() }),
-                vec![],
-                vec![run_spec(&w, 5.0, None)],
-                None,
-            ),
-            &mut |_, _| true,
-        )
-        .unwrap();
+        let r =
+            simulate(&case(Some(BridgeSpec { form, ..BridgeSpec::fe(beam.clone()) }), vec![], vec![run_spec(&w, 5.0, None)], None), &mut |_, _| true).unwrap();
         peaks.push(peak(r.displacement.iter().copied()));
         let quasi = peak(r.static_displacement.iter().copied());
         // Closed form: max over positions of the midspan deflection of the eight loads.

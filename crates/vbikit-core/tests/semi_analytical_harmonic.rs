@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 use serde_json::json;
 use vbikit_core::excitation::{Profile, ProfileSpec};
 use vbikit_core::semi_analytical::{RoughnessIntegrals, SemiAnalyticalSpec};
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Solver, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, SimulationResult, SimulationSpec, Solver, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::{BeamSpec, Damping};
 use vbikit_core::vehicle::flexible_body::tata_3516c;
 use vbikit_core::vehicle::VehicleSpec;
@@ -61,24 +61,14 @@ fn tata_on(solver: Solver, dt: f64, extra: serde_json::Value) -> SimulationSpec 
     }
     let road: ProfileSpec = serde_json::from_value(road).unwrap();
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Modal { n_modes: 4 }, convective_terms: true, structure_step: Default::default() }),
         profiles: vec![road],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: VehicleSpec::FlexibleTruck(tata_3516c()),
-            speed: Speed::Constant { value: 60.0 / 3.6 },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 1.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: dt,
         duration: Some(2.4),
-        outputs: OutputSpec::default(),
-        memory_limit: None,
         solver,
-        track: None,
+        ..SimulationSpec::new(
+            Some(BridgeSpec { form: StructureForm::Modal { n_modes: 4 }, ..BridgeSpec::fe(beam) }),
+            vec![VehicleRunSpec { approach_length: 1.0, ..VehicleRunSpec::at_speed(VehicleSpec::FlexibleTruck(tata_3516c()), 60.0 / 3.6) }],
+            dt,
+        )
     }
 }
 
@@ -170,24 +160,14 @@ fn a_single_harmonic_under_a_quarter_car_has_its_textbook_amplitude() {
     let (amp, w) = (h.amp[0], 2.0 * std::f64::consts::PI * h.freq[0] * v);
     let textbook = amp * (k * k + (c * w).powi(2)).sqrt() / ((k - m * w * w).powi(2) + (c * w).powi(2)).sqrt();
     let spec = |dt: f64, r| SimulationSpec {
-        bridge: None,
         profiles: vec![profile.clone()],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: serde_json::from_value(json!({"type": "quarter_car_1", "mass": m, "stiffness": k, "damping": c})).unwrap(),
-            speed: Speed::Constant { value: v },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: dt,
         duration: Some(200.0),
-        outputs: OutputSpec::default(),
-        memory_limit: None,
         solver: semi(r),
-        track: None,
+        ..SimulationSpec::new(
+            None,
+            vec![VehicleRunSpec::at_speed(serde_json::from_value(json!({"type": "quarter_car_1", "mass": m, "stiffness": k, "damping": c})).unwrap(), v)],
+            dt,
+        )
     };
     for dt in [1.0, 0.25] {
         for (name, r) in [("closed form", CLOSED), ("first-order hold", FOH)] {

@@ -5,7 +5,7 @@
 //! form, and the deprecated `solver.torsion` alias.
 
 use vbikit_core::semi_analytical::{SemiAnalyticalSpec, TorsionSpec};
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Solver, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, OutputSpec, SimulationResult, SimulationSpec, Solver, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::{BeamSpec, Damping};
 use vbikit_core::vehicle::flexible_body::{tata_3516c, validation_two_axle};
 use vbikit_core::vehicle::VehicleSpec;
@@ -54,24 +54,13 @@ fn parametric_torsion_beam(n_el: usize) -> BeamSpec {
 fn case(vehicle: VehicleSpec, beam: BeamSpec, form: StructureForm, speed: f64, lateral: f64, dt: f64, solver: Solver) -> SimulationSpec {
     let l = beam.length();
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form, convective_terms: true, structure_step: Default::default() }),
-        profiles: vec![],
-        vehicles: vec![VehicleRunSpec {
-            vehicle,
-            speed: Speed::Constant { value: speed },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 1.0,
-            lateral_position: lateral,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: dt,
-        duration: None,
         outputs: OutputSpec { positions: Some(vec![0.5 * l, 0.25 * l]), lateral_positions: Some(vec![0.0, -2.0]), ..OutputSpec::default() },
-        memory_limit: None,
         solver,
-        track: None,
+        ..SimulationSpec::new(
+            Some(BridgeSpec { form, ..BridgeSpec::fe(beam) }),
+            vec![VehicleRunSpec { approach_length: 1.0, lateral_position: lateral, ..VehicleRunSpec::at_speed(vehicle, speed) }],
+            dt,
+        )
     }
 }
 

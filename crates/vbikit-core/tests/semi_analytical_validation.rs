@@ -8,7 +8,7 @@ use serde_json::json;
 use vbikit_core::excitation::{Profile, ProfileSpec};
 use vbikit_core::semi_analytical::propagate::{propagate_expm, Decomposition};
 use vbikit_core::semi_analytical::{SemiAnalyticalSpec, TorsionSpec};
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Solver, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, SimulationResult, SimulationSpec, Solver, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::{BeamSpec, Damping};
 use vbikit_core::vehicle::flexible_body::{tata_3516c, validation_two_axle};
 use vbikit_core::vehicle::VehicleSpec;
@@ -25,24 +25,13 @@ fn run_spec(
     solver: Solver,
 ) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Modal { n_modes }, convective_terms: true, structure_step: Default::default() }),
         profiles,
-        vehicles: vec![VehicleRunSpec {
-            vehicle,
-            speed: Speed::Constant { value: speed },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 1.0,
-            lateral_position: lateral,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: dt,
-        duration: None,
-        outputs: OutputSpec::default(),
-        memory_limit: None,
         solver,
-        track: None,
+        ..SimulationSpec::new(
+            Some(BridgeSpec { form: StructureForm::Modal { n_modes }, ..BridgeSpec::fe(beam) }),
+            vec![VehicleRunSpec { approach_length: 1.0, lateral_position: lateral, ..VehicleRunSpec::at_speed(vehicle, speed) }],
+            dt,
+        )
     }
 }
 

@@ -2,7 +2,7 @@
 //! their effect on a moving mass against a first-order semi-analytical reference, and its
 //! size for a vehicle on an eccentric path of a bending–torsion bridge.
 
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, OutputSpec, SimulationResult, SimulationSpec, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::vehicle::VehicleSpec;
@@ -14,24 +14,12 @@ const MB: f64 = 1.08e4;
 
 fn case(beam: BeamSpec, vehicle: VehicleSpec, speed: f64, lateral: f64, convective: bool, dt: f64) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(BridgeSpec { beam, form: StructureForm::Fe, convective_terms: convective, structure_step: Default::default() }),
-        profiles: vec![],
-        vehicles: vec![VehicleRunSpec {
-            vehicle,
-            speed: Speed::Constant { value: speed },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: lateral,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: dt,
-        duration: None,
         outputs: OutputSpec { positions: Some(vec![0.5 * L]), lateral_positions: Some(vec![lateral]), ..OutputSpec::default() },
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(
+            Some(BridgeSpec { convective_terms: convective, ..BridgeSpec::fe(beam) }),
+            vec![VehicleRunSpec { lateral_position: lateral, ..VehicleRunSpec::at_speed(vehicle, speed) }],
+            dt,
+        )
     }
 }
 

@@ -4,7 +4,7 @@
 //! balance of an undamped eccentric crossing.
 
 use vbikit_core::simulate;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationResult, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{BridgeSpec, OutputSpec, SimulationResult, SimulationSpec, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::vehicle::VehicleSpec;
@@ -18,38 +18,17 @@ const MB: f64 = 1.08e4;
 const IB: f64 = 1.87e5;
 
 fn bridge(form: StructureForm) -> BridgeSpec {
-    BridgeSpec {
-        beam: BeamSpec::uniform_spans(&[L], 20, EI, MB).with_uniform_torsion(GJ, IB),
-        form,
-        convective_terms: true,
-        structure_step: Default::default(),
-    }
+    BridgeSpec { form, ..BridgeSpec::fe(BeamSpec::uniform_spans(&[L], 20, EI, MB).with_uniform_torsion(GJ, IB)) }
 }
 
 fn run_spec(vehicle: VehicleSpec, speed: f64, lateral: f64) -> VehicleRunSpec {
-    VehicleRunSpec {
-        vehicle,
-        speed: Speed::Constant { value: speed },
-        entry_time: 0.0,
-        direction: 1,
-        approach_length: 0.0,
-        lateral_position: lateral,
-        wheel_profiles: None,
-    }
+    VehicleRunSpec { lateral_position: lateral, ..VehicleRunSpec::at_speed(vehicle, speed) }
 }
 
 fn case(bridge: BridgeSpec, vehicle: VehicleRunSpec, positions: Vec<f64>, lateral: Vec<f64>) -> SimulationSpec {
     SimulationSpec {
-        bridge: Some(bridge),
-        profiles: vec![],
-        vehicles: vec![vehicle],
-        scheme: Scheme::default(),
-        time_step: 1e-3,
-        duration: None,
         outputs: OutputSpec { positions: Some(positions), lateral_positions: Some(lateral), ..OutputSpec::default() },
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
+        ..SimulationSpec::new(Some(bridge), vec![vehicle], 1e-3)
     }
 }
 
