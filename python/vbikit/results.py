@@ -29,7 +29,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import result_files
+from . import result_files, result_table
 from .result_schema import (ROTATION_WORDS, KNOWN_FIELDS, Field, doc_table, dof_unit, fields_with_dims,  # noqa: F401
                             is_rotation, kind_of, vehicle_key)
 
@@ -84,6 +84,14 @@ def _value(name: str, f: Field, v: Any, n_rows: Optional[int] = None) -> Any:
     """One table entry in the type ``Result`` keeps it: a str or list of str for text, a
     Python number for a scalar, a 1-D array per entry of a dimension, a matrix per time row."""
     kind = kind_of(name, v)
+    if type(v) is np.ndarray and kind != "s" and v.dtype == _DTYPES[kind]:
+        # The core's arrays mostly come in the type kept: the same result as below, without
+        # its conversions (the cost of a short run's Result was these calls).
+        nd = len(f.dims)
+        if nd == 2 and v.ndim == 2 and (n_rows is None or v.shape[0] == n_rows):
+            return v
+        if nd == 1 and v.ndim == 1:
+            return v.copy()
     if kind == "s":
         a = np.asarray([] if v is None else v).reshape(-1)
         if not f.dims:
@@ -287,6 +295,10 @@ class Result:
             node_x = np.asarray(d["node_x"] if d.get("node_x") is not None else [], dtype=float).reshape(-1)
             deck_length = float(node_x[-1]) if node_x.size else float("nan")
         d.pop("deck_length", None)
+        if dims:  # the core's table: one pass over a plan cached by its names (result_table.py)
+            result = cls.__new__(cls)
+            if result_table.from_core_table(result, time, vehicles, deck_length, d, units, dims, _not_attributes()):
+                return result
         return cls(time, vehicles, deck_length, units=units, dims=dims, **d)
 
     # --- convenience ------------------------------------------------------------------------------

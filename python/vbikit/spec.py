@@ -193,17 +193,45 @@ def _non_finite(v: Any, path: str):
     return None
 
 
+# A Simulation keeps its JSON once made (``to_json`` is part of every ``vb.simulate`` call):
+# only when everything in it is immutable (frozen dataclasses, tuples, read-only arrays,
+# numbers and strings), so the string can never go stale. A tree holding a list or a dict
+# (a track's rail given as a dict, say) is serialised on every call, as before.
+_JSON_CACHE = "_vbikit_json"
+
+
 def to_json(obj: Any, indent: Optional[int] = None) -> str:
     """The JSON string of ``to_spec(obj)``. JSON has no NaN or infinity: such a value (in a
     field whose rule is left to the core) is refused here, naming its field."""
+    cacheable = indent is None and type(obj) is Simulation
+    if cacheable:
+        cached = obj.__dict__.get(_JSON_CACHE)
+        if cached is not None:
+            return cached
     d = to_spec(obj)
     try:
-        return json.dumps(d, allow_nan=False, indent=indent)
+        text = json.dumps(d, allow_nan=False, indent=indent)
     except ValueError:
         hit = _non_finite(d, "")
         if hit is None:
             raise
         raise ConfigError(hit[0], hit[1], "must be finite") from None
+    if cacheable and _immutable(obj):
+        object.__setattr__(obj, _JSON_CACHE, text)
+    return text
+
+
+def _immutable(v: Any) -> bool:
+    """Whether nothing reachable from ``v`` can change after construction."""
+    if v is None or isinstance(v, (bool, int, float, str, np.generic)):
+        return True
+    if isinstance(v, np.ndarray):
+        return not v.flags.writeable and v.dtype != object
+    if type(v) in (tuple, frozenset):
+        return all(_immutable(x) for x in v)
+    if dataclasses.is_dataclass(v) and not isinstance(v, type) and v.__dataclass_params__.frozen:  # type: ignore[union-attr]
+        return all(_immutable(getattr(v, f.name)) for f in dataclasses.fields(v))
+    return False
 
 
 # --- JSON / TOML -> Python ----------------------------------------------------------------------

@@ -27,6 +27,7 @@ pub mod observe;
 mod record;
 mod run_fields;
 pub mod semi_analytical;
+pub mod setup_cache;
 pub mod simulate;
 pub mod simulation;
 pub mod stats;

@@ -97,7 +97,8 @@ pub fn validate(spec: &SimulationSpec) -> Result<crate::validate::Summary> {
 pub struct PreparedModel {
     pub(crate) spec: SimulationSpec,
     pub(crate) profile_specs: Vec<ProfileSpec>,
-    /// `M + gamma dt C + beta dt^2 K` of the structure, factored once.
+    /// `M + gamma dt C + beta dt^2 K` of the structure, factored once (`None` when the runs
+    /// take the spectral structure step, which never reads it).
     pub(crate) factored: Option<Box<dyn crate::linalg::FactoredMatrix>>,
     pub(crate) bridge: Option<BridgeModel>,
     pub(crate) node_x: Vec<f64>,
@@ -260,9 +261,18 @@ impl PreparedModel {
         if !streamed {
             crate::validate::claim(run_field, run_value, &format!("recording {n_steps} steps (outputs)"), record_bytes)?;
         }
+        // The Newmark effective matrix is factored only for runs that step with it: a run that
+        // takes the spectral structure step (decided below on the same conditions) never reads
+        // it, and its modes already prove the pencil positive definite.
+        let spectral_planned = match (&bridge, &spec.bridge) {
+            (Some(BridgeModel::Fe(fe)), Some(b)) if spec.track.is_none() && matches!(spec.solver, crate::simulation::Solver::Newmark) => {
+                matches!(crate::structure::spectral_carrier::use_spectral(b.structure_step, fe, spec.outputs.energy, spec.outputs.all_nodes), Ok(true))
+            }
+            _ => false,
+        };
         let factored = match &bridge {
-            Some(b) => Some(b.structure().factor(1.0, params.c_coef(), params.k_coef())?),
-            None => None,
+            Some(b) if !spectral_planned => Some(b.structure().factor(1.0, params.c_coef(), params.k_coef())?),
+            _ => None,
         };
         let (track, reference) = match &spec.track {
             None => (None, None),
@@ -296,7 +306,8 @@ impl PreparedModel {
                 let o = &spec.outputs;
                 let on = crate::structure::spectral_carrier::use_spectral(b.structure_step, fe, o.energy, o.all_nodes)?;
                 if on {
-                    Some(std::sync::Arc::new(crate::structure::SpectralModes::new(fe, &params)?))
+                    debug_assert!(spectral_planned, "the spectral decision before factoring must agree");
+                    Some(crate::setup_cache::spectral_modes(&b.beam, fe, &params)?)
                 } else {
                     None
                 }

@@ -132,7 +132,11 @@ impl BeamSpec {
                 return Err(CoreError::config(format!("{prefix}.{name}"), format!("{} values", v.len()), format!("needs one value per element ({n_el})")));
             }
             for (e, &x) in v.iter().enumerate() {
-                require_positive(&format!("{prefix}.{name}[{e}]"), x)?;
+                // The field's name is formatted only for the error (one string per element
+                // was the largest share of a small model's validation).
+                if !(x.is_finite() && x > 0.0) {
+                    require_positive(&format!("{prefix}.{name}[{e}]"), x)?;
+                }
             }
         }
         for (s, sup) in self.supports.iter().enumerate() {

@@ -145,13 +145,30 @@ pub fn sym_eigen(a: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<
         Ok((s.column_vector().iter().copied().collect(), u))
     };
     let (s, u) = run(false)?;
-    let a_max = a.norm_max();
-    let r = a * &u - &u * Mat::from_fn(n, n, |i, j| if i == j { s[i] } else { 0.0 });
-    if r.norm_max() <= 1e-12 * a_max * (n as f64).sqrt() {
+    // Below faer's recursion threshold the first run already took the QR algorithm: a second
+    // would repeat it bit for bit, so the check could not change the answer (and its n^3
+    // product is the largest cost of a small model's set-up).
+    let defaults: Spec<SelfAdjointEvdParams, f64> = Default::default();
+    if n < defaults.recursion_threshold || residual_max(a, &s, &u) <= 1e-12 * a.norm_max() * (n as f64).sqrt() {
         return Ok((s, Some(u)));
     }
     let (s, u) = run(true)?;
     Ok((s, Some(u)))
+}
+
+/// `max_ij |(A U - U diag(s))_ij|`, sequentially (on the calling thread: a set-up runs inside
+/// a batch's own parallelism) and without forming `diag(s)` as a matrix.
+fn residual_max(a: MatRef<'_, f64>, s: &[f64], u: &Mat<f64>) -> f64 {
+    let n = a.nrows();
+    let mut au = Mat::<f64>::zeros(n, n);
+    faer::linalg::matmul::matmul(au.as_mut(), faer::Accum::Replace, a, u.as_ref(), 1.0, Par::Seq);
+    let mut r = 0.0f64;
+    for j in 0..n {
+        for i in 0..n {
+            r = r.max((au[(i, j)] - u[(i, j)] * s[j]).abs());
+        }
+    }
+    r
 }
 
 /// All eigenvalues `w^2` [rad^2/s^2] of the sparse pencil (K, M), ascending (dense solve),
