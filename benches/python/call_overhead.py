@@ -16,6 +16,10 @@ calls, ``--full-calls`` for the full crossing):
 - ``Result.from_dict``: the Python ``Result`` built from the core's table;
 - ``vb.simulate``: the whole public call.
 
+The core keeps the modal analysis of the beams it prepared last (``setup_cache.rs``), so a
+repeated call on the same bridge (every row above after the first call) skips it; the last
+row, a new beam each call, is the cost of a first call.
+
 The core's own split (serde parse, ``prepare``, the run, ``into_table``) is in instruction
 counts: ``valgrind --tool=callgrind target/release/examples/profile_step ensemble FILE 1`` on
 the 1-step spec this script writes with ``--write-spec FILE``.
@@ -32,10 +36,12 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import compare  # noqa: E402  (the case's numbers and ASKED)
+import numpy as np  # noqa: E402
 
 
-def simulation(duration=None, outputs=None):
-    """compare.py's case as a vbikit.Simulation."""
+def simulation(duration=None, outputs=None, ei_ulps: int = 0):
+    """compare.py's case as a vbikit.Simulation (``ei_ulps``: EI that many ulps above the
+    case's, a beam the core has not kept the modal analysis of)."""
     import vbikit as vb
     c = compare
     car = vb.HalfCar(sprung_mass=c.MS, front_distance=c.D1, rear_distance=c.D2,
@@ -44,7 +50,8 @@ def simulation(duration=None, outputs=None):
                      front_suspension_damping=c.CS, rear_suspension_damping=c.CS,
                      front_tyre_stiffness=c.KU, rear_tyre_stiffness=c.KU,
                      front_tyre_damping=0.0, rear_tyre_damping=0.0, pitch_inertia=c.MS * c.D1 * c.D2)
-    bridge = vb.Bridge(vb.Beam.uniform(c.L, 20, flexural_rigidity=c.EI, mass_per_length=c.RHOA))
+    ei = float(np.frombuffer((np.float64(c.EI).view(np.int64) + ei_ulps).tobytes(), dtype=np.float64)[0])
+    bridge = vb.Bridge(vb.Beam.uniform(c.L, 20, flexural_rigidity=ei, mass_per_length=c.RHOA))
     extra = {"outputs": vb.Outputs(**outputs)} if outputs else {}
     return vb.Simulation(bridge, [vb.VehicleRun(car, speed=c.V)], time_step=c.DT, duration=duration, **extra)
 
@@ -57,6 +64,33 @@ def median_ms(fn, calls: int) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return 1e3 * statistics.median(times)
+
+
+def cold_split(calls: int, outputs=None) -> dict:
+    """The 1-step call on a beam whose modal analysis the core has not kept (a new EI each
+    call, cycling through more beams than the core keeps): the set-up a first call pays."""
+    import vbikit as vb
+    from vbikit import _core
+    from vbikit.spec import to_json
+    sims = [simulation(1e-3, outputs, ei_ulps=k + 1) for k in range(3 * CORE_KEPT)]
+    jsons = [to_json(s) for s in sims]
+    it = {"prepare": 0, "simulate": 0, "vb": 0}
+
+    def nxt(key, seq):
+        it[key] = (it[key] + 1) % len(seq)
+        return seq[it[key]]
+    return {
+        "to_json": float("nan"),
+        "core.prepare": median_ms(lambda: _core.prepare(nxt("prepare", jsons), False), calls),
+        "core.run": float("nan"),
+        "core.simulate": median_ms(lambda: _core.simulate(nxt("simulate", jsons), None), calls),
+        "Result.from_dict": float("nan"),
+        "vb.simulate": median_ms(lambda: vb.simulate(nxt("vb", sims), progress=False), calls),
+    }
+
+
+#: Beams whose spectral modes the core keeps (``vbikit_core::setup_cache::CAPACITY``).
+CORE_KEPT = 8
 
 
 def split(sim, calls: int) -> dict:
@@ -95,6 +129,7 @@ def main(argv=None) -> int:
         for outs_label, outs in (("default outputs", None), ("baseline's outputs", compare.ASKED)):
             key = f"{label}, {outs_label}"
             out[key] = split(simulation(duration, outs), calls)
+    out["1 step, baseline's outputs, new beam"] = cold_split(args.calls, compare.ASKED)
     if args.json:
         print(json.dumps(out, indent=1))
         return 0

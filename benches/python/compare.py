@@ -51,28 +51,47 @@ L, EI, RHOA, V, DT = 100.0, 156e9, 3000.0, 10.0, 1e-3
 ASKED = {"histories": ["displacement", "contact_force"], "reductions": []}
 
 
-def vbikit_runner(n_el: int = 20, speed: float = V, dt: float = DT, duration=None, outputs=None):
+def vbikit_runner(n_el: int = 20, speed: float = V, dt: float = DT, duration=None, outputs=None, new_beam: bool = False):
     """A zero-argument function running the case in vbikit; returns (time, midspan, contact_force, n_steps).
-    ``outputs``: keyword arguments of ``vb.Outputs`` (default: the default outputs)."""
+    ``outputs``: keyword arguments of ``vb.Outputs`` (default: the default outputs).
+    ``new_beam``: each call on a beam the core has not prepared lately (EI a few ulps apart,
+    cycling through more beams than the core keeps the modal analysis of), so every call pays
+    the whole set-up, as a first call does."""
     import vbikit as vb
+    if new_beam:
+        runs = [_runner_on(vb, n_el, speed, dt, duration, outputs, EI * (1.0 + (k + 1) * 2.0**-50)) for k in range(24)]
+        turn = [0]
+
+        def run_new():
+            turn[0] = (turn[0] + 1) % len(runs)
+            return runs[turn[0]]()
+        return run_new
     if hasattr(vb, "simulate") and hasattr(vb, "HalfCar"):
-        car = vb.HalfCar(sprung_mass=MS, front_distance=D1, rear_distance=D2,
-                         front_unsprung_mass=MU, rear_unsprung_mass=MU,
-                         front_suspension_stiffness=KS, rear_suspension_stiffness=KS,
-                         front_suspension_damping=CS, rear_suspension_damping=CS,
-                         front_tyre_stiffness=KU, rear_tyre_stiffness=KU,
-                         front_tyre_damping=0.0, rear_tyre_damping=0.0,
-                         pitch_inertia=MS * D1 * D2)
-        bridge = vb.Bridge(vb.Beam.uniform(L, n_el, flexural_rigidity=EI, mass_per_length=RHOA))
-        extra = {"outputs": vb.Outputs(**outputs)} if outputs else {}
-        sim = vb.Simulation(bridge, [vb.VehicleRun(car, speed=speed)], time_step=dt, duration=duration, **extra)
+        return _runner_on(vb, n_el, speed, dt, duration, outputs, EI)
+    return _json_runner(n_el, speed, dt, duration, outputs)
 
-        def run():
-            r = vb.simulate(sim, progress=False)
-            return r.time, r.midspan_displacement, r.contact_force, int(r.n_steps)
-        return run
 
-    # Fallback: the core's SimulationSpec as JSON.
+def _runner_on(vb, n_el, speed, dt, duration, outputs, ei):
+    """vbikit.simulate on the case with flexural rigidity ``ei`` [N m^2]."""
+    car = vb.HalfCar(sprung_mass=MS, front_distance=D1, rear_distance=D2,
+                     front_unsprung_mass=MU, rear_unsprung_mass=MU,
+                     front_suspension_stiffness=KS, rear_suspension_stiffness=KS,
+                     front_suspension_damping=CS, rear_suspension_damping=CS,
+                     front_tyre_stiffness=KU, rear_tyre_stiffness=KU,
+                     front_tyre_damping=0.0, rear_tyre_damping=0.0,
+                     pitch_inertia=MS * D1 * D2)
+    bridge = vb.Bridge(vb.Beam.uniform(L, n_el, flexural_rigidity=ei, mass_per_length=RHOA))
+    extra = {"outputs": vb.Outputs(**outputs)} if outputs else {}
+    sim = vb.Simulation(bridge, [vb.VehicleRun(car, speed=speed)], time_step=dt, duration=duration, **extra)
+
+    def run():
+        r = vb.simulate(sim, progress=False)
+        return r.time, r.midspan_displacement, r.contact_force, int(r.n_steps)
+    return run
+
+
+def _json_runner(n_el, speed, dt, duration, outputs):
+    """Fallback for builds without the Python classes: the core's SimulationSpec as JSON."""
     from vbikit import _core
     x = np.linspace(0.0, L, n_el + 1).tolist()
     spec = {
@@ -167,19 +186,20 @@ def quasi_static_check():
 
 def main_job(repeats: int, baseline_repeats: int) -> dict:
     print("=== main job: half car at 10 m/s over the 100 m, 20-element beam, dt = 1e-3 s ===")
-    run_vb, run_asked = vbikit_runner(), vbikit_runner(outputs=ASKED)
-    run_vb(), run_asked()  # warm-up (import, first allocation)
-    ((t_vb, t_asked), (all_vb, all_asked), t_np, all_np, ((tv, mid_vb, P_vb, n_steps), asked), r) = timed_interleaved(
-        [run_vb, run_asked], repeats, bn.simulate_dense, baseline_repeats)
+    run_vb, run_asked, run_new = vbikit_runner(), vbikit_runner(outputs=ASKED), vbikit_runner(outputs=ASKED, new_beam=True)
+    run_vb(), run_asked(), run_new()  # warm-up (import, first allocation)
+    ((t_vb, t_asked, t_new), (all_vb, all_asked, all_new), t_np, all_np, ((tv, mid_vb, P_vb, n_steps), asked, _), r) = timed_interleaved(
+        [run_vb, run_asked, run_new], repeats, bn.simulate_dense, baseline_repeats)
     print(f"steps: vbikit {n_steps}, numpy {r['n_steps']}  (runs interleaved, so both see the same machine load)")
     print(f"vbikit   median {t_vb * 1e3:9.2f} ms over {repeats} runs  ({t_vb / n_steps * 1e6:8.2f} us/step)  "
           f"[{', '.join(f'{x * 1e3:.1f}' for x in all_vb)}]")
     print(f"  asked  median {t_asked * 1e3:9.2f} ms over {repeats} runs  ({t_asked / n_steps * 1e6:8.2f} us/step)  "
           f"[{', '.join(f'{x * 1e3:.1f}' for x in all_asked)}]  (outputs: {ASKED})")
+    print(f"  asked, new beam each run: median {t_new * 1e3:9.2f} ms  (the whole set-up every run, as a first call)")
     print(f"numpy    median {t_np * 1e3:9.2f} ms over {baseline_repeats} runs  ({t_np / r['n_steps'] * 1e6:8.2f} us/step)  "
           f"[{', '.join(f'{x * 1e3:.0f}' for x in all_np)}]")
     print(f"speed ratio numpy / vbikit = {t_np / t_vb:.1f}x (default outputs), "
-          f"{t_np / t_asked:.1f}x (only what the baseline computes)")
+          f"{t_np / t_asked:.1f}x (only what the baseline computes), {t_np / t_new:.1f}x (that, on a new beam each run)")
     same = all(np.array_equal(a, b) for a, b in zip((tv, mid_vb, P_vb), asked[:3]))
     print(f"asked-for arrays equal to the default run's bit for bit: {same}")
     if not same:

@@ -63,8 +63,28 @@ fn read_number_after(text: &str, key: &str) -> Option<f64> {
     line[key.len()..].split_whitespace().next()?.parse::<f64>().ok()
 }
 
+/// The default limit is read again when the kept value is older than this: reading the three
+/// files costs a dozen system calls, and a `simulate` call asked for it three times (its
+/// scope, the run's rule check, the run's own scope), while the machine's memory, the cgroup
+/// limit and the address-space limit change rarely, if ever, within a second.
+const LIMIT_REFRESH: std::time::Duration = std::time::Duration::from_secs(1);
+
+static LIMIT_KEPT: std::sync::Mutex<Option<(std::time::Instant, f64)>> = std::sync::Mutex::new(None);
+
 /// Half of the smallest memory size this process may use [bytes] (see the module doc).
 pub fn default_memory_limit() -> f64 {
+    let mut kept = LIMIT_KEPT.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((at, limit)) = *kept {
+        if at.elapsed() < LIMIT_REFRESH {
+            return limit;
+        }
+    }
+    let limit = read_memory_limit();
+    *kept = Some((std::time::Instant::now(), limit));
+    limit
+}
+
+fn read_memory_limit() -> f64 {
     let mut sizes = Vec::new();
     if let Ok(t) = std::fs::read_to_string("/proc/meminfo") {
         if let Some(kb) = read_number_after(&t, "MemTotal:") {
