@@ -137,6 +137,9 @@ def from_core_table(result: Any, time: np.ndarray, vehicles: list, deck_length: 
             if nd == 2 and v.ndim == 2 and (n_rows is None or v.shape[0] == n_rows):
                 fields[e.name] = v
                 continue
+            if nd == 2 and v.ndim == 2 and v.size == 0 and n_rows is not None:
+                fields[e.name] = np.zeros((n_rows, 0), dtype=v.dtype)  # not recorded: as _matrix
+                continue
             if nd == 1 and v.ndim == 1:
                 v = v.copy()
                 fields[e.name] = v
