@@ -46,9 +46,11 @@ class _Plan(NamedTuple):
     n_steps_given: bool
     dims: Dict[str, Tuple[str, ...]]
     units: Dict[str, str]
+    dims_in: Dict[str, Any]  # the table's own, as given (the plan's validity)
+    units_in: Dict[str, str]
 
 
-_PLANS: Dict[Any, _Plan] = {}
+_PLANS: Dict[Tuple[str, ...], _Plan] = {}
 _MAX_PLANS = 64
 
 
@@ -94,7 +96,7 @@ def _plan(names: Tuple[str, ...], dims_in: Dict[str, Any], units_in: Dict[str, s
         dims[name], units[name] = d if type(d) is tuple else tuple(d), u
     units = {**units_in, **units}
     dims = {**{k: v if type(v) is tuple else tuple(v) for k, v in dims_in.items()}, **dims}
-    return _Plan(entries, early, attributes, late, list(left), "n_steps" in names, dims, units)
+    return _Plan(entries, early, attributes, late, list(left), "n_steps" in names, dims, units, dict(dims_in), dict(units_in))
 
 
 def from_core_table(result: Any, time: np.ndarray, vehicles: list, deck_length: float, d: Dict[str, Any],
@@ -103,19 +105,17 @@ def from_core_table(result: Any, time: np.ndarray, vehicles: list, deck_length: 
     ``_units`` and ``_dims`` already taken out) as ``Result.__init__`` would; False, with
     ``result`` untouched, when ``d`` is not a plain core table (then ``__init__`` reads it)."""
     from .results import _value, _vector
-    if any(k in d for k in _NOT_CORE):
+    if "reductions" in d or "deck_peak" in d or "units" in d or "dims" in d:  # _NOT_CORE
         return False
     names = tuple(d)
-    try:  # the binding gives dims as tuples: the key is built and hashed in C
-        key = (names, tuple(dims_in.items()), tuple(units_in.items()))
-        plan = _PLANS.get(key)
-    except TypeError:  # unhashable dims or units: not the binding's
-        return False
-    if plan is None:
+    # Keyed by the names; a plan is used only for the very dims and units it was made from
+    # (two dict comparisons in C: cheaper than hashing them into the key each call).
+    plan = _PLANS.get(names)
+    if plan is None or plan.dims_in != dims_in or plan.units_in != units_in:
         plan = _plan(names, dims_in, units_in, blocked)
         if len(_PLANS) >= _MAX_PLANS:
             _PLANS.clear()
-        _PLANS[key] = plan
+        _PLANS[names] = plan
     result.time = time
     result.vehicles = list(vehicles)
     result.deck_length = float(deck_length) if deck_length is not None else float("nan")
