@@ -122,7 +122,8 @@ fn reduced(g: MatRef<'_, f64>, l: MatRef<'_, f64>) -> Mat<f64> {
 }
 
 /// Symmetric eigen decomposition (ascending). With vectors, faer's divide-and-conquer result
-/// is accepted only if its residual `max_i ||A u_i - s_i u_i||` is at round-off level
+/// (from its recursion threshold, 128, on; below it faer takes the QR algorithm and nothing
+/// is checked) is accepted only if its residual `max_i ||A u_i - s_i u_i||` is at round-off level
 /// (`1e-12 ||A||` with norms in max-abs); otherwise (see `tridiagonal_top` for the measured
 /// faer defect) it is recomputed with the tridiagonal QR algorithm, which is slower but sound.
 pub fn sym_eigen(a: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
@@ -146,8 +147,8 @@ pub fn sym_eigen(a: MatRef<'_, f64>, vectors: bool) -> Result<(Vec<f64>, Option<
     };
     let (s, u) = run(false)?;
     // Below faer's recursion threshold the first run already took the QR algorithm: a second
-    // would repeat it bit for bit, so the check could not change the answer (and its n^3
-    // product is the largest cost of a small model's set-up).
+    // would repeat it bit for bit, so the check could not change the answer (it cost an n^3
+    // product, on faer's global thread pool, on every small model's set-up).
     let defaults: Spec<SelfAdjointEvdParams, f64> = Default::default();
     if n < defaults.recursion_threshold || residual_max(a, &s, &u) <= 1e-12 * a.norm_max() * (n as f64).sqrt() {
         return Ok((s, Some(u)));
