@@ -257,7 +257,13 @@ pub fn correct_predict<const W: usize>(
     let (q, qd, qdd) = (state.0, &mut state.1[..n], &mut state.2[..n]);
     let (qp, vp, x0) = (&mut pred.0[..n], &mut pred.1[..n], &mut pred.2[..n]);
     let (di, al, be) = (&d_inv[..n], &alpha[..n], &beta[..n]);
-    let rows = rows.map(|r| r.map(|s| &s[..n]));
+    // Plain loops, not `[T; N]::map` (which stayed out of line: 0.44 k instructions a step).
+    let mut rows = rows;
+    for rw in rows.iter_mut() {
+        for s in rw.iter_mut() {
+            *s = &s[..n];
+        }
+    }
     let m = n - n % 2;
     #[allow(unused_assignments)]
     let mut acc = [[[0.0f64; 2]; 4]; W];
@@ -289,7 +295,13 @@ pub fn correct_predict<const W: usize>(
             }
         }
     }
-    acc.map(|w| w.map(|a| a[0] + a[1]))
+    let mut out = [[0.0; 4]; W];
+    for (o, a) in out.iter_mut().zip(&acc) {
+        for (o, a) in o.iter_mut().zip(a) {
+            *o = a[0] + a[1];
+        }
+    }
+    out
 }
 
 /// The two-lane (SSE2) body of [`correct_predict`] over the pairs of entries `from..m`,
@@ -310,7 +322,21 @@ unsafe fn correct_predict_sse2<const W: usize>(
 ) -> [[[f64; 2]; 4]; W] {
     // SAFETY (whole body): the caller's bounds; SSE2 is part of x86_64.
     unsafe {
-        let cv = c.map(|w| w.map(|x| _mm_set1_pd(x)));
+        let mut out = [[[0.0; 2]; 4]; W];
+        if from >= m {
+            for (o, a) in out.iter_mut().zip(&av) {
+                for (o, a) in o.iter_mut().zip(a) {
+                    *o = lanes(*a);
+                }
+            }
+            return out;
+        }
+        let mut cv = [[_mm_setzero_pd(); 4]; W];
+        for (v, c) in cv.iter_mut().zip(c) {
+            for (v, &c) in v.iter_mut().zip(c) {
+                *v = _mm_set1_pd(c);
+            }
+        }
         let (kbv, kgv, dtv, cqv, cvv) = (_mm_set1_pd(k.kb), _mm_set1_pd(k.kg), _mm_set1_pd(k.dt), _mm_set1_pd(k.cq), _mm_set1_pd(k.cv));
         for i in (from..m).step_by(2) {
             let mut fb = _mm_setzero_pd();
@@ -338,7 +364,12 @@ unsafe fn correct_predict_sse2<const W: usize>(
                 }
             }
         }
-        av.map(|w| w.map(lanes))
+        for (o, a) in out.iter_mut().zip(&av) {
+            for (o, a) in o.iter_mut().zip(a) {
+                *o = lanes(*a);
+            }
+        }
+        out
     }
 }
 
@@ -358,8 +389,8 @@ unsafe fn correct_predict_avx<const W: usize>(
     m: usize,
 ) -> [[[f64; 2]; 4]; W] {
     use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
-        _mm256_storeu_pd, _mm256_sub_pd,
+        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
+        _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
     };
     let (di, al, be) = coef;
     let (q, qd, qdd) = state;
@@ -370,9 +401,22 @@ unsafe fn correct_predict_avx<const W: usize>(
         // SAFETY: `i + 4 <= m4 <= s.len()`.
         unsafe { _mm256_loadu_pd(s.as_ptr().add(i)) }
     };
-    let cv = c.map(|w| w.map(|x| _mm256_set1_pd(x)));
-    let (kbv, kgv, dtv, cqv, cvv) = (_mm256_set1_pd(k.kb), _mm256_set1_pd(k.kg), _mm256_set1_pd(k.dt), _mm256_set1_pd(k.cq), _mm256_set1_pd(k.cv));
-    let mut av = [[_mm_setzero_pd(); 4]; W];
+    let st = |s: &mut [f64], i: usize, v: __m256d| {
+        debug_assert!(i + 4 <= s.len());
+        // SAFETY: `i + 4 <= m4 <= s.len()`.
+        unsafe { _mm256_storeu_pd(s.as_mut_ptr().add(i), v) }
+    };
+    // Three passes over the entries, each entry's operations in the order of the one-pass
+    // form (so the same bits): the feedback and `a` (the rows and their coefficients), then
+    // the correctors and the next predictors (the step constants), then the rows times the
+    // new `x0`. Each pass keeps its constants and base pointers in registers; the one-pass
+    // loop had more of both than x86_64 has registers and reloaded them every four entries.
+    let mut cv = [[_mm256_setzero_pd(); 4]; W];
+    for (v, c) in cv.iter_mut().zip(c) {
+        for (v, &c) in v.iter_mut().zip(c) {
+            *v = _mm256_set1_pd(c);
+        }
+    }
     for i in (0..m4).step_by(4) {
         let mut fb = _mm256_setzero_pd();
         for w in 0..W {
@@ -381,26 +425,42 @@ unsafe fn correct_predict_avx<const W: usize>(
             let s = _mm256_add_pd(_mm256_add_pd(s01, _mm256_mul_pd(cw[2], ld(r[2], i))), _mm256_mul_pd(cw[3], ld(r[3], i)));
             fb = _mm256_add_pd(fb, s);
         }
-        let a = _mm256_sub_pd(ld(x0, i), _mm256_mul_pd(ld(di, i), fb));
+        st(qdd, i, _mm256_sub_pd(ld(x0, i), _mm256_mul_pd(ld(di, i), fb)));
+    }
+    let (kbv, kgv, dtv, cqv, cvv) = (_mm256_set1_pd(k.kb), _mm256_set1_pd(k.kg), _mm256_set1_pd(k.dt), _mm256_set1_pd(k.cq), _mm256_set1_pd(k.cv));
+    for i in (0..m4).step_by(4) {
+        let a = ld(qdd, i);
         let yn = _mm256_add_pd(ld(qp, i), _mm256_mul_pd(kbv, a));
         let vn = _mm256_add_pd(ld(vp, i), _mm256_mul_pd(kgv, a));
         let p = _mm256_add_pd(_mm256_add_pd(yn, _mm256_mul_pd(dtv, vn)), _mm256_mul_pd(cqv, a));
         let wv = _mm256_add_pd(vn, _mm256_mul_pd(cvv, a));
         let x = _mm256_add_pd(_mm256_mul_pd(ld(al, i), p), _mm256_mul_pd(ld(be, i), wv));
-        // SAFETY: `i + 4 <= m4 <= n` for every slice stored to.
-        unsafe {
-            _mm256_storeu_pd(qdd.as_mut_ptr().add(i), a);
-            _mm256_storeu_pd(q.as_mut_ptr().add(i), yn);
-            _mm256_storeu_pd(qd.as_mut_ptr().add(i), vn);
-            _mm256_storeu_pd(qp.as_mut_ptr().add(i), p);
-            _mm256_storeu_pd(vp.as_mut_ptr().add(i), wv);
-            _mm256_storeu_pd(x0.as_mut_ptr().add(i), x);
-        }
+        st(q, i, yn);
+        st(qd, i, vn);
+        st(qp, i, p);
+        st(vp, i, wv);
+        st(x0, i, x);
+    }
+    // Two rows' two-lane sums in one register (`[r lane 0, r lane 1, r' lane 0, r' lane 1]`):
+    // the low pairs of both products added first, then the high pairs, as the two-lane
+    // kernel adds them.
+    let mut acc = [[_mm256_setzero_pd(); 2]; W];
+    for i in (0..m4).step_by(4) {
+        let x = ld(x0, i);
         for w in 0..W {
-            for r in 0..4 {
-                let prod = _mm256_mul_pd(ld(rows[w][r], i), x);
-                av[w][r] = _mm_add_pd(_mm_add_pd(av[w][r], _mm256_castpd256_pd128(prod)), _mm256_extractf128_pd::<1>(prod));
+            for h in 0..2 {
+                let p0 = _mm256_mul_pd(ld(rows[w][2 * h], i), x);
+                let p1 = _mm256_mul_pd(ld(rows[w][2 * h + 1], i), x);
+                let lo = _mm256_permute2f128_pd::<0x20>(p0, p1);
+                let hi = _mm256_permute2f128_pd::<0x31>(p0, p1);
+                acc[w][h] = _mm256_add_pd(_mm256_add_pd(acc[w][h], lo), hi);
             }
+        }
+    }
+    let mut av = [[_mm_setzero_pd(); 4]; W];
+    for (v, a) in av.iter_mut().zip(&acc) {
+        for h in 0..2 {
+            (v[2 * h], v[2 * h + 1]) = (_mm256_castpd256_pd128(a[h]), _mm256_extractf128_pd::<1>(a[h]));
         }
     }
     // SAFETY: the remaining pair (if any) is below `m`.

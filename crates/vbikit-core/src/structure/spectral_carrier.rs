@@ -461,13 +461,20 @@ impl SpectralCarrier<'_> {
     fn close_step<const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
         let modes = &*self.modes;
         let n = modes.n;
-        let live: [usize; W] = std::array::from_fn(|p| self.live[p]);
-        let rows = live.map(|j| modes.rows4(&self.wheels[j].key));
-        let c = live.map(|j| self.wheels[j].n.map(|x| x * forces[j]));
+        // Plain loops (`[T; N]::map` stayed out of line here).
+        let mut rows: [[&[f64]; R]; W] = [[&[]; R]; W];
+        let mut c = [[0.0; R]; W];
+        for ((rw, cw), &j) in rows.iter_mut().zip(&mut c).zip(&self.live) {
+            let w = &self.wheels[j];
+            let f = forces[j];
+            for r in 0..R {
+                (rw[r], cw[r]) = (modes.row(w.key[r]), w.n[r] * f);
+            }
+        }
         let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
         let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
         let next = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
-        for (j, x0) in live.into_iter().zip(next) {
+        for (&j, x0) in self.live.iter().zip(next) {
             (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
         }
     }

@@ -46,10 +46,15 @@ impl SpectralModes {
         }
         let rows: Vec<f64> = (0..n * n).map(|ik| phi[(ik / n, ik % n)]).collect();
         // `A^-1 = Phi D^-1 Phi^T`, row-major `n x n` [1/kg]: kept as its element blocks.
+        // Entry (i, j) is `sum_k (Phi[i, k] D^-1_k) Phi[j, k]`, summed in k order; the first
+        // products are formed once per row (the same values), and the sums run over
+        // contiguous rows (the indexed form cost ~1 M instructions a preparation).
+        let scaled: Vec<f64> = (0..n * n).map(|ik| rows[ik] * d_inv[ik % n]).collect();
         let mut a_inv = vec![0.0; n * n];
-        for i in 0..n {
-            for j in 0..n {
-                a_inv[i * n + j] = (0..n).map(|k| rows[i * n + k] * d_inv[k] * rows[j * n + k]).sum();
+        for (i, out) in a_inv.chunks_exact_mut(n.max(1)).enumerate().take(n) {
+            let si = &scaled[i * n..(i + 1) * n];
+            for (o, rj) in out.iter_mut().zip(rows.chunks_exact(n.max(1))) {
+                *o = si.iter().zip(rj).map(|(s, r)| s * r).sum();
             }
         }
         let phi_frobenius2 = rows.iter().map(|x| x * x).sum();
@@ -98,6 +103,6 @@ impl SpectralModes {
     /// The four rows of `Phi` at a wheel's DOFs.
     #[inline]
     pub(super) fn rows4(&self, key: &[usize; R]) -> [&[f64]; R] {
-        key.map(|i| self.row(i))
+        [self.row(key[0]), self.row(key[1]), self.row(key[2]), self.row(key[3])]
     }
 }
