@@ -26,7 +26,13 @@ use crate::error::{CoreError, Result};
 #[inline]
 pub fn hermite_shape(l: f64, s: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
     // One division: this runs for every wheel at every time step.
-    let il = 1.0 / l;
+    hermite_shape_inv(l, 1.0 / l, s)
+}
+
+/// [`hermite_shape`] with `il = 1.0 / l` given (kept per element by the spectral step: the
+/// same values, no division a wheel and step).
+#[inline]
+pub fn hermite_shape_inv(l: f64, il: f64, s: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let il2 = il * il;
     let xi = s * il;
     let xi2 = xi * xi;

@@ -92,6 +92,20 @@ impl FeBeam {
         out
     }
 
+    /// The local indices (0..4 in `(w1, theta1, w2, theta2)`) of element `e`'s free bending
+    /// DOFs, in the order of [`Self::bending_element_dofs`] (so shape entry `k` is Hermite
+    /// function `local[k]`), and their count.
+    pub fn bending_element_locals(&self, e: usize) -> ([usize; 4], usize) {
+        let mut out = ([0; 4], 0);
+        for (a, d) in self.dofs.as_slice()[2 * e..2 * e + 4].iter().enumerate() {
+            if d.is_some() {
+                out.0[out.1] = a;
+                out.1 += 1;
+            }
+        }
+        out
+    }
+
     /// Shape functions of element `e` at global `x` and lateral `y`, restrained DOFs dropped:
     /// `w(x, y) = w(x) + y phi(x)` (`torsion.rs`).
     #[inline]

@@ -67,6 +67,7 @@ use crate::contact::{Carrier, ContactPoint};
 use crate::error::{CoreError, Result};
 use crate::integrate::Newmark;
 
+use super::assembly::hermite_shape_inv;
 use super::fe::FeBeam;
 use super::newmark_carrier::ContactWeights;
 use super::{ShapeVec, Structure};
@@ -146,6 +147,9 @@ struct Wheel {
     /// `x0` holds this element's rows times the modal `x0` of the coming step (computed by
     /// the previous step's closing pass).
     x0_ready: bool,
+    /// The element whose DOFs were last compared with `key` (`usize::MAX`: none since the
+    /// wheel was on the deck, or since a restore).
+    checked_element: usize,
     /// Shape values and their x-derivatives padded to `R` (zero beyond `shape.len`), and `h`
     /// (`newmark_carrier.rs`).
     n: [f64; R],
@@ -206,6 +210,7 @@ impl<'s> SpectralCarrier<'s> {
             key_len: 0,
             tracked: false,
             x0_ready: false,
+            checked_element: usize::MAX,
             n: [0.0; R],
             dn: [0.0; R],
             ddn: [0.0; R],
@@ -267,6 +272,45 @@ impl<'s> SpectralCarrier<'s> {
         }
     }
 
+    /// Wheel `w`'s element and shape at `x` (on the span of the nodes): the element searched
+    /// from its last one as `FeBeam::bending_shape_from` does, the Hermite functions from the
+    /// element's prepared length and inverse (`hermite_shape`'s values), written padded into
+    /// `w.n, w.dn, w.ddn` and into `w.shape` (the recorder's view). `false` on an element
+    /// with every DOF restrained.
+    #[inline(always)]
+    fn shape(modes: &SpectralModes, nx: &[f64], x: f64, w: &mut Wheel) -> bool {
+        let n_el = nx.len() - 1;
+        let mut e = w.element.min(n_el - 1);
+        while e + 1 < n_el && nx[e + 1] <= x {
+            e += 1;
+        }
+        while e > 0 && nx[e] > x {
+            e -= 1;
+        }
+        w.element = e;
+        let ((key, len), locals, (x0, l, il)) = (modes.elem_keys[e], modes.elem_locals[e], modes.elem_geometry[e]);
+        if len == 0 {
+            w.shape.len = 0;
+            return false;
+        }
+        let (n, dn, ddn) = hermite_shape_inv(l, il, (x - x0).clamp(0.0, l));
+        if len == R {
+            (w.n, w.dn, w.ddn) = (n, dn, ddn);
+        } else {
+            for r in 0..R {
+                let (a, keep) = (locals[r], r < len);
+                (w.n[r], w.dn[r], w.ddn[r]) = if keep { (n[a], dn[a], ddn[a]) } else { (0.0, 0.0, 0.0) };
+            }
+        }
+        let sh = &mut w.shape;
+        let (idx, sn, sdn, sddn) = (&mut sh.idx[..R], &mut sh.n[..R], &mut sh.dn[..R], &mut sh.ddn[..R]);
+        for r in 0..R {
+            (idx[r], sn[r], sdn[r], sddn[r]) = (key[r], w.n[r], w.dn[r], w.ddn[r]);
+        }
+        sh.len = len;
+        true
+    }
+
     /// Read `y, v, a` at wheel `w`'s (new) element DOFs from the modal state.
     fn track(modes: &SpectralModes, w: &mut Wheel, q: &[f64], qd: &[f64], qdd: &[f64]) {
         (w.key, w.key_len) = modes.elem_keys[w.element];
@@ -294,11 +338,12 @@ impl Carrier for SpectralCarrier<'_> {
         self.live.clear();
         let nx = self.structure.node_x();
         let (x_first, x_last) = (nx[0], nx[nx.len() - 1]);
+        let modes = &*self.modes;
         for (j, (pt, on)) in points.iter().zip(&mut self.on).enumerate() {
             if pt.x >= x_first && pt.x <= x_last {
                 let w = &mut self.wheels[j];
                 // (An element with every DOF restrained carries nothing.)
-                if self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0 {
+                if Self::shape(modes, nx, pt.x, w) {
                     *on = true;
                     self.live.push(j);
                     continue;
@@ -309,29 +354,27 @@ impl Carrier for SpectralCarrier<'_> {
                 // it is back).
                 let w = &mut self.wheels[j];
                 w.shape.len = 0;
-                (w.tracked, w.x0_ready, *on) = (false, false, false);
+                (w.tracked, w.x0_ready, w.checked_element, *on) = (false, false, usize::MAX, false);
                 self.fc[j] = 0.0;
             }
         }
-        let modes = &*self.modes;
         let (g, b) = (p.c_coef(), p.k_coef());
         for &j in &self.live {
             let (w, pt) = (&mut self.wheels[j], &points[j]);
-            if !w.tracked || w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len {
+            // The element's DOFs are compared with the tracked ones once per element entered
+            // (and after a restore): within an element they stay equal.
+            if !w.tracked || (w.element != w.checked_element && (w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len)) {
                 Self::track(modes, w, &self.q, &self.qd, &self.qdd);
                 w.x0_ready = false;
             }
+            w.checked_element = w.element;
             for r in 0..R {
                 (w.yp[r], w.vp[r]) = p.predict(w.y[r], w.v[r], w.a[r]);
             }
             if !w.x0_ready {
                 w.x0 = dots4(modes.rows4(&w.key), &self.x0);
             }
-            let sh = &w.shape;
-            let (len, sn, sdn, sddn) = (sh.len, &sh.n[..R], &sh.dn[..R], &sh.ddn[..R]);
             let cw = ContactWeights::new(pt, self.convective);
-            let pad = |s: &[f64]| -> [f64; R] { std::array::from_fn(|r| if r < len { s[r] } else { 0.0 }) };
-            (w.n, w.dn, w.ddn) = (pad(sn), pad(sdn), pad(sddn));
             w.h = cw.h_entries4(g, b, w.n, w.dn, w.ddn);
         }
         // Contact columns at the wheels' DOFs (entries of A^-1), the free response and `Hc`.
@@ -418,11 +461,14 @@ impl Carrier for SpectralCarrier<'_> {
 
     fn response_under(&self, j: usize) -> (f64, f64) {
         let w = &self.wheels[j];
-        let sh = &w.shape;
+        if w.shape.len == 0 {
+            return (0.0, 0.0);
+        }
+        // Over the padded entries (`predict`'s argument: the same sums as over `shape.len`).
         let (mut u, mut u1) = (0.0, 0.0);
-        for r in 0..sh.len {
-            u += sh.n[r] * w.y[r];
-            u1 += sh.dn[r] * w.y[r];
+        for r in 0..R {
+            u += w.n[r] * w.y[r];
+            u1 += w.dn[r] * w.y[r];
         }
         (u, u1)
     }
@@ -467,8 +513,9 @@ impl SpectralCarrier<'_> {
         for ((rw, cw), &j) in rows.iter_mut().zip(&mut c).zip(&self.live) {
             let w = &self.wheels[j];
             let f = forces[j];
+            *rw = modes.rows4(&w.key);
             for r in 0..R {
-                (rw[r], cw[r]) = (modes.row(w.key[r]), w.n[r] * f);
+                cw[r] = w.n[r] * f;
             }
         }
         let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
@@ -546,7 +593,7 @@ impl RunState for SpectralCarrier<'_> {
         self.predicted = false;
         self.fc.fill(0.0);
         for (wh, on) in self.wheels.iter_mut().zip(&mut self.on) {
-            wh.x0_ready = false;
+            (wh.x0_ready, wh.checked_element) = (false, usize::MAX);
             wh.shape.len = 0;
             wh.tracked = r.bool()?;
             // A tracked wheel was on the deck: it leaves properly if it is no longer.

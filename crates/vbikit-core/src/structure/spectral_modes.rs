@@ -23,6 +23,11 @@ pub struct SpectralModes {
     /// Each element's DOFs as a wheel's rows (free DOFs in shape order, padded with the
     /// first) and their count.
     pub(super) elem_keys: Vec<([usize; R], usize)>,
+    /// Each element's shape entries as local Hermite functions (`FeBeam::bending_element_locals`,
+    /// padded with 0), and its left node, length and `1 / length` (the values `hermite_shape`
+    /// forms from the nodes at every call) [m], [m], [1/m].
+    pub(super) elem_locals: Vec<[usize; R]>,
+    pub(super) elem_geometry: Vec<(f64, f64, f64)>,
     /// The `R x R` blocks of `A^-1` between two elements' rows: `blocks[ej * n_el + ei][q * R
     /// + r] = A^-1[key_ej[r], key_ei[q]]` (by column, so a wheel pair's `A^-1 N_i` at wheel
     /// `j`'s rows is four two-lane combinations of contiguous entries).
@@ -68,6 +73,14 @@ impl SpectralModes {
                 (key, len)
             })
             .collect();
+        let elem_locals = (0..n_el).map(|e| fe.bending_element_locals(e).0).collect();
+        let nx = fe.node_x();
+        let elem_geometry = (0..n_el)
+            .map(|e| {
+                let l = nx[e + 1] - nx[e];
+                (nx[e], l, 1.0 / l)
+            })
+            .collect();
         let mut blocks = vec![[0.0; R * R]; n_el * n_el];
         for (ej, (kj, _)) in elem_keys.iter().enumerate() {
             for (ei, (ki, _)) in elem_keys.iter().enumerate() {
@@ -78,7 +91,7 @@ impl SpectralModes {
                 }
             }
         }
-        Ok(SpectralModes { n, phi: rows, alpha, beta, d_inv, phi_frobenius2, elem_keys, blocks })
+        Ok(SpectralModes { n, phi: rows, alpha, beta, d_inv, phi_frobenius2, elem_keys, elem_locals, elem_geometry, blocks })
     }
 
     pub fn n(&self) -> usize {
@@ -103,6 +116,12 @@ impl SpectralModes {
     /// The four rows of `Phi` at a wheel's DOFs.
     #[inline]
     pub(super) fn rows4(&self, key: &[usize; R]) -> [&[f64]; R] {
-        [self.row(key[0]), self.row(key[1]), self.row(key[2]), self.row(key[3])]
+        let n = self.n;
+        debug_assert!(key.iter().all(|&i| i < n.max(1)) && self.phi.len() == n * n);
+        // SAFETY: every key a wheel holds is a free DOF of the deck, `< n` (`elem_keys`, or
+        // checked by `restore_state`), or 0 with `n == 0` (an empty row); `phi` is `n x n`.
+        // (The checked form cost ~8 instructions a row, up to 16 rows a step.)
+        let row = |i: usize| unsafe { std::slice::from_raw_parts(self.phi.as_ptr().add(i * n), n) };
+        [row(key[0]), row(key[1]), row(key[2]), row(key[3])]
     }
 }
