@@ -244,7 +244,8 @@ pub struct StepCoefficients {
 /// Every entry is the same operations in the same order as those separate passes (so the
 /// same bits); one pass reads each row once for both uses. Left to the compiler, the
 /// two-lane sums stayed scalar, hence SSE2 on x86_64 (the scalar lanes elsewhere).
-#[inline]
+// Always inlined: out of line, its argument marshalling cost ~0.17 k instructions a step.
+#[inline(always)]
 pub fn correct_predict<const W: usize>(
     rows: [[&[f64]; 4]; W],
     c: [[f64; 4]; W],
@@ -378,6 +379,7 @@ unsafe fn correct_predict_sse2<const W: usize>(
 /// pair, the additions of the two-lane kernel in its order (the same bits).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
+#[inline]
 #[allow(clippy::type_complexity)]
 unsafe fn correct_predict_avx<const W: usize>(
     rows: &[[&[f64]; 4]; W],

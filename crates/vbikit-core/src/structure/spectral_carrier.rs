@@ -324,6 +324,80 @@ impl Carrier for SpectralCarrier<'_> {
     // Out of line (one call a step): the main job measured 107.0 M instructions this way.
     #[inline(never)]
     fn predict(&mut self, points: &[ContactPoint]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is present (checked).
+            return unsafe { self.predict_avx(points) };
+        }
+        self.predict_body(points)
+    }
+
+    #[inline(never)]
+    fn advance(&mut self, forces: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is present (checked).
+            return unsafe { self.advance_avx(forces) };
+        }
+        self.advance_body(forces)
+    }
+
+    #[inline]
+    fn carries(&self, j: usize) -> bool {
+        self.on[j]
+    }
+
+    fn weighted_free(&self) -> &[f64] {
+        &self.fc
+    }
+
+    fn weighted_compliance(&self) -> &[f64] {
+        &self.hc
+    }
+
+    fn response_under(&self, j: usize) -> (f64, f64) {
+        let w = &self.wheels[j];
+        if w.shape.len == 0 {
+            return (0.0, 0.0);
+        }
+        // Over the padded entries (`predict`'s argument: the same sums as over `shape.len`).
+        let (mut u, mut u1) = (0.0, 0.0);
+        for r in 0..R {
+            u += w.n[r] * w.y[r];
+            u1 += w.dn[r] * w.y[r];
+        }
+        (u, u1)
+    }
+
+    fn carried_span(&self) -> (f64, f64) {
+        // The structure's own range test, the one `predict` skips contacts with.
+        self.structure.contact_span()
+    }
+
+    fn is_finite(&self) -> bool {
+        // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
+        crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
+    }
+}
+
+
+/// `predict` and `advance` compiled for AVX where it is present: the same operations (no
+/// FMA, no reassociation: the same bits), with three-operand instructions (fewer register
+/// copies) and the closing pass's kernel inlined.
+impl SpectralCarrier<'_> {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn predict_avx(&mut self, points: &[ContactPoint]) {
+        self.predict_body(points)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn advance_avx(&mut self, forces: &[f64]) {
+        self.advance_body(forces)
+    }
+
+    #[inline(always)]
+    fn predict_body(&mut self, points: &[ContactPoint]) {
         let p = self.newmark;
         if !self.predicted {
             // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
@@ -412,21 +486,8 @@ impl Carrier for SpectralCarrier<'_> {
         }
     }
 
-    #[inline]
-    fn carries(&self, j: usize) -> bool {
-        self.on[j]
-    }
-
-    fn weighted_free(&self) -> &[f64] {
-        &self.fc
-    }
-
-    fn weighted_compliance(&self) -> &[f64] {
-        &self.hc
-    }
-
-    #[inline(never)]
-    fn advance(&mut self, forces: &[f64]) {
+    #[inline(always)]
+    fn advance_body(&mut self, forces: &[f64]) {
         let p = self.newmark;
         let (kb, kg) = (p.k_coef(), p.c_coef());
         let n_live = self.live.len();
@@ -459,29 +520,6 @@ impl Carrier for SpectralCarrier<'_> {
         self.predicted = true;
     }
 
-    fn response_under(&self, j: usize) -> (f64, f64) {
-        let w = &self.wheels[j];
-        if w.shape.len == 0 {
-            return (0.0, 0.0);
-        }
-        // Over the padded entries (`predict`'s argument: the same sums as over `shape.len`).
-        let (mut u, mut u1) = (0.0, 0.0);
-        for r in 0..R {
-            u += w.n[r] * w.y[r];
-            u1 += w.dn[r] * w.y[r];
-        }
-        (u, u1)
-    }
-
-    fn carried_span(&self) -> (f64, f64) {
-        // The structure's own range test, the one `predict` skips contacts with.
-        self.structure.contact_span()
-    }
-
-    fn is_finite(&self) -> bool {
-        // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
-        crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
-    }
 }
 
 /// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
