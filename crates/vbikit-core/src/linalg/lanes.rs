@@ -242,7 +242,8 @@ pub struct StepCoefficients {
 /// - returned: `rows[w][r] . x0` with the new `x0`, as [`dots4`] sums them.
 ///
 /// Every entry is the same operations in the same order as those separate passes (so the
-/// same bits); one pass reads each row once for both uses. Left to the compiler, the
+/// same bits); the SSE2 form reads each row once for both uses, the AVX form runs the
+/// entries three times (each loop's constants and pointers then fit the registers). Left to the compiler, the
 /// two-lane sums stayed scalar, hence SSE2 on x86_64 (the scalar lanes elsewhere).
 // Always inlined: out of line, its argument marshalling cost ~0.17 k instructions a step.
 #[inline(always)]

@@ -25,9 +25,17 @@
 //! a wheel on a new element, or after a restore, reads them again). The pass is fixed-size
 //! in the number of wheels on the deck (1 to 4, const generic; more take the separate
 //! passes), SSE2 everywhere on x86_64 and AVX where present (four entries at a time, the
-//! two-lane sums added in their order), every variant the same operations in the same order:
-//! the same bits on every machine, and as before this layout (the main job's table hash is
+//! two-lane sums added in their order; the AVX form runs the entries three times, feedback,
+//! correctors and predictors, row dots, so each loop's constants and pointers stay in
+//! registers), every variant the same operations in the same order per entry: the same
+//! bits on every machine, and as before this layout (the main job's table hash is
 //! unchanged).
+//!
+//! `predict` and `advance` are compiled for AVX where the CPU has it (a run-time test a call;
+//! no FMA and no reassociation, so the same bits as the baseline build): the three-operand
+//! forms drop most register copies of the per-wheel scalar work. Each element's left node,
+//! length and inverse length are prepared with the modes (the values `hermite_shape` forms at
+//! every call), and a wheel's DOFs are compared with its tracked ones once per element.
 //!
 //! The physical displacement, velocity and acceleration at each wheel's element DOFs (which the
 //! contact needs: `N.y~`, `N'.v~`, ...) are **tracked** rather than read through `Phi` every
@@ -380,10 +388,9 @@ impl Carrier for SpectralCarrier<'_> {
     }
 }
 
-
 /// `predict` and `advance` compiled for AVX where it is present: the same operations (no
 /// FMA, no reassociation: the same bits), with three-operand instructions (fewer register
-/// copies) and the closing pass's kernel inlined.
+/// copies) and the closing pass's dispatch inlined.
 impl SpectralCarrier<'_> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
@@ -519,7 +526,6 @@ impl SpectralCarrier<'_> {
         }
         self.predicted = true;
     }
-
 }
 
 /// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
@@ -592,59 +598,6 @@ impl SpectralCarrier<'_> {
     }
 }
 
-use crate::checkpoint::RunState;
-
-impl RunState for SpectralCarrier<'_> {
-    /// The modal state and its predictors, and each wheel's tracked element values.
-    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
-        w.tag(b"SPEC");
-        for v in [&self.q, &self.qd, &self.qdd, &self.q_pred, &self.v_pred] {
-            w.f64s(v);
-        }
-        w.bool(self.convective);
-        w.usize(self.wheels.len());
-        for wh in &self.wheels {
-            w.bool(wh.tracked);
-            w.usize(wh.key_len);
-            w.usizes(&wh.key);
-            for v in [&wh.y, &wh.v, &wh.a] {
-                w.f64s(v);
-            }
-        }
-    }
-    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
-        r.tag(b"SPEC")?;
-        for (name, v) in [
-            ("modal q", &mut self.q),
-            ("modal q'", &mut self.qd),
-            ("modal q''", &mut self.qdd),
-            ("modal predictor", &mut self.q_pred),
-            ("modal predictor'", &mut self.v_pred),
-        ] {
-            r.f64s_into(name, v)?;
-        }
-        self.convective = r.bool()?;
-        r.len_of("spectral wheels", self.wheels.len())?;
-        let n = self.modes.n();
-        // The predictors are formed again from the state by the next `predict` (the same
-        // operations as the closing pass that formed them).
-        self.predicted = false;
-        self.fc.fill(0.0);
-        for (wh, on) in self.wheels.iter_mut().zip(&mut self.on) {
-            (wh.x0_ready, wh.checked_element) = (false, usize::MAX);
-            wh.shape.len = 0;
-            wh.tracked = r.bool()?;
-            // A tracked wheel was on the deck: it leaves properly if it is no longer.
-            *on = wh.tracked;
-            wh.key_len = r.usize()?;
-            r.usizes_into("wheel element DOFs", &mut wh.key)?;
-            if wh.key_len > R || wh.key.iter().any(|&i| i >= n.max(1)) {
-                return Err(crate::checkpoint::resume_error(wh.key_len, "corrupt checkpoint: a wheel's element DOFs are beyond the deck's"));
-            }
-            r.f64s_into("wheel y", &mut wh.y)?;
-            r.f64s_into("wheel y'", &mut wh.v)?;
-            r.f64s_into("wheel y''", &mut wh.a)?;
-        }
-        Ok(())
-    }
-}
+// Checkpoints of a spectral run (the modal state and each wheel's tracked values).
+#[path = "spectral_state.rs"]
+mod spectral_state;

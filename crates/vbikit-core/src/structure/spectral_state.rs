@@ -1,0 +1,61 @@
+//! Checkpoints of the spectral structure step (`spectral_carrier.rs`): the modal state, its
+//! predictors and each wheel's tracked element values; split from that file for its length.
+
+use super::{SpectralCarrier, R};
+use crate::error::Result;
+use crate::checkpoint::RunState;
+
+impl RunState for SpectralCarrier<'_> {
+    /// The modal state and its predictors, and each wheel's tracked element values.
+    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.tag(b"SPEC");
+        for v in [&self.q, &self.qd, &self.qdd, &self.q_pred, &self.v_pred] {
+            w.f64s(v);
+        }
+        w.bool(self.convective);
+        w.usize(self.wheels.len());
+        for wh in &self.wheels {
+            w.bool(wh.tracked);
+            w.usize(wh.key_len);
+            w.usizes(&wh.key);
+            for v in [&wh.y, &wh.v, &wh.a] {
+                w.f64s(v);
+            }
+        }
+    }
+    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
+        r.tag(b"SPEC")?;
+        for (name, v) in [
+            ("modal q", &mut self.q),
+            ("modal q'", &mut self.qd),
+            ("modal q''", &mut self.qdd),
+            ("modal predictor", &mut self.q_pred),
+            ("modal predictor'", &mut self.v_pred),
+        ] {
+            r.f64s_into(name, v)?;
+        }
+        self.convective = r.bool()?;
+        r.len_of("spectral wheels", self.wheels.len())?;
+        let n = self.modes.n();
+        // The predictors are formed again from the state by the next `predict` (the same
+        // operations as the closing pass that formed them).
+        self.predicted = false;
+        self.fc.fill(0.0);
+        for (wh, on) in self.wheels.iter_mut().zip(&mut self.on) {
+            (wh.x0_ready, wh.checked_element) = (false, usize::MAX);
+            wh.shape.len = 0;
+            wh.tracked = r.bool()?;
+            // A tracked wheel was on the deck: it leaves properly if it is no longer.
+            *on = wh.tracked;
+            wh.key_len = r.usize()?;
+            r.usizes_into("wheel element DOFs", &mut wh.key)?;
+            if wh.key_len > R || wh.key.iter().any(|&i| i >= n.max(1)) {
+                return Err(crate::checkpoint::resume_error(wh.key_len, "corrupt checkpoint: a wheel's element DOFs are beyond the deck's"));
+            }
+            r.f64s_into("wheel y", &mut wh.y)?;
+            r.f64s_into("wheel y'", &mut wh.v)?;
+            r.f64s_into("wheel y''", &mut wh.a)?;
+        }
+        Ok(())
+    }
+}
