@@ -2,8 +2,8 @@
 //! predictors and each wheel's tracked element values; split from that file for its length.
 
 use super::{SpectralCarrier, R};
-use crate::error::Result;
 use crate::checkpoint::RunState;
+use crate::error::Result;
 
 impl RunState for SpectralCarrier<'_> {
     /// The modal state and its predictors, and each wheel's tracked element values.
