@@ -25,9 +25,17 @@
 //! a wheel on a new element, or after a restore, reads them again). The pass is fixed-size
 //! in the number of wheels on the deck (1 to 4, const generic; more take the separate
 //! passes), SSE2 everywhere on x86_64 and AVX where present (four entries at a time, the
-//! two-lane sums added in their order), every variant the same operations in the same order:
-//! the same bits on every machine, and as before this layout (the main job's table hash is
+//! two-lane sums added in their order; the AVX form runs the entries three times, feedback,
+//! correctors and predictors, row dots, so each loop's constants and pointers stay in
+//! registers), every variant the same operations in the same order per entry: the same
+//! bits on every machine, and as before this layout (the main job's table hash is
 //! unchanged).
+//!
+//! `predict` and `advance` are compiled for AVX where the CPU has it (a run-time test a call;
+//! no FMA and no reassociation, so the same bits as the baseline build): the three-operand
+//! forms drop most register copies of the per-wheel scalar work. Each element's left node,
+//! length and inverse length are prepared with the modes (the values `hermite_shape` forms at
+//! every call), and a wheel's DOFs are compared with its tracked ones once per element.
 //!
 //! The physical displacement, velocity and acceleration at each wheel's element DOFs (which the
 //! contact needs: `N.y~`, `N'.v~`, ...) are **tracked** rather than read through `Phi` every
@@ -67,6 +75,7 @@ use crate::contact::{Carrier, ContactPoint};
 use crate::error::{CoreError, Result};
 use crate::integrate::Newmark;
 
+use super::assembly::hermite_shape_inv;
 use super::fe::FeBeam;
 use super::newmark_carrier::ContactWeights;
 use super::{ShapeVec, Structure};
@@ -146,6 +155,9 @@ struct Wheel {
     /// `x0` holds this element's rows times the modal `x0` of the coming step (computed by
     /// the previous step's closing pass).
     x0_ready: bool,
+    /// The element whose DOFs were last compared with `key` (`usize::MAX`: none since the
+    /// wheel was on the deck, or since a restore).
+    checked_element: usize,
     /// Shape values and their x-derivatives padded to `R` (zero beyond `shape.len`), and `h`
     /// (`newmark_carrier.rs`).
     n: [f64; R],
@@ -206,6 +218,7 @@ impl<'s> SpectralCarrier<'s> {
             key_len: 0,
             tracked: false,
             x0_ready: false,
+            checked_element: usize::MAX,
             n: [0.0; R],
             dn: [0.0; R],
             ddn: [0.0; R],
@@ -267,6 +280,45 @@ impl<'s> SpectralCarrier<'s> {
         }
     }
 
+    /// Wheel `w`'s element and shape at `x` (on the span of the nodes): the element searched
+    /// from its last one as `FeBeam::bending_shape_from` does, the Hermite functions from the
+    /// element's prepared length and inverse (`hermite_shape`'s values), written padded into
+    /// `w.n, w.dn, w.ddn` and into `w.shape` (the recorder's view). `false` on an element
+    /// with every DOF restrained.
+    #[inline(always)]
+    fn shape(modes: &SpectralModes, nx: &[f64], x: f64, w: &mut Wheel) -> bool {
+        let n_el = nx.len() - 1;
+        let mut e = w.element.min(n_el - 1);
+        while e + 1 < n_el && nx[e + 1] <= x {
+            e += 1;
+        }
+        while e > 0 && nx[e] > x {
+            e -= 1;
+        }
+        w.element = e;
+        let ((key, len), locals, (x0, l, il)) = (modes.elem_keys[e], modes.elem_locals[e], modes.elem_geometry[e]);
+        if len == 0 {
+            w.shape.len = 0;
+            return false;
+        }
+        let (n, dn, ddn) = hermite_shape_inv(l, il, (x - x0).clamp(0.0, l));
+        if len == R {
+            (w.n, w.dn, w.ddn) = (n, dn, ddn);
+        } else {
+            for r in 0..R {
+                let (a, keep) = (locals[r], r < len);
+                (w.n[r], w.dn[r], w.ddn[r]) = if keep { (n[a], dn[a], ddn[a]) } else { (0.0, 0.0, 0.0) };
+            }
+        }
+        let sh = &mut w.shape;
+        let (idx, sn, sdn, sddn) = (&mut sh.idx[..R], &mut sh.n[..R], &mut sh.dn[..R], &mut sh.ddn[..R]);
+        for r in 0..R {
+            (idx[r], sn[r], sdn[r], sddn[r]) = (key[r], w.n[r], w.dn[r], w.ddn[r]);
+        }
+        sh.len = len;
+        true
+    }
+
     /// Read `y, v, a` at wheel `w`'s (new) element DOFs from the modal state.
     fn track(modes: &SpectralModes, w: &mut Wheel, q: &[f64], qd: &[f64], qdd: &[f64]) {
         (w.key, w.key_len) = modes.elem_keys[w.element];
@@ -280,6 +332,79 @@ impl Carrier for SpectralCarrier<'_> {
     // Out of line (one call a step): the main job measured 107.0 M instructions this way.
     #[inline(never)]
     fn predict(&mut self, points: &[ContactPoint]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is present (checked).
+            return unsafe { self.predict_avx(points) };
+        }
+        self.predict_body(points)
+    }
+
+    #[inline(never)]
+    fn advance(&mut self, forces: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is present (checked).
+            return unsafe { self.advance_avx(forces) };
+        }
+        self.advance_body(forces)
+    }
+
+    #[inline]
+    fn carries(&self, j: usize) -> bool {
+        self.on[j]
+    }
+
+    fn weighted_free(&self) -> &[f64] {
+        &self.fc
+    }
+
+    fn weighted_compliance(&self) -> &[f64] {
+        &self.hc
+    }
+
+    fn response_under(&self, j: usize) -> (f64, f64) {
+        let w = &self.wheels[j];
+        if w.shape.len == 0 {
+            return (0.0, 0.0);
+        }
+        // Over the padded entries (`predict`'s argument: the same sums as over `shape.len`).
+        let (mut u, mut u1) = (0.0, 0.0);
+        for r in 0..R {
+            u += w.n[r] * w.y[r];
+            u1 += w.dn[r] * w.y[r];
+        }
+        (u, u1)
+    }
+
+    fn carried_span(&self) -> (f64, f64) {
+        // The structure's own range test, the one `predict` skips contacts with.
+        self.structure.contact_span()
+    }
+
+    fn is_finite(&self) -> bool {
+        // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
+        crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
+    }
+}
+
+/// `predict` and `advance` compiled for AVX where it is present: the same operations (no
+/// FMA, no reassociation: the same bits), with three-operand instructions (fewer register
+/// copies) and the closing pass's dispatch inlined.
+impl SpectralCarrier<'_> {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn predict_avx(&mut self, points: &[ContactPoint]) {
+        self.predict_body(points)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn advance_avx(&mut self, forces: &[f64]) {
+        self.advance_body(forces)
+    }
+
+    #[inline(always)]
+    fn predict_body(&mut self, points: &[ContactPoint]) {
         let p = self.newmark;
         if !self.predicted {
             // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
@@ -294,11 +419,12 @@ impl Carrier for SpectralCarrier<'_> {
         self.live.clear();
         let nx = self.structure.node_x();
         let (x_first, x_last) = (nx[0], nx[nx.len() - 1]);
+        let modes = &*self.modes;
         for (j, (pt, on)) in points.iter().zip(&mut self.on).enumerate() {
             if pt.x >= x_first && pt.x <= x_last {
                 let w = &mut self.wheels[j];
                 // (An element with every DOF restrained carries nothing.)
-                if self.structure.bending_shape_from(pt.x, &mut w.element, &mut w.shape) && w.shape.len > 0 {
+                if Self::shape(modes, nx, pt.x, w) {
                     *on = true;
                     self.live.push(j);
                     continue;
@@ -309,29 +435,27 @@ impl Carrier for SpectralCarrier<'_> {
                 // it is back).
                 let w = &mut self.wheels[j];
                 w.shape.len = 0;
-                (w.tracked, w.x0_ready, *on) = (false, false, false);
+                (w.tracked, w.x0_ready, w.checked_element, *on) = (false, false, usize::MAX, false);
                 self.fc[j] = 0.0;
             }
         }
-        let modes = &*self.modes;
         let (g, b) = (p.c_coef(), p.k_coef());
         for &j in &self.live {
             let (w, pt) = (&mut self.wheels[j], &points[j]);
-            if !w.tracked || w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len {
+            // The element's DOFs are compared with the tracked ones once per element entered
+            // (and after a restore): within an element they stay equal.
+            if !w.tracked || (w.element != w.checked_element && (w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len)) {
                 Self::track(modes, w, &self.q, &self.qd, &self.qdd);
                 w.x0_ready = false;
             }
+            w.checked_element = w.element;
             for r in 0..R {
                 (w.yp[r], w.vp[r]) = p.predict(w.y[r], w.v[r], w.a[r]);
             }
             if !w.x0_ready {
                 w.x0 = dots4(modes.rows4(&w.key), &self.x0);
             }
-            let sh = &w.shape;
-            let (len, sn, sdn, sddn) = (sh.len, &sh.n[..R], &sh.dn[..R], &sh.ddn[..R]);
             let cw = ContactWeights::new(pt, self.convective);
-            let pad = |s: &[f64]| -> [f64; R] { std::array::from_fn(|r| if r < len { s[r] } else { 0.0 }) };
-            (w.n, w.dn, w.ddn) = (pad(sn), pad(sdn), pad(sddn));
             w.h = cw.h_entries4(g, b, w.n, w.dn, w.ddn);
         }
         // Contact columns at the wheels' DOFs (entries of A^-1), the free response and `Hc`.
@@ -369,21 +493,8 @@ impl Carrier for SpectralCarrier<'_> {
         }
     }
 
-    #[inline]
-    fn carries(&self, j: usize) -> bool {
-        self.on[j]
-    }
-
-    fn weighted_free(&self) -> &[f64] {
-        &self.fc
-    }
-
-    fn weighted_compliance(&self) -> &[f64] {
-        &self.hc
-    }
-
-    #[inline(never)]
-    fn advance(&mut self, forces: &[f64]) {
+    #[inline(always)]
+    fn advance_body(&mut self, forces: &[f64]) {
         let p = self.newmark;
         let (kb, kg) = (p.k_coef(), p.c_coef());
         let n_live = self.live.len();
@@ -415,27 +526,6 @@ impl Carrier for SpectralCarrier<'_> {
         }
         self.predicted = true;
     }
-
-    fn response_under(&self, j: usize) -> (f64, f64) {
-        let w = &self.wheels[j];
-        let sh = &w.shape;
-        let (mut u, mut u1) = (0.0, 0.0);
-        for r in 0..sh.len {
-            u += sh.n[r] * w.y[r];
-            u1 += sh.dn[r] * w.y[r];
-        }
-        (u, u1)
-    }
-
-    fn carried_span(&self) -> (f64, f64) {
-        // The structure's own range test, the one `predict` skips contacts with.
-        self.structure.contact_span()
-    }
-
-    fn is_finite(&self) -> bool {
-        // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
-        crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
-    }
 }
 
 /// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
@@ -461,13 +551,21 @@ impl SpectralCarrier<'_> {
     fn close_step<const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
         let modes = &*self.modes;
         let n = modes.n;
-        let live: [usize; W] = std::array::from_fn(|p| self.live[p]);
-        let rows = live.map(|j| modes.rows4(&self.wheels[j].key));
-        let c = live.map(|j| self.wheels[j].n.map(|x| x * forces[j]));
+        // Plain loops (`[T; N]::map` stayed out of line here).
+        let mut rows: [[&[f64]; R]; W] = [[&[]; R]; W];
+        let mut c = [[0.0; R]; W];
+        for ((rw, cw), &j) in rows.iter_mut().zip(&mut c).zip(&self.live) {
+            let w = &self.wheels[j];
+            let f = forces[j];
+            *rw = modes.rows4(&w.key);
+            for r in 0..R {
+                cw[r] = w.n[r] * f;
+            }
+        }
         let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
         let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
         let next = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
-        for (j, x0) in live.into_iter().zip(next) {
+        for (&j, x0) in self.live.iter().zip(next) {
             (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
         }
     }
@@ -500,59 +598,6 @@ impl SpectralCarrier<'_> {
     }
 }
 
-use crate::checkpoint::RunState;
-
-impl RunState for SpectralCarrier<'_> {
-    /// The modal state and its predictors, and each wheel's tracked element values.
-    fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
-        w.tag(b"SPEC");
-        for v in [&self.q, &self.qd, &self.qdd, &self.q_pred, &self.v_pred] {
-            w.f64s(v);
-        }
-        w.bool(self.convective);
-        w.usize(self.wheels.len());
-        for wh in &self.wheels {
-            w.bool(wh.tracked);
-            w.usize(wh.key_len);
-            w.usizes(&wh.key);
-            for v in [&wh.y, &wh.v, &wh.a] {
-                w.f64s(v);
-            }
-        }
-    }
-    fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
-        r.tag(b"SPEC")?;
-        for (name, v) in [
-            ("modal q", &mut self.q),
-            ("modal q'", &mut self.qd),
-            ("modal q''", &mut self.qdd),
-            ("modal predictor", &mut self.q_pred),
-            ("modal predictor'", &mut self.v_pred),
-        ] {
-            r.f64s_into(name, v)?;
-        }
-        self.convective = r.bool()?;
-        r.len_of("spectral wheels", self.wheels.len())?;
-        let n = self.modes.n();
-        // The predictors are formed again from the state by the next `predict` (the same
-        // operations as the closing pass that formed them).
-        self.predicted = false;
-        self.fc.fill(0.0);
-        for (wh, on) in self.wheels.iter_mut().zip(&mut self.on) {
-            wh.x0_ready = false;
-            wh.shape.len = 0;
-            wh.tracked = r.bool()?;
-            // A tracked wheel was on the deck: it leaves properly if it is no longer.
-            *on = wh.tracked;
-            wh.key_len = r.usize()?;
-            r.usizes_into("wheel element DOFs", &mut wh.key)?;
-            if wh.key_len > R || wh.key.iter().any(|&i| i >= n.max(1)) {
-                return Err(crate::checkpoint::resume_error(wh.key_len, "corrupt checkpoint: a wheel's element DOFs are beyond the deck's"));
-            }
-            r.f64s_into("wheel y", &mut wh.y)?;
-            r.f64s_into("wheel y'", &mut wh.v)?;
-            r.f64s_into("wheel y''", &mut wh.a)?;
-        }
-        Ok(())
-    }
-}
+// Checkpoints of a spectral run (the modal state and each wheel's tracked values).
+#[path = "spectral_state.rs"]
+mod spectral_state;
