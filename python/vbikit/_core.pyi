@@ -43,8 +43,10 @@ class PreparedModel:
         table (keys as ``run`` without the histories)."""
         ...
     def run_many(self, samples: Sequence[int], threads: Optional[int] = None,
-                 progress: Optional[Callable[[int, int], None]] = None) -> List[Dict[str, object]]:
-        """One run per sample, in parallel (GIL released), in input order; ``progress(runs_done, runs_total)``."""
+                 progress: Optional[Callable[[int, int], None]] = None,
+                 wrap: Optional[Callable[[Dict[str, object]], object]] = None) -> List[object]:
+        """One run per sample, in parallel (GIL released), in input order; ``progress(runs_done, runs_total)``;
+        ``wrap(dict)`` makes each entry (called in input order while later samples run; default: the dict)."""
         ...
     def statistics(self, samples: Sequence[int], threads: Optional[int] = None,
                    progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, object]:

@@ -154,13 +154,14 @@ class Model:
         threads = self._threads(threads)
         show = progress if progress is not None else _is_tty() and len(ks) > 1
         bar = ProgressBar("vbikit runs") if show else None
+        deck = _deck_length(self.simulation)
         try:
-            raws = self._prepared.run_many(ks, threads, bar)
+            # Each Result is made while the later samples still run (the binding calls the
+            # wrapper in input order as the runs finish).
+            return self._prepared.run_many(ks, threads, bar, lambda raw: _attach(Result.from_dict(raw, deck_length=deck), self.simulation))
         finally:
             if bar is not None:
                 bar.close()
-        deck = _deck_length(self.simulation)
-        return [_attach(Result.from_dict(raw, deck_length=deck), self.simulation) for raw in raws]
 
     def statistics(self, samples, threads: Optional[int] = None, progress: Optional[bool] = None) -> Statistics:
         """Mean and standard deviation across ``samples`` (an int n means ``range(n)``) of

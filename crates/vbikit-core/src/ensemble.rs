@@ -33,6 +33,45 @@ pub fn run_many(
     Ok(out)
 }
 
+/// The pool of `threads` threads (`None`: one per core).
+fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    if threads == Some(0) {
+        return Err(CoreError::config("threads", 0, "must be >= 1 (or None for one per core)"));
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    builder.build().map_err(|e| CoreError::config("threads", threads.unwrap_or(0), format!("cannot start the thread pool: {e}")))
+}
+
+/// The counters of an ensemble's runs: finished runs (for `progress`) and the stop flag.
+struct Runs<'a> {
+    model: &'a PreparedModel,
+    progress: &'a (dyn Fn(usize, usize) -> bool + Sync),
+    done: AtomicUsize,
+    stop: AtomicBool,
+    total: usize,
+}
+
+impl Runs<'_> {
+    /// Sample `k`, its error prefixed by the sample; "interrupted" once the runs are stopped.
+    fn run(&self, k: u64) -> Result<SimulationResult> {
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(CoreError::Solver { step: 0, time: 0.0, message: format!("sample {k}: interrupted") });
+        }
+        let r = self.model.run(Some(k), &mut |_, _| !self.stop.load(Ordering::Relaxed)).map_err(|e| match e {
+            CoreError::Solver { step, time, message } => CoreError::Solver { step, time, message: format!("sample {k}: {message}") },
+            other => other,
+        })?;
+        let n = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        if !(self.progress)(n, self.total) {
+            self.stop.store(true, Ordering::Relaxed);
+        }
+        Ok(r)
+    }
+}
+
 /// Run the samples in chunks of `chunk` on the pool and hand each result to `sink` in sample
 /// order (so what `sink` folds does not depend on the number of threads), keeping at most one
 /// chunk of results alive.
@@ -44,40 +83,46 @@ fn for_each_in_order(
     progress: &(dyn Fn(usize, usize) -> bool + Sync),
     mut sink: impl FnMut(u64, SimulationResult) -> Result<()>,
 ) -> Result<()> {
-    if threads == Some(0) {
-        return Err(CoreError::config("threads", 0, "must be >= 1 (or None for one per core)"));
-    }
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder.build().map_err(|e| CoreError::config("threads", threads.unwrap_or(0), format!("cannot start the thread pool: {e}")))?;
-    let (done, stop) = (AtomicUsize::new(0), AtomicBool::new(false));
-    let total = samples.len();
+    let pool = pool(threads)?;
+    let runs = Runs { model, progress, done: AtomicUsize::new(0), stop: AtomicBool::new(false), total: samples.len() };
     for block in samples.chunks(chunk.max(1)) {
-        let results: Vec<Result<SimulationResult>> = pool.install(|| {
-            block
-                .par_iter()
-                .map(|&k| {
-                    if stop.load(Ordering::Relaxed) {
-                        return Err(CoreError::Solver { step: 0, time: 0.0, message: format!("sample {k}: interrupted") });
-                    }
-                    let r = model.run(Some(k), &mut |_, _| !stop.load(Ordering::Relaxed)).map_err(|e| match e {
-                        CoreError::Solver { step, time, message } => CoreError::Solver { step, time, message: format!("sample {k}: {message}") },
-                        other => other,
-                    })?;
-                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    if !progress(n, total) {
-                        stop.store(true, Ordering::Relaxed);
-                    }
-                    Ok(r)
-                })
-                .collect()
-        });
+        let results: Vec<Result<SimulationResult>> = pool.install(|| block.par_iter().map(|&k| runs.run(k)).collect());
         for (&k, r) in block.iter().zip(results) {
             sink(k, r?)?;
         }
     }
+    Ok(())
+}
+
+/// Run `model` once per entry of `samples` on `threads` threads, handing each outcome to
+/// `deliver(i, result)` (`i`: the index into `samples`) on the worker thread that ran it, as
+/// soon as it is done: in no particular order. `deliver` returning `false` stops the runs
+/// not yet started (they are delivered as interrupted errors) and interrupts those under way.
+///
+/// For a caller that consumes the results while the pool works (the Python binding converts
+/// each to Python objects, in sample order, while the later samples run): the runs are those
+/// of [`run_many`], so a caller that puts them in input order has `run_many`'s results.
+pub fn run_each(
+    model: &PreparedModel,
+    samples: &[u64],
+    threads: Option<usize>,
+    progress: &(dyn Fn(usize, usize) -> bool + Sync),
+    deliver: &(dyn Fn(usize, Result<SimulationResult>) -> bool + Sync),
+) -> Result<()> {
+    let pool = pool(threads)?;
+    let runs = Runs { model, progress, done: AtomicUsize::new(0), stop: AtomicBool::new(false), total: samples.len() };
+    // Each thread takes the next sample in input order (not rayon's halving of the range,
+    // which runs the second half's first sample at the start): the results arrive in about
+    // input order, so a caller consuming them in order is never far behind the pool, and
+    // the threads end within one run of each other.
+    let next = AtomicUsize::new(0);
+    pool.broadcast(|_| loop {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        let Some(&k) = samples.get(i) else { break };
+        if !deliver(i, runs.run(k)) {
+            runs.stop.store(true, Ordering::Relaxed);
+        }
+    });
     Ok(())
 }
 

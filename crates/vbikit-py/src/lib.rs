@@ -8,6 +8,7 @@ mod integrate;
 mod lumped;
 mod observe;
 mod rail;
+mod run_many;
 mod simulation;
 mod stream;
 mod structure;

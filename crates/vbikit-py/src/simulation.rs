@@ -129,18 +129,18 @@ impl PreparedModel {
     }
 
     /// One run per entry of `samples` on `threads` threads (None: one per core);
-    /// `progress(runs_done, runs_total)`.
-    #[pyo3(signature = (samples, threads=None, progress=None))]
-    fn run_many<'py>(&self, py: Python<'py>, samples: Vec<u64>, threads: Option<usize>, progress: Option<Py<PyAny>>) -> PyResult<Bound<'py, PyList>> {
-        let results = detached(py, progress, |report| {
-            let report = Mutex::new(report);
-            vbikit_core::ensemble::run_many(&self.model, &samples, threads, &|done, total| (report.lock().unwrap_or_else(|p| p.into_inner()))(done, total))
-        })?;
-        let out = PyList::empty(py);
-        for r in results {
-            out.append(result_to_dict(py, r)?)?;
-        }
-        Ok(out)
+    /// `progress(runs_done, runs_total)`; `wrap(dict)`, when given, makes each list entry
+    /// from its dict (called in input order while the later samples run: `run_many.rs`).
+    #[pyo3(signature = (samples, threads=None, progress=None, wrap=None))]
+    fn run_many<'py>(
+        &self,
+        py: Python<'py>,
+        samples: Vec<u64>,
+        threads: Option<usize>,
+        progress: Option<Py<PyAny>>,
+        wrap: Option<Py<PyAny>>,
+    ) -> PyResult<Bound<'py, PyList>> {
+        crate::run_many::run_many(py, &self.model, &samples, threads, progress, wrap)
     }
 
     /// Ensemble statistics over `samples` (Welford, folded in sample order): a dict of named

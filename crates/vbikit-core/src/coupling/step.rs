@@ -124,6 +124,10 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     flat: Vec<bool>,
     /// Each contact's profile elevation at t = 0 [m].
     rest_r: Vec<f64>,
+    /// Each contact's spline interval at its last profile evaluation: where the next one's
+    /// search starts ([`Profile::eval_from`]; a search start only, not state: any value gives
+    /// the same bits, so it is not checkpointed).
+    profile_hints: Vec<usize>,
     /// Whether each vehicle's response is asked for (never retired), and which are retired.
     asked: Vec<bool>,
     retired: Vec<bool>,
@@ -204,6 +208,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             parked: vec![true; ranges.len()],
             flat: vec![false; ranges.len()],
             rest_r: vec![0.0; n_c],
+            profile_hints: vec![0; n_c],
             asked: vec![true; ranges.len()],
             retired: vec![false; ranges.len()],
             was_carried: vec![false; n_c],
@@ -345,7 +350,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             for j in a..b {
                 let c = &self.contacts[j];
                 let x = m.x + dir * c.x_offset;
-                let [r, r1, r2] = self.profiles[c.profile].eval(x);
+                let [r, r1, r2] = self.profiles[c.profile].eval_from(x, &mut self.profile_hints[j]);
                 if parked {
                     flat &= r == self.rest_r[j] && r1 == 0.0 && r2 == 0.0;
                 }

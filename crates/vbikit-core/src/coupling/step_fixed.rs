@@ -89,15 +89,16 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
         let dir = kin.direction();
         {
             let contacts = first::<Contact, NW>(&self.contacts[a..]);
-            let (points, base, wheels) = (
+            let (points, base, wheels, hints) = (
                 first_mut::<ContactPoint, NW>(&mut self.points[a..]),
                 first_mut::<f64, NW>(&mut self.base[a..]),
                 first_mut::<WheelState, NW>(&mut self.wheels[a..]),
+                first_mut::<usize, NW>(&mut self.profile_hints[a..]),
             );
             for j in 0..NW {
                 let c = &contacts[j];
                 let x = m.x + dir * c.x_offset;
-                let [r, r1, r2] = self.profiles[c.profile].eval(x);
+                let [r, r1, r2] = self.profiles[c.profile].eval_from(x, &mut hints[j]);
                 let (rt, rtt) = (r1 * m.dx, r2 * m.dx * m.dx + r1 * m.ddx);
                 points[j] = ContactPoint { x, y: c.y, dx: m.dx, ddx: m.ddx, stiffness: c.tyre_stiffness, damping: c.tyre_damping, mass: c.contact_mass };
                 base[j] = c.static_load + c.tyre_stiffness * r + c.tyre_damping * rt + c.contact_mass * rtt;

@@ -264,6 +264,20 @@ impl Profile {
         }
     }
 
+    /// [`Profile::eval`] for a point that moves a little between calls (a wheel, step after
+    /// step): a sampled profile's spline interval is searched from `*hint`, the interval of
+    /// the last call with this hint (start it at 0), and the evaluation is inline. The same
+    /// bits as `eval` (the interval found is the same, [`CubicSpline::eval_clamped_from`]);
+    /// every other shape is `eval`.
+    #[inline(always)]
+    pub fn eval_from(&self, x: f64, hint: &mut usize) -> [f64; 3] {
+        match &self.kind {
+            Kind::Smooth => [0.0; 3],
+            Kind::Sampled(s) => s.eval_clamped_from(x, hint),
+            _ => self.eval_shaped(x),
+        }
+    }
+
     #[inline(never)]
     fn eval_shaped(&self, x: f64) -> [f64; 3] {
         match &self.kind {

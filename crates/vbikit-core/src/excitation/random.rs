@@ -239,6 +239,16 @@ impl Harmonics {
     }
 }
 
+thread_local! {
+    /// The inverse real FFT plans of [`fft_profile`], built once per length and thread: a
+    /// Monte Carlo sample draws one profile of the same length, and building the plan (the
+    /// planner's algorithm choice, twiddle tables) was ~0.5 M instructions of a sample's
+    /// ~1.7 M synthesis. A plan is chosen by the length alone, so a cached one computes what
+    /// a new one would, to the bit; per thread, so a prepared model stays `Send + Sync`
+    /// and the threads of `run_many` do not contend for a lock.
+    static INVERSE_PLANS: std::cell::RefCell<RealFftPlanner<f64>> = std::cell::RefCell::new(RealFftPlanner::new());
+}
+
 /// FFT synthesis on `n_points` samples spaced `dx`: the inverse real FFT of a spectrum with
 /// bins `n_k = k / (N dx)` (N = FFT length, the next power of two >= n_points), amplitude
 /// `sqrt(2 G(n_k) df)` inside [n_min, n_max], zero outside, random phases. The result is
@@ -251,8 +261,7 @@ pub fn fft_profile(spec: &Spectrum, n_min: f64, n_max: f64, dx: f64, n_points: u
     let nb = n / 2 + 1;
     let freq: Vec<f64> = (0..nb).map(|k| k as f64 * df).collect();
     let (fac, phase) = track_phases(seed, sample, nb, &freq, right);
-    let mut planner = RealFftPlanner::<f64>::new();
-    let c2r = planner.plan_fft_inverse(n);
+    let c2r = INVERSE_PLANS.with(|p| p.borrow_mut().plan_fft_inverse(n));
     let mut spec_buf = c2r.make_input_vec();
     for k in 1..nb - 1 {
         // Strictly below Nyquist: the Nyquist bin cannot carry a random phase.

@@ -120,10 +120,43 @@ impl CubicSpline {
     /// `[y, y', y'']` at `x` inside the domain; outside it, the cubic of the end interval is
     /// extrapolated (see [`CubicSpline::eval_clamped`] for the hold used by profiles).
     pub fn eval(&self, x: f64) -> [f64; 3] {
-        let i = self.interval(x);
+        self.eval_in(self.interval(x), x)
+    }
+
+    /// The cubic of interval `i` at `x`: the one formula of every evaluation (the same bits
+    /// whichever search found `i`).
+    #[inline(always)]
+    fn eval_in(&self, i: usize, x: f64) -> [f64; 3] {
         let [a, b, c, d] = self.coef[i];
         let t = x - self.x[i];
         [a + t * (b + t * (c + t * d)), b + t * (2.0 * c + 3.0 * t * d), 2.0 * c + 6.0 * t * d]
+    }
+
+    /// [`CubicSpline::eval_clamped`] with the interval searched from `*hint` (the interval
+    /// of an earlier call, e.g. the same wheel's last step: a wheel moves a fraction of a
+    /// knot spacing a step, so the search is a compare or two) and `*hint` set to the
+    /// interval found. The interval is the one [`CubicSpline::interval`] gives (the last knot
+    /// `<= x`, clamped), whatever the hint, so the value is the same to the bit; a hint past
+    /// the intervals is clamped.
+    #[inline(always)]
+    pub fn eval_clamped_from(&self, x: f64, hint: &mut usize) -> [f64; 3] {
+        let (x0, x1) = self.domain();
+        // Outside the domain, and NaN: the hold (or NaN) of `eval_clamped`, no search.
+        if !(x >= x0 && x <= x1) {
+            return self.eval_clamped(x);
+        }
+        let last = self.coef.len() - 1;
+        let mut i = (*hint).min(last);
+        // x0 <= x <= x1: walking up stops at the last knot <= x (or the last interval),
+        // walking down at the last knot <= x (x_0 <= x ends it at 0 at the latest).
+        while i < last && self.x[i + 1] <= x {
+            i += 1;
+        }
+        while i > 0 && self.x[i] > x {
+            i -= 1;
+        }
+        *hint = i;
+        self.eval_in(i, x)
     }
 
     /// `[y, y', y'']` at `x`, holding the end value with zero slope and curvature outside
@@ -241,8 +274,20 @@ mod tests {
             xs.extend(knots.iter().map(|k| k - 1e-12 * (1.0 + k.abs())));
             xs.extend((0..10_000).map(|i| x0 - 5.0 + (x1 - x0 + 10.0) * (i as f64 * 0.618_033_988_749_895).fract()));
             xs.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1e300, 1e300]);
-            for x in xs {
+            for &x in &xs {
                 assert_eq!(s.interval(x), by_binary_search(&s, x), "x = {x}");
+            }
+            // The search from a hint gives the same values to the bit, from any hint (the
+            // last interval, none, the first, past the end) and along a monotone path.
+            let mut along = 0usize;
+            let mut path: Vec<f64> = (0..20_000).map(|i| x0 - 1.0 + (x1 - x0 + 2.0) * i as f64 / 20_000.0).collect();
+            path.extend(xs.iter().copied());
+            for x in path {
+                let want = s.eval_clamped(x).map(f64::to_bits);
+                for mut hint in [along, 0, s.coef.len() / 2, usize::MAX] {
+                    assert_eq!(s.eval_clamped_from(x, &mut hint).map(f64::to_bits), want, "x = {x}, hint {hint}");
+                }
+                s.eval_clamped_from(x, &mut along);
             }
         }
     }
