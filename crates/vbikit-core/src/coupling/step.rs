@@ -62,6 +62,7 @@ use super::hertz::{ContactLaw, HertzContact, HertzWork};
 use super::kinematics::{Kinematics, Motion};
 use crate::contact::{Carrier, ContactPoint, VehicleSide};
 use crate::error::{CoreError, Result};
+use crate::excitation::spline::SplineCursor;
 use crate::excitation::Profile;
 use crate::linalg::solve_dense_in_place;
 
@@ -124,10 +125,10 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     flat: Vec<bool>,
     /// Each contact's profile elevation at t = 0 [m].
     rest_r: Vec<f64>,
-    /// Each contact's spline interval at its last profile evaluation: where the next one's
-    /// search starts ([`Profile::eval_from`]; a search start only, not state: any value gives
-    /// the same bits, so it is not checkpointed).
-    profile_hints: Vec<usize>,
+    /// Each contact's profile cursor: the spline interval of its last evaluation
+    /// ([`Profile::eval_from`]; a cache, not state: any cursor gives the same bits, so it is
+    /// not checkpointed).
+    profile_hints: Vec<SplineCursor>,
     /// Whether each vehicle's response is asked for (never retired), and which are retired.
     asked: Vec<bool>,
     retired: Vec<bool>,
@@ -208,7 +209,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             parked: vec![true; ranges.len()],
             flat: vec![false; ranges.len()],
             rest_r: vec![0.0; n_c],
-            profile_hints: vec![0; n_c],
+            profile_hints: vec![SplineCursor::default(); n_c],
             asked: vec![true; ranges.len()],
             retired: vec![false; ranges.len()],
             was_carried: vec![false; n_c],

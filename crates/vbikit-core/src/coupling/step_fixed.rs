@@ -93,7 +93,7 @@ impl<C: Carrier, V: VehicleSide> CoupledStep<'_, C, V> {
                 first_mut::<ContactPoint, NW>(&mut self.points[a..]),
                 first_mut::<f64, NW>(&mut self.base[a..]),
                 first_mut::<WheelState, NW>(&mut self.wheels[a..]),
-                first_mut::<usize, NW>(&mut self.profile_hints[a..]),
+                first_mut::<SplineCursor, NW>(&mut self.profile_hints[a..]),
             );
             for j in 0..NW {
                 let c = &contacts[j];

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::random::Harmonics;
 use super::roads::{Built, DeckRoughnessSpec, FilteredNoiseSpec, Iso8608Spec, RailSpec};
-use super::spline::CubicSpline;
+use super::spline::{CubicSpline, SplineCursor};
 use super::wheel::{ContactPatchSpec, DippedJointSpec, Wheel, WheelSpec};
 use crate::error::{require_finite, require_positive, CoreError};
 use crate::Result;
@@ -265,15 +265,20 @@ impl Profile {
     }
 
     /// [`Profile::eval`] for a point that moves a little between calls (a wheel, step after
-    /// step): a sampled profile's spline interval is searched from `*hint`, the interval of
-    /// the last call with this hint (start it at 0), and the evaluation is inline. The same
-    /// bits as `eval` (the interval found is the same, [`CubicSpline::eval_clamped_from`]);
-    /// every other shape is `eval`.
+    /// step), through `cursor` (start with `SplineCursor::default()`, keep one per point and
+    /// profile): on a sampled profile the spline's interval of the last call, so that a call
+    /// inside it is a range test and the cubic, inline; a call outside it searches from it
+    /// and moves the cursor. The same bits as `eval` ([`CubicSpline::eval_clamped_from`]);
+    /// every other shape is `eval` (its cursor stays empty).
     #[inline(always)]
-    pub fn eval_from(&self, x: f64, hint: &mut usize) -> [f64; 3] {
+    pub fn eval_from(&self, x: f64, cursor: &mut SplineCursor) -> [f64; 3] {
+        // Only a sampled profile fills a cursor.
+        if let Some(r) = cursor.eval(x) {
+            return r;
+        }
         match &self.kind {
             Kind::Smooth => [0.0; 3],
-            Kind::Sampled(s) => s.eval_clamped_from(x, hint),
+            Kind::Sampled(s) => s.eval_clamped_from(x, cursor),
             _ => self.eval_shaped(x),
         }
     }

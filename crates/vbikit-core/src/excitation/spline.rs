@@ -123,30 +123,29 @@ impl CubicSpline {
         self.eval_in(self.interval(x), x)
     }
 
-    /// The cubic of interval `i` at `x`: the one formula of every evaluation (the same bits
-    /// whichever search found `i`).
+    /// The cubic of interval `i` at `x`.
     #[inline(always)]
     fn eval_in(&self, i: usize, x: f64) -> [f64; 3] {
-        let [a, b, c, d] = self.coef[i];
-        let t = x - self.x[i];
-        [a + t * (b + t * (c + t * d)), b + t * (2.0 * c + 3.0 * t * d), 2.0 * c + 6.0 * t * d]
+        cubic(&self.coef[i], x - self.x[i])
     }
 
-    /// [`CubicSpline::eval_clamped`] with the interval searched from `*hint` (the interval
-    /// of an earlier call, e.g. the same wheel's last step: a wheel moves a fraction of a
-    /// knot spacing a step, so the search is a compare or two) and `*hint` set to the
-    /// interval found. The interval is the one [`CubicSpline::interval`] gives (the last knot
-    /// `<= x`, clamped), whatever the hint, so the value is the same to the bit; a hint past
-    /// the intervals is clamped.
-    #[inline(always)]
-    pub fn eval_clamped_from(&self, x: f64, hint: &mut usize) -> [f64; 3] {
+    /// [`CubicSpline::eval_clamped`] for a point that moves a little between calls (a wheel,
+    /// step after step), through `cursor`: the interval of the last call. The interval is
+    /// searched from the cursor's (a compare or two: a wheel moves a fraction of a knot
+    /// spacing a step) and the cursor set to it, so the next calls inside it are
+    /// [`SplineCursor::eval`] alone. The interval found is the one
+    /// [`CubicSpline::interval`] gives (the last knot `<= x`, clamped) whatever the cursor
+    /// held, and the cubic is evaluated by the one formula, so the value is the same to the
+    /// bit. A cursor belongs to one spline.
+    #[inline(never)]
+    pub fn eval_clamped_from(&self, x: f64, cursor: &mut SplineCursor) -> [f64; 3] {
         let (x0, x1) = self.domain();
         // Outside the domain, and NaN: the hold (or NaN) of `eval_clamped`, no search.
         if !(x >= x0 && x <= x1) {
             return self.eval_clamped(x);
         }
         let last = self.coef.len() - 1;
-        let mut i = (*hint).min(last);
+        let mut i = cursor.interval.min(last);
         // x0 <= x <= x1: walking up stops at the last knot <= x (or the last interval),
         // walking down at the last knot <= x (x_0 <= x ends it at 0 at the latest).
         while i < last && self.x[i + 1] <= x {
@@ -155,8 +154,11 @@ impl CubicSpline {
         while i > 0 && self.x[i] > x {
             i -= 1;
         }
-        *hint = i;
-        self.eval_in(i, x)
+        // Interval i holds [x_i, x_{i+1}); the last one [x_i, x_{n-1}], that is up to the
+        // float after x_{n-1} excluded.
+        let hi = if i < last { self.x[i + 1] } else { x1.next_up() };
+        *cursor = SplineCursor { lo: self.x[i], hi, coef: self.coef[i], interval: i };
+        cubic(&self.coef[i], x - self.x[i])
     }
 
     /// `[y, y', y'']` at `x`, holding the end value with zero slope and curvature outside
@@ -169,6 +171,44 @@ impl CubicSpline {
             [self.eval(x1)[0], 0.0, 0.0]
         } else {
             self.eval(x)
+        }
+    }
+}
+
+/// `[y, y', y'']` of the cubic `[a, b, c, d]` at `t = x - x_i`: the one formula of every
+/// evaluation (the same bits whichever search found the interval).
+#[inline(always)]
+fn cubic(&[a, b, c, d]: &[f64; 4], t: f64) -> [f64; 3] {
+    [a + t * (b + t * (c + t * d)), b + t * (2.0 * c + 3.0 * t * d), 2.0 * c + 6.0 * t * d]
+}
+
+/// The interval of a spline where a moving point was last evaluated
+/// ([`CubicSpline::eval_clamped_from`]): `[lo, hi)` and its cubic. A new cursor holds no
+/// interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SplineCursor {
+    lo: f64,
+    hi: f64,
+    coef: [f64; 4],
+    interval: usize,
+}
+
+impl Default for SplineCursor {
+    fn default() -> Self {
+        // No x (not even an infinite one or NaN) is in [inf, -inf).
+        SplineCursor { lo: f64::INFINITY, hi: f64::NEG_INFINITY, coef: [0.0; 4], interval: 0 }
+    }
+}
+
+impl SplineCursor {
+    /// The spline at `x` when `x` is in the cursor's interval (the value
+    /// [`CubicSpline::eval_clamped`] gives, to the bit), else `None`.
+    #[inline(always)]
+    pub fn eval(&self, x: f64) -> Option<[f64; 3]> {
+        if x >= self.lo && x < self.hi {
+            Some(cubic(&self.coef, x - self.lo))
+        } else {
+            None
         }
     }
 }
@@ -279,15 +319,18 @@ mod tests {
             }
             // The search from a hint gives the same values to the bit, from any hint (the
             // last interval, none, the first, past the end) and along a monotone path.
-            let mut along = 0usize;
+            let mut along = super::SplineCursor::default();
             let mut path: Vec<f64> = (0..20_000).map(|i| x0 - 1.0 + (x1 - x0 + 2.0) * i as f64 / 20_000.0).collect();
             path.extend(xs.iter().copied());
             for x in path {
                 let want = s.eval_clamped(x).map(f64::to_bits);
-                for mut hint in [along, 0, s.coef.len() / 2, usize::MAX] {
-                    assert_eq!(s.eval_clamped_from(x, &mut hint).map(f64::to_bits), want, "x = {x}, hint {hint}");
+                let starts = [0, s.coef.len() / 2, usize::MAX].map(|interval| super::SplineCursor { interval, ..Default::default() });
+                for mut cursor in [[along].as_slice(), &starts].concat() {
+                    assert_eq!(s.eval_clamped_from(x, &mut cursor).map(f64::to_bits), want, "x = {x}, from {cursor:?}");
                 }
-                s.eval_clamped_from(x, &mut along);
+                // Along the path: the cursor's own value when x is in its interval.
+                let got = along.eval(x).unwrap_or_else(|| s.eval_clamped_from(x, &mut along));
+                assert_eq!(got.map(f64::to_bits), want, "x = {x} along the path");
             }
         }
     }
