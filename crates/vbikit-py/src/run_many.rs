@@ -16,7 +16,8 @@
 //! - Errors as before: a Python interrupt (Ctrl-C, a raising `progress`) first, then the
 //!   first failing sample in input order (the samples after it are stopped), then a failing
 //!   `wrap`; `progress(done, total)` is called from a worker at most every 50 ms and at the
-//!   end.
+//!   end. Ctrl-C is looked for on the calling thread after every finished run (Python hands
+//!   signals to its main thread only, so the workers' checks do not see them).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
@@ -100,6 +101,15 @@ pub fn run_many<'py>(
             rx = back;
             let Ok((i, r)) = got else { break };
             pending[i] = Some(r);
+            // Signals reach Python's main thread only (a worker's check sees none): Ctrl-C
+            // is seen here, within one run, and stops the rest.
+            if let Err(e) = py.check_signals() {
+                let mut slot = interrupt.lock().unwrap_or_else(|p| p.into_inner());
+                if slot.is_none() {
+                    *slot = Some(e);
+                }
+                failed_flag.store(true, Ordering::Relaxed);
+            }
             while let Some(r) = pending.get_mut(next).and_then(Option::take) {
                 next += 1;
                 if failed.is_some() {
