@@ -62,6 +62,7 @@ use super::hertz::{ContactLaw, HertzContact, HertzWork};
 use super::kinematics::{Kinematics, Motion};
 use crate::contact::{Carrier, ContactPoint, VehicleSide};
 use crate::error::{CoreError, Result};
+use crate::excitation::spline::SplineCursor;
 use crate::excitation::Profile;
 use crate::linalg::solve_dense_in_place;
 
@@ -124,6 +125,10 @@ pub struct CoupledStep<'a, C: Carrier, V: VehicleSide> {
     flat: Vec<bool>,
     /// Each contact's profile elevation at t = 0 [m].
     rest_r: Vec<f64>,
+    /// Each contact's profile cursor: the spline interval of its last evaluation
+    /// ([`Profile::eval_from`]; a cache, not state: any cursor gives the same bits, so it is
+    /// not checkpointed).
+    profile_hints: Vec<SplineCursor>,
     /// Whether each vehicle's response is asked for (never retired), and which are retired.
     asked: Vec<bool>,
     retired: Vec<bool>,
@@ -204,6 +209,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             parked: vec![true; ranges.len()],
             flat: vec![false; ranges.len()],
             rest_r: vec![0.0; n_c],
+            profile_hints: vec![SplineCursor::default(); n_c],
             asked: vec![true; ranges.len()],
             retired: vec![false; ranges.len()],
             was_carried: vec![false; n_c],
@@ -345,7 +351,7 @@ impl<'a, C: Carrier, V: VehicleSide> CoupledStep<'a, C, V> {
             for j in a..b {
                 let c = &self.contacts[j];
                 let x = m.x + dir * c.x_offset;
-                let [r, r1, r2] = self.profiles[c.profile].eval(x);
+                let [r, r1, r2] = self.profiles[c.profile].eval_from(x, &mut self.profile_hints[j]);
                 if parked {
                     flat &= r == self.rest_r[j] && r1 == 0.0 && r2 == 0.0;
                 }
