@@ -200,7 +200,7 @@ fn reserve(v: &mut Vec<f64>, n: usize) -> Result<()> {
 }
 
 /// The per-position quantities, in the order of their channel groups in
-/// [`Recorder::position_extremes`].
+/// the recorder's reducers (`record/reduced.rs`).
 const POSITION_QUANTITIES: [(&str, &str); 6] = [
     ("displacement", "m"),
     ("velocity", "m/s"),
@@ -223,23 +223,39 @@ pub struct Recorder<'a> {
     /// The contact ranges of the recorded vehicles (consecutive ones merged): the wheel
     /// columns, in order.
     wheel_ranges: Vec<(usize, usize)>,
-    wheel_extremes: Extremes,
-    /// The quantities of [`POSITION_QUANTITIES`] reduced at every output position (those
-    /// asked for, and those the DAF needs), in that order: one reducer over `n_q n_p`
-    /// channels (the `k`-th of them at position `p` is channel `k n_p + p`), so that a step
-    /// updates them in one pass.
-    position_extremes: Extremes,
+    /// The reduced quantities (contact force, the position quantities, the vehicles'), in
+    /// their table order: each reduced online or from its history (`record/reduced.rs`).
+    groups: Vec<reduced::Group>,
+    /// Every online-reduced channel in one reducer (one row a step, `Extremes::update_row`):
+    /// the wheels' contact forces first, then the position quantities, then the vehicles'.
+    online: Extremes,
+    /// Scratch: one step's row of `online`.
+    online_row: Vec<f64>,
+    /// The contact forces are reduced online (the first `n_wheels` channels of the row).
+    online_wheels: bool,
+    /// Every position quantity is reduced online: the step's position values are computed
+    /// straight into the row (`6 n_p` channels from `n_wheels` on); else the online ones are
+    /// copied from `position_values`: (quantity, offset in the row).
+    online_positions_in_row: bool,
+    online_positions: Vec<(usize, usize)>,
+    /// (recorded vehicle's index, quantity, offset in the row) of the online vehicle groups.
+    online_vehicles: Vec<(usize, usize, usize)>,
+    /// The quantities of [`POSITION_QUANTITIES`] reduced (asked for, or needed by the DAF).
     position_reduced: Vec<usize>,
     /// Per quantity: computed on every step (reduced), not only on the kept ones.
     position_needed: [bool; 6],
-    /// Scratch: the reduced quantities' values when they are not all six.
-    position_gather: Vec<f64>,
-    /// Per recorded vehicle: displacement, velocity, acceleration of its DOFs (no channels
-    /// for a quantity not asked for).
-    vehicle_extremes: Vec<[Extremes; 3]>,
     /// Some vehicle reducer has channels (else the per-step pass over the vehicles is skipped
     /// when no vehicle history is kept either).
     vehicle_reduced: bool,
+    /// The histories asked for (`req.histories` when some is kept, else none).
+    kept: [bool; 15],
+    /// History rows written since the last hand-over, and the rows the fixed-width history
+    /// arrays hold (they are sized for the run and written by index, `record/per_step.rs`).
+    rows: usize,
+    rows_cap: usize,
+    /// The contact force is reduced with no recorded wheel: its (empty) reducer's group,
+    /// which still counts the steps (as the checkpoints have it).
+    empty_wheels: Option<usize>,
     /// The twist at the output positions (no channels without torsion).
     twist_extremes: Extremes,
     /// Scratch for one step's values at the output positions (6 quantities x n_p).
@@ -266,7 +282,7 @@ pub struct Recorder<'a> {
     /// (node, coordinate, coefficient). `None` when some node reads more than one coordinate
     /// (a modal deck): the deck-peak scan then applies every node's functional.
     node_single: Option<(Vec<usize>, Vec<usize>, Vec<f64>)>,
-    /// Scratch: one step's contact forces (the wheels' reducers take a row).
+    /// Scratch: one step's contact forces when they are not reduced online.
     wheel_values: Vec<f64>,
     /// Influence vectors K^-1 N_p and K^-1 m_p of each output position, interleaved by DOF:
     /// `psi[p n_b + i] = [(K^-1 N_p)_i, (K^-1 m_p)_i]` (both quasi-static terms of a wheel in
@@ -404,6 +420,9 @@ impl<'a> Recorder<'a> {
         });
         let n_t = history_rows(o, n_steps);
         let req = select::resolve(o, vehicles.len())?;
+        if o.history_every == 0 {
+            return Err(CoreError::config("outputs.history_every", 0, "must be >= 1"));
+        }
         let mut out = SimulationResult::default();
         let mut wheel_ranges: Vec<(usize, usize)> = Vec::new();
         let mut start = 0;
@@ -415,7 +434,7 @@ impl<'a> Recorder<'a> {
             if recorded {
                 for (q, a) in [&mut h.displacement, &mut h.velocity, &mut h.acceleration].into_iter().enumerate() {
                     if req.vehicle_history(q) {
-                        reserve(a, n_t.saturating_mul(n))?;
+                        presize(a, n_t, n)?;
                     }
                 }
                 out.wheel_vehicle.extend(std::iter::repeat_n(i, n_w));
@@ -431,10 +450,12 @@ impl<'a> Recorder<'a> {
         let n_wheels = out.wheel_vehicle.len();
         let n_p = positions.len();
         out.output_positions = positions.clone();
-        reserve(&mut out.time, n_t)?;
+        if req.any_history() {
+            presize(&mut out.time, n_t, 1)?;
+        }
         for (k, v) in [&mut out.contact_force, &mut out.wheel_position, &mut out.road_input, &mut out.deflection_under_wheel].into_iter().enumerate() {
             if req.wheel_history(k) {
-                reserve(v, n_t.saturating_mul(n_wheels))?;
+                presize(v, n_t, n_wheels)?;
             }
         }
         for (q, v) in [
@@ -449,7 +470,7 @@ impl<'a> Recorder<'a> {
         .enumerate()
         {
             if req.position_history(q) {
-                reserve(v, n_t.saturating_mul(n_p))?;
+                presize(v, n_t, n_p)?;
             }
         }
         if has_torsion && req.twist_history() {
@@ -464,14 +485,45 @@ impl<'a> Recorder<'a> {
         if req.energy_history() {
             reserve(&mut out.energy, n_t.saturating_mul(ENERGY_TERMS.len()))?;
         }
-        if o.history_every == 0 {
-            return Err(CoreError::config("outputs.history_every", 0, "must be >= 1"));
-        }
         let n_b = structure.map_or(0, |s| s.n_dof());
         // The DAF needs the peaks of the displacement, the moment and their static parts.
         let position_needed: [bool; 6] = std::array::from_fn(|q| req.position(q) || (req.daf() && q != 1 && q != 2));
         let position_reduced: Vec<usize> = (0..6).filter(|&q| position_needed[q]).collect();
         let vehicle_reduced = req.vehicles.iter().any(|&i| vehicles[i].n_dof() > 0) && (0..3).any(|q| req.vehicle(q));
+        // The reduced quantities, in table order; one kept at every step is reduced from its
+        // history (`record/reduced.rs`), the others online in one row: wheels, positions,
+        // vehicles.
+        let every_step = req.any_history() && o.history_every == 1;
+        let mut groups = Vec::new();
+        let mut width = 0;
+        let mut group = |source, n: usize, history: bool| {
+            let online = (n > 0 && !(every_step && history)).then(|| {
+                width += n;
+                width - n
+            });
+            groups.push(reduced::Group { source, n, online, own: Extremes::new(if online.is_some() { 0 } else { n }) });
+            online
+        };
+        let online_wheels_empty = req.contact_force() && n_wheels == 0;
+        let online_wheels = req.contact_force() && group(reduced::Source::Wheels, n_wheels, req.wheel_history(0)).is_some();
+        let mut online_positions = Vec::new();
+        for &q in &position_reduced {
+            if let Some(off) = group(reduced::Source::Position(q), n_p, req.position_history(q)) {
+                online_positions.push((q, off));
+            }
+        }
+        let mut online_vehicles = Vec::new();
+        for (k, &i) in req.vehicles.iter().enumerate() {
+            for q in (0..3).filter(|&q| req.vehicle(q)) {
+                if let Some(off) = group(reduced::Source::Vehicle(k, q), vehicles[i].n_dof(), req.vehicle_history(q)) {
+                    online_vehicles.push((k, q, off));
+                }
+            }
+        }
+        // Every position quantity online, right after the wheels: computed into the row.
+        let online_positions_in_row =
+            n_p > 0 && online_positions.len() == 6 && online_positions.iter().enumerate().all(|(k, &(_, off))| off == (if online_wheels { n_wheels } else { 0 }) + k * n_p);
+        let kept = if req.any_history() { req.histories } else { [false; 15] };
         Ok(Recorder {
             vehicle_reduced,
             structure,
@@ -479,16 +531,19 @@ impl<'a> Recorder<'a> {
             any_history: req.any_history(),
             history_every: o.history_every,
             prev_time: 0.0,
-            wheel_extremes: Extremes::new(if req.contact_force() { n_wheels } else { 0 }),
-            position_extremes: Extremes::new(position_reduced.len() * n_p),
-            position_gather: vec![0.0; position_reduced.len() * n_p],
+            online: Extremes::new(width),
+            online_row: vec![0.0; width],
+            online_wheels,
+            online_positions_in_row,
+            online_positions,
+            online_vehicles,
+            groups,
             position_reduced,
             position_needed,
-            vehicle_extremes: req
-                .vehicles
-                .iter()
-                .map(|&i| std::array::from_fn(|q| Extremes::new(if req.vehicle(q) { vehicles[i].n_dof() } else { 0 })))
-                .collect(),
+            kept,
+            rows: 0,
+            rows_cap: n_t,
+            empty_wheels: (online_wheels_empty).then_some(0),
             wheel_ranges,
             position_values: vec![0.0; 6 * n_p],
             twist_extremes: Extremes::new(if req.twist() { twist_fn.len() } else { 0 }),
@@ -519,7 +574,17 @@ impl<'a> Recorder<'a> {
     }
 }
 
+/// Size a history written by index (`record/per_step.rs`) for `rows` rows of `width` values.
+fn presize(v: &mut Vec<f64>, rows: usize, width: usize) -> Result<()> {
+    let n = rows.saturating_mul(width);
+    reserve(v, n)?;
+    v.resize(n, 0.0);
+    Ok(())
+}
+
 // One step's recording (`Recorder::record`).
 mod per_step;
+// The reduced quantities: online or from their kept histories.
+mod reduced;
 // The deck-peak scan, the energy terms and the end of a run.
 mod finish;

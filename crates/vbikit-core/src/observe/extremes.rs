@@ -1,14 +1,26 @@
 //! Online extremes and RMS of a set of channels over a run.
+//!
+//! Decisions:
+//! - The peak (the seen value of largest magnitude, first reached) is not tracked itself: it
+//!   is the maximum or the minimum, so each of those keeps the time it was first reached and
+//!   [`Extremes::peak`] picks the one of larger magnitude, the earlier one on a tie. That is
+//!   the per-step rule "replace the peak when `!(|peak| >= |x|)`" bit for bit (a value of
+//!   largest magnitude `M` is `+M`, first seen when the maximum became `+M`, or `-M`, when
+//!   the minimum did; a NaN restarts all three alike; tested against that rule), and a step
+//!   that moves a bound costs two blends instead of three branches.
+//! - Checkpoints keep the format of the per-step rule (maximum, minimum, peak, its time, sum
+//!   of squares, count); the bound the peak is not gets "not reached before" (+inf) as its
+//!   time on restore, which gives the same peaks from there on.
 
-/// Per channel: maximum, minimum, the signed value of largest magnitude and its time, and the
-/// sum of squares (for the RMS over the steps seen). All `NaN` before the first step.
+/// Per channel: maximum, minimum and the times they were first reached, and the sum of
+/// squares (for the RMS over the steps seen). All `NaN` before the first step.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Extremes {
     pub max: Vec<f64>,
     pub min: Vec<f64>,
-    /// Signed value of the largest |x| seen, and the time [s] it was first reached.
-    pub peak: Vec<f64>,
-    pub peak_time: Vec<f64>,
+    /// Time [s] the maximum (minimum) was first reached.
+    max_time: Vec<f64>,
+    min_time: Vec<f64>,
     sum_sq: Vec<f64>,
     count: usize,
 }
@@ -16,7 +28,7 @@ pub struct Extremes {
 impl Extremes {
     pub fn new(n_channels: usize) -> Self {
         let nan = vec![f64::NAN; n_channels];
-        Extremes { max: nan.clone(), min: nan.clone(), peak: nan.clone(), peak_time: nan, sum_sq: vec![0.0; n_channels], count: 0 }
+        Extremes { max: nan.clone(), min: nan.clone(), max_time: nan.clone(), min_time: nan, sum_sq: vec![0.0; n_channels], count: 0 }
     }
 
     pub fn n_channels(&self) -> usize {
@@ -27,17 +39,7 @@ impl Extremes {
     /// [`Extremes::end_step`]).
     #[inline]
     pub fn update(&mut self, ch: usize, t: f64, x: f64) {
-        // `!(a >= b)` also replaces the initial NaN.
-        if !(self.max[ch] >= x) {
-            self.max[ch] = x;
-        }
-        if !(self.min[ch] <= x) {
-            self.min[ch] = x;
-        }
-        if !(self.peak[ch].abs() >= x.abs()) {
-            self.peak[ch] = x;
-            self.peak_time[ch] = t;
-        }
+        bounds(&mut self.max[ch], &mut self.min[ch], &mut self.max_time[ch], &mut self.min_time[ch], t, x);
         self.sum_sq[ch] += x * x;
     }
 
@@ -46,38 +48,41 @@ impl Extremes {
     /// [`Extremes::update`] per channel then [`Extremes::end_step`] (the recorder's reducers,
     /// every step).
     ///
-    /// Decision: a value inside `[min, max]` changes nothing but the sum of squares, because
-    /// `|peak| = max(|max|, |min|)` (the peak is the seen value of largest magnitude, which is
-    /// the maximum or the minimum). So two channels at a time are tested against their bounds
-    /// (`!(max >= x) | !(min <= x)`, two-lane SSE2, true for a NaN too) and only a pair with
-    /// a value outside takes the channel-by-channel rule of [`Extremes::update`]: the same
-    /// numbers bit for bit (tested against it), about 8 instructions a channel on a step that
-    /// moves no bound instead of 20. Inlined into its callers (the recorder's five groups):
-    /// the call and its five length checks cost as much as a few channels.
+    /// Decision: two channels at a time (two-lane SSE2): the sum of squares, and the bounds
+    /// tested (`!(max >= x)`, `!(min <= x)`, true for a NaN too); a pair with a value outside
+    /// its bounds blends `x` and `t` into the bounds and their times (no branch a channel):
+    /// the same numbers bit for bit (tested against [`Extremes::update`]).
     #[inline(always)]
     pub fn update_row(&mut self, t: f64, xs: &[f64]) {
         let n = xs.len().min(self.max.len());
         let xs = &xs[..n];
         let (max, min) = (&mut self.max[..n], &mut self.min[..n]);
-        let (peak, peak_time, sum_sq) = (&mut self.peak[..n], &mut self.peak_time[..n], &mut self.sum_sq[..n]);
+        let (max_time, min_time, sum_sq) = (&mut self.max_time[..n], &mut self.min_time[..n], &mut self.sum_sq[..n]);
         #[cfg(not(target_arch = "x86_64"))]
         let from = 0;
         #[cfg(target_arch = "x86_64")]
         let from = {
-            use std::arch::x86_64::{_mm_add_pd, _mm_cmpnge_pd, _mm_cmpnle_pd, _mm_loadu_pd, _mm_movemask_pd, _mm_mul_pd, _mm_or_pd, _mm_storeu_pd};
+            use std::arch::x86_64::{
+                _mm_add_pd, _mm_and_pd, _mm_andnot_pd, _mm_cmpnge_pd, _mm_cmpnle_pd, _mm_loadu_pd, _mm_movemask_pd, _mm_mul_pd, _mm_or_pd, _mm_set1_pd,
+                _mm_storeu_pd,
+            };
             let m = n - n % 2;
-            for ch in (0..m).step_by(2) {
-                // SAFETY: SSE2 is part of x86_64; `ch + 2 <= m <= n`, the length of every slice.
-                let outside = unsafe {
+            // SAFETY: SSE2 is part of x86_64; `ch + 2 <= m <= n`, the length of every slice.
+            unsafe {
+                let tv = _mm_set1_pd(t);
+                for ch in (0..m).step_by(2) {
                     let x = _mm_loadu_pd(xs.as_ptr().add(ch));
                     let s = _mm_add_pd(_mm_loadu_pd(sum_sq.as_ptr().add(ch)), _mm_mul_pd(x, x));
                     _mm_storeu_pd(sum_sq.as_mut_ptr().add(ch), s);
-                    let out = _mm_or_pd(_mm_cmpnge_pd(_mm_loadu_pd(max.as_ptr().add(ch)), x), _mm_cmpnle_pd(_mm_loadu_pd(min.as_ptr().add(ch)), x));
-                    _mm_movemask_pd(out)
-                };
-                if outside != 0 {
-                    for c in ch..ch + 2 {
-                        bounds(&mut max[c], &mut min[c], &mut peak[c], &mut peak_time[c], t, xs[c]);
+                    let (hi, lo) = (_mm_loadu_pd(max.as_ptr().add(ch)), _mm_loadu_pd(min.as_ptr().add(ch)));
+                    let up = _mm_cmpnge_pd(hi, x);
+                    let down = _mm_cmpnle_pd(lo, x);
+                    if _mm_movemask_pd(_mm_or_pd(up, down)) != 0 {
+                        let blend = |m, a, b| _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b));
+                        _mm_storeu_pd(max.as_mut_ptr().add(ch), blend(up, x, hi));
+                        _mm_storeu_pd(max_time.as_mut_ptr().add(ch), blend(up, tv, _mm_loadu_pd(max_time.as_ptr().add(ch))));
+                        _mm_storeu_pd(min.as_mut_ptr().add(ch), blend(down, x, lo));
+                        _mm_storeu_pd(min_time.as_mut_ptr().add(ch), blend(down, tv, _mm_loadu_pd(min_time.as_ptr().add(ch))));
                     }
                 }
             }
@@ -85,10 +90,32 @@ impl Extremes {
         };
         for ch in from..n {
             let x = xs[ch];
-            bounds(&mut max[ch], &mut min[ch], &mut peak[ch], &mut peak_time[ch], t, x);
+            bounds(&mut max[ch], &mut min[ch], &mut max_time[ch], &mut min_time[ch], t, x);
             sum_sq[ch] += x * x;
         }
         self.count += 1;
+    }
+
+    /// Take the rows of a history (`rows[r n + ch]` for channel `ch` at `times[r]`, as many
+    /// rows as `times`), as [`Extremes::update`] on every channel of each row in turn then
+    /// [`Extremes::end_step`]: the same rule, channel by channel in row order (the same bits),
+    /// with a channel's bounds and sum held in registers over the rows. No channels: nothing.
+    pub fn fold_rows(&mut self, times: &[f64], rows: &[f64]) {
+        let n = self.n_channels();
+        if n == 0 {
+            return;
+        }
+        let rows = &rows[..times.len() * n];
+        for ch in 0..n {
+            let (mut hi, mut lo, mut t_hi, mut t_lo, mut s) = (self.max[ch], self.min[ch], self.max_time[ch], self.min_time[ch], self.sum_sq[ch]);
+            for (row, &t) in rows.chunks_exact(n).zip(times) {
+                let x = row[ch];
+                bounds(&mut hi, &mut lo, &mut t_hi, &mut t_lo, t, x);
+                s += x * x;
+            }
+            (self.max[ch], self.min[ch], self.max_time[ch], self.min_time[ch], self.sum_sq[ch]) = (hi, lo, t_hi, t_lo, s);
+        }
+        self.count += times.len();
     }
 
     /// Channels `range` as reducers of their own (the same values and step count).
@@ -96,8 +123,8 @@ impl Extremes {
         Extremes {
             max: self.max[range.clone()].to_vec(),
             min: self.min[range.clone()].to_vec(),
-            peak: self.peak[range.clone()].to_vec(),
-            peak_time: self.peak_time[range.clone()].to_vec(),
+            max_time: self.max_time[range.clone()].to_vec(),
+            min_time: self.min_time[range.clone()].to_vec(),
             sum_sq: self.sum_sq[range].to_vec(),
             count: self.count,
         }
@@ -109,8 +136,8 @@ impl Extremes {
         let r = offset..offset + part.n_channels();
         self.max[r.clone()].copy_from_slice(&part.max);
         self.min[r.clone()].copy_from_slice(&part.min);
-        self.peak[r.clone()].copy_from_slice(&part.peak);
-        self.peak_time[r.clone()].copy_from_slice(&part.peak_time);
+        self.max_time[r.clone()].copy_from_slice(&part.max_time);
+        self.min_time[r.clone()].copy_from_slice(&part.min_time);
         self.sum_sq[r].copy_from_slice(&part.sum_sq);
         self.count = part.count;
     }
@@ -121,45 +148,85 @@ impl Extremes {
         self.count += 1;
     }
 
+    /// Steps seen.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
     /// Root mean square over the steps seen (NaN before the first).
     pub fn rms(&self) -> Vec<f64> {
         self.sum_sq.iter().map(|s| if self.count > 0 { (s / self.count as f64).sqrt() } else { f64::NAN }).collect()
     }
 
+    /// Channel `ch`'s peak and the time [s] it was first reached (see the module doc).
+    fn peak_of(&self, ch: usize) -> (f64, f64) {
+        let (hi, lo, t_hi, t_lo) = (self.max[ch], self.min[ch], self.max_time[ch], self.min_time[ch]);
+        // A NaN bound: both are (a NaN value sets both), and so was the peak, at that time.
+        if hi.is_nan() || lo.is_nan() {
+            return (hi, t_hi);
+        }
+        let (a, b) = (hi.abs(), lo.abs());
+        if a > b || (a == b && !(t_lo < t_hi)) {
+            (hi, t_hi)
+        } else {
+            (lo, t_lo)
+        }
+    }
+
+    /// Per channel, the signed value of the largest |x| seen (NaN before the first step).
+    pub fn peak(&self) -> Vec<f64> {
+        (0..self.n_channels()).map(|c| self.peak_of(c).0).collect()
+    }
+
+    /// Per channel, the time [s] the peak was first reached.
+    pub fn peak_time(&self) -> Vec<f64> {
+        (0..self.n_channels()).map(|c| self.peak_of(c).1).collect()
+    }
+
     /// Largest |x| per channel (NaN before the first step).
     pub fn peak_abs(&self) -> Vec<f64> {
-        self.peak.iter().map(|p| p.abs()).collect()
+        self.peak().iter().map(|p| p.abs()).collect()
     }
 }
 
-/// [`Extremes::update`]'s rule for the maximum, the minimum and the peak of one channel.
+/// [`Extremes::update`]'s rule for the maximum and the minimum of one channel and the times
+/// they were first reached.
 #[inline(always)]
-fn bounds(max: &mut f64, min: &mut f64, peak: &mut f64, peak_time: &mut f64, t: f64, x: f64) {
+fn bounds(max: &mut f64, min: &mut f64, max_time: &mut f64, min_time: &mut f64, t: f64, x: f64) {
     // `!(a >= b)` also replaces the initial NaN.
     if !(*max >= x) {
         *max = x;
+        *max_time = t;
     }
     if !(*min <= x) {
         *min = x;
-    }
-    if !(peak.abs() >= x.abs()) {
-        *peak = x;
-        *peak_time = t;
+        *min_time = t;
     }
 }
 
 impl crate::checkpoint::RunState for Extremes {
+    /// The per-step rule's format: maximum, minimum, peak, peak time, sum of squares, count.
     fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
-        for v in [&self.max, &self.min, &self.peak, &self.peak_time, &self.sum_sq] {
+        for v in [&self.max, &self.min, &self.peak(), &self.peak_time(), &self.sum_sq] {
             w.f64s(v);
         }
         w.usize(self.count);
     }
     fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> crate::error::Result<()> {
-        for v in [&mut self.max, &mut self.min, &mut self.peak, &mut self.peak_time, &mut self.sum_sq] {
+        let n = self.n_channels();
+        let (mut peak, mut peak_time) = (vec![0.0; n], vec![0.0; n]);
+        for v in [&mut self.max, &mut self.min, &mut peak, &mut peak_time, &mut self.sum_sq] {
             r.f64s_into("reducer channels", v)?;
         }
         self.count = r.usize()?;
+        // The bound the peak is keeps its time; the other was "not reached before" (+inf), so
+        // that a tie with it keeps the saved peak (see the module doc).
+        for c in 0..n {
+            let (p, hi, lo) = (peak[c].to_bits(), self.max[c].to_bits(), self.min[c].to_bits());
+            let later = f64::INFINITY;
+            self.max_time[c] = if p == hi || peak[c].is_nan() { peak_time[c] } else { later };
+            self.min_time[c] = if p == lo || peak[c].is_nan() { peak_time[c] } else { later };
+        }
         Ok(())
     }
 }
@@ -167,6 +234,7 @@ impl crate::checkpoint::RunState for Extremes {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::checkpoint::RunState;
 
     #[test]
     fn extremes_of_a_sampled_sine_match_the_closed_form() {
@@ -179,33 +247,135 @@ mod tests {
             e.end_step();
         }
         assert!((e.max[0] - a).abs() < 1e-12 && (e.min[0] + a).abs() < 1e-12);
-        assert!((e.peak[0] - a).abs() < 1e-12 && (e.peak_time[0] - 0.25).abs() < 1e-12);
+        assert!((e.peak()[0] - a).abs() < 1e-12 && (e.peak_time()[0] - 0.25).abs() < 1e-12);
         assert!((e.rms()[0] - a / 2f64.sqrt()).abs() < 1e-12);
     }
 
+    /// The per-step rule the reducers replace: the peak itself replaced when
+    /// `!(|peak| >= |x|)` (maximum, minimum, peak, peak time, sum of squares per channel).
+    #[derive(Clone)]
+    struct PerStep(Vec<[f64; 5]>);
+
+    impl PerStep {
+        fn new(n: usize) -> Self {
+            PerStep(vec![[f64::NAN, f64::NAN, f64::NAN, f64::NAN, 0.0]; n])
+        }
+        fn update(&mut self, t: f64, row: &[f64]) {
+            for (c, &x) in self.0.iter_mut().zip(row) {
+                if !(c[0] >= x) {
+                    c[0] = x;
+                }
+                if !(c[1] <= x) {
+                    c[1] = x;
+                }
+                if !(c[2].abs() >= x.abs()) {
+                    c[2] = x;
+                    c[3] = t;
+                }
+                c[4] += x * x;
+            }
+        }
+    }
+
+    fn bits(e: &Extremes) -> [Vec<u64>; 5] {
+        [e.max.clone(), e.min.clone(), e.peak(), e.peak_time(), e.sum_sq.clone()].map(|v| v.iter().map(|x| x.to_bits()).collect())
+    }
+
+    fn reference_bits(r: &PerStep) -> [Vec<u64>; 5] {
+        std::array::from_fn(|k| r.0.iter().map(|c| c[k].to_bits()).collect())
+    }
+
+    /// Rows with NaN first values, ties of equal magnitude and opposite sign (either first),
+    /// signed zeros, infinities, and pairs inside and outside their bounds in every combination.
+    fn rows() -> Vec<[f64; 5]> {
+        let mut rows = vec![
+            [f64::NAN, 1.0, -2.0, 0.0, -0.0],
+            [0.5, -1.0, 2.0, -0.0, 0.0],
+            [-0.5, 3.0, -2.0, 0.0, -3.0],
+            [0.5, f64::NAN, 1.0, -0.0, 3.0],
+            [0.0, -0.0, 0.0, 0.0, -3.0],
+            [-0.0, 0.0, -0.0, -0.0, 1.0],
+            [0.5, 3.0, f64::INFINITY, 0.0, -1.0],
+            [-0.5, -3.0, f64::NEG_INFINITY, -0.0, f64::NAN],
+            [0.25, 2.0, 1.0, 0.0, 2.0],
+        ];
+        rows.extend((0..60).map(|k| {
+            let s = (k as f64 * 0.7).sin() * (1.0 + k as f64 * 0.05);
+            [s, (k as f64 * 1.3).cos(), -0.0, if k % 5 == 0 { -s.round() } else { s.round() }, (k % 3) as f64 - 1.0]
+        }));
+        rows
+    }
+
     #[test]
-    fn a_row_update_equals_the_channel_updates() {
-        // Reference: `update` per channel then `end_step`; NaN first values and ties included.
-        let mut rows = vec![[f64::NAN, 1.0, -2.0], [0.5, -1.0, 2.0], [-0.5, 3.0, -2.0], [0.5, f64::NAN, 1.0], [0.0, -0.0, 0.0], [-0.0, 0.0, -0.0]];
-        // Pairs of channels inside and outside their bounds, in every combination.
-        rows.extend((0..40).map(|k| [(k as f64 * 0.7).sin() * (1.0 + k as f64 * 0.05), (k as f64 * 1.3).cos(), -0.0]));
-        let (mut a, mut b) = (Extremes::new(3), Extremes::new(3));
-        for (k, row) in rows.iter().enumerate() {
+    fn the_derived_peak_equals_the_per_step_rule() {
+        // Row by row and channel by channel, against the per-step peak rule, at every step.
+        let (mut a, mut b, mut r) = (Extremes::new(5), Extremes::new(5), PerStep::new(5));
+        for (k, row) in rows().iter().enumerate() {
             let t = 0.1 * k as f64;
             for (ch, &x) in row.iter().enumerate() {
                 a.update(ch, t, x);
             }
             a.end_step();
             b.update_row(t, row);
+            r.update(t, row);
+            assert_eq!(bits(&a), reference_bits(&r), "step {k}");
+            assert_eq!(bits(&b), reference_bits(&r), "step {k}");
         }
-        let bits = |e: &Extremes| [&e.max, &e.min, &e.peak, &e.peak_time, &e.sum_sq].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
-        assert_eq!(bits(&a), bits(&b));
-        assert_eq!(a.count, b.count);
+        assert_eq!(a, b);
         // Channels taken out and put back give the same reducers.
-        let mut c = Extremes::new(3);
+        let mut c = Extremes::new(5);
         c.set_channels(0, &b.channels(0..2));
-        c.set_channels(2, &b.channels(2..3));
-        assert_eq!(bits(&c), bits(&b));
-        assert_eq!(c.count, b.count);
+        c.set_channels(2, &b.channels(2..5));
+        assert_eq!(c, b);
+    }
+
+    #[test]
+    fn folding_the_rows_equals_the_row_updates() {
+        // In pieces (as a streamed run's chunks), from a reducer that has seen rows already.
+        let rows = rows();
+        let times: Vec<f64> = (0..rows.len()).map(|k| 0.1 * k as f64).collect();
+        let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+        let mut a = Extremes::new(5);
+        for (row, &t) in rows.iter().zip(&times) {
+            a.update_row(t, row);
+        }
+        for cuts in [[0, 0, rows.len()], [3, 7, 30], [1, 2, rows.len() - 1]] {
+            let mut b = Extremes::new(5);
+            let mut from = 0;
+            for to in cuts.into_iter().chain([rows.len()]) {
+                b.fold_rows(&times[from..to], &flat[5 * from..5 * to]);
+                from = to;
+            }
+            assert_eq!(a, b, "{cuts:?}");
+        }
+        // No channels: nothing, not even the count.
+        let mut e = Extremes::new(0);
+        e.fold_rows(&times, &[]);
+        assert_eq!(e.count(), 0);
+    }
+
+    #[test]
+    fn a_restored_checkpoint_goes_on_with_the_same_peaks() {
+        // Saved after every step, restored into fresh reducers and continued: the same
+        // numbers as the uninterrupted ones (and the per-step rule) at every later step.
+        let rows = rows();
+        for cut in 0..rows.len() {
+            let (mut a, mut r) = (Extremes::new(5), PerStep::new(5));
+            for (k, row) in rows[..cut].iter().enumerate() {
+                a.update_row(0.1 * k as f64, row);
+                r.update(0.1 * k as f64, row);
+            }
+            let mut w = crate::checkpoint::StateWriter::default();
+            a.save_state(&mut w);
+            let bytes = w.into_bytes();
+            let mut b = Extremes::new(5);
+            b.restore_state(&mut crate::checkpoint::StateReader::new(&bytes)).unwrap();
+            assert_eq!(bits(&b), reference_bits(&r), "cut {cut}");
+            for (k, row) in rows.iter().enumerate().skip(cut) {
+                b.update_row(0.1 * k as f64, row);
+                r.update(0.1 * k as f64, row);
+                assert_eq!(bits(&b), reference_bits(&r), "cut {cut}, step {k}");
+            }
+        }
     }
 }

@@ -3,6 +3,7 @@
 
 use nalgebra::DVector;
 
+use super::reduced::Source;
 use super::{push_extremes, RecordedCarrier, Recorder, POSITION_QUANTITIES};
 use crate::coupling::step::CoupledStep;
 use crate::observe::{max_abs_product, Extremes};
@@ -96,30 +97,30 @@ impl Recorder<'_> {
         }
     }
 
-    /// Close the recording: dynamic amplification (from the online peaks, so it needs no
-    /// history), the reductions, the step count.
+    /// Close the recording: dynamic amplification (from the peaks, so it needs no history),
+    /// the reductions (those of the histories kept at every step taken from them now), the
+    /// step count.
     pub fn finish(mut self, n_steps: usize) -> SimulationResult {
+        self.fold_histories();
+        self.cut_histories();
         let n_p = self.positions.len();
         // Quantity q's reducer (None when it was not reduced).
         let mut pe: [Option<Extremes>; 6] = Default::default();
-        for (k, &q) in self.position_reduced.iter().enumerate() {
-            pe[q] = Some(self.position_extremes.channels(k * n_p..(k + 1) * n_p));
+        for &q in &self.position_reduced {
+            pe[q] = self.reducer(Source::Position(q));
         }
-        let o = &mut self.out;
         let daf = |a: &Option<Extremes>, b: &Option<Extremes>| match (a, b) {
             (Some(a), Some(b)) => dynamic_amplification(&a.peak_abs(), &b.peak_abs()),
             _ => vec![f64::NAN; n_p],
         };
-        o.daf_displacement = daf(&pe[0], &pe[4]);
-        o.daf_bending_moment = daf(&pe[3], &pe[5]);
+        let (mut daf_displacement, mut daf_bending_moment) = (daf(&pe[0], &pe[4]), daf(&pe[3], &pe[5]));
         if !self.req.daf() {
-            o.daf_displacement.fill(f64::NAN);
-            o.daf_bending_moment.fill(f64::NAN);
+            daf_displacement.fill(f64::NAN);
+            daf_bending_moment.fill(f64::NAN);
         }
-        o.n_steps = n_steps;
         let mut red = Vec::new();
         if self.req.contact_force() {
-            push_extremes(&mut red, "contact_force", "wheel", "N", &self.wheel_extremes);
+            push_extremes(&mut red, "contact_force", "wheel", "N", &self.reducer_or_empty(Source::Wheels));
         }
         if !self.positions.is_empty() {
             for (q, ((name, unit), e)) in POSITION_QUANTITIES.iter().zip(pe.iter()).enumerate() {
@@ -131,14 +132,17 @@ impl Recorder<'_> {
         if self.twist_extremes.n_channels() > 0 {
             push_extremes(&mut red, "twist", "position", "rad", &self.twist_extremes);
         }
-        for (&i, ext) in self.req.vehicles.iter().zip(&self.vehicle_extremes) {
-            for (q, (name, e)) in ["displacement", "velocity", "acceleration"].iter().zip(ext).enumerate() {
+        for (k, &i) in self.req.vehicles.iter().enumerate() {
+            for (q, name) in ["displacement", "velocity", "acceleration"].iter().enumerate() {
                 if self.req.vehicle(q) {
                     // Units per DOF differ (m or rad): the vehicle's DOF names tell; "" here.
-                    push_extremes(&mut red, &format!("vehicles[{i}].{name}"), "dof", "", e);
+                    push_extremes(&mut red, &format!("vehicles[{i}].{name}"), "dof", "", &self.reducer_or_empty(Source::Vehicle(k, q)));
                 }
             }
         }
+        let o = &mut self.out;
+        (o.daf_displacement, o.daf_bending_moment) = (daf_displacement, daf_bending_moment);
+        o.n_steps = n_steps;
         o.reductions = red;
         let _ = self.n_wheels;
         self.out

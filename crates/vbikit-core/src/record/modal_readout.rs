@@ -5,7 +5,7 @@
 //! Decisions:
 //! - Every functional `sum_t c_t y[i_t]` of the physical DOFs becomes the row
 //!   `sum_t c_t Phi[i_t, :]` once per run; a position's w, w', w'' and its bending moment are
-//!   one pass over the modes ([`ModalReadout::positions`]: the position's two rows and the
+//!   one pass over the modes ([`ModalReadout::positions_and_tail`]: the position's two rows and the
 //!   three state vectors loaded once, four two-lane sums), with the same sums in the same
 //!   order as the two-lane `dot3` and `dot` of `linalg/lanes.rs` (tested bit for bit).
 //! - The deck-peak scan needs `|w|` at every node only on a step that can raise the peak.
@@ -22,6 +22,10 @@
 //!   among equal ones; tested against that scan). While the peak rises (half of a crossing)
 //!   this reads the few nodes near the deflection's crest instead of every node's leading
 //!   modes.
+//! - The bound's tail `sum_{k>=LEAD} c_k |q_k|` is summed in the positions' pass over the
+//!   modes when that pass runs ([`ModalReadout::positions_and_tail`]: the displacement is
+//!   loaded there anyway), in the same two-lane order as the scan's own sum, so the bound is
+//!   the same number either way.
 
 use crate::structure::SpectralModes;
 
@@ -76,18 +80,32 @@ impl ModalReadout {
     }
 
     /// The displacement, velocity and acceleration and the bending moment at the `n_p` output
-    /// positions into `pv[0..4 n_p]` (quantity-major, as the recorder's row).
-    pub(super) fn positions(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) {
+    /// positions into `pv[0..4 n_p]` (quantity-major, as the recorder's row), and the
+    /// deck-peak scan's tail `sum_{k>=LEAD} c_k |y_k|` summed in the first position's pass
+    /// (bit for bit the sum [`ModalReadout::scan`] makes).
+    pub(super) fn positions_and_tail(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) -> f64 {
         let n = self.n;
         let (y, yd, ydd) = (&y[..n], &yd[..n], &ydd[..n]);
         let pv = &mut pv[..4 * n_p];
-        for p in 0..n_p {
+        if n_p == 0 {
+            return self.tail(y);
+        }
+        let (v, tail) = dot3_and_dot_tail(&self.disp[..n], &self.moment[..n], y, yd, ydd, &self.cmax);
+        [pv[0], pv[n_p], pv[2 * n_p], pv[3 * n_p]] = v;
+        for p in 1..n_p {
             [pv[p], pv[n_p + p], pv[2 * n_p + p], pv[3 * n_p + p]] = dot3_and_dot(&self.disp[p * n..(p + 1) * n], &self.moment[p * n..(p + 1) * n], y, yd, ydd);
         }
+        tail
+    }
+
+    /// The scan's tail `sum_{k>=LEAD} c_k |y_k|` (two lanes, `linalg/lanes.rs`).
+    fn tail(&self, y: &[f64]) -> f64 {
+        let lead_n = LEAD.min(self.n);
+        abs_weighted_sum(&self.cmax[lead_n..], &y[lead_n..self.n])
     }
 
     /// The displacement alone at the `n_p` output positions into `pv[0..n_p]` (the same values
-    /// as [`ModalReadout::positions`]).
+    /// as [`ModalReadout::positions_and_tail`]).
     pub(super) fn displacements(&self, y: &[f64], pv: &mut [f64], n_p: usize) {
         let n = self.n;
         let y = &y[..n];
@@ -99,6 +117,15 @@ impl ModalReadout {
     /// The deck-peak scan of one step: `Some((node, w))` of the node that raises the peak
     /// `peak_abs` (-1 before the first step: every node is read), `None` if none does.
     pub(super) fn scan(&self, y: &[f64], peak_abs: f64) -> Option<(usize, f64)> {
+        if peak_abs < 0.0 || self.n == 0 {
+            return self.scan_all(&y[..self.n], peak_abs);
+        }
+        self.scan_with_tail(y, peak_abs, self.tail(y))
+    }
+
+    /// [`ModalReadout::scan`] with its tail already summed
+    /// ([`ModalReadout::positions_and_tail`]).
+    pub(super) fn scan_with_tail(&self, y: &[f64], peak_abs: f64, tail: f64) -> Option<(usize, f64)> {
         let n = self.n;
         let y = &y[..n];
         if peak_abs < 0.0 || n == 0 {
@@ -106,7 +133,6 @@ impl ModalReadout {
         }
         let lead_n = LEAD.min(n);
         // S = c_0 |q_0| + (modes 1..LEAD) + tail (modes LEAD..): sums of non-negative terms.
-        let tail = abs_weighted_sum(&self.cmax[lead_n..], &y[lead_n..]);
         let mut mid = 0.0;
         for k in 1..lead_n {
             mid += self.cmax[k] * y[k].abs();
@@ -201,6 +227,68 @@ fn dot3_and_dot(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64]) -> [f6
     acc.map(|a| a[0] + a[1])
 }
 
+/// [`dot3_and_dot`] and `sum_{k>=LEAD} c_k |y_k|` in the same pass: the tail in the lanes of
+/// `abs_weighted_sum(&c[LEAD..], &y[LEAD..])` (pairs from `LEAD`, which is even; an odd last
+/// entry into the first lane), so both equal theirs bit for bit.
+#[inline]
+fn dot3_and_dot_tail(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64], c: &[f64]) -> ([f64; 4], f64) {
+    let n = y.len();
+    let (d, mo, yd, ydd, c) = (&d[..n], &m[..n], &yd[..n], &ydd[..n], &c[..n]);
+    let m2 = n - n % 2;
+    let lead = LEAD.min(m2);
+    #[allow(unused_assignments)]
+    let mut acc = [[0.0f64; 2]; 5];
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_setzero_pd, _mm_storeu_pd};
+        // SAFETY: SSE2 is part of x86_64; every load reads two entries below `m2 <= n`, the
+        // length of every slice; the stores write two f64 into each `acc` row.
+        unsafe {
+            let (mut a0, mut a1, mut a2, mut a3, mut a4) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
+            for k in (0..lead).step_by(2) {
+                let (dv, yv) = (_mm_loadu_pd(d.as_ptr().add(k)), _mm_loadu_pd(y.as_ptr().add(k)));
+                a0 = _mm_add_pd(a0, _mm_mul_pd(dv, yv));
+                a1 = _mm_add_pd(a1, _mm_mul_pd(dv, _mm_loadu_pd(yd.as_ptr().add(k))));
+                a2 = _mm_add_pd(a2, _mm_mul_pd(dv, _mm_loadu_pd(ydd.as_ptr().add(k))));
+                a3 = _mm_add_pd(a3, _mm_mul_pd(_mm_loadu_pd(mo.as_ptr().add(k)), yv));
+            }
+            let mask = _mm_castsi128_pd(_mm_set1_epi64x(i64::MAX));
+            for k in (lead..m2).step_by(2) {
+                let (dv, yv) = (_mm_loadu_pd(d.as_ptr().add(k)), _mm_loadu_pd(y.as_ptr().add(k)));
+                a0 = _mm_add_pd(a0, _mm_mul_pd(dv, yv));
+                a1 = _mm_add_pd(a1, _mm_mul_pd(dv, _mm_loadu_pd(yd.as_ptr().add(k))));
+                a2 = _mm_add_pd(a2, _mm_mul_pd(dv, _mm_loadu_pd(ydd.as_ptr().add(k))));
+                a3 = _mm_add_pd(a3, _mm_mul_pd(_mm_loadu_pd(mo.as_ptr().add(k)), yv));
+                a4 = _mm_add_pd(a4, _mm_mul_pd(_mm_loadu_pd(c.as_ptr().add(k)), _mm_and_pd(yv, mask)));
+            }
+            for (a, v) in acc.iter_mut().zip([a0, a1, a2, a3, a4]) {
+                _mm_storeu_pd(a.as_mut_ptr(), v);
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    for k in (0..m2).step_by(2) {
+        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
+            a[0] += r[k] * v[k];
+            a[1] += r[k + 1] * v[k + 1];
+        }
+        if k >= lead {
+            acc[4][0] += c[k] * y[k].abs();
+            acc[4][1] += c[k + 1] * y[k + 1].abs();
+        }
+    }
+    if m2 < n {
+        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
+            a[0] += r[m2] * v[m2];
+        }
+        if m2 >= LEAD {
+            acc[4][0] += c[m2] * y[m2].abs();
+        }
+    }
+    let s = acc.map(|a| a[0] + a[1]);
+    ([s[0], s[1], s[2], s[3]], s[4])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -214,6 +302,18 @@ mod tests {
             let [a, b, c, e] = dot3_and_dot(&d, &m, &y, &yd, &ydd);
             let [ra, rb, rc] = dot3(&d, &y, &yd, &ydd);
             assert_eq!([a, b, c, e].map(f64::to_bits), [ra, rb, rc, dot(&m, &y)].map(f64::to_bits), "n = {n}");
+        }
+    }
+
+    #[test]
+    fn the_pass_with_the_tail_equals_the_pass_and_the_scans_tail() {
+        for n in 0..11usize {
+            let v = |s: f64| (0..n).map(|k| ((k as f64 + 1.0) * s).sin() * 10f64.powi(-(k as i32))).collect::<Vec<f64>>();
+            let (d, m, y, yd, ydd, c) = (v(0.3), v(1.1), v(2.3), v(-0.7), v(5.9), v(0.9).iter().map(|x| x.abs()).collect::<Vec<_>>());
+            let (four, tail) = dot3_and_dot_tail(&d, &m, &y, &yd, &ydd, &c);
+            let lead_n = LEAD.min(n);
+            assert_eq!(four.map(f64::to_bits), dot3_and_dot(&d, &m, &y, &yd, &ydd).map(f64::to_bits), "n = {n}");
+            assert_eq!(tail.to_bits(), abs_weighted_sum(&c[lead_n..], &y[lead_n..]).to_bits(), "n = {n}");
         }
     }
 

@@ -1,37 +1,32 @@
 //! One step's recording ([`Recorder::record`]): the reducers on every step, the histories on
 //! the kept steps, and on each only what the histories and reductions asked for need.
 //!
-//! Decisions (the main job's recorder went from 2.80 k to 2.56 k instructions a step with the
-//! default outputs, 0.51 k with only the midspan displacement and contact-force histories;
-//! README_BENCH.md, 2026-12-17 `record9`, says what limits it; every result bit for bit):
+//! Decisions (README_BENCH.md, 2026-12-17 `record9` and `rec10`, says what they cost and
+//! what limits them; every result bit for bit):
 //! - A quantity is computed on a step only when its history is kept on that step or it is
 //!   reduced (`outputs.histories`, `outputs.reductions`, `record/select.rs`); an output
-//!   position's four modal sums are one pass over the modes (`record/modal_readout.rs`).
-//! - The reducers take each group's row at once (`Extremes::update_row`: a pair of channels
-//!   inside its bounds costs a compare, the rest the exact per-channel rule).
+//!   position's four modal sums are one pass over the modes (`record/modal_readout.rs`), the
+//!   deck-peak scan's bound summed in it.
+//! - History rows are written by index into arrays sized for the run (the row count is known
+//!   before it: `n_steps / history_every + 1`, a streamed run's chunk likewise), grown by
+//!   doubling if a run records more, and cut to the rows written at the hand-over: a step
+//!   costs a store a value, no capacity check a value (one bounds check an array and step).
+//!   The memory is that of the histories, as before.
+//! - A quantity whose history is kept at every step is reduced from it at the hand-over
+//!   (`record/reduced.rs`); the others online, all in one reducer row a step
+//!   (`Extremes::update_row`: a pair of channels inside its bounds costs a compare, one
+//!   outside two blends). With every position quantity online, their values are computed
+//!   straight into the row.
 //! - The quasi-static terms: a wheel's shape vector read once for both influence vectors of a
 //!   position (interleaved `[K^-1 N_p, K^-1 m_p]`, two lanes), each wheel visited once for
 //!   every position; the same sums in the same order as one dot per wheel, position and term.
 //! - The deck-peak scan of a modal deck reads only the nodes that can raise the peak
 //!   (`record/modal_readout.rs`); of an FE deck, a branch-free maximum over the free nodes.
-//! - History rows of one value are pushed, longer ones extended (one capacity check a row).
 
 use super::{RecordedCarrier, Recorder};
 use crate::coupling::step::CoupledStep;
-use crate::observe::Extremes;
-use crate::simulation::VehicleHistory;
 use crate::structure::ShapeVec;
 use crate::vehicle::NewmarkVehicle;
-
-/// Append `row` to a history (a one-value row as a push: `extend`'s set-up costs more).
-#[inline(always)]
-fn push_row(v: &mut Vec<f64>, row: &[f64]) {
-    if let [x] = row {
-        v.push(*x);
-    } else {
-        v.extend(row.iter().copied());
-    }
-}
 
 /// `[sh . a, sh . b]` for `pairs[i] = [a_i, b_i]`: per lane the sum `Iterator::sum` gives
 /// for `sh.dot(a)` (from its zero, the terms in order), both in one pass over the shape.
@@ -65,72 +60,86 @@ fn pair_dot(sh: &ShapeVec, pairs: &[[f64; 2]]) -> [f64; 2] {
     }
 }
 
+/// No history kept on a step.
+const NONE_KEPT: [bool; 15] = [false; 15];
+
 impl Recorder<'_> {
     /// Take the stepper's current state: reductions every step, histories on the kept steps
     /// (see the module doc).
     pub fn record<C: RecordedCarrier>(&mut self, st: &CoupledStep<'_, C, NewmarkVehicle>) {
         let t = st.time;
         let keep = self.any_history && st.step_index.is_multiple_of(self.history_every);
-        let h = self.req.histories.map(|asked| keep && asked);
+        // This step's history row.
+        let r = self.rows;
+        if keep {
+            if r == self.rows_cap {
+                self.grow_histories();
+            }
+            self.rows = r + 1;
+        }
+        let h: &[bool; 15] = if keep { &self.kept } else { &NONE_KEPT };
+        let n_w = self.n_wheels;
         let o = &mut self.out;
         if keep {
-            o.time.push(t);
+            o.time[r] = t;
         }
         // The wheel columns: the recorded vehicles' wheels, in order (`record/select.rs`).
-        let mut col = 0;
-        for &(a, b) in &self.wheel_ranges {
-            let wheels = &st.wheels[a..b];
-            for (k, (w, f)) in wheels.iter().zip(self.wheel_values[col..col + (b - a)].iter_mut()).enumerate() {
-                *f = w.contact_force;
-                if (w.contact_force < 0.0 || w.separated) && !o.contact_lost[col + k] {
-                    o.contact_lost[col + k] = true;
-                    o.first_loss_time[col + k] = t;
+        {
+            fn row(v: &mut [f64], kept: bool, r: usize, n: usize) -> &mut [f64] {
+                if kept {
+                    &mut v[r * n..(r + 1) * n]
+                } else {
+                    &mut []
                 }
             }
-            if h[0] {
-                wheels.iter().for_each(|w| o.contact_force.push(w.contact_force));
+            let (cf, xw, rw, ww) =
+                (row(&mut o.contact_force, h[0], r, n_w), row(&mut o.wheel_position, h[1], r, n_w), row(&mut o.road_input, h[2], r, n_w), row(&mut o.deflection_under_wheel, h[3], r, n_w));
+            let forces = if self.online_wheels { &mut self.online_row[..n_w] } else { &mut self.wheel_values[..n_w] };
+            let (lost, first_loss) = (&mut o.contact_lost[..n_w], &mut o.first_loss_time[..n_w]);
+            let mut col = 0;
+            for &(a, b) in &self.wheel_ranges {
+                let wheels = &st.wheels[a..b];
+                let cols = col..col + (b - a);
+                for (((w, f), l), fl) in wheels.iter().zip(&mut forces[cols.clone()]).zip(&mut lost[cols.clone()]).zip(&mut first_loss[cols.clone()]) {
+                    *f = w.contact_force;
+                    if (w.contact_force < 0.0 || w.separated) && !*l {
+                        *l = true;
+                        *fl = t;
+                    }
+                }
+                if h[0] {
+                    cf[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.contact_force);
+                }
+                if h[1] {
+                    xw[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.x);
+                }
+                if h[2] {
+                    rw[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.r);
+                }
+                if h[3] {
+                    ww[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.w);
+                }
+                col = cols.end;
             }
-            if h[1] {
-                wheels.iter().for_each(|w| o.wheel_position.push(w.x));
-            }
-            if h[2] {
-                wheels.iter().for_each(|w| o.road_input.push(w.r));
-            }
-            if h[3] {
-                wheels.iter().for_each(|w| o.deflection_under_wheel.push(w.w));
-            }
-            col += b - a;
-        }
-        if self.req.contact_force() {
-            self.wheel_extremes.update_row(t, &self.wheel_values);
         }
         let vehicles = st.vehicles();
-        let kept_vehicle = [h[11], h[12], h[13]];
-        let record_vehicle = |vh: &mut VehicleHistory, v: &NewmarkVehicle, ext: &mut [Extremes; 3]| {
-            let values = [v.displacement(), v.velocity(), v.acceleration()];
-            for (e, x) in ext.iter_mut().zip(values) {
-                if e.n_channels() > 0 {
-                    e.update_row(t, x);
+        // The recorded vehicles' kept histories, and the online reductions' values.
+        if h[11] || h[12] || h[13] {
+            for &i in &self.req.vehicles {
+                let v = &vehicles[i];
+                let n = v.n_dof();
+                let vh = &mut o.vehicles[i];
+                for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().zip([v.displacement(), v.velocity(), v.acceleration()]).zip([h[11], h[12], h[13]]) {
+                    if kept {
+                        history[r * n..(r + 1) * n].copy_from_slice(x);
+                    }
                 }
             }
-            for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().zip(values).zip(kept_vehicle) {
-                if kept {
-                    push_row(history, x);
-                }
-            }
-        };
-        // Nothing asked of the vehicles (no reduction, no history kept): no pass over them.
-        let any_vehicle = kept_vehicle.contains(&true) || self.vehicle_reduced;
-        if !any_vehicle {
-            // (nothing to record)
-        } else if self.req.all_vehicles {
-            for ((vh, v), ext) in o.vehicles.iter_mut().zip(vehicles).zip(self.vehicle_extremes.iter_mut()) {
-                record_vehicle(vh, v, ext);
-            }
-        } else {
-            for (&i, ext) in self.req.vehicles.iter().zip(self.vehicle_extremes.iter_mut()) {
-                record_vehicle(&mut o.vehicles[i], &vehicles[i], ext);
-            }
+        }
+        for &(k, q, off) in &self.online_vehicles {
+            let v = &vehicles[self.req.vehicles[k]];
+            let x = [v.displacement(), v.velocity(), v.acceleration()][q];
+            self.online_row[off..off + x.len()].copy_from_slice(x);
         }
         let (y, yd, ydd) = match st.carrier() {
             Some(c) => (c.displacement(), c.velocity(), c.acceleration()),
@@ -145,14 +154,21 @@ impl Recorder<'_> {
             }
         }
         let n_p = self.positions.len();
+        // The deck-peak scan's tail when the positions' pass summed it.
+        let mut scan_tail = None;
         // Per position quantity: computed on this step (kept or reduced).
         let need: [bool; 6] = std::array::from_fn(|q| h[4 + q] || self.position_needed[q]);
         if n_p > 0 && need.contains(&true) {
-            let pv = &mut self.position_values;
+            let pv = if self.online_positions_in_row {
+                let from = if self.online_wheels { n_w } else { 0 };
+                &mut self.online_row[from..from + 6 * n_p]
+            } else {
+                &mut self.position_values[..6 * n_p]
+            };
             if let Some(m) = &self.modal {
                 // A carrier in modal coordinates: the four modal sums of a position at once.
                 if need[1] || need[2] || need[3] {
-                    m.positions(y, yd, ydd, pv, n_p);
+                    scan_tail = Some(m.positions_and_tail(y, yd, ydd, pv, n_p));
                 } else if need[0] {
                     m.displacements(y, pv, n_p);
                 }
@@ -180,56 +196,77 @@ impl Recorder<'_> {
             if let Some(c) = st.carrier().filter(|_| need[4] || need[5]) {
                 let n_b = self.buf.len();
                 let (sd, sm) = pv[4 * n_p..6 * n_p].split_at_mut(n_p);
-                sd.fill(0.0);
-                sm.fill(0.0);
                 let first = st.step_index == 0;
-                for (i, _) in st.vehicle_on_carrier().iter().enumerate().filter(|v| first || *v.1) {
-                    for j in st.vehicle_contacts(i) {
-                        let sh = c.shape_under(j);
-                        if sh.len == 0 {
-                            continue;
+                let (psi, loads) = (&self.psi[..n_p * n_b], &self.static_loads[..]);
+                if n_p == 1 {
+                    // One position: the two sums in registers (the same terms in the same order).
+                    let (mut d, mut m) = (0.0, 0.0);
+                    for (i, _) in st.vehicle_on_carrier().iter().enumerate().filter(|v| first || *v.1) {
+                        for j in st.vehicle_contacts(i) {
+                            let sh = c.shape_under(j);
+                            if sh.len == 0 {
+                                continue;
+                            }
+                            let load = -loads[j];
+                            let [a, b] = pair_dot(sh, psi);
+                            d += load * a;
+                            m += load * b;
                         }
-                        let load = -self.static_loads[j];
-                        for (p, (d, m)) in sd.iter_mut().zip(sm.iter_mut()).enumerate() {
-                            let [a, b] = pair_dot(sh, &self.psi[p * n_b..(p + 1) * n_b]);
-                            *d += load * a;
-                            *m += load * b;
+                    }
+                    (sd[0], sm[0]) = (d, m);
+                } else {
+                    sd.fill(0.0);
+                    sm.fill(0.0);
+                    for (i, _) in st.vehicle_on_carrier().iter().enumerate().filter(|v| first || *v.1) {
+                        for j in st.vehicle_contacts(i) {
+                            let sh = c.shape_under(j);
+                            if sh.len == 0 {
+                                continue;
+                            }
+                            let load = -loads[j];
+                            for ((d, m), pairs) in sd.iter_mut().zip(sm.iter_mut()).zip(psi.chunks_exact(n_b)) {
+                                let [a, b] = pair_dot(sh, pairs);
+                                *d += load * a;
+                                *m += load * b;
+                            }
                         }
                     }
                 }
             }
-            if self.position_reduced.len() == 6 {
-                self.position_extremes.update_row(t, pv);
-            } else if !self.position_reduced.is_empty() {
-                for (k, &q) in self.position_reduced.iter().enumerate() {
-                    self.position_gather[k * n_p..(k + 1) * n_p].copy_from_slice(&pv[q * n_p..(q + 1) * n_p]);
-                }
-                self.position_extremes.update_row(t, &self.position_gather);
-            }
             if keep {
                 // One `if` a quantity (a loop over the six histories cost 35 instructions a
                 // push in its index and bounds arithmetic).
-                let row = |q: usize| &pv[q * n_p..(q + 1) * n_p];
+                let at = r * n_p..(r + 1) * n_p;
+                let src = |q: usize| &pv[q * n_p..(q + 1) * n_p];
                 if h[4] {
-                    push_row(&mut o.displacement, row(0));
+                    o.displacement[at.clone()].copy_from_slice(src(0));
                 }
                 if h[5] {
-                    push_row(&mut o.velocity, row(1));
+                    o.velocity[at.clone()].copy_from_slice(src(1));
                 }
                 if h[6] {
-                    push_row(&mut o.acceleration, row(2));
+                    o.acceleration[at.clone()].copy_from_slice(src(2));
                 }
                 if h[7] {
-                    push_row(&mut o.bending_moment, row(3));
+                    o.bending_moment[at.clone()].copy_from_slice(src(3));
                 }
                 if h[8] {
-                    push_row(&mut o.static_displacement, row(4));
+                    o.static_displacement[at.clone()].copy_from_slice(src(4));
                 }
                 if h[9] {
-                    push_row(&mut o.static_bending_moment, row(5));
+                    o.static_bending_moment[at].copy_from_slice(src(5));
+                }
+            }
+            if !self.online_positions_in_row {
+                for &(q, off) in &self.online_positions {
+                    self.online_row[off..off + n_p].copy_from_slice(&self.position_values[q * n_p..(q + 1) * n_p]);
                 }
             }
         }
+        if !self.online_row.is_empty() {
+            self.online.update_row(t, &self.online_row);
+        }
+        let o = &mut self.out;
         if !self.twist_fn.is_empty() && (h[10] || self.req.twist()) {
             let reduce = self.twist_extremes.n_channels() > 0;
             for (p, f) in self.twist_fn.iter().enumerate() {
@@ -245,9 +282,16 @@ impl Recorder<'_> {
                 self.twist_extremes.end_step();
             }
         }
+        if let Some(g) = self.empty_wheels {
+            self.groups[g].own.end_step();
+        }
         if self.req.deck_peak() {
             if let Some(m) = self.modal.as_ref() {
-                if let Some((node, w)) = m.scan(y, self.deck_peak_abs) {
+                let found = match scan_tail {
+                    Some(tail) => m.scan_with_tail(y, self.deck_peak_abs, tail),
+                    None => m.scan(y, self.deck_peak_abs),
+                };
+                if let Some((node, w)) = found {
                     self.deck_peak_abs = w.abs();
                     (self.out.deck_peak_displacement, self.out.deck_peak_x, self.out.deck_peak_time) = (w, self.node_x[node], t);
                 }
@@ -275,6 +319,79 @@ impl Recorder<'_> {
             self.record_energy(st, keep);
         }
         self.prev_time = t;
+    }
+
+    /// Room for more history rows than the run was sized for (doubling).
+    #[cold]
+    fn grow_histories(&mut self) {
+        self.size_histories((2 * self.rows_cap).max(16));
+    }
+
+    /// Every fixed-width history sized for `cap` rows (`record/per_step.rs`).
+    pub(super) fn size_histories(&mut self, cap: usize) {
+        let n_w = self.n_wheels;
+        let n_p = self.positions.len();
+        let h = self.kept;
+        let o = &mut self.out;
+        if h.contains(&true) {
+            o.time.resize(cap, 0.0);
+        }
+        for (k, v) in [&mut o.contact_force, &mut o.wheel_position, &mut o.road_input, &mut o.deflection_under_wheel].into_iter().enumerate() {
+            if h[k] {
+                v.resize(cap * n_w, 0.0);
+            }
+        }
+        for (q, v) in [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
+            .into_iter()
+            .enumerate()
+        {
+            if h[4 + q] {
+                v.resize(cap * n_p, 0.0);
+            }
+        }
+        for &i in &self.req.vehicles {
+            let vh = &mut o.vehicles[i];
+            let n = vh.dof_names.len();
+            for (q, v) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().enumerate() {
+                if h[11 + q] {
+                    v.resize(cap * n, 0.0);
+                }
+            }
+        }
+        self.rows_cap = cap;
+    }
+
+    /// The fixed-width histories cut to the rows written (before they are handed over).
+    pub(super) fn cut_histories(&mut self) {
+        let rows = self.rows;
+        let (n_w, n_p) = (self.n_wheels, self.positions.len());
+        let h = self.kept;
+        let o = &mut self.out;
+        if h.contains(&true) {
+            o.time.truncate(rows);
+        }
+        for (k, v) in [&mut o.contact_force, &mut o.wheel_position, &mut o.road_input, &mut o.deflection_under_wheel].into_iter().enumerate() {
+            if h[k] {
+                v.truncate(rows * n_w);
+            }
+        }
+        for (q, v) in [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
+            .into_iter()
+            .enumerate()
+        {
+            if h[4 + q] {
+                v.truncate(rows * n_p);
+            }
+        }
+        for &i in &self.req.vehicles {
+            let n = o.vehicles[i].dof_names.len();
+            let vh = &mut o.vehicles[i];
+            for (q, v) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().enumerate() {
+                if h[11 + q] {
+                    v.truncate(rows * n);
+                }
+            }
+        }
     }
 }
 

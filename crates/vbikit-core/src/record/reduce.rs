@@ -63,8 +63,8 @@ pub(super) fn push_extremes(out: &mut Vec<NamedArray>, name: &str, dim: &'static
     for (suffix, unit, values) in [
         ("max", unit, e.max.clone()),
         ("min", unit, e.min.clone()),
-        ("peak", unit, e.peak.clone()),
-        ("peak_time", "s", e.peak_time.clone()),
+        ("peak", unit, e.peak()),
+        ("peak_time", "s", e.peak_time()),
         ("rms", unit, e.rms()),
     ] {
         out.push(NamedArray::f64(format!("{name}.{suffix}"), &[dim], unit, values, &[n]));

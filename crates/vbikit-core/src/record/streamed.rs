@@ -45,6 +45,11 @@ impl Recorder<'_> {
             v.clear();
             out
         }
+        // The reductions of the histories kept at every step take these rows first; the
+        // fixed-width histories hand over the rows written and are sized again for as many.
+        self.fold_histories();
+        self.cut_histories();
+        self.rows = 0;
         let o = &mut self.out;
         let mut s = SimulationResult {
             wheel_vehicle: o.wheel_vehicle.clone(),
@@ -83,6 +88,7 @@ impl Recorder<'_> {
         ] {
             *to = take(from);
         }
+        self.size_histories(self.rows_cap);
         s
     }
 
@@ -96,26 +102,38 @@ impl Recorder<'_> {
     }
 }
 
+use super::reduced::Source;
 use crate::checkpoint::RunState;
+
+impl Recorder<'_> {
+    /// Read the checkpoint's reducer of `source` (no channels when it is not reduced).
+    fn restore_reducer(&mut self, source: Source, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
+        let n = self.reducer(source).map_or(0, |e| e.n_channels());
+        let mut e = crate::observe::Extremes::new(n);
+        e.restore_state(r)?;
+        self.set_reducer(source, &e);
+        Ok(())
+    }
+}
 
 impl RunState for Recorder<'_> {
     /// The reducers, the deck peak, the contact-loss flags, the work integral and the time of
     /// the previous step. The histories are not saved: a checkpoint is taken right after
     /// they were handed over ([`Recorder::drain_rows`]).
     fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
-        debug_assert!(self.out.time.is_empty() && self.out.contact_force.is_empty(), "drain the rows before a checkpoint");
+        debug_assert!(self.rows == 0 && self.out.twist.is_empty(), "drain the rows before a checkpoint");
         w.tag(b"RCRD");
         w.f64(self.prev_time);
-        self.wheel_extremes.save_state(w);
-        // One reducer per reduced quantity, as before the quantities shared one reducer.
-        let n_p = self.positions.len();
-        for k in 0..self.position_reduced.len() {
-            self.position_extremes.channels(k * n_p..(k + 1) * n_p).save_state(w);
+        // One reducer per reduced quantity, in the table order, as before the quantities
+        // shared one reducer (`record/reduced.rs`).
+        self.reducer_or_empty(Source::Wheels).save_state(w);
+        for &q in &self.position_reduced {
+            self.reducer_or_empty(Source::Position(q)).save_state(w);
         }
-        w.usize(self.vehicle_extremes.len());
-        for ext in &self.vehicle_extremes {
-            for e in ext {
-                e.save_state(w);
+        w.usize(self.req.vehicles.len());
+        for k in 0..self.req.vehicles.len() {
+            for q in 0..3 {
+                self.reducer_or_empty(Source::Vehicle(k, q)).save_state(w);
             }
         }
         self.twist_extremes.save_state(w);
@@ -133,17 +151,14 @@ impl RunState for Recorder<'_> {
     fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
         r.tag(b"RCRD")?;
         self.prev_time = r.f64()?;
-        self.wheel_extremes.restore_state(r)?;
-        let n_p = self.positions.len();
-        for k in 0..self.position_reduced.len() {
-            let mut e = crate::observe::Extremes::new(n_p);
-            e.restore_state(r)?;
-            self.position_extremes.set_channels(k * n_p, &e);
+        self.restore_reducer(Source::Wheels, r)?;
+        for q in self.position_reduced.clone() {
+            self.restore_reducer(Source::Position(q), r)?;
         }
-        r.len_of("vehicles", self.vehicle_extremes.len())?;
-        for ext in &mut self.vehicle_extremes {
-            for e in ext {
-                e.restore_state(r)?;
+        r.len_of("vehicles", self.req.vehicles.len())?;
+        for k in 0..self.req.vehicles.len() {
+            for q in 0..3 {
+                self.restore_reducer(Source::Vehicle(k, q), r)?;
             }
         }
         self.twist_extremes.restore_state(r)?;
