@@ -244,9 +244,6 @@ pub struct Recorder<'a> {
     position_reduced: Vec<usize>,
     /// Per quantity: computed on every step (reduced), not only on the kept ones.
     position_needed: [bool; 6],
-    /// Some vehicle reducer has channels (else the per-step pass over the vehicles is skipped
-    /// when no vehicle history is kept either).
-    vehicle_reduced: bool,
     /// The histories asked for (`req.histories` when some is kept, else none).
     kept: [bool; 15],
     /// History rows written since the last hand-over, and the rows the fixed-width history
@@ -489,7 +486,6 @@ impl<'a> Recorder<'a> {
         // The DAF needs the peaks of the displacement, the moment and their static parts.
         let position_needed: [bool; 6] = std::array::from_fn(|q| req.position(q) || (req.daf() && q != 1 && q != 2));
         let position_reduced: Vec<usize> = (0..6).filter(|&q| position_needed[q]).collect();
-        let vehicle_reduced = req.vehicles.iter().any(|&i| vehicles[i].n_dof() > 0) && (0..3).any(|q| req.vehicle(q));
         // The reduced quantities, in table order; one kept at every step is reduced from its
         // history (`record/reduced.rs`), the others online in one row: wheels, positions,
         // vehicles.
@@ -525,7 +521,6 @@ impl<'a> Recorder<'a> {
             n_p > 0 && online_positions.len() == 6 && online_positions.iter().enumerate().all(|(k, &(_, off))| off == (if online_wheels { n_wheels } else { 0 }) + k * n_p);
         let kept = if req.any_history() { req.histories } else { [false; 15] };
         Ok(Recorder {
-            vehicle_reduced,
             structure,
             every: o.every,
             any_history: req.any_history(),

@@ -98,24 +98,45 @@ impl Extremes {
 
     /// Take the rows of a history (`rows[r n + ch]` for channel `ch` at `times[r]`, as many
     /// rows as `times`), as [`Extremes::update`] on every channel of each row in turn then
-    /// [`Extremes::end_step`]: the same rule, channel by channel in row order (the same bits),
-    /// with a channel's bounds and sum held in registers over the rows. No channels: nothing.
+    /// [`Extremes::end_step`]: the same numbers bit for bit (tested against it). No channels:
+    /// nothing.
+    ///
+    /// Decision: channel by channel, one pass for the sum of squares (in row order, as the
+    /// steps add it) and the column's largest and smallest value (`x > max`, `x < min`: the
+    /// first of equal values, signed zeros included), then the first row holding a bound that
+    /// moved gives its time. Without a NaN that is the per-step rule's outcome (a bound moves
+    /// to the first value past it, then to each later one past that: it ends at the first
+    /// occurrence of the column's extreme if that passes the old bound); a column with a NaN
+    /// (its sum of squares is NaN) takes the per-step rule itself.
     pub fn fold_rows(&mut self, times: &[f64], rows: &[f64]) {
         let n = self.n_channels();
         if n == 0 {
             return;
         }
-        let rows = &rows[..times.len() * n];
-        for ch in 0..n {
-            let (mut hi, mut lo, mut t_hi, mut t_lo, mut s) = (self.max[ch], self.min[ch], self.max_time[ch], self.min_time[ch], self.sum_sq[ch]);
-            for (row, &t) in rows.chunks_exact(n).zip(times) {
-                let x = row[ch];
-                bounds(&mut hi, &mut lo, &mut t_hi, &mut t_lo, t, x);
-                s += x * x;
+        let k = times.len();
+        let rows = &rows[..k * n];
+        let state = |e: &Self, ch: usize| (e.max[ch], e.min[ch], e.max_time[ch], e.min_time[ch], e.sum_sq[ch]);
+        // Two neighbouring channels at a time (two lanes), the last odd one alone.
+        #[cfg(target_arch = "x86_64")]
+        let from = {
+            let m = n - n % 2;
+            for ch in (0..m).step_by(2) {
+                let folded = fold_pair(rows, n, ch, times, [state(self, ch), state(self, ch + 1)]);
+                for (c, f) in [ch, ch + 1].into_iter().zip(folded) {
+                    // A NaN (now or before): the per-step rule, value by value.
+                    let f = f.unwrap_or_else(|| fold_channel(|r| rows[r * n + c], times, state(self, c)));
+                    (self.max[c], self.min[c], self.max_time[c], self.min_time[c], self.sum_sq[c]) = f;
+                }
             }
-            (self.max[ch], self.min[ch], self.max_time[ch], self.min_time[ch], self.sum_sq[ch]) = (hi, lo, t_hi, t_lo, s);
+            m
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let from = 0;
+        for ch in from..n {
+            let folded = if n == 1 { fold_channel(|r| rows[r], times, state(self, ch)) } else { fold_channel(|r| rows[r * n + ch], times, state(self, ch)) };
+            (self.max[ch], self.min[ch], self.max_time[ch], self.min_time[ch], self.sum_sq[ch]) = folded;
         }
-        self.count += times.len();
+        self.count += k;
     }
 
     /// Channels `range` as reducers of their own (the same values and step count).
@@ -187,6 +208,98 @@ impl Extremes {
     pub fn peak_abs(&self) -> Vec<f64> {
         self.peak().iter().map(|p| p.abs()).collect()
     }
+}
+
+/// [`fold_channel`] for channels `ch` and `ch + 1` of rows of `n` (two lanes, SSE2): per lane
+/// the sum of squares in row order, the largest and smallest value (`maxpd`/`minpd` are
+/// `x > max ? x : max`, `x < min ? x : min`) and the row where each was first reached, then
+/// the bounds moved as there. `None` for a channel with a NaN (its sum of squares is NaN):
+/// it takes the per-step rule.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[allow(clippy::type_complexity)]
+fn fold_pair(rows: &[f64], n: usize, ch: usize, times: &[f64], state: [(f64, f64, f64, f64, f64); 2]) -> [Option<(f64, f64, f64, f64, f64)>; 2] {
+    use std::arch::x86_64::{
+        _mm_add_pd, _mm_and_pd, _mm_andnot_pd, _mm_cmplt_pd, _mm_loadu_pd, _mm_max_pd, _mm_min_pd, _mm_mul_pd, _mm_or_pd, _mm_set1_pd, _mm_setr_pd, _mm_setzero_pd,
+        _mm_storeu_pd,
+    };
+    let k = times.len();
+    assert!(ch + 2 <= n && rows.len() >= k * n);
+    let (mut s, mut top, mut bottom, mut at_top, mut at_bottom) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+    // SAFETY: SSE2 is part of x86_64; row `r < k` reads entries `r n + ch` and `r n + ch + 1`,
+    // below `k n <= rows.len()` (asserted); the stores write two f64 into each array.
+    unsafe {
+        let mut sv = _mm_setr_pd(state[0].4, state[1].4);
+        let (mut tv, mut bv) = (_mm_set1_pd(f64::NEG_INFINITY), _mm_set1_pd(f64::INFINITY));
+        let (mut it, mut ib, mut rv, one) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_set1_pd(1.0));
+        let p = rows.as_ptr().add(ch);
+        for r in 0..k {
+            let x = _mm_loadu_pd(p.add(r * n));
+            sv = _mm_add_pd(sv, _mm_mul_pd(x, x));
+            let up = _mm_cmplt_pd(tv, x);
+            tv = _mm_max_pd(x, tv);
+            it = _mm_or_pd(_mm_and_pd(up, rv), _mm_andnot_pd(up, it));
+            let down = _mm_cmplt_pd(x, bv);
+            bv = _mm_min_pd(x, bv);
+            ib = _mm_or_pd(_mm_and_pd(down, rv), _mm_andnot_pd(down, ib));
+            rv = _mm_add_pd(rv, one);
+        }
+        for (a, v) in [(&mut s, sv), (&mut top, tv), (&mut bottom, bv), (&mut at_top, it), (&mut at_bottom, ib)] {
+            _mm_storeu_pd(a.as_mut_ptr(), v);
+        }
+    }
+    std::array::from_fn(|l| {
+        let (mut hi, mut lo, mut t_hi, mut t_lo, _) = state[l];
+        if s[l].is_nan() {
+            return None;
+        }
+        // (Row indices are exact in f64.)
+        if k > 0 && !(hi >= top[l]) {
+            (hi, t_hi) = (top[l], times[at_top[l] as usize]);
+        }
+        if k > 0 && !(lo <= bottom[l]) {
+            (lo, t_lo) = (bottom[l], times[at_bottom[l] as usize]);
+        }
+        Some((hi, lo, t_hi, t_lo, s[l]))
+    })
+}
+
+/// [`Extremes::fold_rows`] for one channel: its values `x(r)` at `times[r]` folded into its
+/// state (max, min, their times, sum of squares).
+#[inline(always)]
+fn fold_channel(x: impl Fn(usize) -> f64, times: &[f64], state: (f64, f64, f64, f64, f64)) -> (f64, f64, f64, f64, f64) {
+    let k = times.len();
+    let (mut hi, mut lo, mut t_hi, mut t_lo, s0) = state;
+    let (mut s, mut top, mut bottom) = (s0, f64::NEG_INFINITY, f64::INFINITY);
+    for r in 0..k {
+        let v = x(r);
+        s += v * v;
+        top = if v > top { v } else { top };
+        bottom = if v < bottom { v } else { bottom };
+    }
+    if s.is_nan() {
+        // A NaN (now or before): the per-step rule, value by value.
+        s = s0;
+        for (r, &t) in times.iter().enumerate() {
+            let v = x(r);
+            bounds(&mut hi, &mut lo, &mut t_hi, &mut t_lo, t, v);
+            s += v * v;
+        }
+        return (hi, lo, t_hi, t_lo, s);
+    }
+    if k > 0 {
+        // A bound moves when the column's extreme passes it (a NaN bound: before the first
+        // step, any value does): to the first value equal to that extreme.
+        if !(hi >= top) {
+            let r = (0..k).position(|r| x(r) == top).unwrap_or(0);
+            (hi, t_hi) = (x(r), times[r]);
+        }
+        if !(lo <= bottom) {
+            let r = (0..k).position(|r| x(r) == bottom).unwrap_or(0);
+            (lo, t_lo) = (x(r), times[r]);
+        }
+    }
+    (hi, lo, t_hi, t_lo, s)
 }
 
 /// [`Extremes::update`]'s rule for the maximum and the minimum of one channel and the times
@@ -347,6 +460,24 @@ mod tests {
                 from = to;
             }
             assert_eq!(a, b, "{cuts:?}");
+        }
+        // One channel (a contiguous column), each of the rows' columns and a few more.
+        let mut columns: Vec<Vec<f64>> = (0..5).map(|c| rows.iter().map(|r| r[c]).collect()).collect();
+        columns.push(vec![f64::NEG_INFINITY; 4]);
+        columns.push(vec![f64::INFINITY, -0.0, 0.0, f64::NEG_INFINITY]);
+        columns.push(vec![0.0, -0.0, -0.0, 0.0]);
+        for col in &columns {
+            let t = &times[..col.len()];
+            let mut a = Extremes::new(1);
+            for (&x, &ti) in col.iter().zip(t) {
+                a.update_row(ti, &[x]);
+            }
+            for cut in [0, 1, col.len() / 2] {
+                let mut b = Extremes::new(1);
+                b.fold_rows(&t[..cut], &col[..cut]);
+                b.fold_rows(&t[cut..], &col[cut..]);
+                assert_eq!(bits(&a), bits(&b), "{col:?}, cut {cut}");
+            }
         }
         // No channels: nothing, not even the count.
         let mut e = Extremes::new(0);

@@ -60,6 +60,25 @@ fn pair_dot(sh: &ShapeVec, pairs: &[[f64; 2]]) -> [f64; 2] {
     }
 }
 
+/// `dst.copy_from_slice(src)` with the short rows of a step (a vehicle's DOFs, the output
+/// positions) as fixed-size copies: `copy_from_slice` calls `memcpy`, whose call and set-up
+/// cost more than a few stores.
+#[inline(always)]
+fn copy_row(dst: &mut [f64], src: &[f64]) {
+    macro_rules! fixed {
+        ($($n:literal)*) => {
+            match src.len() {
+                $($n => {
+                    let (d, s): (&mut [f64; $n], &[f64; $n]) = (dst.try_into().expect("equal lengths"), src.try_into().expect("equal lengths"));
+                    *d = *s;
+                })*
+                _ => dst.copy_from_slice(src),
+            }
+        };
+    }
+    fixed!(1 2 3 4 5 6 7 8);
+}
+
 /// No history kept on a step.
 const NONE_KEPT: [bool; 15] = [false; 15];
 
@@ -131,7 +150,7 @@ impl Recorder<'_> {
                 let vh = &mut o.vehicles[i];
                 for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().zip([v.displacement(), v.velocity(), v.acceleration()]).zip([h[11], h[12], h[13]]) {
                     if kept {
-                        history[r * n..(r + 1) * n].copy_from_slice(x);
+                        copy_row(&mut history[r * n..(r + 1) * n], x);
                     }
                 }
             }
@@ -139,7 +158,7 @@ impl Recorder<'_> {
         for &(k, q, off) in &self.online_vehicles {
             let v = &vehicles[self.req.vehicles[k]];
             let x = [v.displacement(), v.velocity(), v.acceleration()][q];
-            self.online_row[off..off + x.len()].copy_from_slice(x);
+            copy_row(&mut self.online_row[off..off + x.len()], x);
         }
         let (y, yd, ydd) = match st.carrier() {
             Some(c) => (c.displacement(), c.velocity(), c.acceleration()),
@@ -239,27 +258,27 @@ impl Recorder<'_> {
                 let at = r * n_p..(r + 1) * n_p;
                 let src = |q: usize| &pv[q * n_p..(q + 1) * n_p];
                 if h[4] {
-                    o.displacement[at.clone()].copy_from_slice(src(0));
+                    copy_row(&mut o.displacement[at.clone()], src(0));
                 }
                 if h[5] {
-                    o.velocity[at.clone()].copy_from_slice(src(1));
+                    copy_row(&mut o.velocity[at.clone()], src(1));
                 }
                 if h[6] {
-                    o.acceleration[at.clone()].copy_from_slice(src(2));
+                    copy_row(&mut o.acceleration[at.clone()], src(2));
                 }
                 if h[7] {
-                    o.bending_moment[at.clone()].copy_from_slice(src(3));
+                    copy_row(&mut o.bending_moment[at.clone()], src(3));
                 }
                 if h[8] {
-                    o.static_displacement[at.clone()].copy_from_slice(src(4));
+                    copy_row(&mut o.static_displacement[at.clone()], src(4));
                 }
                 if h[9] {
-                    o.static_bending_moment[at].copy_from_slice(src(5));
+                    copy_row(&mut o.static_bending_moment[at.clone()], src(5));
                 }
             }
             if !self.online_positions_in_row {
                 for &(q, off) in &self.online_positions {
-                    self.online_row[off..off + n_p].copy_from_slice(&self.position_values[q * n_p..(q + 1) * n_p]);
+                    copy_row(&mut self.online_row[off..off + n_p], &self.position_values[q * n_p..(q + 1) * n_p]);
                 }
             }
         }
