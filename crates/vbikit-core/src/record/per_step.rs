@@ -102,43 +102,37 @@ impl Recorder<'_> {
         if keep {
             o.time[r] = t;
         }
-        // The wheel columns: the recorded vehicles' wheels, in order (`record/select.rs`).
+        // The wheel columns: the recorded vehicles' wheels, in order (`record/select.rs`);
+        // one pass a wheel for its reduced force, its contact-loss flag and its histories.
         {
-            fn row(v: &mut [f64], kept: bool, r: usize, n: usize) -> &mut [f64] {
-                if kept {
-                    &mut v[r * n..(r + 1) * n]
-                } else {
-                    &mut []
-                }
-            }
-            let (cf, xw, rw, ww) =
-                (row(&mut o.contact_force, h[0], r, n_w), row(&mut o.wheel_position, h[1], r, n_w), row(&mut o.road_input, h[2], r, n_w), row(&mut o.deflection_under_wheel, h[3], r, n_w));
             let forces = if self.online_wheels { &mut self.online_row[..n_w] } else { &mut self.wheel_values[..n_w] };
             let (lost, first_loss) = (&mut o.contact_lost[..n_w], &mut o.first_loss_time[..n_w]);
+            let any_kept = h[0] || h[1] || h[2] || h[3];
+            let at = r * n_w;
             let mut col = 0;
             for &(a, b) in &self.wheel_ranges {
-                let wheels = &st.wheels[a..b];
-                let cols = col..col + (b - a);
-                for (((w, f), l), fl) in wheels.iter().zip(&mut forces[cols.clone()]).zip(&mut lost[cols.clone()]).zip(&mut first_loss[cols.clone()]) {
-                    *f = w.contact_force;
-                    if (w.contact_force < 0.0 || w.separated) && !*l {
-                        *l = true;
-                        *fl = t;
+                for w in &st.wheels[a..b] {
+                    forces[col] = w.contact_force;
+                    if (w.contact_force < 0.0 || w.separated) && !lost[col] {
+                        lost[col] = true;
+                        first_loss[col] = t;
                     }
+                    if any_kept {
+                        if h[0] {
+                            o.contact_force[at + col] = w.contact_force;
+                        }
+                        if h[1] {
+                            o.wheel_position[at + col] = w.x;
+                        }
+                        if h[2] {
+                            o.road_input[at + col] = w.r;
+                        }
+                        if h[3] {
+                            o.deflection_under_wheel[at + col] = w.w;
+                        }
+                    }
+                    col += 1;
                 }
-                if h[0] {
-                    cf[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.contact_force);
-                }
-                if h[1] {
-                    xw[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.x);
-                }
-                if h[2] {
-                    rw[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.r);
-                }
-                if h[3] {
-                    ww[cols.clone()].iter_mut().zip(wheels).for_each(|(d, w)| *d = w.w);
-                }
-                col = cols.end;
             }
         }
         let vehicles = st.vehicles();
@@ -253,27 +247,21 @@ impl Recorder<'_> {
                 }
             }
             if keep {
-                // One `if` a quantity (a loop over the six histories cost 35 instructions a
-                // push in its index and bounds arithmetic).
-                let at = r * n_p..(r + 1) * n_p;
-                let src = |q: usize| &pv[q * n_p..(q + 1) * n_p];
-                if h[4] {
-                    copy_row(&mut o.displacement[at.clone()], src(0));
-                }
-                if h[5] {
-                    copy_row(&mut o.velocity[at.clone()], src(1));
-                }
-                if h[6] {
-                    copy_row(&mut o.acceleration[at.clone()], src(2));
-                }
-                if h[7] {
-                    copy_row(&mut o.bending_moment[at.clone()], src(3));
-                }
-                if h[8] {
-                    copy_row(&mut o.static_displacement[at.clone()], src(4));
-                }
-                if h[9] {
-                    copy_row(&mut o.static_bending_moment[at.clone()], src(5));
+                // The six histories' rows (by index: `record/per_step.rs` module doc).
+                let kept = [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment];
+                if n_p == 1 {
+                    // One position: a store a quantity.
+                    for ((history, &x), &kept) in kept.into_iter().zip(&pv[..6]).zip(&h[4..10]) {
+                        if kept {
+                            history[r] = x;
+                        }
+                    }
+                } else {
+                    for (q, (history, &kept)) in kept.into_iter().zip(&h[4..10]).enumerate() {
+                        if kept {
+                            copy_row(&mut history[r * n_p..(r + 1) * n_p], &pv[q * n_p..(q + 1) * n_p]);
+                        }
+                    }
                 }
             }
             if !self.online_positions_in_row {
