@@ -517,8 +517,9 @@ impl<'a> Recorder<'a> {
             }
         }
         // Every position quantity online, right after the wheels: computed into the row.
-        let online_positions_in_row =
-            n_p > 0 && online_positions.len() == 6 && online_positions.iter().enumerate().all(|(k, &(_, off))| off == (if online_wheels { n_wheels } else { 0 }) + k * n_p);
+        let online_positions_in_row = n_p > 0
+            && online_positions.len() == 6
+            && online_positions.iter().enumerate().all(|(k, &(_, off))| off == (if online_wheels { n_wheels } else { 0 }) + k * n_p);
         let kept = if req.any_history() { req.histories } else { [false; 15] };
         Ok(Recorder {
             structure,

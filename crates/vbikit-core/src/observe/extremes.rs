@@ -220,8 +220,8 @@ impl Extremes {
 #[allow(clippy::type_complexity)]
 fn fold_pair(rows: &[f64], n: usize, ch: usize, times: &[f64], state: [(f64, f64, f64, f64, f64); 2]) -> [Option<(f64, f64, f64, f64, f64)>; 2] {
     use std::arch::x86_64::{
-        _mm_add_pd, _mm_and_pd, _mm_andnot_pd, _mm_cmplt_pd, _mm_loadu_pd, _mm_max_pd, _mm_min_pd, _mm_mul_pd, _mm_or_pd, _mm_set1_pd, _mm_setr_pd, _mm_setzero_pd,
-        _mm_storeu_pd,
+        _mm_add_pd, _mm_and_pd, _mm_andnot_pd, _mm_cmplt_pd, _mm_loadu_pd, _mm_max_pd, _mm_min_pd, _mm_mul_pd, _mm_or_pd, _mm_set1_pd, _mm_setr_pd,
+        _mm_setzero_pd, _mm_storeu_pd,
     };
     let k = times.len();
     assert!(ch + 2 <= n && rows.len() >= k * n);

@@ -142,7 +142,11 @@ impl Recorder<'_> {
                 let v = &vehicles[i];
                 let n = v.n_dof();
                 let vh = &mut o.vehicles[i];
-                for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().zip([v.displacement(), v.velocity(), v.acceleration()]).zip([h[11], h[12], h[13]]) {
+                for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration]
+                    .into_iter()
+                    .zip([v.displacement(), v.velocity(), v.acceleration()])
+                    .zip([h[11], h[12], h[13]])
+                {
                     if kept {
                         copy_row(&mut history[r * n..(r + 1) * n], x);
                     }
@@ -248,7 +252,14 @@ impl Recorder<'_> {
             }
             if keep {
                 // The six histories' rows (by index: `record/per_step.rs` module doc).
-                let kept = [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment];
+                let kept = [
+                    &mut o.displacement,
+                    &mut o.velocity,
+                    &mut o.acceleration,
+                    &mut o.bending_moment,
+                    &mut o.static_displacement,
+                    &mut o.static_bending_moment,
+                ];
                 if n_p == 1 {
                     // One position: a store a quantity.
                     for ((history, &x), &kept) in kept.into_iter().zip(&pv[..6]).zip(&h[4..10]) {
@@ -348,9 +359,10 @@ impl Recorder<'_> {
                 v.resize(cap * n_w, 0.0);
             }
         }
-        for (q, v) in [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
-            .into_iter()
-            .enumerate()
+        for (q, v) in
+            [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
+                .into_iter()
+                .enumerate()
         {
             if h[4 + q] {
                 v.resize(cap * n_p, 0.0);
@@ -382,9 +394,10 @@ impl Recorder<'_> {
                 v.truncate(rows * n_w);
             }
         }
-        for (q, v) in [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
-            .into_iter()
-            .enumerate()
+        for (q, v) in
+            [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
+                .into_iter()
+                .enumerate()
         {
             if h[4 + q] {
                 v.truncate(rows * n_p);

@@ -60,13 +60,9 @@ pub(crate) fn reduce_histories(o: &mut SimulationResult) {
 /// `name.max`, `.min`, `.peak`, `.peak_time`, `.rms` of one group of channels.
 pub(super) fn push_extremes(out: &mut Vec<NamedArray>, name: &str, dim: &'static str, unit: &str, e: &Extremes) {
     let n = e.n_channels();
-    for (suffix, unit, values) in [
-        ("max", unit, e.max.clone()),
-        ("min", unit, e.min.clone()),
-        ("peak", unit, e.peak()),
-        ("peak_time", "s", e.peak_time()),
-        ("rms", unit, e.rms()),
-    ] {
+    for (suffix, unit, values) in
+        [("max", unit, e.max.clone()), ("min", unit, e.min.clone()), ("peak", unit, e.peak()), ("peak_time", "s", e.peak_time()), ("rms", unit, e.rms())]
+    {
         out.push(NamedArray::f64(format!("{name}.{suffix}"), &[dim], unit, values, &[n]));
     }
 }
