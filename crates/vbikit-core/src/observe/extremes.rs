@@ -394,6 +394,11 @@ mod tests {
         [e.max.clone(), e.min.clone(), e.peak(), e.peak_time(), e.sum_sq.clone()].map(|v| v.iter().map(|x| x.to_bits()).collect())
     }
 
+    /// Every field's bits (NaN equal to itself) and the count.
+    fn all_bits(e: &Extremes) -> (Vec<Vec<u64>>, usize) {
+        ([&e.max, &e.min, &e.max_time, &e.min_time, &e.sum_sq].iter().map(|v| v.iter().map(|x| x.to_bits()).collect()).collect(), e.count)
+    }
+
     fn reference_bits(r: &PerStep) -> [Vec<u64>; 5] {
         std::array::from_fn(|k| r.0.iter().map(|c| c[k].to_bits()).collect())
     }
@@ -434,12 +439,12 @@ mod tests {
             assert_eq!(bits(&a), reference_bits(&r), "step {k}");
             assert_eq!(bits(&b), reference_bits(&r), "step {k}");
         }
-        assert_eq!(a, b);
+        assert_eq!(all_bits(&a), all_bits(&b));
         // Channels taken out and put back give the same reducers.
         let mut c = Extremes::new(5);
         c.set_channels(0, &b.channels(0..2));
         c.set_channels(2, &b.channels(2..5));
-        assert_eq!(c, b);
+        assert_eq!(all_bits(&c), all_bits(&b));
     }
 
     #[test]
@@ -459,7 +464,7 @@ mod tests {
                 b.fold_rows(&times[from..to], &flat[5 * from..5 * to]);
                 from = to;
             }
-            assert_eq!(a, b, "{cuts:?}");
+            assert_eq!(all_bits(&a), all_bits(&b), "{cuts:?}");
         }
         // One channel (a contiguous column), each of the rows' columns and a few more.
         let mut columns: Vec<Vec<f64>> = (0..5).map(|c| rows.iter().map(|r| r[c]).collect()).collect();
