@@ -238,10 +238,8 @@ pub struct Recorder<'a> {
     /// copied from `position_values`: (quantity, offset in the row).
     online_positions_in_row: bool,
     online_positions: Vec<(usize, usize)>,
-    /// Per recorded vehicle: its index and the row offsets of its online quantities
-    /// (displacement, velocity, acceleration); whether any is online.
-    online_vehicles: Vec<(usize, [Option<usize>; 3])>,
-    online_vehicle_any: bool,
+    /// (recorded vehicle's index, quantity, offset in the row) of the online vehicle groups.
+    online_vehicles: Vec<(usize, usize, usize)>,
     /// The quantities of [`POSITION_QUANTITIES`] reduced (asked for, or needed by the DAF).
     position_reduced: Vec<usize>,
     /// Per quantity: computed on every step (reduced), not only on the kept ones.
@@ -512,13 +510,12 @@ impl<'a> Recorder<'a> {
         }
         let mut online_vehicles = Vec::new();
         for (k, &i) in req.vehicles.iter().enumerate() {
-            let mut online = [None; 3];
             for q in (0..3).filter(|&q| req.vehicle(q)) {
-                online[q] = group(reduced::Source::Vehicle(k, q), vehicles[i].n_dof(), req.vehicle_history(q));
+                if let Some(off) = group(reduced::Source::Vehicle(k, q), vehicles[i].n_dof(), req.vehicle_history(q)) {
+                    online_vehicles.push((k, q, off));
+                }
             }
-            online_vehicles.push((i, online));
         }
-        let online_vehicle_any = online_vehicles.iter().any(|v| v.1.iter().any(Option::is_some));
         // Every position quantity online, right after the wheels: computed into the row.
         let online_positions_in_row = n_p > 0
             && online_positions.len() == 6
@@ -536,7 +533,6 @@ impl<'a> Recorder<'a> {
             online_positions_in_row,
             online_positions,
             online_vehicles,
-            online_vehicle_any,
             groups,
             position_reduced,
             position_needed,

@@ -49,9 +49,6 @@ pub(super) struct ModalReadout {
     lead: Vec<f64>,
     /// Per mode, the largest `|Phi|` over the nodes.
     cmax: Vec<f64>,
-    /// Per node of the walk: the output position whose displacement row is the node's row,
-    /// bit for bit (its w is then the position's, from the positions' pass).
-    walk_position: Vec<Option<usize>>,
 }
 
 use crate::linalg::lanes::{abs_weighted_sum, dot};
@@ -79,11 +76,7 @@ impl ModalReadout {
         for (r, &i) in walk.iter().enumerate() {
             lead[LEAD * r..LEAD * r + lead_n].copy_from_slice(&node_rows[i * n..i * n + lead_n]);
         }
-        let disp = rows(disp);
-        let same = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-        let walk_position =
-            walk.iter().map(|&i| (0..disp.len() / n.max(1)).find(|&p| same(&disp[p * n..(p + 1) * n], &node_rows[i * n..(i + 1) * n]))).collect();
-        ModalReadout { n, disp, moment: rows(moment), nodes: node_rows, walk, walk_a0, lead, cmax, walk_position }
+        ModalReadout { n, disp: rows(disp), moment: rows(moment), nodes: node_rows, walk, walk_a0, lead, cmax }
     }
 
     /// The displacement, velocity and acceleration and the bending moment at the `n_p` output
@@ -127,14 +120,12 @@ impl ModalReadout {
         if peak_abs < 0.0 || self.n == 0 {
             return self.scan_all(&y[..self.n], peak_abs);
         }
-        self.scan_with_tail(y, peak_abs, self.tail(y), None)
+        self.scan_with_tail(y, peak_abs, self.tail(y))
     }
 
     /// [`ModalReadout::scan`] with its tail already summed
-    /// ([`ModalReadout::positions_and_tail`]), and the output positions' displacements of
-    /// that pass, if at hand: a node whose row is a position's takes its w from there (the
-    /// same sum, bit for bit).
-    pub(super) fn scan_with_tail(&self, y: &[f64], peak_abs: f64, tail: f64, positions: Option<&[f64]>) -> Option<(usize, f64)> {
+    /// ([`ModalReadout::positions_and_tail`]).
+    pub(super) fn scan_with_tail(&self, y: &[f64], peak_abs: f64, tail: f64) -> Option<(usize, f64)> {
         let n = self.n;
         let y = &y[..n];
         if peak_abs < 0.0 || n == 0 {
@@ -165,10 +156,7 @@ impl ModalReadout {
                 part += c * q;
             }
             if part.abs() + tail + margin > peak_abs {
-                let w = match (self.walk_position[r], positions) {
-                    (Some(p), Some(pw)) => pw[p],
-                    _ => dot(&self.nodes[i * n..(i + 1) * n], y),
-                };
+                let w = dot(&self.nodes[i * n..(i + 1) * n], y);
                 // The largest |w| above the old peak, the first node among equal ones.
                 if w.abs() > best_abs || (w.abs() == best_abs && best.is_some_and(|(b, _)| i < b)) {
                     best_abs = w.abs();
@@ -354,19 +342,15 @@ mod tests {
         for (r, &i) in walk.iter().enumerate() {
             lead[LEAD * r..LEAD * r + lead_n].copy_from_slice(&nodes[i * n..i * n + lead_n]);
         }
-        let walk_position = vec![None; walk.len()];
-        ModalReadout { n, disp: vec![], moment: vec![], nodes, walk, walk_a0, lead, cmax, walk_position }
+        ModalReadout { n, disp: vec![], moment: vec![], nodes, walk, walk_a0, lead, cmax }
     }
 
     #[test]
     fn the_bounded_scan_equals_the_scan_of_every_node() {
         for n in [1usize, 3, 4, 6, 9] {
             let r = readout(n);
-            let mut r6 = readout(n);
-            r6.disp = r6.nodes[6 * n..7 * n].to_vec();
-            r6.walk_position = r6.walk.iter().map(|&i| (i == 6).then_some(0)).collect();
-            let (mut peak_a, mut peak_b, mut peak_c) = (-1.0f64, -1.0f64, -1.0f64);
-            let (mut at_a, mut at_b, mut at_c) = (None, None, None);
+            let (mut peak_a, mut peak_b) = (-1.0f64, -1.0f64);
+            let (mut at_a, mut at_b) = (None, None);
             for step in 0..400 {
                 let t = step as f64 * 0.01;
                 // A growing, travelling deflection with high-mode content; exact symmetry on
@@ -385,17 +369,11 @@ mod tests {
                     peak_a = w.abs();
                     at_a = Some((i, w.to_bits(), step));
                 }
-                // The same with node 6 read as an output position's displacement.
-                if let Some((i, w)) = r6.scan_with_tail(&y, peak_c, r6.tail(&y), Some(&[dot(&r6.nodes[6 * n..7 * n], &y)])) {
-                    peak_c = w.abs();
-                    at_c = Some((i, w.to_bits(), step));
-                }
                 if let Some((i, w)) = r.scan_all(&y, peak_b) {
                     peak_b = w.abs();
                     at_b = Some((i, w.to_bits(), step));
                 }
                 assert_eq!(at_a, at_b, "n = {n}, step {step}");
-                assert_eq!(at_c, at_b, "n = {n}, step {step}");
             }
         }
     }

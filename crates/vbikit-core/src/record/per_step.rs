@@ -136,27 +136,27 @@ impl Recorder<'_> {
             }
         }
         let vehicles = st.vehicles();
-        // The recorded vehicles' kept histories and online reductions: one pass a vehicle.
-        let kept_vehicle = h[11] || h[12] || h[13];
-        if kept_vehicle || self.online_vehicle_any {
-            for &(i, online) in &self.online_vehicles {
+        // The recorded vehicles' kept histories, and the online reductions' values.
+        if h[11] || h[12] || h[13] {
+            for &i in &self.req.vehicles {
                 let v = &vehicles[i];
                 let n = v.n_dof();
-                let xs = [v.displacement(), v.velocity(), v.acceleration()];
-                if kept_vehicle {
-                    let vh = &mut o.vehicles[i];
-                    for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().zip(xs).zip([h[11], h[12], h[13]]) {
-                        if kept {
-                            copy_row(&mut history[r * n..(r + 1) * n], x);
-                        }
-                    }
-                }
-                for (x, off) in xs.into_iter().zip(online) {
-                    if let Some(off) = off {
-                        copy_row(&mut self.online_row[off..off + n], x);
+                let vh = &mut o.vehicles[i];
+                for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration]
+                    .into_iter()
+                    .zip([v.displacement(), v.velocity(), v.acceleration()])
+                    .zip([h[11], h[12], h[13]])
+                {
+                    if kept {
+                        copy_row(&mut history[r * n..(r + 1) * n], x);
                     }
                 }
             }
+        }
+        for &(k, q, off) in &self.online_vehicles {
+            let v = &vehicles[self.req.vehicles[k]];
+            let x = [v.displacement(), v.velocity(), v.acceleration()][q];
+            copy_row(&mut self.online_row[off..off + x.len()], x);
         }
         let (y, yd, ydd) = match st.carrier() {
             Some(c) => (c.displacement(), c.velocity(), c.acceleration()),
@@ -306,11 +306,7 @@ impl Recorder<'_> {
         if self.req.deck_peak() {
             if let Some(m) = self.modal.as_ref() {
                 let found = match scan_tail {
-                    Some(tail) => {
-                        let from = if self.online_wheels { n_w } else { 0 };
-                        let pw = if self.online_positions_in_row { &self.online_row[from..from + n_p] } else { &self.position_values[..n_p] };
-                        m.scan_with_tail(y, self.deck_peak_abs, tail, Some(pw))
-                    }
+                    Some(tail) => m.scan_with_tail(y, self.deck_peak_abs, tail),
                     None => m.scan(y, self.deck_peak_abs),
                 };
                 if let Some((node, w)) = found {
