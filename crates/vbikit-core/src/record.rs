@@ -571,11 +571,31 @@ impl<'a> Recorder<'a> {
 }
 
 /// Size a history written by index (`record/per_step.rs`) for `rows` rows of `width` values.
+/// The zeros come from the allocator's zeroed allocation (`calloc`), not a fill: memory fresh
+/// from the system is zero already, so a run's histories cost no `memset` (1.0 M
+/// instructions of the main job's 61 M, README_BENCH.md `step11`); every row is written
+/// before it is read, as before.
 fn presize(v: &mut Vec<f64>, rows: usize, width: usize) -> Result<()> {
-    let n = rows.saturating_mul(width);
-    reserve(v, n)?;
-    v.resize(n, 0.0);
+    *v = zeroed(rows.saturating_mul(width))?;
     Ok(())
+}
+
+/// `n` zeros in a vector of capacity `n`, or the out-of-memory error of [`reserve`].
+fn zeroed(n: usize) -> Result<Vec<f64>> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let oom = || CoreError::OutOfMemory { field: "outputs".into(), bytes: n.saturating_mul(std::mem::size_of::<f64>()) };
+    let layout = std::alloc::Layout::array::<f64>(n).map_err(|_| oom())?;
+    // SAFETY: `layout` has a non-zero size (n > 0).
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<f64>();
+    if ptr.is_null() {
+        return Err(oom());
+    }
+    // SAFETY: `ptr` was allocated by the global allocator with the layout of `n` f64 (a
+    // `Vec<f64>`'s own for capacity `n`), and all `n` values are initialised (all-zero bits
+    // are 0.0).
+    Ok(unsafe { Vec::from_raw_parts(ptr, n, n) })
 }
 
 // One step's recording (`Recorder::record`).
