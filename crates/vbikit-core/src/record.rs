@@ -104,6 +104,7 @@ impl RecordedCarrier for crate::track::carrier::GreensCarrier {
 }
 
 /// One vehicle's data for the energy terms.
+#[derive(Debug, Clone)]
 pub struct VehicleEnergyData {
     pub mass: DMatrix<f64>,
     pub stiffness: DMatrix<f64>,
@@ -210,7 +211,9 @@ const POSITION_QUANTITIES: [(&str, &str); 6] = [
     ("static_bending_moment", "N m"),
 ];
 
+#[derive(Clone)]
 pub struct Recorder<'a> {
+    /// The structure of the energy terms (`None` in a prepared model's set-up, [`Recorder::for_run`]).
     structure: Option<&'a dyn Structure>,
     every: usize,
     /// Some history is kept (`outputs.histories`; which ones: `req.histories`).
@@ -298,6 +301,80 @@ impl<'a> Recorder<'a> {
     pub fn new(
         spec: &SimulationSpec,
         structure: Option<&'a dyn Structure>,
+        node_x: &[f64],
+        vehicles: &[Vehicle],
+        n_steps: usize,
+        ev: Vec<VehicleEnergyData>,
+    ) -> Result<Self> {
+        let mut r = Recorder::set_up(spec, structure, node_x, vehicles, n_steps, ev)?;
+        r.structure = structure;
+        Ok(r)
+    }
+
+    /// A recorder for a run of `n_steps` steps on `structure` (the one this set-up was built
+    /// on) from a set-up built once ([`Recorder::set_up`], kept by a prepared model): a copy
+    /// with its histories sized for the run, the same recorder [`Recorder::new`] builds (its
+    /// functionals, influence vectors and reducers are the spec's, not the run's).
+    pub fn for_run(set_up: &Recorder<'static>, structure: Option<&'a dyn Structure>, n_steps: usize, ev: Vec<VehicleEnergyData>) -> Result<Self> {
+        let mut r: Recorder<'a> = set_up.clone();
+        debug_assert!(r.rows == 0 && r.prev_time == 0.0, "a set-up that has not recorded");
+        r.structure = structure;
+        r.ev = ev;
+        r.presize_histories(n_steps)?;
+        Ok(r)
+    }
+
+    /// Every history sized for a run of `n_steps` steps, as [`Recorder::set_up`] sizes them.
+    fn presize_histories(&mut self, n_steps: usize) -> Result<()> {
+        let n_t = if self.any_history { n_steps / self.history_every.max(1) + 1 } else { 0 };
+        let (n_w, n_p, h) = (self.n_wheels, self.positions.len(), self.kept);
+        let o = &mut self.out;
+        if h.contains(&true) {
+            presize(&mut o.time, n_t, 1)?;
+        }
+        for (k, v) in [&mut o.contact_force, &mut o.wheel_position, &mut o.road_input, &mut o.deflection_under_wheel].into_iter().enumerate() {
+            if h[k] {
+                presize(v, n_t, n_w)?;
+            }
+        }
+        for (q, v) in
+            [&mut o.displacement, &mut o.velocity, &mut o.acceleration, &mut o.bending_moment, &mut o.static_displacement, &mut o.static_bending_moment]
+                .into_iter()
+                .enumerate()
+        {
+            if h[4 + q] {
+                presize(v, n_t, n_p)?;
+            }
+        }
+        for &i in &self.req.vehicles {
+            let vh = &mut o.vehicles[i];
+            let n = vh.dof_names.len();
+            for (q, v) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration].into_iter().enumerate() {
+                if h[11 + q] {
+                    presize(v, n_t, n)?;
+                }
+            }
+        }
+        if h[10] && !self.twist_fn.is_empty() {
+            o.twist = Vec::new();
+            reserve(&mut o.twist, n_t.saturating_mul(n_p))?;
+        }
+        if self.energy_on {
+            o.energy = Vec::new();
+            reserve(&mut o.energy, n_t.saturating_mul(ENERGY_TERMS.len()))?;
+        }
+        self.rows_cap = n_t;
+        Ok(())
+    }
+}
+
+impl Recorder<'static> {
+    /// The recorder of a run of `n_steps` steps, built on `structure` but holding none (the
+    /// energy terms' structure is given by [`Recorder::new`] or [`Recorder::for_run`]): a
+    /// prepared model builds it once, to validate the outputs, and each run copies it.
+    pub fn set_up(
+        spec: &SimulationSpec,
+        structure: Option<&dyn Structure>,
         node_x: &[f64],
         vehicles: &[Vehicle],
         n_steps: usize,
@@ -522,7 +599,7 @@ impl<'a> Recorder<'a> {
             && online_positions.iter().enumerate().all(|(k, &(_, off))| off == (if online_wheels { n_wheels } else { 0 }) + k * n_p);
         let kept = if req.any_history() { req.histories } else { [false; 15] };
         Ok(Recorder {
-            structure,
+            structure: None,
             every: o.every,
             any_history: req.any_history(),
             history_every: o.history_every,
@@ -604,3 +681,21 @@ mod per_step;
 mod reduced;
 // The deck-peak scan, the energy terms and the end of a run.
 mod finish;
+
+#[cfg(test)]
+mod presize_tests {
+    use super::*;
+
+    #[test]
+    fn a_presized_history_is_zeros_of_its_size() {
+        for (rows, width) in [(0, 3), (5, 0), (1, 1), (10_351, 2), (70_000, 4)] {
+            let mut v = vec![1.0; 7];
+            presize(&mut v, rows, width).expect("allocated");
+            assert_eq!(v.len(), rows * width);
+            assert!(v.capacity() >= rows * width);
+            assert!(v.iter().all(|x| x.to_bits() == 0), "{rows} x {width}");
+        }
+        let mut v = Vec::new();
+        assert!(matches!(presize(&mut v, usize::MAX / 4, 4), Err(CoreError::OutOfMemory { .. })));
+    }
+}

@@ -120,6 +120,9 @@ pub struct PreparedModel {
     /// All modes of an FE deck when its runs take the spectral structure step
     /// (`structure::spectral_carrier::use_spectral`), for in-memory and streamed runs alike.
     pub(crate) spectral: Option<std::sync::Arc<crate::structure::SpectralModes>>,
+    /// The recorder's set-up (functionals, influence vectors, reducers), built once when the
+    /// outputs are validated; each bridge run copies it (`Recorder::for_run`).
+    pub(crate) recorder: Option<Recorder<'static>>,
 }
 
 impl PreparedModel {
@@ -342,7 +345,7 @@ impl PreparedModel {
         if (track.is_some() || reference.is_some()) && semi.is_some() {
             return Err(CoreError::config("solver", "semi_analytical", "the semi-analytical solver runs bridges, not tracks: use solver = newmark"));
         }
-        let prepared = PreparedModel {
+        let mut prepared = PreparedModel {
             spec: spec.clone(),
             profile_specs,
             factored,
@@ -359,13 +362,15 @@ impl PreparedModel {
             track,
             reference,
             spectral,
+            recorder: None,
         };
         prepared.check_stability()?;
         // Everything a run builds from the spec is checked once here (vehicle equilibrium,
         // effective matrices, outputs), so that a run can only fail numerically.
         let (_, energy, _) = prepared.run_parts(&prepared.profiles)?;
         let structure = prepared.bridge.as_ref().map(|b| b.structure());
-        Recorder::new(spec, structure, &prepared.node_x, &prepared.vehicles, 0, energy)?;
+        let recorder = Recorder::set_up(spec, structure, &prepared.node_x, &prepared.vehicles, 0, energy)?;
+        prepared.recorder = Some(recorder);
         // A stop asked for in any stage is sticky: refuse to hand out a model built from
         // partial work (a loop that saw it may have stopped early without saying so).
         crate::interrupt::check()?;
@@ -562,7 +567,10 @@ impl PreparedModel {
         if let Some(c) = stepper.carrier_mut() {
             locate(c, &points);
         }
-        let mut recorder = Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy)?;
+        let mut recorder = match &self.recorder {
+            Some(r) => Recorder::for_run(r, structure, self.n_steps, energy)?,
+            None => Recorder::new(&self.spec, structure, &self.node_x, &self.vehicles, self.n_steps, energy)?,
+        };
         recorder.record(&stepper);
         let report_every = (self.n_steps / 200).max(1);
         let mut n = 0;
