@@ -1,97 +1,305 @@
-//! Two-lane f64 kernels (dot products, four-row dots, four-row combinations) for the spectral
-//! structure step's `O(n)` passes: the even and the odd entries are summed in separate lanes
-//! and the lanes added at the end, explicitly with SSE2 on x86_64 (always present there) and
-//! with the same operations in the same order elsewhere, so every target gives the same bits.
-//! (Left to the compiler, these reductions stayed scalar: the order of a float sum is fixed.)
+//! Four-lane f64 sums over the modes (dot products, four-row dots, the closing pass of the
+//! spectral step) and the element-wise kernels of the spectral structure step's `O(n)` passes.
+//!
+//! **The summation order (one rule for every modal sum).** A sum `sum_k t_k` over `n` terms
+//! is four partial sums: lane `j` (0..4) sums the terms `k = j mod 4` in increasing `k`,
+//! starting from `+0`, and the result is `(s0 + s2) + (s1 + s3)`. Every product is rounded
+//! on its own and then added (no FMA). The rule is the same on every target and in every
+//! form: AVX (one register of four lanes), SSE2 (two registers of two lanes, entries
+//! `4b, 4b+1` in the first and `4b+2, 4b+3` in the second) and the scalar lanes elsewhere;
+//! the `n mod 4` last entries go to their lanes one by one in every form. The forms are
+//! tested against each other bit for bit (AVX where the CPU has it), so a result does not
+//! depend on the CPU. Every sum of the same quantity uses this rule: the carrier's rows of
+//! `x0` in the closing pass and in `dots4`, the recorder's position sums and its node sums
+//! (`record/modal_readout.rs`), the deck-peak bound's tail.
+//!
+//! Why four lanes: with AVX a block of four modes is one multiply and one add a sum, where
+//! the former two-lane order needed two permutes and an extra add a pair of sums to keep
+//! it (and the registers to hold both halves). Why no FMA: FMA is not on every x86_64 CPU
+//! (nor part of its baseline), and its single rounding of `a b + c` cannot be reproduced
+//! with SSE2's separate multiply and add, so a fused form would give other bits on other
+//! machines. Four lanes without FMA is the widest order every x86_64 can compute exactly
+//! alike (SSE2 is part of x86_64). The combination `(s0 + s2) + (s1 + s3)` is what AVX forms
+//! cheapest (the high half added to the low half, then the two lanes).
+//!
+//! The element-wise kernels (`add_combination4`, `newmark_predict`, the correctors and
+//! predictors of `correct_predict`) have no order to choose: each entry's operations are the
+//! same in every form.
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::{
-    __m128d, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd, _mm_sub_pd,
+    __m128d, __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_storeu_pd,
+    _mm256_sub_pd, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_storeu_pd, _mm_sub_pd,
 };
 
+/// Four consecutive entries `4b..4b + 4` in one register form: the four lanes of the module
+/// doc. Every operation is lane by lane (no lane meets another before [`combine`]).
+///
+/// # Safety
+/// `load` and `store` need `k + 4 <= s.len()`; the methods of [`Avx`] need a CPU with AVX.
+pub(crate) trait Quad: Copy {
+    unsafe fn load(s: &[f64], k: usize) -> Self;
+    unsafe fn store(self, s: &mut [f64], k: usize);
+    unsafe fn splat(x: f64) -> Self;
+    unsafe fn add(self, o: Self) -> Self;
+    unsafe fn sub(self, o: Self) -> Self;
+    unsafe fn mul(self, o: Self) -> Self;
+    /// `|x|` lane by lane (the sign bit cleared: exact).
+    unsafe fn abs(self) -> Self;
+    unsafe fn lanes(self) -> [f64; 4];
+}
+
+/// The scalar lanes (targets without SSE2 or AVX code here; the reference of the tests).
+// (Built on x86_64 only by the tests, the reference the SSE2 and AVX forms are checked against.)
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+#[derive(Clone, Copy)]
+pub(crate) struct Scalar([f64; 4]);
+
+impl Quad for Scalar {
+    #[inline(always)]
+    unsafe fn load(s: &[f64], k: usize) -> Self {
+        Scalar([s[k], s[k + 1], s[k + 2], s[k + 3]])
+    }
+    #[inline(always)]
+    unsafe fn store(self, s: &mut [f64], k: usize) {
+        s[k..k + 4].copy_from_slice(&self.0);
+    }
+    #[inline(always)]
+    unsafe fn splat(x: f64) -> Self {
+        Scalar([x; 4])
+    }
+    #[inline(always)]
+    unsafe fn add(self, o: Self) -> Self {
+        Scalar([self.0[0] + o.0[0], self.0[1] + o.0[1], self.0[2] + o.0[2], self.0[3] + o.0[3]])
+    }
+    #[inline(always)]
+    unsafe fn sub(self, o: Self) -> Self {
+        Scalar([self.0[0] - o.0[0], self.0[1] - o.0[1], self.0[2] - o.0[2], self.0[3] - o.0[3]])
+    }
+    #[inline(always)]
+    unsafe fn mul(self, o: Self) -> Self {
+        Scalar([self.0[0] * o.0[0], self.0[1] * o.0[1], self.0[2] * o.0[2], self.0[3] * o.0[3]])
+    }
+    #[inline(always)]
+    unsafe fn abs(self) -> Self {
+        Scalar(self.0.map(f64::abs))
+    }
+    #[inline(always)]
+    unsafe fn lanes(self) -> [f64; 4] {
+        self.0
+    }
+}
+
+/// Two SSE2 registers: lanes 0, 1 and lanes 2, 3 (SSE2 is part of x86_64).
 #[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct Sse2(__m128d, __m128d);
+
+#[cfg(target_arch = "x86_64")]
+impl Quad for Sse2 {
+    #[inline(always)]
+    unsafe fn load(s: &[f64], k: usize) -> Self {
+        debug_assert!(k + 4 <= s.len());
+        // SAFETY: `k + 4 <= s.len()` (the trait's contract).
+        unsafe { Sse2(_mm_loadu_pd(s.as_ptr().add(k)), _mm_loadu_pd(s.as_ptr().add(k + 2))) }
+    }
+    #[inline(always)]
+    unsafe fn store(self, s: &mut [f64], k: usize) {
+        debug_assert!(k + 4 <= s.len());
+        // SAFETY: as `load`.
+        unsafe {
+            _mm_storeu_pd(s.as_mut_ptr().add(k), self.0);
+            _mm_storeu_pd(s.as_mut_ptr().add(k + 2), self.1);
+        }
+    }
+    #[inline(always)]
+    unsafe fn splat(x: f64) -> Self {
+        let v = _mm_set1_pd(x);
+        Sse2(v, v)
+    }
+    #[inline(always)]
+    unsafe fn add(self, o: Self) -> Self {
+        Sse2(_mm_add_pd(self.0, o.0), _mm_add_pd(self.1, o.1))
+    }
+    #[inline(always)]
+    unsafe fn sub(self, o: Self) -> Self {
+        Sse2(_mm_sub_pd(self.0, o.0), _mm_sub_pd(self.1, o.1))
+    }
+    #[inline(always)]
+    unsafe fn mul(self, o: Self) -> Self {
+        Sse2(_mm_mul_pd(self.0, o.0), _mm_mul_pd(self.1, o.1))
+    }
+    #[inline(always)]
+    unsafe fn abs(self) -> Self {
+        let mask = _mm_castsi128_pd(_mm_set1_epi64x(i64::MAX));
+        Sse2(_mm_and_pd(self.0, mask), _mm_and_pd(self.1, mask))
+    }
+    #[inline(always)]
+    unsafe fn lanes(self) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        // SAFETY: `out` holds four f64.
+        unsafe {
+            _mm_storeu_pd(out.as_mut_ptr(), self.0);
+            _mm_storeu_pd(out.as_mut_ptr().add(2), self.1);
+        }
+        out
+    }
+}
+
+/// One AVX register of four lanes (only where the CPU has AVX: run-time test at each entry).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+pub(crate) struct Avx(__m256d);
+
+#[cfg(target_arch = "x86_64")]
+impl Quad for Avx {
+    #[inline(always)]
+    unsafe fn load(s: &[f64], k: usize) -> Self {
+        debug_assert!(k + 4 <= s.len());
+        // SAFETY: `k + 4 <= s.len()` and AVX present (the trait's contract).
+        unsafe { Avx(_mm256_loadu_pd(s.as_ptr().add(k))) }
+    }
+    #[inline(always)]
+    unsafe fn store(self, s: &mut [f64], k: usize) {
+        debug_assert!(k + 4 <= s.len());
+        // SAFETY: as `load`.
+        unsafe { _mm256_storeu_pd(s.as_mut_ptr().add(k), self.0) }
+    }
+    #[inline(always)]
+    unsafe fn splat(x: f64) -> Self {
+        // SAFETY (these five): AVX present (the trait's contract).
+        unsafe { Avx(_mm256_set1_pd(x)) }
+    }
+    #[inline(always)]
+    unsafe fn add(self, o: Self) -> Self {
+        unsafe { Avx(_mm256_add_pd(self.0, o.0)) }
+    }
+    #[inline(always)]
+    unsafe fn sub(self, o: Self) -> Self {
+        unsafe { Avx(_mm256_sub_pd(self.0, o.0)) }
+    }
+    #[inline(always)]
+    unsafe fn mul(self, o: Self) -> Self {
+        unsafe { Avx(_mm256_mul_pd(self.0, o.0)) }
+    }
+    #[inline(always)]
+    unsafe fn abs(self) -> Self {
+        unsafe { Avx(_mm256_and_pd(self.0, _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX)))) }
+    }
+    #[inline(always)]
+    unsafe fn lanes(self) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        // SAFETY: `out` holds four f64; AVX present.
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+        out
+    }
+}
+
+/// The four lanes' sum: `(s0 + s2) + (s1 + s3)` (module doc).
 #[inline(always)]
-fn load(s: &[f64], k: usize) -> __m128d {
-    debug_assert!(k + 2 <= s.len());
-    // SAFETY: callers pass `k + 2 <= s.len()` (the loops below run over pairs below `n`).
-    unsafe { _mm_loadu_pd(s.as_ptr().add(k)) }
+pub(crate) fn combine(l: [f64; 4]) -> f64 {
+    (l[0] + l[2]) + (l[1] + l[3])
+}
+
+/// `[a_s . b_s]` for `S` pairs of slices over their first `n` entries, four lanes each.
+///
+/// # Safety
+/// Every slice holds at least `n` entries; `V` as [`Quad`].
+#[inline(always)]
+pub(crate) unsafe fn sums_with<V: Quad, const S: usize>(terms: [(&[f64], &[f64]); S], n: usize) -> [f64; S] {
+    let m4 = n - n % 4;
+    // SAFETY (loads): `k + 4 <= m4 <= n`; the caller's `V`.
+    let mut acc = [unsafe { V::splat(0.0) }; S];
+    for k in (0..m4).step_by(4) {
+        for s in 0..S {
+            acc[s] = unsafe { acc[s].add(V::load(terms[s].0, k).mul(V::load(terms[s].1, k))) };
+        }
+    }
+    let mut out = [0.0; S];
+    for s in 0..S {
+        let mut l = unsafe { acc[s].lanes() };
+        for k in m4..n {
+            l[k % 4] += terms[s].0[k] * terms[s].1[k];
+        }
+        out[s] = combine(l);
+    }
+    out
+}
+
+/// `sum_k c[k] |x[k]|` over the first `n` entries, four lanes.
+///
+/// # Safety
+/// As [`sums_with`].
+#[inline(always)]
+pub(crate) unsafe fn abs_sum_with<V: Quad>(c: &[f64], x: &[f64], n: usize) -> f64 {
+    let m4 = n - n % 4;
+    // SAFETY: as in `sums_with`.
+    let mut acc = unsafe { V::splat(0.0) };
+    for k in (0..m4).step_by(4) {
+        acc = unsafe { acc.add(V::load(c, k).mul(V::load(x, k).abs())) };
+    }
+    let mut l = unsafe { acc.lanes() };
+    for k in m4..n {
+        l[k % 4] += c[k] * x[k].abs();
+    }
+    combine(l)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn lanes(v: __m128d) -> [f64; 2] {
-    let mut out = [0.0; 2];
-    // SAFETY: `out` holds two f64.
-    unsafe { _mm_storeu_pd(out.as_mut_ptr(), v) };
-    out
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn sums_avx<const S: usize>(terms: [(&[f64], &[f64]); S], n: usize) -> [f64; S] {
+    // SAFETY: AVX present (the caller's test); the caller's bounds.
+    unsafe { sums_with::<Avx, S>(terms, n) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn abs_sum_avx(c: &[f64], x: &[f64], n: usize) -> f64 {
+    // SAFETY: as `sums_avx`.
+    unsafe { abs_sum_with::<Avx>(c, x, n) }
+}
+
+/// `[a_s . b_s]` over the first `b_s.len()` entries (each `a_s` at least as long, every
+/// `b_s` of the same length), in the form the CPU has (the same bits in every form).
+#[inline]
+pub fn sums<const S: usize>(terms: [(&[f64], &[f64]); S]) -> [f64; S] {
+    let n = if S == 0 { 0 } else { terms[0].1.len() };
+    let mut t = terms;
+    for (a, b) in t.iter_mut() {
+        (*a, *b) = (&a[..n], &b[..n]);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: AVX present; every slice holds `n` entries.
+        return unsafe { sums_avx(t, n) };
+    }
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of x86_64; every slice holds `n` entries.
+    return unsafe { sums_with::<Sse2, S>(t, n) };
+    #[cfg(not(target_arch = "x86_64"))]
+    // SAFETY: the scalar form; every slice holds `n` entries.
+    return unsafe { sums_with::<Scalar, S>(t, n) };
 }
 
 /// `[rows[r] . x]` for four rows (each at least `x.len()` long).
 #[inline]
 pub fn dots4(rows: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
-    let n = x.len();
-    let rows = [&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]];
-    let m = n - n % 2;
-    #[allow(unused_assignments)]
-    let mut acc = [[0.0f64; 2]; 4];
-    #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: SSE2 is part of x86_64; the loads stay below `m <= n`.
-        unsafe {
-            let (mut a0, mut a1, mut a2, mut a3) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
-            for k in (0..m).step_by(2) {
-                let xv = load(x, k);
-                a0 = _mm_add_pd(a0, _mm_mul_pd(load(rows[0], k), xv));
-                a1 = _mm_add_pd(a1, _mm_mul_pd(load(rows[1], k), xv));
-                a2 = _mm_add_pd(a2, _mm_mul_pd(load(rows[2], k), xv));
-                a3 = _mm_add_pd(a3, _mm_mul_pd(load(rows[3], k), xv));
-            }
-            acc = [lanes(a0), lanes(a1), lanes(a2), lanes(a3)];
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    for k in (0..m).step_by(2) {
-        for r in 0..4 {
-            acc[r][0] += rows[r][k] * x[k];
-            acc[r][1] += rows[r][k + 1] * x[k + 1];
-        }
-    }
-    if m < n {
-        for r in 0..4 {
-            acc[r][0] += rows[r][m] * x[m];
-        }
-    }
-    acc.map(|a| a[0] + a[1])
+    sums([(rows[0], x), (rows[1], x), (rows[2], x), (rows[3], x)])
 }
 
 /// `r . x` (`r` at least `x.len()` long).
 #[inline]
 pub fn dot(r: &[f64], x: &[f64]) -> f64 {
-    let n = x.len();
-    let r = &r[..n];
-    let m = n - n % 2;
-    #[allow(unused_assignments)]
-    let mut acc = [0.0f64; 2];
-    #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: as in `dots4`.
-        unsafe {
-            let mut a = _mm_setzero_pd();
-            for k in (0..m).step_by(2) {
-                a = _mm_add_pd(a, _mm_mul_pd(load(r, k), load(x, k)));
-            }
-            acc = lanes(a);
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    for k in (0..m).step_by(2) {
-        acc[0] += r[k] * x[k];
-        acc[1] += r[k + 1] * x[k + 1];
-    }
-    if m < n {
-        acc[0] += r[m] * x[m];
-    }
-    acc[0] + acc[1]
+    sums([(r, x)])[0]
+}
+
+/// `[r . y, r . yd, r . ydd]` in one pass over `r`.
+#[inline]
+pub fn dot3(r: &[f64], y: &[f64], yd: &[f64], ydd: &[f64]) -> [f64; 3] {
+    let n = y.len();
+    sums([(r, y), (r, &yd[..n]), (r, &ydd[..n])])
 }
 
 /// `sum_k c[k] |x[k]|` (`c` at least `x.len()` long).
@@ -99,67 +307,26 @@ pub fn dot(r: &[f64], x: &[f64]) -> f64 {
 pub fn abs_weighted_sum(c: &[f64], x: &[f64]) -> f64 {
     let n = x.len();
     let c = &c[..n];
-    let m = n - n % 2;
-    #[allow(unused_assignments)]
-    let mut acc = [0.0f64; 2];
     #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: as in `dots4`; the mask clears the sign bits (|x|, exactly).
-        unsafe {
-            let mask = _mm_castsi128_pd(_mm_set1_epi64x(i64::MAX));
-            let mut a = _mm_setzero_pd();
-            for k in (0..m).step_by(2) {
-                a = _mm_add_pd(a, _mm_mul_pd(load(c, k), _mm_and_pd(load(x, k), mask)));
-            }
-            acc = lanes(a);
-        }
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: AVX present; both slices hold `n` entries.
+        return unsafe { abs_sum_avx(c, x, n) };
     }
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of x86_64; both slices hold `n` entries.
+    return unsafe { abs_sum_with::<Sse2>(c, x, n) };
     #[cfg(not(target_arch = "x86_64"))]
-    for k in (0..m).step_by(2) {
-        acc[0] += c[k] * x[k].abs();
-        acc[1] += c[k + 1] * x[k + 1].abs();
-    }
-    if m < n {
-        acc[0] += c[m] * x[m].abs();
-    }
-    acc[0] + acc[1]
+    // SAFETY: as above.
+    return unsafe { abs_sum_with::<Scalar>(c, x, n) };
 }
 
-/// `[r . y, r . yd, r . ydd]` in one pass over `r`.
-#[inline]
-pub fn dot3(r: &[f64], y: &[f64], yd: &[f64], ydd: &[f64]) -> [f64; 3] {
-    let n = y.len();
-    let (r, yd, ydd) = (&r[..n], &yd[..n], &ydd[..n]);
-    let m = n - n % 2;
-    #[allow(unused_assignments)]
-    let mut acc = [[0.0f64; 2]; 3];
-    #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: as in `dots4`.
-        unsafe {
-            let (mut a0, mut a1, mut a2) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
-            for k in (0..m).step_by(2) {
-                let rv = load(r, k);
-                a0 = _mm_add_pd(a0, _mm_mul_pd(rv, load(y, k)));
-                a1 = _mm_add_pd(a1, _mm_mul_pd(rv, load(yd, k)));
-                a2 = _mm_add_pd(a2, _mm_mul_pd(rv, load(ydd, k)));
-            }
-            acc = [lanes(a0), lanes(a1), lanes(a2)];
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    for k in (0..m).step_by(2) {
-        for (a, v) in acc.iter_mut().zip([y, yd, ydd]) {
-            a[0] += r[k] * v[k];
-            a[1] += r[k + 1] * v[k + 1];
-        }
-    }
-    if m < n {
-        for (a, v) in acc.iter_mut().zip([y, yd, ydd]) {
-            a[0] += r[m] * v[m];
-        }
-    }
-    acc.map(|a| a[0] + a[1])
+/// Two entries `k, k + 1` in an SSE2 register (the element-wise kernels).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn load(s: &[f64], k: usize) -> __m128d {
+    debug_assert!(k + 2 <= s.len());
+    // SAFETY: callers pass `k + 2 <= s.len()` (the loops below run over pairs below `n`).
+    unsafe { _mm_loadu_pd(s.as_ptr().add(k)) }
 }
 
 /// `out[k] += c[0] rows[0][k] + c[1] rows[1][k] + c[2] rows[2][k] + c[3] rows[3][k]`.
@@ -231,6 +398,11 @@ pub struct StepCoefficients {
     pub cv: f64,
 }
 
+/// The modal vectors of [`correct_predict`]: `(d_inv, alpha, beta)`, the state `(q, qd, qdd)`
+/// and the predictors `(qp, vp, x0)`.
+pub(crate) type Coefficients<'a> = (&'a [f64], &'a [f64], &'a [f64]);
+pub(crate) type Vectors<'a> = (&'a mut [f64], &'a mut [f64], &'a mut [f64]);
+
 /// One pass over the modes of a diagonal system closing a step and opening the next, for `W`
 /// wheels on four rows each:
 ///
@@ -239,26 +411,26 @@ pub struct StepCoefficients {
 ///   `q = qp + kb a`, `qd = vp + kg a`, `qdd = a`;
 /// - the next step's predictors and free accelerations into `qp, vp, x0`, as
 ///   [`newmark_predict`] forms them from the new `q, qd, qdd`;
-/// - returned: `rows[w][r] . x0` with the new `x0`, as [`dots4`] sums them.
+/// - returned: `rows[w][r] . x0` with the new `x0`, as [`dots4`] sums them (four lanes).
 ///
 /// Every entry is the same operations in the same order as those separate passes (so the
-/// same bits); the SSE2 form reads each row once for both uses, the AVX form runs the
-/// entries three times (each loop's constants and pointers then fit the registers). Left to the compiler, the
-/// two-lane sums stayed scalar, hence SSE2 on x86_64 (the scalar lanes elsewhere).
+/// same bits). The entries run three times, four at a time (feedback and `a`; correctors and
+/// predictors; the row dots), so each loop's constants and base pointers stay in registers;
+/// the `n mod 4` last entries go through the same operations one by one.
 // Always inlined: out of line, its argument marshalling cost ~0.17 k instructions a step.
 #[inline(always)]
 pub fn correct_predict<const W: usize>(
     rows: [[&[f64]; 4]; W],
     c: [[f64; 4]; W],
     k: StepCoefficients,
-    (d_inv, alpha, beta): (&[f64], &[f64], &[f64]),
-    state: (&mut [f64], &mut [f64], &mut [f64]),
-    pred: (&mut [f64], &mut [f64], &mut [f64]),
+    coef: Coefficients,
+    state: Vectors,
+    pred: Vectors,
 ) -> [[f64; 4]; W] {
     let n = state.0.len();
     let (q, qd, qdd) = (state.0, &mut state.1[..n], &mut state.2[..n]);
     let (qp, vp, x0) = (&mut pred.0[..n], &mut pred.1[..n], &mut pred.2[..n]);
-    let (di, al, be) = (&d_inv[..n], &alpha[..n], &beta[..n]);
+    let (di, al, be) = (&coef.0[..n], &coef.1[..n], &coef.2[..n]);
     // Plain loops, not `[T; N]::map` (which stayed out of line: 0.44 k instructions a step).
     let mut rows = rows;
     for rw in rows.iter_mut() {
@@ -266,234 +438,156 @@ pub fn correct_predict<const W: usize>(
             *s = &s[..n];
         }
     }
-    let m = n - n % 2;
-    #[allow(unused_assignments)]
-    let mut acc = [[[0.0f64; 2]; 4]; W];
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: AVX is present (checked); the kernel's loads and stores stay below `m`.
-        acc = unsafe { correct_predict_avx(&rows, &c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m) };
-    } else {
-        // SAFETY: as below.
-        acc = unsafe { correct_predict_sse2(&rows, &c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), 0, m, [[_mm_setzero_pd(); 4]; W]) };
+        // SAFETY: AVX is present (checked); every slice holds `n` entries.
+        return unsafe { correct_predict_avx(&rows, &c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0)) };
     }
-    // The scalar lanes: entry `i` in lane `i % 2` (the odd last entry in lane 0, as the
-    // kernels above sum their tails).
-    let from = if cfg!(target_arch = "x86_64") { m } else { 0 };
-    for i in from..n {
-        let mut fb = 0.0;
-        for w in 0..W {
-            let (r, cw) = (&rows[w], &c[w]);
-            fb += cw[0] * r[0][i] + cw[1] * r[1][i] + cw[2] * r[2][i] + cw[3] * r[3][i];
-        }
-        let a = x0[i] - di[i] * fb;
-        (qdd[i], q[i], qd[i]) = (a, qp[i] + k.kb * a, vp[i] + k.kg * a);
-        qp[i] = q[i] + k.dt * qd[i] + k.cq * a;
-        vp[i] = qd[i] + k.cv * a;
-        x0[i] = al[i] * qp[i] + be[i] * vp[i];
-        for w in 0..W {
-            for r in 0..4 {
-                acc[w][r][i % 2] += rows[w][r][i] * x0[i];
-            }
-        }
-    }
-    let mut out = [[0.0; 4]; W];
-    for (o, a) in out.iter_mut().zip(&acc) {
-        for (o, a) in o.iter_mut().zip(a) {
-            *o = a[0] + a[1];
-        }
-    }
-    out
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of x86_64; every slice holds `n` entries.
+    return unsafe { correct_predict_with::<Sse2, W>(&rows, &c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0)) };
+    #[cfg(not(target_arch = "x86_64"))]
+    // SAFETY: the scalar form; every slice holds `n` entries.
+    return unsafe { correct_predict_with::<Scalar, W>(&rows, &c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0)) };
 }
 
-/// The two-lane (SSE2) body of [`correct_predict`] over the pairs of entries `from..m`,
-/// continuing the lane sums `av`; every slice holds at least `m` entries.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
-#[allow(clippy::type_complexity)]
-unsafe fn correct_predict_sse2<const W: usize>(
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn correct_predict_avx<const W: usize>(
     rows: &[[&[f64]; 4]; W],
     c: &[[f64; 4]; W],
     k: StepCoefficients,
-    (di, al, be): (&[f64], &[f64], &[f64]),
-    (q, qd, qdd): (&mut [f64], &mut [f64], &mut [f64]),
-    (qp, vp, x0): (&mut [f64], &mut [f64], &mut [f64]),
-    from: usize,
-    m: usize,
-    mut av: [[__m128d; 4]; W],
-) -> [[[f64; 2]; 4]; W] {
-    // SAFETY (whole body): the caller's bounds; SSE2 is part of x86_64.
+    coef: Coefficients,
+    state: Vectors,
+    pred: Vectors,
+) -> [[f64; 4]; W] {
+    // SAFETY: AVX present (the caller's test); the caller's bounds.
+    unsafe { correct_predict_with::<Avx, W>(rows, c, k, coef, state, pred) }
+}
+
+/// The body of [`correct_predict`] in the register form `V`.
+///
+/// # Safety
+/// Every slice holds at least `state.0.len()` entries; `V` as [`Quad`].
+#[inline(always)]
+pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
+    rows: &[[&[f64]; 4]; W],
+    c: &[[f64; 4]; W],
+    k: StepCoefficients,
+    (di, al, be): Coefficients,
+    (q, qd, qdd): Vectors,
+    (qp, vp, x0): Vectors,
+) -> [[f64; 4]; W] {
+    let n = q.len();
+    let m4 = n - n % 4;
+    // SAFETY (whole body): loads and stores at `i + 4 <= m4 <= n`; the caller's `V`.
     unsafe {
-        let mut out = [[[0.0; 2]; 4]; W];
-        if from >= m {
-            for (o, a) in out.iter_mut().zip(&av) {
-                for (o, a) in o.iter_mut().zip(a) {
-                    *o = lanes(*a);
-                }
-            }
-            return out;
-        }
-        let mut cv = [[_mm_setzero_pd(); 4]; W];
+        let mut cv = [[V::splat(0.0); 4]; W];
         for (v, c) in cv.iter_mut().zip(c) {
             for (v, &c) in v.iter_mut().zip(c) {
-                *v = _mm_set1_pd(c);
+                *v = V::splat(c);
             }
         }
-        let (kbv, kgv, dtv, cqv, cvv) = (_mm_set1_pd(k.kb), _mm_set1_pd(k.kg), _mm_set1_pd(k.dt), _mm_set1_pd(k.cq), _mm_set1_pd(k.cv));
-        for i in (from..m).step_by(2) {
-            let mut fb = _mm_setzero_pd();
+        for i in (0..m4).step_by(4) {
+            let mut fb = V::splat(0.0);
             for w in 0..W {
                 let (r, cw) = (&rows[w], &cv[w]);
-                let s01 = _mm_add_pd(_mm_mul_pd(cw[0], load(r[0], i)), _mm_mul_pd(cw[1], load(r[1], i)));
-                let s = _mm_add_pd(_mm_add_pd(s01, _mm_mul_pd(cw[2], load(r[2], i))), _mm_mul_pd(cw[3], load(r[3], i)));
-                fb = _mm_add_pd(fb, s);
+                let s01 = cw[0].mul(V::load(r[0], i)).add(cw[1].mul(V::load(r[1], i)));
+                let s = s01.add(cw[2].mul(V::load(r[2], i))).add(cw[3].mul(V::load(r[3], i)));
+                fb = fb.add(s);
             }
-            let a = _mm_sub_pd(load(x0, i), _mm_mul_pd(load(di, i), fb));
-            let yn = _mm_add_pd(load(qp, i), _mm_mul_pd(kbv, a));
-            let vn = _mm_add_pd(load(vp, i), _mm_mul_pd(kgv, a));
-            _mm_storeu_pd(qdd.as_mut_ptr().add(i), a);
-            _mm_storeu_pd(q.as_mut_ptr().add(i), yn);
-            _mm_storeu_pd(qd.as_mut_ptr().add(i), vn);
-            let p = _mm_add_pd(_mm_add_pd(yn, _mm_mul_pd(dtv, vn)), _mm_mul_pd(cqv, a));
-            let wv = _mm_add_pd(vn, _mm_mul_pd(cvv, a));
-            let x = _mm_add_pd(_mm_mul_pd(load(al, i), p), _mm_mul_pd(load(be, i), wv));
-            _mm_storeu_pd(qp.as_mut_ptr().add(i), p);
-            _mm_storeu_pd(vp.as_mut_ptr().add(i), wv);
-            _mm_storeu_pd(x0.as_mut_ptr().add(i), x);
+            V::load(x0, i).sub(V::load(di, i).mul(fb)).store(qdd, i);
+        }
+        let (kbv, kgv, dtv, cqv, cvv) = (V::splat(k.kb), V::splat(k.kg), V::splat(k.dt), V::splat(k.cq), V::splat(k.cv));
+        for i in (0..m4).step_by(4) {
+            let a = V::load(qdd, i);
+            let yn = V::load(qp, i).add(kbv.mul(a));
+            let vn = V::load(vp, i).add(kgv.mul(a));
+            let p = yn.add(dtv.mul(vn)).add(cqv.mul(a));
+            let wv = vn.add(cvv.mul(a));
+            let x = V::load(al, i).mul(p).add(V::load(be, i).mul(wv));
+            yn.store(q, i);
+            vn.store(qd, i);
+            p.store(qp, i);
+            wv.store(vp, i);
+            x.store(x0, i);
+        }
+        let mut acc = [[V::splat(0.0); 4]; W];
+        for i in (0..m4).step_by(4) {
+            let x = V::load(x0, i);
             for w in 0..W {
                 for r in 0..4 {
-                    av[w][r] = _mm_add_pd(av[w][r], _mm_mul_pd(load(rows[w][r], i), x));
+                    acc[w][r] = acc[w][r].add(V::load(rows[w][r], i).mul(x));
                 }
             }
         }
-        for (o, a) in out.iter_mut().zip(&av) {
-            for (o, a) in o.iter_mut().zip(a) {
-                *o = lanes(*a);
+        let mut l = [[[0.0f64; 4]; 4]; W];
+        for (l, a) in l.iter_mut().zip(&acc) {
+            for (l, a) in l.iter_mut().zip(a) {
+                *l = a.lanes();
+            }
+        }
+        // The last `n mod 4` entries one by one: the same operations, each row product into
+        // the entry's lane.
+        for i in m4..n {
+            let mut fb = 0.0;
+            for w in 0..W {
+                let (r, cw) = (&rows[w], &c[w]);
+                fb += cw[0] * r[0][i] + cw[1] * r[1][i] + cw[2] * r[2][i] + cw[3] * r[3][i];
+            }
+            let a = x0[i] - di[i] * fb;
+            (qdd[i], q[i], qd[i]) = (a, qp[i] + k.kb * a, vp[i] + k.kg * a);
+            qp[i] = q[i] + k.dt * qd[i] + k.cq * a;
+            vp[i] = qd[i] + k.cv * a;
+            x0[i] = al[i] * qp[i] + be[i] * vp[i];
+            for w in 0..W {
+                for r in 0..4 {
+                    l[w][r][i % 4] += rows[w][r][i] * x0[i];
+                }
+            }
+        }
+        let mut out = [[0.0; 4]; W];
+        for (o, l) in out.iter_mut().zip(&l) {
+            for (o, &l) in o.iter_mut().zip(l) {
+                *o = combine(l);
             }
         }
         out
     }
 }
 
-/// [`correct_predict_sse2`] with the element-wise work four entries at a time (AVX) and
-/// the lane sums kept two-lane: each four-entry product is added low pair first, then high
-/// pair, the additions of the two-lane kernel in its order (the same bits).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-#[inline]
-#[allow(clippy::type_complexity)]
-unsafe fn correct_predict_avx<const W: usize>(
-    rows: &[[&[f64]; 4]; W],
-    c: &[[f64; 4]; W],
-    k: StepCoefficients,
-    coef: (&[f64], &[f64], &[f64]),
-    state: (&mut [f64], &mut [f64], &mut [f64]),
-    pred: (&mut [f64], &mut [f64], &mut [f64]),
-    m: usize,
-) -> [[[f64; 2]; 4]; W] {
-    use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_castpd256_pd128, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
-        _mm256_setzero_pd, _mm256_storeu_pd, _mm256_sub_pd,
-    };
-    let (di, al, be) = coef;
-    let (q, qd, qdd) = state;
-    let (qp, vp, x0) = pred;
-    let m4 = m - m % 4;
-    let ld = |s: &[f64], i: usize| -> __m256d {
-        debug_assert!(i + 4 <= s.len());
-        // SAFETY: `i + 4 <= m4 <= s.len()`.
-        unsafe { _mm256_loadu_pd(s.as_ptr().add(i)) }
-    };
-    let st = |s: &mut [f64], i: usize, v: __m256d| {
-        debug_assert!(i + 4 <= s.len());
-        // SAFETY: `i + 4 <= m4 <= s.len()`.
-        unsafe { _mm256_storeu_pd(s.as_mut_ptr().add(i), v) }
-    };
-    // Three passes over the entries, each entry's operations in the order of the one-pass
-    // form (so the same bits): the feedback and `a` (the rows and their coefficients), then
-    // the correctors and the next predictors (the step constants), then the rows times the
-    // new `x0`. Each pass keeps its constants and base pointers in registers; the one-pass
-    // loop had more of both than x86_64 has registers and reloaded them every four entries.
-    let mut cv = [[_mm256_setzero_pd(); 4]; W];
-    for (v, c) in cv.iter_mut().zip(c) {
-        for (v, &c) in v.iter_mut().zip(c) {
-            *v = _mm256_set1_pd(c);
-        }
-    }
-    for i in (0..m4).step_by(4) {
-        let mut fb = _mm256_setzero_pd();
-        for w in 0..W {
-            let (r, cw) = (&rows[w], &cv[w]);
-            let s01 = _mm256_add_pd(_mm256_mul_pd(cw[0], ld(r[0], i)), _mm256_mul_pd(cw[1], ld(r[1], i)));
-            let s = _mm256_add_pd(_mm256_add_pd(s01, _mm256_mul_pd(cw[2], ld(r[2], i))), _mm256_mul_pd(cw[3], ld(r[3], i)));
-            fb = _mm256_add_pd(fb, s);
-        }
-        st(qdd, i, _mm256_sub_pd(ld(x0, i), _mm256_mul_pd(ld(di, i), fb)));
-    }
-    let (kbv, kgv, dtv, cqv, cvv) = (_mm256_set1_pd(k.kb), _mm256_set1_pd(k.kg), _mm256_set1_pd(k.dt), _mm256_set1_pd(k.cq), _mm256_set1_pd(k.cv));
-    for i in (0..m4).step_by(4) {
-        let a = ld(qdd, i);
-        let yn = _mm256_add_pd(ld(qp, i), _mm256_mul_pd(kbv, a));
-        let vn = _mm256_add_pd(ld(vp, i), _mm256_mul_pd(kgv, a));
-        let p = _mm256_add_pd(_mm256_add_pd(yn, _mm256_mul_pd(dtv, vn)), _mm256_mul_pd(cqv, a));
-        let wv = _mm256_add_pd(vn, _mm256_mul_pd(cvv, a));
-        let x = _mm256_add_pd(_mm256_mul_pd(ld(al, i), p), _mm256_mul_pd(ld(be, i), wv));
-        st(q, i, yn);
-        st(qd, i, vn);
-        st(qp, i, p);
-        st(vp, i, wv);
-        st(x0, i, x);
-    }
-    // Two rows' two-lane sums in one register (`[r lane 0, r lane 1, r' lane 0, r' lane 1]`):
-    // the low pairs of both products added first, then the high pairs, as the two-lane
-    // kernel adds them.
-    let mut acc = [[_mm256_setzero_pd(); 2]; W];
-    for i in (0..m4).step_by(4) {
-        let x = ld(x0, i);
-        for w in 0..W {
-            for h in 0..2 {
-                let p0 = _mm256_mul_pd(ld(rows[w][2 * h], i), x);
-                let p1 = _mm256_mul_pd(ld(rows[w][2 * h + 1], i), x);
-                let lo = _mm256_permute2f128_pd::<0x20>(p0, p1);
-                let hi = _mm256_permute2f128_pd::<0x31>(p0, p1);
-                acc[w][h] = _mm256_add_pd(_mm256_add_pd(acc[w][h], lo), hi);
-            }
-        }
-    }
-    let mut av = [[_mm_setzero_pd(); 4]; W];
-    for (v, a) in av.iter_mut().zip(&acc) {
-        for h in 0..2 {
-            (v[2 * h], v[2 * h + 1]) = (_mm256_castpd256_pd128(a[h]), _mm256_extractf128_pd::<1>(a[h]));
-        }
-    }
-    // SAFETY: the remaining pair (if any) is below `m`.
-    unsafe { correct_predict_sse2(rows, c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m4, m, av) }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The kernels against the plain two-lane sums they stand for, bit for bit, every parity.
+    /// The four-lane sum of the module doc, written out: lane `k % 4`, `(s0 + s2) + (s1 + s3)`.
+    fn lane_dot(r: &[f64], x: &[f64]) -> f64 {
+        let mut l = [0.0f64; 4];
+        for k in 0..x.len() {
+            l[k % 4] += r[k] * x[k];
+        }
+        (l[0] + l[2]) + (l[1] + l[3])
+    }
+
+    fn v(n: usize, s: f64) -> Vec<f64> {
+        // Decades apart, so a change of order shows in the bits.
+        (0..n).map(|k| ((k as f64 + 1.0) * s).sin() * 10f64.powi(-((k % 7) as i32))).collect()
+    }
+
+    /// The kernels against the plain four-lane sums they stand for, bit for bit, every `n mod 4`.
     #[test]
     fn kernels_equal_their_scalar_definitions() {
-        for n in 0..9usize {
-            let v = |s: f64| (0..n).map(|k| ((k as f64 + 1.0) * s).sin()).collect::<Vec<f64>>();
-            let (x, y, z) = (v(0.7), v(1.3), v(2.1));
-            let rows = [v(0.3), v(0.5), v(1.1), v(1.7)];
-            let lane_dot = |r: &[f64], x: &[f64]| {
-                let mut a = [0.0f64; 2];
-                for k in 0..n {
-                    a[k % 2] += r[k] * x[k];
-                }
-                a[0] + a[1]
-            };
+        for n in 0..13usize {
+            let (x, y, z) = (v(n, 0.7), v(n, 1.3), v(n, 2.1));
+            let rows = [v(n, 0.3), v(n, 0.5), v(n, 1.1), v(n, 1.7)];
             let r = [&rows[0][..], &rows[1][..], &rows[2][..], &rows[3][..]];
-            assert_eq!(dots4(r, &x), r.map(|r| lane_dot(r, &x)));
-            assert_eq!(dot(&rows[0], &x), lane_dot(&rows[0], &x));
+            let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&dots4(r, &x)), bits(&r.map(|r| lane_dot(r, &x))));
+            assert_eq!(dot(&rows[0], &x).to_bits(), lane_dot(&rows[0], &x).to_bits());
             let xa: Vec<f64> = x.iter().map(|v| v.abs()).collect();
-            assert_eq!(abs_weighted_sum(&rows[2], &x), lane_dot(&rows[2], &xa));
-            assert_eq!(dot3(&rows[1], &x, &y, &z), [lane_dot(&rows[1], &x), lane_dot(&rows[1], &y), lane_dot(&rows[1], &z)]);
+            assert_eq!(abs_weighted_sum(&rows[2], &x).to_bits(), lane_dot(&rows[2], &xa).to_bits());
+            assert_eq!(bits(&dot3(&rows[1], &x, &y, &z)), bits(&[lane_dot(&rows[1], &x), lane_dot(&rows[1], &y), lane_dot(&rows[1], &z)]));
             let mut out = z.clone();
             add_combination4(&mut out, [0.2, -1.5, 3.0, 0.7], r);
             let want: Vec<f64> = (0..n).map(|k| z[k] + (0.2 * r[0][k] + -1.5 * r[1][k] + 3.0 * r[2][k] + 0.7 * r[3][k])).collect();
@@ -509,7 +603,7 @@ mod tests {
             let k = StepCoefficients { kb: 2.5e-7, kg: 5e-4, dt: 1e-3, cq: 2.5e-7, cv: 5e-4 };
             let (c0, c1) = ([0.2, -1.5, 3.0, 0.7], [1.1, 0.0, -0.4, 2.2]);
             let r2 = [&rows[3][..], &rows[1][..], &rows[0][..], &rows[2][..]];
-            let (d, al, be) = (v(0.9), v(1.9), v(0.4));
+            let (d, al, be) = (v(n, 0.9), v(n, 1.9), v(n, 0.4));
             let mut fb = vec![0.0; n];
             add_combination4(&mut fb, c0, r);
             add_combination4(&mut fb, c1, r2);
@@ -525,6 +619,60 @@ mod tests {
             assert_eq!(got, want);
             assert_eq!((sq, sqd, sqdd), (q, qd, a));
             assert_eq!((pq, pv, px), (qp2, vp2, x02));
+        }
+    }
+
+    /// The register forms against each other, bit for bit: the scalar lanes and SSE2 always,
+    /// AVX where the CPU has it (so a result does not depend on the CPU).
+    #[test]
+    fn every_form_gives_the_same_bits() {
+        type Run = fn(&[Vec<f64>]) -> Vec<u64>;
+        fn run<V: Quad>(s: &[Vec<f64>]) -> Vec<u64> {
+            let n = s[0].len();
+            let (r, x, y, c) = (&s[0][..], &s[1][..], &s[2][..], &s[3][..]);
+            // SAFETY: every slice holds `n` entries; `V` is a form the CPU has (the callers').
+            let mut out: Vec<f64> = unsafe { sums_with::<V, 3>([(r, x), (r, y), (c, x)], n) }.to_vec();
+            out.push(unsafe { abs_sum_with::<V>(c, y, n) });
+            let k = StepCoefficients { kb: 2.5e-7, kg: 5e-4, dt: 1e-3, cq: 2.5e-7, cv: 5e-4 };
+            let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let (mut qp, mut vp, mut x0) = (x.to_vec(), y.to_vec(), c.to_vec());
+            let rows = [[r, x, y, c], [c, r, y, x]];
+            let got = unsafe {
+                correct_predict_with::<V, 2>(
+                    &rows,
+                    &[[0.3, -1.0, 2.0, 0.5], [1.5, 0.25, -0.75, 4.0]],
+                    k,
+                    (&s[4], &s[5], &s[6]),
+                    (&mut q, &mut qd, &mut qdd),
+                    (&mut qp, &mut vp, &mut x0),
+                )
+            };
+            out.extend(got.iter().flatten());
+            out.extend(q.iter().chain(&qd).chain(&qdd).chain(&qp).chain(&vp).chain(&x0));
+            out.iter().map(|x| x.to_bits()).collect()
+        }
+        let forms: Vec<(&str, Run)> = {
+            let mut f: Vec<(&str, Run)> = vec![("scalar", run::<Scalar>)];
+            #[cfg(target_arch = "x86_64")]
+            {
+                f.push(("sse2", run::<Sse2>));
+                if std::arch::is_x86_feature_detected!("avx") {
+                    #[target_feature(enable = "avx")]
+                    fn run_avx(s: &[Vec<f64>]) -> Vec<u64> {
+                        run::<Avx>(s)
+                    }
+                    // SAFETY: AVX is present (checked).
+                    f.push(("avx", |s| unsafe { run_avx(s) }));
+                }
+            }
+            f
+        };
+        for n in 0..45usize {
+            let s: Vec<Vec<f64>> = [0.3, 0.7, 1.3, 2.1, 0.9, -1.9, 0.4].iter().map(|&a| v(n, a)).collect();
+            let want = run::<Scalar>(&s);
+            for (name, f) in &forms {
+                assert_eq!(f(&s), want, "{name}, n = {n}");
+            }
         }
     }
 }

@@ -6,8 +6,9 @@
 //! - Every functional `sum_t c_t y[i_t]` of the physical DOFs becomes the row
 //!   `sum_t c_t Phi[i_t, :]` once per run; a position's w, w', w'' and its bending moment are
 //!   one pass over the modes ([`ModalReadout::positions_and_tail`]: the position's two rows and the
-//!   three state vectors loaded once, four two-lane sums), with the same sums in the same
-//!   order as the two-lane `dot3` and `dot` of `linalg/lanes.rs` (tested bit for bit).
+//!   three state vectors loaded once, four four-lane sums, AVX where present), with the same
+//!   sums in the same order as `dot3` and `dot` of `linalg/lanes.rs` (tested bit for bit):
+//!   every modal sum of a displacement, here and at the nodes, follows that module's one rule.
 //! - The deck-peak scan needs `|w|` at every node only on a step that can raise the peak.
 //!   With `c_k` the largest `|Phi|` of mode `k` over the nodes, `S = sum_k c_k |q_k|` bounds
 //!   every node, so a step with `S` (plus a round-off margin) at or below the peak reads no
@@ -24,7 +25,7 @@
 //!   modes.
 //! - The bound's tail `sum_{k>=LEAD} c_k |q_k|` is summed in the positions' pass over the
 //!   modes when that pass runs ([`ModalReadout::positions_and_tail`]: the displacement is
-//!   loaded there anyway), in the same two-lane order as the scan's own sum, so the bound is
+//!   loaded there anyway), in the same four-lane order as the scan's own sum, so the bound is
 //!   the same number either way.
 
 use crate::structure::SpectralModes;
@@ -51,7 +52,7 @@ pub(super) struct ModalReadout {
     cmax: Vec<f64>,
 }
 
-use crate::linalg::lanes::{abs_weighted_sum, dot};
+use crate::linalg::lanes::{self, abs_weighted_sum, combine, dot, sums, Quad};
 
 impl ModalReadout {
     /// From the term lists of the recorder's position (displacement, moment) and node
@@ -98,7 +99,7 @@ impl ModalReadout {
         tail
     }
 
-    /// The scan's tail `sum_{k>=LEAD} c_k |y_k|` (two lanes, `linalg/lanes.rs`).
+    /// The scan's tail `sum_{k>=LEAD} c_k |y_k|` (four lanes, `linalg/lanes.rs`).
     fn tail(&self, y: &[f64]) -> f64 {
         let lead_n = LEAD.min(self.n);
         abs_weighted_sum(&self.cmax[lead_n..], &y[lead_n..self.n])
@@ -183,110 +184,82 @@ impl ModalReadout {
     }
 }
 
-/// `[d . y, d . yd, d . ydd, m . y]` in one pass over the modes: per sum the two-lane
-/// accumulation of `linalg/lanes.rs` (even and odd entries apart, an odd last entry into the
-/// first lane, the lanes added at the end), so each equals `dot3` / `dot` bit for bit.
+/// `[d . y, d . yd, d . ydd, m . y]` in one pass over the modes: the four-lane sums of
+/// `linalg/lanes.rs` (`lanes::sums`), so each equals `dot3` / `dot` bit for bit.
 #[inline]
 fn dot3_and_dot(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64]) -> [f64; 4] {
     let n = y.len();
-    let (d, mo, yd, ydd) = (&d[..n], &m[..n], &yd[..n], &ydd[..n]);
-    let m2 = n - n % 2;
-    #[allow(unused_assignments)]
-    let mut acc = [[0.0f64; 2]; 4];
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_setzero_pd, _mm_storeu_pd};
-        // SAFETY: SSE2 is part of x86_64; every load reads two entries below `m2 <= n`, the
-        // length of every slice; the stores write two f64 into each `acc` row.
-        unsafe {
-            let (mut a0, mut a1, mut a2, mut a3) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
-            for k in (0..m2).step_by(2) {
-                let (dv, yv) = (_mm_loadu_pd(d.as_ptr().add(k)), _mm_loadu_pd(y.as_ptr().add(k)));
-                a0 = _mm_add_pd(a0, _mm_mul_pd(dv, yv));
-                a1 = _mm_add_pd(a1, _mm_mul_pd(dv, _mm_loadu_pd(yd.as_ptr().add(k))));
-                a2 = _mm_add_pd(a2, _mm_mul_pd(dv, _mm_loadu_pd(ydd.as_ptr().add(k))));
-                a3 = _mm_add_pd(a3, _mm_mul_pd(_mm_loadu_pd(mo.as_ptr().add(k)), yv));
-            }
-            for (a, v) in acc.iter_mut().zip([a0, a1, a2, a3]) {
-                _mm_storeu_pd(a.as_mut_ptr(), v);
-            }
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    for k in (0..m2).step_by(2) {
-        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
-            a[0] += r[k] * v[k];
-            a[1] += r[k + 1] * v[k + 1];
-        }
-    }
-    if m2 < n {
-        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
-            a[0] += r[m2] * v[m2];
-        }
-    }
-    acc.map(|a| a[0] + a[1])
+    sums([(d, y), (d, &yd[..n]), (d, &ydd[..n]), (m, y)])
 }
 
-/// [`dot3_and_dot`] and `sum_{k>=LEAD} c_k |y_k|` in the same pass: the tail in the lanes of
-/// `abs_weighted_sum(&c[LEAD..], &y[LEAD..])` (pairs from `LEAD`, which is even; an odd last
-/// entry into the first lane), so both equal theirs bit for bit.
+/// [`dot3_and_dot`] and `sum_{k>=LEAD} c_k |y_k|` in the same pass, in the form the CPU has:
+/// the tail in the lanes of `abs_weighted_sum(&c[LEAD..], &y[LEAD..])` (`LEAD` is a multiple
+/// of four, so mode `k` is in lane `k mod 4` in both), so both equal theirs bit for bit.
 #[inline]
 fn dot3_and_dot_tail(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64], c: &[f64]) -> ([f64; 4], f64) {
     let n = y.len();
     let (d, mo, yd, ydd, c) = (&d[..n], &m[..n], &yd[..n], &ydd[..n], &c[..n]);
-    let m2 = n - n % 2;
-    let lead = LEAD.min(m2);
-    #[allow(unused_assignments)]
-    let mut acc = [[0.0f64; 2]; 5];
     #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_setzero_pd, _mm_storeu_pd};
-        // SAFETY: SSE2 is part of x86_64; every load reads two entries below `m2 <= n`, the
-        // length of every slice; the stores write two f64 into each `acc` row.
-        unsafe {
-            let (mut a0, mut a1, mut a2, mut a3, mut a4) = (_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd());
-            for k in (0..lead).step_by(2) {
-                let (dv, yv) = (_mm_loadu_pd(d.as_ptr().add(k)), _mm_loadu_pd(y.as_ptr().add(k)));
-                a0 = _mm_add_pd(a0, _mm_mul_pd(dv, yv));
-                a1 = _mm_add_pd(a1, _mm_mul_pd(dv, _mm_loadu_pd(yd.as_ptr().add(k))));
-                a2 = _mm_add_pd(a2, _mm_mul_pd(dv, _mm_loadu_pd(ydd.as_ptr().add(k))));
-                a3 = _mm_add_pd(a3, _mm_mul_pd(_mm_loadu_pd(mo.as_ptr().add(k)), yv));
-            }
-            let mask = _mm_castsi128_pd(_mm_set1_epi64x(i64::MAX));
-            for k in (lead..m2).step_by(2) {
-                let (dv, yv) = (_mm_loadu_pd(d.as_ptr().add(k)), _mm_loadu_pd(y.as_ptr().add(k)));
-                a0 = _mm_add_pd(a0, _mm_mul_pd(dv, yv));
-                a1 = _mm_add_pd(a1, _mm_mul_pd(dv, _mm_loadu_pd(yd.as_ptr().add(k))));
-                a2 = _mm_add_pd(a2, _mm_mul_pd(dv, _mm_loadu_pd(ydd.as_ptr().add(k))));
-                a3 = _mm_add_pd(a3, _mm_mul_pd(_mm_loadu_pd(mo.as_ptr().add(k)), yv));
-                a4 = _mm_add_pd(a4, _mm_mul_pd(_mm_loadu_pd(c.as_ptr().add(k)), _mm_and_pd(yv, mask)));
-            }
-            for (a, v) in acc.iter_mut().zip([a0, a1, a2, a3, a4]) {
-                _mm_storeu_pd(a.as_mut_ptr(), v);
-            }
-        }
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: AVX is present (checked); every slice holds `n` entries.
+        return unsafe { dot3_and_dot_tail_avx(d, mo, y, yd, ydd, c) };
     }
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of x86_64; every slice holds `n` entries.
+    return unsafe { dot3_and_dot_tail_with::<lanes::Sse2>(d, mo, y, yd, ydd, c) };
     #[cfg(not(target_arch = "x86_64"))]
-    for k in (0..m2).step_by(2) {
-        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
-            a[0] += r[k] * v[k];
-            a[1] += r[k + 1] * v[k + 1];
+    // SAFETY: the scalar form; every slice holds `n` entries.
+    return unsafe { dot3_and_dot_tail_with::<lanes::Scalar>(d, mo, y, yd, ydd, c) };
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn dot3_and_dot_tail_avx(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64], c: &[f64]) -> ([f64; 4], f64) {
+    // SAFETY: AVX present (the caller's test); the caller's bounds.
+    unsafe { dot3_and_dot_tail_with::<lanes::Avx>(d, m, y, yd, ydd, c) }
+}
+
+/// The body of [`dot3_and_dot_tail`] in the register form `V`.
+///
+/// # Safety
+/// Every slice holds at least `y.len()` entries; `V` as `lanes::Quad`.
+#[inline(always)]
+unsafe fn dot3_and_dot_tail_with<V: Quad>(d: &[f64], mo: &[f64], y: &[f64], yd: &[f64], ydd: &[f64], c: &[f64]) -> ([f64; 4], f64) {
+    let n = y.len();
+    let m4 = n - n % 4;
+    let lead = LEAD.min(m4);
+    // SAFETY (whole body): loads at `k + 4 <= m4 <= n`; the caller's `V`.
+    unsafe {
+        let z = V::splat(0.0);
+        let (mut a0, mut a1, mut a2, mut a3, mut a4) = (z, z, z, z, z);
+        for k in (0..lead).step_by(4) {
+            let (dv, yv) = (V::load(d, k), V::load(y, k));
+            a0 = a0.add(dv.mul(yv));
+            a1 = a1.add(dv.mul(V::load(yd, k)));
+            a2 = a2.add(dv.mul(V::load(ydd, k)));
+            a3 = a3.add(V::load(mo, k).mul(yv));
         }
-        if k >= lead {
-            acc[4][0] += c[k] * y[k].abs();
-            acc[4][1] += c[k + 1] * y[k + 1].abs();
+        for k in (lead..m4).step_by(4) {
+            let (dv, yv) = (V::load(d, k), V::load(y, k));
+            a0 = a0.add(dv.mul(yv));
+            a1 = a1.add(dv.mul(V::load(yd, k)));
+            a2 = a2.add(dv.mul(V::load(ydd, k)));
+            a3 = a3.add(V::load(mo, k).mul(yv));
+            a4 = a4.add(V::load(c, k).mul(yv.abs()));
         }
+        let mut l = [a0.lanes(), a1.lanes(), a2.lanes(), a3.lanes(), a4.lanes()];
+        for k in m4..n {
+            for (l, (r, v)) in l.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
+                l[k % 4] += r[k] * v[k];
+            }
+            if k >= LEAD {
+                l[4][k % 4] += c[k] * y[k].abs();
+            }
+        }
+        let s = l.map(combine);
+        ([s[0], s[1], s[2], s[3]], s[4])
     }
-    if m2 < n {
-        for (a, (r, v)) in acc.iter_mut().zip([(d, y), (d, yd), (d, ydd), (mo, y)]) {
-            a[0] += r[m2] * v[m2];
-        }
-        if m2 >= LEAD {
-            acc[4][0] += c[m2] * y[m2].abs();
-        }
-    }
-    let s = acc.map(|a| a[0] + a[1]);
-    ([s[0], s[1], s[2], s[3]], s[4])
 }
 
 #[cfg(test)]
@@ -302,6 +275,28 @@ mod tests {
             let [a, b, c, e] = dot3_and_dot(&d, &m, &y, &yd, &ydd);
             let [ra, rb, rc] = dot3(&d, &y, &yd, &ydd);
             assert_eq!([a, b, c, e].map(f64::to_bits), [ra, rb, rc, dot(&m, &y)].map(f64::to_bits), "n = {n}");
+        }
+    }
+
+    /// The position pass with the tail in every register form the CPU has, bit for bit.
+    #[test]
+    fn the_pass_with_the_tail_gives_the_same_bits_in_every_form() {
+        for n in 0..19usize {
+            let v = |s: f64| (0..n).map(|k| ((k as f64 + 1.0) * s).sin() * 10f64.powi(-((k % 5) as i32))).collect::<Vec<f64>>();
+            let (d, m, y, yd, ydd, c) = (v(0.3), v(1.1), v(2.3), v(-0.7), v(5.9), v(0.9).iter().map(|x| x.abs()).collect::<Vec<_>>());
+            let bits = |(a, t): ([f64; 4], f64)| (a.map(f64::to_bits), t.to_bits());
+            // SAFETY: every slice holds `n` entries; the scalar form.
+            let want = bits(unsafe { dot3_and_dot_tail_with::<lanes::Scalar>(&d, &m, &y, &yd, &ydd, &c) });
+            #[cfg(target_arch = "x86_64")]
+            {
+                // SAFETY: as above; SSE2 is part of x86_64.
+                assert_eq!(bits(unsafe { dot3_and_dot_tail_with::<lanes::Sse2>(&d, &m, &y, &yd, &ydd, &c) }), want, "sse2, n = {n}");
+                if std::arch::is_x86_feature_detected!("avx") {
+                    // SAFETY: AVX is present (checked).
+                    assert_eq!(bits(unsafe { dot3_and_dot_tail_avx(&d, &m, &y, &yd, &ydd, &c) }), want, "avx, n = {n}");
+                }
+            }
+            assert_eq!(bits(dot3_and_dot_tail(&d, &m, &y, &yd, &ydd, &c)), want, "n = {n}");
         }
     }
 

@@ -24,12 +24,12 @@
 //! then uses those four values for a wheel still in the same element (almost every step;
 //! a wheel on a new element, or after a restore, reads them again). The pass is fixed-size
 //! in the number of wheels on the deck (1 to 4, const generic; more take the separate
-//! passes), SSE2 everywhere on x86_64 and AVX where present (four entries at a time, the
-//! two-lane sums added in their order; the AVX form runs the entries three times, feedback,
-//! correctors and predictors, row dots, so each loop's constants and pointers stay in
-//! registers), every variant the same operations in the same order per entry: the same
-//! bits on every machine, and as before this layout (the main job's table hash is
-//! unchanged).
+//! passes), AVX where present and SSE2 elsewhere on x86_64 (four entries at a time; the
+//! entries run three times, feedback and `a`, correctors and predictors, row dots, so each
+//! loop's constants and pointers stay in registers), every variant the same operations in
+//! the same order per entry and the row dots in the four-lane order of `linalg/lanes.rs`
+//! (the order every modal sum of the carrier and the recorder follows, `dots4` included):
+//! the same bits on every machine.
 //!
 //! `predict` and `advance` are compiled for AVX where the CPU has it (a run-time test a call;
 //! no FMA and no reassociation, so the same bits as the baseline build): the three-operand
