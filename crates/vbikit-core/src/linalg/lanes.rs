@@ -411,12 +411,15 @@ pub(crate) type Vectors<'a> = (&'a mut [f64], &'a mut [f64], &'a mut [f64]);
 ///   `q = qp + kb a`, `qd = vp + kg a`, `qdd = a`;
 /// - the next step's predictors and free accelerations into `qp, vp, x0`, as
 ///   [`newmark_predict`] forms them from the new `q, qd, qdd`;
-/// - returned: `rows[w][r] . x0` with the new `x0`, as [`dots4`] sums them (four lanes).
+/// - returned: `rows[w][r] . x0` with the new `x0`, as [`dots4`] sums them (four lanes), and
+///   `qdd . qdd` (the new accelerations' sum of squares, the carrier's divergence test) as
+///   [`sums`] forms it.
 ///
 /// Every entry is the same operations in the same order as those separate passes (so the
 /// same bits). The entries run three times, four at a time (feedback and `a`; correctors and
 /// predictors; the row dots), so each loop's constants and base pointers stay in registers;
-/// the `n mod 4` last entries go through the same operations one by one.
+/// the `n mod 4` last entries go through the same operations one by one (out of line: the
+/// main job's 40 modes have none, and inline they cost register spills on every call).
 // Always inlined: out of line, its argument marshalling cost ~0.17 k instructions a step.
 #[inline(always)]
 pub fn correct_predict<const W: usize>(
@@ -426,7 +429,7 @@ pub fn correct_predict<const W: usize>(
     coef: Coefficients,
     state: Vectors,
     pred: Vectors,
-) -> [[f64; 4]; W] {
+) -> ([[f64; 4]; W], f64) {
     let n = state.0.len();
     let (q, qd, qdd) = (state.0, &mut state.1[..n], &mut state.2[..n]);
     let (qp, vp, x0) = (&mut pred.0[..n], &mut pred.1[..n], &mut pred.2[..n]);
@@ -461,7 +464,7 @@ unsafe fn correct_predict_avx<const W: usize>(
     coef: Coefficients,
     state: Vectors,
     pred: Vectors,
-) -> [[f64; 4]; W] {
+) -> ([[f64; 4]; W], f64) {
     // SAFETY: AVX present (the caller's test); the caller's bounds.
     unsafe { correct_predict_with::<Avx, W>(rows, c, k, coef, state, pred) }
 }
@@ -478,7 +481,7 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
     (di, al, be): Coefficients,
     (q, qd, qdd): Vectors,
     (qp, vp, x0): Vectors,
-) -> [[f64; 4]; W] {
+) -> ([[f64; 4]; W], f64) {
     let n = q.len();
     let m4 = n - n % 4;
     // SAFETY (whole body): loads and stores at `i + 4 <= m4 <= n`; the caller's `V`.
@@ -500,8 +503,10 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
             V::load(x0, i).sub(V::load(di, i).mul(fb)).store(qdd, i);
         }
         let (kbv, kgv, dtv, cqv, cvv) = (V::splat(k.kb), V::splat(k.kg), V::splat(k.dt), V::splat(k.cq), V::splat(k.cv));
+        let mut sq = V::splat(0.0);
         for i in (0..m4).step_by(4) {
             let a = V::load(qdd, i);
+            sq = sq.add(a.mul(a));
             let yn = V::load(qp, i).add(kbv.mul(a));
             let vn = V::load(vp, i).add(kgv.mul(a));
             let p = yn.add(dtv.mul(vn)).add(cqv.mul(a));
@@ -528,24 +533,9 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
                 *l = a.lanes();
             }
         }
-        // The last `n mod 4` entries one by one: the same operations, each row product into
-        // the entry's lane.
-        for i in m4..n {
-            let mut fb = 0.0;
-            for w in 0..W {
-                let (r, cw) = (&rows[w], &c[w]);
-                fb += cw[0] * r[0][i] + cw[1] * r[1][i] + cw[2] * r[2][i] + cw[3] * r[3][i];
-            }
-            let a = x0[i] - di[i] * fb;
-            (qdd[i], q[i], qd[i]) = (a, qp[i] + k.kb * a, vp[i] + k.kg * a);
-            qp[i] = q[i] + k.dt * qd[i] + k.cq * a;
-            vp[i] = qd[i] + k.cv * a;
-            x0[i] = al[i] * qp[i] + be[i] * vp[i];
-            for w in 0..W {
-                for r in 0..4 {
-                    l[w][r][i % 4] += rows[w][r][i] * x0[i];
-                }
-            }
+        let mut sq = sq.lanes();
+        if m4 < n {
+            correct_predict_tail(rows, c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m4, &mut l, &mut sq);
         }
         let mut out = [[0.0; 4]; W];
         for (o, l) in out.iter_mut().zip(&l) {
@@ -553,7 +543,43 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
                 *o = combine(l);
             }
         }
-        out
+        (out, combine(sq))
+    }
+}
+
+/// The entries `from..n` of [`correct_predict_with`] one by one (the same operations), each
+/// row product into the entry's lane of `l`, each `a^2` into its lane of `sq`.
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn correct_predict_tail<const W: usize>(
+    rows: &[[&[f64]; 4]; W],
+    c: &[[f64; 4]; W],
+    k: StepCoefficients,
+    (di, al, be): Coefficients,
+    (q, qd, qdd): Vectors,
+    (qp, vp, x0): Vectors,
+    from: usize,
+    l: &mut [[[f64; 4]; 4]; W],
+    sq: &mut [f64; 4],
+) {
+    for i in from..q.len() {
+        let mut fb = 0.0;
+        for w in 0..W {
+            let (r, cw) = (&rows[w], &c[w]);
+            fb += cw[0] * r[0][i] + cw[1] * r[1][i] + cw[2] * r[2][i] + cw[3] * r[3][i];
+        }
+        let a = x0[i] - di[i] * fb;
+        (qdd[i], q[i], qd[i]) = (a, qp[i] + k.kb * a, vp[i] + k.kg * a);
+        sq[i % 4] += a * a;
+        qp[i] = q[i] + k.dt * qd[i] + k.cq * a;
+        vp[i] = qd[i] + k.cv * a;
+        x0[i] = al[i] * qp[i] + be[i] * vp[i];
+        for w in 0..W {
+            for r in 0..4 {
+                l[w][r][i % 4] += rows[w][r][i] * x0[i];
+            }
+        }
     }
 }
 
@@ -612,7 +638,7 @@ mod tests {
             let qd: Vec<f64> = (0..n).map(|i| z[i] + k.kg * a[i]).collect();
             let (mut qp2, mut vp2, mut x02) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             newmark_predict((&q, &qd, &a), (k.dt, k.cq, k.cv), (&al, &be), (&mut qp2, &mut vp2, &mut x02));
-            let want = [dots4(r, &x02), dots4(r2, &x02)];
+            let want = ([dots4(r, &x02), dots4(r2, &x02)], dot(&a, &a));
             let (mut sq, mut sqd, mut sqdd) = (vec![9.0; n], vec![9.0; n], vec![9.0; n]);
             let (mut pq, mut pv, mut px) = (y.clone(), z.clone(), x.clone());
             let got = correct_predict([r, r2], [c0, c1], k, (&d, &al, &be), (&mut sq, &mut sqd, &mut sqdd), (&mut pq, &mut pv, &mut px));
@@ -647,7 +673,8 @@ mod tests {
                     (&mut qp, &mut vp, &mut x0),
                 )
             };
-            out.extend(got.iter().flatten());
+            out.extend(got.0.iter().flatten());
+            out.push(got.1);
             out.extend(q.iter().chain(&qd).chain(&qdd).chain(&qp).chain(&vp).chain(&x0));
             out.iter().map(|x| x.to_bits()).collect()
         }

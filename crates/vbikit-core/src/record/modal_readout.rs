@@ -52,7 +52,7 @@ pub(super) struct ModalReadout {
     cmax: Vec<f64>,
 }
 
-use crate::linalg::lanes::{self, abs_weighted_sum, combine, dot, sums, Quad};
+use crate::linalg::lanes::{self, abs_weighted_sum, combine, dot, Quad};
 
 impl ModalReadout {
     /// From the term lists of the recorder's position (displacement, moment) and node
@@ -85,16 +85,42 @@ impl ModalReadout {
     /// deck-peak scan's tail `sum_{k>=LEAD} c_k |y_k|` summed in the first position's pass
     /// (bit for bit the sum [`ModalReadout::scan`] makes).
     pub(super) fn positions_and_tail(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is present (checked).
+            return unsafe { self.positions_and_tail_avx(y, yd, ydd, pv, n_p) };
+        }
+        #[cfg(target_arch = "x86_64")]
+        return self.positions_and_tail_with::<lanes::Sse2>(y, yd, ydd, pv, n_p);
+        #[cfg(not(target_arch = "x86_64"))]
+        return self.positions_and_tail_with::<lanes::Scalar>(y, yd, ydd, pv, n_p);
+    }
+
+    /// [`ModalReadout::positions_and_tail`] compiled for AVX (the sums inline, one test a call).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn positions_and_tail_avx(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) -> f64 {
+        self.positions_and_tail_with::<lanes::Avx>(y, yd, ydd, pv, n_p)
+    }
+
+    /// The body of [`ModalReadout::positions_and_tail`] in the register form `V` (which the
+    /// CPU has: the callers'), the sums of [`dot3_and_dot_tail`] and `lanes::sums`.
+    #[inline(always)]
+    fn positions_and_tail_with<V: Quad>(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) -> f64 {
         let n = self.n;
         let (y, yd, ydd) = (&y[..n], &yd[..n], &ydd[..n]);
         let pv = &mut pv[..4 * n_p];
         if n_p == 0 {
             return self.tail(y);
         }
-        let (v, tail) = dot3_and_dot_tail(&self.disp[..n], &self.moment[..n], y, yd, ydd, &self.cmax);
+        let (d, m, c) = (&self.disp[..n], &self.moment[..n], &self.cmax[..n]);
+        // SAFETY: every slice holds `n` entries; `V` is a form the CPU has (the callers').
+        let (v, tail) = unsafe { dot3_and_dot_tail_with::<V>(d, m, y, yd, ydd, c) };
         [pv[0], pv[n_p], pv[2 * n_p], pv[3 * n_p]] = v;
         for p in 1..n_p {
-            [pv[p], pv[n_p + p], pv[2 * n_p + p], pv[3 * n_p + p]] = dot3_and_dot(&self.disp[p * n..(p + 1) * n], &self.moment[p * n..(p + 1) * n], y, yd, ydd);
+            let (d, m) = (&self.disp[p * n..(p + 1) * n], &self.moment[p * n..(p + 1) * n]);
+            // SAFETY: as above.
+            [pv[p], pv[n_p + p], pv[2 * n_p + p], pv[3 * n_p + p]] = unsafe { lanes::sums_with::<V, 4>([(d, y), (d, yd), (d, ydd), (m, y)], n) };
         }
         tail
     }
@@ -186,16 +212,17 @@ impl ModalReadout {
 
 /// `[d . y, d . yd, d . ydd, m . y]` in one pass over the modes: the four-lane sums of
 /// `linalg/lanes.rs` (`lanes::sums`), so each equals `dot3` / `dot` bit for bit.
-#[inline]
+#[cfg(test)]
 fn dot3_and_dot(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64]) -> [f64; 4] {
     let n = y.len();
-    sums([(d, y), (d, &yd[..n]), (d, &ydd[..n]), (m, y)])
+    lanes::sums([(d, y), (d, &yd[..n]), (d, &ydd[..n]), (m, y)])
 }
 
-/// [`dot3_and_dot`] and `sum_{k>=LEAD} c_k |y_k|` in the same pass, in the form the CPU has:
+/// [`dot3_and_dot`] and `sum_{k>=LEAD} c_k |y_k|` in the same pass, in the form the CPU has
+/// (`positions_and_tail` inlines the body of its form; this is the tests' entry):
 /// the tail in the lanes of `abs_weighted_sum(&c[LEAD..], &y[LEAD..])` (`LEAD` is a multiple
 /// of four, so mode `k` is in lane `k mod 4` in both), so both equal theirs bit for bit.
-#[inline]
+#[cfg(test)]
 fn dot3_and_dot_tail(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64], c: &[f64]) -> ([f64; 4], f64) {
     let n = y.len();
     let (d, mo, yd, ydd, c) = (&d[..n], &m[..n], &yd[..n], &ydd[..n], &c[..n]);
@@ -212,9 +239,8 @@ fn dot3_and_dot_tail(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64], c
     return unsafe { dot3_and_dot_tail_with::<lanes::Scalar>(d, mo, y, yd, ydd, c) };
 }
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(test, target_arch = "x86_64"))]
 #[target_feature(enable = "avx")]
-#[inline]
 unsafe fn dot3_and_dot_tail_avx(d: &[f64], m: &[f64], y: &[f64], yd: &[f64], ydd: &[f64], c: &[f64]) -> ([f64; 4], f64) {
     // SAFETY: AVX present (the caller's test); the caller's bounds.
     unsafe { dot3_and_dot_tail_with::<lanes::Avx>(d, m, y, yd, ydd, c) }

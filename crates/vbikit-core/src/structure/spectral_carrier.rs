@@ -139,7 +139,7 @@ pub fn use_spectral(choice: StructureStep, fe: &FeBeam, energy: bool, all_nodes:
 mod spectral_modes;
 pub use spectral_modes::SpectralModes;
 
-use crate::linalg::lanes::{add_combination4, correct_predict, dots4, newmark_predict, StepCoefficients};
+use crate::linalg::lanes::{add_combination4, correct_predict, dot, dots4, newmark_predict, StepCoefficients};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
@@ -186,6 +186,9 @@ pub struct SpectralCarrier<'s> {
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
+    /// `qdd . qdd` (`lanes::dot`'s four-lane order), formed wherever `qdd` is: by the closing
+    /// pass with the accelerations in registers, so the divergence test reads no vector.
+    qdd_sq: f64,
     q_pred: Vec<f64>,
     v_pred: Vec<f64>,
     x0: Vec<f64>,
@@ -237,6 +240,7 @@ impl<'s> SpectralCarrier<'s> {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
+            qdd_sq: 0.0,
             q_pred: vec![0.0; n],
             v_pred: vec![0.0; n],
             x0: vec![0.0; n],
@@ -384,7 +388,7 @@ impl Carrier for SpectralCarrier<'_> {
 
     fn is_finite(&self) -> bool {
         // |a_physical|^2 <= |Phi|_F^2 |a_modal|^2: the banded carrier's bound on the former.
-        crate::linalg::sum_of_squares(&self.qdd) * self.modes.phi_frobenius2 <= 1e24
+        self.qdd_sq * self.modes.phi_frobenius2 <= 1e24
     }
 }
 
@@ -564,7 +568,8 @@ impl SpectralCarrier<'_> {
         }
         let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
         let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
-        let next = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
+        let (next, qdd_sq) = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
+        self.qdd_sq = qdd_sq;
         for (&j, x0) in self.live.iter().zip(next) {
             (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
         }
@@ -590,6 +595,7 @@ impl SpectralCarrier<'_> {
             q[i] = qp[i] + k.kb * a;
             qd[i] = vp[i] + k.kg * a;
         }
+        self.qdd_sq = dot(&self.qdd, &self.qdd);
         newmark_predict((&self.q, &self.qd, &self.qdd), (k.dt, k.cq, k.cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
         for &j in &self.live {
             let w = &mut self.wheels[j];

@@ -34,6 +34,7 @@ impl RunState for SpectralCarrier<'_> {
         ] {
             r.f64s_into(name, v)?;
         }
+        self.qdd_sq = crate::linalg::lanes::dot(&self.qdd, &self.qdd);
         self.convective = r.bool()?;
         r.len_of("spectral wheels", self.wheels.len())?;
         let n = self.modes.n();
