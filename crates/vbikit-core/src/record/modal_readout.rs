@@ -84,12 +84,21 @@ impl ModalReadout {
     /// positions into `pv[0..4 n_p]` (quantity-major, as the recorder's row), and the
     /// deck-peak scan's tail `sum_{k>=LEAD} c_k |y_k|` summed in the first position's pass
     /// (bit for bit the sum [`ModalReadout::scan`] makes).
+    // Inlined into the recorder (one test and one call a step); the bodies stay out of line.
+    #[inline]
     pub(super) fn positions_and_tail(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) -> f64 {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: AVX is present (checked).
             return unsafe { self.positions_and_tail_avx(y, yd, ydd, pv, n_p) };
         }
+        self.positions_and_tail_portable(y, yd, ydd, pv, n_p)
+    }
+
+    /// [`ModalReadout::positions_and_tail`] where AVX is not present: SSE2 on x86_64, the scalar lanes
+    /// elsewhere (the same bits).
+    #[inline(never)]
+    fn positions_and_tail_portable(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) -> f64 {
         #[cfg(target_arch = "x86_64")]
         return self.positions_and_tail_with::<lanes::Sse2>(y, yd, ydd, pv, n_p);
         #[cfg(not(target_arch = "x86_64"))]
@@ -99,6 +108,7 @@ impl ModalReadout {
     /// [`ModalReadout::positions_and_tail`] compiled for AVX (the sums inline, one test a call).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
+    #[inline(never)]
     unsafe fn positions_and_tail_avx(&self, y: &[f64], yd: &[f64], ydd: &[f64], pv: &mut [f64], n_p: usize) -> f64 {
         self.positions_and_tail_with::<lanes::Avx>(y, yd, ydd, pv, n_p)
     }
@@ -152,7 +162,39 @@ impl ModalReadout {
 
     /// [`ModalReadout::scan`] with its tail already summed
     /// ([`ModalReadout::positions_and_tail`]).
+    // Inlined into the recorder (one test and one call a step); the bodies stay out of line.
+    #[inline]
     pub(super) fn scan_with_tail(&self, y: &[f64], peak_abs: f64, tail: f64) -> Option<(usize, f64)> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: AVX is present (checked).
+            return unsafe { self.scan_with_tail_avx(y, peak_abs, tail) };
+        }
+        self.scan_with_tail_portable(y, peak_abs, tail)
+    }
+
+    /// [`ModalReadout::scan_with_tail`] where AVX is not present: SSE2 on x86_64, the scalar lanes
+    /// elsewhere (the same bits).
+    #[inline(never)]
+    fn scan_with_tail_portable(&self, y: &[f64], peak_abs: f64, tail: f64) -> Option<(usize, f64)> {
+        #[cfg(target_arch = "x86_64")]
+        return self.scan_with_tail_with::<lanes::Sse2>(y, peak_abs, tail);
+        #[cfg(not(target_arch = "x86_64"))]
+        return self.scan_with_tail_with::<lanes::Scalar>(y, peak_abs, tail);
+    }
+
+    /// [`ModalReadout::scan_with_tail`] compiled for AVX (a node's full sum inline).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    unsafe fn scan_with_tail_avx(&self, y: &[f64], peak_abs: f64, tail: f64) -> Option<(usize, f64)> {
+        self.scan_with_tail_with::<lanes::Avx>(y, peak_abs, tail)
+    }
+
+    /// The body of [`ModalReadout::scan_with_tail`] in the register form `V` (which the CPU
+    /// has: the callers'); a node's full sum is `lanes::dot`'s.
+    #[inline(always)]
+    fn scan_with_tail_with<V: Quad>(&self, y: &[f64], peak_abs: f64, tail: f64) -> Option<(usize, f64)> {
         let n = self.n;
         let y = &y[..n];
         if peak_abs < 0.0 || n == 0 {
@@ -183,7 +225,8 @@ impl ModalReadout {
                 part += c * q;
             }
             if part.abs() + tail + margin > peak_abs {
-                let w = dot(&self.nodes[i * n..(i + 1) * n], y);
+                // SAFETY: both slices hold `n` entries; the callers' `V`.
+                let [w] = unsafe { lanes::sums_with::<V, 1>([(&self.nodes[i * n..(i + 1) * n], y)], n) };
                 // The largest |w| above the old peak, the first node among equal ones.
                 if w.abs() > best_abs || (w.abs() == best_abs && best.is_some_and(|(b, _)| i < b)) {
                     best_abs = w.abs();
