@@ -533,9 +533,9 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
                 *l = a.lanes();
             }
         }
-        let mut sq = sq.lanes();
         if m4 < n {
-            correct_predict_tail(rows, c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m4, &mut l, &mut sq);
+            // (The lanes go by value: passed by reference they were kept in memory on every call.)
+            return correct_predict_tail(rows, c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m4, l, sq.lanes());
         }
         let mut out = [[0.0; 4]; W];
         for (o, l) in out.iter_mut().zip(&l) {
@@ -543,12 +543,13 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
                 *o = combine(l);
             }
         }
-        (out, combine(sq))
+        (out, combine(sq.lanes()))
     }
 }
 
 /// The entries `from..n` of [`correct_predict_with`] one by one (the same operations), each
-/// row product into the entry's lane of `l`, each `a^2` into its lane of `sq`.
+/// row product into the entry's lane of `l`, each `a^2` into its lane of `sq`; then the
+/// lanes combined (the pass's result).
 #[cold]
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
@@ -560,9 +561,9 @@ fn correct_predict_tail<const W: usize>(
     (q, qd, qdd): Vectors,
     (qp, vp, x0): Vectors,
     from: usize,
-    l: &mut [[[f64; 4]; 4]; W],
-    sq: &mut [f64; 4],
-) {
+    mut l: [[[f64; 4]; 4]; W],
+    mut sq: [f64; 4],
+) -> ([[f64; 4]; W], f64) {
     for i in from..q.len() {
         let mut fb = 0.0;
         for w in 0..W {
@@ -581,6 +582,13 @@ fn correct_predict_tail<const W: usize>(
             }
         }
     }
+    let mut out = [[0.0; 4]; W];
+    for (o, l) in out.iter_mut().zip(&l) {
+        for (o, &l) in o.iter_mut().zip(l) {
+            *o = combine(l);
+        }
+    }
+    (out, combine(sq))
 }
 
 #[cfg(test)]

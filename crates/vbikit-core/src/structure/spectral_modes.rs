@@ -51,15 +51,15 @@ impl SpectralModes {
         }
         let rows: Vec<f64> = (0..n * n).map(|ik| phi[(ik / n, ik % n)]).collect();
         // `A^-1 = Phi D^-1 Phi^T`, row-major `n x n` [1/kg]: kept as its element blocks.
-        // Entry (i, j) is `sum_k (Phi[i, k] D^-1_k) Phi[j, k]`, summed in k order; the first
-        // products are formed once per row (the same values), and the sums run over
-        // contiguous rows (the indexed form cost ~1 M instructions a preparation).
+        // Entry (i, j) is `sum_k (Phi[i, k] D^-1_k) Phi[j, k]`, a sum over the modes in the
+        // four-lane order of every modal sum (`lanes::dot`); the first products are formed
+        // once per row, and the sums run over contiguous rows.
         let scaled: Vec<f64> = (0..n * n).map(|ik| rows[ik] * d_inv[ik % n]).collect();
         let mut a_inv = vec![0.0; n * n];
         for (i, out) in a_inv.chunks_exact_mut(n.max(1)).enumerate().take(n) {
             let si = &scaled[i * n..(i + 1) * n];
             for (o, rj) in out.iter_mut().zip(rows.chunks_exact(n.max(1))) {
-                *o = si.iter().zip(rj).map(|(s, r)| s * r).sum();
+                *o = crate::linalg::lanes::dot(si, rj);
             }
         }
         let phi_frobenius2 = rows.iter().map(|x| x * x).sum();
