@@ -9,9 +9,16 @@
 //! `4b, 4b+1` in the first and `4b+2, 4b+3` in the second) and the scalar lanes elsewhere;
 //! the `n mod 4` last entries go to their lanes one by one in every form. The forms are
 //! tested against each other bit for bit (AVX where the CPU has it), so a result does not
-//! depend on the CPU. Every sum of the same quantity uses this rule: the carrier's rows of
-//! `x0` in the closing pass and in `dots4`, the recorder's position sums and its node sums
-//! (`record/modal_readout.rs`), the deck-peak bound's tail.
+//! depend on the CPU. Every sum over the modes uses this rule, so sums of the same quantity
+//! agree wherever they are formed: the carrier's rows of `x0` in the closing pass and in
+//! `dots4`, the divergence test's `qdd . qdd` (in the closing pass and in `dot`), the entries
+//! of `A^-1 = Phi D^-1 Phi^T` at preparation (`structure/spectral_modes.rs`), the recorder's
+//! position sums and its node sums, and the deck-peak bound's tail (`record/modal_readout.rs`).
+//! (The scan's few-term partial bounds over the first modes stay sequential: they only decide
+//! which nodes are summed in full, and the bound's margin covers any order's round-off.)
+//!
+//! Passes that gain nothing: `SpectralCarrier::predict` has no sum over the modes on a step
+//! (the rows of `x0` come from the closing pass; `dots4` runs when a wheel enters an element).
 //!
 //! Why four lanes: with AVX a block of four modes is one multiply and one add a sum, where
 //! the former two-lane order needed two permutes and an extra add a pair of sums to keep
