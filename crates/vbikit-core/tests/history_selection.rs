@@ -6,33 +6,15 @@
 //! kept (shape `0 x n`). The reference is the same run with `histories = true`, which is the
 //! recorder every other test checks against closed forms and the dense solve.
 
-use vbikit_core::excitation::roads::{Iso8608Spec, Method, Synthesis};
-use vbikit_core::excitation::ProfileSpec;
 use vbikit_core::observe::{NamedArray, Values};
 use vbikit_core::simulation::{BridgeSpec, Histories, OutputSpec, Scheme, Selection, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
 use vbikit_core::structure::{BeamSpec, StructureStep};
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::{simulate, CoreError};
 
+mod support;
+
 fn case(step: StructureStep, outputs: OutputSpec) -> SimulationSpec {
-    let iso = Iso8608Spec {
-        class: Some("C".into()),
-        gd_n0: None,
-        n0: 0.1,
-        waviness: 2.0,
-        synthesis: Synthesis {
-            n_min: None,
-            n_max: None,
-            n_harmonics: 400,
-            spacing: Some(0.05),
-            length: 130.0,
-            x_start: -10.0,
-            seed: 11,
-            sample: 0,
-            method: Method::Fft,
-            track: None,
-        },
-    };
     SimulationSpec {
         bridge: Some(BridgeSpec {
             beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
@@ -40,7 +22,7 @@ fn case(step: StructureStep, outputs: OutputSpec) -> SimulationSpec {
             convective_terms: true,
             structure_step: step,
         }),
-        profiles: vec![ProfileSpec::Iso8608(iso)],
+        profiles: vec![support::iso_class_c_over(-10.0, 130.0, 11, 0)],
         vehicles: vec![VehicleRunSpec {
             vehicle: lecture_half_car(),
             speed: Speed::Constant { value: 20.0 },

@@ -18,7 +18,6 @@
 //! error in the step (a missing term, a wrong Newmark constant, a stale tracked value) shows
 //! at 1e-4 and above.
 
-use vbikit_core::excitation::roads::{Iso8608Spec, Method, Synthesis};
 use vbikit_core::excitation::ProfileSpec;
 use vbikit_core::observe::Values;
 use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
@@ -27,6 +26,8 @@ use vbikit_core::structure::{BeamSpec, StructureStep};
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::vehicle::{ContactLaw, VehicleSpec, Wheel};
 use vbikit_core::{prepare, GRAVITY};
+
+mod support;
 
 fn run_spec(vehicle: VehicleSpec, speed: f64) -> VehicleRunSpec {
     VehicleRunSpec {
@@ -59,27 +60,6 @@ fn main_job() -> SimulationSpec {
         solver: Default::default(),
         track: None,
     }
-}
-
-fn iso_road() -> ProfileSpec {
-    ProfileSpec::Iso8608(Iso8608Spec {
-        class: Some("C".into()),
-        gd_n0: None,
-        n0: 0.1,
-        waviness: 2.0,
-        synthesis: Synthesis {
-            n_min: None,
-            n_max: None,
-            n_harmonics: 400,
-            spacing: Some(0.05),
-            length: 150.0,
-            x_start: -20.0,
-            seed: 7,
-            sample: 0,
-            method: Method::Fft,
-            track: None,
-        },
-    })
 }
 
 /// Bound on accelerations relative to their peak (see the module doc and [`floor`]).
@@ -133,7 +113,7 @@ fn damped_multi_span_deck_on_a_rough_road() {
     let b = s.bridge.as_mut().unwrap();
     b.beam = BeamSpec::uniform_spans(&[30.0, 40.0, 30.0], 10, 5e10, 8000.0);
     b.beam.damping = Damping::Rayleigh { modes: [1, 3], ratios: [0.02, 0.03] };
-    s.profiles = vec![iso_road()];
+    s.profiles = vec![support::iso_class_c_over(-20.0, 150.0, 7, 0)];
     s.vehicles = vec![VehicleRunSpec { approach_length: 5.0, ..run_spec(lecture_half_car(), 25.0) }];
     compare(s, "damped three-span deck, ISO class C road");
 }

@@ -28,6 +28,11 @@ pub fn lecture_bridge(n_el: usize) -> BridgeSpec {
 /// at 0.05 cycles/m spacing by FFT, seed 7: sample `sample` of the ensemble the Monte Carlo
 /// tests draw from.
 pub fn iso_class_c(sample: u64) -> ProfileSpec {
+    iso_class_c_over(-10.0, 130.0, 7, sample)
+}
+
+/// [`iso_class_c`] from `x_start` [m] over `length` [m] with the random seed `seed`.
+pub fn iso_class_c_over(x_start: f64, length: f64, seed: u64, sample: u64) -> ProfileSpec {
     ProfileSpec::Iso8608(Iso8608Spec {
         class: Some("C".into()),
         gd_n0: None,
@@ -38,9 +43,9 @@ pub fn iso_class_c(sample: u64) -> ProfileSpec {
             n_max: None,
             n_harmonics: 400,
             spacing: Some(0.05),
-            length: 130.0,
-            x_start: -10.0,
-            seed: 7,
+            length,
+            x_start,
+            seed,
             sample,
             method: Method::Fft,
             track: None,
