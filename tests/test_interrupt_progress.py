@@ -43,9 +43,11 @@ def test_ctrl_c_during_profile_synthesis_takes_effect_promptly(entry):
 @pytest.mark.skipif(os.name != "posix", reason="sends SIGINT to itself")
 @pytest.mark.parametrize("delay", [0.3, 0.9, 1.5])
 def test_ctrl_c_during_a_fine_mesh_set_up_takes_effect_promptly(delay):
-    # A 1e6-element beam: about 3 s of set-up (assembly, faer's AMD analysis and numeric
-    # factorisation, each a single library call of about a second). The factorisations run
-    # on a helper thread while the calling thread watches for Ctrl-C (interrupt::interruptible).
+    # A 1e6-element beam: about 2-3 s of set-up (assembly, faer's AMD analysis and numeric
+    # factorisation, the last two single library calls, and copies of the whole matrices).
+    # The set-up runs on a helper thread while the calling thread watches for Ctrl-C
+    # (interrupt::interruptible); the timer cannot fire while Python's json.dumps of the beam
+    # holds the GIL, so that stretch is not measured here.
     beam = vb.Beam.uniform([100.0], 1_000_000, flexural_rigidity=156e9, mass_per_length=3000.0)
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     sent = []

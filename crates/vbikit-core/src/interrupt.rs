@@ -12,10 +12,18 @@
 //! Decisions:
 //! - A loop that sees `poll() == true` may stop early and return garbage-free partial work:
 //!   its caller must then call [`check`] (or propagate `Interrupted`) before using results.
-//! - The check runs on the thread that does the work (no helper thread, no signal handler in
-//!   the core): the binding re-attaches to Python there to look at its signal flag.
+//! - The check runs on the calling thread (no signal handler in the core): the binding
+//!   re-attaches to Python there to look at its signal flag.
+//! - Work that cannot poll, or whose unpolled stretches grow with the model (a fine mesh's
+//!   set-up: matrix copies, library factorisations), runs through [`interruptible`] on a
+//!   helper thread while the calling thread runs the check. The helper gets a check of its
+//!   own that says whether the caller has given up on it, so an abandoned helper stops at its
+//!   next `poll` instead of finishing (and holding its memory); inside a helper,
+//!   `interruptible` runs its work inline (one helper at a time).
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::error::{CoreError, Result};
@@ -34,6 +42,8 @@ struct State {
 
 thread_local! {
     static STATE: RefCell<Option<State>> = const { RefCell::new(None) };
+    /// Whether this thread is a helper of [`interruptible`].
+    static ON_HELPER: Cell<bool> = const { Cell::new(false) };
 }
 
 /// Run `f` with `check` installed for this thread: `check()` returns `true` to ask the work
@@ -94,20 +104,27 @@ fn installed() -> bool {
     STATE.with(|s| s.borrow().is_some())
 }
 
-/// Run `work`, a long call that cannot poll itself (a library's sparse factorisation), so
-/// that a stop asked for meanwhile is seen within [`CHECK_INTERVAL`]: with a check installed,
-/// `work` runs on a helper thread while this thread waits and runs the check; on a stop this
-/// returns `Interrupted` at once, and the helper finishes on its own and drops its result
-/// (nothing can stop a library call from outside). Without a check, or when `small` (the
-/// call is short: a thread is not worth it), `work` runs inline.
+/// Run `work`, a long computation with unpolled stretches (a library's sparse
+/// factorisation, a fine mesh's set-up), so that a stop asked for meanwhile is seen within
+/// [`CHECK_INTERVAL`]: with a check installed, `work` runs on a helper thread while this
+/// thread waits and runs the check; on a stop this returns `Interrupted` at once, and the
+/// helper, told it is abandoned, stops at its next `poll` or finishes the library call it is
+/// in and drops its result (nothing can stop a library call from outside). Without a check,
+/// on a helper already, or when `small` (the call is short: a thread is not worth it),
+/// `work` runs inline.
 pub fn interruptible<T: Send + 'static>(small: bool, work: impl FnOnce() -> T + Send + 'static) -> Result<T> {
-    if small || !installed() {
+    if small || !installed() || ON_HELPER.with(Cell::get) {
         return Ok(work());
     }
     check()?;
     let (tx, rx) = std::sync::mpsc::channel();
+    let abandoned = Arc::new(AtomicBool::new(false));
+    let seen_by_helper = Arc::clone(&abandoned);
     let spawned = std::thread::Builder::new().name("vbikit-setup".into()).spawn(move || {
-        let _ = tx.send(work());
+        ON_HELPER.with(|h| h.set(true));
+        with_check(Box::new(move || seen_by_helper.load(Ordering::Relaxed)), || {
+            let _ = tx.send(work());
+        })
     });
     if spawned.is_err() {
         return Err(CoreError::OutOfMemory { field: "set-up thread".into(), bytes: 0 });
@@ -117,6 +134,7 @@ pub fn interruptible<T: Send + 'static>(small: bool, work: impl FnOnce() -> T + 
             Ok(value) => return Ok(value),
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
                 if poll_now() {
+                    abandoned.store(true, Ordering::Relaxed);
                     return Err(CoreError::Interrupted);
                 }
             }
@@ -183,5 +201,28 @@ mod tests {
         // Without a stop the work's value comes back; without a check it runs inline.
         assert_eq!(with_check(Box::new(|| false), || interruptible(false, || 7)).ok(), Some(7));
         assert_eq!(interruptible(false, || 8).ok(), Some(8));
+    }
+
+    #[test]
+    fn an_abandoned_helper_stops_at_its_next_poll_and_nested_work_runs_inline() {
+        // The helper polls for up to 5 s; the caller gives up after 0.1 s, and the helper must
+        // see that within a few check intervals (it reports how long it ran).
+        let (tx, rx) = std::sync::mpsc::channel();
+        let t0 = Instant::now();
+        let out = with_check(Box::new(move || t0.elapsed() > Duration::from_millis(100)), || {
+            interruptible(false, move || {
+                let start = Instant::now();
+                // Nested: inline on the helper (same thread), not a second helper.
+                let same_thread = interruptible(false, || std::thread::current().id()).ok() == Some(std::thread::current().id());
+                while !poll() && start.elapsed() < Duration::from_secs(5) {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                let _ = tx.send((start.elapsed(), same_thread));
+            })
+        });
+        assert!(matches!(out, Err(CoreError::Interrupted)));
+        let (ran, same_thread) = rx.recv_timeout(Duration::from_secs(10)).unwrap();
+        assert!(ran < Duration::from_millis(2000), "the abandoned helper ran on for {ran:?}");
+        assert!(same_thread);
     }
 }

@@ -12,11 +12,11 @@
 //! same pattern, so one symbolic Cholesky analysis serves every factorisation of a run, and
 //! the combined values are a plain element-wise sum of the two value arrays.
 
-use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
 use super::beam::{BeamSpec, SupportKind};
 use super::torsion::{element_torsion_mass, element_torsion_stiffness, DofLayout};
-use crate::error::{CoreError, Result};
+use crate::error::Result;
 
 /// Hermitian cubic shape functions of an element of length `l` [m] at local coordinate
 /// `s` [m] (`0 <= s <= l`), for the DOFs `(w1, theta1, w2, theta2)`.
@@ -152,79 +152,112 @@ pub struct Assembled {
 }
 
 /// Assemble M and K of the free DOFs. `spec` must have passed [`BeamSpec::validate`].
-pub fn assemble(spec: &BeamSpec, prefix: &str) -> Result<Assembled> {
-    assemble_layout(spec, prefix, DofLayout::of(spec))
+pub fn assemble(spec: &BeamSpec) -> Result<Assembled> {
+    assemble_layout(spec, DofLayout::of(spec))
 }
 
 /// [`assemble`] for the DOFs of `layout`.
-pub fn assemble_layout(spec: &BeamSpec, prefix: &str, layout: DofLayout) -> Result<Assembled> {
+///
+/// The pattern is built column by column from the mesh (a free DOF of node `a` couples with
+/// the free DOFs of its own kind, bending or twist, at nodes `a - 1`, `a`, `a + 1`), then the
+/// element blocks are added into it: O(entries), no sort, and polled for Ctrl-C throughout
+/// (a triplet list of a 1e6-element beam took a second to sort in one unpolled library call).
+/// Values at one position are summed in element order, then springs.
+pub fn assemble_layout(spec: &BeamSpec, layout: DofLayout) -> Result<Assembled> {
     let dofs = DofMap::with_layout(spec, layout);
-    let n = dofs.n_free();
-    let n_el = spec.n_elements();
-    let mut idx: Vec<Pair<usize, usize>> = Vec::with_capacity(16 * n_el + n);
-    let mut mv: Vec<f64> = Vec::with_capacity(16 * n_el + n);
-    let mut kv: Vec<f64> = Vec::with_capacity(16 * n_el + n);
-    // The diagonal is always in the pattern, so a spring never changes it.
-    for i in 0..n {
-        idx.push(Pair::new(i, i));
-        mv.push(0.0);
-        kv.push(0.0);
+    let torsion_elements = layout.torsion && spec.torsional_stiffness.is_some() && spec.polar_mass_per_length.is_some();
+    let pattern = pattern(spec, &dofs, torsion_elements)?;
+    let nnz = pattern.row_idx().len();
+    let mut mv = vec![0.0; nnz];
+    let mut kv = vec![0.0; nnz];
+    {
+        let (col_ptr, row_idx) = (pattern.col_ptr(), pattern.row_idx());
+        let mut add = |r: usize, c: usize, m: f64, k: f64| {
+            let column = col_ptr[c]..col_ptr[c + 1];
+            let p = column.start + row_idx[column].iter().position(|&i| i == r).expect("entry outside the beam's pattern");
+            mv[p] += m;
+            kv[p] += k;
+        };
+        for e in 0..spec.n_elements() {
+            // Ctrl-C during the set-up of a very large model (cheap: `poll` rarely reads the clock).
+            if crate::interrupt::poll() {
+                crate::interrupt::check()?;
+            }
+            let l = spec.node_x[e + 1] - spec.node_x[e];
+            if layout.bending {
+                let ke = element_stiffness(spec.flexural_rigidity[e], l);
+                let me = element_mass(spec.mass_per_length[e], l);
+                let full = [layout.w(e), layout.theta(e), layout.w(e + 1), layout.theta(e + 1)];
+                for a in 0..4 {
+                    let Some(ra) = dofs.free(full[a]) else { continue };
+                    for b in 0..4 {
+                        let Some(cb) = dofs.free(full[b]) else { continue };
+                        add(ra, cb, me[a][b], ke[a][b]);
+                    }
+                }
+            }
+            if let (true, Some(gj), Some(ib)) = (torsion_elements, &spec.torsional_stiffness, &spec.polar_mass_per_length) {
+                let ke = element_torsion_stiffness(gj[e], l);
+                let me = element_torsion_mass(ib[e], l);
+                let full = [layout.phi(e), layout.phi(e + 1)];
+                for a in 0..2 {
+                    let Some(ra) = dofs.free(full[a]) else { continue };
+                    for b in 0..2 {
+                        let Some(cb) = dofs.free(full[b]) else { continue };
+                        add(ra, cb, me[a][b], ke[a][b]);
+                    }
+                }
+            }
+        }
+        for sup in &spec.supports {
+            let (full, k) = match sup.kind {
+                SupportKind::VerticalSpring { stiffness } if layout.bending => (layout.w(sup.node), stiffness),
+                SupportKind::RotationalSpring { stiffness } if layout.bending => (layout.theta(sup.node), stiffness),
+                _ => continue,
+            };
+            // A spring on a DOF that another support already restrains carries no load.
+            if let Some(i) = dofs.free(full) {
+                add(i, i, 0.0, k);
+            }
+        }
     }
-    for e in 0..n_el {
-        // Ctrl-C during the set-up of a very large model (cheap: `poll` rarely reads the clock).
+    let mass = SparseColMat::new(pattern.clone(), mv);
+    let stiffness = SparseColMat::new(pattern, kv);
+    Ok(Assembled { dofs, mass, stiffness })
+}
+
+/// The common pattern of M and K: every free DOF's diagonal and the element blocks, rows
+/// sorted in each column. Free DOFs keep the node-major order of the full ones, so the
+/// columns come out in order when the nodes are walked in order.
+fn pattern(spec: &BeamSpec, dofs: &DofMap, torsion_elements: bool) -> Result<SymbolicSparseColMat<usize>> {
+    let layout = dofs.layout();
+    let n_nodes = spec.n_nodes();
+    let bending = |b: usize| if layout.bending { [dofs.free(layout.w(b)), dofs.free(layout.theta(b))] } else { [None, None] };
+    let twist = |b: usize| if layout.torsion { dofs.free(layout.phi(b)) } else { None };
+    let n = dofs.n_free();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::with_capacity(3 * layout.per_node() * n);
+    col_ptr.push(0);
+    for a in 0..n_nodes {
         if crate::interrupt::poll() {
             crate::interrupt::check()?;
         }
-        let l = spec.node_x[e + 1] - spec.node_x[e];
-        if layout.bending {
-            let ke = element_stiffness(spec.flexural_rigidity[e], l);
-            let me = element_mass(spec.mass_per_length[e], l);
-            let full = [layout.w(e), layout.theta(e), layout.w(e + 1), layout.theta(e + 1)];
-            for a in 0..4 {
-                let Some(ra) = dofs.free(full[a]) else { continue };
-                for b in 0..4 {
-                    let Some(cb) = dofs.free(full[b]) else { continue };
-                    idx.push(Pair::new(ra, cb));
-                    mv.push(me[a][b]);
-                    kv.push(ke[a][b]);
-                }
-            }
+        let neighbours = a.saturating_sub(1)..(a + 2).min(n_nodes);
+        for _ in bending(a).into_iter().flatten() {
+            row_idx.extend(neighbours.clone().flat_map(|b| bending(b).into_iter().flatten()));
+            col_ptr.push(row_idx.len());
         }
-        if let (true, Some(gj), Some(ib)) = (layout.torsion, &spec.torsional_stiffness, &spec.polar_mass_per_length) {
-            let ke = element_torsion_stiffness(gj[e], l);
-            let me = element_torsion_mass(ib[e], l);
-            let full = [layout.phi(e), layout.phi(e + 1)];
-            for a in 0..2 {
-                let Some(ra) = dofs.free(full[a]) else { continue };
-                for b in 0..2 {
-                    let Some(cb) = dofs.free(full[b]) else { continue };
-                    idx.push(Pair::new(ra, cb));
-                    mv.push(me[a][b]);
-                    kv.push(ke[a][b]);
-                }
+        if twist(a).is_some() {
+            if torsion_elements {
+                row_idx.extend(neighbours.clone().filter_map(|b| twist(b)));
+            } else {
+                row_idx.extend(twist(a));
             }
+            col_ptr.push(row_idx.len());
         }
     }
-    for sup in &spec.supports {
-        let (full, k) = match sup.kind {
-            SupportKind::VerticalSpring { stiffness } if layout.bending => (layout.w(sup.node), stiffness),
-            SupportKind::RotationalSpring { stiffness } if layout.bending => (layout.theta(sup.node), stiffness),
-            _ => continue,
-        };
-        // A spring on a DOF that another support already restrains carries no load.
-        if let Some(i) = dofs.free(full) {
-            idx.push(Pair::new(i, i));
-            mv.push(0.0);
-            kv.push(k);
-        }
-    }
-    let internal = |what: &str| {
-        CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("could not assemble the beam matrices ({what})"))
-    };
-    let (symbolic, argsort) = SymbolicSparseColMat::try_new_from_indices(n, n, &idx).map_err(|_| internal("pattern"))?;
-    let mass = SparseColMat::new_from_argsort(symbolic.clone(), &argsort, &mv).map_err(|_| internal("mass"))?;
-    let stiffness = SparseColMat::new_from_argsort(symbolic, &argsort, &kv).map_err(|_| internal("stiffness"))?;
-    Ok(Assembled { dofs, mass, stiffness })
+    debug_assert_eq!(col_ptr.len(), n + 1);
+    Ok(SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx))
 }
 
 /// `out = A q` for a sparse matrix stored with both triangles (CSC). Allocation-free.
@@ -356,6 +389,101 @@ mod tests {
                 assert!(((np[k] - nm[k]) / (2.0 * h) - dn[k]).abs() < 1e-8);
                 assert!(((dnp[k] - dnm[k]) / (2.0 * h) - ddn[k]).abs() < 1e-8);
             }
+        }
+    }
+
+    /// The same matrices as a triplet list summed by faer (`try_new_from_indices`, which sorts
+    /// each column stably by row: entries at one position add in list order), bit for bit.
+    fn assembled_by_triplets(spec: &BeamSpec, layout: DofLayout) -> (SparseColMat<usize, f64>, SparseColMat<usize, f64>) {
+        use faer::sparse::Pair;
+        let dofs = DofMap::with_layout(spec, layout);
+        let n = dofs.n_free();
+        let (mut idx, mut mv, mut kv) = (Vec::new(), Vec::new(), Vec::new());
+        let mut push = |r: usize, c: usize, m: f64, k: f64| {
+            idx.push(Pair::new(r, c));
+            mv.push(m);
+            kv.push(k);
+        };
+        for i in 0..n {
+            push(i, i, 0.0, 0.0);
+        }
+        for e in 0..spec.n_elements() {
+            let l = spec.node_x[e + 1] - spec.node_x[e];
+            if layout.bending {
+                let (ke, me) = (element_stiffness(spec.flexural_rigidity[e], l), element_mass(spec.mass_per_length[e], l));
+                let full = [layout.w(e), layout.theta(e), layout.w(e + 1), layout.theta(e + 1)];
+                for a in 0..4 {
+                    for b in 0..4 {
+                        if let (Some(r), Some(c)) = (dofs.free(full[a]), dofs.free(full[b])) {
+                            push(r, c, me[a][b], ke[a][b]);
+                        }
+                    }
+                }
+            }
+            if let (true, Some(gj), Some(ib)) = (layout.torsion, &spec.torsional_stiffness, &spec.polar_mass_per_length) {
+                let (ke, me) = (element_torsion_stiffness(gj[e], l), element_torsion_mass(ib[e], l));
+                let full = [layout.phi(e), layout.phi(e + 1)];
+                for a in 0..2 {
+                    for b in 0..2 {
+                        if let (Some(r), Some(c)) = (dofs.free(full[a]), dofs.free(full[b])) {
+                            push(r, c, me[a][b], ke[a][b]);
+                        }
+                    }
+                }
+            }
+        }
+        for sup in &spec.supports {
+            let (full, k) = match sup.kind {
+                SupportKind::VerticalSpring { stiffness } if layout.bending => (layout.w(sup.node), stiffness),
+                SupportKind::RotationalSpring { stiffness } if layout.bending => (layout.theta(sup.node), stiffness),
+                _ => continue,
+            };
+            if let Some(i) = dofs.free(full) {
+                push(i, i, 0.0, k);
+            }
+        }
+        let (symbolic, argsort) = SymbolicSparseColMat::try_new_from_indices(n, n, &idx).unwrap();
+        (SparseColMat::new_from_argsort(symbolic.clone(), &argsort, &mv).unwrap(), SparseColMat::new_from_argsort(symbolic, &argsort, &kv).unwrap())
+    }
+
+    fn same_bits(a: &SparseColMat<usize, f64>, b: &SparseColMat<usize, f64>) -> bool {
+        a.symbolic().col_ptr() == b.symbolic().col_ptr()
+            && a.symbolic().row_idx() == b.symbolic().row_idx()
+            && a.val().iter().zip(b.val()).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    /// Reference: the triplet assembly above (a different method: a list of element blocks
+    /// sorted and summed by faer) gives the same pattern and the same bits, on beams with
+    /// every kind of support, non-uniform elements, two spans, torsion and the torsion part alone.
+    #[test]
+    fn the_direct_assembly_equals_the_summed_triplet_list_bit_for_bit() {
+        use super::super::beam::Support;
+        let x: Vec<f64> = (0..=9).map(|i| (i as f64) * 1.3 + 0.01 * (i * i) as f64).collect();
+        let n_el = x.len() - 1;
+        let ei: Vec<f64> = (0..n_el).map(|e| 2.1e9 * (1.0 + 0.1 * e as f64)).collect();
+        let rho: Vec<f64> = (0..n_el).map(|e| 900.0 + 37.0 * e as f64).collect();
+        let sup = |node, kind| Support { node, kind };
+        let supports = vec![
+            sup(0, SupportKind::Fixed),
+            sup(4, SupportKind::Pinned),
+            sup(4, SupportKind::VerticalSpring { stiffness: 3e7 }),
+            sup(6, SupportKind::VerticalSpring { stiffness: 2e7 }),
+            sup(6, SupportKind::RotationalSpring { stiffness: 5e6 }),
+            sup(9, SupportKind::Pinned),
+        ];
+        let mut spec = BeamSpec { node_x: x, flexural_rigidity: ei, mass_per_length: rho, supports, ..BeamSpec::uniform_spans(&[1.0], 1, 1.0, 1.0) };
+        let two_spans = BeamSpec::uniform_spans(&[7.0, 9.0], 5, 3e9, 1200.0);
+        let mut cases = vec![(spec.clone(), DofLayout::BENDING), (two_spans.clone(), DofLayout::BENDING)];
+        spec.torsional_stiffness = Some((0..n_el).map(|e| 4e8 + 1e7 * e as f64).collect());
+        spec.polar_mass_per_length = Some((0..n_el).map(|e| 150.0 + e as f64).collect());
+        cases.push((spec.clone(), DofLayout::of(&spec)));
+        cases.push((spec.clone(), DofLayout { bending: false, torsion: true }));
+        for (spec, layout) in cases {
+            spec.validate("beam").unwrap();
+            let direct = assemble_layout(&spec, layout).unwrap();
+            let (mass, stiffness) = assembled_by_triplets(&spec, layout);
+            assert!(same_bits(&direct.mass, &mass), "{layout:?}");
+            assert!(same_bits(&direct.stiffness, &stiffness), "{layout:?}");
         }
     }
 }

@@ -120,8 +120,9 @@ struct Bands {
     damping: Option<SymBand>,
 }
 
-/// Free DOFs from which a sparse factorisation runs on a helper thread so that an interrupt
-/// is seen while faer works (below it the factorisation takes well under a second).
+/// DOFs from which a beam's set-up, and each later sparse factorisation, runs on a helper
+/// thread so that an interrupt is seen while faer works or large matrices are copied (below
+/// it the whole set-up takes well under a second).
 const LONG_FACTOR_DOFS: usize = 200_000;
 
 impl FeBeam {
@@ -135,13 +136,22 @@ impl FeBeam {
     /// undamped).
     pub fn with_layout(spec: &BeamSpec, prefix: &str, layout: DofLayout) -> Result<FeBeam> {
         spec.validate(prefix)?;
-        let asm = assemble_layout(spec, prefix, layout)?;
-        // The AMD analysis of a fine mesh takes seconds inside faer: run so that Ctrl-C is seen.
-        let pattern = asm.stiffness.clone();
-        let symbolic = crate::interrupt::interruptible(asm.dofs.n_free() < LONG_FACTOR_DOFS, move || {
-            factorize_symbolic_cholesky(pattern.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| format!("{e:?}"))
-        })?
-        .map_err(|e| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("symbolic factorisation failed: {e}")))?;
+        if layout.per_node() * spec.n_nodes() < LONG_FACTOR_DOFS {
+            return Self::build(spec, prefix, layout);
+        }
+        // A fine mesh: seconds of set-up, some of it in single library calls (faer's AMD
+        // analysis and factorisation) and whole-matrix copies that cannot poll, so all of it
+        // runs on a helper thread while this thread watches for Ctrl-C.
+        let (spec, prefix) = (spec.clone(), prefix.to_string());
+        crate::interrupt::interruptible(false, move || Self::build(&spec, &prefix, layout))?
+    }
+
+    /// [`Self::with_layout`] after validation, on this thread.
+    fn build(spec: &BeamSpec, prefix: &str, layout: DofLayout) -> Result<FeBeam> {
+        let asm = assemble_layout(spec, layout)?;
+        let symbolic = factorize_symbolic_cholesky(asm.stiffness.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
+            .map_err(|e| format!("{e:?}"))
+            .map_err(|e| CoreError::config(format!("{prefix}.node_x"), format!("{} nodes", spec.n_nodes()), format!("symbolic factorisation failed: {e}")))?;
         let strain = Arc::new(StrainForm::new(spec, &asm.dofs));
         let mut fe = FeBeam {
             prefix: prefix.to_string(),
