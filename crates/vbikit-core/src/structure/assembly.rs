@@ -249,7 +249,7 @@ fn pattern(spec: &BeamSpec, dofs: &DofMap, torsion_elements: bool) -> Result<Sym
         }
         if twist(a).is_some() {
             if torsion_elements {
-                row_idx.extend(neighbours.clone().filter_map(|b| twist(b)));
+                row_idx.extend(neighbours.clone().filter_map(&twist));
             } else {
                 row_idx.extend(twist(a));
             }
