@@ -21,8 +21,6 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -30,10 +28,7 @@ use vbikit_core::observe::NamedArray;
 use vbikit_core::{CoreError, PreparedModel};
 
 use crate::error::{guarded, to_py_err};
-
-/// Python is attached (signals checked, `progress` called) at most this often from the
-/// workers, and at the end (as for a single run).
-const REPORT_INTERVAL: Duration = Duration::from_millis(50);
+use crate::simulation::Reporter;
 
 /// One finished sample: its index in `samples` and its table (or error).
 type Delivered = (usize, Result<Vec<NamedArray>, CoreError>);
@@ -49,32 +44,10 @@ pub fn run_many<'py>(
     wrap: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let n = samples.len();
-    let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
+    let reporter = Reporter::new(progress);
     // Set when the calling thread has its error (a failed sample or `wrap`): the rest stop.
     let failed_flag = AtomicBool::new(false);
-    let last_report = Mutex::new(Instant::now());
-    let report = |done: usize, total: usize| -> bool {
-        {
-            let mut last = last_report.lock().unwrap_or_else(|p| p.into_inner());
-            if done < total && last.elapsed() < REPORT_INTERVAL {
-                return true;
-            }
-            *last = Instant::now();
-        }
-        Python::attach(|py| {
-            let outcome = py.check_signals().and_then(|_| match &progress {
-                Some(cb) => cb.call1(py, (done, total)).map(|_| ()),
-                None => Ok(()),
-            });
-            match outcome {
-                Ok(()) => true,
-                Err(e) => {
-                    *interrupt.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
-                    false
-                }
-            }
-        })
-    };
+    let report = |done: usize, total: usize| reporter.report(done, total);
     let out = PyList::empty(py);
     let mut failed: Option<PyErr> = None;
     let (tx, rx) = mpsc::channel::<Delivered>();
@@ -104,10 +77,7 @@ pub fn run_many<'py>(
             // Signals reach Python's main thread only (a worker's check sees none): Ctrl-C
             // is seen here, within one run, and stops the rest.
             if let Err(e) = py.check_signals() {
-                let mut slot = interrupt.lock().unwrap_or_else(|p| p.into_inner());
-                if slot.is_none() {
-                    *slot = Some(e);
-                }
+                reporter.keep(e);
                 failed_flag.store(true, Ordering::Relaxed);
             }
             while let Some(r) = pending.get_mut(next).and_then(Option::take) {
@@ -130,7 +100,7 @@ pub fn run_many<'py>(
         }
         worker.join()
     });
-    if let Some(e) = interrupt.into_inner().unwrap_or_else(|p| p.into_inner()) {
+    if let Some(e) = reporter.into_interrupt() {
         return Err(e);
     }
     match pool_result {

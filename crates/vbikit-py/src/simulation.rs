@@ -24,36 +24,69 @@ pub fn matrix<'py>(py: Python<'py>, v: Vec<f64>, n_cols: usize) -> PyResult<Boun
 /// the GIL each time cost ~2% of a 13 ms run.
 const REPORT_INTERVAL: Duration = Duration::from_millis(50);
 
-/// Run `f` with the GIL released, attaching to Python at most every [`REPORT_INTERVAL`] (and
-/// at the end) to check for signals and call `progress(done, total)`. A Python error from
-/// either (Ctrl-C, a raising callback) interrupts the run and is re-raised.
+/// The core's progress reports turned into Python: at most every [`REPORT_INTERVAL`] (and at
+/// the end) it attaches to Python, checks for signals and calls `progress(done, total)`; the
+/// first Python error of either (Ctrl-C, a raising callback) is kept and the report asks the
+/// run to stop. Shared by reference between the workers of a pool (`run_many.rs`).
+pub struct Reporter {
+    progress: Option<Py<PyAny>>,
+    last: Mutex<Instant>,
+    interrupt: Mutex<Option<PyErr>>,
+}
+
+impl Reporter {
+    pub fn new(progress: Option<Py<PyAny>>) -> Self {
+        Reporter { progress, last: Mutex::new(Instant::now()), interrupt: Mutex::new(None) }
+    }
+
+    /// One report from the core: `false` asks the run to stop (a Python error is kept).
+    pub fn report(&self, done: usize, total: usize) -> bool {
+        {
+            let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
+            if done < total && last.elapsed() < REPORT_INTERVAL {
+                return true;
+            }
+            *last = Instant::now();
+        }
+        Python::attach(|py| {
+            let outcome = py.check_signals().and_then(|_| match &self.progress {
+                Some(cb) => cb.call1(py, (done, total)).map(|_| ()),
+                None => Ok(()),
+            });
+            match outcome {
+                Ok(()) => true,
+                Err(e) => {
+                    self.keep(e);
+                    false
+                }
+            }
+        })
+    }
+
+    /// Keep `e` as the run's interrupt unless one is kept already.
+    pub fn keep(&self, e: PyErr) {
+        let mut slot = self.interrupt.lock().unwrap_or_else(|p| p.into_inner());
+        if slot.is_none() {
+            *slot = Some(e);
+        }
+    }
+
+    /// The kept interrupt, if any.
+    pub fn into_interrupt(self) -> Option<PyErr> {
+        self.interrupt.into_inner().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+/// Run `f` with the GIL released, reporting through a [`Reporter`]: a Python error from a
+/// report (Ctrl-C, a raising callback) interrupts the run and is re-raised.
 fn detached<T: Send>(
     py: Python<'_>,
     progress: Option<Py<PyAny>>,
     f: impl FnOnce(&mut (dyn FnMut(usize, usize) -> bool + Send)) -> Result<T, CoreError> + Send,
 ) -> PyResult<T> {
-    let interrupt: Mutex<Option<PyErr>> = Mutex::new(None);
+    let reporter = Reporter::new(progress);
     let result = py.detach(|| {
-        let mut last_report = Instant::now();
-        let mut report = |done: usize, total: usize| -> bool {
-            if done < total && last_report.elapsed() < REPORT_INTERVAL {
-                return true;
-            }
-            last_report = Instant::now();
-            Python::attach(|py| {
-                let outcome = py.check_signals().and_then(|_| match &progress {
-                    Some(cb) => cb.call1(py, (done, total)).map(|_| ()),
-                    None => Ok(()),
-                });
-                match outcome {
-                    Ok(()) => true,
-                    Err(e) => {
-                        *interrupt.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
-                        false
-                    }
-                }
-            })
-        };
+        let mut report = |done: usize, total: usize| reporter.report(done, total);
         let report = std::panic::AssertUnwindSafe(&mut report);
         let f = std::panic::AssertUnwindSafe(f);
         guarded(move || {
@@ -61,7 +94,7 @@ fn detached<T: Send>(
             (f.0)(report.0)
         })
     });
-    if let Some(e) = interrupt.into_inner().unwrap_or_else(|p| p.into_inner()) {
+    if let Some(e) = reporter.into_interrupt() {
         return Err(e);
     }
     result.map_err(|e| to_py_err(py, e))
