@@ -19,39 +19,14 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 
 use vbikit_core::observe::NamedArray;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::SimulationSpec;
 use vbikit_core::stream::StreamSink;
-use vbikit_core::structure::BeamSpec;
 use vbikit_core::PreparedModel;
 
 const CHUNK: usize = 4096;
 
 fn spec() -> SimulationSpec {
-    SimulationSpec {
-        bridge: Some(BridgeSpec {
-            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
-            form: StructureForm::Fe,
-            convective_terms: true,
-            structure_step: Default::default(),
-        }),
-        profiles: vec![],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: vbikit_core::vehicle::library::lecture_half_car(),
-            speed: Speed::Constant { value: 10.0 },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: 1e-3,
-        duration: Some(100.0),
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
-    }
+    SimulationSpec { duration: Some(100.0), ..vbikit_benches::lecture_crossing(20) }
 }
 
 /// Drops the rows; keeps the latest checkpoint when `every_chunk`.

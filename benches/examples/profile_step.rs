@@ -19,36 +19,11 @@
 //! Build: `cargo build --release -p vbikit-benches --example profile_step`.
 
 use vbikit_core::excitation::ProfileSpec;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
-use vbikit_core::structure::{BeamSpec, StructureStep};
+use vbikit_core::simulation::SimulationSpec;
+use vbikit_core::structure::StructureStep;
 
 fn spec(n_el: usize, duration: Option<f64>) -> SimulationSpec {
-    let car = vbikit_core::vehicle::library::lecture_half_car();
-    SimulationSpec {
-        bridge: Some(BridgeSpec {
-            beam: BeamSpec::uniform_spans(&[100.0], n_el, 156e9, 3000.0),
-            form: StructureForm::Fe,
-            convective_terms: true,
-            structure_step: Default::default(),
-        }),
-        profiles: vec![ProfileSpec::Smooth],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: car,
-            speed: Speed::Constant { value: 10.0 },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::Newmark { gamma: 0.5, beta: 0.25 },
-        time_step: 1e-3,
-        duration,
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
-    }
+    SimulationSpec { profiles: vec![ProfileSpec::Smooth], duration, ..vbikit_benches::lecture_crossing(n_el) }
 }
 
 fn main() {

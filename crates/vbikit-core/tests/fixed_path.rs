@@ -17,10 +17,12 @@ use vbikit_core::excitation::{Profile, ProfileSpec};
 use vbikit_core::integrate::Newmark;
 use vbikit_core::observe::{NamedArray, Values};
 use vbikit_core::simulate;
-use vbikit_core::simulation::{BridgeSpec, OutputSpec, Scheme, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
+use vbikit_core::simulation::{SimulationSpec, Speed, VehicleRunSpec};
 use vbikit_core::structure::BeamSpec;
 use vbikit_core::vehicle::library::{energy_harvesting_full_car, lecture_half_car};
 use vbikit_core::vehicle::{NewmarkVehicle, WheelBase};
+
+mod support;
 
 fn data(name: &str) -> SimulationSpec {
     let path = format!("{}/tests/data/checkpoint/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -30,31 +32,8 @@ fn data(name: &str) -> SimulationSpec {
 /// The README's main job: the lecture's 10 t half car at 10 m/s over the 100 m simply
 /// supported beam of 20 elements, dt = 1 ms, the default duration (10 350 steps).
 fn main_job() -> SimulationSpec {
-    SimulationSpec {
-        bridge: Some(BridgeSpec {
-            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
-            form: StructureForm::Fe,
-            convective_terms: true,
-            structure_step: Default::default(),
-        }),
-        profiles: vec![ProfileSpec::Smooth],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: lecture_half_car(),
-            speed: Speed::Constant { value: 10.0 },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::Newmark { gamma: 0.5, beta: 0.25 },
-        time_step: 1e-3,
-        duration: None,
-        outputs: OutputSpec::default(),
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
-    }
+    let car = VehicleRunSpec::at_speed(lecture_half_car(), 10.0);
+    SimulationSpec { profiles: vec![ProfileSpec::Smooth], ..SimulationSpec::new(Some(support::lecture_bridge(20)), vec![car], 1e-3) }
 }
 
 /// Every array of the result table, values as bits (NaN equal to itself).

@@ -7,39 +7,17 @@
 //! recorder every other test checks against closed forms and the dense solve.
 
 use vbikit_core::observe::{NamedArray, Values};
-use vbikit_core::simulation::{BridgeSpec, Histories, OutputSpec, Scheme, Selection, SimulationSpec, Speed, StructureForm, VehicleRunSpec};
-use vbikit_core::structure::{BeamSpec, StructureStep};
+use vbikit_core::simulation::{BridgeSpec, Histories, OutputSpec, Selection, SimulationSpec, VehicleRunSpec};
+use vbikit_core::structure::StructureStep;
 use vbikit_core::vehicle::library::lecture_half_car;
 use vbikit_core::{simulate, CoreError};
 
 mod support;
 
 fn case(step: StructureStep, outputs: OutputSpec) -> SimulationSpec {
-    SimulationSpec {
-        bridge: Some(BridgeSpec {
-            beam: BeamSpec::uniform_spans(&[100.0], 20, 156e9, 3000.0),
-            form: StructureForm::Fe,
-            convective_terms: true,
-            structure_step: step,
-        }),
-        profiles: vec![support::iso_class_c_over(-10.0, 130.0, 11, 0)],
-        vehicles: vec![VehicleRunSpec {
-            vehicle: lecture_half_car(),
-            speed: Speed::Constant { value: 20.0 },
-            entry_time: 0.0,
-            direction: 1,
-            approach_length: 0.0,
-            lateral_position: 0.0,
-            wheel_profiles: None,
-        }],
-        scheme: Scheme::default(),
-        time_step: 1e-3,
-        duration: None,
-        outputs,
-        memory_limit: None,
-        solver: Default::default(),
-        track: None,
-    }
+    let bridge = BridgeSpec { structure_step: step, ..support::lecture_bridge(20) };
+    let car = VehicleRunSpec::at_speed(lecture_half_car(), 20.0);
+    SimulationSpec { profiles: vec![support::iso_class_c_over(-10.0, 130.0, 11, 0)], outputs, ..SimulationSpec::new(Some(bridge), vec![car], 1e-3) }
 }
 
 fn only(names: &[&str]) -> Histories {
