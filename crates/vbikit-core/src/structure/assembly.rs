@@ -172,58 +172,66 @@ pub fn assemble_layout(spec: &BeamSpec, layout: DofLayout) -> Result<Assembled> 
     let mut kv = vec![0.0; nnz];
     {
         let (col_ptr, row_idx) = (pattern.col_ptr(), pattern.row_idx());
-        let mut add = |r: usize, c: usize, m: f64, k: f64| {
+        let add = |r: usize, c: usize, m: f64, k: f64| {
             let column = col_ptr[c]..col_ptr[c + 1];
             let p = column.start + row_idx[column].iter().position(|&i| i == r).expect("entry outside the beam's pattern");
             mv[p] += m;
             kv[p] += k;
         };
-        for e in 0..spec.n_elements() {
-            // Ctrl-C during the set-up of a very large model (cheap: `poll` rarely reads the clock).
-            if crate::interrupt::poll() {
-                crate::interrupt::check()?;
-            }
-            let l = spec.node_x[e + 1] - spec.node_x[e];
-            if layout.bending {
-                let ke = element_stiffness(spec.flexural_rigidity[e], l);
-                let me = element_mass(spec.mass_per_length[e], l);
-                let full = [layout.w(e), layout.theta(e), layout.w(e + 1), layout.theta(e + 1)];
-                for a in 0..4 {
-                    let Some(ra) = dofs.free(full[a]) else { continue };
-                    for b in 0..4 {
-                        let Some(cb) = dofs.free(full[b]) else { continue };
-                        add(ra, cb, me[a][b], ke[a][b]);
-                    }
-                }
-            }
-            if let (true, Some(gj), Some(ib)) = (torsion_elements, &spec.torsional_stiffness, &spec.polar_mass_per_length) {
-                let ke = element_torsion_stiffness(gj[e], l);
-                let me = element_torsion_mass(ib[e], l);
-                let full = [layout.phi(e), layout.phi(e + 1)];
-                for a in 0..2 {
-                    let Some(ra) = dofs.free(full[a]) else { continue };
-                    for b in 0..2 {
-                        let Some(cb) = dofs.free(full[b]) else { continue };
-                        add(ra, cb, me[a][b], ke[a][b]);
-                    }
-                }
-            }
-        }
-        for sup in &spec.supports {
-            let (full, k) = match sup.kind {
-                SupportKind::VerticalSpring { stiffness } if layout.bending => (layout.w(sup.node), stiffness),
-                SupportKind::RotationalSpring { stiffness } if layout.bending => (layout.theta(sup.node), stiffness),
-                _ => continue,
-            };
-            // A spring on a DOF that another support already restrains carries no load.
-            if let Some(i) = dofs.free(full) {
-                add(i, i, 0.0, k);
-            }
-        }
+        element_entries(spec, &dofs, torsion_elements, add)?;
     }
     let mass = SparseColMat::new(pattern.clone(), mv);
     let stiffness = SparseColMat::new(pattern, kv);
     Ok(Assembled { dofs, mass, stiffness })
+}
+
+/// Every entry of the element blocks, in element order, then the springs', as
+/// `add(row, col, mass, stiffness)` on free DOFs (polled for Ctrl-C).
+fn element_entries(spec: &BeamSpec, dofs: &DofMap, torsion_elements: bool, mut add: impl FnMut(usize, usize, f64, f64)) -> Result<()> {
+    let layout = dofs.layout();
+    for e in 0..spec.n_elements() {
+        // Ctrl-C during the set-up of a very large model (cheap: `poll` rarely reads the clock).
+        if crate::interrupt::poll() {
+            crate::interrupt::check()?;
+        }
+        let l = spec.node_x[e + 1] - spec.node_x[e];
+        if layout.bending {
+            let ke = element_stiffness(spec.flexural_rigidity[e], l);
+            let me = element_mass(spec.mass_per_length[e], l);
+            let full = [layout.w(e), layout.theta(e), layout.w(e + 1), layout.theta(e + 1)];
+            for a in 0..4 {
+                let Some(ra) = dofs.free(full[a]) else { continue };
+                for b in 0..4 {
+                    let Some(cb) = dofs.free(full[b]) else { continue };
+                    add(ra, cb, me[a][b], ke[a][b]);
+                }
+            }
+        }
+        if let (true, Some(gj), Some(ib)) = (torsion_elements, &spec.torsional_stiffness, &spec.polar_mass_per_length) {
+            let ke = element_torsion_stiffness(gj[e], l);
+            let me = element_torsion_mass(ib[e], l);
+            let full = [layout.phi(e), layout.phi(e + 1)];
+            for a in 0..2 {
+                let Some(ra) = dofs.free(full[a]) else { continue };
+                for b in 0..2 {
+                    let Some(cb) = dofs.free(full[b]) else { continue };
+                    add(ra, cb, me[a][b], ke[a][b]);
+                }
+            }
+        }
+    }
+    for sup in &spec.supports {
+        let (full, k) = match sup.kind {
+            SupportKind::VerticalSpring { stiffness } if layout.bending => (layout.w(sup.node), stiffness),
+            SupportKind::RotationalSpring { stiffness } if layout.bending => (layout.theta(sup.node), stiffness),
+            _ => continue,
+        };
+        // A spring on a DOF that another support already restrains carries no load.
+        if let Some(i) = dofs.free(full) {
+            add(i, i, 0.0, k);
+        }
+    }
+    Ok(())
 }
 
 /// The common pattern of M and K: every free DOF's diagonal and the element blocks, rows
@@ -392,8 +400,9 @@ mod tests {
         }
     }
 
-    /// The same matrices as a triplet list summed by faer (`try_new_from_indices`, which sorts
-    /// each column stably by row: entries at one position add in list order), bit for bit.
+    /// The same entries ([`element_entries`], the diagonal first) as a triplet list summed by
+    /// faer (`try_new_from_indices`, which sorts each column stably by row: entries at one
+    /// position add in list order).
     fn assembled_by_triplets(spec: &BeamSpec, layout: DofLayout) -> (SparseColMat<usize, f64>, SparseColMat<usize, f64>) {
         use faer::sparse::Pair;
         let dofs = DofMap::with_layout(spec, layout);
@@ -407,41 +416,8 @@ mod tests {
         for i in 0..n {
             push(i, i, 0.0, 0.0);
         }
-        for e in 0..spec.n_elements() {
-            let l = spec.node_x[e + 1] - spec.node_x[e];
-            if layout.bending {
-                let (ke, me) = (element_stiffness(spec.flexural_rigidity[e], l), element_mass(spec.mass_per_length[e], l));
-                let full = [layout.w(e), layout.theta(e), layout.w(e + 1), layout.theta(e + 1)];
-                for a in 0..4 {
-                    for b in 0..4 {
-                        if let (Some(r), Some(c)) = (dofs.free(full[a]), dofs.free(full[b])) {
-                            push(r, c, me[a][b], ke[a][b]);
-                        }
-                    }
-                }
-            }
-            if let (true, Some(gj), Some(ib)) = (layout.torsion, &spec.torsional_stiffness, &spec.polar_mass_per_length) {
-                let (ke, me) = (element_torsion_stiffness(gj[e], l), element_torsion_mass(ib[e], l));
-                let full = [layout.phi(e), layout.phi(e + 1)];
-                for a in 0..2 {
-                    for b in 0..2 {
-                        if let (Some(r), Some(c)) = (dofs.free(full[a]), dofs.free(full[b])) {
-                            push(r, c, me[a][b], ke[a][b]);
-                        }
-                    }
-                }
-            }
-        }
-        for sup in &spec.supports {
-            let (full, k) = match sup.kind {
-                SupportKind::VerticalSpring { stiffness } if layout.bending => (layout.w(sup.node), stiffness),
-                SupportKind::RotationalSpring { stiffness } if layout.bending => (layout.theta(sup.node), stiffness),
-                _ => continue,
-            };
-            if let Some(i) = dofs.free(full) {
-                push(i, i, 0.0, k);
-            }
-        }
+        let torsion_elements = layout.torsion && spec.torsional_stiffness.is_some();
+        element_entries(spec, &dofs, torsion_elements, &mut push).unwrap();
         let (symbolic, argsort) = SymbolicSparseColMat::try_new_from_indices(n, n, &idx).unwrap();
         (SparseColMat::new_from_argsort(symbolic.clone(), &argsort, &mv).unwrap(), SparseColMat::new_from_argsort(symbolic, &argsort, &kv).unwrap())
     }
@@ -452,9 +428,11 @@ mod tests {
             && a.val().iter().zip(b.val()).all(|(x, y)| x.to_bits() == y.to_bits())
     }
 
-    /// Reference: the triplet assembly above (a different method: a list of element blocks
-    /// sorted and summed by faer) gives the same pattern and the same bits, on beams with
-    /// every kind of support, non-uniform elements, two spans, torsion and the torsion part alone.
+    /// Reference: faer's triplet construction (a different method: the entries sorted and
+    /// summed by the library) gives the same pattern and the same bits as the pattern built
+    /// from the mesh and summed in place, on beams with every kind of support, non-uniform
+    /// elements, two spans, torsion and the torsion part alone. (The element matrices are
+    /// checked against their integrals above.)
     #[test]
     fn the_direct_assembly_equals_the_summed_triplet_list_bit_for_bit() {
         use super::super::beam::Support;
