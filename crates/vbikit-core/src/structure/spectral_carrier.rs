@@ -139,7 +139,11 @@ pub fn use_spectral(choice: StructureStep, fe: &FeBeam, energy: bool, all_nodes:
 mod spectral_modes;
 pub use spectral_modes::SpectralModes;
 
-use crate::linalg::lanes::{add_combination4, correct_predict, dot, dots4, newmark_predict, StepCoefficients};
+#[cfg(target_arch = "x86_64")]
+use crate::linalg::lanes::{Avx, Sse2};
+#[cfg(not(target_arch = "x86_64"))]
+use crate::linalg::lanes::Scalar;
+use crate::linalg::lanes::{add_combination4, correct_predict_with, dot, dots4, newmark_predict, Quad, StepCoefficients};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
@@ -351,7 +355,12 @@ impl Carrier for SpectralCarrier<'_> {
             // SAFETY: AVX is present (checked).
             return unsafe { self.advance_avx(forces) };
         }
-        self.advance_body(forces)
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86_64.
+        return unsafe { self.advance_body::<Sse2>(forces) };
+        #[cfg(not(target_arch = "x86_64"))]
+        // SAFETY: the scalar lanes run everywhere.
+        return unsafe { self.advance_body::<Scalar>(forces) };
     }
 
     #[inline]
@@ -404,7 +413,8 @@ impl SpectralCarrier<'_> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn advance_avx(&mut self, forces: &[f64]) {
-        self.advance_body(forces)
+        // SAFETY: AVX is present (the caller's test).
+        unsafe { self.advance_body::<Avx>(forces) }
     }
 
     #[inline(always)]
@@ -497,8 +507,10 @@ impl SpectralCarrier<'_> {
         }
     }
 
+    /// # Safety
+    /// `V` runs on this CPU ([`Quad`]).
     #[inline(always)]
-    fn advance_body(&mut self, forces: &[f64]) {
+    unsafe fn advance_body<V: Quad>(&mut self, forces: &[f64]) {
         let p = self.newmark;
         let (kb, kg) = (p.k_coef(), p.c_coef());
         let n_live = self.live.len();
@@ -521,11 +533,11 @@ impl SpectralCarrier<'_> {
         // predictors with each wheel's rows of its x0, in one pass where the count allows.
         let k = StepCoefficients { kb, kg, dt: p.dt, cq: p.dt * p.dt * (0.5 - p.beta), cv: p.dt * (1.0 - p.gamma) };
         match n_live {
-            0 => self.close_step::<0>(forces, k),
-            1 => self.close_step::<1>(forces, k),
-            2 => self.close_step::<2>(forces, k),
-            3 => self.close_step::<3>(forces, k),
-            4 => self.close_step::<FUSED_MAX_WHEELS>(forces, k),
+            0 => unsafe { self.close_step::<V, 0>(forces, k) },
+            1 => unsafe { self.close_step::<V, 1>(forces, k) },
+            2 => unsafe { self.close_step::<V, 2>(forces, k) },
+            3 => unsafe { self.close_step::<V, 3>(forces, k) },
+            4 => unsafe { self.close_step::<V, FUSED_MAX_WHEELS>(forces, k) },
             _ => self.close_step_passes(forces, k),
         }
         self.predicted = true;
@@ -551,8 +563,14 @@ fn block_times(block: &[f64; R * R], n: &[f64; R]) -> [f64; R] {
 impl SpectralCarrier<'_> {
     /// The closing pass for `W` wheels on the deck (`lanes::correct_predict`); each wheel's
     /// rows of the next `x0` kept for the next step (used if it stays in its element).
+    ///
+    /// The pass is inlined into the caller in the register form `V` the caller was compiled
+    /// for (`advance_avx`: AVX), so nothing is marshalled for an out-of-line kernel.
+    ///
+    /// # Safety
+    /// `V` runs on this CPU ([`Quad`]).
     #[inline(always)]
-    fn close_step<const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
+    unsafe fn close_step<V: Quad, const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
         let modes = &*self.modes;
         let n = modes.n;
         // Plain loops (`[T; N]::map` stayed out of line here).
@@ -568,7 +586,9 @@ impl SpectralCarrier<'_> {
         }
         let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
         let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
-        let (next, qdd_sq) = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
+        let coef = (&modes.d_inv[..n], &modes.alpha[..n], &modes.beta[..n]);
+        // SAFETY: every row (`rows4`) and vector holds `n` entries; `V` as the caller's.
+        let (next, qdd_sq) = unsafe { correct_predict_with::<V, W>(&rows, &c, k, coef, state, pred) };
         self.qdd_sq = qdd_sq;
         for (&j, x0) in self.live.iter().zip(next) {
             (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
