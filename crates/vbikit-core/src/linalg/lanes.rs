@@ -47,6 +47,9 @@ use std::arch::x86_64::{
 pub(crate) trait Quad: Copy {
     unsafe fn load(s: &[f64], k: usize) -> Self;
     unsafe fn store(self, s: &mut [f64], k: usize);
+    /// `load` and `store` at a pointer to four readable (writable) f64.
+    unsafe fn load_at(p: *const f64) -> Self;
+    unsafe fn store_at(self, p: *mut f64);
     unsafe fn splat(x: f64) -> Self;
     unsafe fn add(self, o: Self) -> Self;
     unsafe fn sub(self, o: Self) -> Self;
@@ -70,6 +73,16 @@ impl Quad for Scalar {
     #[inline(always)]
     unsafe fn store(self, s: &mut [f64], k: usize) {
         s[k..k + 4].copy_from_slice(&self.0);
+    }
+    #[inline(always)]
+    unsafe fn load_at(p: *const f64) -> Self {
+        // SAFETY: four readable f64 at `p` (the trait's contract).
+        unsafe { Scalar([*p, *p.add(1), *p.add(2), *p.add(3)]) }
+    }
+    #[inline(always)]
+    unsafe fn store_at(self, p: *mut f64) {
+        // SAFETY: four writable f64 at `p`.
+        unsafe { std::ptr::copy_nonoverlapping(self.0.as_ptr(), p, 4) }
     }
     #[inline(always)]
     unsafe fn splat(x: f64) -> Self {
@@ -117,6 +130,19 @@ impl Quad for Sse2 {
         unsafe {
             _mm_storeu_pd(s.as_mut_ptr().add(k), self.0);
             _mm_storeu_pd(s.as_mut_ptr().add(k + 2), self.1);
+        }
+    }
+    #[inline(always)]
+    unsafe fn load_at(p: *const f64) -> Self {
+        // SAFETY: four readable f64 at `p` (the trait's contract).
+        unsafe { Sse2(_mm_loadu_pd(p), _mm_loadu_pd(p.add(2))) }
+    }
+    #[inline(always)]
+    unsafe fn store_at(self, p: *mut f64) {
+        // SAFETY: four writable f64 at `p`.
+        unsafe {
+            _mm_storeu_pd(p, self.0);
+            _mm_storeu_pd(p.add(2), self.1);
         }
     }
     #[inline(always)]
@@ -171,6 +197,16 @@ impl Quad for Avx {
         debug_assert!(k + 4 <= s.len());
         // SAFETY: as `load`.
         unsafe { _mm256_storeu_pd(s.as_mut_ptr().add(k), self.0) }
+    }
+    #[inline(always)]
+    unsafe fn load_at(p: *const f64) -> Self {
+        // SAFETY: four readable f64 at `p`; AVX present.
+        unsafe { Avx(_mm256_loadu_pd(p)) }
+    }
+    #[inline(always)]
+    unsafe fn store_at(self, p: *mut f64) {
+        // SAFETY: four writable f64 at `p`; AVX present.
+        unsafe { _mm256_storeu_pd(p, self.0) }
     }
     #[inline(always)]
     unsafe fn splat(x: f64) -> Self {
@@ -476,7 +512,8 @@ unsafe fn correct_predict_avx<const W: usize>(
     unsafe { correct_predict_with::<Avx, W>(rows, c, k, coef, state, pred) }
 }
 
-/// The body of [`correct_predict`] in the register form `V`.
+/// The body of [`correct_predict`] in the register form `V` (slices: the vectors of
+/// [`correct_predict_raw`]).
 ///
 /// # Safety
 /// Every slice holds at least `state.0.len()` entries; `V` as [`Quad`].
@@ -490,11 +527,41 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
     (qp, vp, x0): Vectors,
 ) -> ([[f64; 4]; W], f64) {
     let n = q.len();
+    let mut rp = [[std::ptr::null(); 4]; W];
+    for (p, r) in rp.iter_mut().zip(rows) {
+        for (p, r) in p.iter_mut().zip(r) {
+            *p = r.as_ptr();
+        }
+    }
+    let coef = [di.as_ptr(), al.as_ptr(), be.as_ptr()];
+    let state = [q.as_mut_ptr(), qd.as_mut_ptr(), qdd.as_mut_ptr(), qp.as_mut_ptr(), vp.as_mut_ptr(), x0.as_mut_ptr()];
+    // SAFETY: the caller's bounds (every slice `n` long, the six written ones distinct).
+    unsafe { correct_predict_raw::<V, W>(rp, *c, k, coef, state, n) }
+}
+
+/// [`correct_predict`] on raw pointers: `rows[w][r]`, `coef = [d_inv, alpha, beta]` and
+/// `state = [q, qd, qdd, qp, vp, x0]` each `n` entries (the six written vectors apart from
+/// each other and from the read ones). The spectral carrier keeps its six state vectors in
+/// one buffer and calls this inlined (nothing marshalled, no length checked a step).
+///
+/// # Safety
+/// Those bounds; `V` as [`Quad`].
+#[inline(always)]
+pub(crate) unsafe fn correct_predict_raw<V: Quad, const W: usize>(
+    rows: [[*const f64; 4]; W],
+    c: [[f64; 4]; W],
+    k: StepCoefficients,
+    coef: [*const f64; 3],
+    state: [*mut f64; 6],
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
     let m4 = n - n % 4;
+    let [di, al, be] = coef;
+    let [q, qd, qdd, qp, vp, x0] = state;
     // SAFETY (whole body): loads and stores at `i + 4 <= m4 <= n`; the caller's `V`.
     unsafe {
         let mut cv = [[V::splat(0.0); 4]; W];
-        for (v, c) in cv.iter_mut().zip(c) {
+        for (v, c) in cv.iter_mut().zip(&c) {
             for (v, &c) in v.iter_mut().zip(c) {
                 *v = V::splat(c);
             }
@@ -503,34 +570,34 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
             let mut fb = V::splat(0.0);
             for w in 0..W {
                 let (r, cw) = (&rows[w], &cv[w]);
-                let s01 = cw[0].mul(V::load(r[0], i)).add(cw[1].mul(V::load(r[1], i)));
-                let s = s01.add(cw[2].mul(V::load(r[2], i))).add(cw[3].mul(V::load(r[3], i)));
+                let s01 = cw[0].mul(V::load_at(r[0].add(i))).add(cw[1].mul(V::load_at(r[1].add(i))));
+                let s = s01.add(cw[2].mul(V::load_at(r[2].add(i)))).add(cw[3].mul(V::load_at(r[3].add(i))));
                 fb = fb.add(s);
             }
-            V::load(x0, i).sub(V::load(di, i).mul(fb)).store(qdd, i);
+            V::load_at(x0.add(i)).sub(V::load_at(di.add(i)).mul(fb)).store_at(qdd.add(i));
         }
         let (kbv, kgv, dtv, cqv, cvv) = (V::splat(k.kb), V::splat(k.kg), V::splat(k.dt), V::splat(k.cq), V::splat(k.cv));
         let mut sq = V::splat(0.0);
         for i in (0..m4).step_by(4) {
-            let a = V::load(qdd, i);
+            let a = V::load_at(qdd.add(i));
             sq = sq.add(a.mul(a));
-            let yn = V::load(qp, i).add(kbv.mul(a));
-            let vn = V::load(vp, i).add(kgv.mul(a));
+            let yn = V::load_at(qp.add(i)).add(kbv.mul(a));
+            let vn = V::load_at(vp.add(i)).add(kgv.mul(a));
             let p = yn.add(dtv.mul(vn)).add(cqv.mul(a));
             let wv = vn.add(cvv.mul(a));
-            let x = V::load(al, i).mul(p).add(V::load(be, i).mul(wv));
-            yn.store(q, i);
-            vn.store(qd, i);
-            p.store(qp, i);
-            wv.store(vp, i);
-            x.store(x0, i);
+            let x = V::load_at(al.add(i)).mul(p).add(V::load_at(be.add(i)).mul(wv));
+            yn.store_at(q.add(i));
+            vn.store_at(qd.add(i));
+            p.store_at(qp.add(i));
+            wv.store_at(vp.add(i));
+            x.store_at(x0.add(i));
         }
         let mut acc = [[V::splat(0.0); 4]; W];
         for i in (0..m4).step_by(4) {
-            let x = V::load(x0, i);
+            let x = V::load_at(x0.add(i));
             for w in 0..W {
                 for r in 0..4 {
-                    acc[w][r] = acc[w][r].add(V::load(rows[w][r], i).mul(x));
+                    acc[w][r] = acc[w][r].add(V::load_at(rows[w][r].add(i)).mul(x));
                 }
             }
         }
@@ -542,7 +609,11 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
         }
         if m4 < n {
             // (The lanes go by value: passed by reference they were kept in memory on every call.)
-            return correct_predict_tail(rows, c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m4, l, sq.lanes());
+            let rs = rows.map(|r| r.map(|p| std::slice::from_raw_parts(p, n)));
+            let cf = (std::slice::from_raw_parts(di, n), std::slice::from_raw_parts(al, n), std::slice::from_raw_parts(be, n));
+            let st = state.map(|p| std::slice::from_raw_parts_mut(p, n));
+            let [q, qd, qdd, qp, vp, x0] = st;
+            return correct_predict_tail(&rs, &c, k, cf, (q, qd, qdd), (qp, vp, x0), m4, l, sq.lanes());
         }
         let mut out = [[0.0; 4]; W];
         for (o, l) in out.iter_mut().zip(&l) {

@@ -87,6 +87,14 @@ pub const SPECTRAL_MAX_DOF: usize = 40;
 /// Rows of a wheel's element (a bending FE shape has at most 4 entries).
 const R: usize = 4;
 
+/// The vectors of the carrier's modal buffer, in order: `q, qd, qdd` (the state), then the
+/// coming step's predictors `q_pred, v_pred` and free accelerations `x0`.
+const STATE_VECTORS: usize = 6;
+const STATE_Q: usize = 0;
+const STATE_QD: usize = 1;
+const STATE_QDD: usize = 2;
+const STATE_X0: usize = 5;
+
 /// Which structure step a bridge run uses (`bridge.structure_step`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -143,7 +151,7 @@ pub use spectral_modes::SpectralModes;
 use crate::linalg::lanes::{Avx, Sse2};
 #[cfg(not(target_arch = "x86_64"))]
 use crate::linalg::lanes::Scalar;
-use crate::linalg::lanes::{add_combination4, correct_predict_with, dot, dots4, newmark_predict, Quad, StepCoefficients};
+use crate::linalg::lanes::{add_combination4, correct_predict_raw, dot, dots4, newmark_predict, Quad, StepCoefficients};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
@@ -187,15 +195,14 @@ pub struct SpectralCarrier<'s> {
     structure: &'s FeBeam,
     modes: Arc<SpectralModes>,
     newmark: Newmark,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
+    /// The modal state and the coming step's predictors in one buffer of six `n`-entry
+    /// vectors at fixed offsets (`STATE_*`): `q, qd, qdd`, `q_pred, v_pred, x0`. One
+    /// allocation of a fixed length, so the closing pass takes one base pointer and checks
+    /// no length a step; the recorder reads `q, qd, qdd` as slices of it.
+    modal: Box<[f64]>,
     /// `qdd . qdd` (`lanes::dot`'s four-lane order), formed wherever `qdd` is: by the closing
     /// pass with the accelerations in registers, so the divergence test reads no vector.
     qdd_sq: f64,
-    q_pred: Vec<f64>,
-    v_pred: Vec<f64>,
-    x0: Vec<f64>,
     /// `q_pred, v_pred, x0` hold the predictors of the coming step (the previous `advance`
     /// formed them; false at the start and after a restore).
     predicted: bool,
@@ -241,13 +248,8 @@ impl<'s> SpectralCarrier<'s> {
             structure,
             modes,
             newmark,
-            q: vec![0.0; n],
-            qd: vec![0.0; n],
-            qdd: vec![0.0; n],
+            modal: vec![0.0; STATE_VECTORS * n].into_boxed_slice(),
             qdd_sq: 0.0,
-            q_pred: vec![0.0; n],
-            v_pred: vec![0.0; n],
-            x0: vec![0.0; n],
             predicted: false,
             feedback: vec![0.0; n],
             wheels: vec![wheel; n_contacts],
@@ -269,13 +271,29 @@ impl<'s> SpectralCarrier<'s> {
     }
     /// Modal displacement, velocity and acceleration (`y = Phi q`).
     pub fn displacement(&self) -> &[f64] {
-        &self.q
+        self.vector(STATE_Q)
     }
     pub fn velocity(&self) -> &[f64] {
-        &self.qd
+        self.vector(STATE_QD)
     }
     pub fn acceleration(&self) -> &[f64] {
-        &self.qdd
+        self.vector(STATE_QDD)
+    }
+    /// Vector `v` (`STATE_*`) of the modal buffer.
+    #[inline]
+    fn vector(&self, v: usize) -> &[f64] {
+        state_vector(&self.modal, self.modes.n, v)
+    }
+    /// The six vectors of the modal buffer, in `STATE_*` order.
+    #[inline]
+    fn vectors_mut(&mut self) -> [&mut [f64]; STATE_VECTORS] {
+        let n = self.modes.n;
+        let (q, rest) = self.modal.split_at_mut(n);
+        let (qd, rest) = rest.split_at_mut(n);
+        let (qdd, rest) = rest.split_at_mut(n);
+        let (qp, rest) = rest.split_at_mut(n);
+        let (vp, x0) = rest.split_at_mut(n);
+        [q, qd, qdd, qp, vp, x0]
     }
     /// Shape vector (physical FE DOFs) under contact `j` as the last step used it.
     pub fn shape_under(&self, j: usize) -> &ShapeVec {
@@ -318,11 +336,12 @@ impl<'s> SpectralCarrier<'s> {
                 (w.n[r], w.dn[r], w.ddn[r]) = if keep { (n[a], dn[a], ddn[a]) } else { (0.0, 0.0, 0.0) };
             }
         }
+        // Four fixed-length copies (entry by entry they were 16 scalar stores).
         let sh = &mut w.shape;
-        let (idx, sn, sdn, sddn) = (&mut sh.idx[..R], &mut sh.n[..R], &mut sh.dn[..R], &mut sh.ddn[..R]);
-        for r in 0..R {
-            (idx[r], sn[r], sdn[r], sddn[r]) = (key[r], w.n[r], w.dn[r], w.ddn[r]);
-        }
+        sh.idx[..R].copy_from_slice(&key);
+        sh.n[..R].copy_from_slice(&w.n);
+        sh.dn[..R].copy_from_slice(&w.dn);
+        sh.ddn[..R].copy_from_slice(&w.ddn);
         sh.len = len;
         true
     }
@@ -424,7 +443,13 @@ impl SpectralCarrier<'_> {
             // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
             let (cq, cv) = (p.dt * p.dt * (0.5 - p.beta), p.dt * (1.0 - p.gamma));
             let modes = &*self.modes;
-            newmark_predict((&self.q, &self.qd, &self.qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+            let n = modes.n;
+            let (state, pred) = self.modal.split_at_mut(3 * n);
+            let (q, rest) = state.split_at(n);
+            let (qd, qdd) = rest.split_at(n);
+            let (qp, rest) = pred.split_at_mut(n);
+            let (vp, x0) = rest.split_at_mut(n);
+            newmark_predict((q, qd, qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (qp, vp, x0));
             self.wheels.iter_mut().for_each(|w| w.x0_ready = false);
             self.predicted = true;
         }
@@ -454,12 +479,14 @@ impl SpectralCarrier<'_> {
             }
         }
         let (g, b) = (p.c_coef(), p.k_coef());
+        let (modal, n) = (&self.modal[..], modes.n);
+        let (q, qd, qdd, x0_modal) = (state_vector(modal, n, STATE_Q), state_vector(modal, n, STATE_QD), state_vector(modal, n, STATE_QDD), state_vector(modal, n, STATE_X0));
         for &j in &self.live {
             let (w, pt) = (&mut self.wheels[j], &points[j]);
             // The element's DOFs are compared with the tracked ones once per element entered
             // (and after a restore): within an element they stay equal.
             if !w.tracked || (w.element != w.checked_element && (w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len)) {
-                Self::track(modes, w, &self.q, &self.qd, &self.qdd);
+                Self::track(modes, w, q, qd, qdd);
                 w.x0_ready = false;
             }
             w.checked_element = w.element;
@@ -467,7 +494,7 @@ impl SpectralCarrier<'_> {
                 (w.yp[r], w.vp[r]) = p.predict(w.y[r], w.v[r], w.a[r]);
             }
             if !w.x0_ready {
-                w.x0 = dots4(modes.rows4(&w.key), &self.x0);
+                w.x0 = dots4(modes.rows4(&w.key), x0_modal);
             }
             let cw = ContactWeights::new(pt, self.convective);
             w.h = cw.h_entries4(g, b, w.n, w.dn, w.ddn);
@@ -544,6 +571,16 @@ impl SpectralCarrier<'_> {
     }
 }
 
+/// Vector `v` (`STATE_*`) of a carrier's modal buffer of `n`-entry vectors.
+#[inline(always)]
+fn state_vector(modal: &[f64], n: usize, v: usize) -> &[f64] {
+    debug_assert!(v < STATE_VECTORS && modal.len() == STATE_VECTORS * n);
+    // SAFETY: a carrier's `modal` holds `STATE_VECTORS * n` entries from construction on (a
+    // boxed slice, never resized) and `v < STATE_VECTORS` (the `STATE_*` constants). (The
+    // checked form measured ~0.03 k instructions a step in the recorder's reads.)
+    unsafe { std::slice::from_raw_parts(modal.as_ptr().add(v * n), n) }
+}
+
 /// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
 /// in `q` order as the row-by-row gather did.
 #[inline(always)]
@@ -574,21 +611,26 @@ impl SpectralCarrier<'_> {
         let modes = &*self.modes;
         let n = modes.n;
         // Plain loops (`[T; N]::map` stayed out of line here).
-        let mut rows: [[&[f64]; R]; W] = [[&[]; R]; W];
+        let mut rows: [[*const f64; R]; W] = [[std::ptr::null(); R]; W];
         let mut c = [[0.0; R]; W];
         for ((rw, cw), &j) in rows.iter_mut().zip(&mut c).zip(&self.live) {
             let w = &self.wheels[j];
             let f = forces[j];
-            *rw = modes.rows4(&w.key);
+            *rw = modes.row_ptrs4(&w.key);
             for r in 0..R {
                 cw[r] = w.n[r] * f;
             }
         }
-        let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
-        let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
-        let coef = (&modes.d_inv[..n], &modes.alpha[..n], &modes.beta[..n]);
-        // SAFETY: every row (`rows4`) and vector holds `n` entries; `V` as the caller's.
-        let (next, qdd_sq) = unsafe { correct_predict_with::<V, W>(&rows, &c, k, coef, state, pred) };
+        debug_assert!(self.modal.len() == STATE_VECTORS * n && modes.d_inv.len() == n && modes.alpha.len() == n && modes.beta.len() == n);
+        let coef = [modes.d_inv.as_ptr(), modes.alpha.as_ptr(), modes.beta.as_ptr()];
+        let base = self.modal.as_mut_ptr();
+        // SAFETY: `modal` is six `n`-entry vectors (fixed at construction), the modes' vectors
+        // and rows (`row_ptrs4`) hold `n` entries each; the six written vectors are apart.
+        // `V` as the caller's.
+        let (next, qdd_sq) = unsafe {
+            let state = [0, 1, 2, 3, 4, 5].map(|v| base.add(v * n));
+            correct_predict_raw::<V, W>(rows, c, k, coef, state, n)
+        };
         self.qdd_sq = qdd_sq;
         for (&j, x0) in self.live.iter().zip(next) {
             (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
@@ -600,6 +642,14 @@ impl SpectralCarrier<'_> {
     fn close_step_passes(&mut self, forces: &[f64], k: StepCoefficients) {
         let modes = &*self.modes;
         let n = modes.n;
+        let [q, qd, qdd, q_pred, v_pred, x0] = {
+            let (q, rest) = self.modal.split_at_mut(n);
+            let (qd, rest) = rest.split_at_mut(n);
+            let (qdd, rest) = rest.split_at_mut(n);
+            let (qp, rest) = rest.split_at_mut(n);
+            let (vp, x0) = rest.split_at_mut(n);
+            [q, qd, qdd, qp, vp, x0]
+        };
         let fb = &mut self.feedback[..n];
         fb.fill(0.0);
         for &j in &self.live {
@@ -607,19 +657,18 @@ impl SpectralCarrier<'_> {
             let f = forces[j];
             add_combination4(fb, [w.n[0] * f, w.n[1] * f, w.n[2] * f, w.n[3] * f], modes.rows4(&w.key));
         }
-        let (qp, vp, x0, di) = (&self.q_pred[..n], &self.v_pred[..n], &self.x0[..n], &modes.d_inv[..n]);
-        let (q, qd, qdd) = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
+        let di = &modes.d_inv[..n];
         for i in 0..n {
             let a = x0[i] - di[i] * fb[i];
             qdd[i] = a;
-            q[i] = qp[i] + k.kb * a;
-            qd[i] = vp[i] + k.kg * a;
+            q[i] = q_pred[i] + k.kb * a;
+            qd[i] = v_pred[i] + k.kg * a;
         }
-        self.qdd_sq = dot(&self.qdd, &self.qdd);
-        newmark_predict((&self.q, &self.qd, &self.qdd), (k.dt, k.cq, k.cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+        self.qdd_sq = dot(qdd, qdd);
+        newmark_predict((q, qd, qdd), (k.dt, k.cq, k.cv), (&modes.alpha, &modes.beta), (q_pred, v_pred, x0));
         for &j in &self.live {
             let w = &mut self.wheels[j];
-            (w.x0, w.x0_ready) = (dots4(modes.rows4(&w.key), &self.x0), true);
+            (w.x0, w.x0_ready) = (dots4(modes.rows4(&w.key), x0), true);
         }
     }
 }

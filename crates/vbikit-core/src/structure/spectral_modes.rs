@@ -124,4 +124,13 @@ impl SpectralModes {
         let row = |i: usize| unsafe { std::slice::from_raw_parts(self.phi.as_ptr().add(i * n), n) };
         [row(key[0]), row(key[1]), row(key[2]), row(key[3])]
     }
+    /// [`Self::rows4`] as pointers to the rows' first entries (each row `n` entries).
+    #[inline]
+    pub(super) fn row_ptrs4(&self, key: &[usize; R]) -> [*const f64; R] {
+        let n = self.n;
+        debug_assert!(key.iter().all(|&i| i < n.max(1)) && self.phi.len() == n * n);
+        // `wrapping_add`: no dereference here (the callers read `n` entries, `rows4`'s bound).
+        let p = self.phi.as_ptr();
+        [p.wrapping_add(key[0] * n), p.wrapping_add(key[1] * n), p.wrapping_add(key[2] * n), p.wrapping_add(key[3] * n)]
+    }
 }

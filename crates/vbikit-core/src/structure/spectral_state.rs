@@ -9,8 +9,9 @@ impl RunState for SpectralCarrier<'_> {
     /// The modal state and its predictors, and each wheel's tracked element values.
     fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
         w.tag(b"SPEC");
-        for v in [&self.q, &self.qd, &self.qdd, &self.q_pred, &self.v_pred] {
-            w.f64s(v);
+        // (The modal buffer's first five vectors, in the order of the checkpoint format.)
+        for v in 0..5 {
+            w.f64s(self.vector(v));
         }
         w.bool(self.convective);
         w.usize(self.wheels.len());
@@ -25,16 +26,11 @@ impl RunState for SpectralCarrier<'_> {
     }
     fn restore_state(&mut self, r: &mut crate::checkpoint::StateReader<'_>) -> Result<()> {
         r.tag(b"SPEC")?;
-        for (name, v) in [
-            ("modal q", &mut self.q),
-            ("modal q'", &mut self.qd),
-            ("modal q''", &mut self.qdd),
-            ("modal predictor", &mut self.q_pred),
-            ("modal predictor'", &mut self.v_pred),
-        ] {
+        let names = ["modal q", "modal q'", "modal q''", "modal predictor", "modal predictor'"];
+        for (name, v) in names.into_iter().zip(self.vectors_mut()) {
             r.f64s_into(name, v)?;
         }
-        self.qdd_sq = crate::linalg::lanes::dot(&self.qdd, &self.qdd);
+        self.qdd_sq = crate::linalg::lanes::dot(self.acceleration(), self.acceleration());
         self.convective = r.bool()?;
         r.len_of("spectral wheels", self.wheels.len())?;
         let n = self.modes.n();
