@@ -43,10 +43,9 @@ use std::arch::x86_64::{
 /// doc. Every operation is lane by lane (no lane meets another before [`combine`]).
 ///
 /// # Safety
-/// `load` and `store` need `k + 4 <= s.len()`; the methods of [`Avx`] need a CPU with AVX.
+/// `load` needs `k + 4 <= s.len()`; the methods of [`Avx`] need a CPU with AVX.
 pub(crate) trait Quad: Copy {
     unsafe fn load(s: &[f64], k: usize) -> Self;
-    unsafe fn store(self, s: &mut [f64], k: usize);
     /// `load` and `store` at a pointer to four readable (writable) f64.
     unsafe fn load_at(p: *const f64) -> Self;
     unsafe fn store_at(self, p: *mut f64);
@@ -57,6 +56,13 @@ pub(crate) trait Quad: Copy {
     /// `|x|` lane by lane (the sign bit cleared: exact).
     unsafe fn abs(self) -> Self;
     unsafe fn lanes(self) -> [f64; 4];
+    /// [`correct_predict_buffer`] in this form: inlined (the default), or out of line where
+    /// the caller's own registers would crowd the pass's loops ([`Avx`]).
+    #[inline(always)]
+    unsafe fn closing_pass<const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+        // SAFETY: the caller's (`correct_predict_buffer`).
+        unsafe { closing_pass_body::<Self, W>(rows, c, k, coef, base, n) }
+    }
 }
 
 /// The scalar lanes (targets without SSE2 or AVX code here; the reference of the tests).
@@ -69,10 +75,6 @@ impl Quad for Scalar {
     #[inline(always)]
     unsafe fn load(s: &[f64], k: usize) -> Self {
         Scalar([s[k], s[k + 1], s[k + 2], s[k + 3]])
-    }
-    #[inline(always)]
-    unsafe fn store(self, s: &mut [f64], k: usize) {
-        s[k..k + 4].copy_from_slice(&self.0);
     }
     #[inline(always)]
     unsafe fn load_at(p: *const f64) -> Self {
@@ -122,15 +124,6 @@ impl Quad for Sse2 {
         debug_assert!(k + 4 <= s.len());
         // SAFETY: `k + 4 <= s.len()` (the trait's contract).
         unsafe { Sse2(_mm_loadu_pd(s.as_ptr().add(k)), _mm_loadu_pd(s.as_ptr().add(k + 2))) }
-    }
-    #[inline(always)]
-    unsafe fn store(self, s: &mut [f64], k: usize) {
-        debug_assert!(k + 4 <= s.len());
-        // SAFETY: as `load`.
-        unsafe {
-            _mm_storeu_pd(s.as_mut_ptr().add(k), self.0);
-            _mm_storeu_pd(s.as_mut_ptr().add(k + 2), self.1);
-        }
     }
     #[inline(always)]
     unsafe fn load_at(p: *const f64) -> Self {
@@ -193,12 +186,6 @@ impl Quad for Avx {
         unsafe { Avx(_mm256_loadu_pd(s.as_ptr().add(k))) }
     }
     #[inline(always)]
-    unsafe fn store(self, s: &mut [f64], k: usize) {
-        debug_assert!(k + 4 <= s.len());
-        // SAFETY: as `load`.
-        unsafe { _mm256_storeu_pd(s.as_mut_ptr().add(k), self.0) }
-    }
-    #[inline(always)]
     unsafe fn load_at(p: *const f64) -> Self {
         // SAFETY: four readable f64 at `p`; AVX present.
         unsafe { Avx(_mm256_loadu_pd(p)) }
@@ -236,6 +223,55 @@ impl Quad for Avx {
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
         out
     }
+    #[inline(always)]
+    unsafe fn closing_pass<const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+        // SAFETY: the caller's; AVX present.
+        unsafe { closing_pass_avx::<W>(rows, c, k, coef, base, n) }
+    }
+}
+
+/// The AVX closing pass out of line: inlined into `SpectralCarrier::advance` its loops
+/// measured ~11 instructions more per four modes (two wheels; pointers spilled and shuffled
+/// among the caller's live registers) than the call costs.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline(never)]
+unsafe fn closing_pass_avx<const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+    // SAFETY: the caller's; AVX present.
+    unsafe { closing_pass_body::<Avx, W>(rows, c, k, coef, base, n) }
+}
+
+/// [`correct_predict_raw`] with the six state vectors at `base + v n`.
+///
+/// # Safety
+/// As [`correct_predict_buffer`].
+#[inline(always)]
+unsafe fn closing_pass_body<V: Quad, const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+    // SAFETY: the caller's bounds: `base` holds six `n`-entry vectors.
+    unsafe {
+        let state = [base, base.add(n), base.add(2 * n), base.add(3 * n), base.add(4 * n), base.add(5 * n)];
+        correct_predict_raw::<V, W>(*rows, *c, *k, *coef, state, n)
+    }
+}
+
+/// [`correct_predict_raw`] with `state` one buffer of six `n`-entry vectors at `base`, in the
+/// order `q, qd, qdd, qp, vp, x0` (the spectral carrier's modal buffer): one base pointer
+/// and `n` instead of six slices.
+///
+/// # Safety
+/// `base` holds `6 n` entries, apart from the rows and `coef` (each `n` entries); `V` as
+/// [`Quad`].
+#[inline(always)]
+pub(crate) unsafe fn correct_predict_buffer<V: Quad, const W: usize>(
+    rows: &[[*const f64; 4]; W],
+    c: &[[f64; 4]; W],
+    k: &StepCoefficients,
+    coef: &[*const f64; 3],
+    base: *mut f64,
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
+    // SAFETY: the caller's.
+    unsafe { V::closing_pass::<W>(rows, c, k, coef, base, n) }
 }
 
 /// The four lanes' sum: `(s0 + s2) + (s1 + s3)` (module doc).

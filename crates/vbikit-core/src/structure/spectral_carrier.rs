@@ -151,7 +151,7 @@ pub use spectral_modes::SpectralModes;
 use crate::linalg::lanes::{Avx, Sse2};
 #[cfg(not(target_arch = "x86_64"))]
 use crate::linalg::lanes::Scalar;
-use crate::linalg::lanes::{add_combination4, correct_predict_raw, dot, dots4, newmark_predict, Quad, StepCoefficients};
+use crate::linalg::lanes::{add_combination4, correct_predict_buffer, dot, dots4, newmark_predict, Quad, StepCoefficients};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
@@ -627,10 +627,7 @@ impl SpectralCarrier<'_> {
         // SAFETY: `modal` is six `n`-entry vectors (fixed at construction), the modes' vectors
         // and rows (`row_ptrs4`) hold `n` entries each; the six written vectors are apart.
         // `V` as the caller's.
-        let (next, qdd_sq) = unsafe {
-            let state = [0, 1, 2, 3, 4, 5].map(|v| base.add(v * n));
-            correct_predict_raw::<V, W>(rows, c, k, coef, state, n)
-        };
+        let (next, qdd_sq) = unsafe { correct_predict_buffer::<V, W>(&rows, &c, &k, &coef, base, n) };
         self.qdd_sq = qdd_sq;
         for (&j, x0) in self.live.iter().zip(next) {
             (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
