@@ -59,7 +59,14 @@ pub(crate) trait Quad: Copy {
     /// [`correct_predict_buffer`] in this form: inlined (the default), or out of line where
     /// the caller's own registers would crowd the pass's loops ([`Avx`]).
     #[inline(always)]
-    unsafe fn closing_pass<const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+    unsafe fn closing_pass<const W: usize>(
+        rows: &[[*const f64; 4]; W],
+        c: &[[f64; 4]; W],
+        k: &StepCoefficients,
+        coef: &[*const f64; 3],
+        base: *mut f64,
+        n: usize,
+    ) -> ([[f64; 4]; W], f64) {
         // SAFETY: the caller's (`correct_predict_buffer`).
         unsafe { closing_pass_body::<Self, W>(rows, c, k, coef, base, n) }
     }
@@ -224,7 +231,14 @@ impl Quad for Avx {
         out
     }
     #[inline(always)]
-    unsafe fn closing_pass<const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+    unsafe fn closing_pass<const W: usize>(
+        rows: &[[*const f64; 4]; W],
+        c: &[[f64; 4]; W],
+        k: &StepCoefficients,
+        coef: &[*const f64; 3],
+        base: *mut f64,
+        n: usize,
+    ) -> ([[f64; 4]; W], f64) {
         // SAFETY: the caller's; AVX present.
         unsafe { closing_pass_avx::<W>(rows, c, k, coef, base, n) }
     }
@@ -236,7 +250,14 @@ impl Quad for Avx {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 #[inline(never)]
-unsafe fn closing_pass_avx<const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+unsafe fn closing_pass_avx<const W: usize>(
+    rows: &[[*const f64; 4]; W],
+    c: &[[f64; 4]; W],
+    k: &StepCoefficients,
+    coef: &[*const f64; 3],
+    base: *mut f64,
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
     // SAFETY: the caller's; AVX present.
     unsafe { closing_pass_body::<Avx, W>(rows, c, k, coef, base, n) }
 }
@@ -246,7 +267,14 @@ unsafe fn closing_pass_avx<const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f6
 /// # Safety
 /// As [`correct_predict_buffer`].
 #[inline(always)]
-unsafe fn closing_pass_body<V: Quad, const W: usize>(rows: &[[*const f64; 4]; W], c: &[[f64; 4]; W], k: &StepCoefficients, coef: &[*const f64; 3], base: *mut f64, n: usize) -> ([[f64; 4]; W], f64) {
+unsafe fn closing_pass_body<V: Quad, const W: usize>(
+    rows: &[[*const f64; 4]; W],
+    c: &[[f64; 4]; W],
+    k: &StepCoefficients,
+    coef: &[*const f64; 3],
+    base: *mut f64,
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
     // SAFETY: the caller's bounds: `base` holds six `n`-entry vectors.
     unsafe {
         let state = [base, base.add(n), base.add(2 * n), base.add(3 * n), base.add(4 * n), base.add(5 * n)];

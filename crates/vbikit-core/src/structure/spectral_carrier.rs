@@ -147,11 +147,11 @@ pub fn use_spectral(choice: StructureStep, fe: &FeBeam, energy: bool, all_nodes:
 mod spectral_modes;
 pub use spectral_modes::SpectralModes;
 
-#[cfg(target_arch = "x86_64")]
-use crate::linalg::lanes::{Avx, Sse2};
 #[cfg(not(target_arch = "x86_64"))]
 use crate::linalg::lanes::Scalar;
 use crate::linalg::lanes::{add_combination4, correct_predict_buffer, dot, dots4, newmark_predict, Quad, StepCoefficients};
+#[cfg(target_arch = "x86_64")]
+use crate::linalg::lanes::{Avx, Sse2};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
@@ -200,6 +200,8 @@ pub struct SpectralCarrier<'s> {
     /// allocation of a fixed length, so the closing pass takes one base pointer and checks
     /// no length a step; the recorder reads `q, qd, qdd` as slices of it.
     modal: Box<[f64]>,
+    /// The modes' count `n` (kept here: the recorder's reads of the state need no `modes`).
+    n: usize,
     /// `qdd . qdd` (`lanes::dot`'s four-lane order), formed wherever `qdd` is: by the closing
     /// pass with the accelerations in registers, so the divergence test reads no vector.
     qdd_sq: f64,
@@ -249,6 +251,7 @@ impl<'s> SpectralCarrier<'s> {
             modes,
             newmark,
             modal: vec![0.0; STATE_VECTORS * n].into_boxed_slice(),
+            n,
             qdd_sq: 0.0,
             predicted: false,
             feedback: vec![0.0; n],
@@ -282,7 +285,7 @@ impl<'s> SpectralCarrier<'s> {
     /// Vector `v` (`STATE_*`) of the modal buffer.
     #[inline]
     fn vector(&self, v: usize) -> &[f64] {
-        state_vector(&self.modal, self.modes.n, v)
+        state_vector(&self.modal, self.n, v)
     }
     /// The six vectors of the modal buffer, in `STATE_*` order.
     #[inline]
@@ -480,7 +483,8 @@ impl SpectralCarrier<'_> {
         }
         let (g, b) = (p.c_coef(), p.k_coef());
         let (modal, n) = (&self.modal[..], modes.n);
-        let (q, qd, qdd, x0_modal) = (state_vector(modal, n, STATE_Q), state_vector(modal, n, STATE_QD), state_vector(modal, n, STATE_QDD), state_vector(modal, n, STATE_X0));
+        let (q, qd, qdd, x0_modal) =
+            (state_vector(modal, n, STATE_Q), state_vector(modal, n, STATE_QD), state_vector(modal, n, STATE_QDD), state_vector(modal, n, STATE_X0));
         for &j in &self.live {
             let (w, pt) = (&mut self.wheels[j], &points[j]);
             // The element's DOFs are compared with the tracked ones once per element entered
