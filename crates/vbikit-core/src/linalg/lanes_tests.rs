@@ -89,6 +89,16 @@ fn every_form_gives_the_same_bits() {
                 (&mut qp, &mut vp, &mut x0),
             )
         };
+        // The same pass on one buffer of the six vectors (the spectral carrier's form, out of
+        // line for AVX): the same bits.
+        let mut buf: Vec<f64> = [vec![0.0; 3 * n], x.to_vec(), y.to_vec(), c.to_vec()].concat();
+        let rp = rows.map(|r| r.map(|s| s.as_ptr()));
+        let coef = [s[4].as_ptr(), s[5].as_ptr(), s[6].as_ptr()];
+        let c2 = [[0.3, -1.0, 2.0, 0.5], [1.5, 0.25, -0.75, 4.0]];
+        // SAFETY: `buf` holds six `n`-entry vectors, the rows and coefficients `n` each.
+        let got2 = unsafe { correct_predict_buffer::<V, 2>(&rp, &c2, &k, &coef, buf.as_mut_ptr(), n) };
+        assert_eq!(got2, got);
+        assert_eq!(buf, [&q[..], &qd, &qdd, &qp, &vp, &x0].concat());
         out.extend(got.0.iter().flatten());
         out.push(got.1);
         out.extend(q.iter().chain(&qd).chain(&qdd).chain(&qp).chain(&vp).chain(&x0));
