@@ -367,7 +367,12 @@ impl Carrier for SpectralCarrier<'_> {
             // SAFETY: AVX is present (checked).
             return unsafe { self.predict_avx(points) };
         }
-        self.predict_body(points)
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86_64.
+        return unsafe { self.predict_body::<Sse2>(points) };
+        #[cfg(not(target_arch = "x86_64"))]
+        // SAFETY: the scalar lanes run everywhere.
+        return unsafe { self.predict_body::<Scalar>(points) };
     }
 
     #[inline(never)]
@@ -430,7 +435,8 @@ impl SpectralCarrier<'_> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn predict_avx(&mut self, points: &[ContactPoint]) {
-        self.predict_body(points)
+        // SAFETY: AVX is present (the caller's test).
+        unsafe { self.predict_body::<Avx>(points) }
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
@@ -439,8 +445,10 @@ impl SpectralCarrier<'_> {
         unsafe { self.advance_body::<Avx>(forces) }
     }
 
+    /// # Safety
+    /// `V` runs on this CPU ([`Quad`]).
     #[inline(always)]
-    fn predict_body(&mut self, points: &[ContactPoint]) {
+    unsafe fn predict_body<V: Quad>(&mut self, points: &[ContactPoint]) {
         let p = self.newmark;
         if !self.predicted {
             // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
@@ -527,7 +535,8 @@ impl SpectralCarrier<'_> {
             let g_row = &mut self.g[pj * n_live..(pj + 1) * n_live];
             for (&i, g_ji) in self.live.iter().zip(g_row) {
                 let wi = &self.wheels[i];
-                let gji = block_times(&row[wi.element], &wi.n);
+                // SAFETY: the caller's `V`.
+                let gji = unsafe { block_times::<V>(&row[wi.element], &wi.n) };
                 *g_ji = gji;
                 let mut hg = 0.0;
                 for r in 0..R {
@@ -586,19 +595,23 @@ fn state_vector(modal: &[f64], n: usize, v: usize) -> &[f64] {
 }
 
 /// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
-/// in `q` order as the row-by-row gather did.
+/// in `q` order as the row-by-row gather did: entry `r` is `block[r] n[0]`, then `+=
+/// block[q R + r] n[q]` for `q = 1..R`, the four entries side by side in `V` (one register
+/// with AVX; the compiler's own form was two SSE2 halves).
+///
+/// # Safety
+/// `V` runs on this CPU ([`Quad`]).
 #[inline(always)]
-fn block_times(block: &[f64; R * R], n: &[f64; R]) -> [f64; R] {
-    let mut g = [0.0; R];
-    for r in 0..R {
-        g[r] = block[r] * n[0];
-    }
-    for q in 1..R {
-        for r in 0..R {
-            g[r] += block[q * R + r] * n[q];
+unsafe fn block_times<V: Quad>(block: &[f64; R * R], n: &[f64; R]) -> [f64; R] {
+    let b = block.as_ptr();
+    // SAFETY: each load reads four of the block's `R * R = 16` entries; the caller's `V`.
+    unsafe {
+        let mut g = V::load_at(b).mul(V::splat(n[0]));
+        for q in 1..R {
+            g = g.add(V::load_at(b.add(q * R)).mul(V::splat(n[q])));
         }
+        g.lanes()
     }
-    g
 }
 
 impl SpectralCarrier<'_> {
