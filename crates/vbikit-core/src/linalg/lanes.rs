@@ -35,7 +35,7 @@
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::{
-    __m128d, __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_storeu_pd,
+    __m128d, __m256d, _mm256_permute2f128_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd, _mm_unpackhi_pd, _mm_unpacklo_pd, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_storeu_pd,
     _mm256_sub_pd, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_storeu_pd, _mm_sub_pd,
 };
 
@@ -56,6 +56,8 @@ pub(crate) trait Quad: Copy {
     /// `|x|` lane by lane (the sign bit cleared: exact).
     unsafe fn abs(self) -> Self;
     unsafe fn lanes(self) -> [f64; 4];
+    /// The 4 x 4 transpose: lane `r` of result `k` is lane `k` of `m[r]` (moves only, exact).
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4];
     /// [`correct_predict_buffer`] in this form: inlined (the default), or out of line where
     /// the caller's own registers would crowd the pass's loops ([`Avx`]).
     #[inline(always)]
@@ -117,6 +119,10 @@ impl Quad for Scalar {
     unsafe fn lanes(self) -> [f64; 4] {
         self.0
     }
+    #[inline(always)]
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4] {
+        std::array::from_fn(|k| Scalar(std::array::from_fn(|r| m[r].0[k])))
+    }
 }
 
 /// Two SSE2 registers: lanes 0, 1 and lanes 2, 3 (SSE2 is part of x86_64).
@@ -177,6 +183,19 @@ impl Quad for Sse2 {
         }
         out
     }
+    #[inline(always)]
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4] {
+        let [a, b, c, d] = m;
+        // SAFETY: SSE2 is part of x86_64.
+        unsafe {
+            [
+                Sse2(_mm_unpacklo_pd(a.0, b.0), _mm_unpacklo_pd(c.0, d.0)),
+                Sse2(_mm_unpackhi_pd(a.0, b.0), _mm_unpackhi_pd(c.0, d.0)),
+                Sse2(_mm_unpacklo_pd(a.1, b.1), _mm_unpacklo_pd(c.1, d.1)),
+                Sse2(_mm_unpackhi_pd(a.1, b.1), _mm_unpackhi_pd(c.1, d.1)),
+            ]
+        }
+    }
 }
 
 /// One AVX register of four lanes (only where the CPU has AVX: run-time test at each entry).
@@ -229,6 +248,22 @@ impl Quad for Avx {
         // SAFETY: `out` holds four f64; AVX present.
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
         out
+    }
+    #[inline(always)]
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4] {
+        let [a, b, c, d] = m.map(|v| v.0);
+        // SAFETY: AVX present.
+        unsafe {
+            // [a0 b0 a2 b2], [a1 b1 a3 b3], [c0 d0 c2 d2], [c1 d1 c3 d3]
+            let (t0, t1) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+            let (t2, t3) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+            [
+                Avx(_mm256_permute2f128_pd::<0x20>(t0, t2)),
+                Avx(_mm256_permute2f128_pd::<0x20>(t1, t3)),
+                Avx(_mm256_permute2f128_pd::<0x31>(t0, t2)),
+                Avx(_mm256_permute2f128_pd::<0x31>(t1, t3)),
+            ]
+        }
     }
     #[inline(always)]
     unsafe fn closing_pass<const W: usize>(

@@ -516,19 +516,8 @@ impl SpectralCarrier<'_> {
         for (pj, &j) in self.live.iter().enumerate() {
             let wj = &self.wheels[j];
             let cw = ContactWeights::new(&points[j], self.convective);
-            let [mut u, mut u1, mut u2, mut uv, mut uv1, mut load] = [0.0; 6];
-            // Over the padded entries: a zero entry adds a signed zero to a sum that starts at
-            // +0 and is never -0, so the sums are those over `shape.len` entries.
-            for r in 0..R {
-                u += wj.n[r] * wj.yp[r];
-                u1 += wj.dn[r] * wj.yp[r];
-                u2 += wj.ddn[r] * wj.yp[r];
-                uv += wj.n[r] * wj.vp[r];
-                uv1 += wj.dn[r] * wj.vp[r];
-            }
-            for r in 0..R {
-                load += wj.h[r] * wj.x0[r];
-            }
+            // SAFETY: the caller's `V`.
+            let [u, u1, u2, uv, uv1, load] = unsafe { free_sums::<V>(wj) };
             self.fc[j] = cw.free([u, u1, u2, uv, uv1]) + load;
             // Wheel i's `A^-1 N_i` at wheel j's rows: the block of their elements times n_i.
             let row = &modes.blocks[wj.element * n_el..(wj.element + 1) * n_el];
@@ -592,6 +581,34 @@ fn state_vector(modal: &[f64], n: usize, v: usize) -> &[f64] {
     // boxed slice, never resized) and `v < STATE_VECTORS` (the `STATE_*` constants). (The
     // checked form measured ~0.03 k instructions a step in the recorder's reads.)
     unsafe { std::slice::from_raw_parts(modal.as_ptr().add(v * n), n) }
+}
+
+/// A wheel's sums over its element's padded entries `r = 0..R`, each `((((+0) + t_0) + t_1)
+/// + t_2) + t_3` in `r` order: `N.y~, N'.y~, N''.y~, N.v~, N'.v~` (the predictors) and `h . x0`.
+/// A zero entry adds a signed zero to a sum that starts at +0 and is never -0, so the sums are
+/// those over `shape.len` entries. The products of four sums are formed side by side and
+/// transposed, so each add sums one term of four sums at once (the same adds in the same
+/// order as the sums one by one).
+///
+/// # Safety
+/// `V` runs on this CPU ([`Quad`]).
+#[inline(always)]
+unsafe fn free_sums<V: Quad>(w: &Wheel) -> [f64; 6] {
+    // SAFETY: each load reads one `[f64; R]` (R = 4); the caller's `V`.
+    unsafe {
+        let ld = |a: &[f64; R]| V::load_at(a.as_ptr());
+        let (n, dn, ddn, yp, vp) = (ld(&w.n), ld(&w.dn), ld(&w.ddn), ld(&w.yp), ld(&w.vp));
+        let zero = V::splat(0.0);
+        let first = V::transpose([n.mul(yp), dn.mul(yp), ddn.mul(yp), n.mul(vp)]);
+        let second = V::transpose([dn.mul(vp), ld(&w.h).mul(ld(&w.x0)), zero, zero]);
+        let (mut s, mut t) = (zero, zero);
+        for r in 0..R {
+            s = s.add(first[r]);
+            t = t.add(second[r]);
+        }
+        let (s, t) = (s.lanes(), t.lanes());
+        [s[0], s[1], s[2], s[3], t[0], t[1]]
+    }
 }
 
 /// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
