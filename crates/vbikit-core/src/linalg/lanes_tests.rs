@@ -128,3 +128,33 @@ fn every_form_gives_the_same_bits() {
         }
     }
 }
+
+/// `Quad::transpose` in every form: lane `r` of result `k` is lane `k` of input `r`, exactly.
+#[test]
+fn transpose_moves_lanes_exactly() {
+    fn run<V: Quad>() -> Vec<u64> {
+        let m: Vec<f64> = (0..16).map(|k| (k as f64 + 0.5).sin() * 10f64.powi(k % 5)).collect();
+        // SAFETY: each load reads four of the 16 entries; `V` a form the CPU has (the callers').
+        let t = unsafe { V::transpose([0, 4, 8, 12].map(|r| V::load_at(m[r..].as_ptr()))) };
+        for (k, row) in t.iter().enumerate() {
+            let l = unsafe { row.lanes() };
+            for r in 0..4 {
+                assert_eq!(l[r].to_bits(), m[4 * r + k].to_bits());
+            }
+        }
+        t.iter().flat_map(|v| unsafe { v.lanes() }).map(f64::to_bits).collect()
+    }
+    let want = run::<Scalar>();
+    #[cfg(target_arch = "x86_64")]
+    {
+        assert_eq!(run::<Sse2>(), want);
+        if std::arch::is_x86_feature_detected!("avx") {
+            #[target_feature(enable = "avx")]
+            fn run_avx() -> Vec<u64> {
+                run::<Avx>()
+            }
+            // SAFETY: AVX is present (checked).
+            assert_eq!(unsafe { run_avx() }, want);
+        }
+    }
+}
