@@ -32,6 +32,13 @@
 //! The element-wise kernels (`add_combination4`, `newmark_predict`, the correctors and
 //! predictors of `correct_predict`) have no order to choose: each entry's operations are the
 //! same in every form.
+//!
+//! The closing pass has three entry points with one body (`correct_predict_raw`): on slices
+//! (`correct_predict`, the tests' reference), and on one buffer of the six state vectors
+//! (`correct_predict_buffer`, the spectral carrier's form: one base pointer and `n`). Its AVX
+//! form is out of line (`closing_pass_avx`): inlined into the carrier's `advance`, its loops
+//! measured ~10 instructions more per four modes (pointers spilled among the caller's live
+//! registers) than the call costs.
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::{

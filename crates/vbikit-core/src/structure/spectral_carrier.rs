@@ -33,7 +33,13 @@
 //!
 //! `predict` and `advance` are compiled for AVX where the CPU has it (a run-time test a call;
 //! no FMA and no reassociation, so the same bits as the baseline build): the three-operand
-//! forms drop most register copies of the per-wheel scalar work. Each element's left node,
+//! forms drop most register copies of the per-wheel scalar work. Both are generic over the
+//! register form (`lanes::Quad`: AVX, SSE2, scalar lanes): a wheel pair's `A^-1` block times
+//! `n_i` is one register of four entries, a wheel's six free-response sums are formed four
+//! at a time (products side by side, transposed, then the same adds in the same order), and
+//! the closing pass runs on the carrier's **one modal buffer** (`q, qd, qdd, q_pred, v_pred,
+//! x0` at fixed offsets: one base pointer and `n`, no length checked a step; AVX out of line,
+//! where its loops keep every register). The recorder's `displacement()` etc. are views of it. Each element's left node,
 //! length and inverse length are prepared with the modes (the values `hermite_shape` forms at
 //! every call), and a wheel's DOFs are compared with its tracked ones once per element.
 //!
