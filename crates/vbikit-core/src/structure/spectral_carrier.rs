@@ -589,8 +589,9 @@ fn state_vector(modal: &[f64], n: usize, v: usize) -> &[f64] {
     unsafe { std::slice::from_raw_parts(modal.as_ptr().add(v * n), n) }
 }
 
-/// A wheel's sums over its element's padded entries `r = 0..R`, each `((((+0) + t_0) + t_1)
-/// + t_2) + t_3` in `r` order: `N.y~, N'.y~, N''.y~, N.v~, N'.v~` (the predictors) and `h . x0`.
+/// A wheel's sums over its element's padded entries `r = 0..R`, in `r` order from `+0`
+/// (`((((+0) + t_0) + t_1) + t_2) + t_3`): `N.y~, N'.y~, N''.y~, N.v~, N'.v~` (the predictors)
+/// and `h . x0`.
 /// A zero entry adds a signed zero to a sum that starts at +0 and is never -0, so the sums are
 /// those over `shape.len` entries. The products of four sums are formed side by side and
 /// transposed, so each add sums one term of four sums at once (the same adds in the same
