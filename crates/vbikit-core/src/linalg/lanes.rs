@@ -32,21 +32,31 @@
 //! The element-wise kernels (`add_combination4`, `newmark_predict`, the correctors and
 //! predictors of `correct_predict`) have no order to choose: each entry's operations are the
 //! same in every form.
+//!
+//! The closing pass has three entry points with one body (`correct_predict_raw`): on slices
+//! (`correct_predict`, the tests' reference), and on one buffer of the six state vectors
+//! (`correct_predict_buffer`, the spectral carrier's form: one base pointer and `n`). Its AVX
+//! form is out of line (`closing_pass_avx`): inlined into the carrier's `advance`, its loops
+//! measured ~10 instructions more per four modes (pointers spilled among the caller's live
+//! registers) than the call costs.
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::{
-    __m128d, __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_storeu_pd,
-    _mm256_sub_pd, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_storeu_pd, _mm_sub_pd,
+    __m128d, __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd, _mm256_set1_epi64x,
+    _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd, _mm_add_pd, _mm_and_pd, _mm_castsi128_pd, _mm_loadu_pd,
+    _mm_mul_pd, _mm_set1_epi64x, _mm_set1_pd, _mm_storeu_pd, _mm_sub_pd, _mm_unpackhi_pd, _mm_unpacklo_pd,
 };
 
 /// Four consecutive entries `4b..4b + 4` in one register form: the four lanes of the module
 /// doc. Every operation is lane by lane (no lane meets another before [`combine`]).
 ///
 /// # Safety
-/// `load` and `store` need `k + 4 <= s.len()`; the methods of [`Avx`] need a CPU with AVX.
+/// `load` needs `k + 4 <= s.len()`; the methods of [`Avx`] need a CPU with AVX.
 pub(crate) trait Quad: Copy {
     unsafe fn load(s: &[f64], k: usize) -> Self;
-    unsafe fn store(self, s: &mut [f64], k: usize);
+    /// `load` and `store` at a pointer to four readable (writable) f64.
+    unsafe fn load_at(p: *const f64) -> Self;
+    unsafe fn store_at(self, p: *mut f64);
     unsafe fn splat(x: f64) -> Self;
     unsafe fn add(self, o: Self) -> Self;
     unsafe fn sub(self, o: Self) -> Self;
@@ -54,6 +64,22 @@ pub(crate) trait Quad: Copy {
     /// `|x|` lane by lane (the sign bit cleared: exact).
     unsafe fn abs(self) -> Self;
     unsafe fn lanes(self) -> [f64; 4];
+    /// The 4 x 4 transpose: lane `r` of result `k` is lane `k` of `m[r]` (moves only, exact).
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4];
+    /// [`correct_predict_buffer`] in this form: inlined (the default), or out of line where
+    /// the caller's own registers would crowd the pass's loops ([`Avx`]).
+    #[inline(always)]
+    unsafe fn closing_pass<const W: usize>(
+        rows: &[[*const f64; 4]; W],
+        c: &[[f64; 4]; W],
+        k: &StepCoefficients,
+        coef: &[*const f64; 3],
+        base: *mut f64,
+        n: usize,
+    ) -> ([[f64; 4]; W], f64) {
+        // SAFETY: the caller's (`correct_predict_buffer`).
+        unsafe { closing_pass_body::<Self, W>(rows, c, k, coef, base, n) }
+    }
 }
 
 /// The scalar lanes (targets without SSE2 or AVX code here; the reference of the tests).
@@ -68,8 +94,14 @@ impl Quad for Scalar {
         Scalar([s[k], s[k + 1], s[k + 2], s[k + 3]])
     }
     #[inline(always)]
-    unsafe fn store(self, s: &mut [f64], k: usize) {
-        s[k..k + 4].copy_from_slice(&self.0);
+    unsafe fn load_at(p: *const f64) -> Self {
+        // SAFETY: four readable f64 at `p` (the trait's contract).
+        unsafe { Scalar([*p, *p.add(1), *p.add(2), *p.add(3)]) }
+    }
+    #[inline(always)]
+    unsafe fn store_at(self, p: *mut f64) {
+        // SAFETY: four writable f64 at `p`.
+        unsafe { std::ptr::copy_nonoverlapping(self.0.as_ptr(), p, 4) }
     }
     #[inline(always)]
     unsafe fn splat(x: f64) -> Self {
@@ -95,6 +127,10 @@ impl Quad for Scalar {
     unsafe fn lanes(self) -> [f64; 4] {
         self.0
     }
+    #[inline(always)]
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4] {
+        std::array::from_fn(|k| Scalar(std::array::from_fn(|r| m[r].0[k])))
+    }
 }
 
 /// Two SSE2 registers: lanes 0, 1 and lanes 2, 3 (SSE2 is part of x86_64).
@@ -111,12 +147,16 @@ impl Quad for Sse2 {
         unsafe { Sse2(_mm_loadu_pd(s.as_ptr().add(k)), _mm_loadu_pd(s.as_ptr().add(k + 2))) }
     }
     #[inline(always)]
-    unsafe fn store(self, s: &mut [f64], k: usize) {
-        debug_assert!(k + 4 <= s.len());
-        // SAFETY: as `load`.
+    unsafe fn load_at(p: *const f64) -> Self {
+        // SAFETY: four readable f64 at `p` (the trait's contract).
+        unsafe { Sse2(_mm_loadu_pd(p), _mm_loadu_pd(p.add(2))) }
+    }
+    #[inline(always)]
+    unsafe fn store_at(self, p: *mut f64) {
+        // SAFETY: four writable f64 at `p`.
         unsafe {
-            _mm_storeu_pd(s.as_mut_ptr().add(k), self.0);
-            _mm_storeu_pd(s.as_mut_ptr().add(k + 2), self.1);
+            _mm_storeu_pd(p, self.0);
+            _mm_storeu_pd(p.add(2), self.1);
         }
     }
     #[inline(always)]
@@ -151,6 +191,19 @@ impl Quad for Sse2 {
         }
         out
     }
+    #[inline(always)]
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4] {
+        let [a, b, c, d] = m;
+        // SAFETY: SSE2 is part of x86_64.
+        unsafe {
+            [
+                Sse2(_mm_unpacklo_pd(a.0, b.0), _mm_unpacklo_pd(c.0, d.0)),
+                Sse2(_mm_unpackhi_pd(a.0, b.0), _mm_unpackhi_pd(c.0, d.0)),
+                Sse2(_mm_unpacklo_pd(a.1, b.1), _mm_unpacklo_pd(c.1, d.1)),
+                Sse2(_mm_unpackhi_pd(a.1, b.1), _mm_unpackhi_pd(c.1, d.1)),
+            ]
+        }
+    }
 }
 
 /// One AVX register of four lanes (only where the CPU has AVX: run-time test at each entry).
@@ -167,10 +220,14 @@ impl Quad for Avx {
         unsafe { Avx(_mm256_loadu_pd(s.as_ptr().add(k))) }
     }
     #[inline(always)]
-    unsafe fn store(self, s: &mut [f64], k: usize) {
-        debug_assert!(k + 4 <= s.len());
-        // SAFETY: as `load`.
-        unsafe { _mm256_storeu_pd(s.as_mut_ptr().add(k), self.0) }
+    unsafe fn load_at(p: *const f64) -> Self {
+        // SAFETY: four readable f64 at `p`; AVX present.
+        unsafe { Avx(_mm256_loadu_pd(p)) }
+    }
+    #[inline(always)]
+    unsafe fn store_at(self, p: *mut f64) {
+        // SAFETY: four writable f64 at `p`; AVX present.
+        unsafe { _mm256_storeu_pd(p, self.0) }
     }
     #[inline(always)]
     unsafe fn splat(x: f64) -> Self {
@@ -200,6 +257,92 @@ impl Quad for Avx {
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
         out
     }
+    #[inline(always)]
+    unsafe fn transpose(m: [Self; 4]) -> [Self; 4] {
+        let [a, b, c, d] = m.map(|v| v.0);
+        // SAFETY: AVX present.
+        unsafe {
+            // [a0 b0 a2 b2], [a1 b1 a3 b3], [c0 d0 c2 d2], [c1 d1 c3 d3]
+            let (t0, t1) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+            let (t2, t3) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+            [
+                Avx(_mm256_permute2f128_pd::<0x20>(t0, t2)),
+                Avx(_mm256_permute2f128_pd::<0x20>(t1, t3)),
+                Avx(_mm256_permute2f128_pd::<0x31>(t0, t2)),
+                Avx(_mm256_permute2f128_pd::<0x31>(t1, t3)),
+            ]
+        }
+    }
+    #[inline(always)]
+    unsafe fn closing_pass<const W: usize>(
+        rows: &[[*const f64; 4]; W],
+        c: &[[f64; 4]; W],
+        k: &StepCoefficients,
+        coef: &[*const f64; 3],
+        base: *mut f64,
+        n: usize,
+    ) -> ([[f64; 4]; W], f64) {
+        // SAFETY: the caller's; AVX present.
+        unsafe { closing_pass_avx::<W>(rows, c, k, coef, base, n) }
+    }
+}
+
+/// The AVX closing pass out of line: inlined into `SpectralCarrier::advance` its loops
+/// measured ~11 instructions more per four modes (two wheels; pointers spilled and shuffled
+/// among the caller's live registers) than the call costs.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline(never)]
+unsafe fn closing_pass_avx<const W: usize>(
+    rows: &[[*const f64; 4]; W],
+    c: &[[f64; 4]; W],
+    k: &StepCoefficients,
+    coef: &[*const f64; 3],
+    base: *mut f64,
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
+    // SAFETY: the caller's; AVX present.
+    unsafe { closing_pass_body::<Avx, W>(rows, c, k, coef, base, n) }
+}
+
+/// [`correct_predict_raw`] with the six state vectors at `base + v n`.
+///
+/// # Safety
+/// As [`correct_predict_buffer`].
+#[inline(always)]
+unsafe fn closing_pass_body<V: Quad, const W: usize>(
+    rows: &[[*const f64; 4]; W],
+    c: &[[f64; 4]; W],
+    k: &StepCoefficients,
+    coef: &[*const f64; 3],
+    base: *mut f64,
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
+    // SAFETY: the caller's bounds: `base` holds six `n`-entry vectors.
+    unsafe {
+        let state = [base, base.add(n), base.add(2 * n), base.add(3 * n), base.add(4 * n), base.add(5 * n)];
+        correct_predict_raw::<V, W>(*rows, *c, *k, *coef, state, n)
+    }
+}
+
+/// [`correct_predict_raw`] with `state` one buffer of six `n`-entry vectors at `base`, in the
+/// order `q, qd, qdd, qp, vp, x0` (the spectral carrier's modal buffer): one base pointer
+/// and `n` instead of six slices.
+///
+/// # Safety
+/// `base` holds `6 n` entries, apart from the rows and `coef` (each `n` entries); `V` as
+/// [`Quad`].
+#[inline(always)]
+pub(crate) unsafe fn correct_predict_buffer<V: Quad, const W: usize>(
+    rows: &[[*const f64; 4]; W],
+    c: &[[f64; 4]; W],
+    k: &StepCoefficients,
+    coef: &[*const f64; 3],
+    base: *mut f64,
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
+    // SAFETY: the caller's.
+    unsafe { V::closing_pass::<W>(rows, c, k, coef, base, n) }
 }
 
 /// The four lanes' sum: `(s0 + s2) + (s1 + s3)` (module doc).
@@ -476,7 +619,8 @@ unsafe fn correct_predict_avx<const W: usize>(
     unsafe { correct_predict_with::<Avx, W>(rows, c, k, coef, state, pred) }
 }
 
-/// The body of [`correct_predict`] in the register form `V`.
+/// The body of [`correct_predict`] in the register form `V` (slices: the vectors of
+/// [`correct_predict_raw`]).
 ///
 /// # Safety
 /// Every slice holds at least `state.0.len()` entries; `V` as [`Quad`].
@@ -490,11 +634,41 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
     (qp, vp, x0): Vectors,
 ) -> ([[f64; 4]; W], f64) {
     let n = q.len();
+    let mut rp = [[std::ptr::null(); 4]; W];
+    for (p, r) in rp.iter_mut().zip(rows) {
+        for (p, r) in p.iter_mut().zip(r) {
+            *p = r.as_ptr();
+        }
+    }
+    let coef = [di.as_ptr(), al.as_ptr(), be.as_ptr()];
+    let state = [q.as_mut_ptr(), qd.as_mut_ptr(), qdd.as_mut_ptr(), qp.as_mut_ptr(), vp.as_mut_ptr(), x0.as_mut_ptr()];
+    // SAFETY: the caller's bounds (every slice `n` long, the six written ones distinct).
+    unsafe { correct_predict_raw::<V, W>(rp, *c, k, coef, state, n) }
+}
+
+/// [`correct_predict`] on raw pointers: `rows[w][r]`, `coef = [d_inv, alpha, beta]` and
+/// `state = [q, qd, qdd, qp, vp, x0]` each `n` entries (the six written vectors apart from
+/// each other and from the read ones). The spectral carrier keeps its six state vectors in
+/// one buffer and calls this inlined (nothing marshalled, no length checked a step).
+///
+/// # Safety
+/// Those bounds; `V` as [`Quad`].
+#[inline(always)]
+pub(crate) unsafe fn correct_predict_raw<V: Quad, const W: usize>(
+    rows: [[*const f64; 4]; W],
+    c: [[f64; 4]; W],
+    k: StepCoefficients,
+    coef: [*const f64; 3],
+    state: [*mut f64; 6],
+    n: usize,
+) -> ([[f64; 4]; W], f64) {
     let m4 = n - n % 4;
+    let [di, al, be] = coef;
+    let [q, qd, qdd, qp, vp, x0] = state;
     // SAFETY (whole body): loads and stores at `i + 4 <= m4 <= n`; the caller's `V`.
     unsafe {
         let mut cv = [[V::splat(0.0); 4]; W];
-        for (v, c) in cv.iter_mut().zip(c) {
+        for (v, c) in cv.iter_mut().zip(&c) {
             for (v, &c) in v.iter_mut().zip(c) {
                 *v = V::splat(c);
             }
@@ -503,34 +677,34 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
             let mut fb = V::splat(0.0);
             for w in 0..W {
                 let (r, cw) = (&rows[w], &cv[w]);
-                let s01 = cw[0].mul(V::load(r[0], i)).add(cw[1].mul(V::load(r[1], i)));
-                let s = s01.add(cw[2].mul(V::load(r[2], i))).add(cw[3].mul(V::load(r[3], i)));
+                let s01 = cw[0].mul(V::load_at(r[0].add(i))).add(cw[1].mul(V::load_at(r[1].add(i))));
+                let s = s01.add(cw[2].mul(V::load_at(r[2].add(i)))).add(cw[3].mul(V::load_at(r[3].add(i))));
                 fb = fb.add(s);
             }
-            V::load(x0, i).sub(V::load(di, i).mul(fb)).store(qdd, i);
+            V::load_at(x0.add(i)).sub(V::load_at(di.add(i)).mul(fb)).store_at(qdd.add(i));
         }
         let (kbv, kgv, dtv, cqv, cvv) = (V::splat(k.kb), V::splat(k.kg), V::splat(k.dt), V::splat(k.cq), V::splat(k.cv));
         let mut sq = V::splat(0.0);
         for i in (0..m4).step_by(4) {
-            let a = V::load(qdd, i);
+            let a = V::load_at(qdd.add(i));
             sq = sq.add(a.mul(a));
-            let yn = V::load(qp, i).add(kbv.mul(a));
-            let vn = V::load(vp, i).add(kgv.mul(a));
+            let yn = V::load_at(qp.add(i)).add(kbv.mul(a));
+            let vn = V::load_at(vp.add(i)).add(kgv.mul(a));
             let p = yn.add(dtv.mul(vn)).add(cqv.mul(a));
             let wv = vn.add(cvv.mul(a));
-            let x = V::load(al, i).mul(p).add(V::load(be, i).mul(wv));
-            yn.store(q, i);
-            vn.store(qd, i);
-            p.store(qp, i);
-            wv.store(vp, i);
-            x.store(x0, i);
+            let x = V::load_at(al.add(i)).mul(p).add(V::load_at(be.add(i)).mul(wv));
+            yn.store_at(q.add(i));
+            vn.store_at(qd.add(i));
+            p.store_at(qp.add(i));
+            wv.store_at(vp.add(i));
+            x.store_at(x0.add(i));
         }
         let mut acc = [[V::splat(0.0); 4]; W];
         for i in (0..m4).step_by(4) {
-            let x = V::load(x0, i);
+            let x = V::load_at(x0.add(i));
             for w in 0..W {
                 for r in 0..4 {
-                    acc[w][r] = acc[w][r].add(V::load(rows[w][r], i).mul(x));
+                    acc[w][r] = acc[w][r].add(V::load_at(rows[w][r].add(i)).mul(x));
                 }
             }
         }
@@ -542,7 +716,11 @@ pub(crate) unsafe fn correct_predict_with<V: Quad, const W: usize>(
         }
         if m4 < n {
             // (The lanes go by value: passed by reference they were kept in memory on every call.)
-            return correct_predict_tail(rows, c, k, (di, al, be), (q, qd, qdd), (qp, vp, x0), m4, l, sq.lanes());
+            let rs = rows.map(|r| r.map(|p| std::slice::from_raw_parts(p, n)));
+            let cf = (std::slice::from_raw_parts(di, n), std::slice::from_raw_parts(al, n), std::slice::from_raw_parts(be, n));
+            let st = state.map(|p| std::slice::from_raw_parts_mut(p, n));
+            let [q, qd, qdd, qp, vp, x0] = st;
+            return correct_predict_tail(&rs, &c, k, cf, (q, qd, qdd), (qp, vp, x0), m4, l, sq.lanes());
         }
         let mut out = [[0.0; 4]; W];
         for (o, l) in out.iter_mut().zip(&l) {

@@ -89,6 +89,16 @@ fn every_form_gives_the_same_bits() {
                 (&mut qp, &mut vp, &mut x0),
             )
         };
+        // The same pass on one buffer of the six vectors (the spectral carrier's form, out of
+        // line for AVX): the same bits.
+        let mut buf: Vec<f64> = [vec![0.0; 3 * n], x.to_vec(), y.to_vec(), c.to_vec()].concat();
+        let rp = rows.map(|r| r.map(|s| s.as_ptr()));
+        let coef = [s[4].as_ptr(), s[5].as_ptr(), s[6].as_ptr()];
+        let c2 = [[0.3, -1.0, 2.0, 0.5], [1.5, 0.25, -0.75, 4.0]];
+        // SAFETY: `buf` holds six `n`-entry vectors, the rows and coefficients `n` each.
+        let got2 = unsafe { correct_predict_buffer::<V, 2>(&rp, &c2, &k, &coef, buf.as_mut_ptr(), n) };
+        assert_eq!(got2, got);
+        assert_eq!(buf, [&q[..], &qd, &qdd, &qp, &vp, &x0].concat());
         out.extend(got.0.iter().flatten());
         out.push(got.1);
         out.extend(q.iter().chain(&qd).chain(&qdd).chain(&qp).chain(&vp).chain(&x0));
@@ -115,6 +125,36 @@ fn every_form_gives_the_same_bits() {
         let want = run::<Scalar>(&s);
         for (name, f) in &forms {
             assert_eq!(f(&s), want, "{name}, n = {n}");
+        }
+    }
+}
+
+/// `Quad::transpose` in every form: lane `r` of result `k` is lane `k` of input `r`, exactly.
+#[test]
+fn transpose_moves_lanes_exactly() {
+    fn run<V: Quad>() -> Vec<u64> {
+        let m: Vec<f64> = (0..16).map(|k| (k as f64 + 0.5).sin() * 10f64.powi(k % 5)).collect();
+        // SAFETY: each load reads four of the 16 entries; `V` a form the CPU has (the callers').
+        let t = unsafe { V::transpose([0, 4, 8, 12].map(|r| V::load_at(m[r..].as_ptr()))) };
+        for (k, row) in t.iter().enumerate() {
+            let l = unsafe { row.lanes() };
+            for r in 0..4 {
+                assert_eq!(l[r].to_bits(), m[4 * r + k].to_bits());
+            }
+        }
+        t.iter().flat_map(|v| unsafe { v.lanes() }).map(f64::to_bits).collect()
+    }
+    let want = run::<Scalar>();
+    #[cfg(target_arch = "x86_64")]
+    {
+        assert_eq!(run::<Sse2>(), want);
+        if std::arch::is_x86_feature_detected!("avx") {
+            #[target_feature(enable = "avx")]
+            fn run_avx() -> Vec<u64> {
+                run::<Avx>()
+            }
+            // SAFETY: AVX is present (checked).
+            assert_eq!(unsafe { run_avx() }, want);
         }
     }
 }

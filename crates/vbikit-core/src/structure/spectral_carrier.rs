@@ -33,7 +33,13 @@
 //!
 //! `predict` and `advance` are compiled for AVX where the CPU has it (a run-time test a call;
 //! no FMA and no reassociation, so the same bits as the baseline build): the three-operand
-//! forms drop most register copies of the per-wheel scalar work. Each element's left node,
+//! forms drop most register copies of the per-wheel scalar work. Both are generic over the
+//! register form (`lanes::Quad`: AVX, SSE2, scalar lanes): a wheel pair's `A^-1` block times
+//! `n_i` is one register of four entries, a wheel's six free-response sums are formed four
+//! at a time (products side by side, transposed, then the same adds in the same order), and
+//! the closing pass runs on the carrier's **one modal buffer** (`q, qd, qdd, q_pred, v_pred,
+//! x0` at fixed offsets: one base pointer and `n`, no length checked a step; AVX out of line,
+//! where its loops keep every register). The recorder's `displacement()` etc. are views of it. Each element's left node,
 //! length and inverse length are prepared with the modes (the values `hermite_shape` forms at
 //! every call), and a wheel's DOFs are compared with its tracked ones once per element.
 //!
@@ -87,6 +93,14 @@ pub const SPECTRAL_MAX_DOF: usize = 40;
 /// Rows of a wheel's element (a bending FE shape has at most 4 entries).
 const R: usize = 4;
 
+/// The vectors of the carrier's modal buffer, in order: `q, qd, qdd` (the state), then the
+/// coming step's predictors `q_pred, v_pred` and free accelerations `x0`.
+const STATE_VECTORS: usize = 6;
+const STATE_Q: usize = 0;
+const STATE_QD: usize = 1;
+const STATE_QDD: usize = 2;
+const STATE_X0: usize = 5;
+
 /// Which structure step a bridge run uses (`bridge.structure_step`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -139,7 +153,11 @@ pub fn use_spectral(choice: StructureStep, fe: &FeBeam, energy: bool, all_nodes:
 mod spectral_modes;
 pub use spectral_modes::SpectralModes;
 
-use crate::linalg::lanes::{add_combination4, correct_predict, dot, dots4, newmark_predict, StepCoefficients};
+#[cfg(not(target_arch = "x86_64"))]
+use crate::linalg::lanes::Scalar;
+use crate::linalg::lanes::{add_combination4, correct_predict_buffer, dot, dots4, newmark_predict, Quad, StepCoefficients};
+#[cfg(target_arch = "x86_64")]
+use crate::linalg::lanes::{Avx, Sse2};
 
 /// One wheel's state on the spectral side.
 #[derive(Debug, Clone)]
@@ -183,15 +201,16 @@ pub struct SpectralCarrier<'s> {
     structure: &'s FeBeam,
     modes: Arc<SpectralModes>,
     newmark: Newmark,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
+    /// The modal state and the coming step's predictors in one buffer of six `n`-entry
+    /// vectors at fixed offsets (`STATE_*`): `q, qd, qdd`, `q_pred, v_pred, x0`. One
+    /// allocation of a fixed length, so the closing pass takes one base pointer and checks
+    /// no length a step; the recorder reads `q, qd, qdd` as slices of it.
+    modal: Box<[f64]>,
+    /// The modes' count `n` (kept here: the recorder's reads of the state need no `modes`).
+    n: usize,
     /// `qdd . qdd` (`lanes::dot`'s four-lane order), formed wherever `qdd` is: by the closing
     /// pass with the accelerations in registers, so the divergence test reads no vector.
     qdd_sq: f64,
-    q_pred: Vec<f64>,
-    v_pred: Vec<f64>,
-    x0: Vec<f64>,
     /// `q_pred, v_pred, x0` hold the predictors of the coming step (the previous `advance`
     /// formed them; false at the start and after a restore).
     predicted: bool,
@@ -237,13 +256,9 @@ impl<'s> SpectralCarrier<'s> {
             structure,
             modes,
             newmark,
-            q: vec![0.0; n],
-            qd: vec![0.0; n],
-            qdd: vec![0.0; n],
+            modal: vec![0.0; STATE_VECTORS * n].into_boxed_slice(),
+            n,
             qdd_sq: 0.0,
-            q_pred: vec![0.0; n],
-            v_pred: vec![0.0; n],
-            x0: vec![0.0; n],
             predicted: false,
             feedback: vec![0.0; n],
             wheels: vec![wheel; n_contacts],
@@ -265,13 +280,29 @@ impl<'s> SpectralCarrier<'s> {
     }
     /// Modal displacement, velocity and acceleration (`y = Phi q`).
     pub fn displacement(&self) -> &[f64] {
-        &self.q
+        self.vector(STATE_Q)
     }
     pub fn velocity(&self) -> &[f64] {
-        &self.qd
+        self.vector(STATE_QD)
     }
     pub fn acceleration(&self) -> &[f64] {
-        &self.qdd
+        self.vector(STATE_QDD)
+    }
+    /// Vector `v` (`STATE_*`) of the modal buffer.
+    #[inline]
+    fn vector(&self, v: usize) -> &[f64] {
+        state_vector(&self.modal, self.n, v)
+    }
+    /// The six vectors of the modal buffer, in `STATE_*` order.
+    #[inline]
+    fn vectors_mut(&mut self) -> [&mut [f64]; STATE_VECTORS] {
+        let n = self.modes.n;
+        let (q, rest) = self.modal.split_at_mut(n);
+        let (qd, rest) = rest.split_at_mut(n);
+        let (qdd, rest) = rest.split_at_mut(n);
+        let (qp, rest) = rest.split_at_mut(n);
+        let (vp, x0) = rest.split_at_mut(n);
+        [q, qd, qdd, qp, vp, x0]
     }
     /// Shape vector (physical FE DOFs) under contact `j` as the last step used it.
     pub fn shape_under(&self, j: usize) -> &ShapeVec {
@@ -314,11 +345,12 @@ impl<'s> SpectralCarrier<'s> {
                 (w.n[r], w.dn[r], w.ddn[r]) = if keep { (n[a], dn[a], ddn[a]) } else { (0.0, 0.0, 0.0) };
             }
         }
+        // Four fixed-length copies (entry by entry they were 16 scalar stores).
         let sh = &mut w.shape;
-        let (idx, sn, sdn, sddn) = (&mut sh.idx[..R], &mut sh.n[..R], &mut sh.dn[..R], &mut sh.ddn[..R]);
-        for r in 0..R {
-            (idx[r], sn[r], sdn[r], sddn[r]) = (key[r], w.n[r], w.dn[r], w.ddn[r]);
-        }
+        sh.idx[..R].copy_from_slice(&key);
+        sh.n[..R].copy_from_slice(&w.n);
+        sh.dn[..R].copy_from_slice(&w.dn);
+        sh.ddn[..R].copy_from_slice(&w.ddn);
         sh.len = len;
         true
     }
@@ -341,7 +373,12 @@ impl Carrier for SpectralCarrier<'_> {
             // SAFETY: AVX is present (checked).
             return unsafe { self.predict_avx(points) };
         }
-        self.predict_body(points)
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86_64.
+        return unsafe { self.predict_body::<Sse2>(points) };
+        #[cfg(not(target_arch = "x86_64"))]
+        // SAFETY: the scalar lanes run everywhere.
+        return unsafe { self.predict_body::<Scalar>(points) };
     }
 
     #[inline(never)]
@@ -351,7 +388,12 @@ impl Carrier for SpectralCarrier<'_> {
             // SAFETY: AVX is present (checked).
             return unsafe { self.advance_avx(forces) };
         }
-        self.advance_body(forces)
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86_64.
+        return unsafe { self.advance_body::<Sse2>(forces) };
+        #[cfg(not(target_arch = "x86_64"))]
+        // SAFETY: the scalar lanes run everywhere.
+        return unsafe { self.advance_body::<Scalar>(forces) };
     }
 
     #[inline]
@@ -399,22 +441,32 @@ impl SpectralCarrier<'_> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn predict_avx(&mut self, points: &[ContactPoint]) {
-        self.predict_body(points)
+        // SAFETY: AVX is present (the caller's test).
+        unsafe { self.predict_body::<Avx>(points) }
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     unsafe fn advance_avx(&mut self, forces: &[f64]) {
-        self.advance_body(forces)
+        // SAFETY: AVX is present (the caller's test).
+        unsafe { self.advance_body::<Avx>(forces) }
     }
 
+    /// # Safety
+    /// `V` runs on this CPU ([`Quad`]).
     #[inline(always)]
-    fn predict_body(&mut self, points: &[ContactPoint]) {
+    unsafe fn predict_body<V: Quad>(&mut self, points: &[ContactPoint]) {
         let p = self.newmark;
         if !self.predicted {
             // dt^2 (1/2 - beta) and dt (1 - gamma), as `Newmark::predict` forms them.
             let (cq, cv) = (p.dt * p.dt * (0.5 - p.beta), p.dt * (1.0 - p.gamma));
             let modes = &*self.modes;
-            newmark_predict((&self.q, &self.qd, &self.qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+            let n = modes.n;
+            let (state, pred) = self.modal.split_at_mut(3 * n);
+            let (q, rest) = state.split_at(n);
+            let (qd, qdd) = rest.split_at(n);
+            let (qp, rest) = pred.split_at_mut(n);
+            let (vp, x0) = rest.split_at_mut(n);
+            newmark_predict((q, qd, qdd), (p.dt, cq, cv), (&modes.alpha, &modes.beta), (qp, vp, x0));
             self.wheels.iter_mut().for_each(|w| w.x0_ready = false);
             self.predicted = true;
         }
@@ -444,12 +496,15 @@ impl SpectralCarrier<'_> {
             }
         }
         let (g, b) = (p.c_coef(), p.k_coef());
+        let (modal, n) = (&self.modal[..], modes.n);
+        let (q, qd, qdd, x0_modal) =
+            (state_vector(modal, n, STATE_Q), state_vector(modal, n, STATE_QD), state_vector(modal, n, STATE_QDD), state_vector(modal, n, STATE_X0));
         for &j in &self.live {
             let (w, pt) = (&mut self.wheels[j], &points[j]);
             // The element's DOFs are compared with the tracked ones once per element entered
             // (and after a restore): within an element they stay equal.
             if !w.tracked || (w.element != w.checked_element && (w.key != modes.elem_keys[w.element].0 || w.key_len != w.shape.len)) {
-                Self::track(modes, w, &self.q, &self.qd, &self.qdd);
+                Self::track(modes, w, q, qd, qdd);
                 w.x0_ready = false;
             }
             w.checked_element = w.element;
@@ -457,7 +512,7 @@ impl SpectralCarrier<'_> {
                 (w.yp[r], w.vp[r]) = p.predict(w.y[r], w.v[r], w.a[r]);
             }
             if !w.x0_ready {
-                w.x0 = dots4(modes.rows4(&w.key), &self.x0);
+                w.x0 = dots4(modes.rows4(&w.key), x0_modal);
             }
             let cw = ContactWeights::new(pt, self.convective);
             w.h = cw.h_entries4(g, b, w.n, w.dn, w.ddn);
@@ -467,26 +522,16 @@ impl SpectralCarrier<'_> {
         for (pj, &j) in self.live.iter().enumerate() {
             let wj = &self.wheels[j];
             let cw = ContactWeights::new(&points[j], self.convective);
-            let [mut u, mut u1, mut u2, mut uv, mut uv1, mut load] = [0.0; 6];
-            // Over the padded entries: a zero entry adds a signed zero to a sum that starts at
-            // +0 and is never -0, so the sums are those over `shape.len` entries.
-            for r in 0..R {
-                u += wj.n[r] * wj.yp[r];
-                u1 += wj.dn[r] * wj.yp[r];
-                u2 += wj.ddn[r] * wj.yp[r];
-                uv += wj.n[r] * wj.vp[r];
-                uv1 += wj.dn[r] * wj.vp[r];
-            }
-            for r in 0..R {
-                load += wj.h[r] * wj.x0[r];
-            }
+            // SAFETY: the caller's `V`.
+            let [u, u1, u2, uv, uv1, load] = unsafe { free_sums::<V>(wj) };
             self.fc[j] = cw.free([u, u1, u2, uv, uv1]) + load;
             // Wheel i's `A^-1 N_i` at wheel j's rows: the block of their elements times n_i.
             let row = &modes.blocks[wj.element * n_el..(wj.element + 1) * n_el];
             let g_row = &mut self.g[pj * n_live..(pj + 1) * n_live];
             for (&i, g_ji) in self.live.iter().zip(g_row) {
                 let wi = &self.wheels[i];
-                let gji = block_times(&row[wi.element], &wi.n);
+                // SAFETY: the caller's `V`.
+                let gji = unsafe { block_times::<V>(&row[wi.element], &wi.n) };
                 *g_ji = gji;
                 let mut hg = 0.0;
                 for r in 0..R {
@@ -497,8 +542,10 @@ impl SpectralCarrier<'_> {
         }
     }
 
+    /// # Safety
+    /// `V` runs on this CPU ([`Quad`]).
     #[inline(always)]
-    fn advance_body(&mut self, forces: &[f64]) {
+    unsafe fn advance_body<V: Quad>(&mut self, forces: &[f64]) {
         let p = self.newmark;
         let (kb, kg) = (p.k_coef(), p.c_coef());
         let n_live = self.live.len();
@@ -521,54 +568,107 @@ impl SpectralCarrier<'_> {
         // predictors with each wheel's rows of its x0, in one pass where the count allows.
         let k = StepCoefficients { kb, kg, dt: p.dt, cq: p.dt * p.dt * (0.5 - p.beta), cv: p.dt * (1.0 - p.gamma) };
         match n_live {
-            0 => self.close_step::<0>(forces, k),
-            1 => self.close_step::<1>(forces, k),
-            2 => self.close_step::<2>(forces, k),
-            3 => self.close_step::<3>(forces, k),
-            4 => self.close_step::<FUSED_MAX_WHEELS>(forces, k),
+            0 => unsafe { self.close_step::<V, 0>(forces, k) },
+            1 => unsafe { self.close_step::<V, 1>(forces, k) },
+            2 => unsafe { self.close_step::<V, 2>(forces, k) },
+            3 => unsafe { self.close_step::<V, 3>(forces, k) },
+            4 => unsafe { self.close_step::<V, FUSED_MAX_WHEELS>(forces, k) },
             _ => self.close_step_passes(forces, k),
         }
         self.predicted = true;
     }
 }
 
-/// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
-/// in `q` order as the row-by-row gather did.
+/// Vector `v` (`STATE_*`) of a carrier's modal buffer of `n`-entry vectors.
 #[inline(always)]
-fn block_times(block: &[f64; R * R], n: &[f64; R]) -> [f64; R] {
-    let mut g = [0.0; R];
-    for r in 0..R {
-        g[r] = block[r] * n[0];
-    }
-    for q in 1..R {
+fn state_vector(modal: &[f64], n: usize, v: usize) -> &[f64] {
+    debug_assert!(v < STATE_VECTORS && modal.len() == STATE_VECTORS * n);
+    // SAFETY: a carrier's `modal` holds `STATE_VECTORS * n` entries from construction on (a
+    // boxed slice, never resized) and `v < STATE_VECTORS` (the `STATE_*` constants). (The
+    // checked form measured ~0.03 k instructions a step in the recorder's reads.)
+    unsafe { std::slice::from_raw_parts(modal.as_ptr().add(v * n), n) }
+}
+
+/// A wheel's sums over its element's padded entries `r = 0..R`, in `r` order from `+0`
+/// (`((((+0) + t_0) + t_1) + t_2) + t_3`): `N.y~, N'.y~, N''.y~, N.v~, N'.v~` (the predictors)
+/// and `h . x0`.
+/// A zero entry adds a signed zero to a sum that starts at +0 and is never -0, so the sums are
+/// those over `shape.len` entries. The products of four sums are formed side by side and
+/// transposed, so each add sums one term of four sums at once (the same adds in the same
+/// order as the sums one by one).
+///
+/// # Safety
+/// `V` runs on this CPU ([`Quad`]).
+#[inline(always)]
+unsafe fn free_sums<V: Quad>(w: &Wheel) -> [f64; 6] {
+    // SAFETY: each load reads one `[f64; R]` (R = 4); the caller's `V`.
+    unsafe {
+        let ld = |a: &[f64; R]| V::load_at(a.as_ptr());
+        let (n, dn, ddn, yp, vp) = (ld(&w.n), ld(&w.dn), ld(&w.ddn), ld(&w.yp), ld(&w.vp));
+        let zero = V::splat(0.0);
+        let first = V::transpose([n.mul(yp), dn.mul(yp), ddn.mul(yp), n.mul(vp)]);
+        let second = V::transpose([dn.mul(vp), ld(&w.h).mul(ld(&w.x0)), zero, zero]);
+        let (mut s, mut t) = (zero, zero);
         for r in 0..R {
-            g[r] += block[q * R + r] * n[q];
+            s = s.add(first[r]);
+            t = t.add(second[r]);
         }
+        let (s, t) = (s.lanes(), t.lanes());
+        [s[0], s[1], s[2], s[3], t[0], t[1]]
     }
-    g
+}
+
+/// `sum_q block[:, q] n[q]` (a block by column, see [`SpectralModes`]), the products summed
+/// in `q` order as the row-by-row gather did: entry `r` is `block[r] n[0]`, then `+=
+/// block[q R + r] n[q]` for `q = 1..R`, the four entries side by side in `V` (one register
+/// with AVX; the compiler's own form was two SSE2 halves).
+///
+/// # Safety
+/// `V` runs on this CPU ([`Quad`]).
+#[inline(always)]
+unsafe fn block_times<V: Quad>(block: &[f64; R * R], n: &[f64; R]) -> [f64; R] {
+    let b = block.as_ptr();
+    // SAFETY: each load reads four of the block's `R * R = 16` entries; the caller's `V`.
+    unsafe {
+        let mut g = V::load_at(b).mul(V::splat(n[0]));
+        for q in 1..R {
+            g = g.add(V::load_at(b.add(q * R)).mul(V::splat(n[q])));
+        }
+        g.lanes()
+    }
 }
 
 impl SpectralCarrier<'_> {
     /// The closing pass for `W` wheels on the deck (`lanes::correct_predict`); each wheel's
     /// rows of the next `x0` kept for the next step (used if it stays in its element).
+    ///
+    /// The pass is inlined into the caller in the register form `V` the caller was compiled
+    /// for (`advance_avx`: AVX), so nothing is marshalled for an out-of-line kernel.
+    ///
+    /// # Safety
+    /// `V` runs on this CPU ([`Quad`]).
     #[inline(always)]
-    fn close_step<const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
+    unsafe fn close_step<V: Quad, const W: usize>(&mut self, forces: &[f64], k: StepCoefficients) {
         let modes = &*self.modes;
         let n = modes.n;
         // Plain loops (`[T; N]::map` stayed out of line here).
-        let mut rows: [[&[f64]; R]; W] = [[&[]; R]; W];
+        let mut rows: [[*const f64; R]; W] = [[std::ptr::null(); R]; W];
         let mut c = [[0.0; R]; W];
         for ((rw, cw), &j) in rows.iter_mut().zip(&mut c).zip(&self.live) {
             let w = &self.wheels[j];
             let f = forces[j];
-            *rw = modes.rows4(&w.key);
+            *rw = modes.row_ptrs4(&w.key);
             for r in 0..R {
                 cw[r] = w.n[r] * f;
             }
         }
-        let state = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
-        let pred = (&mut self.q_pred[..n], &mut self.v_pred[..n], &mut self.x0[..n]);
-        let (next, qdd_sq) = correct_predict(rows, c, k, (&modes.d_inv, &modes.alpha, &modes.beta), state, pred);
+        debug_assert!(self.modal.len() == STATE_VECTORS * n && modes.d_inv.len() == n && modes.alpha.len() == n && modes.beta.len() == n);
+        let coef = [modes.d_inv.as_ptr(), modes.alpha.as_ptr(), modes.beta.as_ptr()];
+        let base = self.modal.as_mut_ptr();
+        // SAFETY: `modal` is six `n`-entry vectors (fixed at construction), the modes' vectors
+        // and rows (`row_ptrs4`) hold `n` entries each; the six written vectors are apart.
+        // `V` as the caller's.
+        let (next, qdd_sq) = unsafe { correct_predict_buffer::<V, W>(&rows, &c, &k, &coef, base, n) };
         self.qdd_sq = qdd_sq;
         for (&j, x0) in self.live.iter().zip(next) {
             (self.wheels[j].x0, self.wheels[j].x0_ready) = (x0, true);
@@ -580,6 +680,14 @@ impl SpectralCarrier<'_> {
     fn close_step_passes(&mut self, forces: &[f64], k: StepCoefficients) {
         let modes = &*self.modes;
         let n = modes.n;
+        let [q, qd, qdd, q_pred, v_pred, x0] = {
+            let (q, rest) = self.modal.split_at_mut(n);
+            let (qd, rest) = rest.split_at_mut(n);
+            let (qdd, rest) = rest.split_at_mut(n);
+            let (qp, rest) = rest.split_at_mut(n);
+            let (vp, x0) = rest.split_at_mut(n);
+            [q, qd, qdd, qp, vp, x0]
+        };
         let fb = &mut self.feedback[..n];
         fb.fill(0.0);
         for &j in &self.live {
@@ -587,19 +695,18 @@ impl SpectralCarrier<'_> {
             let f = forces[j];
             add_combination4(fb, [w.n[0] * f, w.n[1] * f, w.n[2] * f, w.n[3] * f], modes.rows4(&w.key));
         }
-        let (qp, vp, x0, di) = (&self.q_pred[..n], &self.v_pred[..n], &self.x0[..n], &modes.d_inv[..n]);
-        let (q, qd, qdd) = (&mut self.q[..n], &mut self.qd[..n], &mut self.qdd[..n]);
+        let di = &modes.d_inv[..n];
         for i in 0..n {
             let a = x0[i] - di[i] * fb[i];
             qdd[i] = a;
-            q[i] = qp[i] + k.kb * a;
-            qd[i] = vp[i] + k.kg * a;
+            q[i] = q_pred[i] + k.kb * a;
+            qd[i] = v_pred[i] + k.kg * a;
         }
-        self.qdd_sq = dot(&self.qdd, &self.qdd);
-        newmark_predict((&self.q, &self.qd, &self.qdd), (k.dt, k.cq, k.cv), (&modes.alpha, &modes.beta), (&mut self.q_pred, &mut self.v_pred, &mut self.x0));
+        self.qdd_sq = dot(qdd, qdd);
+        newmark_predict((q, qd, qdd), (k.dt, k.cq, k.cv), (&modes.alpha, &modes.beta), (q_pred, v_pred, x0));
         for &j in &self.live {
             let w = &mut self.wheels[j];
-            (w.x0, w.x0_ready) = (dots4(modes.rows4(&w.key), &self.x0), true);
+            (w.x0, w.x0_ready) = (dots4(modes.rows4(&w.key), x0), true);
         }
     }
 }
