@@ -103,20 +103,121 @@ impl Extremes {
     ///
     /// Decision: channel by channel, one pass for the sum of squares (in row order, as the
     /// steps add it) and the column's largest and smallest value (`x > max`, `x < min`: the
-    /// first of equal values, signed zeros included), then the first row holding a bound that
-    /// moved gives its time. Without a NaN that is the per-step rule's outcome (a bound moves
-    /// to the first value past it, then to each later one past that: it ends at the first
+    /// first of equal values, signed zeros included) with the first row holding each, which
+    /// gives the moved bound's time. Without a NaN that is the per-step rule's outcome (a bound
+    /// moves to the first value past it, then to each later one past that: it ends at the first
     /// occurrence of the column's extreme if that passes the old bound); a column with a NaN
-    /// (its sum of squares is NaN) takes the per-step rule itself.
+    /// (its sum of squares is NaN) takes the per-step rule itself. Four channels a pass with
+    /// AVX (run-time test; `observe/fold_lanes.rs`), else two (SSE2) and the odd one alone:
+    /// the same numbers in every form (tested).
     pub fn fold_rows(&mut self, times: &[f64], rows: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
+        self.fold_rows_in(avx, times, rows);
+    }
+
+    /// [`Extremes::fold_rows`] in four AVX lanes (`avx`: the CPU has it) or the portable form.
+    fn fold_rows_in(&mut self, avx: bool, times: &[f64], rows: &[f64]) {
         let n = self.n_channels();
         if n == 0 {
             return;
         }
         let k = times.len();
         let rows = &rows[..k * n];
-        let state = |e: &Self, ch: usize| (e.max[ch], e.min[ch], e.max_time[ch], e.min_time[ch], e.sum_sq[ch]);
-        // Two neighbouring channels at a time (two lanes), the last odd one alone.
+        #[cfg(target_arch = "x86_64")]
+        if avx {
+            // SAFETY: AVX is present (the caller's test).
+            unsafe { self.fold_rows_avx(times, rows) };
+            self.count += k;
+            return;
+        }
+        let _ = avx;
+        self.fold_rows_portable(times, rows);
+        self.count += k;
+    }
+
+    /// Channel `c`'s state (max, min, their times, sum of squares).
+    fn state(&self, c: usize) -> (f64, f64, f64, f64, f64) {
+        (self.max[c], self.min[c], self.max_time[c], self.min_time[c], self.sum_sq[c])
+    }
+
+    fn set_state(&mut self, c: usize, f: (f64, f64, f64, f64, f64)) {
+        (self.max[c], self.min[c], self.max_time[c], self.min_time[c], self.sum_sq[c]) = f;
+    }
+
+    /// Channel `c` folded from a lane's sum of squares `s`, its column's largest and smallest
+    /// value and their first rows (`None`: no rows), or by the per-step rule on `x(r)` when
+    /// `s` is NaN.
+    fn settle(&mut self, c: usize, times: &[f64], x: impl Fn(usize) -> f64, s: f64, bounds: Option<((f64, usize), (f64, usize))>) {
+        let state = self.state(c);
+        let folded = match bounds {
+            _ if s.is_nan() => fold_channel(x, times, state),
+            None => state,
+            Some(((top, at_top), (bottom, at_bottom))) => {
+                let (mut hi, mut lo, mut t_hi, mut t_lo, _) = state;
+                if !(hi >= top) {
+                    (hi, t_hi) = (top, times[at_top]);
+                }
+                if !(lo <= bottom) {
+                    (lo, t_lo) = (bottom, times[at_bottom]);
+                }
+                (hi, lo, t_hi, t_lo, s)
+            }
+        };
+        self.set_state(c, folded);
+    }
+
+    /// [`Extremes::fold_rows`]'s state update in four AVX lanes (`observe/fold_lanes.rs`).
+    ///
+    /// # Safety
+    /// AVX is present.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn fold_rows_avx(&mut self, times: &[f64], rows: &[f64]) {
+        use super::fold_lanes::{channels4_avx, column_avx, Lanes};
+        let n = self.n_channels();
+        let k = times.len();
+        let rows = &rows[..k * n];
+        if n == 1 {
+            // SAFETY: AVX is present (the caller's).
+            let (s, b) = unsafe { column_avx(rows, self.sum_sq[0]) };
+            self.settle(0, times, |r| rows[r], s, b);
+            return;
+        }
+        // Lane `l` of `f` into channel `c`.
+        let lane = |e: &mut Self, f: &Lanes, l: usize, c: usize| {
+            let b = (k > 0).then(|| ((f.top[l], f.at_top[l] as usize), (f.bottom[l], f.at_bottom[l] as usize)));
+            e.settle(c, times, |r| rows[r * n + c], f.s[l], b);
+        };
+        if n < 4 {
+            let mut s0 = [0.0; 4];
+            s0[..n].copy_from_slice(&self.sum_sq);
+            // SAFETY: AVX is present (the caller's).
+            let f = unsafe { channels4_avx::<true>(rows, n, 0, k, s0) };
+            for c in 0..n {
+                lane(self, &f, c, c);
+            }
+            return;
+        }
+        // Groups of four, the last one overlapping the one before (its new channels kept).
+        for c0 in (0..n).step_by(4) {
+            let start = c0.min(n - 4);
+            let s0 = std::array::from_fn(|l| self.sum_sq[start + l]);
+            // SAFETY: AVX is present (the caller's).
+            let f = unsafe { channels4_avx::<false>(rows, n, start, k, s0) };
+            for l in c0 - start..4 {
+                lane(self, &f, l, start + l);
+            }
+        }
+    }
+
+    /// [`Extremes::fold_rows`]'s state update without AVX: two channels at a time (SSE2 on
+    /// x86_64), the last odd one alone.
+    fn fold_rows_portable(&mut self, times: &[f64], rows: &[f64]) {
+        let n = self.n_channels();
+        let state = |e: &Self, ch: usize| e.state(ch);
         #[cfg(target_arch = "x86_64")]
         let from = {
             let m = n - n % 2;
@@ -125,7 +226,7 @@ impl Extremes {
                 for (c, f) in [ch, ch + 1].into_iter().zip(folded) {
                     // A NaN (now or before): the per-step rule, value by value.
                     let f = f.unwrap_or_else(|| fold_channel(|r| rows[r * n + c], times, state(self, c)));
-                    (self.max[c], self.min[c], self.max_time[c], self.min_time[c], self.sum_sq[c]) = f;
+                    self.set_state(c, f);
                 }
             }
             m
@@ -134,9 +235,8 @@ impl Extremes {
         let from = 0;
         for ch in from..n {
             let folded = if n == 1 { fold_channel(|r| rows[r], times, state(self, ch)) } else { fold_channel(|r| rows[r * n + ch], times, state(self, ch)) };
-            (self.max[ch], self.min[ch], self.max_time[ch], self.min_time[ch], self.sum_sq[ch]) = folded;
+            self.set_state(ch, folded);
         }
-        self.count += k;
     }
 
     /// Channels `range` as reducers of their own (the same values and step count).
@@ -447,47 +547,96 @@ mod tests {
         assert_eq!(all_bits(&c), all_bits(&b));
     }
 
+    /// The forms of `fold_rows` this CPU has: the portable one (SSE2 on x86_64) and AVX.
+    fn forms() -> Vec<bool> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            return vec![false, true];
+        }
+        vec![false]
+    }
+
     #[test]
     fn folding_the_rows_equals_the_row_updates() {
-        // In pieces (as a streamed run's chunks), from a reducer that has seen rows already.
-        let rows = rows();
-        let times: Vec<f64> = (0..rows.len()).map(|k| 0.1 * k as f64).collect();
-        let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-        let mut a = Extremes::new(5);
-        for (row, &t) in rows.iter().zip(&times) {
-            a.update_row(t, row);
-        }
-        for cuts in [[0, 0, rows.len()], [3, 7, 30], [1, 2, rows.len() - 1]] {
-            let mut b = Extremes::new(5);
-            let mut from = 0;
-            for to in cuts.into_iter().chain([rows.len()]) {
-                b.fold_rows(&times[from..to], &flat[5 * from..5 * to]);
-                from = to;
+        for avx in forms() {
+            // In pieces (as a streamed run's chunks), from a reducer that has seen rows already.
+            let rows = rows();
+            let times: Vec<f64> = (0..rows.len()).map(|k| 0.1 * k as f64).collect();
+            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+            let mut a = Extremes::new(5);
+            for (row, &t) in rows.iter().zip(&times) {
+                a.update_row(t, row);
             }
-            assert_eq!(all_bits(&a), all_bits(&b), "{cuts:?}");
-        }
-        // One channel (a contiguous column), each of the rows' columns and a few more.
-        let mut columns: Vec<Vec<f64>> = (0..5).map(|c| rows.iter().map(|r| r[c]).collect()).collect();
-        columns.push(vec![f64::NEG_INFINITY; 4]);
-        columns.push(vec![f64::INFINITY, -0.0, 0.0, f64::NEG_INFINITY]);
-        columns.push(vec![0.0, -0.0, -0.0, 0.0]);
-        for col in &columns {
-            let t = &times[..col.len()];
-            let mut a = Extremes::new(1);
-            for (&x, &ti) in col.iter().zip(t) {
-                a.update_row(ti, &[x]);
+            for cuts in [[0, 0, rows.len()], [3, 7, 30], [1, 2, rows.len() - 1]] {
+                let mut b = Extremes::new(5);
+                let mut from = 0;
+                for to in cuts.into_iter().chain([rows.len()]) {
+                    b.fold_rows_in(avx, &times[from..to], &flat[5 * from..5 * to]);
+                    from = to;
+                }
+                assert_eq!(all_bits(&a), all_bits(&b), "{cuts:?}, avx {avx}");
             }
-            for cut in [0, 1, col.len() / 2] {
-                let mut b = Extremes::new(1);
-                b.fold_rows(&t[..cut], &col[..cut]);
-                b.fold_rows(&t[cut..], &col[cut..]);
-                assert_eq!(bits(&a), bits(&b), "{col:?}, cut {cut}");
+            // One channel (a contiguous column), each of the rows' columns and a few more.
+            let mut columns: Vec<Vec<f64>> = (0..5).map(|c| rows.iter().map(|r| r[c]).collect()).collect();
+            columns.push(vec![f64::NEG_INFINITY; 4]);
+            columns.push(vec![f64::INFINITY, -0.0, 0.0, f64::NEG_INFINITY]);
+            columns.push(vec![0.0, -0.0, -0.0, 0.0]);
+            // Ties in different lanes of the four-row pass: equal values (and signed zeros)
+            // at rows 4 i + j for every lane j, the extreme first reached in a later lane.
+            columns.push(vec![-1.0, 2.0, 0.5, 2.0, 2.0, 1.0, -3.0, 0.0, -3.0, 2.0, -3.0]);
+            columns.push(vec![-2.0, -0.0, -1.0, 0.0, -0.0, 0.0, -2.0, -0.0, -0.0]);
+            columns.push(vec![f64::NEG_INFINITY; 9]);
+            columns.push(vec![f64::INFINITY; 7]);
+            for col in &columns {
+                let t = &times[..col.len()];
+                let mut a = Extremes::new(1);
+                for (&x, &ti) in col.iter().zip(t) {
+                    a.update_row(ti, &[x]);
+                }
+                for cut in [0, 1, 2, 3, col.len() / 2, col.len()] {
+                    let mut b = Extremes::new(1);
+                    b.fold_rows_in(avx, &t[..cut], &col[..cut]);
+                    b.fold_rows_in(avx, &t[cut..], &col[cut..]);
+                    assert_eq!(all_bits(&a), all_bits(&b), "{col:?}, cut {cut}, avx {avx}");
+                }
+            }
+            // No channels: nothing, not even the count.
+            let mut e = Extremes::new(0);
+            e.fold_rows_in(avx, &times, &[]);
+            assert_eq!(e.count(), 0);
+        }
+    }
+
+    #[test]
+    fn folding_any_number_of_channels_equals_the_row_updates() {
+        // 1 to 11 channels (masked, whole and overlapping groups of four): the rows' columns
+        // (NaN in some) and columns without NaN, of few distinct values (ties in every lane,
+        // signed zeros, an infinity), against the row updates and the per-step rule.
+        let base = rows();
+        let tied = |k: usize, c: usize| match (k * (c + 1) + c) % 7 {
+            0 if (k + c) % 2 == 0 => -0.0,
+            6 if k == 40 + c => f64::INFINITY,
+            v => v as f64 - 3.0,
+        };
+        for n in 1..=11usize {
+            let rows: Vec<Vec<f64>> = base.iter().enumerate().map(|(k, r)| (0..n).map(|c| if (2..5).contains(&c) { r[c] } else { tied(k, c) }).collect()).collect();
+            let times: Vec<f64> = (0..rows.len()).map(|k| 0.1 * k as f64).collect();
+            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+            let (mut a, mut r) = (Extremes::new(n), PerStep::new(n));
+            for (row, &t) in rows.iter().zip(&times) {
+                a.update_row(t, row);
+                r.update(t, row);
+            }
+            assert_eq!(bits(&a), reference_bits(&r), "n {n}");
+            for avx in forms() {
+                for cut in [0, 1, 5, 30, rows.len()] {
+                    let mut b = Extremes::new(n);
+                    b.fold_rows_in(avx, &times[..cut], &flat[..cut * n]);
+                    b.fold_rows_in(avx, &times[cut..], &flat[cut * n..]);
+                    assert_eq!(all_bits(&a), all_bits(&b), "n {n}, cut {cut}, avx {avx}");
+                }
             }
         }
-        // No channels: nothing, not even the count.
-        let mut e = Extremes::new(0);
-        e.fold_rows(&times, &[]);
-        assert_eq!(e.count(), 0);
     }
 
     #[test]

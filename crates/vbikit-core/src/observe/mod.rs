@@ -14,6 +14,9 @@
 //!   the statistics of an ensemble are bit-identical whatever the number of threads.
 
 mod extremes;
+// The four-lane (AVX) passes of `Extremes::fold_rows`.
+#[cfg(target_arch = "x86_64")]
+mod fold_lanes;
 mod peak_scan;
 mod table;
 mod welford;
