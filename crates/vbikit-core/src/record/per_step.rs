@@ -103,12 +103,20 @@ impl Recorder<'_> {
             o.time[r] = t;
         }
         // The wheel columns: the recorded vehicles' wheels, in order (`record/select.rs`);
-        // one pass a wheel for its reduced force, its contact-loss flag and its histories.
+        // one pass a wheel for its reduced force, its contact-loss flag and its kept histories
+        // (each history's row sliced once a step).
         {
             let forces = if self.online_wheels { &mut self.online_row[..n_w] } else { &mut self.wheel_values[..n_w] };
             let (lost, first_loss) = (&mut o.contact_lost[..n_w], &mut o.first_loss_time[..n_w]);
+            let row = r * n_w..(r + 1) * n_w;
+            let mut kept_rows = [
+                h[0].then(|| &mut o.contact_force[row.clone()]),
+                h[1].then(|| &mut o.wheel_position[row.clone()]),
+                h[2].then(|| &mut o.road_input[row.clone()]),
+                h[3].then(|| &mut o.deflection_under_wheel[row.clone()]),
+            ];
             let any_kept = h[0] || h[1] || h[2] || h[3];
-            let at = r * n_w;
+            let [cf, xw, rw, ww] = &mut kept_rows;
             let mut col = 0;
             for &(a, b) in &self.wheel_ranges {
                 for w in &st.wheels[a..b] {
@@ -118,17 +126,17 @@ impl Recorder<'_> {
                         first_loss[col] = t;
                     }
                     if any_kept {
-                        if h[0] {
-                            o.contact_force[at + col] = w.contact_force;
+                        if let Some(d) = cf {
+                            d[col] = w.contact_force;
                         }
-                        if h[1] {
-                            o.wheel_position[at + col] = w.x;
+                        if let Some(d) = xw {
+                            d[col] = w.x;
                         }
-                        if h[2] {
-                            o.road_input[at + col] = w.r;
+                        if let Some(d) = rw {
+                            d[col] = w.r;
                         }
-                        if h[3] {
-                            o.deflection_under_wheel[at + col] = w.w;
+                        if let Some(d) = ww {
+                            d[col] = w.w;
                         }
                     }
                     col += 1;
@@ -136,20 +144,21 @@ impl Recorder<'_> {
             }
         }
         let vehicles = st.vehicles();
-        // The recorded vehicles' kept histories, and the online reductions' values.
+        // The recorded vehicles' kept histories (a quantity's row sliced and copied in one go).
         if h[11] || h[12] || h[13] {
             for &i in &self.req.vehicles {
                 let v = &vehicles[i];
                 let n = v.n_dof();
                 let vh = &mut o.vehicles[i];
-                for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration]
-                    .into_iter()
-                    .zip([v.displacement(), v.velocity(), v.acceleration()])
-                    .zip([h[11], h[12], h[13]])
-                {
-                    if kept {
-                        copy_row(&mut history[r * n..(r + 1) * n], x);
-                    }
+                let span = r * n..(r + 1) * n;
+                if h[11] {
+                    copy_row(&mut vh.displacement[span.clone()], v.displacement());
+                }
+                if h[12] {
+                    copy_row(&mut vh.velocity[span.clone()], v.velocity());
+                }
+                if h[13] {
+                    copy_row(&mut vh.acceleration[span], v.acceleration());
                 }
             }
         }
