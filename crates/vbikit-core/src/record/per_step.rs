@@ -42,8 +42,16 @@ fn pair_dot(sh: &ShapeVec, pairs: &[[f64; 2]]) -> [f64; 2] {
         // (bounds-checked by the index), the store writes the two of `out`.
         unsafe {
             let mut acc = _mm_set1_pd(zero);
-            for (&i, &c) in idx.iter().zip(n) {
-                acc = _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(c), _mm_loadu_pd(pairs[i].as_ptr())));
+            if let (Ok(idx), Ok(n)) = (<&[usize; 4]>::try_from(idx), <&[f64; 4]>::try_from(n)) {
+                // A beam element's four entries (the common shape), unrolled: the same terms
+                // in the same order, without the loop's count.
+                for k in 0..4 {
+                    acc = _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(n[k]), _mm_loadu_pd(pairs[idx[k]].as_ptr())));
+                }
+            } else {
+                for (&i, &c) in idx.iter().zip(n) {
+                    acc = _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(c), _mm_loadu_pd(pairs[i].as_ptr())));
+                }
             }
             _mm_storeu_pd(out.as_mut_ptr(), acc);
         }
