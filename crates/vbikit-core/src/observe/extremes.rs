@@ -614,12 +614,13 @@ mod tests {
         // signed zeros, an infinity), against the row updates and the per-step rule.
         let base = rows();
         let tied = |k: usize, c: usize| match (k * (c + 1) + c) % 7 {
-            0 if (k + c) % 2 == 0 => -0.0,
+            0 if (k + c).is_multiple_of(2) => -0.0,
             6 if k == 40 + c => f64::INFINITY,
             v => v as f64 - 3.0,
         };
         for n in 1..=11usize {
-            let rows: Vec<Vec<f64>> = base.iter().enumerate().map(|(k, r)| (0..n).map(|c| if (2..5).contains(&c) { r[c] } else { tied(k, c) }).collect()).collect();
+            let rows: Vec<Vec<f64>> =
+                base.iter().enumerate().map(|(k, r)| (0..n).map(|c| if (2..5).contains(&c) { r[c] } else { tied(k, c) }).collect()).collect();
             let times: Vec<f64> = (0..rows.len()).map(|k| 0.1 * k as f64).collect();
             let flat: Vec<f64> = rows.iter().flatten().copied().collect();
             let (mut a, mut r) = (Extremes::new(n), PerStep::new(n));

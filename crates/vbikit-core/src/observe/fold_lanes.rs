@@ -21,9 +21,9 @@
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::{
-    __m256d, _mm256_add_pd, _mm256_blendv_pd, _mm256_castpd256_pd128, _mm256_cmp_pd, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_maskload_pd,
-    _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setr_epi64x, _mm256_setr_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm_cvtsd_f64,
-    _mm_unpackhi_pd, _CMP_LT_OS,
+    __m256d, _mm256_add_pd, _mm256_blendv_pd, _mm256_castpd256_pd128, _mm256_cmp_pd, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_maskload_pd, _mm256_max_pd,
+    _mm256_min_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setr_epi64x, _mm256_setr_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm_cvtsd_f64, _mm_unpackhi_pd,
+    _CMP_LT_OS,
 };
 
 /// Per lane: the sum of squares, the largest and the smallest value, and the rows (exact in
