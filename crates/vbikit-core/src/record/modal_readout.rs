@@ -43,11 +43,11 @@ pub(super) struct ModalReadout {
     /// Every node's w row (zero for a restrained node).
     nodes: Vec<f64>,
     /// The nodes that read a coordinate, in decreasing `|Phi_i0|` (node order among equal
-    /// ones), with `|Phi_i0|` and the node's first [`LEAD`] modes (`lead[LEAD r + k]` for the
+    /// ones), with `|Phi_i0|` and the node's first [`LEAD`] modes (`lead[r][k]` for the
     /// `r`-th node of the walk).
     walk: Vec<usize>,
     walk_a0: Vec<f64>,
-    lead: Vec<f64>,
+    lead: Vec<[f64; LEAD]>,
     /// Per mode, the largest `|Phi|` over the nodes.
     cmax: Vec<f64>,
 }
@@ -73,9 +73,9 @@ impl ModalReadout {
         walk.sort_by(|&a, &b| a0(b).total_cmp(&a0(a)));
         let walk_a0 = walk.iter().map(|&i| a0(i)).collect();
         let lead_n = LEAD.min(n);
-        let mut lead = vec![0.0; LEAD * walk.len()];
+        let mut lead = vec![[0.0; LEAD]; walk.len()];
         for (r, &i) in walk.iter().enumerate() {
-            lead[LEAD * r..LEAD * r + lead_n].copy_from_slice(&node_rows[i * n..i * n + lead_n]);
+            lead[r][..lead_n].copy_from_slice(&node_rows[i * n..i * n + lead_n]);
         }
         ModalReadout { n, disp: rows(disp), moment: rows(moment), nodes: node_rows, walk, walk_a0, lead, cmax }
     }
@@ -215,13 +215,17 @@ impl ModalReadout {
         }
         let mut best: Option<(usize, f64)> = None;
         let mut best_abs = peak_abs;
-        for (r, (&i, &a0)) in self.walk.iter().zip(&self.walk_a0).enumerate() {
+        // The leading modes as a fixed-size row (zero-padded when `n < LEAD`, as the walk's
+        // rows are: a padded term adds `0 x 0 = +0`, which can only turn a `-0` part into
+        // `+0`, and only `|part|` is used).
+        let mut y_lead = [0.0; LEAD];
+        y_lead[..lead_n].copy_from_slice(&y[..lead_n]);
+        for ((&i, &a0), lead) in self.walk.iter().zip(&self.walk_a0).zip(&self.lead) {
             if a0 * y0 + after0 + margin <= peak_abs {
                 break;
             }
-            let lead = &self.lead[LEAD * r..LEAD * r + lead_n];
             let mut part = 0.0;
-            for (c, q) in lead.iter().zip(y) {
+            for (c, q) in lead.iter().zip(&y_lead) {
                 part += c * q;
             }
             if part.abs() + tail + margin > peak_abs {
@@ -402,9 +406,9 @@ mod tests {
         walk.sort_by(|&a, &b| nodes[b * n].abs().total_cmp(&nodes[a * n].abs()));
         let walk_a0 = walk.iter().map(|&i| nodes[i * n].abs()).collect();
         let lead_n = LEAD.min(n);
-        let mut lead = vec![0.0; LEAD * walk.len()];
+        let mut lead = vec![[0.0; LEAD]; walk.len()];
         for (r, &i) in walk.iter().enumerate() {
-            lead[LEAD * r..LEAD * r + lead_n].copy_from_slice(&nodes[i * n..i * n + lead_n]);
+            lead[r][..lead_n].copy_from_slice(&nodes[i * n..i * n + lead_n]);
         }
         ModalReadout { n, disp: vec![], moment: vec![], nodes, walk, walk_a0, lead, cmax }
     }

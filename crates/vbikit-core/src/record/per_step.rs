@@ -19,7 +19,11 @@
 //!   straight into the row.
 //! - The quasi-static terms: a wheel's shape vector read once for both influence vectors of a
 //!   position (interleaved `[K^-1 N_p, K^-1 m_p]`, two lanes), each wheel visited once for
-//!   every position; the same sums in the same order as one dot per wheel, position and term.
+//!   every position; the same sums in the same order as one dot per wheel, position and term
+//!   (a beam element's four entries unrolled).
+//! - A wheel history's row is sliced once a step (a flag and an index check a wheel, not a
+//!   reload of the array); a vehicle's kept rows are copied per quantity (README_BENCH.md,
+//!   2026-12-17 `rec12`: an array of the three rows and one length dispatch cost more).
 //! - The deck-peak scan of a modal deck reads only the nodes that can raise the peak
 //!   (`record/modal_readout.rs`); of an FE deck, a branch-free maximum over the free nodes.
 
