@@ -218,8 +218,10 @@ impl ModalReadout {
         // The leading modes as a fixed-size row (zero-padded when `n < LEAD`, as the walk's
         // rows are: a padded term adds `0 x 0 = +0`, which can only turn a `-0` part into
         // `+0`, and only `|part|` is used).
-        let mut y_lead = [0.0; LEAD];
-        y_lead[..lead_n].copy_from_slice(&y[..lead_n]);
+        let y_lead: [f64; LEAD] = match y.first_chunk::<LEAD>() {
+            Some(head) => *head,
+            None => std::array::from_fn(|k| if k < lead_n { y[k] } else { 0.0 }),
+        };
         for ((&i, &a0), lead) in self.walk.iter().zip(&self.walk_a0).zip(&self.lead) {
             if a0 * y0 + after0 + margin <= peak_abs {
                 break;
