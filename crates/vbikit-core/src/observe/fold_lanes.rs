@@ -64,9 +64,11 @@ pub(super) unsafe fn channels4_avx<const MASKED: bool>(rows: &[f64], n: usize, c
         let mut sv = _mm256_loadu_pd(s0.as_ptr());
         let (mut tv, mut bv) = (_mm256_set1_pd(f64::NEG_INFINITY), _mm256_set1_pd(f64::INFINITY));
         let (mut it, mut ib, mut rv, one) = (_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_set1_pd(1.0));
-        let p = rows.as_ptr().add(c0);
+        // (The row's address formed inside the loop: with no rows, none is formed.)
+        let p = rows.as_ptr();
         for r in 0..k {
-            let x = if MASKED { _mm256_maskload_pd(p.add(r * n), mask) } else { _mm256_loadu_pd(p.add(r * n)) };
+            let at = p.add(r * n + c0);
+            let x = if MASKED { _mm256_maskload_pd(at, mask) } else { _mm256_loadu_pd(at) };
             step(x, &mut sv, &mut tv, &mut bv, &mut it, &mut ib, rv);
             rv = _mm256_add_pd(rv, one);
         }
