@@ -19,7 +19,11 @@
 //!   straight into the row.
 //! - The quasi-static terms: a wheel's shape vector read once for both influence vectors of a
 //!   position (interleaved `[K^-1 N_p, K^-1 m_p]`, two lanes), each wheel visited once for
-//!   every position; the same sums in the same order as one dot per wheel, position and term.
+//!   every position; the same sums in the same order as one dot per wheel, position and term
+//!   (a beam element's four entries unrolled).
+//! - A wheel history's row is sliced once a step (a flag and an index check a wheel, not a
+//!   reload of the array); a vehicle's kept rows are copied per quantity (README_BENCH.md,
+//!   2026-12-17 `rec12`: an array of the three rows and one length dispatch cost more).
 //! - The deck-peak scan of a modal deck reads only the nodes that can raise the peak
 //!   (`record/modal_readout.rs`); of an FE deck, a branch-free maximum over the free nodes.
 
@@ -42,8 +46,16 @@ fn pair_dot(sh: &ShapeVec, pairs: &[[f64; 2]]) -> [f64; 2] {
         // (bounds-checked by the index), the store writes the two of `out`.
         unsafe {
             let mut acc = _mm_set1_pd(zero);
-            for (&i, &c) in idx.iter().zip(n) {
-                acc = _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(c), _mm_loadu_pd(pairs[i].as_ptr())));
+            if let (Ok(idx), Ok(n)) = (<&[usize; 4]>::try_from(idx), <&[f64; 4]>::try_from(n)) {
+                // A beam element's four entries (the common shape), unrolled: the same terms
+                // in the same order, without the loop's count.
+                for k in 0..4 {
+                    acc = _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(n[k]), _mm_loadu_pd(pairs[idx[k]].as_ptr())));
+                }
+            } else {
+                for (&i, &c) in idx.iter().zip(n) {
+                    acc = _mm_add_pd(acc, _mm_mul_pd(_mm_set1_pd(c), _mm_loadu_pd(pairs[i].as_ptr())));
+                }
             }
             _mm_storeu_pd(out.as_mut_ptr(), acc);
         }
@@ -103,12 +115,20 @@ impl Recorder<'_> {
             o.time[r] = t;
         }
         // The wheel columns: the recorded vehicles' wheels, in order (`record/select.rs`);
-        // one pass a wheel for its reduced force, its contact-loss flag and its histories.
+        // one pass a wheel for its reduced force, its contact-loss flag and its kept histories
+        // (each history's row sliced once a step).
         {
             let forces = if self.online_wheels { &mut self.online_row[..n_w] } else { &mut self.wheel_values[..n_w] };
             let (lost, first_loss) = (&mut o.contact_lost[..n_w], &mut o.first_loss_time[..n_w]);
+            let row = r * n_w..(r + 1) * n_w;
+            let mut kept_rows = [
+                h[0].then(|| &mut o.contact_force[row.clone()]),
+                h[1].then(|| &mut o.wheel_position[row.clone()]),
+                h[2].then(|| &mut o.road_input[row.clone()]),
+                h[3].then(|| &mut o.deflection_under_wheel[row.clone()]),
+            ];
             let any_kept = h[0] || h[1] || h[2] || h[3];
-            let at = r * n_w;
+            let [cf, xw, rw, ww] = &mut kept_rows;
             let mut col = 0;
             for &(a, b) in &self.wheel_ranges {
                 for w in &st.wheels[a..b] {
@@ -118,17 +138,17 @@ impl Recorder<'_> {
                         first_loss[col] = t;
                     }
                     if any_kept {
-                        if h[0] {
-                            o.contact_force[at + col] = w.contact_force;
+                        if let Some(d) = cf {
+                            d[col] = w.contact_force;
                         }
-                        if h[1] {
-                            o.wheel_position[at + col] = w.x;
+                        if let Some(d) = xw {
+                            d[col] = w.x;
                         }
-                        if h[2] {
-                            o.road_input[at + col] = w.r;
+                        if let Some(d) = rw {
+                            d[col] = w.r;
                         }
-                        if h[3] {
-                            o.deflection_under_wheel[at + col] = w.w;
+                        if let Some(d) = ww {
+                            d[col] = w.w;
                         }
                     }
                     col += 1;
@@ -136,20 +156,21 @@ impl Recorder<'_> {
             }
         }
         let vehicles = st.vehicles();
-        // The recorded vehicles' kept histories, and the online reductions' values.
+        // The recorded vehicles' kept histories (a quantity's row sliced and copied in one go).
         if h[11] || h[12] || h[13] {
             for &i in &self.req.vehicles {
                 let v = &vehicles[i];
                 let n = v.n_dof();
                 let vh = &mut o.vehicles[i];
-                for ((history, x), kept) in [&mut vh.displacement, &mut vh.velocity, &mut vh.acceleration]
-                    .into_iter()
-                    .zip([v.displacement(), v.velocity(), v.acceleration()])
-                    .zip([h[11], h[12], h[13]])
-                {
-                    if kept {
-                        copy_row(&mut history[r * n..(r + 1) * n], x);
-                    }
+                let span = r * n..(r + 1) * n;
+                if h[11] {
+                    copy_row(&mut vh.displacement[span.clone()], v.displacement());
+                }
+                if h[12] {
+                    copy_row(&mut vh.velocity[span.clone()], v.velocity());
+                }
+                if h[13] {
+                    copy_row(&mut vh.acceleration[span], v.acceleration());
                 }
             }
         }
