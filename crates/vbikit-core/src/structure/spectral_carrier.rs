@@ -296,13 +296,7 @@ impl<'s> SpectralCarrier<'s> {
     /// The six vectors of the modal buffer, in `STATE_*` order.
     #[inline]
     fn vectors_mut(&mut self) -> [&mut [f64]; STATE_VECTORS] {
-        let n = self.modes.n;
-        let (q, rest) = self.modal.split_at_mut(n);
-        let (qd, rest) = rest.split_at_mut(n);
-        let (qdd, rest) = rest.split_at_mut(n);
-        let (qp, rest) = rest.split_at_mut(n);
-        let (vp, x0) = rest.split_at_mut(n);
-        [q, qd, qdd, qp, vp, x0]
+        split_state(&mut self.modal, self.modes.n)
     }
     /// Shape vector (physical FE DOFs) under contact `j` as the last step used it.
     pub fn shape_under(&self, j: usize) -> &ShapeVec {
@@ -680,14 +674,7 @@ impl SpectralCarrier<'_> {
     fn close_step_passes(&mut self, forces: &[f64], k: StepCoefficients) {
         let modes = &*self.modes;
         let n = modes.n;
-        let [q, qd, qdd, q_pred, v_pred, x0] = {
-            let (q, rest) = self.modal.split_at_mut(n);
-            let (qd, rest) = rest.split_at_mut(n);
-            let (qdd, rest) = rest.split_at_mut(n);
-            let (qp, rest) = rest.split_at_mut(n);
-            let (vp, x0) = rest.split_at_mut(n);
-            [q, qd, qdd, qp, vp, x0]
-        };
+        let [q, qd, qdd, q_pred, v_pred, x0] = split_state(&mut self.modal, n);
         let fb = &mut self.feedback[..n];
         fb.fill(0.0);
         for &j in &self.live {
@@ -714,3 +701,14 @@ impl SpectralCarrier<'_> {
 // Checkpoints of a spectral run (the modal state and each wheel's tracked values).
 #[path = "spectral_state.rs"]
 mod spectral_state;
+
+/// The six vectors of `n` modes each of a modal state buffer, in `STATE_*` order.
+#[inline]
+fn split_state(modal: &mut [f64], n: usize) -> [&mut [f64]; STATE_VECTORS] {
+    let (q, rest) = modal.split_at_mut(n);
+    let (qd, rest) = rest.split_at_mut(n);
+    let (qdd, rest) = rest.split_at_mut(n);
+    let (qp, rest) = rest.split_at_mut(n);
+    let (vp, x0) = rest.split_at_mut(n);
+    [q, qd, qdd, qp, vp, x0]
+}
