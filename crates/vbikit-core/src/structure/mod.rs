@@ -27,6 +27,7 @@ pub mod shape;
 pub mod spectral_carrier;
 pub mod statics;
 pub mod strain_form;
+pub mod structure_step;
 pub mod torsion;
 
 pub use beam::{BeamSpec, Damping, Support, SupportKind};
